@@ -1,0 +1,3 @@
+//! One printer per output format, all reading the same [`Diagnostic`](crate::diagnostic::Diagnostic)s.
+
+pub mod human;

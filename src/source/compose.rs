@@ -1,0 +1,402 @@
+//! Texts built from pieces of the user's files plus generated code, with a map from every byte
+//! back to where it came from.
+//!
+//! The text glsl-lang parses is not the user's file: a Common tab is prepended, a BOM is blanked,
+//! a space is inserted where glsl-lang's lexer would misread a float. The harness naga compiles
+//! adds more. Each of those is a [`MappedText`], and any offset in it resolves to a
+//! [`Location`] in the user's own bytes.
+
+use std::ops::Range;
+
+use super::SourceFile;
+
+/// Which file a byte came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Origin {
+    /// The shader file the user asked about.
+    User,
+    /// The Shadertoy Common tab (`--common`).
+    Common,
+    /// Text the tool wrote (harness declarations, inserted separators).
+    Generated,
+}
+
+/// A byte in one of the original files (or in generated text, by its offset there).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Location {
+    pub origin: Origin,
+    pub offset: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    out_start: usize,
+    len: usize,
+    origin: Origin,
+    src_start: usize,
+}
+
+/// Text plus the origin of every byte.
+#[derive(Debug, Clone, Default)]
+pub struct MappedText {
+    text: String,
+    segments: Vec<Segment>,
+}
+
+/// The text glsl-lang parses for one user file.
+pub type Composed = MappedText;
+
+impl MappedText {
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// Where the byte at `offset` came from. Offsets in inserted text resolve to the next
+    /// original byte, so a span never points into something the user cannot see.
+    pub fn location(&self, offset: usize) -> Location {
+        self.resolve(offset, false)
+    }
+
+    /// Like [`location`](Self::location) for an exclusive end offset: resolves to the end of the
+    /// preceding byte, so a span ending at a piece boundary stays in its own file.
+    pub fn end_location(&self, offset: usize) -> Location {
+        self.resolve(offset, true)
+    }
+
+    fn resolve(&self, offset: usize, is_end: bool) -> Location {
+        let idx = if is_end {
+            self.segments.partition_point(|s| s.out_start < offset)
+        } else {
+            self.segments.partition_point(|s| s.out_start <= offset)
+        };
+        if idx == 0 {
+            return Location {
+                origin: Origin::Generated,
+                offset,
+            };
+        }
+        let seg = self.segments[idx - 1];
+        let within = offset - seg.out_start;
+        if within <= seg.len {
+            return Location {
+                origin: seg.origin,
+                offset: seg.src_start + within.min(seg.len),
+            };
+        }
+        Location {
+            origin: seg.origin,
+            offset: seg.src_start + seg.len,
+        }
+    }
+
+    /// The byte range in the user's file for a range of this text, when both ends are there.
+    pub fn user_range(&self, range: Range<usize>) -> Option<Range<usize>> {
+        let start = self.location(range.start);
+        let end = self.end_location(range.end);
+        (start.origin == Origin::User && end.origin == Origin::User && start.offset <= end.offset)
+            .then_some(start.offset..end.offset)
+    }
+
+    /// Offset in this text of a byte of the user's file, when that byte was copied here.
+    pub fn find_user_offset(&self, user_offset: usize) -> Option<usize> {
+        self.segments
+            .iter()
+            .find(|s| {
+                s.origin == Origin::User
+                    && s.src_start <= user_offset
+                    && user_offset < s.src_start + s.len.max(1)
+            })
+            .map(|s| s.out_start + (user_offset - s.src_start))
+    }
+}
+
+/// Builds a [`MappedText`] piece by piece.
+#[derive(Debug, Default)]
+pub struct TextBuilder {
+    out: MappedText,
+}
+
+impl TextBuilder {
+    pub fn new() -> TextBuilder {
+        TextBuilder::default()
+    }
+
+    pub fn len(&self) -> usize {
+        self.out.text.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.out.text.is_empty()
+    }
+
+    /// Appends `text`, which is the original file's bytes starting at `src_start`.
+    pub fn push_source(&mut self, text: &str, origin: Origin, src_start: usize) {
+        if text.is_empty() {
+            return;
+        }
+        self.push_segment(origin, src_start, text.len());
+        self.out.text.push_str(text);
+    }
+
+    /// Appends text the tool wrote.
+    pub fn push_generated(&mut self, text: &str) {
+        if text.is_empty() {
+            return;
+        }
+        let at = self.out.text.len();
+        self.push_segment(Origin::Generated, at, text.len());
+        self.out.text.push_str(text);
+    }
+
+    /// Appends a range of an earlier mapped text, keeping its origins.
+    pub fn push_mapped(&mut self, prev: &MappedText, range: Range<usize>) {
+        if range.is_empty() {
+            return;
+        }
+        let first = prev
+            .segments
+            .partition_point(|s| s.out_start <= range.start)
+            .saturating_sub(1);
+        for seg in &prev.segments[first..] {
+            if seg.out_start >= range.end {
+                break;
+            }
+            let lo = range.start.max(seg.out_start);
+            let hi = range.end.min(seg.out_start + seg.len);
+            if lo >= hi {
+                continue;
+            }
+            let src_start = seg.src_start + (lo - seg.out_start);
+            if seg.origin == Origin::Generated {
+                self.push_generated(&prev.text[lo..hi]);
+            } else {
+                self.push_segment(seg.origin, src_start, hi - lo);
+                self.out.text.push_str(&prev.text[lo..hi]);
+            }
+        }
+    }
+
+    fn push_segment(&mut self, origin: Origin, src_start: usize, len: usize) {
+        let out_start = self.out.text.len();
+        if let Some(last) = self.out.segments.last_mut() {
+            if last.origin == origin
+                && last.out_start + last.len == out_start
+                && last.src_start + last.len == src_start
+            {
+                last.len += len;
+                return;
+            }
+        }
+        self.out.segments.push(Segment {
+            out_start,
+            len,
+            origin,
+            src_start,
+        });
+    }
+
+    pub fn finish(self) -> MappedText {
+        self.out
+    }
+}
+
+/// The text glsl-lang parses: the Common tab (if any) then the user's file, each with the
+/// lexer workarounds applied.
+pub fn compose(user: &SourceFile, common: Option<&SourceFile>) -> Composed {
+    let mut b = TextBuilder::new();
+    if let Some(common) = common {
+        push_lexer_safe(&mut b, common.text(), Origin::Common, true);
+        b.push_generated("\n");
+    }
+    push_lexer_safe(&mut b, user.text(), Origin::User, common.is_some());
+    b.finish()
+}
+
+/// Copies one file, working around glsl-lang 0.8 lexer limits without moving any token:
+/// - a UTF-8 BOM (an invalid token at 1:1) becomes three spaces;
+/// - a float with an exponent directly followed by `+`/`-` (`5e-4+t`), which the lexer reads as
+///   one invalid number, gets a space inserted after it;
+/// - when another file precedes this one, its `#version` line is blanked (it must come first).
+fn push_lexer_safe(b: &mut TextBuilder, text: &str, origin: Origin, blank_version: bool) {
+    let bytes = text.as_bytes();
+    let mut copied = 0;
+    let mut i = 0;
+    if text.starts_with('\u{feff}') {
+        b.push_generated("   ");
+        copied = 3;
+        i = 3;
+    }
+    if blank_version {
+        if let Some(range) = version_line(text) {
+            b.push_source(&text[copied..range.start], origin, copied);
+            b.push_generated(&" ".repeat(range.len()));
+            copied = range.end;
+            i = i.max(range.end);
+        }
+    }
+    while i < bytes.len() {
+        let c = bytes[i];
+        if c == b'/' && bytes.get(i + 1) == Some(&b'/') {
+            while i < bytes.len() && bytes[i] != b'\n' {
+                i += 1;
+            }
+            continue;
+        }
+        if c == b'/' && bytes.get(i + 1) == Some(&b'*') {
+            i += 2;
+            while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/')) {
+                i += 1;
+            }
+            i += 2;
+            continue;
+        }
+        let starts_number = (c.is_ascii_digit()
+            || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)))
+            && (i == 0 || !is_ident_byte(bytes[i - 1]));
+        if !starts_number {
+            i += 1;
+            continue;
+        }
+        let end = exponent_number_end(bytes, i);
+        if let Some(end) = end {
+            if matches!(bytes.get(end), Some(b'+' | b'-')) {
+                b.push_source(&text[copied..end], origin, copied);
+                b.push_generated(" ");
+                copied = end;
+            }
+            i = end;
+        } else {
+            while i < bytes.len() && (is_ident_byte(bytes[i]) || bytes[i] == b'.') {
+                i += 1;
+            }
+        }
+    }
+    b.push_source(&text[copied..], origin, copied);
+}
+
+fn is_ident_byte(c: u8) -> bool {
+    c.is_ascii_alphanumeric() || c == b'_'
+}
+
+/// End of a float literal with an exponent starting at `i` (`1.5e-3`, `2E4f`), or `None` when the
+/// number there has no exponent.
+fn exponent_number_end(bytes: &[u8], mut i: usize) -> Option<usize> {
+    if bytes[i] == b'0' && matches!(bytes.get(i + 1), Some(b'x' | b'X')) {
+        return None;
+    }
+    while i < bytes.len() && bytes[i].is_ascii_digit() {
+        i += 1;
+    }
+    if bytes.get(i) == Some(&b'.') {
+        i += 1;
+        while i < bytes.len() && bytes[i].is_ascii_digit() {
+            i += 1;
+        }
+    }
+    if !matches!(bytes.get(i), Some(b'e' | b'E')) {
+        return None;
+    }
+    i += 1;
+    if matches!(bytes.get(i), Some(b'+' | b'-')) {
+        i += 1;
+    }
+    if !bytes.get(i).is_some_and(u8::is_ascii_digit) {
+        return None;
+    }
+    while i < bytes.len() && bytes[i].is_ascii_digit() {
+        i += 1;
+    }
+    if matches!(bytes.get(i), Some(b'f' | b'F')) {
+        i += 1;
+    } else if bytes
+        .get(i..i + 2)
+        .is_some_and(|s| s.eq_ignore_ascii_case(b"lf"))
+    {
+        i += 2;
+    }
+    Some(i)
+}
+
+/// Byte range of the `#version` line (without its line end), if the file has one.
+pub fn version_line(text: &str) -> Option<Range<usize>> {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let trimmed = line.trim_start_matches(['\u{feff}', ' ', '\t']);
+        if let Some(rest) = trimmed.strip_prefix('#') {
+            if rest.trim_start().starts_with("version") {
+                let end = offset + line.trim_end_matches(['\n', '\r']).len();
+                return Some(offset..end);
+            }
+        }
+        offset += line.len();
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn user(text: &str) -> SourceFile {
+        SourceFile::new("u.glsl", text)
+    }
+
+    #[test]
+    fn inserts_space_after_exponent_float_before_sign() {
+        let c = compose(&user("x = 5e-4+t; y = 1.5E3-z; w = a5e-4+1.0;"), None);
+        assert_eq!(c.text(), "x = 5e-4 +t; y = 1.5E3 -z; w = a5e-4+1.0;");
+        let plus = c.text().find("+t").unwrap();
+        assert_eq!(c.location(plus).offset, 8);
+        assert_eq!(c.location(plus).origin, Origin::User);
+    }
+
+    #[test]
+    fn leaves_comments_and_plain_numbers_alone() {
+        let src = "// 1e-4+x\nfloat a = 1.0-x; /* 2e3-1 */ float b = 0x1e-1;";
+        assert_eq!(compose(&user(src), None).text(), src);
+    }
+
+    #[test]
+    fn blanks_bom_keeping_offsets() {
+        let c = compose(&user("\u{feff}float x;"), None);
+        assert_eq!(c.text(), "   float x;");
+        assert_eq!(c.location(3).offset, 3);
+        assert_eq!(c.location(3).origin, Origin::User);
+    }
+
+    #[test]
+    fn common_tab_precedes_user_and_maps_back() {
+        let common = SourceFile::new("common.glsl", "struct S { float d; };");
+        let c = compose(&user("S f();"), Some(&common));
+        assert_eq!(c.text(), "struct S { float d; };\nS f();");
+        let at = c.text().find("f()").unwrap();
+        assert_eq!(
+            c.location(at),
+            Location {
+                origin: Origin::User,
+                offset: 2
+            }
+        );
+        assert_eq!(c.location(7).origin, Origin::Common);
+        assert_eq!(c.user_range(at..at + 3), Some(2..5));
+        assert_eq!(c.user_range(0..at), None);
+    }
+
+    #[test]
+    fn push_mapped_keeps_origins_through_a_second_layer() {
+        let c = compose(&user("a 5e-4+b"), None);
+        let mut b = TextBuilder::new();
+        b.push_generated("#version 450\n");
+        b.push_mapped(&c, 0..c.text().len());
+        let h = b.finish();
+        let at = h.text().find('b').unwrap();
+        assert_eq!(
+            h.location(at),
+            Location {
+                origin: Origin::User,
+                offset: 7
+            }
+        );
+        assert_eq!(h.location(0).origin, Origin::Generated);
+    }
+}
