@@ -4,8 +4,12 @@
 //! Data flows one way: [`source`] -> [`parse`] -> analysis -> (diagnostics | rewrite) ->
 //! harness -> naga -> wgpu.
 
+pub mod analysis;
+pub mod check;
 pub mod diagnostic;
+pub mod fix;
 pub mod parse;
 pub mod printer;
+pub mod rules;
 pub mod shadertoy;
 pub mod source;

@@ -1,12 +1,25 @@
-//! The `sdf-normals` command line.
+//! The `sdf-normals` command line: one module per subcommand, each turning its arguments into
+//! library calls and an exit code.
 
-use clap::{Parser, Subcommand};
+mod check;
+mod explain;
+mod fix;
+mod paths;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Exit code when nothing at or above the failure threshold was found.
+pub const EXIT_OK: i32 = 0;
+/// Exit code when findings (or pending fixes, for `fix --check`) were reported.
+pub const EXIT_FINDINGS: i32 = 1;
+/// Exit code for usage, I/O and parse errors.
+pub const EXIT_ERROR: i32 = 2;
 
 #[derive(Debug, Parser)]
 #[command(
     name = "sdf-normals",
     version,
-    about = "Lint, rewrite, compile, verify and measure SDF normal estimators in Shadertoy GLSL"
+    about = "Lint, rewrite, compile, verify and measure the normal estimators of Shadertoy raymarching shaders"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -14,10 +27,56 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Find normal functions and report mistakes in them.
+    Check(check::CheckArgs),
+    /// Rewrite unrolled tetrahedron normals into the anti-inlining loop form.
+    Fix(fix::FixArgs),
+    /// Print a rule's documentation.
+    Explain(explain::ExplainArgs),
+    /// List the rules.
+    Rules(explain::RulesArgs),
+}
+
+/// When to colour terminal output.
+#[derive(Debug, Clone, Copy, ValueEnum, Default)]
+pub enum ColorChoice {
+    #[default]
+    Auto,
+    Always,
+    Never,
+}
+
+impl ColorChoice {
+    pub fn for_stdout(self) -> termcolor::ColorChoice {
+        use std::io::IsTerminal;
+        match self {
+            ColorChoice::Always => termcolor::ColorChoice::Always,
+            ColorChoice::Never => termcolor::ColorChoice::Never,
+            ColorChoice::Auto
+                if std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none() =>
+            {
+                termcolor::ColorChoice::Auto
+            }
+            ColorChoice::Auto => termcolor::ColorChoice::Never,
+        }
+    }
+}
 
 /// Runs the command line and returns the process exit code.
 pub fn run() -> i32 {
-    let cli = Cli::parse();
-    match cli.command {}
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_ERROR } else { EXIT_OK };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match cli.command {
+        Command::Check(args) => check::run(args),
+        Command::Fix(args) => fix::run(args),
+        Command::Explain(args) => explain::run_explain(args),
+        Command::Rules(args) => explain::run_rules(args),
+    }
 }

@@ -221,10 +221,14 @@ fn split_define(line: &str, name: &str) -> (Option<Vec<String>>, String) {
     let after_kw = after_hash.trim_start_matches("define").trim_start();
     let rest = after_kw.strip_prefix(name).unwrap_or(after_kw);
     let join_lines = |s: &str| {
-        s.replace("\\\r\n", " ")
-            .replace("\\\n", " ")
-            .trim()
-            .to_string()
+        let joined = s.replace("\\\r\n", " ").replace("\\\n", " ");
+        // A trailing comment is not part of the replacement.
+        let code = match (joined.find("//"), joined.find("/*")) {
+            (Some(a), Some(b)) => &joined[..a.min(b)],
+            (Some(a), None) | (None, Some(a)) => &joined[..a],
+            (None, None) => &joined[..],
+        };
+        code.trim().to_string()
     };
     if let Some(args) = rest.strip_prefix('(') {
         if let Some(close) = args.find(')') {

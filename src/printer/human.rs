@@ -2,6 +2,8 @@
 //! line with the span underlined, then `help:` and `note:` lines.
 
 use codespan_reporting::diagnostic::{Diagnostic as Rendered, Label, Severity as RSeverity};
+use std::io::Write as _;
+
 use codespan_reporting::term::{self, Config};
 
 use crate::diagnostic::{Applicability, Diagnostic, Severity, SourceSet};
@@ -37,7 +39,7 @@ fn to_codespan(diag: &Diagnostic) -> Rendered<Origin> {
     let severity = match diag.severity {
         Severity::Error => RSeverity::Error,
         Severity::Warning => RSeverity::Warning,
-        Severity::Hint => RSeverity::Help,
+        Severity::Hint => RSeverity::Note,
     };
     let mut primary = Label::primary(diag.span.origin, diag.span.range.clone());
     if let Some(label) = &diag.label {

@@ -1,0 +1,1144 @@
+//! The symbolic interpreter: runs one function body over polynomials, unrolling constant loops,
+//! and records every call whose argument is one of the function's vector parameters plus an
+//! offset (a candidate SDF sample).
+
+use std::collections::HashMap;
+use std::ops::Range;
+
+use glsl_lang::ast::{self, ExprData as E};
+
+use super::builtins;
+use super::poly::{Atom, AtomId, Atoms, Poly};
+use super::program::{
+    constructor_shape, range_of, shadertoy_uniform_type, Function, GlobalKind, ParamMode, Program,
+};
+use super::value::{self, BinOp, Scalar, Ty, Value};
+
+/// Loops in normal functions run 3 to 7 times; a bound far beyond that is some other algorithm.
+const MAX_LOOP_ITERATIONS: usize = 64;
+/// Expression evaluations per function before the interpreter gives up.
+const FUEL: u64 = 200_000;
+
+/// One call that evaluates a function at a parameter plus an offset.
+#[derive(Debug, Clone)]
+pub struct Sample {
+    pub callee: String,
+    /// Index of the vector parameter the position is offset from.
+    pub position_param: usize,
+    /// Which argument holds the position.
+    pub arg_index: usize,
+    /// The offset from the parameter, per component.
+    pub offset: [Poly; 3],
+    pub call_range: Range<usize>,
+    pub arg_ranges: Vec<Range<usize>>,
+    /// How the distance was read from a non-float return (`x`, `w`, `d`).
+    pub accessor: Option<String>,
+    /// The expression that reads the distance (`map(p+e).x`, or the call itself).
+    pub read_range: Option<Range<usize>>,
+    /// Innermost recorded loop the call ran in.
+    pub loop_index: Option<usize>,
+}
+
+/// A loop the interpreter unrolled.
+#[derive(Debug, Clone)]
+pub struct LoopRecord {
+    pub range: Range<usize>,
+    pub var: Option<String>,
+    /// The loop variable's initial value expression (`ZERO` in `int i = ZERO`).
+    pub init_range: Option<Range<usize>>,
+    pub iterations: usize,
+}
+
+/// Why interpretation stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bail {
+    pub reason: String,
+    pub range: Range<usize>,
+}
+
+/// Everything one run of a function produced.
+#[derive(Debug, Clone)]
+pub struct Interpretation {
+    pub atoms: Atoms,
+    pub samples: Vec<Sample>,
+    pub loops: Vec<LoopRecord>,
+    /// The returned value, when the function returned normally.
+    pub result: Option<Value>,
+    pub bail: Option<Bail>,
+    pub writes_globals: bool,
+    /// Names of the vector parameters, by parameter index.
+    pub params: Vec<String>,
+}
+
+enum Flow {
+    Next,
+    Break,
+    Continue,
+    Return(Option<Value>),
+}
+
+struct Interp<'p, 'a> {
+    prog: &'p Program<'a>,
+    atoms: Atoms,
+    scopes: Vec<HashMap<String, Value>>,
+    globals_written: HashMap<String, Value>,
+    const_cache: HashMap<String, Value>,
+    samples: Vec<Sample>,
+    loops: Vec<LoopRecord>,
+    loop_stack: Vec<usize>,
+    fuel: u64,
+    writes_globals: bool,
+    vec3_params: Vec<usize>,
+    evaluating_globals: Vec<String>,
+}
+
+/// Interprets `f`'s body with its parameters as atoms.
+pub fn interpret(prog: &Program<'_>, f: &Function<'_>) -> Interpretation {
+    let mut it = Interp {
+        prog,
+        atoms: Atoms::default(),
+        scopes: vec![HashMap::new()],
+        globals_written: HashMap::new(),
+        const_cache: HashMap::new(),
+        samples: Vec::new(),
+        loops: Vec::new(),
+        loop_stack: Vec::new(),
+        fuel: FUEL,
+        writes_globals: false,
+        vec3_params: Vec::new(),
+        evaluating_globals: Vec::new(),
+    };
+    let mut params = Vec::new();
+    for (i, p) in f.params.iter().enumerate() {
+        params.push(p.name.clone());
+        let v = match (p.mode, &p.ty) {
+            (ParamMode::Out, ty) => Value::zero(ty),
+            (_, ty) if ty.is_vec3() => {
+                it.vec3_params.push(i);
+                let comps = (0..3)
+                    .map(|c| {
+                        Poly::atom(it.atoms.intern(Atom::Position {
+                            param: i,
+                            comp: c as u8,
+                        }))
+                    })
+                    .collect();
+                Value::num(Scalar::Float, comps)
+            }
+            (_, ty) => it.symbol_value(&p.name, ty, false),
+        };
+        it.scopes[0].insert(p.name.clone(), v);
+    }
+    let mut result = None;
+    let mut bail = None;
+    if let Some(def) = f.def {
+        match it.compound(&def.statement) {
+            Ok(Flow::Return(v)) => result = v,
+            Ok(_) => {}
+            Err(b) => bail = Some(b),
+        }
+    }
+    Interpretation {
+        atoms: it.atoms,
+        samples: it.samples,
+        loops: it.loops,
+        result,
+        bail,
+        writes_globals: it.writes_globals,
+        params,
+    }
+}
+
+fn bail<T>(reason: impl Into<String>, range: Range<usize>) -> Result<T, Bail> {
+    Err(Bail {
+        reason: reason.into(),
+        range,
+    })
+}
+
+impl Interp<'_, '_> {
+    /// A value made of fresh atoms: a parameter (`t`, `v.x`) or a global (`iTime`).
+    fn symbol_value(&mut self, name: &str, ty: &Ty, global: bool) -> Value {
+        let make = |n: String| {
+            if global {
+                Atom::Global(n)
+            } else {
+                Atom::Param(n)
+            }
+        };
+        match ty.components() {
+            Some((scalar, 1)) => Value::num(
+                scalar,
+                vec![Poly::atom(self.atoms.intern(make(name.to_string())))],
+            ),
+            Some((scalar, n)) => {
+                let comps = (0..n)
+                    .map(|c| {
+                        Poly::atom(
+                            self.atoms
+                                .intern(make(format!("{name}.{}", ["x", "y", "z", "w"][c]))),
+                        )
+                    })
+                    .collect();
+                Value::num(scalar, comps)
+            }
+            None => Value::Opaque(ty.clone()),
+        }
+    }
+
+    /// An opaque value standing for `e`, remembering whether it depends on the position or on
+    /// samples.
+    fn opaque(&mut self, e: &ast::Expr, ty: Ty, deps: &[&Value]) -> Value {
+        let (mut uses_position, mut uses_samples) = (false, false);
+        for d in deps {
+            self.dependencies(d, &mut uses_position, &mut uses_samples);
+        }
+        let text: String = self
+            .prog
+            .text(range_of(e))
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ");
+        let text: String = if text.len() > 60 {
+            format!(
+                "{}…",
+                &text[..text.char_indices().nth(57).map_or(text.len(), |c| c.0)]
+            )
+        } else {
+            text
+        };
+        match ty.components() {
+            Some((scalar, n)) => {
+                let comps = (0..n)
+                    .map(|c| {
+                        let t = if n == 1 {
+                            text.clone()
+                        } else {
+                            format!("{text}.{}", ["x", "y", "z", "w"][c])
+                        };
+                        Poly::atom(self.atoms.intern(Atom::Opaque {
+                            text: t,
+                            uses_position,
+                            uses_samples,
+                        }))
+                    })
+                    .collect();
+                Value::num(scalar, comps)
+            }
+            None => Value::Opaque(ty),
+        }
+    }
+
+    fn dependencies(&self, v: &Value, pos: &mut bool, samples: &mut bool) {
+        match v {
+            Value::Num { comps, .. } => {
+                for p in comps {
+                    for a in p.atoms() {
+                        *pos |= self.atoms.uses_position(a);
+                        *samples |= self.atoms.uses_samples(a);
+                    }
+                }
+            }
+            Value::Sdf { .. } => *samples = true,
+            Value::Array(items) => {
+                for i in items {
+                    self.dependencies(i, pos, samples);
+                }
+            }
+            Value::Opaque(_) => {}
+        }
+    }
+
+    fn tick(&mut self, range: &Range<usize>) -> Result<(), Bail> {
+        if self.fuel == 0 {
+            return bail("function too large to follow", range.clone());
+        }
+        self.fuel -= 1;
+        Ok(())
+    }
+
+    // ---- statements ----
+
+    fn compound(&mut self, c: &ast::CompoundStatement) -> Result<Flow, Bail> {
+        self.scopes.push(HashMap::new());
+        let mut flow = Flow::Next;
+        for s in &c.statement_list {
+            flow = self.statement(s)?;
+            if !matches!(flow, Flow::Next) {
+                break;
+            }
+        }
+        self.scopes.pop();
+        Ok(flow)
+    }
+
+    fn statement(&mut self, s: &ast::Statement) -> Result<Flow, Bail> {
+        use ast::StatementData as S;
+        match &s.content {
+            S::Declaration(d) => {
+                self.declaration(d)?;
+                Ok(Flow::Next)
+            }
+            S::Expression(e) => {
+                if let Some(e) = &e.0 {
+                    self.expr(e)?;
+                }
+                Ok(Flow::Next)
+            }
+            S::Compound(c) => self.compound(c),
+            S::Selection(sel) => self.selection(sel),
+            S::Iteration(it) => self.iteration(it, range_of(s)),
+            S::Jump(j) => match &j.content {
+                ast::JumpStatementData::Return(e) => {
+                    let v = match e {
+                        Some(e) => Some(self.expr(e)?),
+                        None => None,
+                    };
+                    Ok(Flow::Return(v))
+                }
+                ast::JumpStatementData::Break => Ok(Flow::Break),
+                ast::JumpStatementData::Continue => Ok(Flow::Continue),
+                ast::JumpStatementData::Discard => bail("`discard` in the function", range_of(s)),
+            },
+            S::Switch(_) | S::CaseLabel(_) => bail("`switch` is not followed", range_of(s)),
+        }
+    }
+
+    fn declaration(&mut self, d: &ast::Declaration) -> Result<(), Bail> {
+        let ast::DeclarationData::InitDeclaratorList(list) = &d.content else {
+            return Ok(());
+        };
+        let base = self.prog.local_ty(&list.head.ty.ty);
+        if let Some(name) = &list.head.name {
+            let ty = match &list.head.array_specifier {
+                Some(_) => Ty::Array(Box::new(base.clone()), None),
+                None => base.clone(),
+            };
+            self.declare(name.0.as_str(), &ty, list.head.initializer.as_ref())?;
+        }
+        for t in &list.tail {
+            let ty = match &t.ident.array_spec {
+                Some(_) => Ty::Array(Box::new(base.clone()), None),
+                None => base.clone(),
+            };
+            self.declare(t.ident.ident.0.as_str(), &ty, t.initializer.as_ref())?;
+        }
+        Ok(())
+    }
+
+    fn declare(
+        &mut self,
+        name: &str,
+        ty: &Ty,
+        init: Option<&ast::Initializer>,
+    ) -> Result<(), Bail> {
+        let v = match init.map(|i| &i.content) {
+            Some(ast::InitializerData::Simple(e)) => {
+                let v = self.expr(e)?;
+                coerce(v, ty)
+            }
+            Some(ast::InitializerData::List(_)) => Value::Opaque(ty.clone()),
+            None => Value::zero(ty),
+        };
+        self.scopes
+            .last_mut()
+            .expect("scope")
+            .insert(name.to_string(), v);
+        Ok(())
+    }
+
+    fn selection(&mut self, sel: &ast::SelectionStatement) -> Result<Flow, Bail> {
+        let cond = self.expr(&sel.cond)?;
+        let (then, otherwise) = match &sel.rest.content {
+            ast::SelectionRestStatementData::Statement(a) => (a.as_ref(), None),
+            ast::SelectionRestStatementData::Else(a, b) => (a.as_ref(), Some(b.as_ref())),
+        };
+        if let Some(c) = cond.as_const_bool() {
+            return match (c, otherwise) {
+                (true, _) => self.statement(then),
+                (false, Some(b)) => self.statement(b),
+                (false, None) => Ok(Flow::Next),
+            };
+        }
+        // A runtime condition: run both branches and forget what they disagree on.
+        let saved = (self.scopes.clone(), self.globals_written.clone());
+        let flow_a = self.statement(then)?;
+        let after_a = (
+            std::mem::replace(&mut self.scopes, saved.0.clone()),
+            std::mem::replace(&mut self.globals_written, saved.1),
+        );
+        let flow_b = match otherwise {
+            Some(b) => self.statement(b)?,
+            None => Flow::Next,
+        };
+        if !matches!((&flow_a, &flow_b), (Flow::Next, Flow::Next)) {
+            return bail(
+                "control flow depends on a runtime value",
+                range_of(&sel.cond),
+            );
+        }
+        for (scope_a, scope_b) in after_a.0.iter().zip(self.scopes.iter_mut()) {
+            for (name, vb) in scope_b.iter_mut() {
+                if scope_a.get(name) != Some(vb) {
+                    let ty = vb.ty();
+                    *vb = merge_unknown(&mut self.atoms, name, ty);
+                }
+            }
+        }
+        for (name, va) in after_a.1 {
+            let differs = self.globals_written.get(&name) != Some(&va);
+            if differs {
+                let ty = va.ty();
+                self.globals_written
+                    .insert(name.clone(), merge_unknown(&mut self.atoms, &name, ty));
+            }
+        }
+        Ok(Flow::Next)
+    }
+
+    fn iteration(
+        &mut self,
+        it: &ast::IterationStatement,
+        range: Range<usize>,
+    ) -> Result<Flow, Bail> {
+        self.scopes.push(HashMap::new());
+        let (cond, post, body, var, init_range) = match &it.content {
+            ast::IterationStatementData::For(init, rest, body) => {
+                let (mut var, mut init_range) = (None, None);
+                match &init.content {
+                    ast::ForInitStatementData::Declaration(d) => {
+                        if let ast::DeclarationData::InitDeclaratorList(list) = &d.content {
+                            var = list.head.name.as_ref().map(|n| n.0.to_string());
+                            if let Some(ast::InitializerData::Simple(e)) =
+                                list.head.initializer.as_ref().map(|i| &i.content)
+                            {
+                                init_range = Some(range_of(e));
+                            }
+                        }
+                        self.declaration(d)?;
+                    }
+                    ast::ForInitStatementData::Expression(Some(e)) => {
+                        if let E::Assignment(lhs, _, rhs) = &e.content {
+                            var = super::program::base_variable(lhs).map(str::to_string);
+                            init_range = Some(range_of(rhs));
+                        }
+                        self.expr(e)?;
+                    }
+                    ast::ForInitStatementData::Expression(None) => {}
+                }
+                let cond = match rest.condition.as_ref().map(|c| &c.content) {
+                    Some(ast::ConditionData::Expr(e)) => Some(e),
+                    Some(ast::ConditionData::Assignment(..)) => {
+                        self.scopes.pop();
+                        return bail("declaration in a `for` condition", range);
+                    }
+                    None => None,
+                };
+                (
+                    cond,
+                    rest.post_expr.as_deref(),
+                    body.as_ref(),
+                    var,
+                    init_range,
+                )
+            }
+            ast::IterationStatementData::While(c, body) => {
+                let ast::ConditionData::Expr(e) = &c.content else {
+                    self.scopes.pop();
+                    return bail("declaration in a `while` condition", range);
+                };
+                (Some(e), None, body.as_ref(), None, None)
+            }
+            ast::IterationStatementData::DoWhile(body, e) => {
+                (Some(e.as_ref()), None, body.as_ref(), None, None)
+            }
+        };
+        let do_while = matches!(it.content, ast::IterationStatementData::DoWhile(..));
+        let index = self.loops.len();
+        self.loops.push(LoopRecord {
+            range: range.clone(),
+            var,
+            init_range,
+            iterations: 0,
+        });
+        self.loop_stack.push(index);
+        let mut flow = Flow::Next;
+        let mut n = 0;
+        loop {
+            if !(do_while && n == 0) {
+                if let Some(c) = cond {
+                    let v = self.expr(c)?;
+                    match v.as_const_bool() {
+                        Some(true) => {}
+                        Some(false) => break,
+                        None => {
+                            self.loop_stack.pop();
+                            self.scopes.pop();
+                            return bail("loop condition depends on a runtime value", range_of(c));
+                        }
+                    }
+                }
+            }
+            n += 1;
+            if n > MAX_LOOP_ITERATIONS {
+                self.loop_stack.pop();
+                self.scopes.pop();
+                return bail(
+                    format!("loop runs more than {MAX_LOOP_ITERATIONS} times"),
+                    range,
+                );
+            }
+            match self.statement(body)? {
+                Flow::Break => break,
+                Flow::Return(v) => {
+                    flow = Flow::Return(v);
+                    break;
+                }
+                Flow::Next | Flow::Continue => {}
+            }
+            if let Some(p) = post {
+                self.expr(p)?;
+            }
+        }
+        self.loops[index].iterations = n;
+        self.loop_stack.pop();
+        self.scopes.pop();
+        Ok(flow)
+    }
+
+    // ---- expressions ----
+
+    fn expr(&mut self, e: &ast::Expr) -> Result<Value, Bail> {
+        let range = range_of(e);
+        self.tick(&range)?;
+        Ok(match &e.content {
+            E::Variable(id) => self.variable(id.0.as_str(), e)?,
+            E::IntConst(i) => Value::int(*i as i64),
+            E::UIntConst(u) => Value::num(Scalar::UInt, vec![Poly::constant(*u as f64)]),
+            E::BoolConst(b) => Value::boolean(*b),
+            E::FloatConst(f) => Value::float(*f as f64),
+            E::DoubleConst(f) => Value::float(*f),
+            E::Unary(op, x) => {
+                use ast::UnaryOpData as U;
+                match &op.content {
+                    U::Add => self.expr(x)?,
+                    U::Minus => {
+                        let v = self.expr(x)?;
+                        match value::negate(&v) {
+                            Some(r) => r,
+                            None => self.opaque(e, v.ty(), &[&v]),
+                        }
+                    }
+                    U::Not => {
+                        let v = self.expr(x)?;
+                        match v.as_const_bool() {
+                            Some(b) => Value::boolean(!b),
+                            None => self.opaque(e, Ty::Scalar(Scalar::Bool), &[&v]),
+                        }
+                    }
+                    U::Complement => {
+                        let v = self.expr(x)?;
+                        match v.as_const_scalar() {
+                            Some(c) => Value::int(!(c as i64)),
+                            None => self.opaque(e, v.ty(), &[&v]),
+                        }
+                    }
+                    U::Inc | U::Dec => {
+                        let old = self.expr(x)?;
+                        let op = if matches!(op.content, U::Inc) {
+                            BinOp::Add
+                        } else {
+                            BinOp::Sub
+                        };
+                        let new = match value::binary(op, &old, &Value::int(1)) {
+                            Some(v) => v.convert(scalar_of(&old)),
+                            None => self.opaque(e, old.ty(), &[&old]),
+                        };
+                        self.assign(x, new.clone())?;
+                        new
+                    }
+                }
+            }
+            E::PostInc(x) | E::PostDec(x) => {
+                let old = self.expr(x)?;
+                let op = if matches!(e.content, E::PostInc(_)) {
+                    BinOp::Add
+                } else {
+                    BinOp::Sub
+                };
+                let new = match value::binary(op, &old, &Value::int(1)) {
+                    Some(v) => v.convert(scalar_of(&old)),
+                    None => self.opaque(e, old.ty(), &[&old]),
+                };
+                self.assign(x, new)?;
+                old
+            }
+            E::Binary(op, a, b) => {
+                let (va, vb) = (self.expr(a)?, self.expr(b)?);
+                let op = bin_op(&op.content);
+                match value::binary(op, &va, &vb) {
+                    Some(v) => v,
+                    None => {
+                        let ty = match op {
+                            BinOp::Lt
+                            | BinOp::Gt
+                            | BinOp::Le
+                            | BinOp::Ge
+                            | BinOp::Eq
+                            | BinOp::Ne
+                            | BinOp::And
+                            | BinOp::Or
+                            | BinOp::Xor => Ty::Scalar(Scalar::Bool),
+                            _ => binary_type(&va.ty(), &vb.ty()),
+                        };
+                        self.opaque(e, ty, &[&va, &vb])
+                    }
+                }
+            }
+            E::Ternary(c, a, b) => {
+                let vc = self.expr(c)?;
+                match vc.as_const_bool() {
+                    Some(true) => self.expr(a)?,
+                    Some(false) => self.expr(b)?,
+                    None => {
+                        let (va, vb) = (self.expr(a)?, self.expr(b)?);
+                        if va == vb {
+                            va
+                        } else {
+                            self.opaque(e, va.ty(), &[&vc, &va, &vb])
+                        }
+                    }
+                }
+            }
+            E::Assignment(lhs, op, rhs) => {
+                let v = self.expr(rhs)?;
+                let new = match compound_op(&op.content) {
+                    None => v,
+                    Some(bop) => {
+                        let old = self.expr(lhs)?;
+                        match value::binary(bop, &old, &v) {
+                            Some(r) => coerce(r, &old.ty()),
+                            None => self.opaque(e, old.ty(), &[&old, &v]),
+                        }
+                    }
+                };
+                self.assign(lhs, new.clone())?;
+                new
+            }
+            E::Bracket(base, idx) => {
+                let (vb, vi) = (self.expr(base)?, self.expr(idx)?);
+                let i = vi.as_const_scalar().map(|c| c as i64);
+                match (&vb, i) {
+                    (Value::Array(items), Some(i)) if i >= 0 && (i as usize) < items.len() => {
+                        items[i as usize].clone()
+                    }
+                    (
+                        Value::Num {
+                            scalar,
+                            comps,
+                            normalized: 0,
+                        },
+                        Some(i),
+                    ) if i >= 0 && (i as usize) < comps.len() => {
+                        Value::num(*scalar, vec![comps[i as usize].clone()])
+                    }
+                    _ => {
+                        let ty = match vb.ty() {
+                            Ty::Array(elem, _) => *elem,
+                            Ty::Vector(s, _) => Ty::Scalar(s),
+                            Ty::Matrix(_, rows) => Ty::Vector(Scalar::Float, rows),
+                            other => other,
+                        };
+                        self.opaque(e, ty, &[&vb, &vi])
+                    }
+                }
+            }
+            E::FunCall(id, args) => self.call(e, id, args)?,
+            E::Dot(base, field) => {
+                let vb = self.expr(base)?;
+                self.dot(e, vb, field.0.as_str())?
+            }
+            E::Comma(a, b) => {
+                self.expr(a)?;
+                self.expr(b)?
+            }
+        })
+    }
+
+    fn variable(&mut self, name: &str, e: &ast::Expr) -> Result<Value, Bail> {
+        for scope in self.scopes.iter().rev() {
+            if let Some(v) = scope.get(name) {
+                return Ok(v.clone());
+            }
+        }
+        if let Some(v) = self.globals_written.get(name) {
+            return Ok(v.clone());
+        }
+        if let Some(v) = self.const_cache.get(name) {
+            return Ok(v.clone());
+        }
+        if let Some(g) = self.prog.globals.get(name) {
+            let folds = match g.kind {
+                GlobalKind::Const => true,
+                GlobalKind::Variable => !self.prog.assigned_globals.contains(name),
+                GlobalKind::Uniform => false,
+            };
+            if let (true, Some(init)) = (folds, g.init) {
+                if !self.evaluating_globals.iter().any(|n| n == name) {
+                    // Global initialisers only see other globals.
+                    self.evaluating_globals.push(name.to_string());
+                    let saved = std::mem::replace(&mut self.scopes, vec![HashMap::new()]);
+                    let v = self.expr(init);
+                    self.scopes = saved;
+                    self.evaluating_globals.pop();
+                    let v = coerce(v?, &g.ty);
+                    self.const_cache.insert(name.to_string(), v.clone());
+                    return Ok(v);
+                }
+            }
+            let ty = g.ty.clone();
+            let v = self.symbol_value(name, &ty, true);
+            self.const_cache.insert(name.to_string(), v.clone());
+            return Ok(v);
+        }
+        if let Some(ty) = shadertoy_uniform_type(name) {
+            let v = match &ty {
+                Ty::Array(elem, Some(n)) => {
+                    let elem = (**elem).clone();
+                    Value::Array(
+                        (0..*n)
+                            .map(|i| self.symbol_value(&format!("{name}[{i}]"), &elem, true))
+                            .collect(),
+                    )
+                }
+                _ => self.symbol_value(name, &ty, true),
+            };
+            return Ok(v);
+        }
+        Ok(self.opaque(e, Ty::Other(format!("unknown `{name}`")), &[]))
+    }
+
+    fn dot(&mut self, e: &ast::Expr, base: Value, field: &str) -> Result<Value, Bail> {
+        Ok(match &base {
+            Value::Sdf { sample, ty } => {
+                let sample = *sample;
+                let field_ty = match ty {
+                    Ty::Struct(s) => self
+                        .prog
+                        .structs
+                        .get(s)
+                        .and_then(|fields| fields.iter().find(|(n, _)| n == field))
+                        .map(|(_, t)| t.clone()),
+                    Ty::Vector(s, n) => value::swizzle_indices(field, *n as usize)
+                        .map(|ix| Ty::numeric(*s, ix.len())),
+                    _ => None,
+                };
+                let rec = &mut self.samples[sample];
+                let first_read = rec.accessor.is_none();
+                let same = rec.accessor.as_deref() == Some(field);
+                if field_ty == Some(Ty::Scalar(Scalar::Float)) && (first_read || same) {
+                    rec.accessor = Some(field.to_string());
+                    rec.read_range = Some(range_of(e));
+                    Value::num(
+                        Scalar::Float,
+                        vec![Poly::atom(self.atoms.intern(Atom::Sample(sample)))],
+                    )
+                } else {
+                    let ty = field_ty.unwrap_or(Ty::Other("field".into()));
+                    self.opaque(e, ty, &[&base])
+                }
+            }
+            Value::Num {
+                scalar,
+                comps,
+                normalized,
+            } => match value::swizzle_indices(field, comps.len()) {
+                Some(ix) => {
+                    let identity = *normalized > 0
+                        && ix.len() == comps.len()
+                        && ix.iter().enumerate().all(|(i, &j)| i == j);
+                    if *normalized > 0 && !identity {
+                        self.opaque(e, Ty::numeric(*scalar, ix.len()), &[&base])
+                    } else {
+                        Value::Num {
+                            scalar: *scalar,
+                            comps: ix.iter().map(|&i| comps[i].clone()).collect(),
+                            normalized: *normalized,
+                        }
+                    }
+                }
+                None => self.opaque(e, Ty::Other(format!(".{field}")), &[&base]),
+            },
+            Value::Opaque(Ty::Struct(s)) => {
+                let ty = self
+                    .prog
+                    .structs
+                    .get(s)
+                    .and_then(|fields| fields.iter().find(|(n, _)| n == field))
+                    .map(|(_, t)| t.clone())
+                    .unwrap_or(Ty::Other(field.to_string()));
+                self.opaque(e, ty, &[])
+            }
+            _ => self.opaque(e, Ty::Other(field.to_string()), &[&base]),
+        })
+    }
+
+    fn call(
+        &mut self,
+        e: &ast::Expr,
+        id: &ast::FunIdentifier,
+        args: &[ast::Expr],
+    ) -> Result<Value, Bail> {
+        let mut vals = Vec::with_capacity(args.len());
+        for a in args {
+            vals.push(self.expr(a)?);
+        }
+        let name = match &id.content {
+            ast::FunIdentifierData::TypeSpecifier(spec) => {
+                if spec.array_specifier.is_some() {
+                    return Ok(Value::Array(vals));
+                }
+                if let Some((scalar, n)) = constructor_shape(&spec.ty.content) {
+                    return Ok(match value::construct(scalar, n, &vals) {
+                        Some(v) => v,
+                        None => {
+                            let refs: Vec<&Value> = vals.iter().collect();
+                            self.opaque(e, Ty::numeric(scalar, n), &refs)
+                        }
+                    });
+                }
+                let ty = self.prog.local_ty(spec);
+                return Ok(Value::Opaque(ty));
+            }
+            ast::FunIdentifierData::Expr(x) => match &x.content {
+                E::Variable(v) => v.0.to_string(),
+                // `arr.length()` and other method-style calls.
+                _ => return Ok(self.opaque(e, Ty::Scalar(Scalar::Int), &[])),
+            },
+        };
+        if self.prog.structs.contains_key(&name) {
+            return Ok(Value::Opaque(Ty::Struct(name)));
+        }
+        if self.prog.is_user_function(&name) {
+            return self.user_call(e, &name, args, vals);
+        }
+        if let Some(v) = builtins::call(&name, &vals, &self.atoms) {
+            return Ok(v);
+        }
+        let tys: Vec<Ty> = vals.iter().map(Value::ty).collect();
+        let ty = builtins::result_type(&name, &tys);
+        let refs: Vec<&Value> = vals.iter().collect();
+        Ok(self.opaque(e, ty, &refs))
+    }
+
+    fn user_call(
+        &mut self,
+        e: &ast::Expr,
+        name: &str,
+        args: &[ast::Expr],
+        vals: Vec<Value>,
+    ) -> Result<Value, Bail> {
+        let f = self.prog.function(name, args.len());
+        let ret = f
+            .map(|f| f.ret.clone())
+            .unwrap_or(Ty::Other(name.to_string()));
+        // Out arguments become unknown after the call.
+        if let Some(f) = f {
+            for (p, a) in f.params.iter().zip(args) {
+                if p.mode != ParamMode::In {
+                    let v = self.opaque(a, p.ty.clone(), &[]);
+                    self.assign(a, v)?;
+                }
+            }
+        }
+        let sample = vals
+            .iter()
+            .enumerate()
+            .find_map(|(j, v)| self.position_offset(v).map(|(param, off)| (j, param, off)));
+        if let Some((arg_index, position_param, offset)) = sample {
+            let index = self.samples.len();
+            self.samples.push(Sample {
+                callee: name.to_string(),
+                position_param,
+                arg_index,
+                offset,
+                call_range: range_of(e),
+                arg_ranges: args.iter().map(range_of).collect(),
+                accessor: None,
+                read_range: None,
+                loop_index: self.loop_stack.last().copied(),
+            });
+            return Ok(match &ret {
+                Ty::Scalar(Scalar::Float) => {
+                    self.samples[index].read_range = Some(range_of(e));
+                    Value::num(
+                        Scalar::Float,
+                        vec![Poly::atom(self.atoms.intern(Atom::Sample(index)))],
+                    )
+                }
+                Ty::Vector(..) | Ty::Struct(_) => Value::Sdf {
+                    sample: index,
+                    ty: ret,
+                },
+                other => Value::Opaque(other.clone()),
+            });
+        }
+        let refs: Vec<&Value> = vals.iter().collect();
+        Ok(self.opaque(e, ret, &refs))
+    }
+
+    /// When `v` is a vector parameter plus an offset that depends on neither the position nor
+    /// a sample, which parameter and the offset.
+    fn position_offset(&self, v: &Value) -> Option<(usize, [Poly; 3])> {
+        let Value::Num {
+            scalar: Scalar::Float,
+            comps,
+            normalized: 0,
+        } = v
+        else {
+            return None;
+        };
+        if comps.len() != 3 {
+            return None;
+        }
+        'params: for &param in &self.vec3_params {
+            let mut off: [Poly; 3] = Default::default();
+            for (c, comp) in comps.iter().enumerate() {
+                let pos = Poly::atom(self.atoms_lookup(param, c)?);
+                let d = comp.sub(&pos)?;
+                if d.any_atom(|a| self.atoms.uses_position(a) || self.atoms.uses_samples(a)) {
+                    continue 'params;
+                }
+                off[c] = d;
+            }
+            return Some((param, off));
+        }
+        None
+    }
+
+    fn atoms_lookup(&self, param: usize, comp: usize) -> Option<AtomId> {
+        self.atoms.find(&Atom::Position {
+            param,
+            comp: comp as u8,
+        })
+    }
+
+    fn assign(&mut self, lhs: &ast::Expr, v: Value) -> Result<(), Bail> {
+        let mut path = Vec::new();
+        let mut cur = lhs;
+        loop {
+            match &cur.content {
+                E::Variable(id) => {
+                    let name = id.0.to_string();
+                    return self.assign_path(&name, &path, v);
+                }
+                E::Dot(base, field) => {
+                    path.push(PathStep::Field(field.0.to_string()));
+                    cur = base;
+                }
+                E::Bracket(base, idx) => {
+                    let i = self.expr(idx)?.as_const_scalar().map(|c| c as i64);
+                    path.push(PathStep::Index(i));
+                    cur = base;
+                }
+                _ => return Ok(()),
+            }
+        }
+    }
+
+    fn assign_path(&mut self, name: &str, path: &[PathStep], v: Value) -> Result<(), Bail> {
+        let slot = self.scopes.iter_mut().rev().find_map(|s| s.get_mut(name));
+        let slot = match slot {
+            Some(s) => s,
+            None => {
+                self.writes_globals = true;
+                if !self.globals_written.contains_key(name) {
+                    let current = match self.prog.globals.get(name) {
+                        Some(g) => {
+                            let ty = g.ty.clone();
+                            self.symbol_value(name, &ty, true)
+                        }
+                        None => Value::Opaque(Ty::Other(name.to_string())),
+                    };
+                    self.globals_written.insert(name.to_string(), current);
+                }
+                self.globals_written.get_mut(name).expect("inserted")
+            }
+        };
+        let mut steps: Vec<&PathStep> = path.iter().rev().collect();
+        if !write_path(slot, &mut steps, v) {
+            let ty = slot.ty();
+            *slot = Value::Opaque(ty);
+        }
+        Ok(())
+    }
+}
+
+enum PathStep {
+    Field(String),
+    Index(Option<i64>),
+}
+
+/// Writes `v` at `steps` inside `slot`; `false` when the path is not modelled.
+fn write_path(slot: &mut Value, steps: &mut Vec<&PathStep>, v: Value) -> bool {
+    let Some(step) = steps.first() else {
+        let ty = slot.ty();
+        *slot = coerce(v, &ty);
+        return true;
+    };
+    let step = *step;
+    steps.remove(0);
+    match (slot, step) {
+        (Value::Array(items), PathStep::Index(Some(i)))
+            if *i >= 0 && (*i as usize) < items.len() =>
+        {
+            write_path(&mut items[*i as usize], steps, v)
+        }
+        (
+            Value::Num {
+                comps,
+                normalized,
+                scalar,
+            },
+            PathStep::Index(Some(i)),
+        ) if steps.is_empty() && (*i as usize) < comps.len() => {
+            let Value::Num { comps: src, .. } = v.convert(*scalar) else {
+                return false;
+            };
+            if src.len() != 1 {
+                return false;
+            }
+            comps[*i as usize] = src[0].clone();
+            *normalized = 0;
+            true
+        }
+        (
+            Value::Num {
+                comps,
+                normalized,
+                scalar,
+            },
+            PathStep::Field(f),
+        ) if steps.is_empty() => {
+            let Some(ix) = value::swizzle_indices(f, comps.len()) else {
+                return false;
+            };
+            let Value::Num {
+                comps: src,
+                normalized: 0,
+                ..
+            } = v.convert(*scalar)
+            else {
+                return false;
+            };
+            for (k, &i) in ix.iter().enumerate() {
+                let s = if src.len() == 1 {
+                    &src[0]
+                } else if k < src.len() {
+                    &src[k]
+                } else {
+                    return false;
+                };
+                comps[i] = s.clone();
+            }
+            *normalized = 0;
+            true
+        }
+        _ => false,
+    }
+}
+
+fn merge_unknown(atoms: &mut Atoms, name: &str, ty: Ty) -> Value {
+    match ty.components() {
+        Some((scalar, n)) => Value::num(
+            scalar,
+            (0..n)
+                .map(|c| {
+                    Poly::atom(atoms.intern(Atom::Opaque {
+                        text: format!("{name}#{c}"),
+                        uses_position: true,
+                        uses_samples: true,
+                    }))
+                })
+                .collect(),
+        ),
+        None => Value::Opaque(ty),
+    }
+}
+
+fn coerce(v: Value, ty: &Ty) -> Value {
+    match (ty.components(), &v) {
+        (Some((scalar, n)), Value::Num { comps, .. }) if comps.len() == n => v.convert(scalar),
+        _ => v,
+    }
+}
+
+fn scalar_of(v: &Value) -> Scalar {
+    match v {
+        Value::Num { scalar, .. } => *scalar,
+        _ => Scalar::Float,
+    }
+}
+
+fn binary_type(a: &Ty, b: &Ty) -> Ty {
+    match (a.components(), b.components()) {
+        (Some((sa, na)), Some((sb, nb))) => {
+            let s = if sa == Scalar::Float || sb == Scalar::Float {
+                Scalar::Float
+            } else {
+                sa
+            };
+            Ty::numeric(s, na.max(nb))
+        }
+        _ => match (a, b) {
+            (Ty::Matrix(..), t @ Ty::Vector(..)) | (t @ Ty::Vector(..), Ty::Matrix(..)) => {
+                t.clone()
+            }
+            (m @ Ty::Matrix(..), _) => m.clone(),
+            _ => a.clone(),
+        },
+    }
+}
+
+fn bin_op(op: &ast::BinaryOpData) -> BinOp {
+    use ast::BinaryOpData as B;
+    match op {
+        B::Or => BinOp::Or,
+        B::Xor => BinOp::Xor,
+        B::And => BinOp::And,
+        B::BitOr => BinOp::BitOr,
+        B::BitXor => BinOp::BitXor,
+        B::BitAnd => BinOp::BitAnd,
+        B::Equal => BinOp::Eq,
+        B::NonEqual => BinOp::Ne,
+        B::Lt => BinOp::Lt,
+        B::Gt => BinOp::Gt,
+        B::Lte => BinOp::Le,
+        B::Gte => BinOp::Ge,
+        B::LShift => BinOp::Shl,
+        B::RShift => BinOp::Shr,
+        B::Add => BinOp::Add,
+        B::Sub => BinOp::Sub,
+        B::Mult => BinOp::Mul,
+        B::Div => BinOp::Div,
+        B::Mod => BinOp::Mod,
+    }
+}
+
+/// The arithmetic of a compound assignment (`+=` is `Add`); `None` for plain `=`.
+fn compound_op(op: &ast::AssignmentOpData) -> Option<BinOp> {
+    use ast::AssignmentOpData as A;
+    Some(match op {
+        A::Equal => return None,
+        A::Mult => BinOp::Mul,
+        A::Div => BinOp::Div,
+        A::Mod => BinOp::Mod,
+        A::Add => BinOp::Add,
+        A::Sub => BinOp::Sub,
+        A::LShift => BinOp::Shl,
+        A::RShift => BinOp::Shr,
+        A::And => BinOp::BitAnd,
+        A::Xor => BinOp::BitXor,
+        A::Or => BinOp::BitOr,
+    })
+}

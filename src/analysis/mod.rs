@@ -1,0 +1,184 @@
+//! Finds the normal functions of a pass by what they compute, not by their names.
+//!
+//! A normal function returns a `vec3` and evaluates one function (the SDF) at three or more
+//! points offset from one of its vector parameters by an epsilon. Each candidate is run through
+//! a symbolic interpreter ([`eval`]); the samples and the returned value then give the
+//! estimator's geometry ([`geometry`]), which classifies it and which the rules judge.
+
+pub mod builtins;
+pub mod eval;
+pub mod geometry;
+pub mod normal;
+pub mod poly;
+pub mod program;
+pub mod scene;
+pub mod value;
+
+use std::collections::BTreeMap;
+
+pub use normal::{Epsilon, Estimator, LoopBound, NormalFunction, SdfAccess};
+pub use program::Program;
+
+use crate::parse::ParsedUnit;
+use crate::source::Origin;
+
+/// Fewest samples of one function that make a normal estimator.
+const MIN_SAMPLES: usize = 3;
+
+/// The analysis of one pass.
+#[derive(Debug)]
+pub struct Analysis<'a> {
+    pub program: Program<'a>,
+    /// Normal functions defined in the user's file, in source order.
+    pub normals: Vec<NormalFunction>,
+    pub scene: scene::SceneInfo,
+}
+
+/// Analyses a parsed pass. Run it on the parser's large-stack thread: the interpreter recurses
+/// over expressions.
+pub fn analyze(unit: &ParsedUnit) -> Analysis<'_> {
+    let program = Program::new(unit);
+    let mut normals = Vec::new();
+    for f in &program.functions {
+        if f.def.is_none() || !f.ret.is_vec3() || !f.params.iter().any(|p| p.ty.is_vec3()) {
+            continue;
+        }
+        if unit.composed.location(f.range.start).origin != Origin::User {
+            continue;
+        }
+        if let Some(n) = normal_function(&program, f) {
+            normals.push(n);
+        }
+    }
+    let scene = scene::SceneInfo::new(&program, &normals);
+    Analysis {
+        program,
+        normals,
+        scene,
+    }
+}
+
+fn normal_function(prog: &Program<'_>, f: &program::Function<'_>) -> Option<NormalFunction> {
+    let interp = eval::interpret(prog, f);
+    // The SDF is the function sampled most often around one parameter.
+    let mut by_callee: BTreeMap<(&str, usize), Vec<usize>> = BTreeMap::new();
+    for (i, s) in interp.samples.iter().enumerate() {
+        by_callee
+            .entry((s.callee.as_str(), s.position_param))
+            .or_default()
+            .push(i);
+    }
+    let ((callee, param), indices) = by_callee
+        .into_iter()
+        .max_by_key(|(_, v)| v.len())
+        .filter(|(_, v)| v.len() >= MIN_SAMPLES)?;
+    let callee = callee.to_string();
+    let samples: Vec<usize> = indices;
+
+    let bailed = interp.bail.is_some();
+    let geometry = geometry::analyse(&interp, &samples, interp.result.as_ref());
+    let loop_index = interp.samples[samples[0]].loop_index;
+    let from_loop = loop_index.is_some()
+        && samples
+            .iter()
+            .all(|&i| interp.samples[i].loop_index == loop_index);
+    let estimator = normal::estimator_of(&geometry, from_loop, bailed);
+    let epsilon = normal::epsilon_of(&geometry, &interp);
+    let normalize_count = interp.result.as_ref().map_or(0, |v| v.normalized());
+
+    let first = &interp.samples[samples[0]];
+    let extra_args = first
+        .arg_ranges
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j != first.arg_index)
+        .map(|(_, r)| prog.text(r.clone()).trim().to_string())
+        .collect();
+    let sdf = SdfAccess {
+        callee,
+        accessor: first.accessor.clone(),
+        extra_args,
+        position_arg: first.arg_index,
+    };
+
+    let (loop_bound, loop_range, loop_init) = match (from_loop, loop_index) {
+        (true, Some(li)) => {
+            let rec = &interp.loops[li];
+            let init = rec
+                .init_range
+                .clone()
+                .map(|r| (prog.text(r.clone()).trim().to_string(), r));
+            let bound = init.as_ref().map(|(text, _)| loop_bound_of(prog, text));
+            (bound, Some(rec.range.clone()), init)
+        }
+        _ => (None, None, None),
+    };
+
+    let offsets = geometry
+        .taps
+        .iter()
+        .map(|t| {
+            let r = geometry.radius.unwrap_or(1.0).max(f64::MIN_POSITIVE);
+            [t.k[0] / r, t.k[1] / r, t.k[2] / r].map(|x| normal::round_sig(x, 6))
+        })
+        .collect();
+    let rounding = epsilon.value.is_some_and(|v| {
+        (normal::ROUNDING_EPSILON..=normal::LARGE_EPSILON).contains(&normal::round_sig(v, 3))
+    });
+    Some(NormalFunction {
+        name: f.name.clone(),
+        range: f.range.clone(),
+        name_range: f.name_range.clone(),
+        estimator,
+        samples: samples.len(),
+        sdf,
+        offsets,
+        epsilon,
+        normalized: normalize_count > 0,
+        normalize_count,
+        loop_bound,
+        rounding,
+        position_param: f.params[param].name.clone(),
+        geometry,
+        bail: interp.bail.as_ref().map(|b| b.reason.clone()),
+        interpretation: interp,
+        sample_indices: samples,
+        loop_range,
+        loop_init,
+    })
+}
+
+/// Classifies a loop variable's initial value as written.
+fn loop_bound_of(prog: &Program<'_>, text: &str) -> LoopBound {
+    let compact: String = text.chars().filter(|c| !c.is_whitespace()).collect();
+    let is_ident = !compact.is_empty()
+        && compact
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !compact.starts_with(|c: char| c.is_ascii_digit());
+    if is_ident && prog.unit.macro_named(&compact).is_some() {
+        return LoopBound::ZeroMacro;
+    }
+    if compact.contains("min(") && compact.contains("iFrame") {
+        return LoopBound::InlineMin;
+    }
+    let literal = compact.trim_start_matches('(').trim_end_matches(')');
+    if literal
+        .trim_end_matches(['u', 'U'])
+        .chars()
+        .all(|c| c.is_ascii_digit())
+    {
+        return LoopBound::Literal;
+    }
+    if is_ident {
+        if let Some(g) = prog.globals.get(&compact) {
+            if g.kind == program::GlobalKind::Const {
+                return LoopBound::Literal;
+            }
+        }
+    }
+    LoopBound::Runtime
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,224 @@
+//! The public description of one normal function: what `check --format json` reports and what
+//! the rules and the rewrite read.
+
+use std::ops::Range;
+
+use serde::Serialize;
+
+use super::eval::Interpretation;
+use super::geometry::{Family, Geometry};
+use super::poly::{format_number, Atom};
+
+/// The estimator forms the tool recognises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Estimator {
+    Forward,
+    ReverseForward,
+    Central,
+    Tetrahedron,
+    TetrahedronLoop,
+    CentralEdge,
+    Unknown,
+}
+
+impl Estimator {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Estimator::Forward => "forward",
+            Estimator::ReverseForward => "reverse_forward",
+            Estimator::Central => "central",
+            Estimator::Tetrahedron => "tetrahedron",
+            Estimator::TetrahedronLoop => "tetrahedron_loop",
+            Estimator::CentralEdge => "central_edge",
+            Estimator::Unknown => "unknown",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Estimator> {
+        [
+            Estimator::Forward,
+            Estimator::ReverseForward,
+            Estimator::Central,
+            Estimator::Tetrahedron,
+            Estimator::TetrahedronLoop,
+            Estimator::CentralEdge,
+            Estimator::Unknown,
+        ]
+        .into_iter()
+        .find(|e| e.as_str() == s)
+    }
+}
+
+/// How the loop variable of a loop-form estimator starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoopBound {
+    /// A macro such as `ZERO` (`#define ZERO (min(iFrame,0))`).
+    ZeroMacro,
+    /// `min(iFrame, 0)` written in place (either argument order).
+    InlineMin,
+    /// A compile-time constant such as `0`: the compiler unrolls the loop.
+    Literal,
+    /// Some other runtime value.
+    Runtime,
+}
+
+/// The offset scale.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Epsilon {
+    /// Distance from the evaluation point to each offset sample, when it is a constant.
+    pub value: Option<f64>,
+    /// The same distance as an expression (`0.001*t`, `eps`, `0.0005`).
+    pub expr: String,
+    /// `true` when it scales with a runtime argument (the ray distance, usually).
+    pub adaptive: bool,
+}
+
+/// How the estimator reads the distance field.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SdfAccess {
+    pub callee: String,
+    /// Accessor of a non-float return (`x` of a `vec2`, a struct field).
+    pub accessor: Option<String>,
+    /// Source text of the arguments other than the position, in order.
+    pub extra_args: Vec<String>,
+    /// Position of the position argument among the call's arguments.
+    pub position_arg: usize,
+}
+
+/// One recognised normal function.
+#[derive(Debug, Clone)]
+pub struct NormalFunction {
+    pub name: String,
+    /// Definition range in the composed text.
+    pub range: Range<usize>,
+    pub name_range: Range<usize>,
+    pub estimator: Estimator,
+    pub samples: usize,
+    pub sdf: SdfAccess,
+    /// Per sample, in evaluation order: the offset divided by the epsilon distance.
+    pub offsets: Vec<[f64; 3]>,
+    pub epsilon: Epsilon,
+    pub normalized: bool,
+    /// How many times the result passes through `normalize` inside the function.
+    pub normalize_count: u8,
+    pub loop_bound: Option<LoopBound>,
+    /// A large epsilon (0.01 to 0.05) that rounds edges on purpose.
+    pub rounding: bool,
+    /// Name of the vector parameter the samples are offset from.
+    pub position_param: String,
+    pub geometry: Geometry,
+    pub interpretation: Interpretation,
+    /// Indices (into `interpretation.samples`) of this estimator's samples.
+    pub sample_indices: Vec<usize>,
+    /// Why interpretation stopped early, if it did.
+    pub bail: Option<String>,
+    /// Ranges in the composed text of the loop that produced the samples.
+    pub loop_range: Option<Range<usize>>,
+    /// Source text of the loop variable's initial value (`ZERO`, `min(iFrame,0)`, `0`).
+    pub loop_init: Option<(String, Range<usize>)>,
+}
+
+/// Offsets of at least this size round edges visibly (the rounding idiom).
+pub const ROUNDING_EPSILON: f64 = 0.01;
+/// Above this size the normal loses real detail.
+pub const LARGE_EPSILON: f64 = 0.05;
+
+pub(super) fn estimator_of(g: &Geometry, from_loop: bool, bailed: bool) -> Estimator {
+    if bailed {
+        return Estimator::Unknown;
+    }
+    let centres = g.taps.iter().filter(|t| t.is_centre()).count();
+    match g.family {
+        Family::Tetrahedron if from_loop => Estimator::TetrahedronLoop,
+        Family::Tetrahedron => Estimator::Tetrahedron,
+        Family::Central if centres == 1 && g.taps.len() == 7 => Estimator::CentralEdge,
+        Family::Central => Estimator::Central,
+        Family::Forward => {
+            let negative = g
+                .taps
+                .iter()
+                .filter(|t| t.axis().is_some_and(|a| a.1 < 0))
+                .count();
+            let positive = g
+                .taps
+                .iter()
+                .filter(|t| t.axis().is_some_and(|a| a.1 > 0))
+                .count();
+            if negative > positive {
+                Estimator::ReverseForward
+            } else {
+                Estimator::Forward
+            }
+        }
+        Family::Unknown => Estimator::Unknown,
+    }
+}
+
+pub(super) fn epsilon_of(g: &Geometry, interp: &Interpretation) -> Epsilon {
+    let radius = g.radius.unwrap_or_else(|| {
+        g.taps
+            .iter()
+            .map(|t| t.length())
+            .find(|l| *l > 0.0)
+            .unwrap_or(0.0)
+    });
+    let eps = g.scale.scale(radius);
+    let adaptive = eps.any_atom(|a| match interp.atoms.get(a) {
+        Atom::Param(_) => true,
+        Atom::Opaque { uses_position, .. } => *uses_position,
+        _ => false,
+    });
+    match eps.as_const() {
+        Some(v) => Epsilon {
+            value: Some(round_sig(v.abs(), 6)),
+            expr: format_number(round_sig(v.abs(), 3)),
+            adaptive,
+        },
+        None => {
+            // Render with a positive, readable coefficient: `0.001*t`.
+            let sign = eps.terms().first().map_or(1.0, |t| t.1.signum());
+            let terms: Vec<String> = eps
+                .scale(sign)
+                .terms()
+                .iter()
+                .map(|(m, c)| {
+                    let coef = round_sig(*c, 3);
+                    let mut s = String::new();
+                    if (coef - 1.0).abs() > 1e-12 || m.is_one() {
+                        s.push_str(&format_number(coef));
+                    }
+                    for &(a, e) in &m.0 {
+                        let name = interp.atoms.name(a);
+                        let piece = match e {
+                            1 => name,
+                            -1 => format!("/{name}"),
+                            e => format!("pow({name},{e})"),
+                        };
+                        if !s.is_empty() && !piece.starts_with('/') {
+                            s.push('*');
+                        }
+                        s.push_str(&piece);
+                    }
+                    s
+                })
+                .collect();
+            Epsilon {
+                value: None,
+                expr: terms.join("+"),
+                adaptive,
+            }
+        }
+    }
+}
+
+/// Rounds to `digits` significant digits.
+pub fn round_sig(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let magnitude = x.abs().log10().floor() as i32;
+    let factor = 10f64.powi(digits - 1 - magnitude);
+    (x * factor).round() / factor
+}

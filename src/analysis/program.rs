@@ -1,0 +1,561 @@
+//! An index over one parsed pass: its functions, structs, globals and call sites, so the
+//! interpreter can resolve names without walking the tree again.
+
+use std::collections::{HashMap, HashSet};
+use std::ops::Range;
+
+use glsl_lang::ast::{self, TypeSpecifierNonArrayData as T};
+
+use super::value::{Scalar, Ty};
+use crate::parse::ParsedUnit;
+
+/// How a parameter passes its value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamMode {
+    In,
+    Out,
+    InOut,
+}
+
+#[derive(Debug, Clone)]
+pub struct Param {
+    pub name: String,
+    pub ty: Ty,
+    pub mode: ParamMode,
+}
+
+/// One function definition (prototypes without bodies are recorded for their types).
+#[derive(Debug)]
+pub struct Function<'a> {
+    pub name: String,
+    pub ret: Ty,
+    pub params: Vec<Param>,
+    pub def: Option<&'a ast::FunctionDefinition>,
+    /// The whole definition, in the composed text.
+    pub range: Range<usize>,
+    pub name_range: Range<usize>,
+}
+
+/// Where a global's value comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GlobalKind {
+    Const,
+    Uniform,
+    /// A plain global: it has its initialiser's value unless some function assigns it.
+    Variable,
+}
+
+#[derive(Debug)]
+pub struct Global<'a> {
+    pub ty: Ty,
+    pub kind: GlobalKind,
+    pub init: Option<&'a ast::Expr>,
+}
+
+/// A call of a user function somewhere in the pass.
+#[derive(Debug, Clone)]
+pub struct CallSite<'a> {
+    pub caller: String,
+    pub range: Range<usize>,
+    pub args: Vec<&'a ast::Expr>,
+    /// The call is the direct argument of `normalize(...)`.
+    pub normalized_by_caller: bool,
+}
+
+/// The index.
+#[derive(Debug)]
+pub struct Program<'a> {
+    pub unit: &'a ParsedUnit,
+    pub functions: Vec<Function<'a>>,
+    pub structs: HashMap<String, Vec<(String, Ty)>>,
+    pub globals: HashMap<String, Global<'a>>,
+    /// Globals some function assigns: their initialiser is not their value everywhere.
+    pub assigned_globals: HashSet<String>,
+    pub calls: HashMap<String, Vec<CallSite<'a>>>,
+}
+
+/// Shadertoy's implicit uniforms, typed.
+pub fn shadertoy_uniform_type(name: &str) -> Option<Ty> {
+    Some(match name {
+        "iTime" | "iTimeDelta" | "iFrameRate" | "iSampleRate" | "iGlobalTime" => {
+            Ty::Scalar(Scalar::Float)
+        }
+        "iFrame" => Ty::Scalar(Scalar::Int),
+        "iResolution" => Ty::Vector(Scalar::Float, 3),
+        "iMouse" | "iDate" => Ty::Vector(Scalar::Float, 4),
+        "iChannelTime" => Ty::Array(Box::new(Ty::Scalar(Scalar::Float)), Some(4)),
+        "iChannelResolution" => Ty::Array(Box::new(Ty::Vector(Scalar::Float, 3)), Some(4)),
+        "iChannel0" | "iChannel1" | "iChannel2" | "iChannel3" => Ty::Other("sampler".into()),
+        _ => return None,
+    })
+}
+
+pub fn range_of<T: lang_util::NodeContent>(node: &ast::Node<T>) -> Range<usize> {
+    ParsedUnit::range_of(node.span).unwrap_or(0..0)
+}
+
+impl<'a> Program<'a> {
+    pub fn new(unit: &'a ParsedUnit) -> Program<'a> {
+        let mut p = Program {
+            unit,
+            functions: Vec::new(),
+            structs: HashMap::new(),
+            globals: HashMap::new(),
+            assigned_globals: HashSet::new(),
+            calls: HashMap::new(),
+        };
+        for decl in &unit.unit.0 {
+            match &decl.content {
+                ast::ExternalDeclarationData::FunctionDefinition(def) => {
+                    let f = p.function_entry(&def.prototype, Some(def), range_of(def));
+                    p.functions.push(f);
+                }
+                ast::ExternalDeclarationData::Declaration(d) => p.declaration(d),
+                ast::ExternalDeclarationData::Preprocessor(_) => {}
+            }
+        }
+        for f in &p.functions {
+            if let Some(def) = f.def {
+                let mut walker = CallWalker {
+                    caller: &f.name,
+                    calls: &mut p.calls,
+                    assigned: &mut p.assigned_globals,
+                };
+                walker.compound(&def.statement);
+            }
+        }
+        let locals_only: Vec<String> = p
+            .assigned_globals
+            .iter()
+            .filter(|n| !p.globals.contains_key(*n))
+            .cloned()
+            .collect();
+        for n in locals_only {
+            p.assigned_globals.remove(&n);
+        }
+        p
+    }
+
+    fn function_entry(
+        &mut self,
+        proto: &'a ast::FunctionPrototype,
+        def: Option<&'a ast::FunctionDefinition>,
+        range: Range<usize>,
+    ) -> Function<'a> {
+        let params = proto
+            .parameters
+            .iter()
+            .map(|param| {
+                let (qual, name, ty) = match &param.content {
+                    ast::FunctionParameterDeclarationData::Named(q, d) => {
+                        let mut ty = self.ty_of(&d.ty);
+                        if let Some(a) = &d.ident.array_spec {
+                            ty = self.with_array(ty, a);
+                        }
+                        (q.as_ref(), d.ident.ident.0.to_string(), ty)
+                    }
+                    ast::FunctionParameterDeclarationData::Unnamed(q, t) => {
+                        (q.as_ref(), String::new(), self.ty_of(t))
+                    }
+                };
+                let mode = qual
+                    .map(|q| {
+                        q.qualifiers
+                            .iter()
+                            .fold(ParamMode::In, |m, s| match &s.content {
+                                ast::TypeQualifierSpecData::Storage(st) => match &st.content {
+                                    ast::StorageQualifierData::Out => ParamMode::Out,
+                                    ast::StorageQualifierData::InOut => ParamMode::InOut,
+                                    _ => m,
+                                },
+                                _ => m,
+                            })
+                    })
+                    .unwrap_or(ParamMode::In);
+                Param { name, ty, mode }
+            })
+            .collect();
+        Function {
+            name: proto.name.0.to_string(),
+            ret: self.ty_of(&proto.ty.ty),
+            params,
+            def,
+            range,
+            name_range: range_of(&proto.name),
+        }
+    }
+
+    fn declaration(&mut self, d: &'a ast::Declaration) {
+        match &d.content {
+            ast::DeclarationData::FunctionPrototype(proto) => {
+                let f = self.function_entry(proto, None, range_of(d));
+                self.functions.push(f);
+            }
+            ast::DeclarationData::InitDeclaratorList(list) => {
+                let head = &list.head;
+                let kind = global_kind(head.ty.qualifier.as_ref());
+                let base = self.ty_of(&head.ty.ty);
+                if let Some(name) = &head.name {
+                    let ty = match &head.array_specifier {
+                        Some(a) => self.with_array(base.clone(), a),
+                        None => base.clone(),
+                    };
+                    self.globals.insert(
+                        name.0.to_string(),
+                        Global {
+                            ty,
+                            kind,
+                            init: simple_init(head.initializer.as_ref()),
+                        },
+                    );
+                }
+                for tail in &list.tail {
+                    let ty = match &tail.ident.array_spec {
+                        Some(a) => self.with_array(base.clone(), a),
+                        None => base.clone(),
+                    };
+                    self.globals.insert(
+                        tail.ident.ident.0.to_string(),
+                        Global {
+                            ty,
+                            kind,
+                            init: simple_init(tail.initializer.as_ref()),
+                        },
+                    );
+                }
+            }
+            ast::DeclarationData::Block(block) => {
+                for field in &block.fields {
+                    let ty = self.ty_of(&field.ty);
+                    for id in &field.identifiers {
+                        self.globals.insert(
+                            id.ident.0.to_string(),
+                            Global {
+                                ty: ty.clone(),
+                                kind: GlobalKind::Uniform,
+                                init: None,
+                            },
+                        );
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// The interpreter's type for a type specifier, registering struct declarations on the way.
+    pub fn ty_of(&mut self, spec: &ast::TypeSpecifier) -> Ty {
+        let base = match &spec.ty.content {
+            T::Struct(s) => {
+                let fields = s
+                    .fields
+                    .iter()
+                    .flat_map(|f| {
+                        let ty = self.ty_of(&f.ty);
+                        f.identifiers
+                            .iter()
+                            .map(move |id| (id.ident.0.to_string(), ty.clone()))
+                            .collect::<Vec<_>>()
+                    })
+                    .collect();
+                let name = s.name.as_ref().map(|n| n.0.to_string()).unwrap_or_default();
+                self.structs.insert(name.clone(), fields);
+                Ty::Struct(name)
+            }
+            other => base_ty(other),
+        };
+        match &spec.array_specifier {
+            Some(a) => self.with_array(base, a),
+            None => base,
+        }
+    }
+
+    fn with_array(&self, base: Ty, spec: &ast::ArraySpecifier) -> Ty {
+        spec.dimensions.iter().rev().fold(base, |ty, dim| {
+            let size = match &dim.content {
+                ast::ArraySpecifierDimensionData::Unsized => None,
+                ast::ArraySpecifierDimensionData::ExplicitlySized(e) => match &e.content {
+                    ast::ExprData::IntConst(n) => Some(*n as usize),
+                    ast::ExprData::UIntConst(n) => Some(*n as usize),
+                    _ => None,
+                },
+            };
+            Ty::Array(Box::new(ty), size)
+        })
+    }
+
+    /// A type specifier's type without registering anything (for local declarations).
+    pub fn local_ty(&self, spec: &ast::TypeSpecifier) -> Ty {
+        let base = match &spec.ty.content {
+            T::Struct(s) => {
+                Ty::Struct(s.name.as_ref().map(|n| n.0.to_string()).unwrap_or_default())
+            }
+            other => base_ty(other),
+        };
+        match &spec.array_specifier {
+            Some(a) => self.with_array(base, a),
+            None => base,
+        }
+    }
+
+    /// Definitions named `name` (several for overloads).
+    pub fn functions_named<'s>(
+        &'s self,
+        name: &'s str,
+    ) -> impl Iterator<Item = &'s Function<'a>> + 's {
+        self.functions.iter().filter(move |f| f.name == name)
+    }
+
+    /// The overload of `name` taking `arity` arguments, preferring one with a body.
+    pub fn function<'s>(&'s self, name: &'s str, arity: usize) -> Option<&'s Function<'a>> {
+        let mut found = None;
+        for f in self.functions_named(name) {
+            if f.params.len() == arity {
+                if f.def.is_some() {
+                    return Some(f);
+                }
+                found = Some(f);
+            }
+        }
+        found
+    }
+
+    pub fn is_user_function(&self, name: &str) -> bool {
+        self.functions.iter().any(|f| f.name == name)
+    }
+
+    pub fn text(&self, range: Range<usize>) -> &'a str {
+        self.unit.text().get(range).unwrap_or("")
+    }
+}
+
+fn simple_init(init: Option<&ast::Initializer>) -> Option<&ast::Expr> {
+    match &init?.content {
+        ast::InitializerData::Simple(e) => Some(e),
+        ast::InitializerData::List(_) => None,
+    }
+}
+
+fn global_kind(q: Option<&ast::TypeQualifier>) -> GlobalKind {
+    let Some(q) = q else {
+        return GlobalKind::Variable;
+    };
+    for s in &q.qualifiers {
+        if let ast::TypeQualifierSpecData::Storage(st) = &s.content {
+            match &st.content {
+                ast::StorageQualifierData::Const => return GlobalKind::Const,
+                ast::StorageQualifierData::Uniform
+                | ast::StorageQualifierData::In
+                | ast::StorageQualifierData::Buffer => return GlobalKind::Uniform,
+                _ => {}
+            }
+        }
+    }
+    GlobalKind::Variable
+}
+
+fn base_ty(t: &T) -> Ty {
+    use Scalar::*;
+    match t {
+        T::Void => Ty::Void,
+        T::Bool => Ty::Scalar(Bool),
+        T::Int => Ty::Scalar(Int),
+        T::UInt => Ty::Scalar(UInt),
+        T::Float | T::Double => Ty::Scalar(Float),
+        T::Vec2 | T::DVec2 => Ty::Vector(Float, 2),
+        T::Vec3 | T::DVec3 => Ty::Vector(Float, 3),
+        T::Vec4 | T::DVec4 => Ty::Vector(Float, 4),
+        T::IVec2 => Ty::Vector(Int, 2),
+        T::IVec3 => Ty::Vector(Int, 3),
+        T::IVec4 => Ty::Vector(Int, 4),
+        T::UVec2 => Ty::Vector(UInt, 2),
+        T::UVec3 => Ty::Vector(UInt, 3),
+        T::UVec4 => Ty::Vector(UInt, 4),
+        T::BVec2 => Ty::Vector(Bool, 2),
+        T::BVec3 => Ty::Vector(Bool, 3),
+        T::BVec4 => Ty::Vector(Bool, 4),
+        T::Mat2 | T::Mat22 => Ty::Matrix(2, 2),
+        T::Mat3 | T::Mat33 => Ty::Matrix(3, 3),
+        T::Mat4 | T::Mat44 => Ty::Matrix(4, 4),
+        T::Mat23 => Ty::Matrix(2, 3),
+        T::Mat24 => Ty::Matrix(2, 4),
+        T::Mat32 => Ty::Matrix(3, 2),
+        T::Mat34 => Ty::Matrix(3, 4),
+        T::Mat42 => Ty::Matrix(4, 2),
+        T::Mat43 => Ty::Matrix(4, 3),
+        T::TypeName(n) => Ty::Struct(n.0.to_string()),
+        other => Ty::Other(format!("{other:?}")),
+    }
+}
+
+/// The scalar kind and size a constructor name builds (`vec3` -> (Float, 3)).
+pub fn constructor_shape(t: &T) -> Option<(Scalar, usize)> {
+    base_ty(t).components()
+}
+
+/// Records every user call (with whether `normalize` wraps it) and every assigned name.
+struct CallWalker<'w, 'a> {
+    caller: &'w str,
+    calls: &'w mut HashMap<String, Vec<CallSite<'a>>>,
+    assigned: &'w mut HashSet<String>,
+}
+
+impl<'a> CallWalker<'_, 'a> {
+    fn compound(&mut self, c: &'a ast::CompoundStatement) {
+        for s in &c.statement_list {
+            self.statement(s);
+        }
+    }
+
+    fn statement(&mut self, s: &'a ast::Statement) {
+        use ast::StatementData as S;
+        match &s.content {
+            S::Declaration(d) => self.declaration(d),
+            S::Expression(e) => {
+                if let Some(e) = &e.0 {
+                    self.expr(e, false);
+                }
+            }
+            S::Selection(sel) => {
+                self.expr(&sel.cond, false);
+                match &sel.rest.content {
+                    ast::SelectionRestStatementData::Statement(a) => self.statement(a),
+                    ast::SelectionRestStatementData::Else(a, b) => {
+                        self.statement(a);
+                        self.statement(b);
+                    }
+                }
+            }
+            S::Switch(sw) => {
+                self.expr(&sw.head, false);
+                for s in &sw.body {
+                    self.statement(s);
+                }
+            }
+            S::CaseLabel(_) => {}
+            S::Iteration(it) => match &it.content {
+                ast::IterationStatementData::While(c, body) => {
+                    if let ast::ConditionData::Expr(e) = &c.content {
+                        self.expr(e, false);
+                    }
+                    self.statement(body);
+                }
+                ast::IterationStatementData::DoWhile(body, e) => {
+                    self.statement(body);
+                    self.expr(e, false);
+                }
+                ast::IterationStatementData::For(init, rest, body) => {
+                    match &init.content {
+                        ast::ForInitStatementData::Expression(Some(e)) => self.expr(e, false),
+                        ast::ForInitStatementData::Declaration(d) => self.declaration(d),
+                        _ => {}
+                    }
+                    if let Some(c) = &rest.condition {
+                        if let ast::ConditionData::Expr(e) = &c.content {
+                            self.expr(e, false);
+                        }
+                    }
+                    if let Some(e) = &rest.post_expr {
+                        self.expr(e, false);
+                    }
+                    self.statement(body);
+                }
+            },
+            S::Jump(j) => {
+                if let ast::JumpStatementData::Return(Some(e)) = &j.content {
+                    self.expr(e, false);
+                }
+            }
+            S::Compound(c) => self.compound(c),
+        }
+    }
+
+    fn declaration(&mut self, d: &'a ast::Declaration) {
+        if let ast::DeclarationData::InitDeclaratorList(list) = &d.content {
+            if let Some(e) = simple_init(list.head.initializer.as_ref()) {
+                self.expr(e, false);
+            }
+            for t in &list.tail {
+                if let Some(e) = simple_init(t.initializer.as_ref()) {
+                    self.expr(e, false);
+                }
+            }
+        }
+    }
+
+    fn expr(&mut self, e: &'a ast::Expr, in_normalize: bool) {
+        use ast::ExprData as E;
+        match &e.content {
+            E::FunCall(id, args) => {
+                let name = match &id.content {
+                    ast::FunIdentifierData::Expr(x) => match &x.content {
+                        E::Variable(v) => Some(v.0.as_str()),
+                        _ => None,
+                    },
+                    ast::FunIdentifierData::TypeSpecifier(_) => None,
+                };
+                if let Some(name) = name {
+                    self.calls
+                        .entry(name.to_string())
+                        .or_default()
+                        .push(CallSite {
+                            caller: self.caller.to_string(),
+                            range: range_of(e),
+                            args: args.iter().collect(),
+                            normalized_by_caller: in_normalize,
+                        });
+                }
+                let is_normalize = name == Some("normalize") && args.len() == 1;
+                for a in args {
+                    self.expr(a, is_normalize);
+                }
+            }
+            E::Assignment(lhs, _, rhs) => {
+                if let Some(base) = base_variable(lhs) {
+                    self.assigned.insert(base.to_string());
+                }
+                self.expr(lhs, false);
+                self.expr(rhs, false);
+            }
+            E::Unary(op, x) => {
+                if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) {
+                    if let Some(base) = base_variable(x) {
+                        self.assigned.insert(base.to_string());
+                    }
+                }
+                self.expr(x, false)
+            }
+            E::PostInc(x) | E::PostDec(x) => {
+                if let Some(base) = base_variable(x) {
+                    self.assigned.insert(base.to_string());
+                }
+                self.expr(x, false)
+            }
+            E::Binary(_, a, b) | E::Bracket(a, b) | E::Comma(a, b) => {
+                self.expr(a, false);
+                self.expr(b, false);
+            }
+            E::Ternary(a, b, c) => {
+                self.expr(a, false);
+                self.expr(b, false);
+                self.expr(c, false);
+            }
+            E::Dot(x, _) => self.expr(x, false),
+            E::Variable(_)
+            | E::IntConst(_)
+            | E::UIntConst(_)
+            | E::BoolConst(_)
+            | E::FloatConst(_)
+            | E::DoubleConst(_) => {}
+        }
+    }
+}
+
+/// The variable an lvalue expression writes (`n` in `n.x`, `a[i].y`).
+pub fn base_variable(e: &ast::Expr) -> Option<&str> {
+    match &e.content {
+        ast::ExprData::Variable(v) => Some(v.0.as_str()),
+        ast::ExprData::Dot(x, _) | ast::ExprData::Bracket(x, _) => base_variable(x),
+        _ => None,
+    }
+}

@@ -1,0 +1,195 @@
+//! `check`: one report per shader file: its normal functions, the rules' findings, or why it
+//! could not be checked.
+
+use serde::Serialize;
+
+use crate::analysis::{self, Epsilon, Estimator, LoopBound, NormalFunction};
+use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+use crate::parse;
+use crate::rules;
+use crate::source::{compose::compose, LoadError, SourceFile};
+
+/// What `check` found out about one normal function (the `normals` entries of the JSON).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NormalSummary {
+    pub function: String,
+    pub line: usize,
+    pub estimator: Estimator,
+    pub samples: usize,
+    /// The SDF function sampled.
+    pub sdf: String,
+    pub epsilon: Epsilon,
+    pub normalized: bool,
+    pub loop_bound: Option<LoopBound>,
+    /// Accessor of the distance in the SDF's return (`x`, a field), if not a float.
+    pub accessor: Option<String>,
+    /// Other arguments of the SDF call.
+    pub sdf_args: Vec<String>,
+    /// Per sample in evaluation order, the offset in units of the epsilon.
+    pub offsets: Vec<[f64; 3]>,
+    /// Epsilon 0.01-0.05: the deliberate edge-rounding idiom.
+    pub rounding: bool,
+    /// The samples combine into a consistent gradient estimate (`Σw = 0`, `M = λI`, `λ > 0`).
+    pub consistent: bool,
+}
+
+impl NormalSummary {
+    fn new(
+        n: &NormalFunction,
+        file: &SourceFile,
+        composed: &crate::source::Composed,
+    ) -> NormalSummary {
+        let line = file
+            .line_col(composed.location(n.name_range.start).offset)
+            .0;
+        NormalSummary {
+            function: n.name.clone(),
+            line,
+            estimator: n.estimator,
+            samples: n.samples,
+            sdf: n.sdf.callee.clone(),
+            epsilon: n.epsilon.clone(),
+            normalized: n.normalized,
+            loop_bound: n.loop_bound,
+            accessor: n.sdf.accessor.clone(),
+            sdf_args: n.sdf.extra_args.clone(),
+            offsets: n.offsets.clone(),
+            rounding: n.rounding,
+            consistent: n.geometry.is_consistent(),
+        }
+    }
+}
+
+/// Why a file has no findings to report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileError {
+    pub message: String,
+    /// Where, when the problem has a position (1-based line and column).
+    pub position: Option<(usize, usize)>,
+    /// The span, when the problem has one, for the human printer.
+    pub span: Option<FileSpan>,
+}
+
+/// The result of checking one file.
+#[derive(Debug, Clone)]
+pub struct FileReport {
+    pub path: String,
+    pub source: Option<SourceFile>,
+    pub normals: Vec<NormalSummary>,
+    pub diagnostics: Vec<Diagnostic>,
+    pub error: Option<FileError>,
+}
+
+impl FileReport {
+    pub fn from_load_error(path: String, err: &LoadError) -> FileReport {
+        let position = match err {
+            LoadError::NotUtf8 { line, column, .. } | LoadError::Binary { line, column, .. } => {
+                Some((*line, *column))
+            }
+            _ => None,
+        };
+        FileReport {
+            path,
+            source: None,
+            normals: Vec::new(),
+            diagnostics: Vec::new(),
+            error: Some(FileError {
+                message: err.to_string(),
+                position,
+                span: None,
+            }),
+        }
+    }
+
+    /// The most severe finding, if any.
+    pub fn worst(&self) -> Option<Severity> {
+        self.diagnostics.iter().map(|d| d.severity).max()
+    }
+}
+
+/// What `check` should do besides the defaults.
+#[derive(Debug, Clone, Default)]
+pub struct CheckOptions {
+    /// Rule codes not to report.
+    pub ignore: Vec<String>,
+    /// A file with no normal function is not an error (set for files found in directories).
+    pub allow_no_normals: bool,
+}
+
+/// Checks one file (parses on a thread of its own: deep expressions need a deep stack).
+pub fn check_file(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &CheckOptions,
+) -> FileReport {
+    let (file, common, opts) = (file.clone(), common.cloned(), opts.clone());
+    parse::with_large_stack(move || check_on_this_thread(&file, common.as_ref(), &opts))
+}
+
+/// [`check_file`] on the calling thread, which must have a large stack
+/// ([`parse::with_large_stack`]).
+pub fn check_on_this_thread(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &CheckOptions,
+) -> FileReport {
+    let path = file.name().to_string();
+    let composed = compose(file, common);
+    let unit = match parse::parse(composed.clone()) {
+        Ok(u) => u,
+        Err(f) => {
+            let loc = composed.location(f.range.start);
+            let end = composed.end_location(f.range.end);
+            let (target, origin) = match (loc.origin, common) {
+                (crate::source::Origin::Common, Some(c)) => (c, crate::source::Origin::Common),
+                _ => (file, crate::source::Origin::User),
+            };
+            let (line, column) = target.line_col(loc.offset);
+            let end = if end.origin == loc.origin {
+                end.offset.max(loc.offset)
+            } else {
+                loc.offset
+            };
+            let where_ = if origin == crate::source::Origin::Common {
+                format!("{}:{line}:{column}: ", target.name())
+            } else {
+                String::new()
+            };
+            return FileReport {
+                path,
+                source: Some(file.clone()),
+                normals: Vec::new(),
+                diagnostics: Vec::new(),
+                error: Some(FileError {
+                    message: format!("{where_}{}", f.message),
+                    position: (origin == crate::source::Origin::User).then_some((line, column)),
+                    span: Some(FileSpan {
+                        origin,
+                        range: loc.offset..end,
+                    }),
+                }),
+            };
+        }
+    };
+    let analysis = analysis::analyze(&unit);
+    let normals: Vec<NormalSummary> = analysis
+        .normals
+        .iter()
+        .map(|n| NormalSummary::new(n, file, &unit.composed))
+        .collect();
+    let mut diagnostics = rules::run(&analysis, file);
+    diagnostics.retain(|d| !opts.ignore.iter().any(|c| c.eq_ignore_ascii_case(d.code)));
+    let error = (normals.is_empty() && !opts.allow_no_normals).then(|| FileError {
+        message: "no normal function found: no function returning vec3 samples an SDF at three or more offset positions"
+            .into(),
+        position: None,
+        span: None,
+    });
+    FileReport {
+        path,
+        source: Some(file.clone()),
+        normals,
+        diagnostics,
+        error,
+    }
+}

@@ -1,0 +1,186 @@
+//! `sdf-normals fix`.
+
+use std::io::{Read, Write};
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::paths::{self, Input};
+use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use sdf_normals::fix::{self, write::write_atomic, FixError, FixOutcome};
+use sdf_normals::source::SourceFile;
+
+#[derive(Debug, Args)]
+pub struct FixArgs {
+    /// Shader files or directories; `-` reads standard input (and implies --stdout).
+    #[arg(required = true)]
+    pub paths: Vec<PathBuf>,
+    /// Print a unified diff of the changes and write nothing.
+    #[arg(long, conflicts_with_all = ["check", "stdout"])]
+    pub diff: bool,
+    /// Write nothing; exit 1 when a fix would apply (for CI).
+    #[arg(long, conflicts_with = "stdout")]
+    pub check: bool,
+    /// Print the fixed text of a single file to standard output instead of writing it.
+    #[arg(long)]
+    pub stdout: bool,
+    /// Also apply fixes that may change the result.
+    #[arg(long)]
+    pub unsafe_fixes: bool,
+    /// A Shadertoy Common tab, prepended as Shadertoy does.
+    #[arg(long, value_name = "FILE")]
+    pub common: Option<PathBuf>,
+}
+
+pub fn run(args: FixArgs) -> i32 {
+    let common = match &args.common {
+        Some(p) => match SourceFile::load(p) {
+            Ok(f) => Some(f),
+            Err(e) => {
+                eprintln!("error: --common {e}");
+                return EXIT_ERROR;
+            }
+        },
+        None => None,
+    };
+    let (inputs, path_errors) = paths::expand(&args.paths);
+    let mut status = EXIT_OK;
+    for e in &path_errors {
+        eprintln!("error: {}: {}", e.path.display(), e.message);
+        status = EXIT_ERROR;
+    }
+    let to_stdout = args.stdout || inputs.contains(&Input::Stdin);
+    if to_stdout && inputs.len() != 1 {
+        eprintln!("error: --stdout (and `-`) take exactly one file");
+        return EXIT_ERROR;
+    }
+    let (mut changed_files, mut edits_total, mut unsafe_skipped) = (0, 0, 0);
+    for input in &inputs {
+        let (file, path) = match load(input) {
+            Ok(x) => x,
+            Err(msg) => {
+                eprintln!("error: {msg}");
+                status = EXIT_ERROR;
+                continue;
+            }
+        };
+        let outcome = match fix::fix_file(&file, common.as_ref(), args.unsafe_fixes) {
+            Ok(o) => o,
+            Err(FixError::Parse {
+                line,
+                column,
+                message,
+            }) => {
+                eprintln!(
+                    "error: {}:{line}:{column}: {message} (file not changed)",
+                    file.name()
+                );
+                status = EXIT_ERROR;
+                continue;
+            }
+            Err(e) => {
+                eprintln!("error: {}: {e}", file.name());
+                status = EXIT_ERROR;
+                continue;
+            }
+        };
+        report_skipped(&file, &outcome, &mut unsafe_skipped);
+        if to_stdout {
+            let mut out = std::io::stdout().lock();
+            let _ = out.write_all(outcome.text.as_bytes());
+            let _ = out.flush();
+            continue;
+        }
+        if !outcome.changed() {
+            continue;
+        }
+        changed_files += 1;
+        edits_total += outcome
+            .edits
+            .iter()
+            .filter(|e| !e.function.is_empty())
+            .count();
+        if args.diff {
+            print!(
+                "{}",
+                sdf_normals::printer::diff::unified(file.name(), file.text(), &outcome.text)
+            );
+        } else if args.check {
+            println!("would fix {}: {}", file.name(), describe(&outcome));
+        } else if let Some(path) = path {
+            match write_atomic(&path, &outcome.text) {
+                Ok(()) => eprintln!("fixed {}: {}", file.name(), describe(&outcome)),
+                Err(e) => {
+                    eprintln!(
+                        "error: {}: could not write: {e} (file not changed)",
+                        file.name()
+                    );
+                    status = EXIT_ERROR;
+                }
+            }
+        }
+    }
+    if !to_stdout {
+        let verb = if args.diff || args.check {
+            "would be fixed"
+        } else {
+            "fixed"
+        };
+        eprintln!(
+            "{edits_total} fix{} in {changed_files} file{} {verb}.",
+            if edits_total == 1 { "" } else { "es" },
+            if changed_files == 1 { "" } else { "s" }
+        );
+        if unsafe_skipped > 0 && !args.unsafe_fixes {
+            eprintln!("{unsafe_skipped} more with --unsafe-fixes.");
+        }
+    }
+    if status == EXIT_OK && (args.diff || args.check) && changed_files > 0 {
+        return EXIT_FINDINGS;
+    }
+    status
+}
+
+fn load(input: &Input) -> Result<(SourceFile, Option<PathBuf>), String> {
+    match input {
+        Input::Stdin => {
+            let mut bytes = Vec::new();
+            std::io::stdin()
+                .take(sdf_normals::source::MAX_FILE_BYTES as u64 + 1)
+                .read_to_end(&mut bytes)
+                .map_err(|e| format!("<stdin>: {e}"))?;
+            let f =
+                SourceFile::from_bytes("<stdin>".into(), bytes, std::path::Path::new("<stdin>"))
+                    .map_err(|e| e.to_string())?;
+            Ok((f, None))
+        }
+        Input::File { path, .. } => SourceFile::load(path)
+            .map(|f| (f, Some(path.clone())))
+            .map_err(|e| e.to_string()),
+    }
+}
+
+fn describe(outcome: &FixOutcome) -> String {
+    let parts: Vec<String> = outcome
+        .edits
+        .iter()
+        .filter(|e| !e.function.is_empty())
+        .map(|e| format!("`{}` ({})", e.function, e.code))
+        .collect();
+    parts.join(", ")
+}
+
+fn report_skipped(file: &SourceFile, outcome: &FixOutcome, unsafe_skipped: &mut usize) {
+    for s in &outcome.skipped {
+        if s.reason.starts_with("unsafe") {
+            *unsafe_skipped += 1;
+        }
+        eprintln!(
+            "note: {}: `{}` ({}) left alone: {}",
+            file.name(),
+            s.function,
+            s.code,
+            s.reason
+        );
+    }
+}

@@ -1,0 +1,405 @@
+//! `fix`: rewrites unrolled tetrahedron normals into the anti-inlining loop form, and makes
+//! loop-form normals start at a real `ZERO`.
+//!
+//! Every rewrite is planned from the analysis, applied as byte edits to the user's text, and
+//! then proved on the re-parsed output: the rewritten function must sample the same SDF at the
+//! same offsets in the same order, with weights equal to the source's (a safe fix) or a
+//! positive multiple of them (safe only when the result is normalized). Nothing is returned
+//! that has not passed that check.
+
+mod syntax;
+mod tetra_loop;
+mod verify;
+pub mod write;
+mod zero;
+
+use std::collections::BTreeSet;
+use std::fmt;
+use std::ops::Range;
+
+use serde::Serialize;
+
+use crate::analysis::{self, Analysis, Estimator, LoopBound, NormalFunction};
+use crate::diagnostic::Applicability;
+use crate::parse::{self, ParseFailure};
+use crate::source::{compose::compose, SourceFile};
+
+pub use tetra_loop::CANONICAL_ORDER;
+pub use zero::ZERO_BODY;
+
+/// What `fix` may do.
+#[derive(Debug, Clone, Default)]
+pub struct FixOptions {
+    /// Also apply fixes that can change the result (`--unsafe-fixes`).
+    pub unsafe_fixes: bool,
+    /// The Shadertoy Common tab, prepended as Shadertoy does.
+    pub common: Option<String>,
+}
+
+/// One change to the user's text.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Edit {
+    /// The rule the edit fixes.
+    pub code: &'static str,
+    /// The function it belongs to (empty for a file-level insertion).
+    pub function: String,
+    /// Byte range of the original text that is replaced (empty for an insertion).
+    pub range: Range<usize>,
+    pub replacement: String,
+    pub applicability: Applicability,
+}
+
+/// A fix that was not applied, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Skipped {
+    pub code: &'static str,
+    pub function: String,
+    pub reason: String,
+}
+
+/// The result of fixing one text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FixOutcome {
+    /// The rewritten text (equal to the input when nothing applied).
+    pub text: String,
+    /// The edits applied, in file order.
+    pub edits: Vec<Edit>,
+    pub skipped: Vec<Skipped>,
+}
+
+impl FixOutcome {
+    pub fn changed(&self) -> bool {
+        !self.edits.is_empty()
+    }
+}
+
+/// Why nothing could be produced.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FixError {
+    /// The input does not parse (nothing is rewritten in a file the tool cannot read).
+    Parse {
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// The rewritten text failed its own checks; it is never returned.
+    Rewrite { message: String },
+}
+
+impl fmt::Display for FixError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FixError::Parse {
+                line,
+                column,
+                message,
+            } => write!(f, "{line}:{column}: {message}"),
+            FixError::Rewrite { message } => write!(f, "{message}"),
+        }
+    }
+}
+
+impl std::error::Error for FixError {}
+
+/// Fixes a shader given as text (the library entry point; `name` appears in errors only).
+///
+/// ```
+/// let src = "float map(vec3 p){ return length(p)-1.0; }
+/// vec3 calcNormal(vec3 p){
+///     vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
+///     return normalize(e.xyy*map(p+e.xyy) + e.yyx*map(p+e.yyx) + e.yxy*map(p+e.yxy) + e.xxx*map(p+e.xxx));
+/// }
+/// ";
+/// let out = sdf_normals::fix::fix(src, &sdf_normals::fix::FixOptions::default()).unwrap();
+/// assert!(out.text.contains("for( int i=ZERO; i<4; i++ )"));
+/// ```
+pub fn fix(source: &str, opts: &FixOptions) -> Result<FixOutcome, FixError> {
+    let file = SourceFile::new("<input>", source);
+    let common = opts
+        .common
+        .as_ref()
+        .map(|c| SourceFile::new("<common>", c.as_str()));
+    fix_file(&file, common.as_ref(), opts.unsafe_fixes)
+}
+
+/// Fixes one file.
+pub fn fix_file(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    unsafe_fixes: bool,
+) -> Result<FixOutcome, FixError> {
+    let (file, common) = (file.clone(), common.cloned());
+    parse::with_large_stack(move || fix_on_this_thread(&file, common.as_ref(), unsafe_fixes))
+}
+
+fn parse_failure(
+    file: &SourceFile,
+    unit_text: &crate::source::Composed,
+    f: ParseFailure,
+) -> FixError {
+    let loc = unit_text.location(f.range.start);
+    let (line, column) = file.line_col(loc.offset);
+    FixError::Parse {
+        line,
+        column,
+        message: f.message,
+    }
+}
+
+fn fix_on_this_thread(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    unsafe_fixes: bool,
+) -> Result<FixOutcome, FixError> {
+    let composed = compose(file, common);
+    let unit = parse::parse(composed.clone()).map_err(|f| parse_failure(file, &composed, f))?;
+    let analysis = analysis::analyze(&unit);
+    let planned = plan_all(&analysis, file);
+
+    let mut edits = Vec::new();
+    let mut skipped = planned.skipped;
+    let mut first_use: Option<usize> = None;
+    for p in planned.edits {
+        if p.edit.applicability == Applicability::Unsafe && !unsafe_fixes {
+            skipped.push(Skipped {
+                code: p.edit.code,
+                function: p.edit.function.clone(),
+                reason: format!(
+                    "unsafe ({}); use --unsafe-fixes to apply",
+                    p.unsafe_reasons.join("; ")
+                ),
+            });
+            continue;
+        }
+        if p.uses_zero {
+            first_use = Some(first_use.map_or(p.anchor, |a| a.min(p.anchor)));
+        }
+        edits.push(p.edit);
+    }
+    if edits.is_empty() {
+        return Ok(FixOutcome {
+            text: file.text().to_string(),
+            edits,
+            skipped,
+        });
+    }
+    if let Some(at) = first_use {
+        if let Some(insert) = planned.zero.insertion(file, at) {
+            edits.push(insert);
+        }
+    }
+    edits.sort_by_key(|e| (e.range.start, e.range.end));
+    if edits.windows(2).any(|w| w[0].range.end > w[1].range.start) {
+        return Err(FixError::Rewrite {
+            message: "two fixes overlap; run `fix` once per rule".into(),
+        });
+    }
+    let text = apply(file.text(), &edits);
+    verify::rewritten(&analysis, &edits, &text, common)?;
+    Ok(FixOutcome {
+        text,
+        edits,
+        skipped,
+    })
+}
+
+/// Applies non-overlapping edits sorted by position.
+pub fn apply(text: &str, edits: &[Edit]) -> String {
+    let mut out = String::with_capacity(text.len() + 256);
+    let mut at = 0;
+    for e in edits {
+        out.push_str(&text[at..e.range.start]);
+        out.push_str(&e.replacement);
+        at = e.range.end;
+    }
+    out.push_str(&text[at..]);
+    out
+}
+
+struct PlannedEdit {
+    edit: Edit,
+    unsafe_reasons: Vec<String>,
+    uses_zero: bool,
+    /// Start of the function the edit is in, in the user's file (where a `#define` may go).
+    anchor: usize,
+}
+
+struct Plans {
+    edits: Vec<PlannedEdit>,
+    skipped: Vec<Skipped>,
+    zero: zero::ZeroChoice,
+}
+
+fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
+    let zero = zero::choose(analysis);
+    let mut edits = Vec::new();
+    let mut skipped = Vec::new();
+    let mut fixed_macros = BTreeSet::new();
+    let newline = file.line_ending();
+    let composed = &analysis.program.unit.composed;
+    for n in &analysis.normals {
+        let anchor = composed.user_range(n.range.clone()).map_or(0, |r| r.start);
+        let zero_name = match &zero {
+            Ok(z) => z.name.clone(),
+            Err(why) => {
+                if n.estimator == Estimator::Tetrahedron || n.loop_bound == Some(LoopBound::Literal)
+                {
+                    skipped.push(Skipped {
+                        code: if n.estimator == Estimator::Tetrahedron {
+                            "SN201"
+                        } else {
+                            "SN202"
+                        },
+                        function: n.name.clone(),
+                        reason: why.clone(),
+                    });
+                }
+                continue;
+            }
+        };
+        if n.estimator == Estimator::Tetrahedron && n.geometry.is_consistent() {
+            match tetra_loop::plan(analysis, n, &zero_name, newline) {
+                Ok(plan) => match composed.user_range(plan.region.clone()) {
+                    Some(range) => edits.push(PlannedEdit {
+                        edit: Edit {
+                            code: "SN201",
+                            function: n.name.clone(),
+                            range,
+                            replacement: plan.replacement,
+                            applicability: plan.applicability,
+                        },
+                        unsafe_reasons: plan.unsafe_reasons,
+                        uses_zero: true,
+                        anchor,
+                    }),
+                    None => skipped.push(Skipped {
+                        code: "SN201",
+                        function: n.name.clone(),
+                        reason: "the function is not in this file".into(),
+                    }),
+                },
+                Err(reason) => skipped.push(Skipped {
+                    code: "SN201",
+                    function: n.name.clone(),
+                    reason,
+                }),
+            }
+        }
+        if n.loop_bound == Some(LoopBound::Literal) {
+            match zero::loop_bound_edit(analysis, n, &zero_name) {
+                Ok(edit) => edits.push(PlannedEdit {
+                    edit,
+                    unsafe_reasons: Vec::new(),
+                    uses_zero: true,
+                    anchor,
+                }),
+                Err(reason) => skipped.push(Skipped {
+                    code: "SN202",
+                    function: n.name.clone(),
+                    reason,
+                }),
+            }
+        }
+        if n.loop_bound == Some(LoopBound::ZeroMacro) {
+            if let Some((name, _)) = &n.loop_init {
+                if fixed_macros.insert(name.clone()) {
+                    match zero::zero_macro_edit(analysis, file, name) {
+                        Ok(Some((edit, reasons))) => edits.push(PlannedEdit {
+                            edit: Edit {
+                                function: n.name.clone(),
+                                ..edit
+                            },
+                            unsafe_reasons: reasons,
+                            uses_zero: false,
+                            anchor,
+                        }),
+                        Ok(None) => {}
+                        Err(reason) => skipped.push(Skipped {
+                            code: "SN203",
+                            function: n.name.clone(),
+                            reason,
+                        }),
+                    }
+                }
+            }
+        }
+    }
+    Plans {
+        edits,
+        skipped,
+        zero: zero.unwrap_or_default(),
+    }
+}
+
+/// How `fix` would treat SN201 on `n` (for the diagnostic); `Err` says why it would not.
+pub fn applicability(analysis: &Analysis<'_>, n: &NormalFunction) -> Result<Applicability, String> {
+    let z = zero::choose(analysis)?;
+    tetra_loop::plan(analysis, n, &z.name, "\n").map(|p| p.applicability)
+}
+
+/// How `fix` would treat SN202 on `n`.
+pub fn loop_bound_applicability(
+    analysis: &Analysis<'_>,
+    n: &NormalFunction,
+) -> Result<Applicability, String> {
+    let z = zero::choose(analysis)?;
+    zero::loop_bound_edit(analysis, n, &z.name).map(|e| e.applicability)
+}
+
+/// How `fix` would treat SN203 on `n`'s loop macro.
+pub fn zero_macro_applicability(
+    analysis: &Analysis<'_>,
+    n: &NormalFunction,
+) -> Result<Applicability, String> {
+    let Some((name, _)) = &n.loop_init else {
+        return Err("the loop has no start macro".into());
+    };
+    zero::zero_macro_applicability(analysis, name)
+}
+
+/// `true` when `function` (or anything it calls) writes a global or has out parameters: the
+/// order and number of its calls are then observable.
+pub fn has_side_effects(prog: &analysis::Program<'_>, function: &str) -> bool {
+    let mut seen = BTreeSet::new();
+    side_effects(prog, function, &mut seen)
+}
+
+fn side_effects(prog: &analysis::Program<'_>, function: &str, seen: &mut BTreeSet<String>) -> bool {
+    if !seen.insert(function.to_string()) {
+        return false;
+    }
+    for f in prog.functions_named(function) {
+        if f.params
+            .iter()
+            .any(|p| p.mode != analysis::program::ParamMode::In)
+        {
+            return true;
+        }
+        let Some(def) = f.def else { continue };
+        let names: Vec<_> = def
+            .statement
+            .statement_list
+            .iter()
+            .map(syntax::statement_names)
+            .collect();
+        let mut locals: BTreeSet<String> = f.params.iter().map(|p| p.name.clone()).collect();
+        locals.extend(names.iter().flat_map(|n| n.declares.iter().cloned()));
+        for n in &names {
+            if n.writes
+                .iter()
+                .any(|w| !locals.contains(w) && prog.globals.contains_key(w))
+            {
+                return true;
+            }
+            for c in &n.calls {
+                if prog.is_user_function(c) && side_effects(prog, c, seen) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,172 @@
+//! Rewrites of every tetrahedron form, checked byte for byte.
+
+use super::*;
+
+const MAP: &str = "float map(vec3 p){ return length(p)-1.0; }\n";
+
+fn fixed(src: &str, unsafe_fixes: bool) -> FixOutcome {
+    fix(
+        src,
+        &FixOptions {
+            unsafe_fixes,
+            common: None,
+        },
+    )
+    .unwrap_or_else(|e| panic!("fix failed: {e}\n{src}"))
+}
+
+#[test]
+fn classic_tetrahedron_becomes_the_loop() {
+    let src = format!(
+        "{MAP}vec3 calcNormal( in vec3 pos )
+{{
+    float eps = 0.0005;
+    vec2 e = vec2(1.0,-1.0)*0.5773;
+    return normalize( e.xyy*map( pos + e.xyy*eps ) +
+                      e.yyx*map( pos + e.yyx*eps ) +
+                      e.yxy*map( pos + e.yxy*eps ) +
+                      e.xxx*map( pos + e.xxx*eps ) );
+}}
+"
+    );
+    let out = fixed(&src, false);
+    let expected = format!(
+        "{MAP}#define ZERO (min(iFrame,0))
+vec3 calcNormal( in vec3 pos )
+{{
+    float eps = 0.0005;
+    vec3 n = vec3(0.0);
+    for( int i=ZERO; i<4; i++ )
+    {{
+        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
+        n += e*map(pos+e*eps);
+    }}
+    return normalize(n);
+}}
+"
+    );
+    assert_eq!(out.text, expected);
+    assert!(out
+        .edits
+        .iter()
+        .all(|e| e.applicability == Applicability::Safe));
+    let again = fixed(&out.text, false);
+    assert!(!again.changed(), "fix is idempotent");
+}
+
+#[test]
+fn folded_adaptive_epsilon_keeps_the_expression() {
+    let src = format!(
+        "{MAP}vec3 calcNormal( in vec3 pos, float t )
+{{
+    vec2 e = vec2(1.0,-1.0)*0.5773*0.001*t;
+    return normalize( e.xyy*map( pos + e.xyy ) + e.yyx*map( pos + e.yyx ) + e.yxy*map( pos + e.yxy ) + e.xxx*map( pos + e.xxx ) );
+}}
+"
+    );
+    let out = fixed(&src, false);
+    assert!(
+        out.text.contains("n += e*map(pos+0.001*t*e);"),
+        "{}",
+        out.text
+    );
+    assert!(!out.text.contains("vec2 e"), "{}", out.text);
+}
+
+#[test]
+fn sign_flipped_order_gets_its_own_bits() {
+    let src = format!(
+        "{MAP}vec3 calcNormal(vec3 p)
+{{
+    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
+    return normalize(e.yxx*map(p + e.yxx) + e.xxy*map(p + e.xxy) + e.xyx*map(p + e.xyx) + e.yyy*map(p + e.yyy));
+}}
+"
+    );
+    let out = fixed(&src, false);
+    // yxx=(-,+,+) xxy=(+,+,-) xyx=(+,-,+) yyy=(-,-,-): x bits 0110=6, y 0011=3, z 0101=5.
+    assert!(
+        out.text.contains("vec3(((6>>i)&1),((3>>i)&1),((5>>i)&1))"),
+        "{}",
+        out.text
+    );
+}
+
+#[test]
+fn not_normalized_folded_is_unsafe() {
+    let src = format!(
+        "{MAP}vec3 calcNormal(vec3 p)
+{{
+    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
+    return e.xyy*map(p + e.xyy) + e.yyx*map(p + e.yyx) + e.yxy*map(p + e.yxy) + e.xxx*map(p + e.xxx);
+}}
+vec3 shade(vec3 p) {{ return normalize(calcNormal(p)); }}
+"
+    );
+    let out = fixed(&src, false);
+    assert!(!out.changed());
+    assert!(
+        out.skipped[0].reason.contains("unsafe"),
+        "{:?}",
+        out.skipped
+    );
+    let out = fixed(&src, true);
+    assert!(out.changed());
+    let rewrite = out
+        .edits
+        .iter()
+        .find(|e| e.function == "calcNormal")
+        .unwrap();
+    assert_eq!(rewrite.applicability, Applicability::Unsafe);
+}
+
+#[test]
+fn literal_loop_start_uses_zero() {
+    let src = format!(
+        "{MAP}vec3 calcNormal(vec3 p)
+{{
+    vec3 n = vec3(0.0);
+    for (int i = 0; i < 4; i++) {{
+        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
+        n += e*map(p+0.0005*e);
+    }}
+    return normalize(n);
+}}
+"
+    );
+    let out = fixed(&src, false);
+    assert!(
+        out.text.contains("for (int i = ZERO; i < 4; i++)"),
+        "{}",
+        out.text
+    );
+    assert!(
+        out.text
+            .contains("#define ZERO (min(iFrame,0))\nvec3 calcNormal"),
+        "{}",
+        out.text
+    );
+}
+
+#[test]
+fn constant_zero_macro_is_redefined() {
+    let src = format!(
+        "#define ZERO 0\n{MAP}vec3 calcNormal(vec3 p)
+{{
+    vec3 n = vec3(0.0);
+    for (int i = ZERO; i < 4; i++) {{
+        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
+        n += e*map(p+0.0005*e);
+    }}
+    return normalize(n);
+}}
+"
+    );
+    let out = fixed(&src, false);
+    assert!(
+        out.text.starts_with("#define ZERO (min(iFrame,0))\n"),
+        "{}",
+        out.text
+    );
+    assert_eq!(out.text.len(), src.len() + "(min(iFrame,0))".len() - 1);
+}

@@ -1,0 +1,214 @@
+//! Proof that a rewrite kept the estimator: the output is parsed and analysed again, and each
+//! rewritten function must sample the same SDF at the same offsets in the same order, with
+//! weights equal to the source's or a positive multiple of them when the result is normalized.
+
+use super::{Edit, FixError};
+use crate::analysis::eval::Interpretation;
+use crate::analysis::geometry::weight_poly;
+use crate::analysis::poly::{approx_eq, Atom, Poly};
+use crate::analysis::{self, Analysis, Estimator, LoopBound, NormalFunction};
+use crate::diagnostic::Applicability;
+use crate::parse;
+use crate::source::{compose::compose, SourceFile};
+
+/// Checks the rewritten `text` against the analysis of the original.
+pub fn rewritten(
+    old: &Analysis<'_>,
+    edits: &[Edit],
+    text: &str,
+    common: Option<&SourceFile>,
+) -> Result<(), FixError> {
+    let file = SourceFile::new("<rewritten>", text);
+    let composed = compose(&file, common);
+    let unit = parse::parse(composed.clone()).map_err(|f| {
+        let at = composed.location(f.range.start).offset;
+        let (line, column) = file.line_col(at);
+        FixError::Rewrite {
+            message: format!(
+                "the rewritten shader does not parse ({line}:{column}: {}); nothing was written",
+                f.message
+            ),
+        }
+    })?;
+    let new = analysis::analyze(&unit);
+    let fail = |message: String| Err(FixError::Rewrite { message });
+    for e in edits {
+        if e.function.is_empty() {
+            continue;
+        }
+        let Some(before) = old.normals.iter().find(|n| n.name == e.function) else {
+            continue;
+        };
+        let Some(after) = new.normals.iter().find(|n| n.name == e.function) else {
+            return fail(format!(
+                "after the rewrite `{}` is no longer recognised; nothing was written",
+                e.function
+            ));
+        };
+        match e.code {
+            "SN201" => {
+                let exact = same_estimator(before, after).map_err(|why| FixError::Rewrite {
+                    message: format!(
+                        "the rewrite of `{}` would change it ({why}); nothing was written",
+                        e.function
+                    ),
+                })?;
+                if !exact && !before.normalized && e.applicability == Applicability::Safe {
+                    return fail(format!(
+                        "the rewrite of `{}` changes its unnormalized result; nothing was written",
+                        e.function
+                    ));
+                }
+            }
+            "SN202" | "SN203" => {
+                if after.loop_bound != Some(LoopBound::ZeroMacro) {
+                    return fail(format!(
+                        "after the fix `{}` still does not start at ZERO",
+                        e.function
+                    ));
+                }
+                if same_samples(before, after).is_err() {
+                    return fail(format!(
+                        "the loop fix changed the samples of `{}`",
+                        e.function
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    // Functions the fix did not touch are still what they were.
+    for b in &old.normals {
+        if edits.iter().any(|e| e.function == b.name) {
+            continue;
+        }
+        match new.normals.iter().find(|n| n.name == b.name) {
+            Some(a) if a.estimator == b.estimator && a.samples == b.samples => {}
+            _ => {
+                return fail(format!(
+                    "the fix changed `{}`, which it was not meant to touch",
+                    b.name
+                ))
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `Ok(true)` when `after` is the loop form of `before` with identical terms, `Ok(false)` when
+/// its terms are a positive multiple of them; `Err` says what differs.
+pub fn same_estimator(before: &NormalFunction, after: &NormalFunction) -> Result<bool, String> {
+    if after.estimator != Estimator::TetrahedronLoop {
+        return Err(format!("it became {}", after.estimator.as_str()));
+    }
+    if after.normalized != before.normalized {
+        return Err("normalization changed".into());
+    }
+    same_samples(before, after)?;
+    // Weights: one common ratio, positive.
+    let (Some(bw), Some(aw)) = (
+        before
+            .interpretation
+            .result
+            .as_ref()
+            .and_then(|v| v.comps()),
+        after.interpretation.result.as_ref().and_then(|v| v.comps()),
+    ) else {
+        return Err("the result is not a vector".into());
+    };
+    let mut ratio: Option<Key> = None;
+    for (&sb, &sa) in before.sample_indices.iter().zip(&after.sample_indices) {
+        for c in 0..3 {
+            let wb = weight_poly(&before.interpretation, &bw[c], sb);
+            let wa = weight_poly(&after.interpretation, &aw[c], sa);
+            if wb.is_zero() && wa.is_zero() {
+                continue;
+            }
+            let r = wb
+                .div(&wa)
+                .ok_or("a weight is not a multiple of the loop's")?;
+            let key = key(&r, &before.interpretation);
+            match &ratio {
+                None => ratio = Some(key),
+                Some(k) if same_key(k, &key) => {}
+                Some(_) => return Err("the terms are weighted differently".into()),
+            }
+        }
+    }
+    let ratio = ratio.ok_or("no weights")?;
+    if ratio.iter().any(|(_, c)| *c <= 0.0) {
+        return Err("the terms change sign".into());
+    }
+    Ok(ratio.len() == 1 && ratio[0].0.is_empty() && approx_eq(ratio[0].1, 1.0))
+}
+
+/// The same SDF, accessor, extra arguments and offsets, in the same order.
+fn same_samples(before: &NormalFunction, after: &NormalFunction) -> Result<(), String> {
+    if before.sdf != after.sdf {
+        return Err(format!(
+            "the SDF call changed from `{}` to `{}`",
+            before.sdf.callee, after.sdf.callee
+        ));
+    }
+    if before.samples != after.samples {
+        return Err(format!(
+            "{} samples became {}",
+            before.samples, after.samples
+        ));
+    }
+    for (i, (&sb, &sa)) in before
+        .sample_indices
+        .iter()
+        .zip(&after.sample_indices)
+        .enumerate()
+    {
+        let ob = &before.interpretation.samples[sb].offset;
+        let oa = &after.interpretation.samples[sa].offset;
+        for c in 0..3 {
+            if !same_key(
+                &key(&ob[c], &before.interpretation),
+                &key(&oa[c], &after.interpretation),
+            ) {
+                return Err(format!("sample {} is at a different offset", i + 1));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A polynomial with its atoms named, comparable across two interpretations.
+type Key = Vec<(Vec<(String, i32)>, f64)>;
+
+fn key(p: &Poly, interp: &Interpretation) -> Key {
+    let mut k: Key = p
+        .terms()
+        .iter()
+        .map(|(m, c)| {
+            let mut atoms: Vec<(String, i32)> = m
+                .0
+                .iter()
+                .map(|&(a, e)| {
+                    let name = match interp.atoms.get(a) {
+                        Atom::Position { param, comp } => format!("pos:{param}:{comp}"),
+                        Atom::Sample(i) => format!("sample:{i}"),
+                        Atom::Param(n) => format!("param:{n}"),
+                        Atom::Global(n) => format!("global:{n}"),
+                        Atom::Opaque { text, .. } => format!("opaque:{}", text.replace(' ', "")),
+                    };
+                    (name, e)
+                })
+                .collect();
+            atoms.sort();
+            (atoms, *c)
+        })
+        .collect();
+    k.sort_by(|a, b| a.0.cmp(&b.0));
+    k
+}
+
+fn same_key(a: &Key, b: &Key) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x.0 == y.0 && approx_eq(x.1, y.1))
+}

@@ -1,0 +1,177 @@
+//! SN002: a central difference whose offsets do not mirror.
+
+use super::{axis_name, eps, Context, Rule};
+use crate::analysis::geometry::Family;
+use crate::analysis::NormalFunction;
+use crate::diagnostic::{Diagnostic, Severity};
+
+pub struct CentralAsymmetric;
+
+const EXPLANATION: &str = "\
+## What it does
+Checks a central-difference normal: each axis must be sampled once at `+h` and once at `-h`
+with the same `h` on every axis, and component `k` of the result must be
+`f(p + h·eₖ) - f(p - h·eₖ)`.
+
+## Why is this bad?
+Central differences are second-order accurate only because the two samples of an axis mirror
+each other: the `h²` terms cancel. With a missing or repeated sample, a swizzle that points
+along another axis, or different offsets on the two sides, the cancellation is gone and the
+estimate is first-order at best; with different `h` per axis the normal tilts towards the axis
+with the smallest offset, and a component that differences the wrong axis is simply wrong.
+
+## Example
+```glsl
+vec2 e = vec2(0.001, 0.0);
+return normalize(vec3(map(p + e.xyy) - map(p - e.xyy),
+                      map(p + e.yxy) - map(p - e.yxy),
+                      map(p + e.yyx) - map(p - e.yxy)));   // z differences the y sample
+```
+Use instead:
+```glsl
+                      map(p + e.yyx) - map(p - e.yyx)));
+```
+";
+
+impl Rule for CentralAsymmetric {
+    fn code(&self) -> &'static str {
+        "SN002"
+    }
+    fn name(&self) -> &'static str {
+        "central-asymmetric"
+    }
+    fn severity(&self) -> Severity {
+        Severity::Error
+    }
+    fn summary(&self) -> &'static str {
+        "central difference whose axes or offsets do not mirror"
+    }
+    fn explanation(&self) -> &'static str {
+        EXPLANATION
+    }
+
+    fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        let g = &n.geometry;
+        if g.family != Family::Central {
+            return Vec::new();
+        }
+        let diag = |message: String, span, label: &str, help: &str| {
+            vec![Diagnostic::new(self.code(), self.severity(), message, span)
+                .with_label(label)
+                .with_help(help)]
+        };
+        // Each axis: one sample on each side.
+        for axis in 0..3 {
+            for sign in [1i8, -1] {
+                let at: Vec<_> = g
+                    .taps
+                    .iter()
+                    .filter(|t| t.axis() == Some((axis, sign)))
+                    .collect();
+                match at.len() {
+                    0 => {
+                        return diag(
+                            format!("central difference has no sample at {}", axis_name(axis, sign)),
+                            ctx.name_span(n),
+                            "asymmetric central difference",
+                            "sample both sides of every axis: map(p + e.xyy) - map(p - e.xyy), e.yxy, e.yyx",
+                        )
+                    }
+                    1 => {}
+                    _ => {
+                        return diag(
+                            format!("central difference samples {} twice", axis_name(axis, sign)),
+                            ctx.sample_span(n, at[1].sample),
+                            "repeated offset",
+                            "the other side of this axis is probably meant: flip the sign of this offset",
+                        )
+                    }
+                }
+            }
+        }
+        // Mirrored pairs at the same distance, the same on every axis.
+        let len = |axis: usize, sign: i8| {
+            g.taps
+                .iter()
+                .find(|t| t.axis() == Some((axis, sign)))
+                .map(|t| t.length())
+                .unwrap_or(0.0)
+        };
+        let scale = n
+            .epsilon
+            .value
+            .map(|v| v / len(0, 1).max(f64::MIN_POSITIVE));
+        let show = |l: f64| scale.map_or(format!("{l}×"), |s| eps(l * s));
+        for axis in 0..3 {
+            let (a, b) = (len(axis, 1), len(axis, -1));
+            if (a - b).abs() > 1e-3 * a.max(b) {
+                let tap = g
+                    .taps
+                    .iter()
+                    .find(|t| t.axis() == Some((axis, -1)))
+                    .expect("checked above");
+                return diag(
+                    format!(
+                        "the {} and {} offsets differ ({} and {})",
+                        axis_name(axis, 1),
+                        axis_name(axis, -1),
+                        show(a),
+                        show(b)
+                    ),
+                    ctx.sample_span(n, tap.sample),
+                    "mismatched offset",
+                    "use the same epsilon on both sides; the h² error cancels only for mirrored samples",
+                );
+            }
+        }
+        let x = len(0, 1);
+        for axis in 1..3 {
+            let a = len(axis, 1);
+            if (a - x).abs() > 1e-3 * a.max(x) {
+                let tap = g
+                    .taps
+                    .iter()
+                    .find(|t| t.axis() == Some((axis, 1)))
+                    .expect("checked above");
+                return diag(
+                    format!("axis {} uses a different epsilon than x ({} and {})", ["x", "y", "z"][axis], show(a), show(x)),
+                    ctx.sample_span(n, tap.sample),
+                    "different epsilon per axis",
+                    "use one epsilon for all axes; otherwise the normal tilts towards the axis with the smaller offset",
+                );
+            }
+        }
+        // Component k must difference the samples of axis k.
+        if g.linear && g.lambda().abs() > 0.0 {
+            for (row, m) in g.m.iter().enumerate() {
+                let lambda = g.lambda().abs();
+                for (col, v) in m.iter().enumerate() {
+                    if col != row && v.abs() > 1e-3 * lambda {
+                        return diag(
+                            format!(
+                                "the {} component differences the samples along {}",
+                                ["x", "y", "z"][row],
+                                ["x", "y", "z"][col]
+                            ),
+                            ctx.name_span(n),
+                            "mismatched axes",
+                            "component k of the gradient is map(p + h·eₖ) - map(p - h·eₖ)",
+                        );
+                    }
+                }
+                if (m[row].abs() - lambda).abs() > 1e-3 * lambda || g.imbalance() > 1e-3 {
+                    return diag(
+                        format!(
+                            "the {} component is not the difference of its two samples",
+                            ["x", "y", "z"][row]
+                        ),
+                        ctx.name_span(n),
+                        "unbalanced difference",
+                        "component k of the gradient is map(p + h·eₖ) - map(p - h·eₖ)",
+                    );
+                }
+            }
+        }
+        Vec::new()
+    }
+}

@@ -1,0 +1,71 @@
+//! SN202: a loop-form normal whose loop starts at a compile-time constant.
+
+use super::{Context, Rule};
+use crate::analysis::{LoopBound, NormalFunction};
+use crate::diagnostic::{Diagnostic, Severity};
+
+pub struct ConstantLoopBound;
+
+const EXPLANATION: &str = "\
+## What it does
+Finds normal loops whose start (and so whose trip count) the compiler can see, such as
+`for (int i = 0; i < 4; i++)`.
+
+## Why is this bad?
+A loop with a constant trip count of 4 is unrolled by every shader compiler, and the SDF is
+inlined four times exactly as in the unrolled form: the loop then costs readability and saves
+nothing. Starting at `ZERO`, defined as `min(iFrame,0)`, hides the trip count.
+
+## Example
+```glsl
+for (int i = 0; i < 4; i++) { ... }
+```
+Use instead:
+```glsl
+#define ZERO (min(iFrame,0))
+for (int i = ZERO; i < 4; i++) { ... }
+```
+";
+
+impl Rule for ConstantLoopBound {
+    fn code(&self) -> &'static str {
+        "SN202"
+    }
+    fn name(&self) -> &'static str {
+        "constant-loop-bound"
+    }
+    fn severity(&self) -> Severity {
+        Severity::Warning
+    }
+    fn summary(&self) -> &'static str {
+        "normal loop with a compile-time constant bound (the compiler unrolls it anyway)"
+    }
+    fn explanation(&self) -> &'static str {
+        EXPLANATION
+    }
+
+    fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        if n.loop_bound != Some(LoopBound::Literal) {
+            return Vec::new();
+        }
+        let Some((text, range)) = &n.loop_init else {
+            return Vec::new();
+        };
+        let mut d = Diagnostic::new(
+            self.code(),
+            self.severity(),
+            format!(
+                "the normal loop in `{}` starts at the constant `{text}`: the compiler unrolls it",
+                n.name
+            ),
+            ctx.span(range.clone(), &n.name_range),
+        )
+        .with_label("compile-time constant")
+        .with_help("start the loop at ZERO, with #define ZERO (min(iFrame,0))");
+        match crate::fix::loop_bound_applicability(ctx.analysis, n) {
+            Ok(a) => d = d.with_fix(a),
+            Err(why) => d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}")),
+        }
+        vec![d]
+    }
+}

@@ -1,0 +1,125 @@
+//! SN101: an epsilon too small for float precision.
+
+use super::{eps, Context, Rule};
+use crate::analysis::NormalFunction;
+use crate::diagnostic::{Diagnostic, Severity};
+
+pub struct EpsilonTooSmall;
+
+/// Below this absolute offset single-precision noise shows in the normals of unit-scale scenes.
+pub const MIN_EPSILON: f64 = 1e-5;
+/// An offset of fewer float steps than this (at the scene's far distance) quantises the
+/// differences to a few bits.
+const MIN_ULPS: f64 = 4.0;
+/// `k` in an adaptive `k*t` below which the offset is within a few ulps of `t` itself.
+const MIN_RELATIVE: f64 = 8.0 * f32::EPSILON as f64;
+
+const EXPLANATION: &str = "\
+## What it does
+Flags a normal epsilon below 1e-5, below a few float steps (ulps) at the distances the scene's
+rays travel, or, for an adaptive `k*t`, a `k` so small that `k*t` is within a few ulps of `t`.
+
+## Why is this bad?
+A float has 24 significant bits: at distance `D` from the origin, positions are spaced
+`2^(floor(log2 D) - 23)` apart. An offset of a few such steps makes each difference
+`f(p + h) - f(p)` a few-bit number, and the normals turn to noise; an offset below one step
+rounds away entirely, every sample is equal, the sum is zero and `normalize(vec3(0))` is NaN,
+which shows as black or flickering pixels.
+
+## Example
+```glsl
+const float EPS = 1e-7;
+vec3 n = normalize(vec3(map(p + vec3(EPS,0,0)) - map(p), ...));
+```
+Use instead a relative epsilon, `0.001*t` with `t` the ray distance, or at least `1e-4`.
+";
+
+impl Rule for EpsilonTooSmall {
+    fn code(&self) -> &'static str {
+        "SN101"
+    }
+    fn name(&self) -> &'static str {
+        "epsilon-too-small"
+    }
+    fn severity(&self) -> Severity {
+        Severity::Warning
+    }
+    fn summary(&self) -> &'static str {
+        "epsilon below 1e-5 or below the float spacing at the scene's distances"
+    }
+    fn explanation(&self) -> &'static str {
+        EXPLANATION
+    }
+
+    fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        let help = "use an epsilon scaled with the ray distance (0.001*t), or at least 1e-4 for a unit-scale scene";
+        let make = |message: String| {
+            vec![
+                Diagnostic::new(self.code(), self.severity(), message, ctx.name_span(n))
+                    .with_label("epsilon too small")
+                    .with_help(help),
+            ]
+        };
+        if let Some(v) = n.epsilon.value {
+            if v <= 0.0 {
+                return make(format!(
+                    "`{}` offsets its samples by zero: every sample is equal",
+                    n.name
+                ));
+            }
+            if v < MIN_EPSILON {
+                return make(format!(
+                    "epsilon {} is below 1e-5: single-precision noise dominates the normal",
+                    eps(v)
+                ));
+            }
+            if let Some(far) = ctx.analysis.scene.far_distance {
+                let ulp = float_spacing(far);
+                if v < MIN_ULPS * ulp {
+                    return vec![Diagnostic::new(
+                        self.code(),
+                        self.severity(),
+                        format!(
+                            "epsilon {} is {:.1} float steps at distance {} (spacing {})",
+                            eps(v),
+                            v / ulp,
+                            far,
+                            eps(ulp)
+                        ),
+                        ctx.name_span(n),
+                    )
+                    .with_label("epsilon too small for far surfaces")
+                    .with_help(help)
+                    .with_note(
+                        "the scene's march loop compares the ray distance with this value",
+                    )];
+                }
+            }
+        } else if n.epsilon.adaptive {
+            if let Some(k) = relative_factor(n) {
+                if k < MIN_RELATIVE {
+                    return make(format!(
+                        "adaptive epsilon {} is within a few float steps of the distance itself",
+                        n.epsilon.expr
+                    ));
+                }
+            }
+        }
+        Vec::new()
+    }
+}
+
+/// Spacing of f32 values around `x`.
+pub fn float_spacing(x: f64) -> f64 {
+    let x = (x.abs() as f32).max(f32::MIN_POSITIVE);
+    let next = f32::from_bits(x.to_bits() + 1);
+    (next - x) as f64
+}
+
+/// `k` of an epsilon `k*t` with one atom.
+pub(super) fn relative_factor(n: &NormalFunction) -> Option<f64> {
+    let g = &n.geometry;
+    let eps = g.scale.scale(g.radius?);
+    let (mono, c) = eps.single_term()?;
+    (mono.0.len() == 1 && mono.0[0].1 == 1).then_some(c.abs())
+}

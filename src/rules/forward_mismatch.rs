@@ -1,0 +1,147 @@
+//! SN003: a forward difference with mismatched axes or without its centre sample.
+
+use super::{axis_name, Context, Rule};
+use crate::analysis::geometry::Family;
+use crate::analysis::NormalFunction;
+use crate::diagnostic::{Diagnostic, Severity};
+
+pub struct ForwardMismatch;
+
+const EXPLANATION: &str = "\
+## What it does
+Checks a forward (or reverse-offset forward) difference: one sample per axis on the same side,
+`f(p)` subtracted from each, and component `k` of the result built from the sample along
+axis `k`.
+
+## Why is this bad?
+`f(p + h·eₖ) - f(p)` is `h·∂f/∂xₖ + O(h²)`. Without the subtraction each component carries
+`f(p)` itself, which is about as large as the surface distance where the normal is taken and
+dominates the `h·∂f` term: the normal swings with every march step. A component built from
+another axis's sample (a swizzle typo such as `e.xyy` twice) gives a normal that is wrong by a
+constant rotation, and a sample on the wrong side flips that component.
+
+## Example
+```glsl
+vec2 e = vec2(0.001, 0.0);
+return normalize(vec3(map(p + e.xyy), map(p + e.yxy), map(p + e.yyx)));  // no - map(p)
+```
+Use instead:
+```glsl
+float d = map(p);
+return normalize(vec3(map(p + e.xyy) - d, map(p + e.yxy) - d, map(p + e.yyx) - d));
+```
+";
+
+impl Rule for ForwardMismatch {
+    fn code(&self) -> &'static str {
+        "SN003"
+    }
+    fn name(&self) -> &'static str {
+        "forward-mismatch"
+    }
+    fn severity(&self) -> Severity {
+        Severity::Error
+    }
+    fn summary(&self) -> &'static str {
+        "forward difference with mismatched axes or without the centre sample subtracted"
+    }
+    fn explanation(&self) -> &'static str {
+        EXPLANATION
+    }
+
+    fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        let g = &n.geometry;
+        if g.family != Family::Forward {
+            return Vec::new();
+        }
+        let diag = |message: String, span, label: &str, help: &str| {
+            vec![Diagnostic::new(self.code(), self.severity(), message, span)
+                .with_label(label)
+                .with_help(help)]
+        };
+        let side = if n.estimator == crate::analysis::Estimator::ReverseForward {
+            -1
+        } else {
+            1
+        };
+        for axis in 0..3 {
+            let at: Vec<_> = g
+                .taps
+                .iter()
+                .filter(|t| t.axis().is_some_and(|a| a.0 == axis))
+                .collect();
+            if at.is_empty() {
+                return diag(
+                    format!(
+                        "forward difference has no sample along {}",
+                        ["x", "y", "z"][axis]
+                    ),
+                    ctx.name_span(n),
+                    "missing axis",
+                    "sample map(p + h·eₖ) once for each axis k",
+                );
+            }
+            if at.len() > 1 {
+                return diag(
+                    format!(
+                        "forward difference samples the {} axis {} times",
+                        ["x", "y", "z"][axis],
+                        at.len()
+                    ),
+                    ctx.sample_span(n, at[1].sample),
+                    "repeated axis",
+                    "each axis needs its own offset (e.xyy, e.yxy, e.yyx)",
+                );
+            }
+            if let Some((_, sign)) = at[0].axis() {
+                if sign != side {
+                    return diag(
+                        format!(
+                            "the {} sample is on the other side ({})",
+                            ["x", "y", "z"][axis],
+                            axis_name(axis, sign)
+                        ),
+                        ctx.sample_span(n, at[0].sample),
+                        "offset on the wrong side",
+                        "offset every axis in the same direction (or use a central difference)",
+                    );
+                }
+            }
+        }
+        if !g.linear {
+            return Vec::new();
+        }
+        let lambda = g.lambda().abs();
+        for (row, m) in g.m.iter().enumerate() {
+            for (col, v) in m.iter().enumerate() {
+                if col != row && v.abs() > 1e-3 * lambda {
+                    return diag(
+                        format!(
+                            "the {} component uses the sample along {}",
+                            ["x", "y", "z"][row],
+                            ["x", "y", "z"][col]
+                        ),
+                        ctx.name_span(n),
+                        "mismatched axes",
+                        "component k of the gradient is map(p + h·eₖ) - map(p)",
+                    );
+                }
+            }
+        }
+        if g.imbalance() > 1e-3 {
+            let has_centre = g.taps.iter().any(|t| t.is_centre());
+            let message = if has_centre {
+                "the centre sample is not subtracted from every component".to_string()
+            } else {
+                "the centre sample map(p) is never subtracted".to_string()
+            };
+            return diag(
+                message,
+                ctx.name_span(n),
+                "biased by the distance itself",
+                "subtract the centre sample: vec3(map(p + e.xyy), map(p + e.yxy), map(p + e.yyx)) - map(p)",
+            );
+        }
+        Vec::new()
+    }
+}

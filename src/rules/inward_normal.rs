@@ -1,0 +1,66 @@
+//! SN004: an estimator that returns the negative gradient.
+
+use super::{Context, Rule};
+use crate::analysis::NormalFunction;
+use crate::diagnostic::{Diagnostic, Severity};
+
+pub struct InwardNormal;
+
+const EXPLANATION: &str = "\
+## What it does
+Finds normal functions whose samples are combined with the wrong sign, so that the result is
+`-∇f`: the normal points into the surface.
+
+## Why is this bad?
+Every lighting term (`dot(n, l)`, reflections, the `pos + n*eps` offset that starts shadow and
+AO rays) then works on the back side. Shaders sometimes do this on purpose and negate at the
+call site; then say so with `// sdf-normals: allow(SN004)` above the function.
+
+## Example
+```glsl
+float d1 = map(p - e.yxx), d2 = map(p + e.yxx);   // ... per axis
+return normalize(vec3(d1 - d2, d3 - d4, d5 - d6));
+```
+Use instead:
+```glsl
+return normalize(vec3(d2 - d1, d4 - d3, d6 - d5));
+```
+";
+
+impl Rule for InwardNormal {
+    fn code(&self) -> &'static str {
+        "SN004"
+    }
+    fn name(&self) -> &'static str {
+        "inward-normal"
+    }
+    fn severity(&self) -> Severity {
+        Severity::Warning
+    }
+    fn summary(&self) -> &'static str {
+        "normal estimator returns the negative gradient (points into the surface)"
+    }
+    fn explanation(&self) -> &'static str {
+        EXPLANATION
+    }
+
+    fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        let g = &n.geometry;
+        if !g.linear || g.lambda() >= 0.0 || g.anisotropy() > 1e-3 {
+            return Vec::new();
+        }
+        vec![Diagnostic::new(
+            self.code(),
+            self.severity(),
+            format!(
+                "`{}` returns the negative gradient: normals point into the surface",
+                n.name
+            ),
+            ctx.name_span(n),
+        )
+        .with_label("inward normal")
+        .with_help(
+            "swap the operands of each difference (f(p + h) - f(p - h)), or negate the result",
+        )]
+    }
+}

@@ -1,0 +1,158 @@
+//! SN001: a tetrahedron estimator whose vertices are not a regular tetrahedron.
+
+use super::{signs, Context, Rule};
+use crate::analysis::geometry::Family;
+use crate::analysis::NormalFunction;
+use crate::diagnostic::{Diagnostic, Severity};
+
+pub struct TetrahedronVertices;
+
+const EXPLANATION: &str = "\
+## What it does
+Checks the four offsets of a tetrahedron normal estimator. They must be the vertices of one
+regular tetrahedron: `(+,+,+), (+,-,-), (-,+,-), (-,-,+)` (written `e.xxx, e.xyy, e.yxy, e.yyx`
+with `vec2 e = vec2(1,-1)*0.5773`), or the mirrored set `(-,-,-), (-,+,+), (+,-,+), (+,+,-)`,
+each used once, each weighted by its own offset.
+
+## Why is this bad?
+The estimator `Σ vᵢ·f(p + h·vᵢ)` equals the gradient only because the four vertices sum to zero
+and `Σ vᵢvᵢᵀ` is a multiple of the identity. A missing, duplicated or sign-flipped vertex breaks
+both: the normal tilts towards the wrong vertex everywhere, and the constant part of the
+field no longer cancels, so the bias grows as `1/h`. A swizzle typo (`e.yxy` for `e.yyx`) is
+enough, and the picture still looks almost right.
+
+## Example
+```glsl
+vec2 e = vec2(1.0, -1.0) * 0.5773 * 0.0005;
+return normalize(e.xyy*map(p + e.xyy) + e.yyx*map(p + e.yyx) +
+                 e.yxy*map(p + e.yxy) + e.xyx*map(p + e.xyx));  // (+,-,+) is from the other set
+```
+Use instead:
+```glsl
+return normalize(e.xyy*map(p + e.xyy) + e.yyx*map(p + e.yyx) +
+                 e.yxy*map(p + e.yxy) + e.xxx*map(p + e.xxx));
+```
+";
+
+impl Rule for TetrahedronVertices {
+    fn code(&self) -> &'static str {
+        "SN001"
+    }
+    fn name(&self) -> &'static str {
+        "tetrahedron-vertices"
+    }
+    fn severity(&self) -> Severity {
+        Severity::Error
+    }
+    fn summary(&self) -> &'static str {
+        "tetrahedron normal with a missing, duplicated or sign-flipped vertex"
+    }
+    fn explanation(&self) -> &'static str {
+        EXPLANATION
+    }
+
+    fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        let g = &n.geometry;
+        if g.family != Family::Tetrahedron {
+            return Vec::new();
+        }
+        let diag = |message: String, span, label: &str, help: String| {
+            Diagnostic::new(self.code(), self.severity(), message, span)
+                .with_label(label)
+                .with_help(help)
+        };
+        let corners: Vec<(usize, [i8; 3])> = g
+            .taps
+            .iter()
+            .filter_map(|t| t.corner().map(|c| (t.sample, c)))
+            .collect();
+        let parity = |c: &[i8; 3]| c[0] * c[1] * c[2];
+        let plus = corners.iter().filter(|(_, c)| parity(c) > 0).count();
+        let majority = if plus * 2 >= corners.len() { 1 } else { -1 };
+        let set: Vec<[i8; 3]> = [[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]
+            .into_iter()
+            .map(|v| v.map(|x| x * majority))
+            .collect();
+        let missing: Vec<[i8; 3]> = set
+            .iter()
+            .copied()
+            .filter(|v| !corners.iter().any(|(_, c)| c == v))
+            .collect();
+        let missing_text = missing
+            .iter()
+            .map(|v| signs(*v))
+            .collect::<Vec<_>>()
+            .join(" and ");
+
+        // A vertex of the other tetrahedron.
+        if let Some((sample, c)) = corners.iter().find(|(_, c)| parity(c) != majority) {
+            return vec![diag(
+                format!("tetrahedron vertex {} is from the mirrored vertex set", signs(*c)),
+                ctx.sample_span(n, *sample),
+                "sign-flipped vertex",
+                format!(
+                    "the other vertices are one regular tetrahedron; this sample should be at {} so the offsets sum to zero",
+                    if missing.is_empty() { signs(c.map(|x| -x)) } else { missing_text.clone() }
+                ),
+            )];
+        }
+        // The same vertex twice.
+        for (i, (sample, c)) in corners.iter().enumerate() {
+            if corners[..i].iter().any(|(_, d)| d == c) {
+                return vec![diag(
+                    format!("tetrahedron vertex {} is sampled twice", signs(*c)),
+                    ctx.sample_span(n, *sample),
+                    "duplicated vertex",
+                    format!("sample {missing_text} instead"),
+                )];
+            }
+        }
+        if !missing.is_empty() {
+            return vec![diag(
+                format!(
+                    "tetrahedron estimator has {} of its 4 vertices; {missing_text} is missing",
+                    corners.len()
+                ),
+                ctx.name_span(n),
+                "incomplete vertex set",
+                format!("add the term for vertex {missing_text}"),
+            )];
+        }
+        // Right vertices, wrong weights: each term must be weighted by its own offset.
+        if g.linear {
+            let mu: Vec<f64> = g
+                .taps
+                .iter()
+                .filter(|t| !t.is_centre())
+                .map(|t| dot(&t.weight, &t.k) / dot(&t.k, &t.k))
+                .collect();
+            for t in g.taps.iter().filter(|t| !t.is_centre()) {
+                let m = mu[0];
+                let expected = t.k.map(|x| x * m);
+                let off = t
+                    .weight
+                    .iter()
+                    .zip(&expected)
+                    .any(|(w, e)| (w - e).abs() > 1e-6 * m.abs().max(1e-12));
+                if off {
+                    let wsigns = t.weight.map(|x| if x >= 0.0 { 1 } else { -1 });
+                    return vec![diag(
+                        format!(
+                            "the sample at vertex {} is weighted by {}",
+                            signs(t.corner().unwrap_or([1, 1, 1])),
+                            signs(wsigns)
+                        ),
+                        ctx.sample_span(n, t.sample),
+                        "weight does not match the offset",
+                        "weight each sample by the vertex it is offset along (`e.xyy*map(p + e.xyy)`)".into(),
+                    )];
+                }
+            }
+        }
+        Vec::new()
+    }
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}

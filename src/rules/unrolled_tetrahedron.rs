@@ -1,0 +1,80 @@
+//! SN201: an unrolled tetrahedron normal where the loop form cuts compile time.
+
+use super::{Context, Rule};
+use crate::analysis::{Estimator, NormalFunction};
+use crate::diagnostic::{Diagnostic, Severity};
+
+pub struct UnrolledTetrahedron;
+
+const EXPLANATION: &str = "\
+## What it does
+Finds tetrahedron normals written out as four calls of the SDF. `sdf-normals fix` rewrites them
+into the loop form, keeping the vertex order, the epsilon and the SDF call as they are.
+
+## Why is this bad?
+The shader compiler inlines `map()` at each of the four calls. For a scene of a few dozen
+primitives that is four copies of the whole scene in the normal function, and pipeline
+creation and first-frame times grow accordingly (measured on lavapipe: 7.7 s vs 4.0 s first
+frame for a 64-primitive scene). A loop whose bound the compiler cannot see (`ZERO` is
+`min(iFrame,0)`, always 0 at run time) keeps one copy. The loop may run a little slower per
+frame; `sdf-normals measure` shows the trade on your scene.
+
+## Example
+```glsl
+vec2 e = vec2(1.0, -1.0) * 0.5773 * 0.0005;
+return normalize(e.xyy*map(pos + e.xyy) + e.yyx*map(pos + e.yyx) +
+                 e.yxy*map(pos + e.yxy) + e.xxx*map(pos + e.xxx));
+```
+Use instead:
+```glsl
+#define ZERO (min(iFrame,0))
+vec3 n = vec3(0.0);
+for (int i = ZERO; i < 4; i++) {
+    vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
+    n += e*map(pos + 0.0005*e);
+}
+return normalize(n);
+```
+";
+
+impl Rule for UnrolledTetrahedron {
+    fn code(&self) -> &'static str {
+        "SN201"
+    }
+    fn name(&self) -> &'static str {
+        "unrolled-tetrahedron"
+    }
+    fn severity(&self) -> Severity {
+        Severity::Hint
+    }
+    fn summary(&self) -> &'static str {
+        "unrolled tetrahedron normal: the anti-inlining loop form cuts compile time"
+    }
+    fn explanation(&self) -> &'static str {
+        EXPLANATION
+    }
+
+    fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        if n.estimator != Estimator::Tetrahedron || !n.geometry.is_consistent() {
+            return Vec::new();
+        }
+        let mut d = Diagnostic::new(
+            self.code(),
+            self.severity(),
+            format!(
+                "`{}` inlines `{}` four times; the loop form keeps one copy",
+                n.name, n.sdf.callee
+            ),
+            ctx.name_span(n),
+        )
+        .with_label("unrolled tetrahedron")
+        .with_help(
+            "rewrite it as `for (int i = ZERO; i < 4; i++)` with `#define ZERO (min(iFrame,0))`",
+        );
+        match crate::fix::applicability(ctx.analysis, n) {
+            Ok(applicability) => d = d.with_fix(applicability),
+            Err(why) => d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}")),
+        }
+        vec![d]
+    }
+}

@@ -1,0 +1,102 @@
+//! SN203: a `ZERO` macro defined as a plain constant.
+
+use super::{Context, Rule};
+use crate::analysis::{LoopBound, NormalFunction};
+use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+
+pub struct ZeroMacroConstant;
+
+const EXPLANATION: &str = "\
+## What it does
+Finds the macro a normal loop starts at (usually `ZERO`) when it is defined as a constant,
+`#define ZERO 0`.
+
+## Why is this bad?
+The macro exists to hide the loop's trip count from the compiler. Defined as `0` it hides
+nothing: the loop is unrolled and the SDF inlined as if the loop were not there. Define it from
+a uniform the compiler cannot know, which is 0 at run time.
+
+## Example
+```glsl
+#define ZERO 0
+```
+Use instead:
+```glsl
+#define ZERO (min(iFrame,0))
+```
+";
+
+/// The body of a `ZERO` macro that is a compile-time constant.
+pub fn is_constant_body(body: &str) -> bool {
+    let b: String = body.chars().filter(|c| !c.is_whitespace()).collect();
+    let b = b.trim_start_matches('(').trim_end_matches(')');
+    let b = b
+        .strip_prefix("int(")
+        .or_else(|| b.strip_prefix("uint("))
+        .unwrap_or(b);
+    let b = b.trim_end_matches(')').trim_end_matches(['u', 'U']);
+    !b.is_empty() && b.chars().all(|c| c.is_ascii_digit())
+}
+
+impl Rule for ZeroMacroConstant {
+    fn code(&self) -> &'static str {
+        "SN203"
+    }
+    fn name(&self) -> &'static str {
+        "zero-macro-constant"
+    }
+    fn severity(&self) -> Severity {
+        Severity::Warning
+    }
+    fn summary(&self) -> &'static str {
+        "ZERO macro defined as a plain constant (#define ZERO 0)"
+    }
+    fn explanation(&self) -> &'static str {
+        EXPLANATION
+    }
+
+    fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        if n.loop_bound != Some(LoopBound::ZeroMacro) {
+            return Vec::new();
+        }
+        let Some((name, use_range)) = &n.loop_init else {
+            return Vec::new();
+        };
+        let unit = ctx.analysis.program.unit;
+        let Some(m) = unit.macro_named(name.trim()) else {
+            return Vec::new();
+        };
+        if !is_constant_body(&m.body) {
+            return Vec::new();
+        }
+        let def = unit.composed.location(m.range.start);
+        let span = match def.origin {
+            crate::source::Origin::User => {
+                let end = unit.composed.end_location(m.range.end).offset;
+                let text = &ctx.file.text()[def.offset..end];
+                FileSpan::user(def.offset..def.offset + text.trim_end().len())
+            }
+            _ => ctx.span(use_range.clone(), &n.name_range),
+        };
+        let mut d = Diagnostic::new(
+            self.code(),
+            self.severity(),
+            format!(
+                "`{name}` is defined as the constant `{}`, so the loop in `{}` is unrolled",
+                m.body, n.name
+            ),
+            span,
+        )
+        .with_label("compile-time constant")
+        .with_secondary(
+            ctx.span(use_range.clone(), &n.name_range),
+            "used as the loop start here",
+        )
+        .with_help(format!("#define {name} (min(iFrame,0))"));
+        match crate::fix::zero_macro_applicability(ctx.analysis, n) {
+            Ok(a) => d = d.with_fix(a),
+            Err(why) => d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}")),
+        }
+        vec![d]
+    }
+}
