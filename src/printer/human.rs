@@ -2,8 +2,6 @@
 //! line with the span underlined, then `help:` and `note:` lines.
 
 use codespan_reporting::diagnostic::{Diagnostic as Rendered, Label, Severity as RSeverity};
-use std::io::Write as _;
-
 use codespan_reporting::term::{self, Config};
 
 use crate::diagnostic::{Applicability, Diagnostic, Severity, SourceSet};
@@ -11,18 +9,14 @@ use crate::source::Origin;
 
 /// Renders one diagnostic as plain text (no colour), ending with a blank line.
 pub fn render(diag: &Diagnostic, files: &SourceSet<'_>) -> String {
-    let rendered = to_codespan(diag);
-    term::emit_into_string(&Config::default(), files, &rendered).unwrap_or_else(|e| {
-        format!(
-            "{}: {}: {} ({e})\n",
-            files.user.name(),
-            diag.severity,
-            diag.message
-        )
-    })
+    let mut buf = termcolor::Buffer::no_color();
+    match render_colored(diag, files, &mut buf) {
+        Ok(()) => String::from_utf8_lossy(buf.as_slice()).into_owned(),
+        Err(e) => format!("{}: {}: {} ({e})\n", files.user.name(), diag.severity, diag.message),
+    }
 }
 
-/// Renders one diagnostic with ANSI colours into `out`.
+/// Renders one diagnostic into `out`, with colours when `out` supports them.
 pub fn render_colored(
     diag: &Diagnostic,
     files: &SourceSet<'_>,
@@ -30,9 +24,25 @@ pub fn render_colored(
 ) -> std::io::Result<()> {
     let rendered = to_codespan(diag);
     let styles = term::Styles::default();
-    let mut writer = term::StylesWriter::new(out, &styles);
-    term::emit_to_write_style(&mut writer, &Config::default(), files, &rendered)
-        .map_err(std::io::Error::other)
+    let mut buf = if out.supports_color() {
+        termcolor::Buffer::ansi()
+    } else {
+        termcolor::Buffer::no_color()
+    };
+    {
+        let mut writer = term::StylesWriter::new(&mut buf, &styles);
+        term::emit_to_write_style(&mut writer, &Config::default(), files, &rendered)
+            .map_err(std::io::Error::other)?;
+    }
+    let mut bytes = buf.into_inner();
+    // codespan has no "hint" severity: hints render as notes and are relabelled here.
+    if diag.severity == Severity::Hint {
+        let header_end = bytes.iter().position(|&b| b == b'\n').unwrap_or(bytes.len());
+        if let Some(at) = bytes[..header_end].windows(4).position(|w| w == b"note") {
+            bytes[at..at + 4].copy_from_slice(b"hint");
+        }
+    }
+    out.write_all(&bytes)
 }
 
 fn to_codespan(diag: &Diagnostic) -> Rendered<Origin> {
