@@ -1,0 +1,368 @@
+//! Image comparison for verifying rewrites.
+//!
+//! A correct rewrite of a normal estimator changes the floating-point evaluation order, so on
+//! lavapipe a few hundred pixels of a 256x256 render move by 1/255; a wrong rewrite (say, a bad
+//! tetrahedron vertex) shades a large area visibly differently. Exact equality would reject the
+//! first, and a plain per-pixel threshold would reject legitimate one-pixel shifts along
+//! silhouettes, so the verdict uses a fuzzy metric in the spirit of GraphicsFuzz's image
+//! comparison: a pixel is *bad* when no pixel within a square neighbourhood of radius `d` in the
+//! other image matches it with every channel within `c`. It is evaluated both ways so that
+//! a feature missing from either image counts.
+
+use super::RgbaImage;
+use std::fmt;
+
+/// How lenient the fuzzy comparison is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Tolerance {
+    /// Largest per-channel difference (0..=255) for two pixels to count as matching.
+    pub channel: u8,
+    /// Radius of the square neighbourhood searched in the other image (clamped at borders).
+    pub radius: u32,
+    /// Bad pixels allowed in each direction before the verdict is `Different`.
+    pub allowed_bad: usize,
+}
+
+impl Default for Tolerance {
+    fn default() -> Self {
+        Tolerance {
+            channel: 25,
+            radius: 4,
+            allowed_bad: 0,
+        }
+    }
+}
+
+/// The outcome of a comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Verdict {
+    /// Every byte is equal.
+    Identical,
+    /// Some pixels differ, but no more than `allowed_bad` are bad in either direction.
+    WithinTolerance,
+    Different,
+}
+
+impl fmt::Display for Verdict {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Verdict::Identical => "identical",
+            Verdict::WithinTolerance => "within tolerance",
+            Verdict::Different => "different",
+        })
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Comparison {
+    pub width: u32,
+    pub height: u32,
+    /// Pixels where any channel differs at all.
+    pub differing_pixels: usize,
+    /// Largest absolute difference of any channel of any pixel.
+    pub max_channel_diff: u8,
+    /// Pixels of A with no match near the same place in B.
+    pub bad_a_vs_b: usize,
+    /// Pixels of B with no match near the same place in A.
+    pub bad_b_vs_a: usize,
+    pub tolerance: Tolerance,
+    pub verdict: Verdict,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CompareError {
+    SizeMismatch { a: (u32, u32), b: (u32, u32) },
+}
+
+impl fmt::Display for CompareError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CompareError::SizeMismatch { a, b } => write!(
+                f,
+                "cannot compare a {}x{} image with a {}x{} image",
+                a.0, a.1, b.0, b.1
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CompareError {}
+
+fn check_sizes(a: &RgbaImage, b: &RgbaImage) -> Result<(), CompareError> {
+    if (a.width, a.height) != (b.width, b.height) || a.pixels.len() != b.pixels.len() {
+        return Err(CompareError::SizeMismatch {
+            a: (a.width, a.height),
+            b: (b.width, b.height),
+        });
+    }
+    Ok(())
+}
+
+/// Compares two images of the same size.
+pub fn compare(a: &RgbaImage, b: &RgbaImage, tol: &Tolerance) -> Result<Comparison, CompareError> {
+    check_sizes(a, b)?;
+    let mut differing_pixels = 0;
+    let mut max_channel_diff = 0u8;
+    for (pa, pb) in a.pixels.chunks_exact(4).zip(b.pixels.chunks_exact(4)) {
+        let d = pa
+            .iter()
+            .zip(pb)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap_or(0);
+        if d > 0 {
+            differing_pixels += 1;
+            max_channel_diff = max_channel_diff.max(d);
+        }
+    }
+    // Bad pixels can only exist where some channel differs by more than the tolerance.
+    let (bad_a_vs_b, bad_b_vs_a) = if max_channel_diff > tol.channel {
+        (count_bad(a, b, tol), count_bad(b, a, tol))
+    } else {
+        (0, 0)
+    };
+    let verdict = if differing_pixels == 0 {
+        Verdict::Identical
+    } else if bad_a_vs_b.max(bad_b_vs_a) <= tol.allowed_bad {
+        Verdict::WithinTolerance
+    } else {
+        Verdict::Different
+    };
+    Ok(Comparison {
+        width: a.width,
+        height: a.height,
+        differing_pixels,
+        max_channel_diff,
+        bad_a_vs_b,
+        bad_b_vs_a,
+        tolerance: *tol,
+        verdict,
+    })
+}
+
+fn close(p: &[u8], q: &[u8], c: u8) -> bool {
+    p.iter().zip(q).all(|(x, y)| x.abs_diff(*y) <= c)
+}
+
+/// Pixels of `a` with no pixel of `b` within the neighbourhood that matches them.
+fn count_bad(a: &RgbaImage, b: &RgbaImage, tol: &Tolerance) -> usize {
+    let (w, h) = (a.width as usize, a.height as usize);
+    let r = tol.radius as usize;
+    // Indices are in range: x < w, y < h and the sizes were checked.
+    fn at(img: &RgbaImage, w: usize, x: usize, y: usize) -> &[u8] {
+        let i = (y * w + x) * 4;
+        &img.pixels[i..i + 4]
+    }
+    let mut bad = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let p = at(a, w, x, y);
+            // The same position matches almost always; try it before the neighbourhood.
+            if close(p, at(b, w, x, y), tol.channel) {
+                continue;
+            }
+            let (y0, y1) = (y.saturating_sub(r), (y + r).min(h - 1));
+            let (x0, x1) = (x.saturating_sub(r), (x + r).min(w - 1));
+            let found =
+                (y0..=y1).any(|qy| (x0..=x1).any(|qx| close(p, at(b, w, qx, qy), tol.channel)));
+            if !found {
+                bad += 1;
+            }
+        }
+    }
+    bad
+}
+
+/// A picture of where and how much two images differ: pixels that differ show their absolute
+/// per-channel difference stretched so that even 1/255 is bright (any nonzero difference maps to
+/// at least 64); equal pixels show image A as a dim grey (at most 31) so the differences can be
+/// located. A difference in alpha alone shows as grey.
+pub fn difference_image(a: &RgbaImage, b: &RgbaImage) -> Result<RgbaImage, CompareError> {
+    check_sizes(a, b)?;
+    let stretch = |d: u8| -> u8 {
+        if d == 0 {
+            0
+        } else {
+            (64 + 3 * d as u32).min(255) as u8
+        }
+    };
+    let mut pixels = Vec::with_capacity(a.pixels.len());
+    for (pa, pb) in a.pixels.chunks_exact(4).zip(b.pixels.chunks_exact(4)) {
+        let d: Vec<u8> = pa.iter().zip(pb).map(|(x, y)| x.abs_diff(*y)).collect();
+        let out = if d.iter().all(|&v| v == 0) {
+            let luma = (pa[0] as u32 * 77 + pa[1] as u32 * 150 + pa[2] as u32 * 29) >> 8;
+            let g = (luma / 8) as u8;
+            [g, g, g, 255]
+        } else if d[..3].iter().all(|&v| v == 0) {
+            let g = stretch(d[3]);
+            [g, g, g, 255]
+        } else {
+            [stretch(d[0]), stretch(d[1]), stretch(d[2]), 255]
+        };
+        pixels.extend_from_slice(&out);
+    }
+    Ok(RgbaImage {
+        width: a.width,
+        height: a.height,
+        pixels,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A smooth-ish deterministic test picture with some edges, like a shaded SDF scene.
+    fn scene(w: u32, h: u32) -> RgbaImage {
+        let mut img = RgbaImage::filled(w, h, [0, 0, 0, 255]);
+        for y in 0..h {
+            for x in 0..w {
+                let (fx, fy) = (x as i32 - w as i32 / 2, y as i32 - h as i32 / 2);
+                let inside = fx * fx + fy * fy < (w as i32 / 3).pow(2);
+                let px = if inside {
+                    [(x * 255 / w) as u8, (y * 255 / h) as u8, 180, 255]
+                } else {
+                    [20, 30, (40 + y % 7) as u8, 255]
+                };
+                img.set_pixel(x, y, px);
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn identical_images() {
+        let a = scene(64, 48);
+        let c = compare(&a, &a.clone(), &Tolerance::default()).unwrap();
+        assert_eq!(c.verdict, Verdict::Identical);
+        assert_eq!((c.differing_pixels, c.max_channel_diff), (0, 0));
+        assert_eq!((c.bad_a_vs_b, c.bad_b_vs_a), (0, 0));
+    }
+
+    #[test]
+    fn one_level_noise_in_a_few_hundred_pixels_is_within_tolerance() {
+        let a = scene(256, 256);
+        let mut b = a.clone();
+        // 300 scattered pixels moved by exactly 1/255, as a correct rewrite does on lavapipe.
+        let mut s = 12345u32;
+        for _ in 0..300 {
+            s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+            let (x, y) = ((s >> 8) % 256, (s >> 20) % 256);
+            let mut p = b.pixel(x, y);
+            p[(s % 3) as usize] = p[(s % 3) as usize].saturating_add(1).max(1);
+            b.set_pixel(x, y, p);
+        }
+        let c = compare(&a, &b, &Tolerance::default()).unwrap();
+        assert_eq!(c.verdict, Verdict::WithinTolerance);
+        assert!(c.differing_pixels > 250 && c.differing_pixels <= 300);
+        assert_eq!(c.max_channel_diff, 1);
+    }
+
+    #[test]
+    fn recoloured_region_is_different() {
+        let a = scene(128, 128);
+        let mut b = a.clone();
+        for y in 30..90 {
+            for x in 30..90 {
+                let p = b.pixel(x, y);
+                b.set_pixel(x, y, [p[0].saturating_add(60), p[1], p[2] / 2, 255]);
+            }
+        }
+        let c = compare(&a, &b, &Tolerance::default()).unwrap();
+        assert_eq!(c.verdict, Verdict::Different);
+        assert!(c.bad_a_vs_b > 1000 && c.bad_b_vs_a > 1000, "{c:?}");
+    }
+
+    #[test]
+    fn rotated_scene_is_different_but_small_shift_is_tolerated() {
+        let a = scene(96, 96);
+        let mut rotated = a.clone();
+        let mut shifted = a.clone();
+        for y in 0..96 {
+            for x in 0..96 {
+                rotated.set_pixel(x, y, a.pixel(y, 95 - x));
+                shifted.set_pixel(x, y, a.pixel(x.saturating_sub(2), y));
+            }
+        }
+        let tol = Tolerance::default();
+        assert_eq!(
+            compare(&a, &rotated, &tol).unwrap().verdict,
+            Verdict::Different
+        );
+        assert_eq!(
+            compare(&a, &shifted, &tol).unwrap().verdict,
+            Verdict::WithinTolerance
+        );
+    }
+
+    #[test]
+    fn allowed_bad_count_is_a_parameter() {
+        let a = RgbaImage::filled(20, 20, [0, 0, 0, 255]);
+        let mut b = a.clone();
+        b.set_pixel(10, 10, [255, 255, 255, 255]);
+        let strict = Tolerance::default();
+        assert_eq!(
+            compare(&a, &b, &strict).unwrap().verdict,
+            Verdict::Different
+        );
+        let c = compare(
+            &a,
+            &b,
+            &Tolerance {
+                allowed_bad: 1,
+                ..strict
+            },
+        )
+        .unwrap();
+        // The white pixel finds no match in A, but every pixel of A finds black in B.
+        assert_eq!((c.bad_a_vs_b, c.bad_b_vs_a), (0, 1));
+        assert_eq!(c.verdict, Verdict::WithinTolerance);
+    }
+
+    #[test]
+    fn neighbourhood_is_clamped_at_the_borders() {
+        let tol = Tolerance {
+            channel: 0,
+            radius: 2,
+            allowed_bad: 0,
+        };
+        // A's corner pixel is red; B has red exactly `radius` away diagonally: found.
+        let mut a = RgbaImage::filled(5, 5, [0, 0, 0, 255]);
+        a.set_pixel(0, 0, [255, 0, 0, 255]);
+        let mut b = RgbaImage::filled(5, 5, [0, 0, 0, 255]);
+        b.set_pixel(2, 2, [255, 0, 0, 255]);
+        assert_eq!(count_bad(&a, &b, &tol), 0);
+        // One further and the bottom-right corner search must not wrap or overrun.
+        let mut far = RgbaImage::filled(5, 5, [0, 0, 0, 255]);
+        far.set_pixel(3, 0, [255, 0, 0, 255]);
+        assert_eq!(count_bad(&a, &far, &tol), 1);
+        let mut corner = RgbaImage::filled(5, 5, [0, 0, 0, 255]);
+        corner.set_pixel(4, 4, [0, 255, 0, 255]);
+        assert_eq!(count_bad(&corner, &a, &tol), 1);
+        // A radius larger than the image is fine too.
+        let huge = Tolerance { radius: 100, ..tol };
+        assert_eq!(count_bad(&a, &far, &huge), 0);
+    }
+
+    #[test]
+    fn size_mismatch_is_an_error() {
+        let a = RgbaImage::filled(2, 2, [0; 4]);
+        let b = RgbaImage::filled(2, 3, [0; 4]);
+        let e = compare(&a, &b, &Tolerance::default()).unwrap_err();
+        assert_eq!(e.to_string(), "cannot compare a 2x2 image with a 2x3 image");
+        assert!(difference_image(&a, &b).is_err());
+    }
+
+    #[test]
+    fn difference_image_makes_one_level_visible() {
+        let a = RgbaImage::filled(2, 1, [100, 100, 100, 255]);
+        let mut b = a.clone();
+        b.set_pixel(1, 0, [101, 100, 100, 255]);
+        let d = difference_image(&a, &b).unwrap();
+        assert_eq!(d.pixel(0, 0), [12, 12, 12, 255]);
+        assert_eq!(d.pixel(1, 0), [67, 0, 0, 255]);
+        let mut alpha = a.clone();
+        alpha.set_pixel(0, 0, [100, 100, 100, 0]);
+        assert_eq!(difference_image(&a, &alpha).unwrap().pixel(0, 0), [255; 4]);
+    }
+}
