@@ -5,6 +5,8 @@
 //! harness -> naga -> wgpu.
 
 pub mod diagnostic;
+pub mod gpu;
+pub mod image;
 pub mod parse;
 pub mod printer;
 pub mod shadertoy;

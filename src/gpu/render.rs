@@ -1,0 +1,246 @@
+//! Offscreen rendering of a harnessed Shadertoy fragment shader.
+
+use super::bindings::{self, map_read};
+use super::device::Gpu;
+use super::error::GpuError;
+use super::job::{ImageReadback, RenderJob, RenderOutput, RenderTimings};
+use crate::image::RgbaImage;
+use std::borrow::Cow;
+use std::time::Instant;
+
+/// A triangle covering the whole viewport, so every pixel runs the fragment shader exactly once
+/// (a quad's diagonal could make drivers shade some pixels in two triangles' quads).
+const FULLSCREEN_WGSL: &str = "
+@vertex
+fn main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let p = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    return vec4<f32>(p * 2.0 - 1.0, 0.0, 1.0);
+}
+";
+
+/// Shadertoy writes straight to an 8-bit target; an sRGB format would re-encode every value.
+const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+pub(crate) fn ms_since(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Fails unless the module has an entry point `main` of this stage.
+pub(crate) fn require_entry_point(
+    module: &naga::Module,
+    stage: naga::ShaderStage,
+) -> Result<&naga::EntryPoint, GpuError> {
+    module
+        .entry_points
+        .iter()
+        .find(|e| e.name == "main" && e.stage == stage)
+        .ok_or_else(|| {
+            GpuError::Input(format!(
+                "the module has no {stage:?} entry point named `main`"
+            ))
+        })
+}
+
+pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuError> {
+    let max = gpu.limits().max_texture_dimension_2d;
+    if job.width == 0 || job.height == 0 || job.width > max || job.height > max {
+        return Err(GpuError::Input(format!(
+            "image size {}x{} is outside 1..={max}",
+            job.width, job.height
+        )));
+    }
+    if job.frames.is_empty() {
+        return Err(GpuError::Input(
+            "a render needs at least one frame".to_string(),
+        ));
+    }
+    require_entry_point(&job.module, naga::ShaderStage::Fragment)?;
+    let bindings = bindings::build(
+        gpu,
+        &job.layout,
+        &job.channels,
+        &job.storage,
+        wgpu::ShaderStages::FRAGMENT,
+    )?;
+
+    let (vertex, err) = gpu.scoped(|| {
+        gpu.device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("fullscreen triangle"),
+                source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(FULLSCREEN_WGSL)),
+            })
+    });
+    if let Some(e) = err {
+        return Err(GpuError::Shader(format!("fullscreen vertex shader: {e}")));
+    }
+
+    let module = job.module.clone();
+    let t = Instant::now();
+    let (fragment, err) = gpu.scoped(|| {
+        gpu.device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("shadertoy fragment"),
+                source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
+            })
+    });
+    let shader_module_ms = ms_since(t);
+    if let Some(e) = err {
+        return Err(GpuError::Shader(e));
+    }
+
+    let pipeline_layout = gpu
+        .device
+        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadertoy"),
+            bind_group_layouts: &[Some(&bindings.layout)],
+            immediate_size: 0,
+        });
+    let t = Instant::now();
+    let (pipeline, err) = gpu.scoped(|| {
+        gpu.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("shadertoy"),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &vertex,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &fragment,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: TARGET_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    });
+    let pipeline_ms = ms_since(t);
+    if let Some(e) = err {
+        return Err(GpuError::Pipeline(e));
+    }
+
+    let target = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("render target"),
+        size: wgpu::Extent3d {
+            width: job.width,
+            height: job.height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: TARGET_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let target_view = target.create_view(&Default::default());
+    let row_bytes = job.width as usize * 4;
+    let padded_row = row_bytes.next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize);
+    let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("image readback"),
+        size: (padded_row * job.height as usize) as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+
+    let mut frame_ms = Vec::with_capacity(job.frames.len());
+    let mut images = Vec::new();
+    let last = job.frames.len() - 1;
+    for (k, frame) in job.frames.iter().enumerate() {
+        let want_image = match job.readback {
+            ImageReadback::All => true,
+            ImageReadback::Last => k == last,
+            ImageReadback::None => false,
+        };
+        let t = Instant::now();
+        let ((), err) = gpu.scoped(|| {
+            bindings.write_uniforms(gpu, &job.layout, frame);
+            let mut enc = gpu
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            {
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("shadertoy"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &target_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    ..Default::default()
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bindings.group, &[]);
+                pass.draw(0..3, 0..1);
+            }
+            if want_image {
+                enc.copy_texture_to_buffer(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &target,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d::ZERO,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::TexelCopyBufferInfo {
+                        buffer: &readback,
+                        layout: wgpu::TexelCopyBufferLayout {
+                            offset: 0,
+                            bytes_per_row: Some(padded_row as u32),
+                            rows_per_image: Some(job.height),
+                        },
+                    },
+                    wgpu::Extent3d {
+                        width: job.width,
+                        height: job.height,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+            gpu.queue.submit([enc.finish()]);
+        });
+        if let Some(e) = err {
+            return Err(GpuError::Execution(format!("frame {k}: {e}")));
+        }
+        gpu.wait()?;
+        frame_ms.push(ms_since(t));
+        if want_image {
+            let pixels = map_read(
+                gpu,
+                &readback,
+                Some((row_bytes, padded_row, job.height as usize)),
+            )?;
+            images.push(
+                RgbaImage::new(job.width, job.height, pixels)
+                    .map_err(|e| GpuError::Execution(e.to_string()))?,
+            );
+        }
+    }
+    let storage = bindings::read_buffers(gpu, &bindings.storage)?;
+    if let Some(e) = gpu.take_stray_errors() {
+        return Err(GpuError::Execution(e));
+    }
+    Ok(RenderOutput {
+        adapter: gpu.adapter().clone(),
+        timings: RenderTimings {
+            shader_module_ms,
+            pipeline_ms,
+            first_frame_ms: frame_ms[0],
+            later_frames_ms: frame_ms[1..].to_vec(),
+        },
+        images,
+        storage,
+    })
+}
