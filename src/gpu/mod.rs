@@ -23,6 +23,8 @@ mod error;
 mod job;
 mod render;
 mod textures;
+mod wire;
+mod worker;
 
 pub use compute::workgroup_grid;
 pub use device::{AdapterSummary, Gpu, GpuOptions, ShaderCache};
@@ -32,6 +34,8 @@ pub use job::{
     RenderOutput, RenderTimings, StorageBuffer,
 };
 pub use textures::{channel_textures, parse_channel_arg, ChannelTexture};
+pub use wire::WireFormat;
+pub use worker::{serve_worker, Worker, WORKER_ARG};
 
 impl Gpu {
     /// Renders in this process: no watchdog, so only for shaders known to terminate.

@@ -3,7 +3,7 @@
 
 #![allow(dead_code)]
 
-use sdf_normals::gpu::{Gpu, GpuOptions};
+use sdf_normals::gpu::{Gpu, GpuOptions, Worker};
 use sdf_normals::shadertoy::InputLayout;
 use std::sync::OnceLock;
 
@@ -15,6 +15,10 @@ pub fn gpu() -> &'static Gpu {
         Ok(g) => g,
         Err(e) => panic!("{e}"),
     }
+}
+
+pub fn worker() -> Worker {
+    Worker::new(env!("CARGO_BIN_EXE_sdf-normals"))
 }
 
 fn compile(src: &str, stage: naga::ShaderStage) -> naga::Module {
