@@ -153,11 +153,18 @@ fn cubemap_faces_are_in_vulkan_order_and_orientation() {
         }",
     );
     let img = &gpu()
-        .render(&RenderJob::new(m, l, 128, 768))
+        .render(&RenderJob::new(m, l.clone(), 128, 768))
         .unwrap()
         .images[0];
     let tex = ChannelTexture::sky_cube();
     assert!(max_diff(&img.pixels, &tex.levels[0]) <= 1);
+    let job = RenderJob::new(
+        fragment("#version 450\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(1.0); }"),
+        l,
+        4,
+        4,
+    );
+    assert_eq!(job.frames[0].channel_resolution[1], [128.0, 128.0, 1.0]);
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 use super::device::AdapterSummary;
 use super::error::GpuError;
-use super::textures::ChannelTexture;
+use super::textures::{set_channel_resolutions, ChannelTexture};
 use crate::image::RgbaImage;
 use crate::shadertoy::{FrameInputs, InputLayout};
 
@@ -55,19 +55,22 @@ pub struct RenderJob {
 }
 
 impl RenderJob {
-    /// One frame at time 0 with procedural channel textures, every image read back.
+    /// One frame at time 0 with procedural channel textures (and their `iChannelResolution`),
+    /// every image read back.
     pub fn new(module: naga::Module, layout: InputLayout, width: u32, height: u32) -> RenderJob {
-        let channels = layout
+        let channels: Vec<_> = layout
             .channels
             .iter()
             .map(|&(i, kind)| (i, ChannelTexture::procedural(kind)))
             .collect();
+        let mut frames = vec![FrameInputs::at(0.0, 0, width, height)];
+        set_channel_resolutions(&mut frames, &channels);
         RenderJob {
             module,
             layout,
             width,
             height,
-            frames: vec![FrameInputs::at(0.0, 0, width, height)],
+            frames,
             channels,
             storage: Vec::new(),
             readback: ImageReadback::All,
@@ -147,8 +150,8 @@ pub struct ComputeOutput {
     pub storage: Vec<Vec<u8>>,
 }
 
-/// Anything that runs jobs: the in-process [`Gpu`](super::Gpu)
-
+/// Anything that runs jobs: the in-process [`Gpu`](super::Gpu) or the watchdog
+/// [`Worker`](super::Worker).
 pub trait GpuRunner {
     fn render(&self, job: &RenderJob) -> Result<RenderOutput, GpuError>;
     fn compute(&self, job: &ComputeJob) -> Result<ComputeOutput, GpuError>;

@@ -33,7 +33,7 @@ pub use job::{
     ComputeJob, ComputeOutput, ComputeTimings, Dispatch, GpuRunner, ImageReadback, RenderJob,
     RenderOutput, RenderTimings, StorageBuffer,
 };
-pub use textures::{channel_textures, parse_channel_arg, ChannelTexture};
+pub use textures::{channel_textures, parse_channel_arg, set_channel_resolutions, ChannelTexture};
 pub use wire::WireFormat;
 pub use worker::{serve_worker, Worker, WORKER_ARG};
 

@@ -274,6 +274,21 @@ pub fn channel_textures(
     Ok(out)
 }
 
+/// Sets each frame's `iChannelResolution` from the textures actually bound (`FrameInputs::at`
+/// assumes 256x256 everywhere; the procedural cube map is 128 and the 3D texture 32).
+pub fn set_channel_resolutions(
+    frames: &mut [crate::shadertoy::FrameInputs],
+    channels: &[(u8, ChannelTexture)],
+) {
+    for f in frames {
+        for (i, t) in channels {
+            if let Some(r) = f.channel_resolution.get_mut(*i as usize) {
+                *r = t.resolution();
+            }
+        }
+    }
+}
+
 /// Uploads a channel texture with all its levels and returns the view the shader binds.
 pub(crate) fn upload(
     device: &wgpu::Device,
