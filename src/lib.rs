@@ -8,6 +8,8 @@ pub mod analysis;
 pub mod check;
 pub mod diagnostic;
 pub mod fix;
+pub mod gpu;
+pub mod image;
 pub mod parse;
 pub mod printer;
 pub mod rules;

@@ -1,6 +1,5 @@
-fn main() {
-    std::process::exit(sdf_normals_cli::run());
-}
+mod cli;
 
-#[path = "cli/mod.rs"]
-mod sdf_normals_cli;
+fn main() {
+    std::process::exit(cli::main());
+}

@@ -4,6 +4,7 @@
 mod check;
 mod explain;
 mod fix;
+mod gpu_worker;
 mod paths;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -64,7 +65,11 @@ impl ColorChoice {
 }
 
 /// Runs the command line and returns the process exit code.
-pub fn run() -> i32 {
+pub fn main() -> i32 {
+    // The GPU watchdog's child; dispatched before clap so it stays out of the public CLI.
+    if std::env::args().nth(1).as_deref() == Some(sdf_normals::gpu::WORKER_ARG) {
+        return gpu_worker::run_worker();
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
