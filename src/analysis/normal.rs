@@ -176,41 +176,46 @@ pub(super) fn epsilon_of(g: &Geometry, interp: &Interpretation) -> Epsilon {
             expr: format_number(round_sig(v.abs(), 3)),
             adaptive,
         },
-        None => {
-            // Render with a positive, readable coefficient: `0.001*t`.
-            let sign = eps.terms().first().map_or(1.0, |t| t.1.signum());
-            let terms: Vec<String> = eps
-                .scale(sign)
-                .terms()
-                .iter()
-                .map(|(m, c)| {
-                    let coef = round_sig(*c, 3);
-                    let mut s = String::new();
-                    if (coef - 1.0).abs() > 1e-12 || m.is_one() {
-                        s.push_str(&format_number(coef));
-                    }
-                    for &(a, e) in &m.0 {
-                        let name = interp.atoms.name(a);
-                        let piece = match e {
-                            1 => name,
-                            -1 => format!("/{name}"),
-                            e => format!("pow({name},{e})"),
-                        };
-                        if !s.is_empty() && !piece.starts_with('/') {
-                            s.push('*');
-                        }
-                        s.push_str(&piece);
-                    }
-                    s
-                })
-                .collect();
-            Epsilon {
-                value: None,
-                expr: terms.join("+"),
-                adaptive,
-            }
-        }
+        None => Epsilon {
+            value: None,
+            expr: render_scale(&eps, interp),
+            adaptive,
+        },
     }
+}
+
+/// A symbolic length, readable and with a positive coefficient: `0.001*t`.
+pub fn render_scale(eps: &super::poly::Poly, interp: &Interpretation) -> String {
+    if let Some(v) = eps.as_const() {
+        return format_number(round_sig(v.abs(), 3));
+    }
+    let sign = eps.terms().first().map_or(1.0, |t| t.1.signum());
+    let terms: Vec<String> = eps
+        .scale(sign)
+        .terms()
+        .iter()
+        .map(|(m, c)| {
+            let coef = round_sig(*c, 3);
+            let mut s = String::new();
+            if (coef - 1.0).abs() > 1e-12 || m.is_one() {
+                s.push_str(&format_number(coef));
+            }
+            for &(a, e) in &m.0 {
+                let name = interp.atoms.name(a);
+                let piece = match e {
+                    1 => name,
+                    -1 => format!("/{name}"),
+                    e => format!("pow({name},{e})"),
+                };
+                if !s.is_empty() && !piece.starts_with('/') {
+                    s.push('*');
+                }
+                s.push_str(&piece);
+            }
+            s
+        })
+        .collect();
+    terms.join("+")
 }
 
 /// Rounds to `digits` significant digits.

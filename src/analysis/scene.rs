@@ -90,7 +90,7 @@ fn ray_scalar(e: &ast::Expr) -> Option<String> {
 }
 
 /// Names raymarchers give the distance along the ray; a direction vector is named otherwise.
-fn is_distance_name(name: &str) -> bool {
+pub fn is_distance_name(name: &str) -> bool {
     let n = name.to_ascii_lowercase();
     matches!(
         n.as_str(),

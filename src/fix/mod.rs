@@ -158,7 +158,7 @@ fn fix_on_this_thread(
 
     let mut edits = Vec::new();
     let mut skipped = planned.skipped;
-    let mut first_use: Option<usize> = None;
+    let mut first_use: Option<(usize, &'static str)> = None;
     for p in planned.edits {
         if p.edit.applicability == Applicability::Unsafe && !unsafe_fixes {
             skipped.push(Skipped {
@@ -171,8 +171,8 @@ fn fix_on_this_thread(
             });
             continue;
         }
-        if p.uses_zero {
-            first_use = Some(first_use.map_or(p.anchor, |a| a.min(p.anchor)));
+        if p.uses_zero && first_use.is_none_or(|(a, _)| p.anchor < a) {
+            first_use = Some((p.anchor, p.edit.code));
         }
         edits.push(p.edit);
     }
@@ -183,8 +183,8 @@ fn fix_on_this_thread(
             skipped,
         });
     }
-    if let Some(at) = first_use {
-        if let Some(insert) = planned.zero.insertion(file, at) {
+    if let Some((at, code)) = first_use {
+        if let Some(insert) = planned.zero.insertion(file, at, code) {
             edits.push(insert);
         }
     }

@@ -86,7 +86,12 @@ impl ZeroChoice {
     /// The `#define` to insert: after the `#version`/`#extension` lines when the file has them,
     /// else right before the first rewritten function (above its comment), unless that is
     /// inside a preprocessor conditional, in which case at the top of the file.
-    pub fn insertion(&self, file: &SourceFile, first_use: usize) -> Option<Edit> {
+    pub fn insertion(
+        &self,
+        file: &SourceFile,
+        first_use: usize,
+        code: &'static str,
+    ) -> Option<Edit> {
         if !self.insert {
             return None;
         }
@@ -97,7 +102,7 @@ impl ZeroChoice {
             .or_else(|| before_function(text, first_use))
             .unwrap_or(if file.has_bom() { 3 } else { 0 });
         Some(Edit {
-            code: "SN201",
+            code,
             function: String::new(),
             range: at..at,
             replacement: line,

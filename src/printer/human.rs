@@ -12,7 +12,12 @@ pub fn render(diag: &Diagnostic, files: &SourceSet<'_>) -> String {
     let mut buf = termcolor::Buffer::no_color();
     match render_colored(diag, files, &mut buf) {
         Ok(()) => String::from_utf8_lossy(buf.as_slice()).into_owned(),
-        Err(e) => format!("{}: {}: {} ({e})\n", files.user.name(), diag.severity, diag.message),
+        Err(e) => format!(
+            "{}: {}: {} ({e})\n",
+            files.user.name(),
+            diag.severity,
+            diag.message
+        ),
     }
 }
 
@@ -37,7 +42,10 @@ pub fn render_colored(
     let mut bytes = buf.into_inner();
     // codespan has no "hint" severity: hints render as notes and are relabelled here.
     if diag.severity == Severity::Hint {
-        let header_end = bytes.iter().position(|&b| b == b'\n').unwrap_or(bytes.len());
+        let header_end = bytes
+            .iter()
+            .position(|&b| b == b'\n')
+            .unwrap_or(bytes.len());
         if let Some(at) = bytes[..header_end].windows(4).position(|w| w == b"note") {
             bytes[at..at + 4].copy_from_slice(b"hint");
         }

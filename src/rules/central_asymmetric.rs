@@ -1,6 +1,6 @@
 //! SN002: a central difference whose offsets do not mirror.
 
-use super::{axis_name, eps, Context, Rule};
+use super::{axis_name, Context, Rule};
 use crate::analysis::geometry::Family;
 use crate::analysis::NormalFunction;
 use crate::diagnostic::{Diagnostic, Severity};
@@ -61,33 +61,54 @@ impl Rule for CentralAsymmetric {
                 .with_help(help)]
         };
         // Each axis: one sample on each side.
-        for axis in 0..3 {
-            for sign in [1i8, -1] {
-                let at: Vec<_> = g
-                    .taps
-                    .iter()
-                    .filter(|t| t.axis() == Some((axis, sign)))
-                    .collect();
-                match at.len() {
-                    0 => {
-                        return diag(
-                            format!("central difference has no sample at {}", axis_name(axis, sign)),
-                            ctx.name_span(n),
-                            "asymmetric central difference",
-                            "sample both sides of every axis: map(p + e.xyy) - map(p - e.xyy), e.yxy, e.yyx",
-                        )
-                    }
-                    1 => {}
-                    _ => {
-                        return diag(
-                            format!("central difference samples {} twice", axis_name(axis, sign)),
-                            ctx.sample_span(n, at[1].sample),
-                            "repeated offset",
-                            "the other side of this axis is probably meant: flip the sign of this offset",
-                        )
-                    }
-                }
-            }
+        let at = |axis: usize, sign: i8| -> Vec<&crate::analysis::geometry::Tap> {
+            g.taps
+                .iter()
+                .filter(|t| t.axis() == Some((axis, sign)))
+                .collect()
+        };
+        let sides: Vec<(usize, i8)> = (0..3).flat_map(|a| [(a, 1i8), (a, -1i8)]).collect();
+        let missing: Vec<(usize, i8)> = sides
+            .iter()
+            .copied()
+            .filter(|&(a, s)| at(a, s).is_empty())
+            .collect();
+        if let Some(&(axis, sign)) = sides.iter().find(|&&(a, s)| at(a, s).len() > 1) {
+            let dup = at(axis, sign)[1];
+            let (message, help) = match missing.first() {
+                Some(&(ma, ms)) => (
+                    format!(
+                        "central difference samples {} twice and never {}",
+                        axis_name(axis, sign),
+                        axis_name(ma, ms)
+                    ),
+                    format!(
+                        "this sample was probably meant to be at {}",
+                        axis_name(ma, ms)
+                    ),
+                ),
+                None => (
+                    format!("central difference samples {} twice", axis_name(axis, sign)),
+                    "sample each side of each axis once".to_string(),
+                ),
+            };
+            return diag(
+                message,
+                ctx.sample_span(n, dup.sample),
+                "repeated offset",
+                &help,
+            );
+        }
+        if let Some(&(axis, sign)) = missing.first() {
+            return diag(
+                format!(
+                    "central difference has no sample at {}",
+                    axis_name(axis, sign)
+                ),
+                ctx.name_span(n),
+                "asymmetric central difference",
+                "sample both sides of every axis: map(p + e.xyy) - map(p - e.xyy), e.yxy, e.yyx",
+            );
         }
         // Mirrored pairs at the same distance, the same on every axis.
         let len = |axis: usize, sign: i8| {
@@ -97,11 +118,8 @@ impl Rule for CentralAsymmetric {
                 .map(|t| t.length())
                 .unwrap_or(0.0)
         };
-        let scale = n
-            .epsilon
-            .value
-            .map(|v| v / len(0, 1).max(f64::MIN_POSITIVE));
-        let show = |l: f64| scale.map_or(format!("{l}×"), |s| eps(l * s));
+        let show =
+            |l: f64| crate::analysis::normal::render_scale(&g.scale.scale(l), &n.interpretation);
         for axis in 0..3 {
             let (a, b) = (len(axis, 1), len(axis, -1));
             if (a - b).abs() > 1e-3 * a.max(b) {

@@ -116,10 +116,21 @@ pub fn float_spacing(x: f64) -> f64 {
     (next - x) as f64
 }
 
-/// `k` of an epsilon `k*t` with one atom.
+/// `k` of an epsilon `k*t` where `t` is a parameter named like a ray distance (an epsilon
+/// parameter such as `h` is already an absolute size, not a factor).
 pub(super) fn relative_factor(n: &NormalFunction) -> Option<f64> {
     let g = &n.geometry;
     let eps = g.scale.scale(g.radius?);
     let (mono, c) = eps.single_term()?;
-    (mono.0.len() == 1 && mono.0[0].1 == 1).then_some(c.abs())
+    let [(atom, 1)] = mono.0.as_slice() else {
+        return None;
+    };
+    match n.interpretation.atoms.get(*atom) {
+        crate::analysis::poly::Atom::Param(name)
+            if crate::analysis::scene::is_distance_name(name) =>
+        {
+            Some(c.abs())
+        }
+        _ => None,
+    }
 }

@@ -1,0 +1,302 @@
+//! Every `fixtures/check` shader: its classification asserted explicitly, and the human and
+//! JSON output snapshotted.
+
+use sdf_normals::analysis::Estimator::{self, *};
+use sdf_normals::check::{check_file, CheckOptions, FileReport};
+use sdf_normals::diagnostic::SourceSet;
+use sdf_normals::printer;
+use sdf_normals::source::SourceFile;
+
+/// (fixture, [(function, estimator, samples, epsilon expr, consistent)], codes in order).
+type Expected = (
+    &'static str,
+    &'static [(&'static str, Estimator, usize, &'static str, bool)],
+    &'static [&'static str],
+);
+
+const EXPECTED: &[Expected] = &[
+    (
+        "adaptive_vec2.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.001*t", true)],
+        &["SN201"],
+    ),
+    (
+        "central.glsl",
+        &[("getNormal", Central, 6, "0.0005*t", true)],
+        &["SN401"],
+    ),
+    (
+        "central_edge.glsl",
+        &[("normal", CentralEdge, 7, "0.001", true)],
+        &["SN103"],
+    ),
+    (
+        "crlf_bom.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005", true)],
+        &["SN103", "SN201"],
+    ),
+    (
+        "extra_args.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005*t", true)],
+        &["SN201"],
+    ),
+    (
+        "forward.glsl",
+        &[("getNormal", Forward, 4, "0.001", true)],
+        &["SN103"],
+    ),
+    (
+        "if0_alternative.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005*t", true)],
+        &["SN201"],
+    ),
+    (
+        "macros.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005", true)],
+        &["SN103", "SN201"],
+    ),
+    (
+        "reverse_forward.glsl",
+        &[("normal", ReverseForward, 4, "0.001*t", true)],
+        &[],
+    ),
+    (
+        "rounding.glsl",
+        &[("getNormal", Tetrahedron, 4, "0.026", true)],
+        &["SN201"],
+    ),
+    (
+        "sn001_duplicated_vertex.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005", false)],
+        &["SN103", "SN001"],
+    ),
+    (
+        "sn001_flipped_vertex.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005", false)],
+        &["SN103", "SN001"],
+    ),
+    (
+        "sn001_missing_vertex.glsl",
+        &[("calcNormal", Tetrahedron, 3, "0.0005", false)],
+        &["SN001", "SN103"],
+    ),
+    (
+        "sn001_wrong_weight.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005", false)],
+        &["SN103", "SN001"],
+    ),
+    (
+        "sn002_central_asymmetric.glsl",
+        &[("getNormal", Central, 6, "0.0005*t", false)],
+        &["SN002"],
+    ),
+    (
+        "sn002_mismatched_offsets.glsl",
+        &[("getNormal", Central, 6, "0.0005*t", false)],
+        &["SN002"],
+    ),
+    (
+        "sn003_mismatched_axis.glsl",
+        &[("getNormal", Forward, 4, "0.001*t", false)],
+        &["SN003"],
+    ),
+    (
+        "sn003_no_centre.glsl",
+        &[("getNormal", Forward, 3, "0.001*t", false)],
+        &["SN003"],
+    ),
+    (
+        "sn004_inward.glsl",
+        &[("getNormal", Central, 6, "0.0005*t", false)],
+        &["SN004"],
+    ),
+    (
+        "sn101_far_scene.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "0.0001", true)],
+        &["SN101", "SN103"],
+    ),
+    (
+        "sn101_tiny_epsilon.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "1e-7", true)],
+        &["SN101", "SN103"],
+    ),
+    (
+        "sn102_large_epsilon.glsl",
+        &[("getNormal", Forward, 4, "0.2", true)],
+        &["SN102", "SN103"],
+    ),
+    (
+        "sn103_fixed_epsilon.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "0.0005", true)],
+        &["SN103"],
+    ),
+    (
+        "sn202_literal_loop.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "0.0005*t", true)],
+        &["SN202"],
+    ),
+    (
+        "sn203_zero_constant.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "0.0005*t", true)],
+        &["SN203"],
+    ),
+    (
+        "sn301_not_normalized.glsl",
+        &[("getNormal", Central, 6, "0.0005*t", true)],
+        &["SN301", "SN401"],
+    ),
+    (
+        "sn302_normalized_twice.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "0.0005*t", true)],
+        &["SN302"],
+    ),
+    (
+        "tetrahedron.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005", true)],
+        &["SN103", "SN201"],
+    ),
+    (
+        "tetrahedron_const_k.glsl",
+        &[("calcNormal", Tetrahedron, 4, "1.73*h", true)],
+        &["SN201"],
+    ),
+    (
+        "tetrahedron_flipped_set.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.0005*t", true)],
+        &["SN201"],
+    ),
+    (
+        "tetrahedron_loop.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "0.001*t", true)],
+        &[],
+    ),
+    (
+        "tetrahedron_loop_inline.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "0.0005*t", true)],
+        &[],
+    ),
+    (
+        "two_normals.glsl",
+        &[
+            ("coarseNormal", Forward, 4, "0.01", true),
+            ("calcNormal", Tetrahedron, 4, "0.0005*t", true),
+        ],
+        &["SN201"],
+    ),
+];
+
+fn report(name: &str) -> (SourceFile, FileReport) {
+    let path = format!("fixtures/check/{name}");
+    let file = SourceFile::load(std::path::Path::new(&path)).expect("fixture loads");
+    let r = check_file(&file, None, &CheckOptions::default());
+    (file, r)
+}
+
+#[test]
+fn every_fixture_is_listed() {
+    let mut on_disk: Vec<String> = std::fs::read_dir("fixtures/check")
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".glsl") && !n.ends_with(".common.glsl"))
+        .collect();
+    on_disk.sort();
+    let mut listed: Vec<String> = EXPECTED.iter().map(|e| e.0.to_string()).collect();
+    listed.sort();
+    assert_eq!(on_disk, listed);
+}
+
+#[test]
+fn classification_of_every_fixture() {
+    for (name, normals, codes) in EXPECTED {
+        let (_, r) = report(name);
+        assert!(r.error.is_none(), "{name}: {:?}", r.error);
+        let got: Vec<(&str, Estimator, usize, &str, bool)> = r
+            .normals
+            .iter()
+            .map(|n| {
+                (
+                    n.function.as_str(),
+                    n.estimator,
+                    n.samples,
+                    n.epsilon.expr.as_str(),
+                    n.consistent,
+                )
+            })
+            .collect();
+        assert_eq!(&got, normals, "{name}: normal functions");
+        let got_codes: Vec<&str> = r.diagnostics.iter().map(|d| d.code).collect();
+        assert_eq!(&got_codes, codes, "{name}: diagnostics");
+    }
+}
+
+#[test]
+fn each_rule_has_a_triggering_fixture() {
+    for rule in sdf_normals::rules::ALL {
+        let triggered = EXPECTED
+            .iter()
+            .any(|(_, _, codes)| codes.contains(&rule.code()));
+        assert!(triggered, "no fixture triggers {}", rule.code());
+    }
+}
+
+#[test]
+fn snapshots_of_human_and_json_output() {
+    for (name, _, _) in EXPECTED {
+        let (file, r) = report(name);
+        let set = SourceSet::new(&file, None);
+        let human: String = r
+            .diagnostics
+            .iter()
+            .map(|d| printer::human::render(d, &set))
+            .collect();
+        let json = printer::json::render(std::slice::from_ref(&r), None);
+        let stem = name.trim_end_matches(".glsl");
+        insta::assert_snapshot!(format!("human_{stem}"), human);
+        insta::assert_snapshot!(format!("json_{stem}"), json);
+    }
+}
+
+#[test]
+fn loop_bounds_are_reported() {
+    use sdf_normals::analysis::LoopBound;
+    let cases = [
+        ("tetrahedron_loop.glsl", Some(LoopBound::ZeroMacro)),
+        ("tetrahedron_loop_inline.glsl", Some(LoopBound::InlineMin)),
+        ("sn202_literal_loop.glsl", Some(LoopBound::Literal)),
+        ("tetrahedron.glsl", None),
+    ];
+    for (name, bound) in cases {
+        assert_eq!(report(name).1.normals[0].loop_bound, bound, "{name}");
+    }
+}
+
+#[test]
+fn vec2_map_reports_its_accessor_and_extra_args() {
+    let (_, r) = report("adaptive_vec2.glsl");
+    assert_eq!(r.normals[0].accessor.as_deref(), Some("x"));
+    assert!(r.normals[0].epsilon.adaptive);
+    let (_, r) = report("extra_args.glsl");
+    assert_eq!(r.normals[0].sdf, "scene");
+    assert_eq!(
+        r.normals[0].sdf_args,
+        vec!["iTime".to_string(), "1".to_string()]
+    );
+}
+
+#[test]
+fn rounding_idiom_is_recognised_not_flagged() {
+    let (_, r) = report("rounding.glsl");
+    assert!(r.normals[0].rounding);
+    assert!(!r.diagnostics.iter().any(|d| d.code == "SN102"));
+}
+
+#[test]
+fn positions_point_at_the_users_bytes_with_bom_and_crlf() {
+    let (file, r) = report("crlf_bom.glsl");
+    let d = r.diagnostics.iter().find(|d| d.code == "SN201").unwrap();
+    let set = SourceSet::new(&file, None);
+    let p = set.position(&d.span);
+    let line = file.text().lines().nth(p.line - 1).unwrap();
+    assert!(line.contains("calcNormal"), "{line}");
+    assert_eq!(&file.text()[d.span.range.clone()], "calcNormal");
+}

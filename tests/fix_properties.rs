@@ -1,0 +1,161 @@
+//! Properties of `fix` over generated tetrahedron normals: every byte outside the edits is
+//! kept, a second run changes nothing, the result is the loop form, and reordered or
+//! unnormalized folded sums are never applied as safe.
+
+use proptest::prelude::*;
+use sdf_normals::analysis::Estimator;
+use sdf_normals::check::{check_file, CheckOptions};
+use sdf_normals::diagnostic::Applicability;
+use sdf_normals::fix::{fix, FixOptions};
+use sdf_normals::source::SourceFile;
+
+const STANDARD: [&str; 4] = ["xyy", "yyx", "yxy", "xxx"];
+const MIRRORED: [&str; 4] = ["yxx", "xxy", "xyx", "yyy"];
+
+#[derive(Debug, Clone)]
+struct Variant {
+    order: [usize; 4],
+    mirrored: bool,
+    /// 0: folded into e, 1: `e.xyy*eps`, 2: `eps*e.xyy`.
+    eps_form: u8,
+    eps: String,
+    vec2_map: bool,
+    indent: &'static str,
+    spaced: bool,
+    normalized: bool,
+    grouped: bool,
+    prefix: String,
+    suffix: String,
+}
+
+fn variant() -> impl Strategy<Value = Variant> {
+    (
+        Just([0usize, 1, 2, 3]).prop_shuffle(),
+        any::<bool>(),
+        0u8..3,
+        prop_oneof![
+            Just("0.0005".to_string()),
+            Just("1e-3".to_string()),
+            Just("0.001*t".to_string()),
+            Just("EPS".to_string())
+        ],
+        any::<bool>(),
+        prop_oneof![Just("    "), Just("\t"), Just("  ")],
+        any::<bool>(),
+        prop::bool::weighted(0.85),
+        prop::bool::weighted(0.15),
+        "(// [a-z ]{0,20}\n){0,3}",
+        "(// [a-z ]{0,20}\n){0,3}",
+    )
+        .prop_map(
+            |(
+                order,
+                mirrored,
+                eps_form,
+                eps,
+                vec2_map,
+                indent,
+                spaced,
+                normalized,
+                grouped,
+                prefix,
+                suffix,
+            )| Variant {
+                order: [order[0], order[1], order[2], order[3]],
+                mirrored,
+                eps_form,
+                eps,
+                vec2_map,
+                indent,
+                spaced,
+                normalized,
+                grouped,
+                prefix,
+                suffix,
+            },
+        )
+}
+
+fn source(v: &Variant) -> String {
+    let set = if v.mirrored { MIRRORED } else { STANDARD };
+    let sp = if v.spaced { " " } else { "" };
+    let acc = if v.vec2_map { ".x" } else { "" };
+    let e_init = match v.eps_form {
+        0 => format!("vec2(1.0,{sp}-1.0){sp}*{sp}0.5773{sp}*{sp}{}", v.eps),
+        _ => format!("vec2(1.0,{sp}-1.0){sp}*{sp}0.5773"),
+    };
+    let terms: Vec<String> = v
+        .order
+        .iter()
+        .map(|&i| {
+            let s = set[i];
+            let off = match v.eps_form {
+                0 => format!("e.{s}"),
+                1 => format!("e.{s}{sp}*{sp}{}", v.eps),
+                _ => format!("{}{sp}*{sp}e.{s}", v.eps),
+            };
+            format!("e.{s}{sp}*{sp}map(pos{sp}+{sp}{off}){acc}")
+        })
+        .collect();
+    let sum = if v.grouped {
+        format!(
+            "({} + {}) + ({} + {})",
+            terms[0], terms[1], terms[2], terms[3]
+        )
+    } else {
+        terms.join(&format!("{sp}+\n{0}{0}", v.indent))
+    };
+    let ret = if v.normalized {
+        format!("normalize({sum})")
+    } else {
+        sum
+    };
+    let map = if v.vec2_map {
+        "vec2 map(vec3 p) { return vec2(length(p) - 1.0, 0.0); }"
+    } else {
+        "float map(vec3 p) { return length(p) - 1.0; }"
+    };
+    let i = v.indent;
+    format!(
+        "{prefix}#define EPS 0.0007\n{map}\nvec3 calcNormal(in vec3 pos, float t)\n{{\n{i}vec2 e = {e_init};\n{i}return {ret};\n}}\n{suffix}void mainImage(out vec4 c, in vec2 f) {{ c = vec4(normalize(calcNormal(vec3(f, 1.0), 1.0)), 1.0); }}\n",
+        prefix = v.prefix,
+        suffix = v.suffix
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn fix_keeps_every_other_byte_and_is_idempotent(v in variant()) {
+        let src = source(&v);
+        for unsafe_fixes in [false, true] {
+            let out = fix(&src, &FixOptions { unsafe_fixes, common: None }).expect("fix runs");
+            let mut at_in = 0;
+            let mut at_out = 0;
+            for e in &out.edits {
+                let keep = e.range.start - at_in;
+                prop_assert_eq!(&src[at_in..e.range.start], &out.text[at_out..at_out + keep]);
+                at_out += keep + e.replacement.len();
+                at_in = e.range.end;
+            }
+            prop_assert_eq!(&src[at_in..], &out.text[at_out..]);
+            let again = fix(&out.text, &FixOptions { unsafe_fixes, common: None }).unwrap();
+            prop_assert!(!again.changed(), "second run changed {:?}", again.edits);
+            let rewrite = out.edits.iter().find(|e| e.function == "calcNormal");
+            if !unsafe_fixes {
+                // Grouped sums and unnormalized folded sums may change the result: never safe.
+                let may_change = v.grouped || (!v.normalized && v.eps_form == 0);
+                prop_assert_eq!(rewrite.is_some(), !may_change, "{}", src);
+            }
+            if let Some(r) = rewrite {
+                let expect_safe = !v.grouped && (v.normalized || v.eps_form != 0);
+                prop_assert_eq!(r.applicability == Applicability::Safe, expect_safe);
+                let report = check_file(&SourceFile::new("out.glsl", out.text.clone()), None, &CheckOptions::default());
+                let n = report.normals.iter().find(|n| n.function == "calcNormal").unwrap();
+                prop_assert_eq!(n.estimator, Estimator::TetrahedronLoop);
+                prop_assert!(!report.diagnostics.iter().any(|d| d.code == "SN201"));
+            }
+        }
+    }
+}
