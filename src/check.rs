@@ -94,7 +94,7 @@ impl FileReport {
             normals: Vec::new(),
             diagnostics: Vec::new(),
             error: Some(FileError {
-                message: err.to_string(),
+                message: err.reason(),
                 position,
                 span: None,
             }),

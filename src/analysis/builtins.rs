@@ -200,7 +200,9 @@ fn fold(name: &str, a: &[Vec<f64>], scalar: Scalar) -> Option<Value> {
         ("dot", 2) => float(vec![map2(&|x, y| x * y).iter().sum()]),
         ("normalize", 1) => {
             let len = a[0].iter().map(|x| x * x).sum::<f64>().sqrt();
-            (len > 0.0).then(|| ())?;
+            if len <= 0.0 {
+                return None;
+            }
             Some(Value::Num {
                 scalar: Scalar::Float,
                 comps: a[0].iter().map(|x| Poly::constant(x / len)).collect(),

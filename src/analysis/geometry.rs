@@ -216,10 +216,10 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
     let mut m = [[0.0; 3]; 3];
     let mut s = [0.0; 3];
     for t in &taps {
-        for r in 0..3 {
+        for (r, row) in m.iter_mut().enumerate() {
             s[r] += t.weight[r];
-            for c in 0..3 {
-                m[r][c] += t.weight[r] * t.k[c];
+            for (c, cell) in row.iter_mut().enumerate() {
+                *cell += t.weight[r] * t.k[c];
             }
         }
     }

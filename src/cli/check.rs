@@ -126,7 +126,7 @@ fn check_all(inputs: &[Input], common: Option<&SourceFile>, ignore: &[String]) -
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<FileReport>>> = Mutex::new(vec![None; inputs.len()]);
     let stdin_text: Option<Result<SourceFile, String>> =
-        inputs.iter().any(|i| *i == Input::Stdin).then(|| {
+        inputs.contains(&Input::Stdin).then(|| {
             let mut bytes = Vec::new();
             std::io::stdin()
                 .take(sdf_normals::source::MAX_FILE_BYTES as u64 + 1)

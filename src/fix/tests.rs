@@ -1,6 +1,7 @@
 //! Rewrites of every tetrahedron form, checked byte for byte.
 
 use super::*;
+use crate::source::SourceFile;
 
 const MAP: &str = "float map(vec3 p){ return length(p)-1.0; }\n";
 
@@ -169,4 +170,74 @@ fn constant_zero_macro_is_redefined() {
         out.text
     );
     assert_eq!(out.text.len(), src.len() + "(min(iFrame,0))".len() - 1);
+}
+
+#[test]
+fn a_rewrite_that_does_not_parse_is_refused() {
+    let src = format!(
+        "{MAP}vec3 calcNormal(vec3 p)
+{{
+    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
+    return normalize(e.xyy*map(p + e.xyy) + e.yyx*map(p + e.yyx) + e.yxy*map(p + e.yxy) + e.xxx*map(p + e.xxx));
+}}
+"
+    );
+    let file = SourceFile::new("t.glsl", src.as_str());
+    let result = crate::parse::with_large_stack(move || {
+        let unit = crate::parse::parse(compose(&file, None)).unwrap();
+        let analysis = analysis::analyze(&unit);
+        let start = file.text().find("    vec2 e").unwrap();
+        let end = file.text().rfind('}').unwrap();
+        // A planner bug that drops a brace: the guard must catch it.
+        let edits = vec![Edit {
+            code: "SN201",
+            function: "calcNormal".into(),
+            range: start..end,
+            replacement: "    for( int i=0; i<4; i++ ) { \n".into(),
+            applicability: Applicability::Safe,
+        }];
+        let broken = apply(file.text(), &edits);
+        verify::rewritten(&analysis, &edits, &broken, None)
+    });
+    match result {
+        Err(FixError::Rewrite { message }) => {
+            assert!(message.contains("does not parse"), "{message}")
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_rewrite_that_moves_a_sample_is_refused() {
+    let src = format!(
+        "{MAP}vec3 calcNormal(vec3 p)
+{{
+    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
+    return normalize(e.xyy*map(p + e.xyy) + e.yyx*map(p + e.yyx) + e.yxy*map(p + e.yxy) + e.xxx*map(p + e.xxx));
+}}
+"
+    );
+    let file = SourceFile::new("t.glsl", src.as_str());
+    let result = crate::parse::with_large_stack(move || {
+        let unit = crate::parse::parse(compose(&file, None)).unwrap();
+        let analysis = analysis::analyze(&unit);
+        let start = file.text().find("    vec2 e").unwrap();
+        let end = file.text().rfind('}').unwrap();
+        // The loop with the wrong epsilon (0.001 instead of 0.0005).
+        let edits = vec![Edit {
+            code: "SN201",
+            function: "calcNormal".into(),
+            range: start..end,
+            replacement: "    vec3 n = vec3(0.0);\n    for( int i=min(iFrame,0); i<4; i++ ) {\n        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);\n        n += e*map(p+0.001*e);\n    }\n    return normalize(n);\n".into(),
+            applicability: Applicability::Safe,
+        }];
+        let moved = apply(file.text(), &edits);
+        verify::rewritten(&analysis, &edits, &moved, None)
+    });
+    match result {
+        Err(FixError::Rewrite { message }) => {
+            assert!(message.contains("different offset"), "{message}")
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
 }

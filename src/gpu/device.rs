@@ -243,7 +243,7 @@ pub(crate) fn private_runtime_dir() -> Result<PathBuf, GpuError> {
         Ok(()) => {}
         Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
             let meta = std::fs::symlink_metadata(&dir).map_err(fail)?;
-            let ours = uid.map_or(true, |u| meta.uid() == u);
+            let ours = uid.is_none_or(|u| meta.uid() == u);
             if !meta.is_dir() || !ours || meta.permissions().mode() & 0o077 != 0 {
                 // Someone else's or too open: use a new one of our own instead.
                 return Ok(TempDir::new("runtime")?.keep());

@@ -76,6 +76,22 @@ impl fmt::Display for LoadError {
 
 impl std::error::Error for LoadError {}
 
+impl LoadError {
+    /// The message without the path and position (for printers that show those themselves).
+    pub fn reason(&self) -> String {
+        match self {
+            LoadError::Io { message, .. } => message.clone(),
+            LoadError::TooLarge { bytes, .. } => format!(
+                "file is {:.1} MB, larger than the {} MB limit for one shader",
+                *bytes as f64 / 1e6,
+                MAX_FILE_BYTES / (1024 * 1024)
+            ),
+            LoadError::NotUtf8 { .. } => "not UTF-8 text (invalid byte sequence here)".into(),
+            LoadError::Binary { .. } => "binary file (NUL byte here), not GLSL source".into(),
+        }
+    }
+}
+
 impl SourceFile {
     /// A file from text already in memory (stdin, tests, library callers).
     pub fn new(name: impl Into<String>, text: impl Into<String>) -> SourceFile {
