@@ -172,8 +172,9 @@ fn constant_zero_macro_is_redefined() {
     assert_eq!(out.text.len(), src.len() + "(min(iFrame,0))".len() - 1);
 }
 
-#[test]
-fn a_rewrite_that_does_not_parse_is_refused() {
+/// Runs the proof on the tetrahedron of `MAP` with its body replaced by `replacement`, as if
+/// the planner had produced it.
+fn prove_replacement(replacement: &str) -> Result<(), FixError> {
     let src = format!(
         "{MAP}vec3 calcNormal(vec3 p)
 {{
@@ -183,23 +184,28 @@ fn a_rewrite_that_does_not_parse_is_refused() {
 "
     );
     let file = SourceFile::new("t.glsl", src.as_str());
-    let result = crate::parse::with_large_stack(move || {
+    let replacement = replacement.to_string();
+    crate::parse::with_large_stack(move || {
         let unit = crate::parse::parse(compose(&file, None)).unwrap();
         let analysis = analysis::analyze(&unit);
         let start = file.text().find("    vec2 e").unwrap();
         let end = file.text().rfind('}').unwrap();
-        // A planner bug that drops a brace: the guard must catch it.
         let edits = vec![Edit {
             code: "SN201",
             function: "calcNormal".into(),
             range: start..end,
-            replacement: "    for( int i=0; i<4; i++ ) { \n".into(),
+            replacement,
             applicability: Applicability::Safe,
         }];
-        let broken = apply(file.text(), &edits);
-        verify::rewritten(&analysis, &edits, &broken, None)
-    });
-    match result {
+        let rewritten = apply(file.text(), &edits);
+        verify::rewritten(&analysis, &edits, &rewritten, None)
+    })
+}
+
+#[test]
+fn a_rewrite_that_does_not_parse_is_refused() {
+    // A planner bug that drops a brace: the proof must catch it.
+    match prove_replacement("    for( int i=0; i<4; i++ ) { \n") {
         Err(FixError::Rewrite { message }) => {
             assert!(message.contains("does not parse"), "{message}")
         }
@@ -209,35 +215,18 @@ fn a_rewrite_that_does_not_parse_is_refused() {
 
 #[test]
 fn a_rewrite_that_moves_a_sample_is_refused() {
-    let src = format!(
-        "{MAP}vec3 calcNormal(vec3 p)
-{{
-    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
-    return normalize(e.xyy*map(p + e.xyy) + e.yyx*map(p + e.yyx) + e.yxy*map(p + e.yxy) + e.xxx*map(p + e.xxx));
-}}
-"
-    );
-    let file = SourceFile::new("t.glsl", src.as_str());
-    let result = crate::parse::with_large_stack(move || {
-        let unit = crate::parse::parse(compose(&file, None)).unwrap();
-        let analysis = analysis::analyze(&unit);
-        let start = file.text().find("    vec2 e").unwrap();
-        let end = file.text().rfind('}').unwrap();
-        // The loop with the wrong epsilon (0.001 instead of 0.0005).
-        let edits = vec![Edit {
-            code: "SN201",
-            function: "calcNormal".into(),
-            range: start..end,
-            replacement: "    vec3 n = vec3(0.0);\n    for( int i=min(iFrame,0); i<4; i++ ) {\n        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);\n        n += e*map(p+0.001*e);\n    }\n    return normalize(n);\n".into(),
-            applicability: Applicability::Safe,
-        }];
-        let moved = apply(file.text(), &edits);
-        verify::rewritten(&analysis, &edits, &moved, None)
-    });
-    match result {
+    // The loop with the wrong epsilon (0.001 instead of 0.0005).
+    let moved = "    vec3 n = vec3(0.0);\n    for( int i=min(iFrame,0); i<4; i++ ) {\n        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);\n        n += e*map(p+0.001*e);\n    }\n    return normalize(n);\n";
+    match prove_replacement(moved) {
         Err(FixError::Rewrite { message }) => {
             assert!(message.contains("different offset"), "{message}")
         }
         other => panic!("expected a refusal, got {other:?}"),
     }
+    let exact = moved.replace("0.001*e", "0.0005*e");
+    assert_eq!(
+        prove_replacement(&exact),
+        Ok(()),
+        "the correct loop passes the same proof"
+    );
 }
