@@ -87,8 +87,7 @@ pub fn run(args: FixArgs) -> i32 {
         report_skipped(&file, &outcome, &mut unsafe_skipped);
         if to_stdout {
             let mut out = std::io::stdout().lock();
-            let _ = out.write_all(outcome.text.as_bytes());
-            let _ = out.flush();
+            let _ = out.write_all(outcome.text.as_bytes()).and_then(|()| out.flush());
             continue;
         }
         if !outcome.changed() {
@@ -106,7 +105,7 @@ pub fn run(args: FixArgs) -> i32 {
                 sdf_normals::printer::diff::unified(file.name(), file.text(), &outcome.text)
             );
         } else if args.check {
-            println!("would fix {}: {}", file.name(), describe(&outcome));
+            super::output::print(&format!("would fix {}: {}\n", file.name(), describe(&outcome)));
         } else if let Some(path) = path {
             match write_atomic(&path, &outcome.text) {
                 Ok(()) => eprintln!("fixed {}: {}", file.name(), describe(&outcome)),

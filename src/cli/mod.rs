@@ -5,6 +5,7 @@ mod check;
 mod explain;
 mod fix;
 mod gpu_worker;
+mod output;
 mod paths;
 
 use clap::{Parser, Subcommand, ValueEnum};
