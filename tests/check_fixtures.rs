@@ -175,7 +175,11 @@ const EXPECTED: &[Expected] = &[
         &[("calcNormal", TetrahedronLoop, 4, "0.0005*t", true)],
         &[],
     ),
-    ("unknown_estimator.glsl", &[("oddNormal", Unknown, 4, "0.00141", false)], &["SN103"]),
+    (
+        "unknown_estimator.glsl",
+        &[("oddNormal", Unknown, 4, "0.00141", false)],
+        &["SN103"],
+    ),
     (
         "two_normals.glsl",
         &[

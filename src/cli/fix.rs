@@ -87,7 +87,9 @@ pub fn run(args: FixArgs) -> i32 {
         report_skipped(&file, &outcome, &mut unsafe_skipped);
         if to_stdout {
             let mut out = std::io::stdout().lock();
-            let _ = out.write_all(outcome.text.as_bytes()).and_then(|()| out.flush());
+            let _ = out
+                .write_all(outcome.text.as_bytes())
+                .and_then(|()| out.flush());
             continue;
         }
         if !outcome.changed() {
@@ -100,12 +102,17 @@ pub fn run(args: FixArgs) -> i32 {
             .filter(|e| !e.function.is_empty())
             .count();
         if args.diff {
-            print!(
-                "{}",
-                sdf_normals::printer::diff::unified(file.name(), file.text(), &outcome.text)
-            );
+            super::output::print(&sdf_normals::printer::diff::unified(
+                file.name(),
+                file.text(),
+                &outcome.text,
+            ));
         } else if args.check {
-            super::output::print(&format!("would fix {}: {}\n", file.name(), describe(&outcome)));
+            super::output::print(&format!(
+                "would fix {}: {}\n",
+                file.name(),
+                describe(&outcome)
+            ));
         } else if let Some(path) = path {
             match write_atomic(&path, &outcome.text) {
                 Ok(()) => eprintln!("fixed {}: {}", file.name(), describe(&outcome)),
