@@ -5,6 +5,8 @@
 //! harness -> naga -> wgpu.
 
 pub mod diagnostic;
+pub mod emit;
+pub mod harness;
 pub mod parse;
 pub mod printer;
 pub mod shadertoy;

@@ -1,0 +1,156 @@
+//! From a [`Harness`] to a validated naga module, and from that to SPIR-V or WGSL.
+//!
+//! ```no_run
+//! use sdf_normals::{emit, harness, source::SourceFile};
+//! let user = SourceFile::load("scene.glsl".as_ref()).unwrap();
+//! let h = harness::build(&user, None, &harness::HarnessOptions::default()).unwrap();
+//! let compiled = emit::compile(&h).unwrap();
+//! let words = emit::to_spirv(&compiled).unwrap();
+//! # let _ = words;
+//! ```
+//!
+//! Errors come back as [`Diagnostic`]s already mapped to the user's file (or the Common file),
+//! ready for [`crate::printer::human::render`]. A naga panic is caught and becomes an internal
+//! error naming the file.
+
+pub mod errors;
+pub mod front;
+pub mod guard;
+
+use std::fmt;
+
+use naga::valid::ModuleInfo;
+use naga::{Module, ShaderStage};
+
+use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+use crate::harness::Harness;
+use errors::Anchor;
+
+pub use front::{Checked, Failure};
+
+/// A validated module, ready for the back ends (or for wgpu as naga IR).
+#[derive(Debug, Clone)]
+pub struct Compiled {
+    pub module: Module,
+    pub info: ModuleInfo,
+    pub stage: ShaderStage,
+    /// Every gap pass that changed something: source passes of the harness, then IR passes.
+    pub passes: Vec<&'static str>,
+    file: String,
+    anchor: Anchor,
+}
+
+/// Why a harness did not compile, as diagnostics in the user's terms.
+#[derive(Debug, Clone)]
+pub struct EmitError {
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl EmitError {
+    /// Whether the error is the tool's (or naga's) fault rather than the shader's.
+    pub fn is_internal(&self) -> bool {
+        self.diagnostics
+            .iter()
+            .any(|d| d.code == errors::CODE_INTERNAL)
+    }
+}
+
+impl fmt::Display for EmitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let messages: Vec<&str> = self
+            .diagnostics
+            .iter()
+            .map(|d| d.message.as_str())
+            .collect();
+        f.write_str(&messages.join("; "))
+    }
+}
+
+impl std::error::Error for EmitError {}
+
+/// Parses and validates the harness with naga. The first call reuses the module `build`
+/// already validated.
+pub fn compile(harness: &Harness) -> Result<Compiled, EmitError> {
+    let anchor = harness.anchor();
+    let checked = match harness.take_checked() {
+        Some(c) => Ok(c),
+        None => {
+            let text = harness.text.text().to_string();
+            let stage = harness.stage;
+            crate::parse::with_large_stack(move || front::check(&text, stage))
+        }
+    };
+    match checked {
+        Ok(c) => {
+            let mut passes = harness.passes.clone();
+            for p in c.ir_passes {
+                if !passes.contains(&p) {
+                    passes.push(p);
+                }
+            }
+            Ok(Compiled {
+                module: c.module,
+                info: c.info,
+                stage: harness.stage,
+                passes,
+                file: harness.file_name.clone(),
+                anchor,
+            })
+        }
+        Err(failure) => Err(EmitError {
+            diagnostics: errors::diagnostics(&failure, &harness.text, &anchor, &harness.file_name),
+        }),
+    }
+}
+
+/// SPIR-V options: naga's defaults, with debug names always on (they help reading a
+/// disassembly and cost the driver nothing).
+pub fn spirv_options() -> naga::back::spv::Options<'static> {
+    let mut o = naga::back::spv::Options::default();
+    o.flags |= naga::back::spv::WriterFlags::DEBUG;
+    o
+}
+
+fn backend_error(c: &Compiled, what: &str, message: String) -> EmitError {
+    EmitError {
+        diagnostics: vec![Diagnostic::new(
+            errors::CODE_NAGA,
+            Severity::Error,
+            format!("naga's {what} back end failed: {message}"),
+            FileSpan::user(c.anchor.range.clone()),
+        )],
+    }
+}
+
+fn backend_panic(c: &Compiled, what: &str, message: String) -> EmitError {
+    EmitError {
+        diagnostics: vec![errors::internal(
+            &c.file,
+            &format!("{what} back end"),
+            &message,
+            &c.anchor,
+        )],
+    }
+}
+
+/// The module as SPIR-V words.
+pub fn to_spirv(c: &Compiled) -> Result<Vec<u32>, EmitError> {
+    let options = spirv_options();
+    guard::catch(|| naga::back::spv::write_vec(&c.module, &c.info, &options, None))
+        .map_err(|m| backend_panic(c, "SPIR-V", m))?
+        .map_err(|e| backend_error(c, "SPIR-V", e.to_string()))
+}
+
+/// The module as WGSL text.
+pub fn to_wgsl(c: &Compiled) -> Result<String, EmitError> {
+    guard::catch(|| {
+        naga::back::wgsl::write_string(&c.module, &c.info, naga::back::wgsl::WriterFlags::empty())
+    })
+    .map_err(|m| backend_panic(c, "WGSL", m))?
+    .map_err(|e| backend_error(c, "WGSL", e.to_string()))
+}
+
+/// SPIR-V words as little-endian bytes, as a `.spv` file holds them.
+pub fn spirv_bytes(words: &[u32]) -> Vec<u8> {
+    words.iter().flat_map(|w| w.to_le_bytes()).collect()
+}

@@ -1,0 +1,585 @@
+//! What a pass reads and declares, found on tokens: the Shadertoy uniforms and channels it
+//! references, how each channel is sampled, uniforms it re-declared itself, its entry point.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::ops::Range;
+
+use serde::Serialize;
+
+use super::cond;
+use super::lex::{self, Tok, TokKind};
+use crate::shadertoy::{ChannelKind, Uniform};
+
+/// Shadertoy has four channels, `iChannel0` to `iChannel3`.
+pub const CHANNELS: u8 = 4;
+
+/// How a channel's kind was decided, strongest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum KindSource {
+    /// `--channel N=kind`.
+    Override,
+    /// The pass declared `uniform samplerCube iChannelN;` itself.
+    Declared,
+    /// From how the pass samples it (`texture(iChannelN, vec3)` is a cubemap).
+    Inferred,
+    /// Nothing said otherwise: a 2D texture, Shadertoy's most common input.
+    Default,
+}
+
+/// One channel the pass reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ChannelUse {
+    pub index: u8,
+    #[serde(serialize_with = "kind_str")]
+    pub kind: ChannelKind,
+    pub source: KindSource,
+}
+
+fn kind_str<S: serde::Serializer>(k: &ChannelKind, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(k.as_str())
+}
+
+/// The inputs a pass references, as the report shows them.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct SceneInputs {
+    pub uniforms: BTreeSet<Uniform>,
+    pub channels: Vec<ChannelUse>,
+}
+
+/// Everything the lexical scan finds in the composed text.
+#[derive(Debug, Clone, Default)]
+pub struct Scan {
+    pub uniforms: BTreeSet<Uniform>,
+    /// Channels referenced, with the kind their sampling suggests (if any) and the kind a user
+    /// declaration gave them (if any).
+    pub channels: BTreeMap<u8, ChannelEvidence>,
+    /// Ranges of `uniform ... iTime;`-style declarations of Shadertoy inputs (the harness
+    /// declares them, and naga rejects loose uniforms).
+    pub redeclared: Vec<Range<usize>>,
+    pub defines_main_image: bool,
+    pub defines_main: bool,
+    /// `layout(local_size_x = ...) in;`: a compute shader.
+    pub has_local_size: bool,
+    /// `HW_PERFORMANCE` appears and the pass does not define it.
+    pub needs_hw_performance: bool,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ChannelEvidence {
+    pub declared: Option<ChannelKind>,
+    pub sampled: Option<ChannelKind>,
+}
+
+pub fn channel_index(name: &str) -> Option<u8> {
+    let n = name.strip_prefix("iChannel")?;
+    let i: u8 = n.parse().ok()?;
+    (n.len() == 1 && i < CHANNELS).then_some(i)
+}
+
+/// Scans the composed text (Common tab then the pass).
+pub fn scan(src: &str) -> Scan {
+    let toks = lex::tokenize(src);
+    let mask = cond::active_mask(src, &toks, &cond::PREDEFINED);
+    let mut out = Scan::default();
+    let mut hw_used = false;
+    let mut hw_defined = false;
+
+    let redeclared = find_redeclarations(src, &toks, &mask);
+    let in_redeclaration = |t: &Tok| {
+        redeclared
+            .iter()
+            .any(|(r, _)| r.start <= t.start && t.end <= r.end)
+    };
+    for (r, declared) in &redeclared {
+        out.redeclared.push(r.clone());
+        for &(i, k) in declared {
+            out.channels.entry(i).or_default().declared = Some(k);
+        }
+    }
+
+    let mut note_ident = |name: &str, out: &mut Scan| {
+        if let Some(u) = Uniform::from_name(name) {
+            out.uniforms.insert(u);
+        } else if let Some(i) = channel_index(name) {
+            out.channels.entry(i).or_default();
+        } else if name == "HW_PERFORMANCE" {
+            hw_used = true;
+        }
+    };
+
+    let decls = Declarations::collect(src, &toks);
+    let mut depth = 0i32;
+    for (i, t) in toks.iter().enumerate() {
+        if !mask[i] {
+            continue;
+        }
+        match t.kind {
+            TokKind::Directive => {
+                if let Some(def) = lex::parse_define(src, t) {
+                    if def.name == "HW_PERFORMANCE" {
+                        hw_defined = true;
+                    }
+                    let body = &src[def.body.clone()];
+                    for bt in lex::tokenize(body) {
+                        if bt.kind == TokKind::Ident {
+                            note_ident(bt.text(body), &mut out);
+                        }
+                    }
+                } else if lex::directive(src, t).keyword != "define" {
+                    // `#ifdef HW_PERFORMANCE` reads the macro too.
+                    let d = lex::directive(src, t);
+                    for bt in lex::tokenize(d.rest) {
+                        if bt.kind == TokKind::Ident {
+                            note_ident(bt.text(d.rest), &mut out);
+                        }
+                    }
+                }
+            }
+            TokKind::Ident => {
+                if in_redeclaration(t) {
+                    continue;
+                }
+                let name = t.text(src);
+                note_ident(name, &mut out);
+                let next = toks.get(i + 1).map(|n| n.text(src));
+                let prev = i.checked_sub(1).map(|p| toks[p].text(src));
+                if depth == 0 && next == Some("(") && prev == Some("void") {
+                    match name {
+                        "mainImage" => out.defines_main_image = true,
+                        "main" => out.defines_main = true,
+                        _ => {}
+                    }
+                }
+                if name == "local_size_x" {
+                    out.has_local_size = true;
+                }
+                if let Some((ch, kind)) = sampled_channel(src, &toks, i, &decls) {
+                    let e = out.channels.entry(ch).or_default();
+                    // A cubemap or volume use is the telling one: 2D is the default anyway.
+                    if e.sampled.is_none() || kind != ChannelKind::Texture2D {
+                        e.sampled = Some(kind);
+                    }
+                }
+            }
+            TokKind::Punct => match t.text(src) {
+                "{" => depth += 1,
+                "}" => depth -= 1,
+                _ => {}
+            },
+            TokKind::Number => {}
+        }
+    }
+    out.needs_hw_performance = hw_used && !hw_defined;
+    out
+}
+
+/// Resolves the final kind of every referenced channel.
+pub fn resolve_channels(
+    scan: &Scan,
+    overrides: &[(u8, ChannelKind)],
+    inferred: &HashMap<u8, ChannelKind>,
+) -> Vec<ChannelUse> {
+    scan.channels
+        .iter()
+        .map(|(&index, ev)| {
+            let (kind, source) = if let Some(&(_, k)) = overrides.iter().find(|(i, _)| *i == index)
+            {
+                (k, KindSource::Override)
+            } else if let Some(k) = ev.declared {
+                (k, KindSource::Declared)
+            } else if let Some(&k) = inferred.get(&index) {
+                (k, KindSource::Inferred)
+            } else if let Some(k) = ev.sampled {
+                (k, KindSource::Inferred)
+            } else {
+                (ChannelKind::Texture2D, KindSource::Default)
+            };
+            ChannelUse {
+                index,
+                kind,
+                source,
+            }
+        })
+        .collect()
+}
+
+/// `uniform` declarations whose every name is a Shadertoy input, with the channel kinds their
+/// sampler types give.
+#[allow(clippy::type_complexity)]
+fn find_redeclarations(
+    src: &str,
+    toks: &[Tok],
+    mask: &[bool],
+) -> Vec<(Range<usize>, Vec<(u8, ChannelKind)>)> {
+    let mut out = Vec::new();
+    let mut depth = 0i32;
+    for (i, t) in toks.iter().enumerate() {
+        match t.text(src) {
+            "{" => depth += 1,
+            "}" => depth -= 1,
+            _ => {}
+        }
+        if depth != 0 || !mask[i] || t.kind != TokKind::Ident || t.text(src) != "uniform" {
+            continue;
+        }
+        let Some(semi) = toks[i..].iter().position(|t| t.is(src, ";")).map(|p| p + i) else {
+            continue;
+        };
+        let body = &toks[i + 1..semi];
+        if body.iter().any(|t| t.is(src, "{")) {
+            continue;
+        }
+        let mut j = 0;
+        while j < body.len() && matches!(body[j].text(src), "highp" | "mediump" | "lowp") {
+            j += 1;
+        }
+        let Some(ty) = body.get(j) else { continue };
+        let names: Vec<&str> = body[j + 1..]
+            .iter()
+            .filter(|t| t.kind == TokKind::Ident)
+            .map(|t| t.text(src))
+            .collect();
+        let all_ours = !names.is_empty()
+            && names
+                .iter()
+                .all(|n| Uniform::from_name(n).is_some() || channel_index(n).is_some());
+        if !all_ours {
+            continue;
+        }
+        let kind = match ty.text(src) {
+            "samplerCube" => Some(ChannelKind::Cube),
+            "sampler3D" => Some(ChannelKind::Texture3D),
+            "sampler2D" => Some(ChannelKind::Texture2D),
+            _ => None,
+        };
+        let channels = names
+            .iter()
+            .filter_map(|n| Some((channel_index(n)?, kind?)))
+            .collect();
+        let mut start = t.start;
+        // Include a `layout(...)` qualifier in front.
+        if i >= 2 && toks[i - 1].is(src, ")") {
+            if let Some(open) = (0..i - 1).rev().find(|&k| {
+                toks[k].is(src, "(")
+                    && lex::matching_close(src, toks, k) == Some(i - 1)
+                    && k >= 1
+                    && toks[k - 1].is(src, "layout")
+            }) {
+                start = toks[open - 1].start;
+            }
+        }
+        out.push((start..toks[semi].end, channels));
+    }
+    out
+}
+
+/// `type name` declarations of scalars and vectors, by name, in text order, so a use can look up
+/// the nearest preceding one.
+struct Declarations {
+    by_name: HashMap<String, Vec<(usize, u8)>>,
+}
+
+impl Declarations {
+    fn collect(src: &str, toks: &[Tok]) -> Declarations {
+        let mut by_name: HashMap<String, Vec<(usize, u8)>> = HashMap::new();
+        for (i, t) in toks.iter().enumerate() {
+            let Some(dims) = type_dims(t.text(src)) else {
+                continue;
+            };
+            let Some(name) = toks.get(i + 1) else {
+                continue;
+            };
+            if name.kind != TokKind::Ident || type_dims(name.text(src)).is_some() {
+                continue;
+            }
+            by_name
+                .entry(name.text(src).to_string())
+                .or_default()
+                .push((i + 1, dims));
+            // `vec3 a = ..., b;`: later declarators of the same statement.
+            let mut depth = 0i32;
+            let mut k = i + 2;
+            while k < toks.len() {
+                match toks[k].text(src) {
+                    "(" | "[" | "{" => depth += 1,
+                    ")" | "]" | "}" if depth == 0 => break,
+                    ")" | "]" | "}" => depth -= 1,
+                    ";" if depth == 0 => break,
+                    "," if depth == 0 => {
+                        if let Some(n) = toks.get(k + 1) {
+                            if n.kind == TokKind::Ident && type_dims(n.text(src)).is_none() {
+                                by_name
+                                    .entry(n.text(src).to_string())
+                                    .or_default()
+                                    .push((k + 1, dims));
+                            } else {
+                                break;
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+                k += 1;
+            }
+        }
+        Declarations { by_name }
+    }
+
+    fn dims_at(&self, name: &str, use_at: usize) -> Option<u8> {
+        self.by_name
+            .get(name)?
+            .iter()
+            .rev()
+            .find(|(at, _)| *at < use_at)
+            .map(|(_, d)| *d)
+    }
+}
+
+fn type_dims(name: &str) -> Option<u8> {
+    match name {
+        "float" | "int" | "uint" | "bool" => Some(1),
+        _ => {
+            let rest = name
+                .strip_prefix("vec")
+                .or_else(|| name.strip_prefix("ivec"))
+                .or_else(|| name.strip_prefix("uvec"))
+                .or_else(|| name.strip_prefix("bvec"))?;
+            match rest {
+                "2" => Some(2),
+                "3" => Some(3),
+                "4" => Some(4),
+                _ => None,
+            }
+        }
+    }
+}
+
+const SAMPLING: [&str; 8] = [
+    "texture",
+    "textureLod",
+    "textureGrad",
+    "textureOffset",
+    "textureLodOffset",
+    "textureGather",
+    "texelFetch",
+    "textureSize",
+];
+
+/// If token `i` starts `texture(iChannelN, coord ...)`, the channel and the kind the coordinate
+/// suggests.
+fn sampled_channel(
+    src: &str,
+    toks: &[Tok],
+    i: usize,
+    decls: &Declarations,
+) -> Option<(u8, ChannelKind)> {
+    let func = toks[i].text(src);
+    if !SAMPLING.contains(&func) || !toks.get(i + 1)?.is(src, "(") {
+        return None;
+    }
+    let close = lex::matching_close(src, toks, i + 1)?;
+    let args = lex::split_args(src, toks, i + 1, close);
+    let first = args.first()?;
+    if first.len() != 1 {
+        return None;
+    }
+    let ch = channel_index(toks[first.start].text(src))?;
+    if func == "textureSize" {
+        return None;
+    }
+    let dims = guess_dims(src, toks, args.get(1)?.clone(), decls)?;
+    let kind = match (func, dims) {
+        ("texelFetch", 3) => ChannelKind::Texture3D,
+        ("texelFetch", _) => ChannelKind::Texture2D,
+        (_, 3) => ChannelKind::Cube,
+        (_, 2) => ChannelKind::Texture2D,
+        _ => return None,
+    };
+    Some((ch, kind))
+}
+
+/// Builtins whose result has the size of their widest argument.
+const GEN_TYPE: [&str; 40] = [
+    "normalize",
+    "reflect",
+    "refract",
+    "faceforward",
+    "abs",
+    "sign",
+    "floor",
+    "ceil",
+    "fract",
+    "trunc",
+    "round",
+    "mod",
+    "min",
+    "max",
+    "clamp",
+    "mix",
+    "step",
+    "smoothstep",
+    "sin",
+    "cos",
+    "tan",
+    "asin",
+    "acos",
+    "atan",
+    "pow",
+    "exp",
+    "exp2",
+    "log",
+    "log2",
+    "sqrt",
+    "inversesqrt",
+    "radians",
+    "degrees",
+    "dFdx",
+    "dFdy",
+    "fwidth",
+    "sinh",
+    "cosh",
+    "tanh",
+    "roundEven",
+];
+
+/// The vector size of an expression, guessed from its tokens. `None` when unsure.
+fn guess_dims(src: &str, toks: &[Tok], r: Range<usize>, decls: &Declarations) -> Option<u8> {
+    let mut terms = Vec::new();
+    let mut depth = 0i32;
+    let mut start = r.start;
+    for k in r.clone() {
+        match toks[k].text(src) {
+            "(" | "[" => depth += 1,
+            ")" | "]" => depth -= 1,
+            "+" | "-" | "*" | "/" if depth == 0 && k > start => {
+                terms.push(start..k);
+                start = k + 1;
+            }
+            "?" | ":" | "," if depth == 0 => return None,
+            _ => {}
+        }
+    }
+    terms.push(start..r.end);
+    let dims: Vec<Option<u8>> = terms
+        .into_iter()
+        .map(|t| guess_term(src, toks, t, decls))
+        .collect();
+    let max = dims.iter().flatten().copied().max()?;
+    (max > 1 || dims.iter().all(Option::is_some)).then_some(max)
+}
+
+fn guess_term(src: &str, toks: &[Tok], mut r: Range<usize>, decls: &Declarations) -> Option<u8> {
+    while r.start < r.end && matches!(toks[r.start].text(src), "-" | "+" | "!") {
+        r.start += 1;
+    }
+    if r.is_empty() {
+        return None;
+    }
+    // A trailing swizzle decides: `p.xz`, `n.xyz`.
+    if r.len() >= 3 && toks[r.end - 2].is(src, ".") {
+        let sw = toks[r.end - 1].text(src);
+        if sw.len() <= 4
+            && (sw.bytes().all(|b| b"xyzw".contains(&b))
+                || sw.bytes().all(|b| b"rgba".contains(&b))
+                || sw.bytes().all(|b| b"stpq".contains(&b)))
+        {
+            return Some(sw.len() as u8);
+        }
+        return None;
+    }
+    let first = toks[r.start];
+    if r.len() == 1 {
+        return match first.kind {
+            TokKind::Number => Some(1),
+            TokKind::Ident => decls.dims_at(first.text(src), r.start),
+            _ => None,
+        };
+    }
+    if first.is(src, "(") && lex::matching_close(src, toks, r.start) == Some(r.end - 1) {
+        return guess_dims(src, toks, r.start + 1..r.end - 1, decls);
+    }
+    if first.kind == TokKind::Ident && toks[r.start + 1].is(src, "(") {
+        let close = lex::matching_close(src, toks, r.start + 1)?;
+        if close != r.end - 1 {
+            return None;
+        }
+        let name = first.text(src);
+        if let Some(d) = type_dims(name) {
+            return Some(d);
+        }
+        match name {
+            "length" | "dot" | "distance" => return Some(1),
+            "cross" => return Some(3),
+            _ => {}
+        }
+        if GEN_TYPE.contains(&name) {
+            let args = lex::split_args(src, toks, r.start + 1, close);
+            return args
+                .into_iter()
+                .filter_map(|a| guess_dims(src, toks, a, decls))
+                .max();
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_uniforms_channels_and_entry() {
+        let s = scan(
+            "// iMouse in a comment\n#if 0\nfloat x = iDate.x;\n#endif\n#define T (iTime*0.5)\nvoid mainImage(out vec4 c, in vec2 f) { c = texture(iChannel1, f/iResolution.xy) * T; }",
+        );
+        assert_eq!(
+            s.uniforms.iter().copied().collect::<Vec<_>>(),
+            vec![Uniform::Resolution, Uniform::Time]
+        );
+        assert_eq!(s.channels.keys().copied().collect::<Vec<_>>(), vec![1]);
+        assert_eq!(s.channels[&1].sampled, Some(ChannelKind::Texture2D));
+        assert!(s.defines_main_image && !s.defines_main);
+    }
+
+    #[test]
+    fn infers_cubemap_from_vec3_coordinates() {
+        let s = scan(
+            "vec3 sky(vec3 rd) { return texture(iChannel0, rd).rgb + textureLod(iChannel2, reflect(rd, vec3(0,1,0)), 2.0).rgb + texture(iChannel3, rd.xy).rgb; }",
+        );
+        assert_eq!(s.channels[&0].sampled, Some(ChannelKind::Cube));
+        assert_eq!(s.channels[&2].sampled, Some(ChannelKind::Cube));
+        assert_eq!(s.channels[&3].sampled, Some(ChannelKind::Texture2D));
+    }
+
+    #[test]
+    fn finds_redeclared_uniforms() {
+        let src = "uniform vec3 iResolution;\nlayout(binding=3) uniform samplerCube iChannel0;\nuniform float myOwn;\nfloat f() { return iResolution.x; }";
+        let s = scan(src);
+        assert_eq!(s.redeclared.len(), 2);
+        assert_eq!(&src[s.redeclared[0].clone()], "uniform vec3 iResolution;");
+        assert_eq!(
+            &src[s.redeclared[1].clone()],
+            "layout(binding=3) uniform samplerCube iChannel0;"
+        );
+        assert_eq!(s.channels[&0].declared, Some(ChannelKind::Cube));
+        assert!(s.uniforms.contains(&Uniform::Resolution));
+    }
+
+    #[test]
+    fn hw_performance_needed_only_when_not_defined() {
+        assert!(scan("#if HW_PERFORMANCE==0\n#define AA 1\n#endif").needs_hw_performance);
+        assert!(!scan("#define HW_PERFORMANCE 0\n#if HW_PERFORMANCE\n#endif").needs_hw_performance);
+        assert!(!scan("float x;").needs_hw_performance);
+    }
+
+    #[test]
+    fn overrides_beat_declarations_and_inference() {
+        let s = scan("vec4 f(vec3 d){ return texture(iChannel0, d) + texture(iChannel1, d.xy); }");
+        let ch = resolve_channels(&s, &[(1, ChannelKind::Texture3D)], &HashMap::new());
+        assert_eq!(ch[0].kind, ChannelKind::Cube);
+        assert_eq!(ch[0].source, KindSource::Inferred);
+        assert_eq!(ch[1].kind, ChannelKind::Texture3D);
+        assert_eq!(ch[1].source, KindSource::Override);
+    }
+}

@@ -1,0 +1,451 @@
+//! The Shadertoy harness: a pass wrapped into a complete Vulkan GLSL shader naga compiles, with
+//! source-to-source passes closing naga's GLSL gaps.
+//!
+//! ```text
+//! user (+ Common) --compose--> composed --scan (tokens)--> inputs
+//!                                       --wrap (glsl/)---> harness text --naga--> ok: done
+//!                                                                         \-> fails: gap passes
+//! ```
+//!
+//! The harness declares only what the pass reads: a std140 uniform block with the referenced
+//! Shadertoy uniforms (set 0, binding 0) and, per referenced channel, a `texture2D` /
+//! `textureCube` / `texture3D` plus a `sampler` with `#define iChannelN samplerXX(tex, smp)`
+//! (naga rejects combined `uniform sampler2D`). The bindings come from
+//! [`InputLayout`](crate::shadertoy::InputLayout), which the GPU side binds from.
+//!
+//! Gap passes run only when naga rejects the harness as written (or its module uses a math
+//! function naga's WGSL back end cannot write), so a pass naga already accepts is compiled
+//! byte for byte as the user wrote it. Each pass then rewrites only the constructs it exists
+//! for; see [`passes`].
+//!
+//! A file with its own `void main()` and no `mainImage` is taken as plain Vulkan GLSL: it is
+//! compiled as it is (no wrapping, no inputs declared), passes still applied.
+
+pub mod channel_kinds;
+pub mod cond;
+pub mod edit;
+pub mod inputs;
+pub mod lex;
+pub mod passes;
+pub mod syntax;
+pub mod template;
+pub mod types;
+
+use std::collections::{BTreeSet, HashMap};
+use std::fmt;
+use std::ops::Range;
+use std::sync::Mutex;
+
+use naga::ShaderStage;
+
+use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+use crate::emit::errors::Anchor;
+use crate::emit::front::{self, Checked};
+use crate::emit::guard;
+use crate::shadertoy::{ChannelKind, InputLayout, Uniform};
+use crate::source::compose::{self, MappedText};
+use crate::source::SourceFile;
+
+pub use inputs::{ChannelUse, KindSource, SceneInputs};
+pub use template::FIRST_FREE_BINDING;
+
+/// How to wrap a pass.
+#[derive(Debug, Clone, Default)]
+pub struct HarnessOptions {
+    /// Channel kinds that override inference (`--channel N=2d|cube|3d`).
+    pub channels: Vec<(u8, ChannelKind)>,
+    pub entry: Entry,
+}
+
+/// The entry point the harness generates.
+#[derive(Debug, Clone, Default)]
+pub enum Entry {
+    /// A fragment shader whose `main()` calls `mainImage(color, fragCoord)` with Shadertoy's
+    /// bottom-left origin and writes `color` to location 0.
+    #[default]
+    Fragment,
+    /// A compute shader: the same inputs, then `declarations` (the caller's own resources; set
+    /// 0 bindings from [`FIRST_FREE_BINDING`] on are free, e.g.
+    /// `layout(std430, set = 0, binding = 20) buffer Points { vec4 p[]; };`), the pass's code,
+    /// then `layout(local_size_x = local_size) in; void main() { main_body }`. `mainImage` is
+    /// not called (and need not exist).
+    Compute {
+        declarations: String,
+        main_body: String,
+        local_size: u32,
+    },
+}
+
+/// What kind of file was wrapped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// A Shadertoy pass with `mainImage`, wrapped by the harness.
+    Shadertoy,
+    /// A complete Vulkan GLSL shader with its own `main()`, compiled as it is.
+    Vulkan,
+}
+
+/// How `main()` knows the render height for the y flip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlipHeight {
+    /// The pass reads `iResolution`, so the flip uses `iResolution.y`.
+    Resolution,
+    /// The pass does not: the block has a harness-private `vec3 sdfn_resolution` where
+    /// `iResolution` would be, and [`Harness::layout`] lists [`Uniform::Resolution`] for it.
+    Private,
+    /// No flip (compute entry, plain Vulkan file).
+    None,
+}
+
+/// A pass wrapped for naga.
+#[derive(Debug)]
+pub struct Harness {
+    /// The complete shader text; every byte maps back to the user's file, the Common file or
+    /// the harness.
+    pub text: MappedText,
+    /// The bindings the GPU side must provide.
+    pub layout: InputLayout,
+    /// What the pass itself references (the report); `layout` may hold more (the flip height).
+    pub inputs: SceneInputs,
+    /// Gap passes that changed the text, in the order they ran.
+    pub passes: Vec<&'static str>,
+    pub mode: Mode,
+    pub stage: ShaderStage,
+    pub flip: FlipHeight,
+    /// The user's file name, for messages.
+    pub file_name: String,
+    anchor: Range<usize>,
+    checked: Mutex<Option<Checked>>,
+}
+
+impl Harness {
+    pub(crate) fn take_checked(&self) -> Option<Checked> {
+        self.checked.lock().ok()?.take()
+    }
+
+    pub(crate) fn anchor(&self) -> Anchor {
+        Anchor {
+            range: self.anchor.clone(),
+        }
+    }
+}
+
+/// Why a file cannot be wrapped at all.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum HarnessError {
+    /// Neither `mainImage` nor `main` is defined.
+    NoEntryPoint { file: String },
+    /// A plain Vulkan shader (own `main()`) given a Common file or a compute entry.
+    NotAShadertoyPass { file: String, reason: String },
+    /// The tool itself failed on this file.
+    Internal { file: String, message: String },
+}
+
+impl fmt::Display for HarnessError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            HarnessError::NoEntryPoint { file } => write!(
+                f,
+                "{file}: no `void mainImage(out vec4, in vec2)` (Shadertoy pass) or `void main()` (Vulkan shader) defined"
+            ),
+            HarnessError::NotAShadertoyPass { file, reason } => write!(f, "{file}: {reason}"),
+            HarnessError::Internal { file, message } => {
+                write!(f, "internal error while wrapping {file}: {message}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for HarnessError {}
+
+impl HarnessError {
+    /// The error as a diagnostic on the user's file.
+    pub fn diagnostic(&self) -> Diagnostic {
+        let code = match self {
+            HarnessError::Internal { .. } => crate::emit::errors::CODE_INTERNAL,
+            _ => "harness",
+        };
+        let message = match self {
+            HarnessError::NoEntryPoint { .. } => {
+                "no `void mainImage(out vec4 fragColor, in vec2 fragCoord)` or `void main()` defined"
+                    .to_string()
+            }
+            HarnessError::NotAShadertoyPass { reason, .. } => reason.clone(),
+            HarnessError::Internal { message, .. } => format!("internal error: {message}"),
+        };
+        Diagnostic::new(code, Severity::Error, message, FileSpan::user(0..0))
+    }
+}
+
+/// Wraps `user` (with `common` prepended) for naga and closes the gaps naga has with it.
+pub fn build(
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &HarnessOptions,
+) -> Result<Harness, HarnessError> {
+    let (user, common, opts) = (user.clone(), common.cloned(), opts.clone());
+    let file = user.name().to_string();
+    crate::parse::with_large_stack(move || {
+        guard::catch(|| build_inner(&user, common.as_ref(), &opts)).unwrap_or_else(|message| {
+            Err(HarnessError::Internal {
+                file: user.name().to_string(),
+                message: format!("panic: {message}"),
+            })
+        })
+    })
+    .map_err(|e| match e {
+        HarnessError::Internal { message, .. } => HarnessError::Internal { file, message },
+        other => other,
+    })
+}
+
+/// Everything that decides the harness text, so it can be rebuilt when channel kinds change.
+struct Plan<'a> {
+    composed: &'a MappedText,
+    scan: &'a inputs::Scan,
+    opts: &'a HarnessOptions,
+    mode: Mode,
+    blank: Vec<Range<usize>>,
+}
+
+struct Built {
+    text: MappedText,
+    layout: InputLayout,
+    inputs: SceneInputs,
+    flip: FlipHeight,
+}
+
+impl Plan<'_> {
+    fn build(&self, inferred: &HashMap<u8, ChannelKind>) -> Built {
+        if self.mode == Mode::Vulkan {
+            return Built {
+                text: self.composed.clone(),
+                layout: InputLayout::default(),
+                inputs: SceneInputs {
+                    uniforms: self.scan.uniforms.clone(),
+                    channels: Vec::new(),
+                },
+                flip: FlipHeight::None,
+            };
+        }
+        let channels = inputs::resolve_channels(self.scan, &self.opts.channels, inferred);
+        let fragment = matches!(self.opts.entry, Entry::Fragment);
+        let mut bound: BTreeSet<Uniform> = self.scan.uniforms.clone();
+        let flip = if !fragment {
+            FlipHeight::None
+        } else if bound.contains(&Uniform::Resolution) {
+            FlipHeight::Resolution
+        } else {
+            bound.insert(Uniform::Resolution);
+            FlipHeight::Private
+        };
+        let layout = InputLayout::new(&bound, channels.iter().map(|c| (c.index, c.kind)).collect());
+        let decls = template::input_declarations(
+            &layout,
+            flip == FlipHeight::Private,
+            self.scan.needs_hw_performance,
+        );
+        let height = match flip {
+            FlipHeight::Private => format!("{}.y", template::PRIVATE_RESOLUTION),
+            _ => "iResolution.y".to_string(),
+        };
+        let wrap = match &self.opts.entry {
+            Entry::Fragment => template::Wrap::Fragment { height: &height },
+            Entry::Compute {
+                declarations,
+                main_body,
+                local_size,
+            } => template::Wrap::Compute {
+                declarations,
+                main_body,
+                local_size: *local_size,
+            },
+        };
+        let wrapped = template::wrap(self.composed, &self.blank, &decls, &wrap);
+        Built {
+            text: wrapped.text,
+            layout,
+            inputs: SceneInputs {
+                uniforms: self.scan.uniforms.clone(),
+                channels,
+            },
+            flip,
+        }
+    }
+}
+
+fn stage_of(mode: Mode, scan: &inputs::Scan, entry: &Entry) -> ShaderStage {
+    match (mode, entry) {
+        (Mode::Shadertoy, Entry::Compute { .. }) => ShaderStage::Compute,
+        (Mode::Vulkan, _) if scan.has_local_size => ShaderStage::Compute,
+        _ => ShaderStage::Fragment,
+    }
+}
+
+fn build_inner(
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &HarnessOptions,
+) -> Result<Harness, HarnessError> {
+    let composed = compose::compose(user, common);
+    let scan = inputs::scan(composed.text());
+    let file = user.name().to_string();
+    let mode = if scan.defines_main && !scan.defines_main_image {
+        Mode::Vulkan
+    } else if scan.defines_main_image || matches!(opts.entry, Entry::Compute { .. }) {
+        Mode::Shadertoy
+    } else {
+        return Err(HarnessError::NoEntryPoint { file });
+    };
+    if mode == Mode::Vulkan {
+        let reason = if common.is_some() {
+            Some("a Common file applies to Shadertoy passes; this file defines its own `main()`")
+        } else if matches!(opts.entry, Entry::Compute { .. }) {
+            Some("the compute entry wraps a Shadertoy pass; this file defines its own `main()`")
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            return Err(HarnessError::NotAShadertoyPass {
+                file,
+                reason: reason.to_string(),
+            });
+        }
+    }
+    let mut blank = scan.redeclared.clone();
+    if mode == Mode::Shadertoy {
+        if let Some(v) = compose::version_line(composed.text()) {
+            blank.push(v);
+        }
+    }
+    let plan = Plan {
+        composed: &composed,
+        scan: &scan,
+        opts,
+        mode,
+        blank,
+    };
+    let stage = stage_of(mode, &scan, &opts.entry);
+    let anchor = anchor_in(user.text());
+    let mut built = plan.build(&HashMap::new());
+    let mut passes = Vec::new();
+
+    let first = front::check(built.text.text(), stage);
+    let checked = match first {
+        Ok(c) if !front::needs_wgsl_math_helpers(&c.module) => Some(c),
+        _ => {
+            let before = built.text.text().to_string();
+            let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
+            if outcome.changed || built.text.text() != before {
+                front::check(built.text.text(), stage).ok()
+            } else {
+                None
+            }
+        }
+    };
+    let mut checked = checked;
+    if let Some(c) = &mut checked {
+        for p in &c.ir_passes {
+            if !passes.contains(p) {
+                passes.push(p);
+            }
+        }
+    }
+    Ok(Harness {
+        text: built.text,
+        layout: built.layout,
+        inputs: built.inputs,
+        passes,
+        mode,
+        stage,
+        flip: built.flip,
+        file_name: user.name().to_string(),
+        anchor,
+        checked: Mutex::new(checked),
+    })
+}
+
+/// Where errors in generated code point: the user's `mainImage` name, else the file start.
+fn anchor_in(text: &str) -> Range<usize> {
+    let toks = lex::tokenize(text);
+    toks.windows(2)
+        .find(|w| w[0].is(text, "mainImage") && w[1].is(text, "("))
+        .map(|w| w[0].range())
+        .unwrap_or(0..0)
+}
+
+/// A short report of what was wrapped: inputs used and passes applied.
+pub fn report_text(h: &Harness) -> String {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "{}: {} ({})\n",
+        h.file_name,
+        match h.mode {
+            Mode::Shadertoy => "Shadertoy pass",
+            Mode::Vulkan => "Vulkan GLSL shader, compiled as is",
+        },
+        match h.stage {
+            ShaderStage::Compute => "compute",
+            _ => "fragment",
+        }
+    ));
+    let uniforms: Vec<&str> = h.inputs.uniforms.iter().map(|u| u.name()).collect();
+    s.push_str(&format!(
+        "  uniforms: {}\n",
+        if uniforms.is_empty() {
+            "none".to_string()
+        } else {
+            uniforms.join(", ")
+        }
+    ));
+    if h.inputs.channels.is_empty() {
+        s.push_str("  channels: none\n");
+    }
+    for c in &h.inputs.channels {
+        s.push_str(&format!(
+            "  iChannel{}: {} ({})\n",
+            c.index,
+            c.kind.as_str(),
+            match c.source {
+                KindSource::Override => "--channel",
+                KindSource::Declared => "declared by the pass",
+                KindSource::Inferred => "inferred from sampling",
+                KindSource::Default => "default",
+            }
+        ));
+    }
+    if h.flip == FlipHeight::Private {
+        s.push_str("  y flip: harness-private `sdfn_resolution` (iResolution's slot)\n");
+    }
+    s.push_str(&format!(
+        "  passes: {}\n",
+        if h.passes.is_empty() {
+            "none".to_string()
+        } else {
+            h.passes.join(", ")
+        }
+    ));
+    s
+}
+
+/// The same report as JSON.
+pub fn report_json(h: &Harness) -> serde_json::Value {
+    serde_json::json!({
+        "file": h.file_name,
+        "mode": match h.mode { Mode::Shadertoy => "shadertoy", Mode::Vulkan => "vulkan" },
+        "stage": match h.stage { ShaderStage::Compute => "compute", _ => "fragment" },
+        "uniforms": h.inputs.uniforms.iter().map(|u| u.name()).collect::<Vec<_>>(),
+        "channels": h.inputs.channels,
+        "layout": {
+            "uniforms": h.layout.uniforms.iter().map(|(u, at)| serde_json::json!({
+                "name": u.name(), "offset": at })).collect::<Vec<_>>(),
+            "block_size": h.layout.block_size,
+        },
+        "flip": match h.flip {
+            FlipHeight::Resolution => "iResolution",
+            FlipHeight::Private => template::PRIVATE_RESOLUTION,
+            FlipHeight::None => "none",
+        },
+        "passes": h.passes,
+    })
+}

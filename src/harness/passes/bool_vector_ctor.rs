@@ -1,0 +1,97 @@
+//! `bool_vector_ctor`: converts the `bool` in a one-argument vector constructor explicitly,
+//! `vec4(a < b)` to `vec4(float(a < b))`.
+//!
+//! GLSL converts the bool (to 0.0 or 1.0) and then replicates it; naga replicates the bool and
+//! builds a `bvec4`, which then fails where a `vec4` is needed ("The type of [..] doesn't match
+//! the type stored in [..]"). `float(b)` is the conversion GLSL's constructor performs, made
+//! explicit, so the value is the same.
+
+use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
+
+use super::{Ctx, Pass};
+use crate::harness::edit::Edits;
+use crate::harness::syntax::{self, span};
+use crate::harness::types::{self, Env, Scalar, Ty, Visit};
+
+pub const PASS: Pass = Pass {
+    name: "bool_vector_ctor",
+    gap: "`vecN(bool)` replicates the bool instead of converting it",
+    run,
+};
+
+fn scalar_of(t: &T) -> Option<&'static str> {
+    Some(match t {
+        T::Vec2 | T::Vec3 | T::Vec4 => "float",
+        T::IVec2 | T::IVec3 | T::IVec4 => "int",
+        T::UVec2 | T::UVec3 | T::UVec4 => "uint",
+        T::DVec2 | T::DVec3 | T::DVec4 => "double",
+        _ => return None,
+    })
+}
+
+fn run(ctx: &Ctx) -> Edits {
+    struct Find<'a> {
+        ctx: &'a Ctx<'a>,
+        edits: Edits,
+        seen: Vec<std::ops::Range<usize>>,
+    }
+    impl Visit for Find<'_> {
+        fn expr(&mut self, e: &ast::Expr, env: &Env) {
+            let ExprData::FunCall(f, args) = &e.content else {
+                return;
+            };
+            let Some(t) = syntax::constructor_type(f) else {
+                return;
+            };
+            let Some(scalar) = scalar_of(&t.ty.content) else {
+                return;
+            };
+            let [arg] = args.as_slice() else { return };
+            if t.array_specifier.is_some() || env.type_of(arg) != Some(Ty::Scalar(Scalar::Bool)) {
+                return;
+            }
+            let Some(r) = span(arg) else { return };
+            if !self.ctx.ast.editable(&r) || self.seen.contains(&r) {
+                return;
+            }
+            self.seen.push(r.clone());
+            self.edits.insert(r.start, format!("{scalar}("));
+            self.edits.insert(r.end, ")");
+        }
+    }
+    let mut v = Find {
+        ctx,
+        edits: Edits::new(),
+        seen: Vec::new(),
+    };
+    types::walk(&ctx.ast.unit, &mut v);
+    v.edits
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{assert_closes, assert_untouched, repro};
+    use super::*;
+
+    #[test]
+    fn closes_vec_from_bool() {
+        let out = assert_closes(&PASS, &repro("vec_from_bool"));
+        assert!(out.contains("o = vec4(float(a < b && a > 1.0));"), "{out}");
+    }
+
+    #[test]
+    fn bool_variables_and_int_vectors() {
+        let out = assert_closes(
+            &PASS,
+            "#version 450\nlayout(location=0) out vec4 o;\nvoid main(){ bool b = gl_FragCoord.x < 8.0; ivec2 v = ivec2(b); o = vec4(vec2(b), vec2(v)); }\n",
+        );
+        assert!(
+            out.contains("ivec2(int(b))") && out.contains("vec2(float(b))"),
+            "{out}"
+        );
+        assert_untouched(
+            &PASS,
+            "#version 450\nvoid main(){ float a = 1.0; vec4 x = vec4(a < 2.0, 1.0, 0.0, 1.0) + vec4(float(a > 0.0)) + vec4(lessThan(x, x)); }\n",
+        );
+    }
+}

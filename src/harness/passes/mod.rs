@@ -1,0 +1,259 @@
+//! Source-to-source passes closing naga's GLSL gaps, one file each.
+//!
+//! Each pass looks for exactly the construct naga mishandles and rewrites only that, in a way
+//! that keeps what the shader computes. Passes see one parsed version of the harness text and
+//! return [`Edits`] against it; all passes of a round are applied together into the next
+//! [`MappedText`](crate::source::compose::MappedText), so every byte still maps to the user's
+//! file. A pass whose edits would overlap another's waits for the next round (a fresh parse).
+//!
+//! They run only when naga rejects the harness (see [`super`]); [`PASSES`] lists them in order.
+//! Two passes are not text passes: [`struct_shadow`] runs on tokens before parsing (glsl-lang
+//! has the same trouble as naga with that construct), and [`switch_case_terminators`] rewrites
+//! naga's IR, always, after the front end.
+
+pub mod bool_vector_ctor;
+pub mod const_builtin_init;
+pub mod const_params;
+pub mod function_order;
+pub mod implicit_return;
+pub mod mat2_from_vec4;
+pub mod math_helpers;
+pub mod matrix_comp_mult;
+pub mod modf_helper;
+pub mod outer_product;
+pub mod sampler_params;
+pub mod split_array_declarators;
+pub mod struct_shadow;
+pub mod switch_case_terminators;
+pub mod switch_empty_tail;
+pub mod tree;
+pub mod uint_negate;
+pub mod unreachable_calls;
+pub mod unsized_array_sizes;
+
+#[cfg(test)]
+pub(crate) mod testing;
+
+use std::cell::RefCell;
+use std::collections::HashSet;
+
+use super::edit::Edits;
+use super::lex::{self, TokKind};
+use super::syntax::{self, Ast, SyntaxError};
+use super::{channel_kinds, Built, KindSource, Mode, Plan};
+use crate::source::compose::MappedText;
+
+/// A text pass.
+pub struct Pass {
+    pub name: &'static str,
+    /// The naga gap it closes, in a few words.
+    pub gap: &'static str,
+    pub run: fn(&Ctx) -> Edits,
+}
+
+/// What a pass sees.
+pub struct Ctx<'a> {
+    pub text: &'a str,
+    pub ast: &'a Ast,
+    /// Names of the functions the text defines or declares (a call to any other name is a
+    /// builtin or a constructor).
+    pub user_functions: HashSet<String>,
+    /// Where helper functions go: after the `#version` / `#extension` lines, before anything a
+    /// user macro could change.
+    pub helpers_at: usize,
+    taken: RefCell<HashSet<String>>,
+}
+
+impl<'a> Ctx<'a> {
+    pub fn new(text: &'a str, ast: &'a Ast) -> Ctx<'a> {
+        Ctx {
+            text,
+            ast,
+            user_functions: syntax::user_functions(&ast.unit),
+            helpers_at: helpers_offset(text),
+            taken: RefCell::new(HashSet::new()),
+        }
+    }
+
+    /// A name the text does not use yet (see [`Ast::fresh_name`]).
+    pub fn fresh(&self, base: &str) -> String {
+        self.ast.fresh_name(base, &mut self.taken.borrow_mut())
+    }
+
+    /// Whether `name` is GLSL's builtin (the text defines no function of that name).
+    pub fn is_builtin(&self, name: &str) -> bool {
+        !self.user_functions.contains(name)
+    }
+
+    pub fn slice(&self, r: &std::ops::Range<usize>) -> &'a str {
+        &self.text[r.clone()]
+    }
+}
+
+/// End of the line of the last leading `#version` / `#extension` / `#pragma` directive.
+fn helpers_offset(text: &str) -> usize {
+    let mut at = 0;
+    for t in lex::tokenize(text) {
+        if t.kind != TokKind::Directive {
+            break;
+        }
+        match lex::directive(text, &t).keyword {
+            "version" | "extension" | "pragma" | "line" => {
+                at = text[t.end..]
+                    .find('\n')
+                    .map_or(text.len(), |i| t.end + i + 1);
+            }
+            _ => break,
+        }
+    }
+    at
+}
+
+/// The text passes, in the order they run.
+pub const PASSES: &[Pass] = &[
+    const_params::PASS,
+    sampler_params::PASS,
+    split_array_declarators::PASS,
+    unsized_array_sizes::PASS,
+    switch_empty_tail::PASS,
+    unreachable_calls::PASS,
+    implicit_return::PASS,
+    const_builtin_init::PASS,
+    modf_helper::PASS,
+    matrix_comp_mult::PASS,
+    outer_product::PASS,
+    mat2_from_vec4::PASS,
+    bool_vector_ctor::PASS,
+    uint_negate::PASS,
+    function_order::PASS,
+];
+
+/// More rounds than any real shader needs; each round is a parse.
+const MAX_ROUNDS: usize = 6;
+
+/// What running the passes did.
+#[derive(Debug, Default)]
+pub struct Outcome {
+    pub changed: bool,
+    /// glsl-lang could not parse the text, so only the token-level passes ran.
+    pub syntax_error: Option<SyntaxError>,
+}
+
+/// Runs the text passes on `text` until none has anything left to do. `applied` gets the
+/// names of those that changed something.
+pub fn run_text_passes(
+    text: &mut MappedText,
+    mut ast: Option<Ast>,
+    applied: &mut Vec<&'static str>,
+) -> Outcome {
+    let mut outcome = Outcome::default();
+    for _ in 0..MAX_ROUNDS {
+        let parsed = match ast.take() {
+            Some(a) => a,
+            None => match syntax::parse(text.text()) {
+                Ok(a) => a,
+                Err(e) => {
+                    outcome.syntax_error = Some(e);
+                    break;
+                }
+            },
+        };
+        let ctx = Ctx::new(text.text(), &parsed);
+        let mut all = Edits::new();
+        let mut deferred = false;
+        for pass in PASSES {
+            let edits = (pass.run)(&ctx);
+            if edits.is_empty() {
+                continue;
+            }
+            if !edits.is_consistent() || all.conflicts(&edits) {
+                deferred = true;
+                continue;
+            }
+            all.extend(edits);
+            if !applied.contains(&pass.name) {
+                applied.push(pass.name);
+            }
+        }
+        if all.is_empty() {
+            break;
+        }
+        *text = all.apply(text);
+        outcome.changed = true;
+        if !deferred {
+            break;
+        }
+    }
+    outcome
+}
+
+fn lexical(text: &mut MappedText, applied: &mut Vec<&'static str>) -> bool {
+    let edits = struct_shadow::run(text.text());
+    if edits.is_empty() {
+        return false;
+    }
+    *text = edits.apply(text);
+    if !applied.contains(&struct_shadow::NAME) {
+        applied.push(struct_shadow::NAME);
+    }
+    true
+}
+
+/// The slow path of [`super::build`]: settle channel kinds from types, then run the passes.
+pub(super) fn close_gaps(
+    plan: &Plan,
+    built: &mut Built,
+    applied: &mut Vec<&'static str>,
+) -> Outcome {
+    let mut text = built.text.clone();
+    let mut changed = lexical(&mut text, applied);
+    let mut ast = match syntax::parse(text.text()) {
+        Ok(a) => a,
+        Err(e) => {
+            built.text = text;
+            return Outcome {
+                changed,
+                syntax_error: Some(e),
+            };
+        }
+    };
+    let open = built
+        .inputs
+        .channels
+        .iter()
+        .any(|c| matches!(c.source, KindSource::Inferred | KindSource::Default));
+    if plan.mode == Mode::Shadertoy && open {
+        let kinds = channel_kinds::infer(&ast.unit);
+        let rebuilt = plan.build(&kinds);
+        if rebuilt.layout.channels != built.layout.channels {
+            *built = rebuilt;
+            text = built.text.clone();
+            lexical(&mut text, applied);
+            changed = true;
+            ast = match syntax::parse(text.text()) {
+                Ok(a) => a,
+                Err(e) => {
+                    built.text = text;
+                    return Outcome {
+                        changed,
+                        syntax_error: Some(e),
+                    };
+                }
+            };
+        }
+    }
+    let mut outcome = run_text_passes(&mut text, Some(ast), applied);
+    outcome.changed |= changed;
+    built.text = text;
+    outcome
+}
+
+/// The IR passes, on a module fresh from the front end. Returns the names of those that
+/// changed it.
+pub fn apply_ir(module: &mut naga::Module) -> Vec<&'static str> {
+    let mut out = Vec::new();
+    if switch_case_terminators::apply(module) {
+        out.push(switch_case_terminators::NAME);
+    }
+    out
+}

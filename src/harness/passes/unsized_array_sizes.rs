@@ -1,0 +1,168 @@
+//! `unsized_array_sizes`: an array declared without a size takes the size of its initializer,
+//! `vec2[] a = vec2[](x, y, z)` becomes `vec2[3] a = ...`.
+//!
+//! GLSL sizes such an array from the initializer; naga keeps the declared type unsized, which
+//! it cannot construct ("The type is not constructible") and which no sized parameter accepts
+//! ("Unknown function 'f'"). Writing the size the initializer implies is the type GLSL gives the
+//! variable anyway.
+
+use glsl_lang::ast::{self, ArraySpecifierDimensionData as Dim};
+
+use super::{Ctx, Pass};
+use crate::harness::edit::Edits;
+use crate::harness::syntax::{self, span};
+
+pub const PASS: Pass = Pass {
+    name: "unsized_array_sizes",
+    gap: "unsized array declarations (`vec2[] a = vec2[](...)`)",
+    run,
+};
+
+/// Number of elements an initializer provides.
+fn initializer_len(init: &ast::Initializer) -> Option<usize> {
+    match &init.content {
+        ast::InitializerData::List(items) => Some(items.len()),
+        ast::InitializerData::Simple(e) => match &e.content {
+            ast::ExprData::FunCall(f, args) => {
+                let t = syntax::constructor_type(f)?;
+                let spec = t.array_specifier.as_ref()?;
+                match spec.dimensions.first().map(|d| &d.content) {
+                    Some(Dim::Unsized) => Some(args.len()),
+                    _ => None,
+                }
+            }
+            _ => None,
+        },
+    }
+}
+
+/// The `[]` of a one-dimensional unsized specifier.
+fn unsized_brackets(spec: Option<&ast::ArraySpecifier>) -> Option<std::ops::Range<usize>> {
+    let spec = spec?;
+    match spec.dimensions.as_slice() {
+        [d] if matches!(d.content, Dim::Unsized) => span(spec),
+        _ => None,
+    }
+}
+
+fn fix(
+    ctx: &Ctx,
+    brackets: Option<std::ops::Range<usize>>,
+    init: Option<&ast::Initializer>,
+    edits: &mut Edits,
+) {
+    let (Some(r), Some(n)) = (brackets, init.and_then(initializer_len)) else {
+        return;
+    };
+    let text = ctx.slice(&r);
+    if ctx.ast.editable(&r) && text.starts_with('[') && text.ends_with(']') {
+        edits.replace(r, format!("[{n}]"));
+    }
+}
+
+fn declaration(ctx: &Ctx, d: &ast::Declaration, edits: &mut Edits) {
+    let ast::DeclarationData::InitDeclaratorList(list) = &d.content else {
+        return;
+    };
+    let head = &list.head;
+    let type_brackets = unsized_brackets(head.ty.ty.array_specifier.as_ref());
+    if type_brackets.is_some() {
+        // `vec3[] a = ..., b = ...`: one bracket for all declarators; only size it when the
+        // list has a single one.
+        if list.tail.is_empty() {
+            fix(ctx, type_brackets, head.initializer.as_ref(), edits);
+        }
+        return;
+    }
+    fix(
+        ctx,
+        unsized_brackets(head.array_specifier.as_ref()),
+        head.initializer.as_ref(),
+        edits,
+    );
+    for t in &list.tail {
+        fix(
+            ctx,
+            unsized_brackets(t.ident.array_spec.as_ref()),
+            t.initializer.as_ref(),
+            edits,
+        );
+    }
+}
+
+fn statements(ctx: &Ctx, list: &[ast::Statement], edits: &mut Edits) {
+    for s in list {
+        statement(ctx, s, edits);
+    }
+}
+
+fn statement(ctx: &Ctx, s: &ast::Statement, edits: &mut Edits) {
+    use ast::StatementData as S;
+    match &s.content {
+        S::Declaration(d) => declaration(ctx, d, edits),
+        S::Compound(c) => statements(ctx, &c.statement_list, edits),
+        S::Selection(sel) => match &sel.rest.content {
+            ast::SelectionRestStatementData::Statement(a) => statement(ctx, a, edits),
+            ast::SelectionRestStatementData::Else(a, b) => {
+                statement(ctx, a, edits);
+                statement(ctx, b, edits);
+            }
+        },
+        S::Switch(sw) => statements(ctx, &sw.body, edits),
+        S::Iteration(it) => match &it.content {
+            ast::IterationStatementData::While(_, b)
+            | ast::IterationStatementData::DoWhile(b, _) => statement(ctx, b, edits),
+            ast::IterationStatementData::For(init, _, b) => {
+                if let ast::ForInitStatementData::Declaration(d) = &init.content {
+                    declaration(ctx, d, edits);
+                }
+                statement(ctx, b, edits);
+            }
+        },
+        S::Expression(_) | S::CaseLabel(_) | S::Jump(_) => {}
+    }
+}
+
+fn run(ctx: &Ctx) -> Edits {
+    let mut edits = Edits::new();
+    for d in &ctx.ast.unit.0 {
+        match &d.content {
+            ast::ExternalDeclarationData::Declaration(decl) => declaration(ctx, decl, &mut edits),
+            ast::ExternalDeclarationData::FunctionDefinition(f) => {
+                statements(ctx, &f.statement.statement_list, &mut edits)
+            }
+            ast::ExternalDeclarationData::Preprocessor(_) => {}
+        }
+    }
+    edits
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{assert_closes, assert_untouched, repro};
+    use super::*;
+
+    #[test]
+    fn closes_unsized_argument() {
+        let out = assert_closes(&PASS, &repro("arr_unsized"));
+        assert!(
+            out.contains("vec2[3] a = vec2[](vec2(1.0),vec2(2.0),vec2(3.0));"),
+            "{out}"
+        );
+    }
+
+    #[test]
+    fn closes_unsized_global_and_local() {
+        let out = assert_closes(&PASS, &repro("unsized_array_global"));
+        assert!(out.contains("const vec3[3] folds"), "{out}");
+        assert!(out.contains("vec3 p[2] = vec3[]"), "{out}");
+    }
+
+    #[test]
+    fn leaves_sized_arrays() {
+        assert_untouched(
+            &PASS,
+            "#version 450\nconst float k[2] = float[](1.0, 2.0);\nvoid main(){ vec2 a[2] = vec2[2](vec2(1), vec2(2)); }\n",
+        );
+    }
+}

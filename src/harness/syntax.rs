@@ -1,0 +1,274 @@
+//! The harness text as glsl-lang parses it, for the gap passes: the syntax tree with byte spans,
+//! plus what is needed to edit the text without breaking macros.
+//!
+//! glsl-lang expands macros while parsing and gives every token of an expansion (body and
+//! arguments alike) the span of the whole invocation, `rot(0.3)`. So a node whose span is
+//! exactly an invocation may be the whole expansion or any piece of it: passes do not edit at
+//! such a span. To change a token that comes from a macro body (`mat2` in
+//! `#define rot(a) mat2(...)`), a pass asks [`Ast::macro_token`] for that token in the body,
+//! which changes every expansion alike.
+
+use std::collections::HashSet;
+use std::ops::Range;
+
+use glsl_lang::ast;
+use glsl_lang::parse::{DefaultLexer, ParseBuilder, ParseContext, ParseOptions};
+use lang_util::error::ParseErrorKind;
+
+use super::lex::{self, TokKind};
+
+/// A parsed harness text.
+#[derive(Debug)]
+pub struct Ast {
+    pub unit: ast::TranslationUnit,
+    /// Ranges of `#define` lines.
+    pub defines: Vec<Range<usize>>,
+    /// Macro invocations in the code (not in directives): the range, and the index in
+    /// `macros` of the macro.
+    pub invocations: Vec<(Range<usize>, usize)>,
+    /// Macros by definition order: name and body range.
+    pub macros: Vec<(String, Range<usize>)>,
+    /// Every identifier spelled in the text, to make fresh names.
+    pub idents: HashSet<String>,
+}
+
+/// Why glsl-lang rejected the text.
+#[derive(Debug, Clone)]
+pub struct SyntaxError {
+    pub range: Range<usize>,
+    pub message: String,
+}
+
+/// Parses a complete Vulkan GLSL text. Run on a thread with a large stack (the tree of a long
+/// expression is as deep as it is long).
+pub fn parse(text: &str) -> Result<Ast, SyntaxError> {
+    let opts = ParseOptions {
+        target_vulkan: true,
+        default_version: 460,
+        ..ParseOptions::default()
+    };
+    let ctx = ParseContext::new();
+    let as_460 = vulkan_version(text);
+    let parsed = ParseBuilder::<DefaultLexer, ast::TranslationUnit>::new(as_460.as_str())
+        .opts(&opts)
+        .context(&ctx)
+        .parse();
+    let unit = match parsed {
+        Ok((unit, _, _)) => unit,
+        Err(err) => {
+            let range = usize::from(err.pos().start())..usize::from(err.pos().end());
+            let message = match err.inner() {
+                ParseErrorKind::UnrecognizedToken { token, .. } => {
+                    format!("unexpected {}", token.formatted)
+                }
+                other => other.to_string(),
+            };
+            return Err(SyntaxError { range, message });
+        }
+    };
+    let toks = lex::tokenize(text);
+    let mut defines = Vec::new();
+    let mut macros: Vec<(String, Range<usize>)> = Vec::new();
+    let mut function_like: Vec<bool> = Vec::new();
+    let mut invocations = Vec::new();
+    let mut idents = HashSet::new();
+    for (i, t) in toks.iter().enumerate() {
+        match t.kind {
+            TokKind::Directive => {
+                if let Some(def) = lex::parse_define(text, t) {
+                    defines.push(t.range());
+                    macros.push((def.name.to_string(), def.body.clone()));
+                    function_like.push(def.params.is_some());
+                    for bt in lex::tokenize(&text[def.body.clone()]) {
+                        if bt.kind == TokKind::Ident {
+                            idents.insert(bt.text(&text[def.body.clone()]).to_string());
+                        }
+                    }
+                }
+            }
+            TokKind::Ident => {
+                let name = t.text(text);
+                idents.insert(name.to_string());
+                let Some(m) = macros.iter().rposition(|(n, _)| n == name) else {
+                    continue;
+                };
+                if !function_like[m] {
+                    invocations.push((t.range(), m));
+                } else if toks.get(i + 1).is_some_and(|n| n.is(text, "(")) {
+                    if let Some(close) = lex::matching_close(text, &toks, i + 1) {
+                        invocations.push((t.start..toks[close].end, m));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(Ast {
+        unit,
+        defines,
+        invocations,
+        macros,
+        idents,
+    })
+}
+
+/// glsl-lang knows `texture2D`, `sampler` and the other Vulkan types only from version 460 on;
+/// they mean the same in 450. The number is swapped in a copy of equal length, so every span
+/// is still an offset into `text`.
+fn vulkan_version(text: &str) -> String {
+    let mut out = text.to_string();
+    if let Some(line) = crate::source::compose::version_line(text) {
+        let l = &text[line.clone()];
+        if let Some(at) = l.find("version") {
+            let digits = l[at + 7..].trim_start();
+            let start = line.start + (l.len() - digits.len());
+            if digits.len() >= 3 && matches!(&digits[..3], "440" | "450") {
+                out.replace_range(start..start + 3, "460");
+            }
+        }
+    }
+    out
+}
+
+/// Byte range of a node's span.
+pub fn span<T>(node: &lang_util::node::Node<T>) -> Option<Range<usize>>
+where
+    T: lang_util::NodeContent,
+{
+    node.span
+        .map(|s| usize::from(s.start().offset)..usize::from(s.end().offset))
+}
+
+impl Ast {
+    /// The `#define` line containing `offset`, if any.
+    fn define_at(&self, offset: usize) -> Option<usize> {
+        self.defines
+            .iter()
+            .position(|r| r.start <= offset && offset < r.end)
+    }
+
+    /// Whether a node's span is its own text, safe to edit at: not a macro invocation (whose
+    /// span every token of the expansion shares), not inside a `#define` line.
+    pub fn editable(&self, range: &Range<usize>) -> bool {
+        range.start <= range.end && self.define_at(range.start).is_none() && !self.from_macro(range)
+    }
+
+    /// Whether the span is a macro invocation: the node came out of a macro expansion.
+    pub fn from_macro(&self, range: &Range<usize>) -> bool {
+        self.invocations.iter().any(|(r, _)| r == range)
+    }
+
+    /// Whether `range` lies inside a `#define` line (an edit there changes every expansion).
+    pub fn in_macro(&self, range: &Range<usize>) -> bool {
+        self.define_at(range.start).is_some()
+    }
+
+    /// For a node that came out of the macro invoked at `range`, the range of the one token
+    /// spelled `token` in that macro's body, if there is exactly one.
+    pub fn macro_token(
+        &self,
+        text: &str,
+        range: &Range<usize>,
+        token: &str,
+    ) -> Option<Range<usize>> {
+        let &(_, m) = self.invocations.iter().find(|(r, _)| r == range)?;
+        let body = self.macros[m].1.clone();
+        let src = &text[body.clone()];
+        let mut hits = lex::tokenize(src)
+            .into_iter()
+            .filter(|t| t.text(src) == token)
+            .map(|t| body.start + t.start..body.start + t.end);
+        let first = hits.next()?;
+        hits.next().is_none().then_some(first)
+    }
+
+    /// A name based on `base` that the text does not use, remembered so that two passes in the
+    /// same round do not pick the same one.
+    pub fn fresh_name(&self, base: &str, taken: &mut HashSet<String>) -> String {
+        let mut name = base.to_string();
+        let mut n = 1;
+        while self.idents.contains(&name) || taken.contains(&name) {
+            n += 1;
+            name = format!("{base}{n}");
+        }
+        taken.insert(name.clone());
+        name
+    }
+}
+
+/// The function name of a call like `f(x)`, if it is a plain identifier.
+pub fn call_name(f: &ast::FunIdentifier) -> Option<&str> {
+    f.as_ident().map(|i| i.0.as_str())
+}
+
+/// The type name of a constructor call like `vec4(x)` (without array brackets).
+pub fn constructor_type(f: &ast::FunIdentifier) -> Option<&ast::TypeSpecifier> {
+    match &f.content {
+        ast::FunIdentifierData::TypeSpecifier(t) => Some(t),
+        ast::FunIdentifierData::Expr(_) => None,
+    }
+}
+
+/// Every function defined or declared in the unit, with the names of the user-defined ones.
+pub fn user_functions(unit: &ast::TranslationUnit) -> HashSet<String> {
+    unit.0
+        .iter()
+        .filter_map(|d| match &d.content {
+            ast::ExternalDeclarationData::FunctionDefinition(f) => {
+                Some(f.prototype.name.0.to_string())
+            }
+            ast::ExternalDeclarationData::Declaration(decl) => match &decl.content {
+                ast::DeclarationData::FunctionPrototype(p) => Some(p.name.0.to_string()),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect()
+}
+
+/// The range of the token at `offset` in `text`, when one starts there.
+pub fn token_at(text: &str, offset: usize) -> Option<Range<usize>> {
+    let rest = text.get(offset..)?;
+    let t = lex::tokenize(rest.get(..rest.len().min(64))?)
+        .into_iter()
+        .next()?;
+    (t.start == 0).then(|| offset..offset + t.end)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_vulkan_types_and_flags_macro_spans() {
+        let text = "#version 450\nlayout(set=0,binding=1) uniform texture2D t;\nlayout(set=0,binding=2) uniform sampler s;\n#define C sampler2D(t, s)\nvec4 f(vec2 p) { return texture(C, p); }\n";
+        let ast = parse(text).unwrap();
+        assert_eq!(ast.defines.len(), 1);
+        let def = ast.defines[0].clone();
+        assert!(ast.in_macro(&(def.start + 10..def.start + 12)));
+        let c = text.rfind("C, p").unwrap();
+        assert!(ast.from_macro(&(c..c + 1)));
+        assert!(!ast.editable(&(c..c + 1)));
+        assert!(ast.editable(&(c..c + 4)));
+        assert_eq!(
+            ast.macro_token(text, &(c..c + 1), "sampler2D"),
+            Some(def.start + 10..def.start + 19)
+        );
+        assert!(ast.idents.contains("texture2D"));
+    }
+
+    #[test]
+    fn reports_syntax_errors_with_a_range() {
+        let err = parse("void main() { float x = ; }").unwrap_err();
+        assert!(err.range.start > 0, "{err:?}");
+    }
+
+    #[test]
+    fn fresh_names_avoid_the_text_and_each_other() {
+        let ast = parse("float sam_tex; void main() {}").unwrap();
+        let mut taken = HashSet::new();
+        assert_eq!(ast.fresh_name("sam_tex", &mut taken), "sam_tex2");
+        assert_eq!(ast.fresh_name("sam_tex", &mut taken), "sam_tex3");
+        assert_eq!(token_at("ab + c", 0), Some(0..2));
+    }
+}

@@ -1,0 +1,827 @@
+//! GLSL types of expressions, as far as the gap passes need them.
+//!
+//! A few of naga's gaps depend on types (`vec4(bool)`, `mat2(vec4)`, `-uint`), and channel kinds
+//! depend on the type of a texture coordinate. This is a small, conservative checker over
+//! glsl-lang's tree: a walk that keeps scopes, struct definitions and function signatures, and
+//! answers "what type is this expression" with `None` whenever it is not sure. Passes act only on
+//! a definite answer.
+
+use std::collections::HashMap;
+
+use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Scalar {
+    Bool,
+    Int,
+    Uint,
+    Float,
+    Double,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Dim {
+    D2,
+    Cube,
+    D3,
+    Other,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Ty {
+    Void,
+    Scalar(Scalar),
+    Vector(Scalar, u8),
+    /// Columns, rows.
+    Matrix(u8, u8),
+    Array(Box<Ty>, Option<usize>),
+    Struct(String),
+    Sampler(Dim),
+    Texture(Dim),
+    /// A separate `sampler` object.
+    SamplerState,
+}
+
+impl Ty {
+    pub fn scalar(&self) -> Option<Scalar> {
+        match self {
+            Ty::Scalar(s) | Ty::Vector(s, _) => Some(*s),
+            Ty::Matrix(..) => Some(Scalar::Float),
+            _ => None,
+        }
+    }
+
+    /// Number of components of a scalar or vector.
+    pub fn size(&self) -> Option<u8> {
+        match self {
+            Ty::Scalar(_) => Some(1),
+            Ty::Vector(_, n) => Some(*n),
+            _ => None,
+        }
+    }
+
+    fn with_scalar(&self, s: Scalar) -> Ty {
+        match self {
+            Ty::Scalar(_) => Ty::Scalar(s),
+            Ty::Vector(_, n) => Ty::Vector(s, *n),
+            other => other.clone(),
+        }
+    }
+
+    /// GLSL spelling of scalars, vectors and matrices.
+    pub fn glsl(&self) -> Option<String> {
+        let prefix = |s: Scalar| match s {
+            Scalar::Float => "",
+            Scalar::Int => "i",
+            Scalar::Uint => "u",
+            Scalar::Bool => "b",
+            Scalar::Double => "d",
+        };
+        Some(match self {
+            Ty::Scalar(Scalar::Float) => "float".into(),
+            Ty::Scalar(Scalar::Int) => "int".into(),
+            Ty::Scalar(Scalar::Uint) => "uint".into(),
+            Ty::Scalar(Scalar::Bool) => "bool".into(),
+            Ty::Scalar(Scalar::Double) => "double".into(),
+            Ty::Vector(s, n) => format!("{}vec{n}", prefix(*s)),
+            Ty::Matrix(c, r) if c == r => format!("mat{c}"),
+            Ty::Matrix(c, r) => format!("mat{c}x{r}"),
+            _ => return None,
+        })
+    }
+}
+
+/// The type a type specifier names, without array brackets.
+pub fn from_non_array(t: &ast::TypeSpecifierNonArray) -> Option<Ty> {
+    use Scalar::*;
+    Some(match &t.content {
+        T::Void => Ty::Void,
+        T::Bool => Ty::Scalar(Bool),
+        T::Int => Ty::Scalar(Int),
+        T::UInt => Ty::Scalar(Uint),
+        T::Float => Ty::Scalar(Float),
+        T::Double => Ty::Scalar(Double),
+        T::Vec2 => Ty::Vector(Float, 2),
+        T::Vec3 => Ty::Vector(Float, 3),
+        T::Vec4 => Ty::Vector(Float, 4),
+        T::DVec2 => Ty::Vector(Double, 2),
+        T::DVec3 => Ty::Vector(Double, 3),
+        T::DVec4 => Ty::Vector(Double, 4),
+        T::BVec2 => Ty::Vector(Bool, 2),
+        T::BVec3 => Ty::Vector(Bool, 3),
+        T::BVec4 => Ty::Vector(Bool, 4),
+        T::IVec2 => Ty::Vector(Int, 2),
+        T::IVec3 => Ty::Vector(Int, 3),
+        T::IVec4 => Ty::Vector(Int, 4),
+        T::UVec2 => Ty::Vector(Uint, 2),
+        T::UVec3 => Ty::Vector(Uint, 3),
+        T::UVec4 => Ty::Vector(Uint, 4),
+        T::Mat2 | T::Mat22 => Ty::Matrix(2, 2),
+        T::Mat3 | T::Mat33 => Ty::Matrix(3, 3),
+        T::Mat4 | T::Mat44 => Ty::Matrix(4, 4),
+        T::Mat23 => Ty::Matrix(2, 3),
+        T::Mat24 => Ty::Matrix(2, 4),
+        T::Mat32 => Ty::Matrix(3, 2),
+        T::Mat34 => Ty::Matrix(3, 4),
+        T::Mat42 => Ty::Matrix(4, 2),
+        T::Mat43 => Ty::Matrix(4, 3),
+        T::Sampler2D => Ty::Sampler(Dim::D2),
+        T::SamplerCube => Ty::Sampler(Dim::Cube),
+        T::Sampler3D => Ty::Sampler(Dim::D3),
+        T::Texture2D => Ty::Texture(Dim::D2),
+        T::TextureCube => Ty::Texture(Dim::Cube),
+        T::Texture3D => Ty::Texture(Dim::D3),
+        T::Sampler => Ty::SamplerState,
+        T::Sampler1D
+        | T::Sampler2DRect
+        | T::Sampler1DArray
+        | T::Sampler2DArray
+        | T::SamplerCubeArray
+        | T::Sampler2DShadow
+        | T::SamplerCubeShadow => Ty::Sampler(Dim::Other),
+        T::TypeName(n) => Ty::Struct(n.0.to_string()),
+        T::Struct(s) => Ty::Struct(s.name.as_ref()?.0.to_string()),
+        _ => return None,
+    })
+}
+
+fn array_of(base: Ty, spec: Option<&ast::ArraySpecifier>, env: &Env) -> Ty {
+    let Some(spec) = spec else { return base };
+    spec.dimensions.iter().rev().fold(base, |ty, d| {
+        let size = match &d.content {
+            ast::ArraySpecifierDimensionData::Unsized => None,
+            ast::ArraySpecifierDimensionData::ExplicitlySized(e) => env.const_int(e),
+        };
+        Ty::Array(Box::new(ty), size)
+    })
+}
+
+/// A type specifier with its own brackets (`vec2[3]`), then a declarator's (`name[2]`).
+pub fn from_specifier(
+    t: &ast::TypeSpecifier,
+    declarator: Option<&ast::ArraySpecifier>,
+    env: &Env,
+) -> Option<Ty> {
+    let base = array_of(from_non_array(&t.ty)?, t.array_specifier.as_ref(), env);
+    Some(array_of(base, declarator, env))
+}
+
+/// A user function's signature.
+#[derive(Debug, Clone)]
+pub struct Signature {
+    pub params: Vec<Option<Ty>>,
+    pub ret: Option<Ty>,
+}
+
+/// What is in scope at a point of the walk.
+#[derive(Debug, Default)]
+pub struct Env {
+    scopes: Vec<HashMap<String, Ty>>,
+    structs: HashMap<String, Vec<(String, Ty)>>,
+    functions: HashMap<String, Vec<Signature>>,
+    /// Integer constants (`const int N = 3;`), for array sizes.
+    int_consts: HashMap<String, i64>,
+    /// The function being walked.
+    pub function: Option<String>,
+}
+
+impl Env {
+    fn new() -> Env {
+        Env {
+            scopes: vec![HashMap::new()],
+            ..Env::default()
+        }
+    }
+
+    pub fn variable(&self, name: &str) -> Option<Ty> {
+        for s in self.scopes.iter().rev() {
+            if let Some(t) = s.get(name) {
+                return Some(t.clone());
+            }
+        }
+        builtin_variable(name)
+    }
+
+    pub fn is_local(&self, name: &str) -> bool {
+        self.scopes[1..].iter().any(|s| s.contains_key(name))
+    }
+
+    pub fn functions(&self, name: &str) -> &[Signature] {
+        self.functions.get(name).map_or(&[], Vec::as_slice)
+    }
+
+    fn declare(&mut self, name: &str, ty: Option<Ty>) {
+        let scope = self.scopes.last_mut().expect("global scope");
+        match ty {
+            Some(t) => {
+                scope.insert(name.to_string(), t);
+            }
+            // Unknown types still shadow outer names.
+            None => {
+                scope.remove(name);
+                scope.insert(name.to_string(), Ty::Struct(String::from("?")));
+            }
+        }
+    }
+
+    fn const_int(&self, e: &ast::Expr) -> Option<usize> {
+        let v = match &e.content {
+            ExprData::IntConst(i) => *i as i64,
+            ExprData::UIntConst(u) => *u as i64,
+            ExprData::Variable(v) => *self.int_consts.get(v.0.as_str())?,
+            _ => return None,
+        };
+        usize::try_from(v).ok()
+    }
+
+    /// The type of an expression, or `None` when unsure.
+    pub fn type_of(&self, e: &ast::Expr) -> Option<Ty> {
+        match &e.content {
+            ExprData::Variable(v) => {
+                let t = self.variable(v.0.as_str())?;
+                (t != Ty::Struct("?".into())).then_some(t)
+            }
+            ExprData::IntConst(_) => Some(Ty::Scalar(Scalar::Int)),
+            ExprData::UIntConst(_) => Some(Ty::Scalar(Scalar::Uint)),
+            ExprData::BoolConst(_) => Some(Ty::Scalar(Scalar::Bool)),
+            ExprData::FloatConst(_) => Some(Ty::Scalar(Scalar::Float)),
+            ExprData::DoubleConst(_) => Some(Ty::Scalar(Scalar::Double)),
+            ExprData::Unary(op, x) => match op.content {
+                ast::UnaryOpData::Not => Some(Ty::Scalar(Scalar::Bool)),
+                _ => self.type_of(x),
+            },
+            ExprData::Binary(op, a, b) => self.binary(&op.content, a, b),
+            ExprData::Ternary(_, a, b) => self.type_of(a).or_else(|| self.type_of(b)),
+            ExprData::Assignment(a, _, _) => self.type_of(a),
+            ExprData::Bracket(a, _) => match self.type_of(a)? {
+                Ty::Vector(s, _) => Some(Ty::Scalar(s)),
+                Ty::Matrix(_, r) => Some(Ty::Vector(Scalar::Float, r)),
+                Ty::Array(t, _) => Some(*t),
+                _ => None,
+            },
+            ExprData::FunCall(f, args) => self.call(f, args),
+            ExprData::Dot(a, field) => {
+                let name = field.0.as_str();
+                match self.type_of(a)? {
+                    Ty::Struct(s) => self
+                        .structs
+                        .get(&s)?
+                        .iter()
+                        .find(|(n, _)| n == name)
+                        .map(|(_, t)| t.clone()),
+                    t @ (Ty::Scalar(_) | Ty::Vector(..)) if is_swizzle(name) => {
+                        let s = t.scalar()?;
+                        Some(match name.len() {
+                            1 => Ty::Scalar(s),
+                            n => Ty::Vector(s, n as u8),
+                        })
+                    }
+                    _ => None,
+                }
+            }
+            ExprData::PostInc(a) | ExprData::PostDec(a) => self.type_of(a),
+            ExprData::Comma(_, b) => self.type_of(b),
+        }
+    }
+
+    fn binary(&self, op: &ast::BinaryOpData, a: &ast::Expr, b: &ast::Expr) -> Option<Ty> {
+        use ast::BinaryOpData as B;
+        match op {
+            B::Or | B::Xor | B::And | B::Equal | B::NonEqual | B::Lt | B::Gt | B::Lte | B::Gte => {
+                return Some(Ty::Scalar(Scalar::Bool))
+            }
+            _ => {}
+        }
+        let (ta, tb) = (self.type_of(a)?, self.type_of(b)?);
+        if matches!(op, B::LShift | B::RShift) {
+            return Some(ta);
+        }
+        let wider = |x: Scalar, y: Scalar| x.max(y);
+        Some(match (&ta, &tb) {
+            (Ty::Matrix(_, r1), Ty::Matrix(c2, _)) if *op == B::Mult => Ty::Matrix(*c2, *r1),
+            (Ty::Matrix(_, r), Ty::Vector(..)) if *op == B::Mult => Ty::Vector(Scalar::Float, *r),
+            (Ty::Vector(..), Ty::Matrix(c, _)) if *op == B::Mult => Ty::Vector(Scalar::Float, *c),
+            (Ty::Matrix(..), _) => ta.clone(),
+            (_, Ty::Matrix(..)) => tb.clone(),
+            (Ty::Vector(s1, _), Ty::Scalar(s2)) => ta.with_scalar(wider(*s1, *s2)),
+            (Ty::Scalar(s1), Ty::Vector(s2, _)) => tb.with_scalar(wider(*s1, *s2)),
+            (Ty::Vector(s1, _), Ty::Vector(s2, _)) => ta.with_scalar(wider(*s1, *s2)),
+            (Ty::Scalar(s1), Ty::Scalar(s2)) => Ty::Scalar(wider(*s1, *s2)),
+            _ => return None,
+        })
+    }
+
+    fn call(&self, f: &ast::FunIdentifier, args: &[ast::Expr]) -> Option<Ty> {
+        match &f.content {
+            ast::FunIdentifierData::TypeSpecifier(t) => {
+                let base = from_non_array(&t.ty)?;
+                match &t.array_specifier {
+                    None => Some(base),
+                    Some(spec) => Some(match spec.dimensions.first().map(|d| &d.content) {
+                        Some(ast::ArraySpecifierDimensionData::ExplicitlySized(e)) => {
+                            Ty::Array(Box::new(base), self.const_int(e))
+                        }
+                        _ => Ty::Array(Box::new(base), Some(args.len())),
+                    }),
+                }
+            }
+            ast::FunIdentifierData::Expr(e) => {
+                if let ExprData::Dot(_, m) = &e.content {
+                    return (m.0 == "length").then_some(Ty::Scalar(Scalar::Int));
+                }
+                let name = match &e.content {
+                    ExprData::Variable(v) => v.0.as_str(),
+                    _ => return None,
+                };
+                if self.variable(name).is_some() && self.is_local(name) {
+                    return None;
+                }
+                if let Some(sigs) = self.functions.get(name) {
+                    return self.resolve_user(sigs, args);
+                }
+                let arg_tys: Vec<Option<Ty>> = args.iter().map(|a| self.type_of(a)).collect();
+                builtin_return(name, &arg_tys)
+            }
+        }
+    }
+
+    fn resolve_user(&self, sigs: &[Signature], args: &[ast::Expr]) -> Option<Ty> {
+        let cands: Vec<&Signature> = sigs
+            .iter()
+            .filter(|s| s.params.len() == args.len())
+            .collect();
+        let rets = |c: &[&Signature]| -> Option<Ty> {
+            let first = c.first()?.ret.clone();
+            c.iter().all(|s| s.ret == first).then_some(first).flatten()
+        };
+        if let Some(t) = rets(&cands) {
+            return Some(t);
+        }
+        let arg_tys: Vec<Option<Ty>> = args.iter().map(|a| self.type_of(a)).collect();
+        let exact: Vec<&Signature> = cands
+            .into_iter()
+            .filter(|s| {
+                s.params
+                    .iter()
+                    .zip(&arg_tys)
+                    .all(|(p, a)| p.is_some() && p == a)
+            })
+            .collect();
+        rets(&exact)
+    }
+}
+
+pub fn is_swizzle(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 4
+        && ["xyzw", "rgba", "stpq"]
+            .iter()
+            .any(|set| name.bytes().all(|b| set.as_bytes().contains(&b)))
+}
+
+fn builtin_variable(name: &str) -> Option<Ty> {
+    use Scalar::*;
+    Some(match name {
+        "gl_FragCoord" => Ty::Vector(Float, 4),
+        "gl_FrontFacing" => Ty::Scalar(Bool),
+        "gl_PointCoord" => Ty::Vector(Float, 2),
+        "gl_GlobalInvocationID"
+        | "gl_LocalInvocationID"
+        | "gl_WorkGroupID"
+        | "gl_NumWorkGroups" => Ty::Vector(Uint, 3),
+        "gl_LocalInvocationIndex" => Ty::Scalar(Uint),
+        _ => return None,
+    })
+}
+
+/// The first vector or matrix argument, else the first argument: the result type of GLSL's
+/// component-wise builtins (`mix(vec3, vec3, float)`, `step(float, vec3)`).
+fn widest(args: &[Option<Ty>]) -> Option<Ty> {
+    args.iter()
+        .flatten()
+        .find(|t| matches!(t, Ty::Vector(..) | Ty::Matrix(..)))
+        .cloned()
+        .or_else(|| args.first().cloned().flatten())
+}
+
+fn builtin_return(name: &str, args: &[Option<Ty>]) -> Option<Ty> {
+    use Scalar::*;
+    let first = || args.first().cloned().flatten();
+    let resized = |s: Scalar| Some(first()?.with_scalar(s));
+    Some(match name {
+        "radians" | "degrees" | "sin" | "cos" | "tan" | "asin" | "acos" | "atan" | "sinh"
+        | "cosh" | "tanh" | "asinh" | "acosh" | "atanh" | "pow" | "exp" | "log" | "exp2"
+        | "log2" | "sqrt" | "inversesqrt" | "abs" | "sign" | "floor" | "trunc" | "round"
+        | "roundEven" | "ceil" | "fract" | "mod" | "min" | "max" | "clamp" | "mix" | "step"
+        | "smoothstep" | "normalize" | "faceforward" | "reflect" | "refract" | "dFdx" | "dFdy"
+        | "fwidth" | "dFdxFine" | "dFdyFine" | "dFdxCoarse" | "dFdyCoarse" | "modf" | "fma"
+        | "matrixCompMult" | "inverse" | "bitfieldReverse" | "not" => widest(args)?,
+        "length" | "distance" | "dot" | "determinant" => Ty::Scalar(Float),
+        "cross" => Ty::Vector(Float, 3),
+        "lessThan" | "lessThanEqual" | "greaterThan" | "greaterThanEqual" | "equal"
+        | "notEqual" | "isnan" | "isinf" => resized(Bool)?,
+        "any" | "all" => Ty::Scalar(Bool),
+        "floatBitsToInt" => resized(Int)?,
+        "floatBitsToUint" => resized(Uint)?,
+        "intBitsToFloat" | "uintBitsToFloat" => resized(Float)?,
+        "bitCount" | "findLSB" | "findMSB" => resized(Int)?,
+        "transpose" => match first()? {
+            Ty::Matrix(c, r) => Ty::Matrix(r, c),
+            _ => return None,
+        },
+        "outerProduct" => match (first()?, args.get(1).cloned().flatten()?) {
+            (Ty::Vector(_, r), Ty::Vector(_, c)) => Ty::Matrix(c, r),
+            _ => return None,
+        },
+        "texture" | "textureLod" | "textureGrad" | "textureProj" | "texelFetch"
+        | "textureOffset" | "textureLodOffset" | "textureGather" | "texelFetchOffset"
+        | "textureProjLod" | "textureGradOffset" => Ty::Vector(Float, 4),
+        "textureSize" => match first()? {
+            Ty::Sampler(Dim::D3) | Ty::Texture(Dim::D3) => Ty::Vector(Int, 3),
+            _ => Ty::Vector(Int, 2),
+        },
+        "packHalf2x16" | "packUnorm2x16" | "packSnorm2x16" | "packUnorm4x8" | "packSnorm4x8" => {
+            Ty::Scalar(Uint)
+        }
+        "unpackHalf2x16" | "unpackUnorm2x16" | "unpackSnorm2x16" => Ty::Vector(Float, 2),
+        "unpackUnorm4x8" | "unpackSnorm4x8" => Ty::Vector(Float, 4),
+        _ => return None,
+    })
+}
+
+/// Callbacks of a [`walk`]. Each sees the environment at its node.
+pub trait Visit {
+    /// Every expression, outermost first.
+    fn expr(&mut self, _e: &ast::Expr, _env: &Env) {}
+    /// A function definition, before its body (parameters are in scope).
+    fn function(&mut self, _f: &ast::FunctionDefinition, _env: &Env) {}
+}
+
+/// Walks the whole unit in order, keeping scopes, and calls `v` on the way.
+pub fn walk(unit: &ast::TranslationUnit, v: &mut impl Visit) {
+    let mut env = Env::new();
+    for d in &unit.0 {
+        match &d.content {
+            ast::ExternalDeclarationData::Declaration(decl) => declaration(decl, &mut env, v),
+            ast::ExternalDeclarationData::FunctionDefinition(f) => {
+                signature(&f.prototype, &mut env);
+                env.scopes.push(HashMap::new());
+                env.function = Some(f.prototype.name.0.to_string());
+                for p in &f.prototype.parameters {
+                    if let ast::FunctionParameterDeclarationData::Named(_, decl) = &p.content {
+                        let t = from_specifier(&decl.ty, decl.ident.array_spec.as_ref(), &env);
+                        env.declare(decl.ident.ident.0.as_str(), t);
+                    }
+                }
+                v.function(f, &env);
+                for s in &f.statement.statement_list {
+                    statement(s, &mut env, v);
+                }
+                env.function = None;
+                env.scopes.pop();
+            }
+            ast::ExternalDeclarationData::Preprocessor(_) => {}
+        }
+    }
+}
+
+fn signature(p: &ast::FunctionPrototype, env: &mut Env) {
+    let params = p
+        .parameters
+        .iter()
+        .map(|param| match &param.content {
+            ast::FunctionParameterDeclarationData::Named(_, d) => {
+                from_specifier(&d.ty, d.ident.array_spec.as_ref(), env)
+            }
+            ast::FunctionParameterDeclarationData::Unnamed(_, t) => from_specifier(t, None, env),
+        })
+        .collect();
+    let ret = from_specifier(&p.ty.ty, None, env);
+    let sigs = env.functions.entry(p.name.0.to_string()).or_default();
+    // A prototype and its definition are one function.
+    let sig = Signature { params, ret };
+    if !sigs.iter().any(|s| s.params == sig.params) {
+        sigs.push(sig);
+    }
+}
+
+fn note_struct(t: &ast::TypeSpecifier, env: &mut Env) {
+    if let T::Struct(s) = &t.ty.content {
+        let Some(name) = &s.name else { return };
+        let mut fields = Vec::new();
+        for f in &s.fields {
+            note_struct(&f.ty, env);
+            for id in &f.identifiers {
+                if let Some(ty) = from_specifier(&f.ty, id.array_spec.as_ref(), env) {
+                    fields.push((id.ident.0.to_string(), ty));
+                }
+            }
+        }
+        env.structs.insert(name.0.to_string(), fields);
+    }
+}
+
+fn declaration(decl: &ast::Declaration, env: &mut Env, v: &mut impl Visit) {
+    match &decl.content {
+        ast::DeclarationData::FunctionPrototype(p) => signature(p, env),
+        ast::DeclarationData::InitDeclaratorList(list) => {
+            let head = &list.head;
+            note_struct(&head.ty.ty, env);
+            let is_const = head.ty.qualifier.as_ref().is_some_and(|q| {
+                q.qualifiers.iter().any(|s| {
+                    matches!(&s.content, ast::TypeQualifierSpecData::Storage(st)
+                        if st.content == ast::StorageQualifierData::Const)
+                })
+            });
+            let mut declare_one = |name: &ast::Identifier,
+                                   spec: Option<&ast::ArraySpecifier>,
+                                   init: Option<&ast::Initializer>,
+                                   env: &mut Env| {
+                if let Some(init) = init {
+                    initializer(init, env, v);
+                }
+                let mut t = from_specifier(&head.ty.ty, spec, env);
+                // `float a[] = float[](...)`: the initializer gives the size.
+                if let (Some(Ty::Array(_, None)), Some(ast::InitializerData::Simple(e))) =
+                    (&t, init.map(|i| &i.content))
+                {
+                    t = env.type_of(e).or(t);
+                }
+                if is_const {
+                    if let Some(ast::InitializerData::Simple(e)) = init.map(|i| &i.content) {
+                        if let ExprData::IntConst(i) = e.content {
+                            env.int_consts.insert(name.0.to_string(), i as i64);
+                        }
+                    }
+                }
+                env.declare(name.0.as_str(), t);
+            };
+            if let Some(name) = &head.name {
+                declare_one(
+                    name,
+                    head.array_specifier.as_ref(),
+                    head.initializer.as_ref(),
+                    env,
+                );
+            }
+            for tail in &list.tail {
+                declare_one(
+                    &tail.ident.ident,
+                    tail.ident.array_spec.as_ref(),
+                    tail.initializer.as_ref(),
+                    env,
+                );
+            }
+        }
+        ast::DeclarationData::Block(b) => {
+            let mut fields = Vec::new();
+            for f in &b.fields {
+                for id in &f.identifiers {
+                    let t = from_specifier(&f.ty, id.array_spec.as_ref(), env);
+                    if let Some(t) = &t {
+                        fields.push((id.ident.0.to_string(), t.clone()));
+                    }
+                    if b.identifier.is_none() {
+                        env.declare(id.ident.0.as_str(), t);
+                    }
+                }
+            }
+            if let Some(inst) = &b.identifier {
+                env.structs.insert(b.name.0.to_string(), fields);
+                let t = array_of(
+                    Ty::Struct(b.name.0.to_string()),
+                    inst.array_spec.as_ref(),
+                    env,
+                );
+                env.declare(inst.ident.0.as_str(), Some(t));
+            }
+        }
+        ast::DeclarationData::Precision(..)
+        | ast::DeclarationData::Invariant(_)
+        | ast::DeclarationData::TypeOnly(_) => {}
+    }
+}
+
+fn initializer(init: &ast::Initializer, env: &mut Env, v: &mut impl Visit) {
+    match &init.content {
+        ast::InitializerData::Simple(e) => expr(e, env, v),
+        ast::InitializerData::List(list) => {
+            for i in list {
+                initializer(i, env, v);
+            }
+        }
+    }
+}
+
+fn statement(s: &ast::Statement, env: &mut Env, v: &mut impl Visit) {
+    use ast::StatementData as S;
+    match &s.content {
+        S::Declaration(d) => declaration(d, env, v),
+        S::Expression(e) => {
+            if let Some(e) = &e.0 {
+                expr(e, env, v);
+            }
+        }
+        S::Selection(sel) => {
+            expr(&sel.cond, env, v);
+            match &sel.rest.content {
+                ast::SelectionRestStatementData::Statement(a) => scoped(a, env, v),
+                ast::SelectionRestStatementData::Else(a, b) => {
+                    scoped(a, env, v);
+                    scoped(b, env, v);
+                }
+            }
+        }
+        S::Switch(sw) => {
+            expr(&sw.head, env, v);
+            env.scopes.push(HashMap::new());
+            for s in &sw.body {
+                statement(s, env, v);
+            }
+            env.scopes.pop();
+        }
+        S::CaseLabel(l) => {
+            if let ast::CaseLabelData::Case(e) = &l.content {
+                expr(e, env, v);
+            }
+        }
+        S::Iteration(it) => {
+            env.scopes.push(HashMap::new());
+            match &it.content {
+                ast::IterationStatementData::While(c, body) => {
+                    condition(c, env, v);
+                    scoped(body, env, v);
+                }
+                ast::IterationStatementData::DoWhile(body, c) => {
+                    scoped(body, env, v);
+                    expr(c, env, v);
+                }
+                ast::IterationStatementData::For(init, rest, body) => {
+                    match &init.content {
+                        ast::ForInitStatementData::Expression(Some(e)) => expr(e, env, v),
+                        ast::ForInitStatementData::Expression(None) => {}
+                        ast::ForInitStatementData::Declaration(d) => declaration(d, env, v),
+                    }
+                    if let Some(c) = &rest.condition {
+                        condition(c, env, v);
+                    }
+                    if let Some(e) = &rest.post_expr {
+                        expr(e, env, v);
+                    }
+                    scoped(body, env, v);
+                }
+            }
+            env.scopes.pop();
+        }
+        S::Jump(j) => {
+            if let ast::JumpStatementData::Return(Some(e)) = &j.content {
+                expr(e, env, v);
+            }
+        }
+        S::Compound(c) => {
+            env.scopes.push(HashMap::new());
+            for s in &c.statement_list {
+                statement(s, env, v);
+            }
+            env.scopes.pop();
+        }
+    }
+}
+
+fn scoped(s: &ast::Statement, env: &mut Env, v: &mut impl Visit) {
+    env.scopes.push(HashMap::new());
+    statement(s, env, v);
+    env.scopes.pop();
+}
+
+fn condition(c: &ast::Condition, env: &mut Env, v: &mut impl Visit) {
+    match &c.content {
+        ast::ConditionData::Expr(e) => expr(e, env, v),
+        ast::ConditionData::Assignment(ty, name, init) => {
+            initializer(init, env, v);
+            let t = from_specifier(&ty.ty, None, env);
+            env.declare(name.0.as_str(), t);
+        }
+    }
+}
+
+fn expr(e: &ast::Expr, env: &mut Env, v: &mut impl Visit) {
+    v.expr(e, env);
+    match &e.content {
+        ExprData::Unary(_, a)
+        | ExprData::Dot(a, _)
+        | ExprData::PostInc(a)
+        | ExprData::PostDec(a) => expr(a, env, v),
+        ExprData::Binary(_, a, b)
+        | ExprData::Assignment(a, _, b)
+        | ExprData::Bracket(a, b)
+        | ExprData::Comma(a, b) => {
+            expr(a, env, v);
+            expr(b, env, v);
+        }
+        ExprData::Ternary(a, b, c) => {
+            expr(a, env, v);
+            expr(b, env, v);
+            expr(c, env, v);
+        }
+        ExprData::FunCall(f, args) => {
+            if let ast::FunIdentifierData::Expr(fe) = &f.content {
+                if !matches!(fe.content, ExprData::Variable(_)) {
+                    expr(fe, env, v);
+                }
+            }
+            for a in args {
+                expr(a, env, v);
+            }
+        }
+        ExprData::Variable(_)
+        | ExprData::IntConst(_)
+        | ExprData::UIntConst(_)
+        | ExprData::BoolConst(_)
+        | ExprData::FloatConst(_)
+        | ExprData::DoubleConst(_) => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::harness::syntax;
+
+    /// Types of every `probe(x)` argument, in order.
+    fn probes(src: &str) -> Vec<Option<Ty>> {
+        struct P(Vec<Option<Ty>>);
+        impl Visit for P {
+            fn expr(&mut self, e: &ast::Expr, env: &Env) {
+                if let ExprData::FunCall(f, args) = &e.content {
+                    if syntax::call_name(f) == Some("probe") {
+                        self.0.push(env.type_of(&args[0]));
+                    }
+                }
+            }
+        }
+        let ast = syntax::parse(src).unwrap();
+        let mut p = P(Vec::new());
+        walk(&ast.unit, &mut p);
+        p.0
+    }
+
+    #[test]
+    fn infers_common_expressions() {
+        let t = probes(
+            "struct Hit { float d; vec2 uv; };
+             Hit scene(vec3 p) { Hit h; return h; }
+             float f(float x) { return x; }
+             vec2 f(vec2 x) { return x; }
+             void main() {
+                 vec3 p = vec3(1.0); float a = 1.0, b = 2.0; uint u = 3u; mat3 m;
+                 probe(p.xz * 2.0);
+                 probe(a < b && a > 1.0);
+                 probe(scene(p).uv);
+                 probe(m * p);
+                 probe(-u);
+                 probe(cos(a + vec4(0, 11, 33, 0)));
+                 probe(f(p.xy));
+                 probe(mix(a, b, step(0.5, p)));
+                 probe(unknown(p));
+                 { float p = 1.0; probe(p); }
+                 probe(vec2[](vec2(1.0), vec2(2.0))[0]);
+             }",
+        );
+        use Scalar::*;
+        assert_eq!(
+            t,
+            vec![
+                Some(Ty::Vector(Float, 2)),
+                Some(Ty::Scalar(Bool)),
+                Some(Ty::Vector(Float, 2)),
+                Some(Ty::Vector(Float, 3)),
+                Some(Ty::Scalar(Uint)),
+                Some(Ty::Vector(Float, 4)),
+                Some(Ty::Vector(Float, 2)),
+                Some(Ty::Vector(Float, 3)),
+                None,
+                Some(Ty::Scalar(Float)),
+                Some(Ty::Vector(Float, 2)),
+            ]
+        );
+    }
+
+    #[test]
+    fn block_members_and_channel_macros_are_typed() {
+        let t = probes(
+            "layout(set=0, binding=0, std140) uniform U { vec3 iResolution; float iTime; };
+             layout(set=0, binding=1) uniform textureCube t; layout(set=0, binding=2) uniform sampler s;
+             #define iChannel0 samplerCube(t, s)
+             void main() { probe(iResolution.xy); probe(iChannel0); probe(iTime); }",
+        );
+        assert_eq!(
+            t,
+            vec![
+                Some(Ty::Vector(Scalar::Float, 2)),
+                Some(Ty::Sampler(Dim::Cube)),
+                Some(Ty::Scalar(Scalar::Float))
+            ]
+        );
+    }
+}
