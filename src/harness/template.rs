@@ -132,7 +132,8 @@ pub fn wrap(composed: &MappedText, blank: &[Range<usize>], inputs: &str, wrap: &
     }
 }
 
-/// Copies `src`, replacing the `blank` ranges with spaces (line ends kept).
+/// Copies `src`, commenting out the `blank` ranges (a `#version` line, re-declared uniforms)
+/// so that `--harness` shows what was taken out.
 pub fn push_blanked(b: &mut TextBuilder, src: &MappedText, blank: &[Range<usize>]) {
     let mut ranges: Vec<Range<usize>> = blank.to_vec();
     ranges.sort_by_key(|r| r.start);
@@ -142,17 +143,29 @@ pub fn push_blanked(b: &mut TextBuilder, src: &MappedText, blank: &[Range<usize>
             continue;
         }
         b.push_mapped(src, at..r.start);
-        b.push_generated(&blank_like(&src.text()[r.clone()]));
+        b.push_generated(&commented_out(&src.text()[r.clone()]));
         at = r.end;
     }
     b.push_mapped(src, at..src.text().len());
 }
 
-/// Whitespace with the same line breaks as `s`.
+/// `/* text */`, or whitespace of the same shape when the text itself contains `*/`.
+fn commented_out(text: &str) -> String {
+    if text.contains("*/") {
+        blank_like(text)
+    } else {
+        format!("/* {text} */")
+    }
+}
+
+/// Whitespace with the same line breaks as `s` (a single space when it has none).
 pub fn blank_like(s: &str) -> String {
-    s.chars()
-        .map(|c| if c == '\n' || c == '\r' { c } else { ' ' })
-        .collect()
+    let breaks: String = s.chars().filter(|c| *c == '\n' || *c == '\r').collect();
+    if breaks.is_empty() {
+        " ".to_string()
+    } else {
+        breaks
+    }
 }
 
 #[cfg(test)]
@@ -194,7 +207,7 @@ mod tests {
         );
         let text = w.text.text();
         assert!(text.starts_with("#version 450\n"));
-        assert!(!text.contains("300 es"));
+        assert!(text.contains("/* #version 300 es */\n"), "{text}");
         let at = text.find("mainImage(out").unwrap();
         assert_eq!(w.text.location(at).origin, Origin::User);
         assert_eq!(w.text.location(at).offset, 21);

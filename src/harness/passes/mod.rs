@@ -225,7 +225,10 @@ pub(super) fn close_gaps(
     if plan.mode == Mode::Shadertoy && open {
         let kinds = channel_kinds::infer(&ast.unit);
         let rebuilt = plan.build(&kinds);
-        if rebuilt.layout.channels != built.layout.channels {
+        if rebuilt.layout.channels == built.layout.channels {
+            // Same text; only the report learns how the kinds were decided.
+            built.inputs = rebuilt.inputs;
+        } else {
             *built = rebuilt;
             text = built.text.clone();
             lexical(&mut text, applied);

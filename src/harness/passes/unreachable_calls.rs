@@ -57,7 +57,15 @@ fn list(ctx: &Ctx, stmts: &[ast::Statement], is_switch: bool, edits: &mut Edits)
         };
         let r = first.start..last.end;
         if ctx.ast.editable(&r) && !ctx.ast.in_macro(&r) {
-            edits.replace(r.clone(), blank_like(ctx.slice(&r)));
+            // The same number of lines, so the rest of the function keeps its line numbers in
+            // `--harness` output.
+            edits.replace(
+                r.clone(),
+                format!(
+                    "/* sdf-normals: unreachable code removed */{}",
+                    blank_like(ctx.slice(&r)).trim_start_matches(' ')
+                ),
+            );
         }
     }
 }
@@ -81,7 +89,10 @@ mod tests {
     #[test]
     fn closes_deadcall() {
         let out = assert_closes(&PASS, &repro("deadcall"));
-        assert!(out.contains("return vec3(0.7); "), "{out}");
+        assert!(
+            out.contains("return vec3(0.7); /* sdf-normals: unreachable code removed */ }"),
+            "{out}"
+        );
         assert!(!out.contains("rgb(d); return c;"), "{out}");
     }
 

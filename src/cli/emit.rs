@@ -1,0 +1,206 @@
+//! `sdf-normals emit`: a Shadertoy pass (or a Vulkan GLSL shader) to SPIR-V or WGSL through
+//! naga, with the harness and gap passes of [`sdf_normals::harness`].
+//!
+//! Exit codes: 0 compiled (or `--harness` printed), 1 the files could not be read or written,
+//! 2 the shader does not compile (diagnostics on stderr; also naga panics, reported as internal
+//! errors).
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+
+use sdf_normals::diagnostic::{Diagnostic, SourceSet};
+use sdf_normals::emit;
+use sdf_normals::harness::{self, HarnessOptions};
+use sdf_normals::printer::human;
+use sdf_normals::shadertoy::ChannelKind;
+use sdf_normals::source::SourceFile;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Target {
+    Spirv,
+    Wgsl,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ReportFormat {
+    Text,
+    Json,
+}
+
+/// Compile a Shadertoy pass to SPIR-V or WGSL with naga.
+#[derive(Debug, Args)]
+pub struct EmitArgs {
+    /// The shader: a Shadertoy Image pass (`mainImage`) or a Vulkan GLSL file with `main()`.
+    pub file: PathBuf,
+    /// What to write.
+    #[arg(long, value_enum, default_value_t = Target::Spirv)]
+    pub target: Target,
+    /// Output file (`-` for stdout). Default: SPIR-V next to FILE as `.spv`, WGSL to stdout.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// The Shadertoy Common tab, prepended to the pass.
+    #[arg(long, value_name = "FILE")]
+    pub common: Option<PathBuf>,
+    /// How channel N is sampled, overriding inference: `N=2d`, `N=cube` or `N=3d` (repeatable).
+    #[arg(long = "channel", value_name = "N=KIND", value_parser = parse_channel)]
+    pub channels: Vec<(u8, ChannelKind)>,
+    /// Print the wrapped GLSL that naga compiles (after the gap passes) instead of compiling.
+    #[arg(long)]
+    pub harness: bool,
+    /// Report the inputs the pass uses and the gap passes applied, on stderr.
+    #[arg(short, long)]
+    pub verbose: bool,
+    /// Format of that report (implies it).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub report: Option<ReportFormat>,
+}
+
+fn parse_channel(s: &str) -> Result<(u8, ChannelKind), String> {
+    let (n, kind) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected N=KIND (like 0=cube), got `{s}`"))?;
+    let index: u8 = n
+        .trim()
+        .parse()
+        .ok()
+        .filter(|i| *i < harness::inputs::CHANNELS)
+        .ok_or_else(|| format!("channel must be 0 to 3, got `{n}`"))?;
+    let kind = ChannelKind::parse(kind.trim())
+        .ok_or_else(|| format!("channel kind must be 2d, cube or 3d, got `{kind}`"))?;
+    Ok((index, kind))
+}
+
+fn print_diagnostics(diags: &[Diagnostic], files: &SourceSet) {
+    let stderr = std::io::stderr();
+    if stderr.is_terminal() {
+        let mut out = termcolor::StandardStream::stderr(termcolor::ColorChoice::Auto);
+        for d in diags {
+            if human::render_colored(d, files, &mut out).is_err() {
+                eprint!("{}", human::render(d, files));
+            }
+        }
+    } else {
+        for d in diags {
+            eprint!("{}", human::render(d, files));
+        }
+    }
+}
+
+fn write_output(path: Option<&Path>, bytes: &[u8]) -> Result<(), String> {
+    match path {
+        None => std::io::stdout()
+            .write_all(bytes)
+            .map_err(|e| format!("stdout: {e}")),
+        Some(p) if p == Path::new("-") => std::io::stdout()
+            .write_all(bytes)
+            .map_err(|e| format!("stdout: {e}")),
+        Some(p) => std::fs::write(p, bytes).map_err(|e| format!("{}: {e}", p.display())),
+    }
+}
+
+/// Runs `emit` and returns the exit code.
+pub fn run(args: EmitArgs) -> i32 {
+    let load = |p: &Path| SourceFile::load(p).map_err(|e| e.to_string());
+    let user = match load(&args.file) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    };
+    let common = match args.common.as_deref().map(load).transpose() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    };
+    let files = SourceSet::new(&user, common.as_ref());
+    let opts = HarnessOptions {
+        channels: args.channels.clone(),
+        ..HarnessOptions::default()
+    };
+    let h = match harness::build(&user, common.as_ref(), &opts) {
+        Ok(h) => h,
+        Err(e) => {
+            print_diagnostics(&[e.diagnostic()], &files);
+            return 2;
+        }
+    };
+    let report = args.report.or(args.verbose.then_some(ReportFormat::Text));
+    let print_report = |h: &harness::Harness| match report {
+        Some(ReportFormat::Text) => eprint!("{}", harness::report_text(h)),
+        Some(ReportFormat::Json) => eprintln!("{}", harness::report_json(h)),
+        None => {}
+    };
+    if args.harness {
+        print_report(&h);
+        return match write_output(args.output.as_deref(), h.text.text().as_bytes()) {
+            Ok(()) => 0,
+            Err(e) => {
+                eprintln!("error: {e}");
+                1
+            }
+        };
+    }
+    let compiled = emit::compile(&h);
+    print_report(&h);
+    let compiled = match compiled {
+        Ok(c) => c,
+        Err(e) => {
+            print_diagnostics(&e.diagnostics, &files);
+            return 2;
+        }
+    };
+    let (bytes, default_out) = match args.target {
+        Target::Spirv => match emit::to_spirv(&compiled) {
+            Ok(words) => (
+                emit::spirv_bytes(&words),
+                Some(args.file.with_extension("spv")),
+            ),
+            Err(e) => {
+                print_diagnostics(&e.diagnostics, &files);
+                return 2;
+            }
+        },
+        Target::Wgsl => match emit::to_wgsl(&compiled) {
+            Ok(text) => (text.into_bytes(), None),
+            Err(e) => {
+                print_diagnostics(&e.diagnostics, &files);
+                return 2;
+            }
+        },
+    };
+    let out = args.output.or(default_out);
+    match write_output(out.as_deref(), &bytes) {
+        Ok(()) => {
+            if let Some(p) = out.filter(|p| p != Path::new("-")) {
+                if report.is_some() {
+                    eprintln!("wrote {}", p.display());
+                }
+            }
+            0
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_channel_overrides() {
+        assert_eq!(parse_channel("1=cube"), Ok((1, ChannelKind::Cube)));
+        assert!(parse_channel("4=2d").is_err());
+        assert!(parse_channel("0=volume")
+            .unwrap_err()
+            .contains("2d, cube or 3d"));
+        assert!(parse_channel("cube").is_err());
+    }
+}

@@ -1,0 +1,129 @@
+//! `sdf-normals emit` as the command line runs it: argument parsing, `--harness`, outputs and
+//! exit codes. The command's module is compiled in here directly, so these tests do not depend
+//! on how the binary wires its subcommands.
+
+#[path = "../src/cli/emit.rs"]
+#[allow(dead_code)]
+mod emit_cli;
+
+mod support;
+
+use std::path::{Path, PathBuf};
+
+use clap::Parser;
+use emit_cli::{run, EmitArgs};
+use support::*;
+
+#[derive(Parser)]
+struct Cli {
+    #[command(flatten)]
+    args: EmitArgs,
+}
+
+fn args(list: &[&str]) -> EmitArgs {
+    Cli::try_parse_from(std::iter::once("emit").chain(list.iter().copied()))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .args
+}
+
+fn scene(name: &str) -> String {
+    format!("{SCENES}/{name}")
+}
+
+#[test]
+fn harness_flag_writes_the_wrapped_glsl() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("h.glsl");
+    let code = run(args(&[
+        &scene("triplanar_textures.glsl"),
+        "--harness",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    assert_eq!(code, 0);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("#version 450\n"), "{text}");
+    assert!(text.contains("uniform texture2D iChannel1_tex;"), "{text}");
+    assert!(text.contains("vec3 triplanar(texture2D tex_tex, sampler tex_smp, vec3 p, vec3 nor)"));
+    assert_eq!(
+        text,
+        build(Path::new(&scene("triplanar_textures.glsl")))
+            .text
+            .text()
+    );
+}
+
+#[test]
+fn spirv_goes_next_to_the_input_by_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("spheres.glsl");
+    std::fs::copy(scene("forward_spheres.glsl"), &input).unwrap();
+    assert_eq!(run(args(&[input.to_str().unwrap()])), 0);
+    let spv = std::fs::read(dir.path().join("spheres.spv")).unwrap();
+    assert_eq!(
+        &spv[..4],
+        &0x0723_0203u32.to_le_bytes(),
+        "SPIR-V magic number"
+    );
+    let words: Vec<u32> = spv
+        .chunks(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    spirv_val(&words, "emit's default output");
+}
+
+#[test]
+fn wgsl_to_a_file_with_common_and_channel_override() {
+    let dir = tempfile::tempdir().unwrap();
+    let out: PathBuf = dir.path().join("scene.wgsl");
+    let code = run(args(&[
+        &scene("common_library.glsl"),
+        "--common",
+        &scene("common_library.common.glsl"),
+        "--target",
+        "wgsl",
+        "-o",
+        out.to_str().unwrap(),
+        "-v",
+    ]));
+    assert_eq!(code, 0);
+    wgsl_roundtrip(
+        &std::fs::read_to_string(&out).unwrap(),
+        "emit --target wgsl",
+    );
+
+    let out = dir.path().join("cube.spv");
+    let code = run(args(&[
+        &scene("cubemap_reflect.glsl"),
+        "--channel",
+        "0=cube",
+        "-o",
+        out.to_str().unwrap(),
+        "--report",
+        "json",
+    ]));
+    assert_eq!(code, 0);
+}
+
+#[test]
+fn exit_code_two_when_the_shader_does_not_compile() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.spv");
+    let bad = format!("{FIXTURES}/errors/type_error.glsl");
+    assert_eq!(run(args(&[&bad, "-o", out.to_str().unwrap()])), 2);
+    assert!(
+        !out.exists(),
+        "nothing is written for a shader that does not compile"
+    );
+    let panics = format!("{FIXTURES}/errors/naga_panic.glsl");
+    assert_eq!(run(args(&[&panics, "-o", out.to_str().unwrap()])), 2);
+    let none = format!("{FIXTURES}/errors/no_entry.glsl");
+    assert_eq!(run(args(&[&none, "-o", out.to_str().unwrap()])), 2);
+}
+
+#[test]
+fn exit_code_one_for_unreadable_files_and_bad_arguments() {
+    assert_eq!(run(args(&["/nonexistent/scene.glsl"])), 1);
+    assert!(Cli::try_parse_from(["emit", "a.glsl", "--channel", "7=cube"]).is_err());
+    assert!(Cli::try_parse_from(["emit", "a.glsl", "--target", "hlsl"]).is_err());
+}
