@@ -74,6 +74,7 @@ pub fn compile(harness: &Harness) -> Result<Compiled, EmitError> {
     let anchor = harness.anchor();
     let checked = match harness.take_checked() {
         Some(c) => Ok(c),
+        None if harness.is_shallow() => front::check(harness.text.text(), harness.stage),
         None => {
             let text = harness.text.text().to_string();
             let stage = harness.stage;

@@ -21,32 +21,54 @@ pub struct Edit {
 }
 
 impl Edit {
-    /// Ranges of the old text this edit depends on: the one it replaces and any it copies.
-    fn reads(&self) -> impl Iterator<Item = Range<usize>> + '_ {
-        std::iter::once(self.range.clone()).chain(self.pieces.iter().filter_map(|p| match p {
-            Piece::Copy(r) => Some(r.clone()),
+    /// Ranges of the old text this edit copies from.
+    fn copies(&self) -> impl Iterator<Item = &Range<usize>> + '_ {
+        self.pieces.iter().filter_map(|p| match p {
+            Piece::Copy(r) => Some(r),
             Piece::Text(_) => None,
-        }))
+        })
     }
 }
 
-/// A set of edits that do not overlap.
+/// A set of edits against one text. Edits may nest: one inside a range another edit replaces
+/// is dropped with the text it was in, one inside a range another edit copies is applied to
+/// the copy (a moved function keeps the fixes made inside it). Edits that overlap partially
+/// are refused.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Edits {
     list: Vec<Edit>,
 }
 
-fn overlaps(a: &Range<usize>, b: &Range<usize>) -> bool {
-    if a.is_empty() && b.is_empty() {
+/// Whether `inner` lies within `outer`; a point at either end of `outer` does not.
+fn within(inner: &Range<usize>, outer: &Range<usize>) -> bool {
+    if inner.is_empty() {
+        outer.start < inner.start && inner.start < outer.end
+    } else {
+        outer.start <= inner.start && inner.end <= outer.end && inner != outer
+    }
+}
+
+/// Whether two ranges overlap without one lying within the other (or are the same range).
+fn clash(a: &Range<usize>, b: &Range<usize>) -> bool {
+    if a.is_empty() || b.is_empty() {
         return false;
     }
-    if a.is_empty() {
-        return b.start < a.start && a.start < b.end;
+    if a == b {
+        return true;
     }
-    if b.is_empty() {
-        return a.start < b.start && b.start < a.end;
-    }
-    a.start < b.end && b.start < a.end
+    a.start < b.end && b.start < a.end && !within(a, b) && !within(b, a)
+}
+
+/// A copied range and an edited one clash only when they overlap partially: an edit of the
+/// whole copied range (the delete half of a move) or of a part of it is fine.
+fn copy_clash(copied: &Range<usize>, edited: &Range<usize>) -> bool {
+    copied != edited && clash(copied, edited) && !within(copied, edited)
+}
+
+fn edits_clash(a: &Edit, b: &Edit) -> bool {
+    clash(&a.range, &b.range)
+        || a.copies().any(|r| copy_clash(r, &b.range))
+        || b.copies().any(|r| copy_clash(r, &a.range))
 }
 
 impl Edits {
@@ -84,23 +106,19 @@ impl Edits {
         self.list.push(edit);
     }
 
-    /// Whether any edit of `other` touches text an edit of `self` reads or writes.
+    /// Whether an edit of `other` overlaps one of `self` partially.
     pub fn conflicts(&self, other: &Edits) -> bool {
-        self.list.iter().any(|a| {
-            other
-                .list
-                .iter()
-                .any(|b| a.reads().any(|ra| b.reads().any(|rb| overlaps(&ra, &rb))))
-        })
+        self.list
+            .iter()
+            .any(|a| other.list.iter().any(|b| edits_clash(a, b)))
     }
 
-    /// Whether the edits within this set are disjoint (a pass's own sanity check).
+    /// Whether the edits of one pass fit together.
     pub fn is_consistent(&self) -> bool {
-        self.list.iter().enumerate().all(|(i, a)| {
-            self.list[i + 1..]
-                .iter()
-                .all(|b| !overlaps(&a.range, &b.range))
-        })
+        self.list
+            .iter()
+            .enumerate()
+            .all(|(i, a)| self.list[i + 1..].iter().all(|b| !edits_clash(a, b)))
     }
 
     pub fn extend(&mut self, other: Edits) {
@@ -110,26 +128,43 @@ impl Edits {
     /// The edited text. Insertions at the same offset keep the order they were added in.
     pub fn apply(&self, old: &MappedText) -> MappedText {
         let mut order: Vec<usize> = (0..self.list.len()).collect();
-        order.sort_by_key(|&i| (self.list[i].range.start, self.list[i].range.end, i));
+        // At one offset: insertions first, then the widest replacement (which swallows the
+        // narrower ones nested in it).
+        order.sort_by_key(|&i| {
+            let r = &self.list[i].range;
+            (r.start, !r.is_empty(), std::cmp::Reverse(r.end), i)
+        });
         let mut b = TextBuilder::new();
-        let mut at = 0;
-        for i in order {
+        self.emit(old, 0..old.text().len(), true, &order, &mut b);
+        b.finish()
+    }
+
+    /// Writes `range` of the old text with the edits that belong to it: all of them at the
+    /// top level, those within it in a copy.
+    fn emit(
+        &self,
+        old: &MappedText,
+        range: Range<usize>,
+        top: bool,
+        order: &[usize],
+        b: &mut TextBuilder,
+    ) {
+        let mut at = range.start;
+        for &i in order {
             let e = &self.list[i];
-            if e.range.start < at {
-                // Overlapping edits are rejected by `conflicts`; never emit text twice.
+            if (!top && !within(&e.range, &range)) || e.range.start < at {
                 continue;
             }
             b.push_mapped(old, at..e.range.start);
             for p in &e.pieces {
                 match p {
                     Piece::Text(t) => b.push_generated(t),
-                    Piece::Copy(r) => b.push_mapped(old, r.clone()),
+                    Piece::Copy(r) => self.emit(old, r.clone(), false, order, b),
                 }
             }
             at = e.range.end;
         }
-        b.push_mapped(old, at..old.text().len());
-        b.finish()
+        b.push_mapped(old, at..range.end);
     }
 }
 
@@ -159,23 +194,49 @@ mod tests {
     }
 
     #[test]
-    fn detects_conflicts_including_copied_ranges() {
+    fn nested_edits_follow_copies_and_vanish_with_replaced_text() {
+        let user = SourceFile::new("u", "f(){const x;}g(){y;}");
+        let old = compose(&user, None);
+        let mut e = Edits::new();
+        // Move f after g, drop `const ` inside f, and rename `y` inside g's replaced body.
+        e.delete(0..13);
+        e.push(Edit {
+            range: 20..20,
+            pieces: vec![Piece::Copy(0..13)],
+        });
+        e.delete(4..10);
+        e.replace(16..20, "{}");
+        e.replace(17..18, "z");
+        assert!(e.is_consistent());
+        assert_eq!(e.apply(&old).text(), "g(){}f(){x;}");
+    }
+
+    #[test]
+    fn detects_partial_overlaps_only() {
         let mut a = Edits::new();
         a.push(Edit {
             range: 20..20,
             pieces: vec![Piece::Copy(0..10)],
         });
-        let mut b = Edits::new();
-        b.replace(3..4, "x");
-        assert!(a.conflicts(&b));
-        let mut c = Edits::new();
-        c.insert(20, "y");
+        let mut inside = Edits::new();
+        inside.replace(3..4, "x");
         assert!(
-            !a.conflicts(&c),
-            "two insertions at one point are ordered, not conflicting"
+            !a.conflicts(&inside),
+            "an edit inside a copied range goes along"
         );
-        let mut d = Edits::new();
-        d.replace(10..12, "z");
-        assert!(!a.conflicts(&d));
+        let mut partial = Edits::new();
+        partial.replace(8..12, "x");
+        assert!(a.conflicts(&partial));
+        let mut same_point = Edits::new();
+        same_point.insert(20, "y");
+        assert!(
+            !a.conflicts(&same_point),
+            "two insertions at one point are ordered"
+        );
+        let mut b = Edits::new();
+        b.replace(5..7, "p");
+        let mut c = Edits::new();
+        c.replace(5..7, "q");
+        assert!(b.conflicts(&c), "two different replacements of one range");
     }
 }

@@ -63,6 +63,24 @@ pub struct Scan {
     pub has_local_size: bool,
     /// `HW_PERFORMANCE` appears and the pass does not define it.
     pub needs_hw_performance: bool,
+    /// The most tokens in one statement and the deepest bracket nesting: how deep the
+    /// recursion of a parser over this text can go.
+    pub max_statement_tokens: usize,
+    pub max_nesting: usize,
+}
+
+/// Beyond these, naga's recursive parser and lowering, or glsl-lang's tree and the passes'
+/// walks over it, may need more stack than an ordinary thread has (measured: a 4,000-term sum
+/// or 1,000 nested brackets overflow naga in 2 MiB), so the text is compiled on a thread with
+/// a large stack. Below them everything fits in a 2 MiB test thread (see the harness tests).
+const SHALLOW_STATEMENT_TOKENS: usize = 1024;
+const SHALLOW_NESTING: usize = 96;
+
+impl Scan {
+    /// Whether naga can safely compile this text on the caller's thread.
+    pub fn is_shallow(&self) -> bool {
+        self.max_statement_tokens <= SHALLOW_STATEMENT_TOKENS && self.max_nesting <= SHALLOW_NESTING
+    }
 }
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -110,6 +128,20 @@ pub fn scan(src: &str) -> Scan {
 
     let decls = Declarations::collect(src, &toks);
     let mut depth = 0i32;
+    let (mut nesting, mut statement) = (0usize, 0usize);
+    for t in &toks {
+        statement += 1;
+        match t.text(src) {
+            "(" | "[" | "{" => nesting += 1,
+            ")" | "]" | "}" => nesting = nesting.saturating_sub(1),
+            _ => {}
+        }
+        if matches!(t.text(src), ";" | "{" | "}") {
+            statement = 0;
+        }
+        out.max_nesting = out.max_nesting.max(nesting);
+        out.max_statement_tokens = out.max_statement_tokens.max(statement);
+    }
     for (i, t) in toks.iter().enumerate() {
         if !mask[i] {
             continue;
@@ -564,6 +596,15 @@ mod tests {
         );
         assert_eq!(s.channels[&0].declared, Some(ChannelKind::Cube));
         assert!(s.uniforms.contains(&Uniform::Resolution));
+    }
+
+    #[test]
+    fn measures_statement_length_and_nesting() {
+        let s = scan("float f() { return ((1.0)); }");
+        assert_eq!(s.max_nesting, 3);
+        assert!(s.is_shallow());
+        let long = format!("float x = {};", vec!["a"; 3000].join("+"));
+        assert!(!scan(&long).is_shallow());
     }
 
     #[test]

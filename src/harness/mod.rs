@@ -115,12 +115,18 @@ pub struct Harness {
     /// The user's file name, for messages.
     pub file_name: String,
     anchor: Range<usize>,
+    /// naga can compile the text on an ordinary thread's stack.
+    shallow: bool,
     checked: Mutex<Option<Checked>>,
 }
 
 impl Harness {
     pub(crate) fn take_checked(&self) -> Option<Checked> {
         self.checked.lock().ok()?.take()
+    }
+
+    pub(crate) fn is_shallow(&self) -> bool {
+        self.shallow
     }
 
     pub(crate) fn anchor(&self) -> Anchor {
@@ -178,25 +184,66 @@ impl HarnessError {
 }
 
 /// Wraps `user` (with `common` prepended) for naga and closes the gaps naga has with it.
+///
+/// Runs on the caller's thread, unless the text is deep enough (a statement of thousands of
+/// tokens, brackets nested hundreds deep) to need a large stack for naga and glsl-lang: then
+/// on a thread of its own.
 pub fn build(
     user: &SourceFile,
     common: Option<&SourceFile>,
     opts: &HarnessOptions,
 ) -> Result<Harness, HarnessError> {
-    let (user, common, opts) = (user.clone(), common.cloned(), opts.clone());
-    let file = user.name().to_string();
-    crate::parse::with_large_stack(move || {
-        guard::catch(|| build_inner(&user, common.as_ref(), &opts)).unwrap_or_else(|message| {
-            Err(HarnessError::Internal {
-                file: user.name().to_string(),
-                message: format!("panic: {message}"),
-            })
-        })
+    let internal = |message: String| HarnessError::Internal {
+        file: user.name().to_string(),
+        message: format!("panic: {message}"),
+    };
+    let route = match guard::catch(|| build_inner(user, common, opts, Route::Fast)) {
+        Ok(Ok(Some(h))) => return Ok(h),
+        Ok(Ok(None)) => Route::Passes,
+        Ok(Err(Retry::Deep)) => Route::Full,
+        Ok(Err(Retry::Failed(e))) => return Err(e),
+        Err(message) => return Err(internal(message)),
+    };
+    let (owned_user, owned_common, owned_opts) = (user.clone(), common.cloned(), opts.clone());
+    let job = move || {
+        guard::catch(|| build_inner(&owned_user, owned_common.as_ref(), &owned_opts, route))
+    };
+    match route {
+        Route::Full => crate::parse::with_large_stack(job),
+        // A shallow text (see `Scan::is_shallow`) parses and walks within any thread's stack.
+        _ => job(),
+    }
+    .map_err(internal)?
+    .map_err(|r| match r {
+        Retry::Failed(e) => e,
+        Retry::Deep => unreachable!("only the fast route asks for a large stack"),
     })
-    .map_err(|e| match e {
-        HarnessError::Internal { message, .. } => HarnessError::Internal { file, message },
-        other => other,
-    })
+    .map(|h| h.expect("only the fast route gives up"))
+}
+
+/// Which part of [`build`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Route {
+    /// On the caller's stack, only as far as a harness naga accepts: `None` when the gap
+    /// passes are needed.
+    Fast,
+    /// The fast route found that naga rejects the text: straight to the gap passes.
+    Passes,
+    /// Everything (a text too deep for the fast route).
+    Full,
+}
+
+/// Why the fast route stopped.
+enum Retry {
+    /// The text is too deep for an ordinary stack.
+    Deep,
+    Failed(HarnessError),
+}
+
+impl From<HarnessError> for Retry {
+    fn from(e: HarnessError) -> Retry {
+        Retry::Failed(e)
+    }
 }
 
 /// Everything that decides the harness text, so it can be rebuilt when channel kinds change.
@@ -286,7 +333,8 @@ fn build_inner(
     user: &SourceFile,
     common: Option<&SourceFile>,
     opts: &HarnessOptions,
-) -> Result<Harness, HarnessError> {
+    route: Route,
+) -> Result<Option<Harness>, Retry> {
     let composed = compose::compose(user, common);
     let scan = inputs::scan(composed.text());
     let file = user.name().to_string();
@@ -295,7 +343,7 @@ fn build_inner(
     } else if scan.defines_main_image || matches!(opts.entry, Entry::Compute { .. }) {
         Mode::Shadertoy
     } else {
-        return Err(HarnessError::NoEntryPoint { file });
+        return Err(HarnessError::NoEntryPoint { file }.into());
     };
     if mode == Mode::Vulkan {
         let reason = if common.is_some() {
@@ -309,7 +357,8 @@ fn build_inner(
             return Err(HarnessError::NotAShadertoyPass {
                 file,
                 reason: reason.to_string(),
-            });
+            }
+            .into());
         }
     }
     let mut blank = scan.redeclared.clone();
@@ -330,14 +379,31 @@ fn build_inner(
     let mut built = plan.build(&HashMap::new());
     let mut passes = Vec::new();
 
-    let first = front::check(built.text.text(), stage);
+    if route == Route::Fast && !scan.is_shallow() {
+        return Err(Retry::Deep);
+    }
+    let first = match route {
+        Route::Passes => None,
+        _ => Some(front::check(built.text.text(), stage)),
+    };
     let checked = match first {
-        Ok(c) if !front::needs_wgsl_math_helpers(&c.module) => Some(c),
+        Some(Ok(c)) if !front::needs_wgsl_math_helpers(&c.module) => Some(c),
+        _ if route == Route::Fast => return Ok(None),
         _ => {
             let before = built.text.text().to_string();
             let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
             if outcome.changed || built.text.text() != before {
-                front::check(built.text.text(), stage).ok()
+                match front::check(built.text.text(), stage) {
+                    Ok(c) => Some(c),
+                    // A fix can uncover the next gap (or one edit gave way to another):
+                    // one more look at the new text.
+                    Err(_) => {
+                        let more = passes::run_text_passes(&mut built.text, None, &mut passes);
+                        more.changed
+                            .then(|| front::check(built.text.text(), stage).ok())
+                            .flatten()
+                    }
+                }
             } else {
                 None
             }
@@ -351,7 +417,8 @@ fn build_inner(
             }
         }
     }
-    Ok(Harness {
+    Ok(Some(Harness {
+        shallow: scan.is_shallow(),
         text: built.text,
         layout: built.layout,
         inputs: built.inputs,
@@ -362,7 +429,7 @@ fn build_inner(
         file_name: user.name().to_string(),
         anchor,
         checked: Mutex::new(checked),
-    })
+    }))
 }
 
 /// Where errors in generated code point: the user's `mainImage` name, else the file start.
@@ -448,4 +515,56 @@ pub fn report_json(h: &Harness) -> serde_json::Value {
         },
         "passes": h.passes,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The longest statement and deepest nesting the fast route takes, with a gap pass, on a
+    /// test thread's 2 MiB stack.
+    #[test]
+    fn shallow_limits_fit_an_ordinary_stack() {
+        let sum = vec!["p.x"; 250].join(" + ");
+        let nested = format!("{}p.y{}", "(1.0 + ".repeat(90), ")".repeat(90));
+        let src = format!(
+            "float f(const in vec3 p) {{ float a = {sum}; return a + {nested}; }}\nvoid mainImage(out vec4 c, in vec2 g) {{ c = vec4(f(vec3(g, 1.0))); }}\n"
+        );
+        let scan = inputs::scan(&src);
+        assert!(
+            scan.is_shallow(),
+            "{} tokens, {} deep",
+            scan.max_statement_tokens,
+            scan.max_nesting
+        );
+        assert!(scan.max_statement_tokens > 990 && scan.max_nesting > 90);
+        let user = SourceFile::new("deep.glsl", src);
+        let h = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || build(&user, None, &HarnessOptions::default()).map(|h| h.passes))
+            .unwrap()
+            .join()
+            .unwrap()
+            .unwrap();
+        assert_eq!(h, vec!["const_params"]);
+    }
+
+    #[test]
+    fn deep_text_takes_the_large_stack() {
+        let sum = vec!["p.x"; 3000].join(" + ");
+        let src = format!(
+            "float f(const in vec3 p) {{ return {sum}; }}\nvoid mainImage(out vec4 c, in vec2 g) {{ c = vec4(f(vec3(g, 1.0))); }}\n"
+        );
+        let user = SourceFile::new("deeper.glsl", src);
+        let h = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || {
+                let h = build(&user, None, &HarnessOptions::default()).unwrap();
+                (h.passes.clone(), crate::emit::compile(&h).is_ok())
+            })
+            .unwrap()
+            .join()
+            .unwrap();
+        assert_eq!(h, (vec!["const_params"], true));
+    }
 }

@@ -1,0 +1,114 @@
+//! Emit time per scene against bare naga on the same wrapped text.
+//!
+//! `emit` is what `sdf-normals emit` does after reading the files: build the harness (token
+//! scan, wrapping, naga's check, the gap passes when naga rejects the text), compile, write
+//! SPIR-V. `naga` is naga alone on the final harness text: GLSL front end, validation, SPIR-V
+//! back end. Both are medians over repetitions. Run with `cargo bench --bench emit`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use sdf_normals::emit;
+use sdf_normals::harness::{self, HarnessOptions};
+use sdf_normals::source::SourceFile;
+
+const REPS: usize = 31;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+fn scenes() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("fixtures/scenes")
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_str().unwrap();
+            n.ends_with(".glsl") && !n.ends_with(".common.glsl")
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+fn bare_naga(text: &str) -> Vec<u32> {
+    let module = naga::front::glsl::Frontend::default()
+        .parse(
+            &naga::front::glsl::Options::from(naga::ShaderStage::Fragment),
+            text,
+        )
+        .expect("naga parses the final harness");
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        emit::front::capabilities(),
+    )
+    .validate(&module)
+    .expect("naga validates the final harness");
+    naga::back::spv::write_vec(&module, &info, &emit::spirv_options(), None).expect("SPIR-V")
+}
+
+fn main() {
+    let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    println!(
+        "{:<24} {:>10} {:>10} {:>7}  passes",
+        "scene", "emit ms", "naga ms", "ratio"
+    );
+    let (mut fast, mut slow) = (Vec::new(), Vec::new());
+    for path in scenes() {
+        let name = path.file_stem().unwrap().to_str().unwrap().to_string();
+        if filter.as_ref().is_some_and(|f| !name.contains(f.as_str())) {
+            continue;
+        }
+        let user = SourceFile::load(&path).unwrap();
+        let common_path = path.with_extension("common.glsl");
+        let common = common_path
+            .exists()
+            .then(|| SourceFile::load(&common_path).unwrap());
+        let opts = HarnessOptions::default();
+        let run = || {
+            let h = harness::build(&user, common.as_ref(), &opts).unwrap();
+            let c = emit::compile(&h).unwrap();
+            (h, emit::to_spirv(&c).unwrap())
+        };
+        let (h, _) = run();
+        let text = h.text.text().to_string();
+        let mut emit_ms = Vec::new();
+        let mut naga_ms = Vec::new();
+        for _ in 0..REPS {
+            let t = Instant::now();
+            std::hint::black_box(run());
+            emit_ms.push(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            std::hint::black_box(bare_naga(&text));
+            naga_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        let (e, n) = (median(emit_ms), median(naga_ms));
+        println!(
+            "{name:<24} {e:>10.3} {n:>10.3} {:>6.2}x  {}",
+            e / n,
+            if h.passes.is_empty() {
+                "-".to_string()
+            } else {
+                h.passes.join(",")
+            }
+        );
+        if h.passes.is_empty() {
+            fast.push(e / n);
+        } else {
+            slow.push(e / n);
+        }
+    }
+    let show = |label: &str, v: Vec<f64>| {
+        if !v.is_empty() {
+            println!(
+                "{label}: median ratio {:.2}x over {} scenes",
+                median(v.clone()),
+                v.len()
+            );
+        }
+    };
+    show("no gap passes needed", fast);
+    show("gap passes applied", slow);
+}
