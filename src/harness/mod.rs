@@ -335,7 +335,7 @@ fn build_inner(
     opts: &HarnessOptions,
     route: Route,
 ) -> Result<Option<Harness>, Retry> {
-    let composed = compose::compose(user, common);
+    let composed = template::compose_for_naga(user, common);
     let scan = inputs::scan(composed.text());
     let file = user.name().to_string();
     let mode = if scan.defines_main && !scan.defines_main_image {
@@ -374,14 +374,12 @@ fn build_inner(
         mode,
         blank,
     };
-    let stage = stage_of(mode, &scan, &opts.entry);
-    let anchor = anchor_in(user.text());
-    let mut built = plan.build(&HashMap::new());
-    let mut passes = Vec::new();
-
     if route == Route::Fast && !scan.is_shallow() {
         return Err(Retry::Deep);
     }
+    let stage = stage_of(mode, &scan, &opts.entry);
+    let mut built = plan.build(&HashMap::new());
+    let mut passes = Vec::new();
     let first = match route {
         Route::Passes => None,
         _ => Some(front::check(built.text.text(), stage)),
@@ -409,12 +407,9 @@ fn build_inner(
             }
         }
     };
-    let mut checked = checked;
-    if let Some(c) = &mut checked {
-        for p in &c.ir_passes {
-            if !passes.contains(p) {
-                passes.push(p);
-            }
+    for p in checked.iter().flat_map(|c| &c.ir_passes) {
+        if !passes.contains(p) {
+            passes.push(p);
         }
     }
     Ok(Some(Harness {
@@ -427,7 +422,7 @@ fn build_inner(
         stage,
         flip: built.flip,
         file_name: user.name().to_string(),
-        anchor,
+        anchor: anchor_in(user.text()),
         checked: Mutex::new(checked),
     }))
 }
@@ -547,6 +542,27 @@ mod tests {
             .unwrap()
             .unwrap();
         assert_eq!(h, vec!["const_params"]);
+    }
+
+    #[test]
+    fn fast_route_keeps_bytes_and_slow_route_survives_glsl_langs_lexer() {
+        let ok = "void mainImage(out vec4 c, in vec2 g) { c = vec4(5e-4+g.x); }\n";
+        let h = build(
+            &SourceFile::new("a.glsl", ok),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert!(h.text.text().contains(ok), "{}", h.text.text());
+        let gap = "float f(const in float t) { return 5e-4+t; }\nvoid mainImage(out vec4 c, in vec2 g) { c = vec4(f(g.x)); }\n";
+        let h = build(
+            &SourceFile::new("b.glsl", gap),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(h.passes, vec!["const_params"]);
+        assert!(crate::emit::compile(&h).is_ok());
     }
 
     #[test]

@@ -187,7 +187,17 @@ pub fn run_text_passes(
     outcome
 }
 
+/// The token-level work before glsl-lang parses: its lexer's blind spot (`5e-4+t`), then the
+/// `struct_shadow` pass. Only the pass counts as a change worth reporting.
 fn lexical(text: &mut MappedText, applied: &mut Vec<&'static str>) -> bool {
+    let fixes = super::template::glsl_lang_lexer_fixes(text.text());
+    if !fixes.is_empty() {
+        let mut spaces = Edits::new();
+        for at in fixes {
+            spaces.insert(at, " ");
+        }
+        *text = spaces.apply(text);
+    }
     let edits = struct_shadow::run(text.text());
     if edits.is_empty() {
         return false;
