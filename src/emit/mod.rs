@@ -38,6 +38,9 @@ pub struct Compiled {
     pub passes: Vec<&'static str>,
     file: String,
     anchor: Anchor,
+    /// The back ends may recurse as deep as the deepest expression: on an ordinary stack
+    /// only when the source was shallow.
+    shallow: bool,
 }
 
 /// Why a harness did not compile, as diagnostics in the user's terms.
@@ -96,6 +99,7 @@ pub fn compile(harness: &Harness) -> Result<Compiled, EmitError> {
                 passes,
                 file: harness.file_name.clone(),
                 anchor,
+                shallow: harness.is_shallow(),
             })
         }
         Err(failure) => Err(EmitError {
@@ -134,21 +138,35 @@ fn backend_panic(c: &Compiled, what: &str, message: String) -> EmitError {
     }
 }
 
+/// Runs a back end on `c`'s module, on a large stack when the source was deep.
+fn run_backend<T: Send + 'static>(
+    c: &Compiled,
+    f: fn(&Module, &ModuleInfo) -> T,
+) -> Result<T, String> {
+    if c.shallow {
+        return guard::catch(|| f(&c.module, &c.info));
+    }
+    let (module, info) = (c.module.clone(), c.info.clone());
+    crate::parse::with_large_stack(move || guard::catch(|| f(&module, &info)))
+}
+
 /// The module as SPIR-V words.
 pub fn to_spirv(c: &Compiled) -> Result<Vec<u32>, EmitError> {
-    let options = spirv_options();
-    guard::catch(|| naga::back::spv::write_vec(&c.module, &c.info, &options, None))
-        .map_err(|m| backend_panic(c, "SPIR-V", m))?
-        .map_err(|e| backend_error(c, "SPIR-V", e.to_string()))
+    run_backend(c, |m, i| {
+        naga::back::spv::write_vec(m, i, &spirv_options(), None).map_err(|e| e.to_string())
+    })
+    .map_err(|m| backend_panic(c, "SPIR-V", m))?
+    .map_err(|e| backend_error(c, "SPIR-V", e))
 }
 
 /// The module as WGSL text.
 pub fn to_wgsl(c: &Compiled) -> Result<String, EmitError> {
-    guard::catch(|| {
-        naga::back::wgsl::write_string(&c.module, &c.info, naga::back::wgsl::WriterFlags::empty())
+    run_backend(c, |m, i| {
+        naga::back::wgsl::write_string(m, i, naga::back::wgsl::WriterFlags::empty())
+            .map_err(|e| e.to_string())
     })
     .map_err(|m| backend_panic(c, "WGSL", m))?
-    .map_err(|e| backend_error(c, "WGSL", e.to_string()))
+    .map_err(|e| backend_error(c, "WGSL", e))
 }
 
 /// SPIR-V words as little-endian bytes, as a `.spv` file holds them.

@@ -76,7 +76,17 @@ pub struct Scan {
 const SHALLOW_STATEMENT_TOKENS: usize = 1024;
 const SHALLOW_NESTING: usize = 96;
 
+/// Past these, the text is no hand-written shader and even a large stack may not hold naga's
+/// recursion (it needs about half a kilobyte per level): such a file is refused.
+pub const MAX_STATEMENT_TOKENS: usize = 250_000;
+pub use crate::parse::MAX_NESTING;
+
 impl Scan {
+    /// Whether the text is too deep to compile at all.
+    pub fn is_too_deep(&self) -> bool {
+        self.max_statement_tokens > MAX_STATEMENT_TOKENS || self.max_nesting > MAX_NESTING
+    }
+
     /// Whether naga can safely compile this text on the caller's thread.
     pub fn is_shallow(&self) -> bool {
         self.max_statement_tokens <= SHALLOW_STATEMENT_TOKENS && self.max_nesting <= SHALLOW_NESTING

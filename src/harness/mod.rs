@@ -143,6 +143,8 @@ pub enum HarnessError {
     NoEntryPoint { file: String },
     /// A plain Vulkan shader (own `main()`) given a Common file or a compute entry.
     NotAShadertoyPass { file: String, reason: String },
+    /// Brackets nested or a statement long beyond anything hand-written.
+    TooDeep { file: String },
     /// The tool itself failed on this file.
     Internal { file: String, message: String },
 }
@@ -155,6 +157,7 @@ impl fmt::Display for HarnessError {
                 "{file}: no `void mainImage(out vec4, in vec2)` (Shadertoy pass) or `void main()` (Vulkan shader) defined"
             ),
             HarnessError::NotAShadertoyPass { file, reason } => write!(f, "{file}: {reason}"),
+            HarnessError::TooDeep { file } => write!(f, "{file}: {}", too_deep()),
             HarnessError::Internal { file, message } => {
                 write!(f, "internal error while wrapping {file}: {message}")
             }
@@ -163,6 +166,14 @@ impl fmt::Display for HarnessError {
 }
 
 impl std::error::Error for HarnessError {}
+
+fn too_deep() -> String {
+    format!(
+        "brackets nested more than {} deep or a statement of more than {} tokens: not a shader naga can compile safely",
+        inputs::MAX_NESTING,
+        inputs::MAX_STATEMENT_TOKENS
+    )
+}
 
 impl HarnessError {
     /// The error as a diagnostic on the user's file.
@@ -177,6 +188,7 @@ impl HarnessError {
                     .to_string()
             }
             HarnessError::NotAShadertoyPass { reason, .. } => reason.clone(),
+            HarnessError::TooDeep { .. } => too_deep(),
             HarnessError::Internal { message, .. } => format!("internal error: {message}"),
         };
         Diagnostic::new(code, Severity::Error, message, FileSpan::user(0..0))
@@ -338,6 +350,9 @@ fn build_inner(
     let composed = template::compose_for_naga(user, common);
     let scan = inputs::scan(composed.text());
     let file = user.name().to_string();
+    if scan.is_too_deep() {
+        return Err(HarnessError::TooDeep { file }.into());
+    }
     let mode = if scan.defines_main && !scan.defines_main_image {
         Mode::Vulkan
     } else if scan.defines_main_image || matches!(opts.entry, Entry::Compute { .. }) {
