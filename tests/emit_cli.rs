@@ -85,6 +85,8 @@ fn wgsl_to_a_file_with_common_and_channel_override() {
         "-o",
         out.to_str().unwrap(),
         "-v",
+        "--color",
+        "always",
     ]));
     assert_eq!(code, 0);
     wgsl_roundtrip(
@@ -122,8 +124,8 @@ fn exit_code_two_when_the_shader_does_not_compile() {
 }
 
 #[test]
-fn exit_code_one_for_unreadable_files_and_bad_arguments() {
-    assert_eq!(run(args(&["/nonexistent/scene.glsl"])), 1);
+fn exit_code_two_for_unreadable_files_and_bad_arguments() {
+    assert_eq!(run(args(&["/nonexistent/scene.glsl"])), 2);
     assert!(Cli::try_parse_from(["emit", "a.glsl", "--channel", "7=cube"]).is_err());
     assert!(Cli::try_parse_from(["emit", "a.glsl", "--target", "hlsl"]).is_err());
 }

@@ -1,9 +1,9 @@
 //! `sdf-normals emit`: a Shadertoy pass (or a Vulkan GLSL shader) to SPIR-V or WGSL through
 //! naga, with the harness and gap passes of [`sdf_normals::harness`].
 //!
-//! Exit codes: 0 compiled (or `--harness` printed), 1 the files could not be read or written,
-//! 2 the shader does not compile (diagnostics on stderr; also naga panics, reported as internal
-//! errors).
+//! Exit codes, as for the other commands: 0 compiled (or `--harness` printed); 2 the shader does
+//! not compile (diagnostics on stderr, naga panics included as internal errors) or a file could
+//! not be read or written.
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -28,6 +28,20 @@ pub enum ReportFormat {
     Text,
     Json,
 }
+
+/// When to colour the diagnostics on stderr.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum Color {
+    #[default]
+    Auto,
+    Always,
+    Never,
+}
+
+/// Exit code of a successful run.
+pub const EXIT_OK: i32 = 0;
+/// Exit code when the shader does not compile or a file cannot be read or written.
+pub const EXIT_ERROR: i32 = 2;
 
 /// Compile a Shadertoy pass to SPIR-V or WGSL with naga.
 #[derive(Debug, Args)]
@@ -55,6 +69,9 @@ pub struct EmitArgs {
     /// Format of that report (implies it).
     #[arg(long, value_enum, value_name = "FORMAT")]
     pub report: Option<ReportFormat>,
+    /// When to colour diagnostics.
+    #[arg(long, value_enum, default_value_t = Color::Auto)]
+    pub color: Color,
 }
 
 fn parse_channel(s: &str) -> Result<(u8, ChannelKind), String> {
@@ -72,10 +89,14 @@ fn parse_channel(s: &str) -> Result<(u8, ChannelKind), String> {
     Ok((index, kind))
 }
 
-fn print_diagnostics(diags: &[Diagnostic], files: &SourceSet) {
-    let stderr = std::io::stderr();
-    if stderr.is_terminal() {
-        let mut out = termcolor::StandardStream::stderr(termcolor::ColorChoice::Auto);
+fn print_diagnostics(diags: &[Diagnostic], files: &SourceSet, color: Color) {
+    let colored = match color {
+        Color::Always => true,
+        Color::Never => false,
+        Color::Auto => std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
+    };
+    if colored {
+        let mut out = termcolor::StandardStream::stderr(termcolor::ColorChoice::Always);
         for d in diags {
             if human::render_colored(d, files, &mut out).is_err() {
                 eprint!("{}", human::render(d, files));
@@ -107,14 +128,14 @@ pub fn run(args: EmitArgs) -> i32 {
         Ok(f) => f,
         Err(e) => {
             eprintln!("error: {e}");
-            return 1;
+            return EXIT_ERROR;
         }
     };
     let common = match args.common.as_deref().map(load).transpose() {
         Ok(c) => c,
         Err(e) => {
             eprintln!("error: {e}");
-            return 1;
+            return EXIT_ERROR;
         }
     };
     let files = SourceSet::new(&user, common.as_ref());
@@ -125,8 +146,8 @@ pub fn run(args: EmitArgs) -> i32 {
     let h = match harness::build(&user, common.as_ref(), &opts) {
         Ok(h) => h,
         Err(e) => {
-            print_diagnostics(&[e.diagnostic()], &files);
-            return 2;
+            print_diagnostics(&[e.diagnostic()], &files, args.color);
+            return EXIT_ERROR;
         }
     };
     let report = args.report.or(args.verbose.then_some(ReportFormat::Text));
@@ -138,10 +159,10 @@ pub fn run(args: EmitArgs) -> i32 {
     if args.harness {
         print_report(&h);
         return match write_output(args.output.as_deref(), h.text.text().as_bytes()) {
-            Ok(()) => 0,
+            Ok(()) => EXIT_OK,
             Err(e) => {
                 eprintln!("error: {e}");
-                1
+                EXIT_ERROR
             }
         };
     }
@@ -150,8 +171,8 @@ pub fn run(args: EmitArgs) -> i32 {
     let compiled = match compiled {
         Ok(c) => c,
         Err(e) => {
-            print_diagnostics(&e.diagnostics, &files);
-            return 2;
+            print_diagnostics(&e.diagnostics, &files, args.color);
+            return EXIT_ERROR;
         }
     };
     let (bytes, default_out) = match args.target {
@@ -161,15 +182,15 @@ pub fn run(args: EmitArgs) -> i32 {
                 Some(args.file.with_extension("spv")),
             ),
             Err(e) => {
-                print_diagnostics(&e.diagnostics, &files);
-                return 2;
+                print_diagnostics(&e.diagnostics, &files, args.color);
+                return EXIT_ERROR;
             }
         },
         Target::Wgsl => match emit::to_wgsl(&compiled) {
             Ok(text) => (text.into_bytes(), None),
             Err(e) => {
-                print_diagnostics(&e.diagnostics, &files);
-                return 2;
+                print_diagnostics(&e.diagnostics, &files, args.color);
+                return EXIT_ERROR;
             }
         },
     };
@@ -181,11 +202,11 @@ pub fn run(args: EmitArgs) -> i32 {
                     eprintln!("wrote {}", p.display());
                 }
             }
-            0
+            EXIT_OK
         }
         Err(e) => {
             eprintln!("error: {e}");
-            1
+            EXIT_ERROR
         }
     }
 }
