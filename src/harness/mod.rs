@@ -2,16 +2,22 @@
 //! source-to-source passes closing naga's GLSL gaps.
 //!
 //! ```text
-//! user (+ Common) --compose--> composed --scan (tokens)--> inputs
-//!                                       --wrap (glsl/)---> harness text --naga--> ok: done
-//!                                                                         \-> fails: gap passes
+//! user (+ Common) --compose--> text --scan (tokens)--> inputs, channel kinds (a first guess)
+//!                                   --wrap (glsl/)---> harness text --naga--> valid: done
+//!                                                                     \-> rejected: glsl-lang
+//!                      parse, channel kinds from types, gap passes (rounds) --naga--> done
 //! ```
+//!
+//! Everything on the first line runs on tokens: glsl-lang takes about twice as long to parse a
+//! pass as naga takes to compile it, so the full parse is kept for texts naga rejects. A naga
+//! panic anywhere is caught; the module naga validated is kept in the [`Harness`] for
+//! [`crate::emit::compile`].
 //!
 //! The harness declares only what the pass reads: a std140 uniform block with the referenced
 //! Shadertoy uniforms (set 0, binding 0) and, per referenced channel, a `texture2D` /
 //! `textureCube` / `texture3D` plus a `sampler` with `#define iChannelN samplerXX(tex, smp)`
 //! (naga rejects combined `uniform sampler2D`). The bindings come from
-//! [`InputLayout`](crate::shadertoy::InputLayout), which the GPU side binds from.
+//! [`crate::shadertoy::InputLayout`], which the GPU side binds from.
 //!
 //! Gap passes run only when naga rejects the harness as written (or its module uses a math
 //! function naga's WGSL back end cannot write), so a pass naga already accepts is compiled

@@ -2,7 +2,7 @@
 //! dropped and definitions are ordered callee first.
 //!
 //! naga adds functions to its module in order of first appearance, prototype or definition,
-//! and the validator requires every callee to come before its caller ("... depends on [1] ...,
+//! and the validator requires every callee to come before its caller ("... depends on \[1\] ...,
 //! which has not been processed yet"). Moving a definition later in the text never hides
 //! anything it refers to (everything it used is still declared before it), and once each
 //! function follows its callees the prototypes have no work left. Not done across `#if` /

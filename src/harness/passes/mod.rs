@@ -3,7 +3,7 @@
 //! Each pass looks for exactly the construct naga mishandles and rewrites only that, in a way
 //! that keeps what the shader computes. Passes see one parsed version of the harness text and
 //! return [`Edits`] against it; all passes of a round are applied together into the next
-//! [`MappedText`](crate::source::compose::MappedText), so every byte still maps to the user's
+//! [`crate::source::compose::MappedText`], so every byte still maps to the user's
 //! file. A pass whose edits would overlap another's waits for the next round (a fresh parse).
 //!
 //! They run only when naga rejects the harness (see [`super`]); [`PASSES`] lists them in order.
