@@ -7,8 +7,10 @@
 pub mod analysis;
 pub mod check;
 pub mod diagnostic;
+pub mod emit;
 pub mod fix;
 pub mod gpu;
+pub mod harness;
 pub mod image;
 pub mod parse;
 pub mod printer;

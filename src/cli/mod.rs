@@ -2,6 +2,7 @@
 //! library calls and an exit code.
 
 mod check;
+mod emit;
 mod explain;
 mod fix;
 mod gpu_worker;
@@ -34,6 +35,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Rewrite unrolled tetrahedron normals into the anti-inlining loop form.
     Fix(fix::FixArgs),
+    /// Compile a Shadertoy pass to SPIR-V or WGSL through naga.
+    Emit(emit::EmitArgs),
     /// Print a rule's documentation.
     Explain(explain::ExplainArgs),
     /// List the rules.
@@ -82,6 +85,7 @@ pub fn main() -> i32 {
     match cli.command {
         Command::Check(args) => check::run(args),
         Command::Fix(args) => fix::run(args),
+        Command::Emit(args) => emit::run(args),
         Command::Explain(args) => explain::run_explain(args),
         Command::Rules(args) => explain::run_rules(args),
     }

@@ -1,0 +1,607 @@
+//! The Shadertoy harness: a pass wrapped into a complete Vulkan GLSL shader naga compiles, with
+//! source-to-source passes closing naga's GLSL gaps.
+//!
+//! ```text
+//! user (+ Common) --compose--> text --scan (tokens)--> inputs, channel kinds (a first guess)
+//!                                   --wrap (glsl/)---> harness text --naga--> valid: done
+//!                                                                     \-> rejected: glsl-lang
+//!                      parse, channel kinds from types, gap passes (rounds) --naga--> done
+//! ```
+//!
+//! Everything on the first line runs on tokens: glsl-lang takes about twice as long to parse a
+//! pass as naga takes to compile it, so the full parse is kept for texts naga rejects. A naga
+//! panic anywhere is caught; the module naga validated is kept in the [`Harness`] for
+//! [`crate::emit::compile`].
+//!
+//! The harness declares only what the pass reads: a std140 uniform block with the referenced
+//! Shadertoy uniforms (set 0, binding 0) and, per referenced channel, a `texture2D` /
+//! `textureCube` / `texture3D` plus a `sampler` with `#define iChannelN samplerXX(tex, smp)`
+//! (naga rejects combined `uniform sampler2D`). The bindings come from
+//! [`crate::shadertoy::InputLayout`], which the GPU side binds from.
+//!
+//! Gap passes run only when naga rejects the harness as written (or its module uses a math
+//! function naga's WGSL back end cannot write), so a pass naga already accepts is compiled
+//! byte for byte as the user wrote it. Each pass then rewrites only the constructs it exists
+//! for; see [`passes`].
+//!
+//! A file with its own `void main()` and no `mainImage` is taken as plain Vulkan GLSL: it is
+//! compiled as it is (no wrapping, no inputs declared), passes still applied.
+
+pub mod channel_kinds;
+pub mod cond;
+pub mod edit;
+pub mod inputs;
+pub mod lex;
+pub mod passes;
+pub mod syntax;
+pub mod template;
+pub mod types;
+
+use std::collections::{BTreeSet, HashMap};
+use std::fmt;
+use std::ops::Range;
+use std::sync::Mutex;
+
+use naga::ShaderStage;
+
+use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+use crate::emit::errors::Anchor;
+use crate::emit::front::{self, Checked};
+use crate::emit::guard;
+use crate::shadertoy::{ChannelKind, InputLayout, Uniform};
+use crate::source::compose::{self, MappedText};
+use crate::source::SourceFile;
+
+pub use inputs::{ChannelUse, KindSource, SceneInputs};
+pub use template::FIRST_FREE_BINDING;
+
+/// How to wrap a pass.
+#[derive(Debug, Clone, Default)]
+pub struct HarnessOptions {
+    /// Channel kinds that override inference (`--channel N=2d|cube|3d`).
+    pub channels: Vec<(u8, ChannelKind)>,
+    pub entry: Entry,
+}
+
+/// The entry point the harness generates.
+#[derive(Debug, Clone, Default)]
+pub enum Entry {
+    /// A fragment shader whose `main()` calls `mainImage(color, fragCoord)` with Shadertoy's
+    /// bottom-left origin and writes `color` to location 0.
+    #[default]
+    Fragment,
+    /// A compute shader: the same inputs, then `declarations` (the caller's own resources; set
+    /// 0 bindings from [`FIRST_FREE_BINDING`] on are free, e.g.
+    /// `layout(std430, set = 0, binding = 20) buffer Points { vec4 p[]; };`), the pass's code,
+    /// then `layout(local_size_x = local_size) in; void main() { main_body }`. `mainImage` is
+    /// not called (and need not exist).
+    Compute {
+        declarations: String,
+        main_body: String,
+        local_size: u32,
+    },
+}
+
+/// What kind of file was wrapped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// A Shadertoy pass with `mainImage`, wrapped by the harness.
+    Shadertoy,
+    /// A complete Vulkan GLSL shader with its own `main()`, compiled as it is.
+    Vulkan,
+}
+
+/// How `main()` knows the render height for the y flip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlipHeight {
+    /// The pass reads `iResolution`, so the flip uses `iResolution.y`.
+    Resolution,
+    /// The pass does not: the block has a harness-private `vec3 sdfn_resolution` where
+    /// `iResolution` would be, and [`Harness::layout`] lists [`Uniform::Resolution`] for it.
+    Private,
+    /// No flip (compute entry, plain Vulkan file).
+    None,
+}
+
+/// A pass wrapped for naga.
+#[derive(Debug)]
+pub struct Harness {
+    /// The complete shader text; every byte maps back to the user's file, the Common file or
+    /// the harness.
+    pub text: MappedText,
+    /// The bindings the GPU side must provide.
+    pub layout: InputLayout,
+    /// What the pass itself references (the report); `layout` may hold more (the flip height).
+    pub inputs: SceneInputs,
+    /// Gap passes that changed the text, in the order they ran.
+    pub passes: Vec<&'static str>,
+    pub mode: Mode,
+    pub stage: ShaderStage,
+    pub flip: FlipHeight,
+    /// The user's file name, for messages.
+    pub file_name: String,
+    anchor: Range<usize>,
+    /// naga can compile the text on an ordinary thread's stack.
+    shallow: bool,
+    checked: Mutex<Option<Checked>>,
+}
+
+impl Harness {
+    pub(crate) fn take_checked(&self) -> Option<Checked> {
+        self.checked.lock().ok()?.take()
+    }
+
+    pub(crate) fn is_shallow(&self) -> bool {
+        self.shallow
+    }
+
+    pub(crate) fn anchor(&self) -> Anchor {
+        Anchor {
+            range: self.anchor.clone(),
+        }
+    }
+}
+
+/// Why a file cannot be wrapped at all.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum HarnessError {
+    /// Neither `mainImage` nor `main` is defined.
+    NoEntryPoint { file: String },
+    /// A plain Vulkan shader (own `main()`) given a Common file or a compute entry.
+    NotAShadertoyPass { file: String, reason: String },
+    /// Brackets nested or a statement long beyond anything hand-written.
+    TooDeep { file: String },
+    /// The tool itself failed on this file.
+    Internal { file: String, message: String },
+}
+
+impl fmt::Display for HarnessError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            HarnessError::NoEntryPoint { file } => write!(
+                f,
+                "{file}: no `void mainImage(out vec4, in vec2)` (Shadertoy pass) or `void main()` (Vulkan shader) defined"
+            ),
+            HarnessError::NotAShadertoyPass { file, reason } => write!(f, "{file}: {reason}"),
+            HarnessError::TooDeep { file } => write!(f, "{file}: {}", too_deep()),
+            HarnessError::Internal { file, message } => {
+                write!(f, "internal error while wrapping {file}: {message}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for HarnessError {}
+
+fn too_deep() -> String {
+    format!(
+        "brackets nested more than {} deep or a statement of more than {} tokens: not a shader naga can compile safely",
+        inputs::MAX_NESTING,
+        inputs::MAX_STATEMENT_TOKENS
+    )
+}
+
+impl HarnessError {
+    /// The error as a diagnostic on the user's file.
+    pub fn diagnostic(&self) -> Diagnostic {
+        let code = match self {
+            HarnessError::Internal { .. } => crate::emit::errors::CODE_INTERNAL,
+            _ => "harness",
+        };
+        let message = match self {
+            HarnessError::NoEntryPoint { .. } => {
+                "no `void mainImage(out vec4 fragColor, in vec2 fragCoord)` or `void main()` defined"
+                    .to_string()
+            }
+            HarnessError::NotAShadertoyPass { reason, .. } => reason.clone(),
+            HarnessError::TooDeep { .. } => too_deep(),
+            HarnessError::Internal { message, .. } => format!("internal error: {message}"),
+        };
+        Diagnostic::new(code, Severity::Error, message, FileSpan::user(0..0))
+    }
+}
+
+/// Wraps `user` (with `common` prepended) for naga and closes the gaps naga has with it.
+///
+/// Runs on the caller's thread, unless the text is deep enough (a statement of thousands of
+/// tokens, brackets nested hundreds deep) to need a large stack for naga and glsl-lang: then
+/// on a thread of its own.
+pub fn build(
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &HarnessOptions,
+) -> Result<Harness, HarnessError> {
+    let internal = |message: String| HarnessError::Internal {
+        file: user.name().to_string(),
+        message: format!("panic: {message}"),
+    };
+    let route = match guard::catch(|| build_inner(user, common, opts, Route::Fast)) {
+        Ok(Ok(Some(h))) => return Ok(h),
+        Ok(Ok(None)) => Route::Passes,
+        Ok(Err(Retry::Deep)) => Route::Full,
+        Ok(Err(Retry::Failed(e))) => return Err(e),
+        Err(message) => return Err(internal(message)),
+    };
+    let (owned_user, owned_common, owned_opts) = (user.clone(), common.cloned(), opts.clone());
+    let job = move || {
+        guard::catch(|| build_inner(&owned_user, owned_common.as_ref(), &owned_opts, route))
+    };
+    match route {
+        Route::Full => crate::parse::with_large_stack(job),
+        // A shallow text (see `Scan::is_shallow`) parses and walks within any thread's stack.
+        _ => job(),
+    }
+    .map_err(internal)?
+    .map_err(|r| match r {
+        Retry::Failed(e) => e,
+        Retry::Deep => unreachable!("only the fast route asks for a large stack"),
+    })
+    .map(|h| h.expect("only the fast route gives up"))
+}
+
+/// Which part of [`build`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Route {
+    /// On the caller's stack, only as far as a harness naga accepts: `None` when the gap
+    /// passes are needed.
+    Fast,
+    /// The fast route found that naga rejects the text: straight to the gap passes.
+    Passes,
+    /// Everything (a text too deep for the fast route).
+    Full,
+}
+
+/// Why the fast route stopped.
+enum Retry {
+    /// The text is too deep for an ordinary stack.
+    Deep,
+    Failed(HarnessError),
+}
+
+impl From<HarnessError> for Retry {
+    fn from(e: HarnessError) -> Retry {
+        Retry::Failed(e)
+    }
+}
+
+/// Everything that decides the harness text, so it can be rebuilt when channel kinds change.
+struct Plan<'a> {
+    composed: &'a MappedText,
+    scan: &'a inputs::Scan,
+    opts: &'a HarnessOptions,
+    mode: Mode,
+    blank: Vec<Range<usize>>,
+}
+
+struct Built {
+    text: MappedText,
+    layout: InputLayout,
+    inputs: SceneInputs,
+    flip: FlipHeight,
+}
+
+impl Plan<'_> {
+    fn build(&self, inferred: &HashMap<u8, ChannelKind>) -> Built {
+        if self.mode == Mode::Vulkan {
+            return Built {
+                text: self.composed.clone(),
+                layout: InputLayout::default(),
+                inputs: SceneInputs {
+                    uniforms: self.scan.uniforms.clone(),
+                    channels: Vec::new(),
+                },
+                flip: FlipHeight::None,
+            };
+        }
+        let channels = inputs::resolve_channels(self.scan, &self.opts.channels, inferred);
+        let fragment = matches!(self.opts.entry, Entry::Fragment);
+        let mut bound: BTreeSet<Uniform> = self.scan.uniforms.clone();
+        let flip = if !fragment {
+            FlipHeight::None
+        } else if bound.contains(&Uniform::Resolution) {
+            FlipHeight::Resolution
+        } else {
+            bound.insert(Uniform::Resolution);
+            FlipHeight::Private
+        };
+        let layout = InputLayout::new(&bound, channels.iter().map(|c| (c.index, c.kind)).collect());
+        let decls = template::input_declarations(
+            &layout,
+            flip == FlipHeight::Private,
+            self.scan.needs_hw_performance,
+        );
+        let height = match flip {
+            FlipHeight::Private => format!("{}.y", template::PRIVATE_RESOLUTION),
+            _ => "iResolution.y".to_string(),
+        };
+        let wrap = match &self.opts.entry {
+            Entry::Fragment => template::Wrap::Fragment { height: &height },
+            Entry::Compute {
+                declarations,
+                main_body,
+                local_size,
+            } => template::Wrap::Compute {
+                declarations,
+                main_body,
+                local_size: *local_size,
+            },
+        };
+        let wrapped = template::wrap(self.composed, &self.blank, &decls, &wrap);
+        Built {
+            text: wrapped.text,
+            layout,
+            inputs: SceneInputs {
+                uniforms: self.scan.uniforms.clone(),
+                channels,
+            },
+            flip,
+        }
+    }
+}
+
+fn stage_of(mode: Mode, scan: &inputs::Scan, entry: &Entry) -> ShaderStage {
+    match (mode, entry) {
+        (Mode::Shadertoy, Entry::Compute { .. }) => ShaderStage::Compute,
+        (Mode::Vulkan, _) if scan.has_local_size => ShaderStage::Compute,
+        _ => ShaderStage::Fragment,
+    }
+}
+
+fn build_inner(
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &HarnessOptions,
+    route: Route,
+) -> Result<Option<Harness>, Retry> {
+    let composed = template::compose_for_naga(user, common);
+    let scan = inputs::scan(composed.text());
+    let file = user.name().to_string();
+    if scan.is_too_deep() {
+        return Err(HarnessError::TooDeep { file }.into());
+    }
+    let mode = if scan.defines_main && !scan.defines_main_image {
+        Mode::Vulkan
+    } else if scan.defines_main_image || matches!(opts.entry, Entry::Compute { .. }) {
+        Mode::Shadertoy
+    } else {
+        return Err(HarnessError::NoEntryPoint { file }.into());
+    };
+    if mode == Mode::Vulkan {
+        let reason = if common.is_some() {
+            Some("a Common file applies to Shadertoy passes; this file defines its own `main()`")
+        } else if matches!(opts.entry, Entry::Compute { .. }) {
+            Some("the compute entry wraps a Shadertoy pass; this file defines its own `main()`")
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            return Err(HarnessError::NotAShadertoyPass {
+                file,
+                reason: reason.to_string(),
+            }
+            .into());
+        }
+    }
+    let mut blank = scan.redeclared.clone();
+    if mode == Mode::Shadertoy {
+        if let Some(v) = compose::version_line(composed.text()) {
+            blank.push(v);
+        }
+    }
+    let plan = Plan {
+        composed: &composed,
+        scan: &scan,
+        opts,
+        mode,
+        blank,
+    };
+    if route == Route::Fast && !scan.is_shallow() {
+        return Err(Retry::Deep);
+    }
+    let stage = stage_of(mode, &scan, &opts.entry);
+    let mut built = plan.build(&HashMap::new());
+    let mut passes = Vec::new();
+    let first = match route {
+        Route::Passes => None,
+        _ => Some(front::check(built.text.text(), stage)),
+    };
+    let checked = match first {
+        Some(Ok(c)) if !front::needs_wgsl_math_helpers(&c.module) => Some(c),
+        _ if route == Route::Fast => return Ok(None),
+        _ => {
+            let before = built.text.text().to_string();
+            let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
+            if outcome.changed || built.text.text() != before {
+                match front::check(built.text.text(), stage) {
+                    Ok(c) => Some(c),
+                    // A fix can uncover the next gap (or one edit gave way to another):
+                    // one more look at the new text.
+                    Err(_) => {
+                        let more = passes::run_text_passes(&mut built.text, None, &mut passes);
+                        more.changed
+                            .then(|| front::check(built.text.text(), stage).ok())
+                            .flatten()
+                    }
+                }
+            } else {
+                None
+            }
+        }
+    };
+    for p in checked.iter().flat_map(|c| &c.ir_passes) {
+        if !passes.contains(p) {
+            passes.push(p);
+        }
+    }
+    Ok(Some(Harness {
+        shallow: scan.is_shallow(),
+        text: built.text,
+        layout: built.layout,
+        inputs: built.inputs,
+        passes,
+        mode,
+        stage,
+        flip: built.flip,
+        file_name: user.name().to_string(),
+        anchor: anchor_in(user.text()),
+        checked: Mutex::new(checked),
+    }))
+}
+
+/// Where errors in generated code point: the user's `mainImage` name, else the file start.
+fn anchor_in(text: &str) -> Range<usize> {
+    let toks = lex::tokenize(text);
+    toks.windows(2)
+        .find(|w| w[0].is(text, "mainImage") && w[1].is(text, "("))
+        .map(|w| w[0].range())
+        .unwrap_or(0..0)
+}
+
+/// A short report of what was wrapped: inputs used and passes applied.
+pub fn report_text(h: &Harness) -> String {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "{}: {} ({})\n",
+        h.file_name,
+        match h.mode {
+            Mode::Shadertoy => "Shadertoy pass",
+            Mode::Vulkan => "Vulkan GLSL shader, compiled as is",
+        },
+        match h.stage {
+            ShaderStage::Compute => "compute",
+            _ => "fragment",
+        }
+    ));
+    let uniforms: Vec<&str> = h.inputs.uniforms.iter().map(|u| u.name()).collect();
+    s.push_str(&format!(
+        "  uniforms: {}\n",
+        if uniforms.is_empty() {
+            "none".to_string()
+        } else {
+            uniforms.join(", ")
+        }
+    ));
+    if h.inputs.channels.is_empty() {
+        s.push_str("  channels: none\n");
+    }
+    for c in &h.inputs.channels {
+        s.push_str(&format!(
+            "  iChannel{}: {} ({})\n",
+            c.index,
+            c.kind.as_str(),
+            match c.source {
+                KindSource::Override => "--channel",
+                KindSource::Declared => "declared by the pass",
+                KindSource::Inferred => "inferred from sampling",
+                KindSource::Default => "default",
+            }
+        ));
+    }
+    if h.flip == FlipHeight::Private {
+        s.push_str("  y flip: harness-private `sdfn_resolution` (iResolution's slot)\n");
+    }
+    s.push_str(&format!(
+        "  passes: {}\n",
+        if h.passes.is_empty() {
+            "none".to_string()
+        } else {
+            h.passes.join(", ")
+        }
+    ));
+    s
+}
+
+/// The same report as JSON.
+pub fn report_json(h: &Harness) -> serde_json::Value {
+    serde_json::json!({
+        "file": h.file_name,
+        "mode": match h.mode { Mode::Shadertoy => "shadertoy", Mode::Vulkan => "vulkan" },
+        "stage": match h.stage { ShaderStage::Compute => "compute", _ => "fragment" },
+        "uniforms": h.inputs.uniforms.iter().map(|u| u.name()).collect::<Vec<_>>(),
+        "channels": h.inputs.channels,
+        "layout": {
+            "uniforms": h.layout.uniforms.iter().map(|(u, at)| serde_json::json!({
+                "name": u.name(), "offset": at })).collect::<Vec<_>>(),
+            "block_size": h.layout.block_size,
+        },
+        "flip": match h.flip {
+            FlipHeight::Resolution => "iResolution",
+            FlipHeight::Private => template::PRIVATE_RESOLUTION,
+            FlipHeight::None => "none",
+        },
+        "passes": h.passes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The longest statement and deepest nesting the fast route takes, with a gap pass, on a
+    /// test thread's 2 MiB stack.
+    #[test]
+    fn shallow_limits_fit_an_ordinary_stack() {
+        let sum = vec!["p.x"; 250].join(" + ");
+        let nested = format!("{}p.y{}", "(1.0 + ".repeat(90), ")".repeat(90));
+        let src = format!(
+            "float f(const in vec3 p) {{ float a = {sum}; return a + {nested}; }}\nvoid mainImage(out vec4 c, in vec2 g) {{ c = vec4(f(vec3(g, 1.0))); }}\n"
+        );
+        let scan = inputs::scan(&src);
+        assert!(
+            scan.is_shallow(),
+            "{} tokens, {} deep",
+            scan.max_statement_tokens,
+            scan.max_nesting
+        );
+        assert!(scan.max_statement_tokens > 990 && scan.max_nesting > 90);
+        let user = SourceFile::new("deep.glsl", src);
+        let h = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || build(&user, None, &HarnessOptions::default()).map(|h| h.passes))
+            .unwrap()
+            .join()
+            .unwrap()
+            .unwrap();
+        assert_eq!(h, vec!["const_params"]);
+    }
+
+    #[test]
+    fn fast_route_keeps_bytes_and_slow_route_survives_glsl_langs_lexer() {
+        let ok = "void mainImage(out vec4 c, in vec2 g) { c = vec4(5e-4+g.x); }\n";
+        let h = build(
+            &SourceFile::new("a.glsl", ok),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert!(h.text.text().contains(ok), "{}", h.text.text());
+        let gap = "float f(const in float t) { return 5e-4+t; }\nvoid mainImage(out vec4 c, in vec2 g) { c = vec4(f(g.x)); }\n";
+        let h = build(
+            &SourceFile::new("b.glsl", gap),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(h.passes, vec!["const_params"]);
+        assert!(crate::emit::compile(&h).is_ok());
+    }
+
+    #[test]
+    fn deep_text_takes_the_large_stack() {
+        let sum = vec!["p.x"; 3000].join(" + ");
+        let src = format!(
+            "float f(const in vec3 p) {{ return {sum}; }}\nvoid mainImage(out vec4 c, in vec2 g) {{ c = vec4(f(vec3(g, 1.0))); }}\n"
+        );
+        let user = SourceFile::new("deeper.glsl", src);
+        let h = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || {
+                let h = build(&user, None, &HarnessOptions::default()).unwrap();
+                (h.passes.clone(), crate::emit::compile(&h).is_ok())
+            })
+            .unwrap()
+            .join()
+            .unwrap();
+        assert_eq!(h, (vec!["const_params"], true));
+    }
+}
