@@ -17,3 +17,4 @@ pub mod printer;
 pub mod rules;
 pub mod shadertoy;
 pub mod source;
+pub mod verify;

@@ -8,6 +8,7 @@ mod fix;
 mod gpu_worker;
 mod output;
 mod paths;
+mod verify;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -37,6 +38,8 @@ enum Command {
     Fix(fix::FixArgs),
     /// Compile a Shadertoy pass to SPIR-V or WGSL through naga.
     Emit(emit::EmitArgs),
+    /// Render the original and the rewritten shader on the GPU and compare images and normals.
+    Verify(verify::VerifyArgs),
     /// Print a rule's documentation.
     Explain(explain::ExplainArgs),
     /// List the rules.
@@ -86,6 +89,7 @@ pub fn main() -> i32 {
         Command::Check(args) => check::run(args),
         Command::Fix(args) => fix::run(args),
         Command::Emit(args) => emit::run(args),
+        Command::Verify(args) => verify::run(args),
         Command::Explain(args) => explain::run_explain(args),
         Command::Rules(args) => explain::run_rules(args),
     }

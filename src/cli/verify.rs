@@ -1,0 +1,250 @@
+//! `sdf-normals verify`.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::{Args, ValueEnum};
+
+use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use sdf_normals::diagnostic::SourceSet;
+use sdf_normals::gpu::{GpuOptions, ShaderCache, Worker};
+use sdf_normals::image::compare::Verdict;
+use sdf_normals::shadertoy::ChannelKind;
+use sdf_normals::source::SourceFile;
+use sdf_normals::verify::{
+    self, NormalLimits, ProbeMode, Shader, Sphere, VerifyError, VerifyOptions,
+};
+
+#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
+pub enum Format {
+    #[default]
+    Human,
+    Json,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
+pub enum Probe {
+    /// At the points where the scene's render evaluates its normal function.
+    #[default]
+    Camera,
+    /// Along rays from a sphere of viewpoints around the origin.
+    Sphere,
+    Off,
+}
+
+#[derive(Debug, Args)]
+pub struct VerifyArgs {
+    /// The shader; with one file, verifies the fix `sdf-normals fix` would make. With two,
+    /// compares them (original first).
+    #[arg(required = true, num_args = 1..=2)]
+    pub files: Vec<PathBuf>,
+    /// A Shadertoy Common tab, prepended to both shaders.
+    #[arg(long, value_name = "FILE")]
+    pub common: Option<PathBuf>,
+    /// Render size.
+    #[arg(long, value_name = "WxH", default_value = "320x180", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// iTime of each compared frame (comma-separated); default 0,1.7,4.2.
+    #[arg(long, value_delimiter = ',', value_name = "SECONDS")]
+    pub time: Vec<f32>,
+    /// iFrame of each compared frame; default iTime*60.
+    #[arg(long, value_delimiter = ',', value_name = "N")]
+    pub frame: Vec<i32>,
+    /// `N=2d|cube|3d` to choose how channel N is sampled, or `N=path.png` to load an image.
+    #[arg(long, value_name = "N=KIND|PATH")]
+    pub channel: Vec<String>,
+    /// Where the normal probe's points come from.
+    #[arg(long, value_enum, default_value_t = Probe::Camera)]
+    pub probe: Probe,
+    /// Radius of the sphere of viewpoints (`--probe sphere`, and the fallback).
+    #[arg(long, default_value_t = 4.0)]
+    pub probe_radius: f32,
+    /// Rays cast from the sphere of viewpoints.
+    #[arg(long, default_value_t = 65_536)]
+    pub probe_rays: u32,
+    /// Largest channel difference (of 255) for two pixels to match.
+    #[arg(long, default_value_t = 25)]
+    pub tolerance_channel: u8,
+    /// Radius in pixels of the neighbourhood searched for a match.
+    #[arg(long, default_value_t = 4)]
+    pub tolerance_radius: u32,
+    /// Largest median angle between the two normal functions, in degrees.
+    #[arg(long, default_value_t = 0.05)]
+    pub max_p50: f64,
+    /// Largest 99th-percentile angle between the two normal functions, in degrees.
+    #[arg(long, default_value_t = 0.5)]
+    pub max_p99: f64,
+    /// Write original, rewritten and difference PNGs here (by default only when a frame differs).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    pub format: Format,
+    /// Seconds each GPU job may take before it is killed.
+    #[arg(long, default_value_t = 60)]
+    pub timeout: u64,
+    /// Use the Vulkan adapter whose name contains this (default: the CPU adapter, lavapipe).
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Verify the fix including unsafe fixes.
+    #[arg(long)]
+    pub unsafe_fixes: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or("expected WxH, e.g. 320x180")?;
+    let w: u32 = w.parse().map_err(|_| "bad width")?;
+    let h: u32 = h.parse().map_err(|_| "bad height")?;
+    if w == 0 || h == 0 || w > 4096 || h > 4096 {
+        return Err("width and height must be 1..=4096".into());
+    }
+    Ok((w, h))
+}
+
+fn options(args: &VerifyArgs) -> Result<VerifyOptions, String> {
+    let mut opts = VerifyOptions {
+        width: args.size.0,
+        height: args.size.1,
+        ..VerifyOptions::default()
+    };
+    opts.frames = match (args.time.is_empty(), args.frame.is_empty()) {
+        (true, true) => verify::default_frames(),
+        (false, true) => args
+            .time
+            .iter()
+            .map(|&t| (t, (t * 60.0).round() as i32))
+            .collect(),
+        (true, false) => args.frame.iter().map(|&f| (f as f32 / 60.0, f)).collect(),
+        (false, false) if args.time.len() == args.frame.len() => args
+            .time
+            .iter()
+            .copied()
+            .zip(args.frame.iter().copied())
+            .collect(),
+        _ => return Err("--time and --frame need the same number of values".into()),
+    };
+    for c in &args.channel {
+        let (n, what) = c.split_once('=').ok_or(format!(
+            "--channel {c}: expected N=2d|cube|3d or N=path.png"
+        ))?;
+        let n: u8 = n
+            .trim()
+            .parse()
+            .ok()
+            .filter(|n| *n < 4)
+            .ok_or(format!("--channel {c}: channel must be 0..3"))?;
+        match ChannelKind::parse(what) {
+            Some(kind) => opts.channel_kinds.push((n, kind)),
+            None => opts.channel_files.push((n, PathBuf::from(what))),
+        }
+    }
+    opts.tolerance.channel = args.tolerance_channel;
+    opts.tolerance.radius = args.tolerance_radius;
+    opts.limits = NormalLimits {
+        p50_deg: args.max_p50,
+        p99_deg: args.max_p99,
+    };
+    opts.probe = match args.probe {
+        Probe::Camera => ProbeMode::Camera,
+        Probe::Sphere => ProbeMode::Sphere(Sphere {
+            radius: args.probe_radius,
+            rays: args.probe_rays,
+        }),
+        Probe::Off => ProbeMode::Off,
+    };
+    opts.out_dir = args.out.clone();
+    Ok(opts)
+}
+
+pub fn run(args: VerifyArgs) -> i32 {
+    let opts = match options(&args) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
+    let load = |p: &PathBuf| SourceFile::load(p).map_err(|e| e.to_string());
+    let common = match args.common.as_ref().map(load).transpose() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: --common {e}");
+            return EXIT_ERROR;
+        }
+    };
+    let files: Result<Vec<SourceFile>, String> = args.files.iter().map(load).collect();
+    let files = match files {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
+    let worker = match Worker::current_exe() {
+        Ok(w) => w
+            .with_timeout(Duration::from_secs(args.timeout))
+            .with_options(GpuOptions {
+                adapter: args.adapter.clone(),
+                shader_cache: ShaderCache::Default,
+            }),
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
+    let result = match files.as_slice() {
+        [one] => verify::verify_fix(one, common.as_ref(), args.unsafe_fixes, &opts, &worker),
+        [a, b] => verify::verify_pair(
+            &Shader {
+                file: a.clone(),
+                common: common.clone(),
+            },
+            &Shader {
+                file: b.clone(),
+                common: common.clone(),
+            },
+            None,
+            &opts,
+            &worker,
+        ),
+        _ => unreachable!("clap takes one or two files"),
+    };
+    match result {
+        Ok(report) => {
+            match args.format {
+                Format::Human => super::output::print(&report.human()),
+                Format::Json => super::output::print(&format!(
+                    "{}\n",
+                    serde_json::to_string_pretty(&report).expect("json")
+                )),
+            }
+            if report.verdict == Verdict::Different {
+                EXIT_FINDINGS
+            } else {
+                EXIT_OK
+            }
+        }
+        Err(VerifyError::NothingToVerify(m)) => {
+            super::output::print(&format!("{m}\n"));
+            EXIT_OK
+        }
+        Err(VerifyError::Emit { file, diagnostics }) => {
+            let source = files
+                .iter()
+                .find(|f| file.starts_with(f.name()))
+                .cloned()
+                .unwrap_or_else(|| files[0].clone());
+            let set = SourceSet::new(&source, common.as_ref());
+            for d in &diagnostics {
+                super::output::print(&sdf_normals::printer::human::render(d, &set));
+            }
+            eprintln!("error: {file} does not compile");
+            EXIT_ERROR
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_ERROR
+        }
+    }
+}

@@ -1,0 +1,261 @@
+//! The result of a verification, in the shape `--format json` prints and the terminal summary.
+
+use serde::Serialize;
+
+use super::angles::{AngleStats, NormalLimits};
+use super::VerifyOptions;
+use crate::gpu::{AdapterSummary, RenderTimings};
+use crate::image::compare::{Comparison, Tolerance, Verdict};
+
+/// One compared frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameResult {
+    pub time: f32,
+    pub frame: i32,
+    pub differing_pixels: usize,
+    pub max_channel_diff: u8,
+    /// Pixels of each image with no match near the same place in the other.
+    pub bad_pixels: [usize; 2],
+    #[serde(serialize_with = "verdict_str")]
+    pub verdict: Verdict,
+}
+
+impl FrameResult {
+    pub fn new(time: f32, frame: i32, c: &Comparison) -> FrameResult {
+        FrameResult {
+            time,
+            frame,
+            differing_pixels: c.differing_pixels,
+            max_channel_diff: c.max_channel_diff,
+            bad_pixels: [c.bad_a_vs_b, c.bad_b_vs_a],
+            verdict: c.verdict,
+        }
+    }
+}
+
+/// The normal probe of one function.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProbeResult {
+    pub function: String,
+    /// `camera` (points the render evaluates) or `sphere` (traced from viewpoints).
+    pub source: Option<&'static str>,
+    pub stats: Option<AngleStats>,
+    /// `same`, `different`, or `skipped` with the reason.
+    pub verdict: &'static str,
+    pub reason: Option<String>,
+}
+
+impl ProbeResult {
+    pub fn new(
+        function: &str,
+        source: &'static str,
+        stats: AngleStats,
+        limits: &NormalLimits,
+    ) -> ProbeResult {
+        let same = stats.within(limits);
+        ProbeResult {
+            function: function.to_string(),
+            source: Some(source),
+            verdict: if same { "same" } else { "different" },
+            reason: None,
+            stats: Some(stats),
+        }
+    }
+
+    pub fn skipped(function: &str, reason: &str) -> ProbeResult {
+        ProbeResult {
+            function: function.to_string(),
+            source: None,
+            stats: None,
+            verdict: "skipped",
+            reason: Some(reason.to_string()),
+        }
+    }
+}
+
+/// Device time of one shader's render.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ShaderTimings {
+    pub pipeline_ms: f64,
+    /// Includes lavapipe's LLVM compile of the shader.
+    pub first_frame_ms: f64,
+    pub later_frames_ms: Vec<f64>,
+}
+
+impl From<RenderTimings> for ShaderTimings {
+    fn from(t: RenderTimings) -> Self {
+        ShaderTimings {
+            pipeline_ms: t.pipeline_ms,
+            first_frame_ms: t.first_frame_ms,
+            later_frames_ms: t.later_frames_ms,
+        }
+    }
+}
+
+/// Where the time went.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Harness and naga for both shaders.
+    pub emit_ms: f64,
+    pub original: ShaderTimings,
+    pub rewritten: ShaderTimings,
+    /// Capture render, tracing and both evaluations.
+    pub probe_ms: f64,
+    pub total_ms: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerifyReport {
+    pub original: String,
+    pub rewritten: String,
+    pub adapter: String,
+    pub device_type: String,
+    pub size: [u32; 2],
+    pub tolerance: Tolerance,
+    pub normal_limits: NormalLimits,
+    pub frames: Vec<FrameResult>,
+    pub normals: Vec<ProbeResult>,
+    /// `identical`, `within tolerance` or `different`.
+    #[serde(serialize_with = "verdict_str")]
+    pub verdict: Verdict,
+    /// PNGs written (original, rewritten, difference per frame), if any.
+    pub images: Option<Vec<String>>,
+    pub timings: Timings,
+}
+
+fn verdict_str<S: serde::Serializer>(v: &Verdict, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&v.to_string())
+}
+
+impl VerifyReport {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        original: &str,
+        rewritten: &str,
+        adapter: &AdapterSummary,
+        size: (u32, u32),
+        frames: Vec<FrameResult>,
+        normals: Vec<ProbeResult>,
+        images: Option<Vec<String>>,
+        timings: Timings,
+        opts: &VerifyOptions,
+    ) -> VerifyReport {
+        let image_verdict = frames
+            .iter()
+            .map(|f| f.verdict)
+            .fold(Verdict::Identical, worst);
+        let normals_differ = normals.iter().any(|p| p.verdict == "different");
+        let verdict = if normals_differ {
+            Verdict::Different
+        } else {
+            image_verdict
+        };
+        VerifyReport {
+            original: original.to_string(),
+            rewritten: rewritten.to_string(),
+            adapter: adapter.name.clone(),
+            device_type: adapter.device_type.clone(),
+            size: [size.0, size.1],
+            tolerance: opts.tolerance,
+            normal_limits: opts.limits,
+            frames,
+            normals,
+            verdict,
+            images,
+            timings,
+        }
+    }
+
+    /// The terminal summary.
+    pub fn human(&self) -> String {
+        let mut s = format!(
+            "verify {} against {} on {} ({}), {}x{}\n",
+            self.rewritten,
+            self.original,
+            self.adapter,
+            self.device_type,
+            self.size[0],
+            self.size[1]
+        );
+        for f in &self.frames {
+            s.push_str(&format!(
+                "  frame {:>4} (iTime {:>5.2}): {:<16} {:>6} pixels differ, max {}/255, {} / {} bad (±{} px, {}/255)\n",
+                f.frame,
+                f.time,
+                f.verdict.to_string(),
+                f.differing_pixels,
+                f.max_channel_diff,
+                f.bad_pixels[0],
+                f.bad_pixels[1],
+                self.tolerance.radius,
+                self.tolerance.channel
+            ));
+        }
+        for p in &self.normals {
+            match &p.stats {
+                Some(st) => s.push_str(&format!(
+                    "  normals of `{}` at {} {} points: {}; angle p50 {:.4}°, p99 {:.4}°, max {:.4}°, mean {:.4}°; NaN/Inf {}/{} -> {}/{}\n",
+                    p.function,
+                    st.compared,
+                    p.source.unwrap_or(""),
+                    p.verdict,
+                    st.p50_deg,
+                    st.p99_deg,
+                    st.max_deg,
+                    st.mean_deg,
+                    st.nan_original,
+                    st.inf_original,
+                    st.nan_rewritten,
+                    st.inf_rewritten
+                )),
+                None => s.push_str(&format!(
+                    "  normals of `{}`: skipped ({})\n",
+                    p.function,
+                    p.reason.as_deref().unwrap_or("")
+                )),
+            }
+        }
+        let t = &self.timings;
+        let later = |v: &[f64]| {
+            let mut v = v.to_vec();
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(0.0)
+        };
+        s.push_str(&format!(
+            "  time: {:.0} ms total; emit {:.0} ms; original pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; normal probe {:.0} ms\n",
+            t.total_ms,
+            t.emit_ms,
+            t.original.pipeline_ms,
+            t.original.first_frame_ms,
+            later(&t.original.later_frames_ms),
+            t.rewritten.pipeline_ms,
+            t.rewritten.first_frame_ms,
+            later(&t.rewritten.later_frames_ms),
+            t.probe_ms
+        ));
+        if let Some(images) = &self.images {
+            if let Some(first) = images.first() {
+                let dir = std::path::Path::new(first)
+                    .parent()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default();
+                s.push_str(&format!("  images: {dir}\n"));
+            }
+        }
+        s.push_str(&format!("verdict: {}\n", self.verdict));
+        s
+    }
+}
+
+fn worst(a: Verdict, b: Verdict) -> Verdict {
+    let rank = |v: Verdict| match v {
+        Verdict::Identical => 0,
+        Verdict::WithinTolerance => 1,
+        Verdict::Different => 2,
+    };
+    if rank(b) > rank(a) {
+        b
+    } else {
+        a
+    }
+}

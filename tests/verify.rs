@@ -1,0 +1,227 @@
+//! `verify` on lavapipe for real: a correct rewrite passes with its few 1/255 differences, a
+//! wrong one (one flipped tetrahedron vertex) is caught by both the images and the normals,
+//! and the failure modes (timeouts, no device) are one clear line.
+
+use std::process::{Command, Output};
+use std::time::Duration;
+
+use sdf_normals::gpu::Worker;
+use sdf_normals::image::compare::Verdict;
+use sdf_normals::source::SourceFile;
+use sdf_normals::verify::{verify_fix, verify_pair, Shader, VerifyOptions};
+
+fn worker() -> Worker {
+    Worker::new(env!("CARGO_BIN_EXE_sdf-normals")).with_timeout(Duration::from_secs(120))
+}
+
+fn load(p: &str) -> SourceFile {
+    SourceFile::load(std::path::Path::new(p)).unwrap()
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn correct_rewrite_is_within_tolerance_and_its_normals_match() {
+    let file = load("fixtures/check/tetrahedron.glsl");
+    let report =
+        verify_fix(&file, None, false, &VerifyOptions::default(), &worker()).expect("verify runs");
+    assert_ne!(report.verdict, Verdict::Different, "{}", report.human());
+    assert_eq!(report.frames.len(), 3);
+    for f in &report.frames {
+        assert!(f.max_channel_diff <= 2, "{}", report.human());
+        assert!(
+            f.differing_pixels < 2_000,
+            "a correct rewrite moves at most a few hundred pixels: {}",
+            report.human()
+        );
+        assert_eq!(f.bad_pixels, [0, 0]);
+    }
+    let probe = &report.normals[0];
+    assert_eq!(probe.verdict, "same", "{}", report.human());
+    let stats = probe.stats.as_ref().unwrap();
+    assert!(
+        stats.compared > 10_000,
+        "the camera capture finds the visible surface: {}",
+        stats.compared
+    );
+    assert!(stats.p99_deg < 0.05, "{}", report.human());
+    assert!(report.timings.total_ms > 0.0 && report.timings.original.first_frame_ms > 0.0);
+}
+
+#[test]
+fn one_flipped_vertex_is_caught() {
+    let file = load("fixtures/check/tetrahedron.glsl");
+    let fixed = sdf_normals::fix::fix_file(&file, None, false).unwrap().text;
+    // The loop with vertex (+,+,+) turned into (+,-,+): a wrong rewrite.
+    let wrong = fixed.replace(
+        "(((i+3)>>1)&1),((i>>1)&1),(i&1)",
+        "((9>>i)&1),((12>>i)&1),((11>>i)&1)",
+    );
+    assert_ne!(wrong, fixed);
+    let out = tempfile::tempdir().unwrap();
+    let opts = VerifyOptions {
+        out_dir: Some(out.path().to_path_buf()),
+        ..VerifyOptions::default()
+    };
+    let a = Shader { file, common: None };
+    let b = Shader {
+        file: SourceFile::new("wrong.glsl", wrong),
+        common: None,
+    };
+    let report = verify_pair(&a, &b, None, &opts, &worker()).unwrap();
+    assert_eq!(report.verdict, Verdict::Different);
+    assert!(
+        report
+            .frames
+            .iter()
+            .all(|f| f.verdict == Verdict::Different),
+        "{}",
+        report.human()
+    );
+    assert_eq!(report.normals[0].verdict, "different");
+    assert!(report.normals[0].stats.as_ref().unwrap().p50_deg > 1.0);
+    let images = report.images.unwrap();
+    assert_eq!(
+        images.len(),
+        9,
+        "original, rewritten and difference for 3 frames"
+    );
+    for p in images {
+        assert!(std::path::Path::new(&p).exists());
+    }
+}
+
+#[test]
+fn cli_compares_two_files_and_reports_json() {
+    let o = run(&[
+        "verify",
+        "--format",
+        "json",
+        "--time",
+        "0.5",
+        "fixtures/check/tetrahedron_loop.glsl",
+        "fixtures/check/tetrahedron_loop.glsl",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["verdict"], "identical");
+    assert_eq!(v["frames"].as_array().unwrap().len(), 1);
+    assert_eq!(v["frames"][0]["frame"], 30);
+    assert_eq!(v["frames"][0]["differing_pixels"], 0);
+    assert_eq!(v["normals"][0]["verdict"], "same");
+    assert_eq!(v["normals"][0]["stats"]["max_deg"], 0.0);
+    assert_eq!(v["device_type"], "Cpu");
+}
+
+#[test]
+fn cli_verify_never_touches_the_file_and_exits_1_when_different() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("scene.glsl");
+    std::fs::copy("fixtures/check/two_normals.glsl", &p).unwrap();
+    let before = std::fs::read(&p).unwrap();
+    let o = run(&["verify", "--size", "160x90", p.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert_eq!(std::fs::read(&p).unwrap(), before);
+    let o = run(&[
+        "verify",
+        "--size",
+        "160x90",
+        "fixtures/check/tetrahedron.glsl",
+        "fixtures/check/sn001_flipped_vertex.glsl",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("verdict: different"));
+}
+
+#[test]
+fn nothing_to_verify_when_fix_changes_nothing() {
+    let o = run(&["verify", "fixtures/check/tetrahedron_loop.glsl"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("nothing to verify"));
+}
+
+#[test]
+fn a_shader_that_takes_too_long_is_a_timeout() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("slow.glsl");
+    // Far more work per pixel than 2 seconds allow on a CPU rasteriser.
+    std::fs::write(
+        &p,
+        "void mainImage(out vec4 c, in vec2 f) {\n    float x = f.x;\n    for (int i = 0; i < 60000; i++) { x = sin(x*1.0001 + iTime) + cos(x*0.9999); x = sqrt(abs(x) + 1.0); }\n    c = vec4(x);\n}\n",
+    )
+    .unwrap();
+    let start = std::time::Instant::now();
+    let o = run(&[
+        "verify",
+        "--timeout",
+        "2",
+        "--probe",
+        "off",
+        p.to_str().unwrap(),
+        p.to_str().unwrap(),
+    ]);
+    assert!(
+        start.elapsed() < Duration::from_secs(30),
+        "{:?}",
+        start.elapsed()
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("2 s"), "{err}");
+}
+
+#[test]
+fn no_vulkan_device_is_one_line_and_exit_2() {
+    let o = Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .args(["verify", "fixtures/check/tetrahedron.glsl"])
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("no Vulkan device") && err.contains("mesa-vulkan-drivers"),
+        "{err}"
+    );
+}
+
+#[test]
+fn every_check_fixture_and_its_fix_compile() {
+    use sdf_normals::harness::{build, HarnessOptions};
+    let mut names: Vec<_> = std::fs::read_dir("fixtures/check")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    names.sort();
+    for p in names {
+        let file = SourceFile::load(&p).unwrap();
+        let fixed = sdf_normals::fix::fix_file(&file, None, true).unwrap();
+        for (label, f) in [
+            ("original", file.clone()),
+            ("fixed", SourceFile::new(file.name(), fixed.text)),
+        ] {
+            let h = build(&f, None, &HarnessOptions::default())
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            if let Err(e) = sdf_normals::emit::compile(&h) {
+                panic!("{} ({label}) does not compile: {e}", p.display());
+            }
+        }
+    }
+}
