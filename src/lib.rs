@@ -10,6 +10,7 @@ pub mod diagnostic;
 pub mod fix;
 pub mod gpu;
 pub mod image;
+pub mod measure;
 pub mod parse;
 pub mod printer;
 pub mod rules;

@@ -1,0 +1,248 @@
+//! The fallback reference, for SDFs the f64 interpreter cannot run (texture reads, derivatives)
+//! or that evaluate differently in f64 (hash noise built on f32 rounding).
+//!
+//! The SDF is sampled in f32 on the GPU at 129 points around each surface point (the centre,
+//! and 32 directions times two radii times both signs), and a full cubic polynomial is fitted
+//! to them by least squares in f64 on the CPU. Two things make this beat the f32 candidates:
+//! the offsets are taken as the f32 sample positions actually are (their difference from the
+//! centre is exact in f64), so position rounding costs nothing; and 129 samples average the
+//! SDF's own rounding noise down about tenfold against a 6-sample stencil. With a step of 0.01
+//! the result is good to ~2e-5 degrees at unit scale, ten times below the best f32 central
+//! difference, but it is still limited by f32: the report says so.
+
+use super::error::MeasureError;
+use super::geometry::{angle_deg, length, normalize, V3};
+use super::jobs::{self, vec4_bytes, FIRST_BINDING};
+use super::probe_shader::{self, index_prelude};
+use super::rays::fibonacci_sphere;
+use super::reference::{RefNormal, SHARP_DEG, SHARP_STEP};
+use super::target::Scene;
+use crate::gpu::{GpuRunner, StorageBuffer};
+
+/// Fit radius (the outer samples are at twice this), per unit of distance from the origin.
+pub const FIT_STEP: f64 = 0.01;
+const DIRECTIONS: usize = 32;
+/// Samples per point: centre, the fit's pairs, and six for the sharp-feature test.
+const PER_POINT: usize = 1 + DIRECTIONS * 4 + 6;
+const TERMS: usize = 20;
+
+fn shader(scene: &Scene) -> String {
+    let b = FIRST_BINDING;
+    format!(
+        "layout(std430, set = 0, binding = {b}) buffer SnAt {{ vec4 sn_at[]; }};
+layout(std430, set = 0, binding = {}) buffer SnValue {{ float sn_value[]; }};
+float sn_sdf(vec3 sn_q) {{ return {}; }}
+void main() {{
+    {}
+    sn_value[sn_i] = sn_sdf(sn_at[sn_i].xyz);
+}}
+",
+        b + 1,
+        scene.sdf.call("sn_q"),
+        index_prelude("sn_value.length()")
+    )
+}
+
+/// Sample positions around `p`, in f32 as the GPU reads them.
+fn stencil(p: [f32; 3]) -> Vec<[f32; 3]> {
+    let pd = p.map(|c| c as f64);
+    let h = FIT_STEP * length(pd).max(1.0);
+    let at = |d: V3, r: f64| -> [f32; 3] { [0, 1, 2].map(|i| (pd[i] + d[i] * r) as f32) };
+    let mut out = Vec::with_capacity(PER_POINT);
+    out.push(p);
+    for k in 0..DIRECTIONS {
+        let d = fibonacci_sphere(k, DIRECTIONS);
+        for r in [h, -h, 2.0 * h, -2.0 * h] {
+            out.push(at(d, r));
+        }
+    }
+    for axis in 0..3 {
+        let mut e = [0.0; 3];
+        e[axis] = 1.0;
+        out.push(at(e, SHARP_STEP));
+        out.push(at(e, -SHARP_STEP));
+    }
+    out
+}
+
+/// The monomials of a full cubic in `u`.
+fn terms(u: V3) -> [f64; TERMS] {
+    let [x, y, z] = u;
+    [
+        1.0,
+        x,
+        y,
+        z,
+        x * x,
+        y * y,
+        z * z,
+        x * y,
+        x * z,
+        y * z,
+        x * x * x,
+        y * y * y,
+        z * z * z,
+        x * x * y,
+        x * x * z,
+        y * y * x,
+        y * y * z,
+        z * z * x,
+        z * z * y,
+        x * y * z,
+    ]
+}
+
+/// Solves `m x = b` by Gaussian elimination with partial pivoting.
+fn solve(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for col in 0..n {
+        let pivot = (col..n).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
+        if m[pivot][col].abs() < 1e-300 {
+            return None;
+        }
+        m.swap(col, pivot);
+        b.swap(col, pivot);
+        let (top, rest) = m.split_at_mut(col + 1);
+        let pivot_row = &top[col];
+        for (k, row) in rest.iter_mut().enumerate() {
+            let f = row[col] / pivot_row[col];
+            for (x, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                *x -= f * p;
+            }
+            b[col + 1 + k] -= f * b[col];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for r in (0..n).rev() {
+        let s: f64 = (r + 1..n).map(|c| m[r][c] * x[c]).sum();
+        x[r] = (b[r] - s) / m[r][r];
+    }
+    Some(x)
+}
+
+/// Fits the cubic to one point's samples.
+fn fit(p: [f32; 3], at: &[[f32; 3]], values: &[f32]) -> RefNormal {
+    let pd = p.map(|c| c as f64);
+    let h = FIT_STEP * length(pd).max(1.0);
+    let n_fit = 1 + DIRECTIONS * 4;
+    let mut ata = vec![vec![0.0; TERMS]; TERMS];
+    let mut atb = vec![0.0; TERMS];
+    let rows: Vec<([f64; TERMS], f64)> = (0..n_fit)
+        .map(|i| {
+            // Exact in f64: both are f32 values.
+            let u = [0, 1, 2].map(|c| (at[i][c] as f64 - pd[c]) / h);
+            (terms(u), values[i] as f64)
+        })
+        .collect();
+    for (t, v) in &rows {
+        for i in 0..TERMS {
+            atb[i] += t[i] * v;
+            for j in 0..TERMS {
+                ata[i][j] += t[i] * t[j];
+            }
+        }
+    }
+    let failed = RefNormal {
+        n: [f64::NAN; 3],
+        gradient: 0.0,
+        h,
+        error_bound_deg: f64::INFINITY,
+        converged: false,
+        sharp: false,
+    };
+    let finite = values[..n_fit].iter().all(|v| v.is_finite());
+    let Some(c) = finite.then(|| solve(ata.clone(), atb)).flatten() else {
+        return failed;
+    };
+    let g = [c[1] / h, c[2] / h, c[3] / h];
+    let gradient = length(g);
+    let ss: f64 = rows
+        .iter()
+        .map(|(t, v)| {
+            let model: f64 = t.iter().zip(&c).map(|(a, b)| a * b).sum();
+            (v - model).powi(2)
+        })
+        .sum();
+    let sigma = (ss / (n_fit - TERMS) as f64).sqrt();
+    // The gradient's standard deviation from the fit's covariance sigma^2 (A^T A)^-1.
+    let mut var = 0.0;
+    for i in 1..4 {
+        let mut e = vec![0.0; TERMS];
+        e[i] = 1.0;
+        if let Some(col) = solve(ata.clone(), e) {
+            var += col[i];
+        }
+    }
+    let std_rad = sigma * var.sqrt() / (h * gradient.max(1e-300));
+    let n = normalize(g);
+    // Residuals far above f32 noise mean the cubic does not describe the SDF here: a crease
+    // or a feature smaller than the fit radius is inside it.
+    let smooth = sigma <= 1e-5 * length(pd).max(1.0);
+    let coarse: V3 = [0, 1, 2].map(|a| {
+        (values[n_fit + 2 * a] as f64 - values[n_fit + 2 * a + 1] as f64) / (2.0 * SHARP_STEP)
+    });
+    RefNormal {
+        n,
+        gradient,
+        h,
+        error_bound_deg: (3.0 * std_rad).to_degrees(),
+        converged: smooth && gradient > 1e-6,
+        sharp: angle_deg(coarse, n).partial_cmp(&SHARP_DEG) != Some(std::cmp::Ordering::Less),
+    }
+}
+
+/// Fitted references at every point.
+pub fn gpu_references(
+    scene: &Scene,
+    runner: &dyn GpuRunner,
+    points: &[[f32; 3]],
+    time: f32,
+) -> Result<Vec<RefNormal>, MeasureError> {
+    let probe = probe_shader::build(scene, &shader(scene), true)?;
+    let stencils: Vec<Vec<[f32; 3]>> = points.iter().map(|&p| stencil(p)).collect();
+    let at: Vec<[f32; 4]> = stencils
+        .iter()
+        .flatten()
+        .map(|q| [q[0], q[1], q[2], 0.0])
+        .collect();
+    let storage = vec![
+        StorageBuffer {
+            binding: FIRST_BINDING,
+            data: vec4_bytes(&at),
+        },
+        StorageBuffer::zeroed(FIRST_BINDING + 1, at.len().max(1) * 4),
+    ];
+    let out = jobs::run(runner, &probe, storage, at.len() as u64, 1, time)?;
+    let values: Vec<f32> = out.storage[1]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    Ok(points
+        .iter()
+        .zip(&stencils)
+        .enumerate()
+        .map(|(i, (&p, s))| fit(p, s, &values[i * PER_POINT..(i + 1) * PER_POINT]))
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fit_recovers_a_cubic_gradient_exactly() {
+        let p = [0.3f32, -0.2, 0.9];
+        let at = stencil(p);
+        let f = |q: [f32; 3]| {
+            let (x, y, z) = (q[0] as f64, q[1] as f64, q[2] as f64);
+            (0.5 * x - 0.25 * y + z + x * y * z + y * y * y) as f32
+        };
+        let values: Vec<f32> = at.iter().map(|&q| f(q)).collect();
+        let r = fit(p, &at, &values);
+        let (x, y, z) = (0.3f32 as f64, -0.2f32 as f64, 0.9f32 as f64);
+        let g = [0.5 + y * z, -0.25 + x * z + 3.0 * y * y, 1.0 + x * y];
+        // Limited only by the f32 rounding of the values.
+        assert!(angle_deg(r.n, g) < 1e-3, "{}", angle_deg(r.n, g));
+        assert!(r.converged);
+    }
+}

@@ -1,0 +1,193 @@
+//! The measurement's result: what `--format json` prints (a stable shape; fields may be added)
+//! and what the table and plots are drawn from.
+
+use serde::{Serialize, Serializer};
+
+use super::cost::FormCost;
+use super::estimators::EpsilonChoice;
+use super::stats::ErrorStats;
+use crate::analysis::Estimator;
+
+/// An epsilon in the JSON: the fixed offset as a number, or `"adaptive"` (with `adaptive_k`
+/// beside it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpsilonField(pub EpsilonChoice);
+
+impl Serialize for EpsilonField {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self.0 {
+            EpsilonChoice::Fixed(h) => s.serialize_f64(h),
+            EpsilonChoice::Adaptive(_) => s.serialize_str("adaptive"),
+        }
+    }
+}
+
+impl EpsilonField {
+    pub fn adaptive_k(&self) -> Option<f64> {
+        match self.0 {
+            EpsilonChoice::Adaptive(k) => Some(k),
+            EpsilonChoice::Fixed(_) => None,
+        }
+    }
+
+    /// `3.16e-4` or `1e-3*t`.
+    pub fn label(&self) -> String {
+        match self.0 {
+            EpsilonChoice::Fixed(h) => short(h),
+            EpsilonChoice::Adaptive(k) => format!("{}*t", short(k)),
+        }
+    }
+}
+
+/// A number in three significant digits, scientific below 0.01.
+pub fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    if x.abs() >= 0.01 && x.abs() < 1e4 {
+        let digits = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+        let s = format!("{x:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{x:.2e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}e{e}")
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EstimatorRow {
+    pub estimator: Estimator,
+    pub epsilon: EpsilonField,
+    pub adaptive_k: Option<f64>,
+    /// `map()` calls per normal.
+    pub samples: usize,
+    pub error_deg: ErrorStats,
+    /// Estimates with a NaN or infinite component.
+    pub nan: usize,
+    pub spirv_words: Option<usize>,
+    pub pipeline_ms: Option<f64>,
+    pub frame_ms: Option<f64>,
+    pub compile_ms: Option<f64>,
+    /// Each cost divided by the lowest among the forms.
+    pub pipeline_ratio: Option<f64>,
+    pub frame_ratio: Option<f64>,
+    pub compile_ratio: Option<f64>,
+    /// The user's own estimator and epsilon.
+    pub current: bool,
+    /// No NaN and p99 within `--max-error`.
+    pub meets_bound: bool,
+}
+
+/// One cell of the extremes table: one case, one estimator, one fixed epsilon.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExtremeRow {
+    /// `distance` (the scene translated this far from the origin), `sharp_edges` (the scene's
+    /// points near edges and creases), `flat` (a clamped SDF: zero gradient) or
+    /// `union_inside` (the seam inside a union of two spheres).
+    pub case: String,
+    /// Nominal distance of the points from the origin.
+    pub distance: f64,
+    pub median_distance: f64,
+    /// f32 spacing at the median distance: offsets below half of it round away.
+    pub float_spacing: f64,
+    pub estimator: Estimator,
+    pub epsilon: f64,
+    pub error_deg: ErrorStats,
+    pub nan: usize,
+    pub points: usize,
+}
+
+/// The user's current estimator beside the recommendation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurrentReport {
+    pub function: String,
+    pub line: usize,
+    pub estimator: Estimator,
+    /// Its epsilon as written (`0.0005`, `0.001*t`).
+    pub epsilon: String,
+    pub samples: usize,
+    /// Its measured p99 error, when its form and epsilon could be run.
+    pub error_deg: Option<ErrorStats>,
+    pub nan: Option<usize>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Recommendation {
+    pub estimator: Estimator,
+    pub epsilon: EpsilonField,
+    pub adaptive_k: Option<f64>,
+    /// Its p99 error in degrees.
+    pub error_deg: f64,
+    pub samples: usize,
+    /// Whether it meets `--max-error` (when nothing does, the most accurate is given).
+    pub meets_bound: bool,
+    pub reason: String,
+    pub spirv_words: Option<usize>,
+    pub pipeline_ms: Option<f64>,
+    pub compile_ms: Option<f64>,
+    pub frame_ms: Option<f64>,
+    /// The estimator as GLSL for the user's SDF.
+    pub code: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    pub scene: String,
+    /// The SDF call measured, e.g. `map(p)`.
+    pub sdf: String,
+    /// Surface points with a reliable reference normal.
+    pub points: usize,
+    /// Points traced but left out (no reliable reference: a crease within the reference's
+    /// step, a vanishing gradient).
+    pub excluded_points: usize,
+    /// Points near sharp features (see the `sharp_edges` extremes).
+    pub sharp_points: usize,
+    pub reference: String,
+    /// Per-point error bounds of the reference over the points used.
+    pub reference_error_deg: ErrorStats,
+    pub adapter: String,
+    pub max_error_deg: f64,
+    pub current: Option<CurrentReport>,
+    pub estimators: Vec<EstimatorRow>,
+    pub costs: Vec<FormCost>,
+    pub extremes: Vec<ExtremeRow>,
+    pub recommendation: Recommendation,
+    pub warnings: Vec<String>,
+}
+
+impl Report {
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self)
+            .unwrap_or_else(|e| format!("{{\"error\": \"cannot serialise the report: {e}\"}}"));
+        s.push('\n');
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(3.1622776e-4), "3.16e-4");
+        assert_eq!(short(0.5), "0.5");
+        assert_eq!(short(0.0123), "0.0123");
+        assert_eq!(short(1e-7), "1e-7");
+        assert_eq!(short(12.5), "12.5");
+    }
+
+    #[test]
+    fn epsilons_serialise_as_number_or_adaptive() {
+        let f = serde_json::to_string(&EpsilonField(EpsilonChoice::Fixed(0.001))).unwrap();
+        assert_eq!(f, "0.001");
+        let a = serde_json::to_string(&EpsilonField(EpsilonChoice::Adaptive(0.001))).unwrap();
+        assert_eq!(a, "\"adaptive\"");
+    }
+}

@@ -1,0 +1,239 @@
+//! The scene to measure: the user's SDF and how their normal function calls it (callee,
+//! distance accessor, extra arguments), plus their current estimator for comparison.
+
+use std::collections::BTreeSet;
+use std::ops::Range;
+
+use super::error::MeasureError;
+use crate::analysis::{self, Epsilon, Estimator};
+use crate::parse;
+use crate::shadertoy::Uniform;
+use crate::source::compose::MappedText;
+use crate::source::compose::{compose, version_line};
+use crate::source::{Origin, SourceFile};
+
+/// How the estimators read the distance: `callee(<pos>, extra...)<.accessor>`.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct SdfCall {
+    pub callee: String,
+    pub accessor: Option<String>,
+    pub extra_args: Vec<String>,
+    pub position_arg: usize,
+}
+
+impl SdfCall {
+    /// A call with `pos` (GLSL text) as the position.
+    pub fn call(&self, pos: &str) -> String {
+        let mut args: Vec<&str> = self.extra_args.iter().map(String::as_str).collect();
+        args.insert(self.position_arg.min(args.len()), pos);
+        let mut s = format!("{}({})", self.callee, args.join(", "));
+        if let Some(a) = &self.accessor {
+            s.push('.');
+            s.push_str(a);
+        }
+        s
+    }
+}
+
+/// The user's own normal function, as `check` sees it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CurrentNormal {
+    pub function: String,
+    pub line: usize,
+    pub estimator: Estimator,
+    pub samples: usize,
+    pub epsilon: Epsilon,
+}
+
+/// What to measure when the file has several candidates.
+#[derive(Debug, Clone, Default)]
+pub struct SdfChoice {
+    /// The normal function whose SDF call is measured (default: the first one).
+    pub normal_function: Option<String>,
+    /// An SDF function taking just a `vec3`, used as is (when there is no normal function, or
+    /// to override it).
+    pub sdf: Option<String>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub file: SourceFile,
+    pub common: Option<SourceFile>,
+    /// The Common tab and the user's file as one text, with offsets back to both.
+    pub composed: MappedText,
+    /// Ranges of `composed` left out of probe shaders: `#version` lines and `mainImage`
+    /// (the probe has its own entry point, and less code means fewer naga gaps to hit).
+    pub omit: Vec<Range<usize>>,
+    pub sdf: SdfCall,
+    pub current: Option<CurrentNormal>,
+    /// Shadertoy uniforms the code names.
+    pub uniforms: BTreeSet<Uniform>,
+    /// Channels the code names.
+    pub channels: Vec<u8>,
+    /// The scene's far distance (`t < 20.0` in its march loop), when it has one.
+    pub far_distance: Option<f64>,
+}
+
+/// Finds the SDF of a pass. Parses on a large-stack thread.
+pub fn load_scene(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    choice: &SdfChoice,
+) -> Result<Scene, MeasureError> {
+    let (file, common, choice) = (file.clone(), common.cloned(), choice.clone());
+    parse::with_large_stack(move || load_on_this_thread(&file, common.as_ref(), &choice))
+}
+
+fn load_on_this_thread(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    choice: &SdfChoice,
+) -> Result<Scene, MeasureError> {
+    let composed = compose(file, common);
+    let position = |offset: usize| -> String {
+        let loc = composed.location(offset);
+        match (loc.origin, common) {
+            (Origin::Common, Some(c)) => {
+                let (l, col) = c.line_col(loc.offset);
+                format!("{}:{l}:{col}", c.name())
+            }
+            _ => {
+                let (l, col) = file.line_col(loc.offset);
+                format!("{}:{l}:{col}", file.name())
+            }
+        }
+    };
+    let unit = parse::parse(composed.clone())
+        .map_err(|f| MeasureError::Source(format!("{}: {}", position(f.range.start), f.message)))?;
+    let analysis = analysis::analyze(&unit);
+    let prog = &analysis.program;
+
+    let normal = match &choice.normal_function {
+        Some(name) => Some(
+            analysis
+                .normals
+                .iter()
+                .find(|n| &n.name == name)
+                .ok_or_else(|| {
+                    let found: Vec<&str> =
+                        analysis.normals.iter().map(|n| n.name.as_str()).collect();
+                    MeasureError::NoSdf(format!(
+                        "{}: no normal function named `{name}` (found: {})",
+                        file.name(),
+                        if found.is_empty() {
+                            "none".to_string()
+                        } else {
+                            found.join(", ")
+                        }
+                    ))
+                })?,
+        ),
+        None => analysis.normals.first(),
+    };
+    let current = normal.map(|n| CurrentNormal {
+        function: n.name.clone(),
+        line: file
+            .line_col(composed.location(n.name_range.start).offset)
+            .0,
+        estimator: n.estimator,
+        samples: n.samples,
+        epsilon: n.epsilon.clone(),
+    });
+
+    let single_vec3 = |name: &str| {
+        prog.functions.iter().find(|f| {
+            f.name == name && f.def.is_some() && f.params.len() == 1 && f.params[0].ty.is_vec3()
+        })
+    };
+    let sdf = match (&choice.sdf, normal) {
+        (Some(name), _) => {
+            let f = single_vec3(name).ok_or_else(|| {
+                MeasureError::NoSdf(format!(
+                    "{}: --sdf {name}: no function `{name}` taking one vec3",
+                    file.name()
+                ))
+            })?;
+            sdf_from_return(name, &f.ret)?
+        }
+        (None, Some(n)) => SdfCall {
+            callee: n.sdf.callee.clone(),
+            accessor: n.sdf.accessor.clone(),
+            extra_args: n.sdf.extra_args.clone(),
+            position_arg: n.sdf.position_arg,
+        },
+        (None, None) => {
+            let f = ["map", "sdf", "scene", "de"]
+                .iter()
+                .find_map(|name| single_vec3(name))
+                .ok_or_else(|| {
+                    MeasureError::NoSdf(format!(
+                        "{}: no normal function found and no SDF `map(vec3)` to measure \
+                         (name one with --sdf)",
+                        file.name()
+                    ))
+                })?;
+            sdf_from_return(&f.name, &f.ret)?
+        }
+    };
+
+    let mut omit = Vec::new();
+    let text = composed.text();
+    if let Some(v) = version_line(text) {
+        omit.push(v);
+    }
+    for f in &prog.functions {
+        if f.def.is_some() && matches!(f.name.as_str(), "mainImage" | "mainVR" | "mainSound") {
+            omit.push(f.range.clone());
+        }
+    }
+    omit.sort_by_key(|r| r.start);
+
+    let (uniforms, channels) = inputs_named(text);
+    Ok(Scene {
+        file: file.clone(),
+        common: common.cloned(),
+        composed: composed.clone(),
+        omit,
+        sdf,
+        current,
+        uniforms,
+        channels,
+        far_distance: analysis.scene.far_distance,
+    })
+}
+
+fn sdf_from_return(name: &str, ret: &analysis::value::Ty) -> Result<SdfCall, MeasureError> {
+    use analysis::value::{Scalar, Ty};
+    let accessor = match ret {
+        Ty::Scalar(Scalar::Float) => None,
+        Ty::Vector(Scalar::Float, _) => Some("x".to_string()),
+        other => {
+            return Err(MeasureError::NoSdf(format!(
+                "`{name}` returns {other:?}, not a distance (float, or a vector with the distance in x)"
+            )))
+        }
+    };
+    Ok(SdfCall {
+        callee: name.to_string(),
+        accessor,
+        extra_args: Vec::new(),
+        position_arg: 0,
+    })
+}
+
+/// Uniforms and channels named anywhere in the text (comments included: declaring one too
+/// many costs nothing).
+fn inputs_named(text: &str) -> (BTreeSet<Uniform>, Vec<u8>) {
+    let mut uniforms = BTreeSet::new();
+    let mut channels = BTreeSet::new();
+    for word in text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+        if let Some(u) = Uniform::from_name(word) {
+            uniforms.insert(u);
+        } else if let Some(d) = word.strip_prefix("iChannel") {
+            if let Ok(i @ 0..=3) = d.parse::<u8>() {
+                channels.insert(i);
+            }
+        }
+    }
+    (uniforms, channels.into_iter().collect())
+}
