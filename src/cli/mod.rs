@@ -5,6 +5,7 @@ mod check;
 mod explain;
 mod fix;
 mod gpu_worker;
+mod measure;
 mod paths;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -37,6 +38,8 @@ enum Command {
     Explain(explain::ExplainArgs),
     /// List the rules.
     Rules(explain::RulesArgs),
+    /// Measure every estimator's accuracy and cost on the scene and recommend the cheapest.
+    Measure(measure::MeasureArgs),
 }
 
 /// When to colour terminal output.
@@ -83,5 +86,6 @@ pub fn main() -> i32 {
         Command::Fix(args) => fix::run(args),
         Command::Explain(args) => explain::run_explain(args),
         Command::Rules(args) => explain::run_rules(args),
+        Command::Measure(args) => measure::run(args),
     }
 }

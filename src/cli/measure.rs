@@ -1,0 +1,249 @@
+//! `sdf-normals measure`.
+
+use std::io::{IsTerminal, Read, Write};
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use sdf_normals::gpu::{GpuError, GpuOptions, ShaderCache, Worker};
+use sdf_normals::measure::{
+    self, plot, table, MeasureError, MeasureOptions, Progress, ReferenceChoice, Runners, SdfChoice,
+};
+use sdf_normals::source::SourceFile;
+
+#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
+pub enum Format {
+    #[default]
+    Human,
+    Json,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
+pub enum ReferenceArg {
+    /// f64 on the CPU when the SDF allows, else an f32 fit on the GPU.
+    #[default]
+    Auto,
+    Cpu,
+    Gpu,
+}
+
+#[derive(Debug, Args)]
+pub struct MeasureArgs {
+    /// The shader (a Shadertoy image pass); `-` reads standard input.
+    pub path: PathBuf,
+    /// The p99 angular error (degrees) the recommended estimator must meet.
+    #[arg(long, value_name = "DEG", default_value_t = 0.5)]
+    pub max_error: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    pub format: Format,
+    /// Write error-vs-epsilon and error-vs-cost plots (SVG and PNG) into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
+    /// Surface points to measure at.
+    #[arg(long, value_name = "N", default_value_t = 512)]
+    pub points: usize,
+    /// A Shadertoy Common tab, prepended as Shadertoy does.
+    #[arg(long, value_name = "FILE")]
+    pub common: Option<PathBuf>,
+    /// The normal function whose SDF call is measured (default: the first found).
+    #[arg(long, value_name = "NAME")]
+    pub function: Option<String>,
+    /// Measure this SDF function (one vec3 argument) instead of the one the normal calls.
+    #[arg(long, value_name = "NAME")]
+    pub sdf: Option<String>,
+    /// Fixed epsilons to sweep (comma-separated; default 13 values from 1e-7 to 1e-1).
+    #[arg(long, value_delimiter = ',', value_name = "EPS")]
+    pub epsilons: Vec<f64>,
+    /// Coefficients k of adaptive epsilons k*t (comma-separated).
+    #[arg(long, value_delimiter = ',', value_name = "K")]
+    pub adaptive_k: Vec<f64>,
+    /// iTime of the measured frame.
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
+    pub time: f32,
+    /// Distance from the origin of the probe rays' viewpoints.
+    #[arg(long, value_name = "R", default_value_t = 6.0)]
+    pub view_distance: f64,
+    /// Cold-compile rounds per estimator for the cost columns (medians are reported).
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub cost_rounds: usize,
+    /// Skip the cost measurement.
+    #[arg(long)]
+    pub no_cost: bool,
+    /// Skip the extremes.
+    #[arg(long)]
+    pub no_extremes: bool,
+    /// How the reference normal is computed.
+    #[arg(long, value_enum, default_value_t = ReferenceArg::Auto)]
+    pub reference: ReferenceArg,
+    /// Also print the error of every estimator at every epsilon.
+    #[arg(long)]
+    pub sweep: bool,
+    /// Seconds each GPU job may take before its worker is killed.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    pub timeout: f64,
+    /// Vulkan adapter (case-insensitive substring of its name; default: prefer lavapipe).
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// The stderr progress bar (hidden when stderr is not a terminal).
+struct Bar(ProgressBar);
+
+impl Progress for Bar {
+    fn stage(&self, name: &str, total: u64) {
+        self.0.set_length(total);
+        self.0.set_position(0);
+        self.0.set_message(name.to_string());
+    }
+
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
+}
+
+fn load(path: &PathBuf) -> Result<SourceFile, String> {
+    if path.as_os_str() == "-" {
+        let mut bytes = Vec::new();
+        std::io::stdin()
+            .read_to_end(&mut bytes)
+            .map_err(|e| format!("<stdin>: {e}"))?;
+        return SourceFile::from_bytes("<stdin>".into(), bytes, std::path::Path::new("<stdin>"))
+            .map_err(|e| e.to_string());
+    }
+    SourceFile::load(path).map_err(|e| e.to_string())
+}
+
+pub fn run(args: MeasureArgs) -> i32 {
+    if !(args.timeout.is_finite() && args.timeout > 0.0) {
+        eprintln!("error: --timeout must be a positive number of seconds");
+        return EXIT_ERROR;
+    }
+    let file = match load(&args.path) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
+    let common = match &args.common {
+        Some(p) => match SourceFile::load(p) {
+            Ok(f) => Some(f),
+            Err(e) => {
+                eprintln!("error: --common {e}");
+                return EXIT_ERROR;
+            }
+        },
+        None => None,
+    };
+    let choice = SdfChoice {
+        normal_function: args.function.clone(),
+        sdf: args.sdf.clone(),
+    };
+    let scene = match measure::load_scene(&file, common.as_ref(), &choice) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
+    let worker = match Worker::current_exe() {
+        Ok(w) => w.with_timeout(Duration::from_secs_f64(args.timeout)),
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
+    let eval = worker.clone().with_options(GpuOptions {
+        adapter: args.adapter.clone(),
+        shader_cache: ShaderCache::Default,
+    });
+    let cold = worker.with_options(GpuOptions {
+        adapter: args.adapter.clone(),
+        shader_cache: ShaderCache::Fresh,
+    });
+    let defaults = MeasureOptions::default();
+    let opts = MeasureOptions {
+        points: args.points,
+        epsilons: if args.epsilons.is_empty() {
+            defaults.epsilons.clone()
+        } else {
+            args.epsilons.clone()
+        },
+        adaptive_k: if args.adaptive_k.is_empty() {
+            defaults.adaptive_k.clone()
+        } else {
+            args.adaptive_k.clone()
+        },
+        max_error_deg: args.max_error,
+        time: args.time,
+        view_distance: args.view_distance,
+        extremes: !args.no_extremes,
+        cost: !args.no_cost,
+        cost_rounds: args.cost_rounds.max(1),
+        reference: match args.reference {
+            ReferenceArg::Auto => ReferenceChoice::Auto,
+            ReferenceArg::Cpu => ReferenceChoice::Cpu,
+            ReferenceArg::Gpu => ReferenceChoice::Gpu,
+        },
+        ..defaults
+    };
+    let bar = ProgressBar::new(1);
+    if args.quiet || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    } else if let Ok(style) =
+        ProgressStyle::with_template("{spinner} {msg:<28} [{bar:30}] {pos}/{len} {elapsed}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+        bar.enable_steady_tick(Duration::from_millis(120));
+    }
+    let progress = Bar(bar);
+    let result = measure::measure(
+        &scene,
+        &opts,
+        Runners {
+            eval: &eval,
+            cold: &cold,
+        },
+        &progress,
+    );
+    progress.0.finish_and_clear();
+    let report = match result {
+        Ok(r) => r,
+        Err(MeasureError::Gpu(GpuError::NoDevice)) => {
+            eprintln!("error: {}", GpuError::NoDevice);
+            return EXIT_ERROR;
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
+    if let Some(dir) = &args.plot {
+        if let Err(e) = plot::write_plots(&report, dir) {
+            eprintln!("error: --plot: {e}");
+            return EXIT_ERROR;
+        }
+    }
+    let text = match args.format {
+        Format::Json => report.to_json(),
+        Format::Human => table::render(&report, args.sweep),
+    };
+    if let Err(e) = std::io::stdout().lock().write_all(text.as_bytes()) {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("error: writing output: {e}");
+        }
+        return EXIT_ERROR;
+    }
+    if report.recommendation.meets_bound {
+        EXIT_OK
+    } else {
+        EXIT_FINDINGS
+    }
+}

@@ -1,0 +1,317 @@
+//! The terminal report.
+
+use std::fmt::Write;
+
+use super::estimators::{EpsilonChoice, FORMS};
+use super::report::{short, EstimatorRow, ExtremeRow, Report};
+use crate::analysis::Estimator;
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or("-".to_string(), short)
+}
+
+fn ratio(x: Option<f64>) -> String {
+    x.map_or("-".to_string(), |r| format!("{r:.2}x"))
+}
+
+/// The row of a form with the lowest p99 among fixed and adaptive epsilons without NaN.
+pub fn best_of(rows: &[EstimatorRow], form: Estimator) -> Option<&EstimatorRow> {
+    rows.iter()
+        .filter(|r| r.estimator == form && r.nan == 0 && r.error_deg.p99.is_some())
+        .min_by(|a, b| {
+            a.error_deg
+                .p99
+                .unwrap_or(f64::INFINITY)
+                .total_cmp(&b.error_deg.p99.unwrap_or(f64::INFINITY))
+        })
+}
+
+/// Renders the report; `sweep` adds the full error-by-epsilon matrix.
+pub fn render(r: &Report, sweep: bool) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "measure {}", r.scene);
+    let _ = writeln!(
+        o,
+        "  SDF {} at {} surface points ({} left out: no reliable reference; {} near sharp features)",
+        r.sdf, r.points, r.excluded_points, r.sharp_points
+    );
+    let _ = writeln!(o, "  device: {}", r.adapter);
+    let _ = writeln!(o, "  reference: {}", r.reference);
+    let _ = writeln!(
+        o,
+        "  reference error bound (2nd vs 4th order): mean {} deg, max {} deg",
+        opt(r.reference_error_deg.mean),
+        opt(r.reference_error_deg.max)
+    );
+    if let Some(c) = &r.current {
+        let measured = match (&c.error_deg, c.nan) {
+            (Some(e), Some(n)) => format!(
+                "mean {} deg, p99 {} deg, max {} deg, {n} NaN",
+                opt(e.mean),
+                opt(e.p99),
+                opt(e.max)
+            ),
+            _ => "not measurable as written".to_string(),
+        };
+        let _ = writeln!(
+            o,
+            "  current: {} (line {}), {}, epsilon {}, {} calls: {}",
+            c.function,
+            c.line,
+            c.estimator.as_str(),
+            c.epsilon,
+            c.samples,
+            measured
+        );
+    }
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "Best epsilon per estimator (angular error in degrees; cost: one compute dispatch of the \
+         normal alone over 512x512 points, cold compile, ratio to the lowest)"
+    );
+    let _ = writeln!(
+        o,
+        "{:<17} {:>5} {:>9} {:>9} {:>9} {:>9} {:>4} {:>7} {:>8} {:>8} {:>8}",
+        "estimator",
+        "calls",
+        "epsilon",
+        "mean",
+        "p99",
+        "max",
+        "NaN",
+        "SPIR-V",
+        "pipeline",
+        "compile",
+        "frame"
+    );
+    let mut lines: Vec<&EstimatorRow> = FORMS
+        .iter()
+        .filter_map(|&f| best_of(&r.estimators, f))
+        .collect();
+    if let Some(cur) = r.estimators.iter().find(|e| e.current) {
+        if !lines.iter().any(|l| std::ptr::eq(*l, cur)) {
+            lines.push(cur);
+        }
+    }
+    for e in lines {
+        let _ = writeln!(
+            o,
+            "{:<17} {:>5} {:>9} {:>9} {:>9} {:>9} {:>4} {:>7} {:>8} {:>8} {:>8}{}",
+            e.estimator.as_str(),
+            e.samples,
+            e.epsilon.label(),
+            opt(e.error_deg.mean),
+            opt(e.error_deg.p99),
+            opt(e.error_deg.max),
+            e.nan,
+            e.spirv_words.map_or("-".into(), |w| w.to_string()),
+            ratio(e.pipeline_ratio),
+            ratio(e.compile_ratio),
+            ratio(e.frame_ratio),
+            if e.current { "  <- current" } else { "" }
+        );
+    }
+    if !r.costs.is_empty() {
+        let _ = writeln!(
+            o,
+            "  absolute (median of {} cold runs): {}",
+            r.costs[0].rounds,
+            r.costs
+                .iter()
+                .map(|c| format!(
+                    "{} pipeline {} ms, compile {} ms, frame {} ms",
+                    c.estimator.as_str(),
+                    short(c.pipeline_ms),
+                    short(c.compile_ms),
+                    short(c.frame_ms)
+                ))
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+    }
+    if sweep {
+        let _ = writeln!(o);
+        render_sweep(&mut o, r);
+    }
+    if !r.extremes.is_empty() {
+        let _ = writeln!(o);
+        render_extremes(&mut o, r);
+    }
+    let _ = writeln!(o);
+    let rec = &r.recommendation;
+    let _ = writeln!(
+        o,
+        "Recommendation (p99 <= {} deg): {} with epsilon {}{}",
+        short(r.max_error_deg),
+        rec.estimator.as_str(),
+        rec.epsilon.label(),
+        if rec.meets_bound {
+            ""
+        } else {
+            " (does not meet the bound)"
+        }
+    );
+    let _ = writeln!(o, "  {}", rec.reason);
+    if let (Some(p), Some(c), Some(f)) = (rec.pipeline_ms, rec.compile_ms, rec.frame_ms) {
+        let _ = writeln!(
+            o,
+            "  cost: {} SPIR-V words, pipeline {} ms, compile {} ms, frame {} ms",
+            rec.spirv_words.unwrap_or(0),
+            short(p),
+            short(c),
+            short(f)
+        );
+    }
+    for line in rec.code.lines() {
+        let _ = writeln!(o, "    {line}");
+    }
+    for w in &r.warnings {
+        let _ = writeln!(o, "warning: {w}");
+    }
+    o
+}
+
+fn render_sweep(o: &mut String, r: &Report) {
+    let mut cols: Vec<EpsilonChoice> = Vec::new();
+    for e in &r.estimators {
+        if !e.current && !cols.contains(&e.epsilon.0) {
+            cols.push(e.epsilon.0);
+        }
+    }
+    let _ = writeln!(
+        o,
+        "p99 error (degrees) by epsilon; NaN: some estimates were not finite"
+    );
+    let _ = write!(o, "{:<17}", "estimator");
+    for c in &cols {
+        let _ = write!(o, " {:>8}", super::report::EpsilonField(*c).label());
+    }
+    let _ = writeln!(o);
+    for f in FORMS {
+        let _ = write!(o, "{:<17}", f.as_str());
+        for c in &cols {
+            let cell = r
+                .estimators
+                .iter()
+                .find(|e| e.estimator == f && e.epsilon.0 == *c)
+                .map_or("".to_string(), |e| {
+                    if e.nan > 0 {
+                        "NaN".to_string()
+                    } else {
+                        opt(e.error_deg.p99)
+                    }
+                });
+            let _ = write!(o, " {cell:>8}");
+        }
+        let _ = writeln!(o);
+    }
+}
+
+/// A summary of one extremes case for one estimator.
+fn cell(rows: &[&ExtremeRow], bound: f64) -> String {
+    let case = rows.first().map_or("", |r| r.case.as_str());
+    let usable: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.nan == 0 && r.error_deg.p99.is_some_and(|p| p <= bound))
+        .map(|r| r.epsilon)
+        .collect();
+    let nan_rows = rows.iter().filter(|r| r.nan > 0).count();
+    match case {
+        "flat" => {
+            if nan_rows == rows.len() {
+                "NaN always".into()
+            } else {
+                format!("NaN {nan_rows}/{}", rows.len())
+            }
+        }
+        "union_inside" => {
+            let best = rows
+                .iter()
+                .filter_map(|r| r.error_deg.p99)
+                .fold(f64::INFINITY, f64::min);
+            let nan = rows.iter().map(|r| r.nan).max().unwrap_or(0);
+            format!(
+                "{}deg {nan}NaN",
+                if best.is_finite() {
+                    short(best)
+                } else {
+                    "-".into()
+                }
+            )
+        }
+        "sharp_edges" => usable
+            .iter()
+            .cloned()
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+            .map_or("none".into(), |hi| format!("<= {}", short(hi))),
+        _ => usable
+            .iter()
+            .cloned()
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.min(x))))
+            .map_or("none".into(), |lo| format!(">= {}", short(lo))),
+    }
+}
+
+fn render_extremes(o: &mut String, r: &Report) {
+    let _ = writeln!(
+        o,
+        "Extremes: epsilons that still meet p99 <= {} deg without NaN (distance: the smallest; sharp edges: the largest)",
+        short(r.max_error_deg)
+    );
+    let _ = write!(o, "{:<26}", "case");
+    for f in FORMS {
+        let _ = write!(o, " {:>16}", f.as_str());
+    }
+    let _ = writeln!(o);
+    let mut keys: Vec<(String, f64)> = Vec::new();
+    for x in &r.extremes {
+        if !keys.iter().any(|(c, d)| *c == x.case && *d == x.distance) {
+            keys.push((x.case.clone(), x.distance));
+        }
+    }
+    for (case, distance) in keys {
+        let of_case: Vec<&ExtremeRow> = r
+            .extremes
+            .iter()
+            .filter(|x| x.case == case && x.distance == distance)
+            .collect();
+        let first = of_case[0];
+        let label = match case.as_str() {
+            "distance" => format!("distance {}", short(distance)),
+            "sharp_edges" => format!("sharp edges ({} pts)", first.points),
+            "flat" => "flat (zero gradient)".to_string(),
+            "union_inside" => "inside a union (seam)".to_string(),
+            other => other.to_string(),
+        };
+        let _ = write!(o, "{label:<26}");
+        for f in FORMS {
+            let rows: Vec<&ExtremeRow> = of_case
+                .iter()
+                .copied()
+                .filter(|x| x.estimator == f)
+                .collect();
+            let _ = write!(o, " {:>16}", cell(&rows, r.max_error_deg));
+        }
+        let _ = writeln!(o);
+        if case == "distance" {
+            // All samples equal: every estimator gives NaN below this offset.
+            let all_nan: Option<f64> = of_case
+                .iter()
+                .filter(|x| x.nan == x.points)
+                .map(|x| x.epsilon)
+                .fold(None, |m, x| Some(m.map_or(x, |m: f64| m.max(x))));
+            let _ = writeln!(
+                o,
+                "{:<26} |p| ~ {}, f32 spacing {}{}",
+                "",
+                short(first.median_distance),
+                short(first.float_spacing),
+                all_nan.map_or(String::new(), |e| format!(
+                    "; every estimate NaN at epsilon <= {} (the offset rounds away)",
+                    short(e)
+                ))
+            );
+        }
+    }
+}
