@@ -202,8 +202,19 @@ fn error_vs_epsilon<DB: DrawingBackend>(
         .y_label_formatter(&|y| short(*y))
         .draw()
         .map_err(err)?;
-    for form in FORMS {
+    // Variants that compute the same values as a base form (reverse forward, the loop, the
+    // edge form) go first and wider, so the base form's line stays visible on top.
+    let order = [
+        Estimator::ReverseForward,
+        Estimator::TetrahedronLoop,
+        Estimator::CentralEdge,
+        Estimator::Forward,
+        Estimator::Tetrahedron,
+        Estimator::Central,
+    ];
+    for (k, form) in order.into_iter().enumerate() {
         let c = color(form);
+        let width = if k < 3 { 5 } else { 2 };
         let mut p99: Vec<(f64, f64)> = Vec::new();
         let mut mean: Vec<(f64, f64)> = Vec::new();
         for (e, h) in fixed.iter().filter(|(e, _)| e.estimator == form) {
@@ -217,10 +228,12 @@ fn error_vs_epsilon<DB: DrawingBackend>(
         p99.sort_by(|a, b| a.0.total_cmp(&b.0));
         mean.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart
-            .draw_series(LineSeries::new(p99.clone(), c.stroke_width(2)))
+            .draw_series(LineSeries::new(p99.clone(), c.stroke_width(width)))
             .map_err(err)?
             .label(form.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
+            });
         chart
             .draw_series(p99.iter().map(|&pt| Circle::new(pt, 3, c.filled())))
             .map_err(err)?;
@@ -304,18 +317,18 @@ fn error_vs_cost<DB: DrawingBackend>(
         .y_label_formatter(&|y| short(*y))
         .draw()
         .map_err(err)?;
-    for (form, x, y, eps) in pts {
+    for (k, (form, x, y, eps)) in pts.into_iter().enumerate() {
         let c = color(form);
-        chart
-            .draw_series(std::iter::once(Circle::new((x, y), 6, c.filled())))
-            .map_err(err)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
+        // Forms with the same math land on the same spot: stagger their labels.
+        let label_y = -16 + 16 * (k as i32 % 3);
+        let marker = EmptyElement::at((x, y))
+            + Circle::new((0, 0), 6, c.filled())
+            + Text::new(
                 format!("{} ({})", form.as_str(), eps),
-                (x, y),
+                (10, label_y),
                 ("sans-serif", 14).into_font().color(&BLACK),
-            )))
-            .map_err(err)?;
+            );
+        chart.draw_series(std::iter::once(marker)).map_err(err)?;
     }
     root.present().map_err(err)
 }

@@ -1,14 +1,16 @@
 //! The fallback reference, for SDFs the f64 interpreter cannot run (texture reads, derivatives)
 //! or that evaluate differently in f64 (hash noise built on f32 rounding).
 //!
-//! The SDF is sampled in f32 on the GPU at 129 points around each surface point (the centre,
-//! and 32 directions times two radii times both signs), and a full cubic polynomial is fitted
-//! to them by least squares in f64 on the CPU. Two things make this beat the f32 candidates:
-//! the offsets are taken as the f32 sample positions actually are (their difference from the
-//! centre is exact in f64), so position rounding costs nothing; and 129 samples average the
-//! SDF's own rounding noise down about tenfold against a 6-sample stencil. With a step of 0.01
-//! the result is good to ~2e-5 degrees at unit scale, ten times below the best f32 central
-//! difference, but it is still limited by f32: the report says so.
+//! The SDF is sampled in f32 on the GPU at 1025 points around each surface point (the centre,
+//! and 256 directions times two radii times both signs), and a full cubic polynomial is
+//! fitted to them by least squares in f64 on the CPU. Two things make this beat the f32
+//! candidates: the offsets are taken as the f32 sample positions actually are (their
+//! difference from the centre is exact in f64), so position rounding costs nothing; and a
+//! thousand samples average the SDF's own rounding noise down some thirtyfold against a
+//! 6-sample stencil. With a radius of 0.02 the result is good to ~3e-5 degrees at unit scale
+//! (measured on a sphere and a torus), over ten times below the best f32 central difference,
+//! but it is still limited by f32 and blurs features smaller than the radius: the report
+//! says so.
 
 use super::error::MeasureError;
 use super::geometry::{angle_deg, length, normalize, V3};
@@ -20,9 +22,9 @@ use super::target::Scene;
 use crate::gpu::{GpuRunner, StorageBuffer};
 
 /// Fit radius (the outer samples are at twice this), per unit of distance from the origin.
-pub const FIT_STEP: f64 = 0.01;
-const DIRECTIONS: usize = 32;
-/// Samples per point: centre, the fit's pairs, and six for the sharp-feature test.
+pub const FIT_STEP: f64 = 0.02;
+const DIRECTIONS: usize = 256;
+/// Samples per point: the centre, the fit's pairs, and six for the sharp-feature test.
 const PER_POINT: usize = 1 + DIRECTIONS * 4 + 6;
 const TERMS: usize = 20;
 

@@ -152,6 +152,9 @@ pub struct Report {
     /// Per-point error bounds of the reference over the points used.
     pub reference_error_deg: ErrorStats,
     pub adapter: String,
+    /// Median ray distance `t` of the points: what the adaptive epsilons `k*t` scale with
+    /// (the probe rays start on a sphere of radius `--view-distance`).
+    pub ray_distance: f64,
     pub max_error_deg: f64,
     pub current: Option<CurrentReport>,
     pub estimators: Vec<EstimatorRow>,

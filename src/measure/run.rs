@@ -116,11 +116,13 @@ fn check_options(o: &MeasureOptions) -> Result<(), MeasureError> {
 }
 
 /// References for the points: how they were computed, one per point.
-struct References {
-    method: String,
-    refs: Vec<RefNormal>,
-    cpu: bool,
-    warnings: Vec<String>,
+#[derive(Debug, Clone)]
+pub struct References {
+    pub method: String,
+    pub refs: Vec<RefNormal>,
+    /// Computed in f64 on the CPU (else fitted to f32 samples on the GPU).
+    pub cpu: bool,
+    pub warnings: Vec<String>,
 }
 
 fn cpu_references(
@@ -172,7 +174,8 @@ fn cpu_references(
     Ok(Ok(refs))
 }
 
-fn references(
+/// Reference normals at the surface points.
+pub fn references(
     scene: &Scene,
     runner: &dyn GpuRunner,
     hits: &[Hit],
@@ -214,7 +217,7 @@ fn references(
     progress.advance(hits.len() as u64);
     Ok(References {
         method: format!(
-            "least-squares cubic fit to 129 f32 samples per point (GPU), radius {} x max(1, |p|), exact offsets",
+            "least-squares cubic fit to 1025 f32 samples per point (GPU), radius {} x max(1, |p|), exact offsets",
             reference_gpu::FIT_STEP
         ),
         refs,
@@ -292,6 +295,31 @@ fn error_of(est: [f32; 4], r: &RefNormal) -> Option<f64> {
         .then(|| angle_deg(f64s(n), r.n))
 }
 
+/// Up to `opts.points` surface points, the adapter's name and the number of rays traced.
+pub fn surface_points(
+    scene: &Scene,
+    runner: &dyn GpuRunner,
+    opts: &MeasureOptions,
+) -> Result<(Vec<Hit>, String, usize), MeasureError> {
+    check_options(opts)?;
+    let rays = probe_rays(
+        (opts.points * 4).clamp(64, 1 << 18),
+        opts.view_distance,
+        opts.target_radius,
+    );
+    let (traced, adapter) = trace::trace(scene, runner, &rays, opts.time)?;
+    let hits: Vec<Hit> = traced.into_iter().flatten().take(opts.points).collect();
+    if hits.is_empty() {
+        return Err(MeasureError::NoSurface(format!(
+            "{}: none of {} probe rays from distance {} hit the scene (try --view-distance)",
+            scene.file.name(),
+            rays.len(),
+            opts.view_distance
+        )));
+    }
+    Ok((hits, adapter, rays.len()))
+}
+
 /// Runs the whole measurement.
 pub fn measure(
     scene: &Scene,
@@ -303,27 +331,12 @@ pub fn measure(
     let mut warnings = Vec::new();
 
     progress.stage("tracing surface points", 1);
-    let rays = probe_rays(
-        (opts.points * 4).clamp(64, 1 << 18),
-        opts.view_distance,
-        opts.target_radius,
-    );
-    let (traced, adapter) = trace::trace(scene, runners.eval, &rays, opts.time)?;
-    let hits: Vec<Hit> = traced.into_iter().flatten().take(opts.points).collect();
+    let (hits, adapter, rays) = surface_points(scene, runners.eval, opts)?;
     progress.advance(1);
-    if hits.is_empty() {
-        return Err(MeasureError::NoSurface(format!(
-            "{}: none of {} probe rays from distance {} hit the scene (try --view-distance)",
-            scene.file.name(),
-            rays.len(),
-            opts.view_distance
-        )));
-    }
     if hits.len() < opts.points {
         warnings.push(format!(
-            "only {} of {} probe rays hit the scene",
-            hits.len(),
-            rays.len()
+            "only {} of {rays} probe rays hit the scene",
+            hits.len()
         ));
     }
 
@@ -530,6 +543,7 @@ pub fn measure(
         reference: refs.method,
         reference_error_deg: Summary::of(&bounds).error,
         adapter,
+        ray_distance: extremes::median(valid.iter().map(|(h, _)| h.t as f64).collect()),
         max_error_deg: opts.max_error_deg,
         current,
         estimators: rows,

@@ -35,7 +35,12 @@ pub fn render(r: &Report, sweep: bool) -> String {
         "  SDF {} at {} surface points ({} left out: no reliable reference; {} near sharp features)",
         r.sdf, r.points, r.excluded_points, r.sharp_points
     );
-    let _ = writeln!(o, "  device: {}", r.adapter);
+    let _ = writeln!(
+        o,
+        "  device: {}; adaptive epsilons k*t use the probe rays' t (median {})",
+        r.adapter,
+        short(r.ray_distance)
+    );
     let _ = writeln!(o, "  reference: {}", r.reference);
     let _ = writeln!(
         o,

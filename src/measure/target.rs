@@ -70,8 +70,6 @@ pub struct Scene {
     pub uniforms: BTreeSet<Uniform>,
     /// Channels the code names.
     pub channels: Vec<u8>,
-    /// The scene's far distance (`t < 20.0` in its march loop), when it has one.
-    pub far_distance: Option<f64>,
 }
 
 /// Finds the SDF of a pass. Parses on a large-stack thread.
@@ -198,7 +196,6 @@ fn load_on_this_thread(
         current,
         uniforms,
         channels,
-        far_distance: analysis.scene.far_distance,
     })
 }
 
