@@ -1,0 +1,155 @@
+//! `sdf-normals measure` from the command line: the JSON contract, plots, and one-line errors.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+}
+
+fn num(v: &serde_json::Value, what: &str) -> f64 {
+    v.as_f64()
+        .unwrap_or_else(|| panic!("{what} is not a number: {v}"))
+}
+
+fn stats(v: &serde_json::Value, what: &str) {
+    for k in ["mean", "p99", "max"] {
+        let x = &v[k];
+        assert!(x.is_number() || x.is_null(), "{what}.{k}: {x}");
+    }
+}
+
+#[test]
+fn json_has_the_stable_shape_and_plots_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args([
+            "measure",
+            "fixtures/check/forward.glsl",
+            "--format",
+            "json",
+            "--points",
+            "32",
+        ])
+        .args(["--cost-rounds", "1", "--quiet", "--plot"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.code() == Some(0), "{stderr}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["scene"], "fixtures/check/forward.glsl");
+    assert!(j["points"].as_u64().unwrap() > 0);
+    assert!(j["reference"].as_str().unwrap().contains("f64"));
+    let forms = [
+        "forward",
+        "reverse_forward",
+        "central",
+        "tetrahedron",
+        "tetrahedron_loop",
+        "central_edge",
+    ];
+    let est = j["estimators"].as_array().unwrap();
+    for f in forms {
+        assert!(est.iter().any(|e| e["estimator"] == f), "{f} missing");
+    }
+    let mut adaptive = 0;
+    for e in est {
+        assert!(forms.contains(&e["estimator"].as_str().unwrap()));
+        match &e["epsilon"] {
+            serde_json::Value::String(s) => {
+                assert_eq!(s, "adaptive");
+                assert!(num(&e["adaptive_k"], "adaptive_k") > 0.0);
+                adaptive += 1;
+            }
+            v => {
+                assert!(num(v, "epsilon") > 0.0);
+                assert!(e["adaptive_k"].is_null());
+            }
+        }
+        assert!(e["samples"].as_u64().unwrap() >= 4);
+        stats(&e["error_deg"], "error_deg");
+        assert!(e["nan"].is_u64());
+        assert!(e["spirv_words"].as_u64().unwrap() > 100);
+        assert!(num(&e["pipeline_ms"], "pipeline_ms") >= 0.0);
+        assert!(num(&e["frame_ms"], "frame_ms") > 0.0);
+    }
+    assert!(adaptive >= 6 * 4);
+    let ext = j["extremes"].as_array().unwrap();
+    assert!(!ext.is_empty());
+    for x in ext {
+        num(&x["distance"], "distance");
+        assert!(forms.contains(&x["estimator"].as_str().unwrap()));
+        num(&x["epsilon"], "epsilon");
+        stats(&x["error_deg"], "extremes error_deg");
+        assert!(x["nan"].is_u64());
+    }
+    for d in [1.0, 100.0, 1e4] {
+        assert!(ext
+            .iter()
+            .any(|x| x["case"] == "distance" && x["distance"] == d));
+    }
+    let rec = &j["recommendation"];
+    assert!(forms.contains(&rec["estimator"].as_str().unwrap()));
+    assert!(rec["epsilon"].is_number() || rec["epsilon"] == "adaptive");
+    num(&rec["error_deg"], "recommendation.error_deg");
+    assert!(!rec["reason"].as_str().unwrap().is_empty());
+
+    for name in ["error_vs_epsilon", "error_vs_cost"] {
+        let svg = std::fs::read_to_string(dir.path().join(format!("{name}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("forward"),
+            "{name}.svg"
+        );
+        let png = sdf_normals::image::RgbaImage::read_png(&dir.path().join(format!("{name}.png")))
+            .unwrap();
+        assert_eq!((png.width, png.height), (900, 600));
+    }
+}
+
+fn fails_with(args: &[&str], env: &[(&str, &str)], needle: &str) {
+    let out = bin().args(args).envs(env.iter().copied()).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "not one line: {stderr}");
+    assert!(stderr.contains(needle), "{stderr}");
+}
+
+#[test]
+fn errors_are_one_line_with_positions() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let nomap = write(
+        "nomap.glsl",
+        "void mainImage(out vec4 c, in vec2 u) { c = vec4(u.x); }\n",
+    );
+    fails_with(
+        &["measure", &nomap],
+        &[],
+        "no normal function found and no SDF",
+    );
+    let prose = write("prose.glsl", "Dear reader,\nthis is { not GLSL.\n");
+    fails_with(&["measure", &prose], &[], "prose.glsl:2:1: invalid token");
+    let unknown = write(
+        "unknown.glsl",
+        "float map(vec3 p) { return length(p) - r0; }\n",
+    );
+    fails_with(
+        &["measure", &unknown],
+        &[],
+        "unknown.glsl:1:40: naga cannot compile",
+    );
+    fails_with(&["measure", "no/such/file.glsl"], &[], "no/such/file.glsl");
+}
+
+#[test]
+fn no_vulkan_device_exits_2_with_one_line() {
+    fails_with(
+        &["measure", "fixtures/measure/sphere.glsl", "--points", "4"],
+        &[("VK_ICD_FILENAMES", "/nonexistent/icd.json")],
+        "no Vulkan device found",
+    );
+}
