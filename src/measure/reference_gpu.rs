@@ -3,7 +3,9 @@
 //!
 //! The SDF is sampled in f32 on the GPU at 1025 points around each surface point (the centre,
 //! and 256 directions times two radii times both signs), and a full cubic polynomial is
-//! fitted to them by least squares in f64 on the CPU. Two things make this beat the f32
+//! fitted to them by least squares in f64 on the CPU. Where the cubic does not fit (residuals
+//! far above f32 noise: a crease or a texel boundary inside the stencil) the radius shrinks
+//! fourfold, up to three times; the smallest radius is noisier (~1e-3 degrees). Two things make this beat the f32
 //! candidates: the offsets are taken as the f32 sample positions actually are (their
 //! difference from the centre is exact in f64), so position rounding costs nothing; and a
 //! thousand samples average the SDF's own rounding noise down some thirtyfold against a
@@ -21,11 +23,18 @@ use super::reference::{RefNormal, SHARP_DEG, SHARP_STEP};
 use super::target::Scene;
 use crate::gpu::{GpuRunner, StorageBuffer};
 
-/// Fit radius (the outer samples are at twice this), per unit of distance from the origin.
-pub const FIT_STEP: f64 = 0.02;
+/// Fit radii (the outer samples are at twice each), per unit of distance from the origin,
+/// tried largest first: the largest radius is the most accurate where the SDF is smooth, the
+/// smaller ones still fit inside features such as a channel texture's texels.
+pub const FIT_RADII: [f64; 4] = [0.02, 0.005, 0.00125, 0.0003];
+/// The first fit radius (for reports).
+pub const FIT_STEP: f64 = FIT_RADII[0];
 const DIRECTIONS: usize = 256;
-/// Samples per point: the centre, the fit's pairs, and six for the sharp-feature test.
-const PER_POINT: usize = 1 + DIRECTIONS * 4 + 6;
+/// Points whose fit is less certain than this (3 sigma, degrees) are not used.
+pub const MAX_BOUND_DEG: f64 = 0.01;
+const PER_RADIUS: usize = DIRECTIONS * 4;
+/// Samples per point: the centre, six for the sharp-feature test, then each radius's pairs.
+const PER_POINT: usize = 1 + 6 + PER_RADIUS * FIT_RADII.len();
 const TERMS: usize = 20;
 
 fn shader(scene: &Scene) -> String {
@@ -48,21 +57,24 @@ void main() {{
 /// Sample positions around `p`, in f32 as the GPU reads them.
 fn stencil(p: [f32; 3]) -> Vec<[f32; 3]> {
     let pd = p.map(|c| c as f64);
-    let h = FIT_STEP * length(pd).max(1.0);
+    let scale = length(pd).max(1.0);
     let at = |d: V3, r: f64| -> [f32; 3] { [0, 1, 2].map(|i| (pd[i] + d[i] * r) as f32) };
     let mut out = Vec::with_capacity(PER_POINT);
     out.push(p);
-    for k in 0..DIRECTIONS {
-        let d = fibonacci_sphere(k, DIRECTIONS);
-        for r in [h, -h, 2.0 * h, -2.0 * h] {
-            out.push(at(d, r));
-        }
-    }
     for axis in 0..3 {
         let mut e = [0.0; 3];
         e[axis] = 1.0;
         out.push(at(e, SHARP_STEP));
         out.push(at(e, -SHARP_STEP));
+    }
+    for radius in FIT_RADII {
+        let h = radius * scale;
+        for k in 0..DIRECTIONS {
+            let d = fibonacci_sphere(k, DIRECTIONS);
+            for r in [h, -h, 2.0 * h, -2.0 * h] {
+                out.push(at(d, r));
+            }
+        }
     }
     out
 }
@@ -122,18 +134,55 @@ fn solve(mut m: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     Some(x)
 }
 
-/// Fits the cubic to one point's samples.
-fn fit(p: [f32; 3], at: &[[f32; 3]], values: &[f32]) -> RefNormal {
+/// The reference from one point's samples: the fit at the largest radius that describes the
+/// SDF (see [`fit`]).
+fn reference(p: [f32; 3], at: &[[f32; 3]], values: &[f32]) -> RefNormal {
     let pd = p.map(|c| c as f64);
-    let h = FIT_STEP * length(pd).max(1.0);
-    let n_fit = 1 + DIRECTIONS * 4;
+    let scale = length(pd).max(1.0);
+    let mut chosen = None;
+    for (k, radius) in FIT_RADII.iter().enumerate() {
+        let block = 7 + k * PER_RADIUS..7 + (k + 1) * PER_RADIUS;
+        let r = fit(
+            pd,
+            radius * scale,
+            (at[0], values[0]),
+            &at[block.clone()],
+            &values[block],
+        );
+        let done = r.converged;
+        if chosen.is_none() || done {
+            chosen = Some(r);
+        }
+        if done {
+            break;
+        }
+    }
+    let mut r = chosen.unwrap_or(RefNormal {
+        n: [f64::NAN; 3],
+        gradient: 0.0,
+        h: FIT_STEP * scale,
+        error_bound_deg: f64::INFINITY,
+        converged: false,
+        sharp: false,
+    });
+    let coarse: V3 = [0, 1, 2]
+        .map(|a| (values[1 + 2 * a] as f64 - values[2 + 2 * a] as f64) / (2.0 * SHARP_STEP));
+    // NaN (a coarse difference of zero) counts as sharp.
+    r.sharp = angle_deg(coarse, r.n).partial_cmp(&SHARP_DEG) != Some(std::cmp::Ordering::Less);
+    r
+}
+
+/// Fits the cubic at radius `h` to the centre and one radius's samples.
+fn fit(pd: V3, h: f64, centre: ([f32; 3], f32), at: &[[f32; 3]], values: &[f32]) -> RefNormal {
+    let n_fit = 1 + at.len();
     let mut ata = vec![vec![0.0; TERMS]; TERMS];
     let mut atb = vec![0.0; TERMS];
-    let rows: Vec<([f64; TERMS], f64)> = (0..n_fit)
-        .map(|i| {
+    let rows: Vec<([f64; TERMS], f64)> = std::iter::once(centre)
+        .chain(at.iter().copied().zip(values.iter().copied()))
+        .map(|(q, v)| {
             // Exact in f64: both are f32 values.
-            let u = [0, 1, 2].map(|c| (at[i][c] as f64 - pd[c]) / h);
-            (terms(u), values[i] as f64)
+            let u = [0, 1, 2].map(|c| (q[c] as f64 - pd[c]) / h);
+            (terms(u), v as f64)
         })
         .collect();
     for (t, v) in &rows {
@@ -152,7 +201,7 @@ fn fit(p: [f32; 3], at: &[[f32; 3]], values: &[f32]) -> RefNormal {
         converged: false,
         sharp: false,
     };
-    let finite = values[..n_fit].iter().all(|v| v.is_finite());
+    let finite = rows.iter().all(|(_, v)| v.is_finite());
     let Some(c) = finite.then(|| solve(ata.clone(), atb)).flatten() else {
         return failed;
     };
@@ -180,16 +229,14 @@ fn fit(p: [f32; 3], at: &[[f32; 3]], values: &[f32]) -> RefNormal {
     // Residuals far above f32 noise mean the cubic does not describe the SDF here: a crease
     // or a feature smaller than the fit radius is inside it.
     let smooth = sigma <= 1e-5 * length(pd).max(1.0);
-    let coarse: V3 = [0, 1, 2].map(|a| {
-        (values[n_fit + 2 * a] as f64 - values[n_fit + 2 * a + 1] as f64) / (2.0 * SHARP_STEP)
-    });
     RefNormal {
         n,
         gradient,
         h,
         error_bound_deg: (3.0 * std_rad).to_degrees(),
-        converged: smooth && gradient > 1e-6,
-        sharp: angle_deg(coarse, n).partial_cmp(&SHARP_DEG) != Some(std::cmp::Ordering::Less),
+        // A reference noisier than this cannot judge the estimators it is meant to rank.
+        converged: smooth && gradient > 1e-6 && (3.0 * std_rad).to_degrees() <= MAX_BOUND_DEG,
+        sharp: false,
     }
 }
 
@@ -223,7 +270,7 @@ pub fn gpu_references(
         .iter()
         .zip(&stencils)
         .enumerate()
-        .map(|(i, (&p, s))| fit(p, s, &values[i * PER_POINT..(i + 1) * PER_POINT]))
+        .map(|(i, (&p, s))| reference(p, s, &values[i * PER_POINT..(i + 1) * PER_POINT]))
         .collect())
 }
 
@@ -240,7 +287,7 @@ mod tests {
             (0.5 * x - 0.25 * y + z + x * y * z + y * y * y) as f32
         };
         let values: Vec<f32> = at.iter().map(|&q| f(q)).collect();
-        let r = fit(p, &at, &values);
+        let r = reference(p, &at, &values);
         let (x, y, z) = (0.3f32 as f64, -0.2f32 as f64, 0.9f32 as f64);
         let g = [0.5 + y * z, -0.25 + x * z + 3.0 * y * y, 1.0 + x * y];
         // Limited only by the f32 rounding of the values.

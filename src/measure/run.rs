@@ -217,8 +217,10 @@ pub fn references(
     progress.advance(hits.len() as u64);
     Ok(References {
         method: format!(
-            "least-squares cubic fit to 1025 f32 samples per point (GPU), radius {} x max(1, |p|), exact offsets",
-            reference_gpu::FIT_STEP
+            "least-squares cubic fit to 1025 f32 samples per point (GPU), radius {} x max(1, |p|) \
+             (down to {} where the SDF is not smooth), exact offsets; error bound 3 sigma",
+            reference_gpu::FIT_STEP,
+            reference_gpu::FIT_RADII[reference_gpu::FIT_RADII.len() - 1]
         ),
         refs,
         cpu: false,

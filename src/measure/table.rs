@@ -44,7 +44,7 @@ pub fn render(r: &Report, sweep: bool) -> String {
     let _ = writeln!(o, "  reference: {}", r.reference);
     let _ = writeln!(
         o,
-        "  reference error bound (2nd vs 4th order): mean {} deg, max {} deg",
+        "  reference's own error (estimated per point): mean {} deg, max {} deg",
         opt(r.reference_error_deg.mean),
         opt(r.reference_error_deg.max)
     );
