@@ -58,6 +58,8 @@ impl Probe {
 pub fn layout(scene: &Scene) -> InputLayout {
     let mut uniforms: BTreeSet<Uniform> = scene.uniforms.clone();
     uniforms.insert(Uniform::Frame);
+    // The fragment harness flips y with it.
+    uniforms.insert(Uniform::Resolution);
     InputLayout::new(
         &uniforms,
         scene
@@ -73,8 +75,9 @@ pub fn layout(scene: &Scene) -> InputLayout {
 /// so SPIR-V sizes count only the code that runs.
 pub fn build(scene: &Scene, generated: &str, compact: bool) -> Result<Probe, MeasureError> {
     let layout = layout(scene);
-    let text = compose_text(scene, &layout, generated);
-    let mut module = compile(scene, &text)?;
+    let header = format!("#version 450\nlayout(local_size_x = {LOCAL_SIZE}) in;\n");
+    let text = compose_text(scene, &layout, &header, &scene.omit, generated);
+    let mut module = compile(scene, &text, naga::ShaderStage::Compute)?;
     if compact {
         naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
     }
@@ -86,9 +89,43 @@ pub fn build(scene: &Scene, generated: &str, compact: bool) -> Result<Probe, Mea
     })
 }
 
-fn compose_text(scene: &Scene, layout: &InputLayout, generated: &str) -> MappedText {
+/// The whole pass as a fragment shader, `mainImage` included, as Shadertoy runs it (for
+/// timing full renders): `main` calls `mainImage` with Shadertoy's y-up `fragCoord`.
+pub fn build_fragment(scene: &Scene) -> Result<Probe, MeasureError> {
+    let layout = layout(scene);
+    let omit: Vec<_> = version_line_only(scene);
+    let main = "layout(location = 0) out vec4 sn_fragColor;
+void main() {
+    vec4 sn_color = vec4(0.0);
+    mainImage(sn_color, vec2(gl_FragCoord.x, iResolution.y - gl_FragCoord.y));
+    sn_fragColor = sn_color;
+}
+";
+    let text = compose_text(scene, &layout, "#version 450\n", &omit, main);
+    let module = compile(scene, &text, naga::ShaderStage::Fragment)?;
+    let info = validate(scene, &text, &module)?;
+    Ok(Probe {
+        module,
+        info,
+        layout,
+    })
+}
+
+fn version_line_only(scene: &Scene) -> Vec<std::ops::Range<usize>> {
+    crate::source::compose::version_line(scene.composed.text())
+        .into_iter()
+        .collect()
+}
+
+fn compose_text(
+    scene: &Scene,
+    layout: &InputLayout,
+    first: &str,
+    omit: &[std::ops::Range<usize>],
+    generated: &str,
+) -> MappedText {
     let mut b = TextBuilder::new();
-    let mut header = format!("#version 450\nlayout(local_size_x = {LOCAL_SIZE}) in;\n");
+    let mut header = first.to_string();
     if layout.block_size > 0 {
         header.push_str("layout(set = 0, binding = 0, std140) uniform ShadertoyInputs {\n");
         for (u, _) in &layout.uniforms {
@@ -110,7 +147,7 @@ fn compose_text(scene: &Scene, layout: &InputLayout, generated: &str) -> MappedT
     b.push_generated(&header);
     let mut at = 0;
     let total = scene.composed.text().len();
-    for r in &scene.omit {
+    for r in omit {
         if r.start > at {
             b.push_mapped(&scene.composed, at..r.start);
         }
@@ -127,13 +164,14 @@ fn compose_text(scene: &Scene, layout: &InputLayout, generated: &str) -> MappedT
     b.finish()
 }
 
-fn compile(scene: &Scene, text: &MappedText) -> Result<naga::Module, MeasureError> {
+fn compile(
+    scene: &Scene,
+    text: &MappedText,
+    stage: naga::ShaderStage,
+) -> Result<naga::Module, MeasureError> {
     let src = text.text();
     let parsed = catch_unwind(AssertUnwindSafe(|| {
-        naga::front::glsl::Frontend::default().parse(
-            &naga::front::glsl::Options::from(naga::ShaderStage::Compute),
-            src,
-        )
+        naga::front::glsl::Frontend::default().parse(&naga::front::glsl::Options::from(stage), src)
     }))
     .map_err(|_| MeasureError::Internal("naga's GLSL front end panicked on this shader".into()))?;
     parsed.map_err(|e| {
