@@ -64,6 +64,32 @@ fn a_tight_bound_needs_central_differences_and_not_the_edge_form() {
 }
 
 #[test]
+fn a_broken_current_normal_is_measured_as_written() {
+    // A tetrahedron with a vertex missing: `check` flags it; measured, it is tens of degrees off.
+    let scene = scene("fixtures/check/sn001_missing_vertex.glsl");
+    let w = worker();
+    let r = measure(
+        &scene,
+        &quick(32),
+        Runners { eval: &w, cold: &w },
+        &NoProgress,
+    )
+    .unwrap();
+    let c = r.current.as_ref().unwrap();
+    assert_eq!(c.measured, "as_written");
+    assert!(c.error_deg.unwrap().p99.unwrap() > 5.0, "{:?}", c.error_deg);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("not a correct tetrahedron")),
+        "{:?}",
+        r.warnings
+    );
+    assert!(!r.estimators.iter().any(|e| e.current));
+    check_cheapest(&r);
+}
+
+#[test]
 fn an_impossible_bound_is_reported_with_the_most_accurate() {
     let r = run(1e-7);
     assert!(!r.recommendation.meets_bound);

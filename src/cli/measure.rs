@@ -98,8 +98,9 @@ struct Bar(ProgressBar);
 
 impl Progress for Bar {
     fn stage(&self, name: &str, total: u64) {
-        self.0.set_length(total);
+        // Position first: the ticker thread may draw between the calls, and 0 fits any length.
         self.0.set_position(0);
+        self.0.set_length(total);
         self.0.set_message(name.to_string());
     }
 

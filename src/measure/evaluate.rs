@@ -4,7 +4,7 @@ use super::error::MeasureError;
 use super::estimators;
 use super::jobs::{self, read_vec4s, vec4_bytes, FIRST_BINDING};
 use super::probe_shader::{self, index_prelude};
-use super::target::{Scene, SdfCall};
+use super::target::{ProbeCall, Scene, SdfCall};
 
 use crate::analysis::Estimator;
 use crate::gpu::{GpuRunner, StorageBuffer};
@@ -32,9 +32,9 @@ pub fn scene_map(call: &SdfCall) -> String {
 
 /// `map` is the body of `float sn_map(vec3 sn_q)`: an expression that may read the task's
 /// `sn_offset` and `sn_case` (the w of its second vector, for probes with several SDFs).
-fn shader(map: &str, form: Estimator) -> String {
+/// `est` defines `vec4 sn_est(vec3 p, float h)`.
+fn shader(map: &str, est: &str) -> String {
     let b = FIRST_BINDING;
-    let est = estimators::probe_function(form, "sn_est", &|q| format!("sn_map({q})"), PROBE_ZERO);
     format!(
         "#define {PROBE_ZERO} (min(iFrame, 0))
 layout(std430, set = 0, binding = {b}) buffer SnTasks {{ vec4 sn_tasks[]; }};
@@ -77,7 +77,40 @@ pub fn evaluate_map(
     tasks: &[Task],
     time: f32,
 ) -> Result<Vec<[f32; 4]>, MeasureError> {
-    let probe = probe_shader::build(scene, &shader(map, form), true)?;
+    let est = estimators::probe_function(form, "sn_est", &|q| format!("sn_map({q})"), PROBE_ZERO);
+    run(scene, runner, &shader(map, &est), tasks, time)
+}
+
+/// The user's own normal function, called as `call` says, at every task (`h` carries the ray
+/// distance). It reads the SDF itself, so task offsets do not apply.
+pub fn evaluate_function(
+    scene: &Scene,
+    runner: &dyn GpuRunner,
+    call: &ProbeCall,
+    tasks: &[Task],
+    time: f32,
+) -> Result<Vec<[f32; 4]>, MeasureError> {
+    let est = format!(
+        "vec4 sn_est(vec3 p, float h) {{ return vec4({}, 0.0); }}\n",
+        call.render("p", "h")
+    );
+    run(
+        scene,
+        runner,
+        &shader(&scene_map(&scene.sdf), &est),
+        tasks,
+        time,
+    )
+}
+
+fn run(
+    scene: &Scene,
+    runner: &dyn GpuRunner,
+    code: &str,
+    tasks: &[Task],
+    time: f32,
+) -> Result<Vec<[f32; 4]>, MeasureError> {
+    let probe = probe_shader::build(scene, code, true)?;
     let mut packed = Vec::with_capacity(tasks.len() * 2);
     for t in tasks {
         packed.push([t.p[0], t.p[1], t.p[2], t.h]);

@@ -113,29 +113,28 @@ pub fn recommend(
         }
     }
     if let Some(c) = current {
-        let cur = rows.iter().find(|o| o.current);
-        match cur {
-            Some(cur) => {
+        match (&c.error_deg, c.measured.as_str()) {
+            (Some(e), m) if m != "no" => {
                 reason.push_str(&format!(
                     "; your {} ({}, epsilon {}) has p99 {} deg with {} calls",
                     c.function,
                     c.estimator.as_str(),
                     c.epsilon,
-                    cur.error_deg.p99.map_or("n/a".into(), short),
-                    cur.samples
+                    e.p99.map_or("n/a (all NaN)".into(), short),
+                    c.samples
                 ));
-                if let (Some(a), Some(b)) = (cur.frame_ms, r.frame_ms) {
+                if let (Some(a), Some(b)) = (c.frame_ms, r.frame_ms) {
                     reason.push_str(&format!(", frame time {:.2}x", a / b));
                 }
-                if let (Some(a), Some(b)) = (cur.compile_ms, r.compile_ms) {
+                if let (Some(a), Some(b)) = (c.compile_ms, r.compile_ms) {
                     reason.push_str(&format!(
                         " and compile time {:.2}x the recommendation's",
                         a / b
                     ));
                 }
             }
-            None => reason.push_str(&format!(
-                "; your {} ({}) could not be measured as written",
+            _ => reason.push_str(&format!(
+                "; your {} ({}) could not be measured",
                 c.function,
                 c.estimator.as_str()
             )),

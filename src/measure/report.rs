@@ -112,9 +112,18 @@ pub struct CurrentReport {
     /// Its epsilon as written (`0.0005`, `0.001*t`).
     pub epsilon: String,
     pub samples: usize,
-    /// Its measured p99 error, when its form and epsilon could be run.
+    /// Its measured error: the function itself, as written, when a probe can call it (see
+    /// `measured`).
     pub error_deg: Option<ErrorStats>,
     pub nan: Option<usize>,
+    /// `as_written` (its own code ran), `as_form` (its form at its epsilon ran: it takes
+    /// arguments the probe cannot supply) or `no`.
+    pub measured: String,
+    /// Its form's costs (as in `estimators`), when measured.
+    pub spirv_words: Option<usize>,
+    pub pipeline_ms: Option<f64>,
+    pub compile_ms: Option<f64>,
+    pub frame_ms: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

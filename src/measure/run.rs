@@ -5,7 +5,7 @@ use super::candidates::{self, Candidate};
 use super::cost::{self, FormCost};
 use super::error::MeasureError;
 use super::estimators::{self, EpsilonChoice, FORMS};
-use super::evaluate::{evaluate, evaluate_map, Task};
+use super::evaluate::{evaluate, evaluate_function, evaluate_map, Task};
 use super::extremes::{self, DISTANCES};
 use super::geometry::{angle_deg, f64s, sub, V3};
 use super::interp::{InterpError, InterpErrorKind};
@@ -125,10 +125,14 @@ pub struct References {
     pub warnings: Vec<String>,
 }
 
+/// Seconds of CPU reference computation accepted before falling back to the GPU fit.
+const CPU_BUDGET_S: f64 = 180.0;
+
 fn cpu_references(
     scene: &Scene,
     hits: &[Hit],
     frame: &FrameInputs,
+    insist: bool,
     progress: &dyn Progress,
 ) -> Result<Result<Vec<RefNormal>, String>, MeasureError> {
     let probe = reference::cpu_module(scene)?;
@@ -140,6 +144,7 @@ fn cpu_references(
     // rounding (hashes of sin(x) * 43758.5) evaluates to something else in f64.
     let mut mismatched = 0;
     let checked = hits.len().min(64);
+    let started = std::time::Instant::now();
     for h in &hits[..checked] {
         let p = f64s(h.p);
         match sdf.eval(p) {
@@ -156,6 +161,17 @@ fn cpu_references(
         return Ok(Err(format!(
             "the SDF evaluates differently in f64 at {mismatched} of {checked} points (code \
              that depends on f32 rounding, such as a sin-based hash)"
+        )));
+    }
+    // Each reference takes 18 evaluations (more where the step shrinks), the extremes add
+    // some: past a few minutes the interpreter is the wrong tool for this SDF.
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    let per_eval = started.elapsed().as_secs_f64() / checked.max(1) as f64;
+    let estimate = per_eval * 18.0 * hits.len() as f64 / threads;
+    if estimate > CPU_BUDGET_S && !insist {
+        return Ok(Err(format!(
+            "the f64 interpreter would need about {estimate:.0} s for this SDF (--reference cpu \
+             insists)"
         )));
     }
     let points: Vec<V3> = hits.iter().map(|h| f64s(h.p)).collect();
@@ -190,7 +206,8 @@ pub fn references(
     );
     let mut warnings = Vec::new();
     if opts.reference != ReferenceChoice::Gpu {
-        match cpu_references(scene, hits, &frame, progress)? {
+        let insist = opts.reference == ReferenceChoice::Cpu;
+        match cpu_references(scene, hits, &frame, insist, progress)? {
             Ok(refs) => {
                 return Ok(References {
                     method: format!(
@@ -359,9 +376,15 @@ pub fn measure(
         )));
     }
 
+    // The user's form at their epsilon joins the sweep when it is a correct instance of the
+    // form (a broken one, say a missing tetrahedron vertex, is measured as written below).
     let current_choice = scene.current.as_ref().and_then(|c| {
         candidates::current_epsilon(&c.epsilon, None)
-            .filter(|_| FORMS.contains(&c.estimator))
+            .filter(|_| {
+                FORMS.contains(&c.estimator)
+                    && c.consistent
+                    && c.samples == estimators::samples(c.estimator)
+            })
             .map(|e| (c.estimator, e))
     });
 
@@ -505,31 +528,77 @@ pub fn measure(
     };
     attach_costs(&mut rows, &costs);
 
+    let as_written = match scene.current.as_ref().and_then(|c| c.call.as_ref()) {
+        Some(call) => {
+            let tasks: Vec<Task> = valid
+                .iter()
+                .map(|(h, _)| Task {
+                    p: h.p,
+                    h: h.t,
+                    offset: [0.0; 3],
+                    case: 0.0,
+                })
+                .collect();
+            match evaluate_function(scene, runners.eval, call, &tasks, opts.time) {
+                Ok(out) => {
+                    let errors: Vec<Option<f64>> = out
+                        .iter()
+                        .zip(&valid)
+                        .map(|(e, (_, r))| error_of(*e, r))
+                        .collect();
+                    Some(Summary::of(&errors))
+                }
+                Err(e) => {
+                    warnings.push(format!(
+                        "the current normal could not be run as written: {e}"
+                    ));
+                    None
+                }
+            }
+        }
+        None => None,
+    };
     let current = scene.current.as_ref().map(|c| {
-        let measured = rows.iter().find(|r| r.current);
+        let row = rows.iter().find(|r| r.current);
+        let cost = costs.iter().find(|k| k.estimator == c.estimator);
+        let (error_deg, nan, measured) = match (&as_written, row) {
+            (Some(s), _) => (Some(s.error), Some(s.non_finite), "as_written"),
+            (None, Some(r)) => (Some(r.error_deg), Some(r.nan), "as_form"),
+            (None, None) => (None, None, "no"),
+        };
         CurrentReport {
+            measured: measured.to_string(),
+            spirv_words: cost.map(|k| k.spirv_words),
+            pipeline_ms: cost.map(|k| k.pipeline_ms),
+            compile_ms: cost.map(|k| k.compile_ms),
+            frame_ms: cost.map(|k| k.frame_ms),
             function: c.function.clone(),
             line: c.line,
             estimator: c.estimator,
             epsilon: c.epsilon.expr.clone(),
             samples: c.samples,
-            error_deg: measured.map(|r| r.error_deg),
-            nan: measured.map(|r| r.nan),
+            error_deg,
+            nan,
         }
     });
     if let Some(c) = &scene.current {
-        if current_choice.is_none() {
+        if !c.consistent || !FORMS.contains(&c.estimator) {
             warnings.push(format!(
-                "the current normal `{}` ({}, epsilon `{}`) could not be run as measured: \
-                 {}",
+                "the current normal `{}` is not a correct {} estimator (see `sdf-normals \
+                 check`); {}",
                 c.function,
                 c.estimator.as_str(),
-                c.epsilon.expr,
-                if FORMS.contains(&c.estimator) {
-                    "its epsilon is not a constant or k*t"
+                if as_written.is_some() {
+                    "it was measured as written"
                 } else {
-                    "its form is not one of the six"
+                    "it could not be measured"
                 }
+            ));
+        } else if as_written.is_none() && current_choice.is_none() {
+            warnings.push(format!(
+                "the current normal `{}` could not be measured: it takes arguments a probe \
+                 cannot supply and its epsilon `{}` is not a constant or k*t",
+                c.function, c.epsilon.expr
             ));
         }
     }

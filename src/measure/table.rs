@@ -58,9 +58,14 @@ pub fn render(r: &Report, sweep: bool) -> String {
             ),
             _ => "not measurable as written".to_string(),
         };
+        let how = match c.measured.as_str() {
+            "as_written" => " (its own code)",
+            "as_form" => " (its form at its epsilon)",
+            _ => "",
+        };
         let _ = writeln!(
             o,
-            "  current: {} (line {}), {}, epsilon {}, {} calls: {}",
+            "  current: {} (line {}), {}, epsilon {}, {} calls{how}: {}",
             c.function,
             c.line,
             c.estimator.as_str(),

@@ -43,6 +43,37 @@ pub struct CurrentNormal {
     pub estimator: Estimator,
     pub samples: usize,
     pub epsilon: Epsilon,
+    /// Its samples make a consistent gradient estimate of its form (`check` finds no error).
+    pub consistent: bool,
+    /// How a probe calls it; `None` when it takes arguments a probe cannot supply.
+    pub call: Option<ProbeCall>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum ProbeArg {
+    Point,
+    RayDistance,
+}
+
+/// A call of the user's normal function from a probe.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct ProbeCall {
+    pub function: String,
+    pub args: Vec<ProbeArg>,
+}
+
+impl ProbeCall {
+    pub fn render(&self, point: &str, ray_distance: &str) -> String {
+        let args: Vec<&str> = self
+            .args
+            .iter()
+            .map(|a| match a {
+                ProbeArg::Point => point,
+                ProbeArg::RayDistance => ray_distance,
+            })
+            .collect();
+        format!("{}({})", self.function, args.join(", "))
+    }
 }
 
 /// What to measure when the file has several candidates.
@@ -136,6 +167,8 @@ fn load_on_this_thread(
         estimator: n.estimator,
         samples: n.samples,
         epsilon: n.epsilon.clone(),
+        consistent: n.geometry.is_consistent(),
+        call: probe_call(prog, n),
     });
 
     let single_vec3 = |name: &str| {
@@ -196,6 +229,37 @@ fn load_on_this_thread(
         current,
         uniforms,
         channels,
+    })
+}
+
+/// The point for the position parameter, the ray distance for a float one (what a second
+/// float parameter of a normal function is, in practice).
+fn probe_call(prog: &analysis::Program<'_>, n: &analysis::NormalFunction) -> Option<ProbeCall> {
+    use analysis::value::{Scalar, Ty};
+    let f = prog
+        .functions
+        .iter()
+        .find(|f| f.name == n.name && f.def.is_some())?;
+    let args: Option<Vec<ProbeArg>> = f
+        .params
+        .iter()
+        .map(|p| {
+            if p.name == n.position_param && p.ty.is_vec3() {
+                Some(ProbeArg::Point)
+            } else if p.ty == Ty::Scalar(Scalar::Float)
+                && p.mode == analysis::program::ParamMode::In
+            {
+                Some(ProbeArg::RayDistance)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let args = args?;
+    let floats = args.iter().filter(|a| **a == ProbeArg::RayDistance).count();
+    (floats <= 1 && f.ret.is_vec3()).then(|| ProbeCall {
+        function: n.name.clone(),
+        args,
     })
 }
 

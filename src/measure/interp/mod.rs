@@ -1,10 +1,10 @@
 //! A tree-walking interpreter for naga IR that computes in f64.
 //!
 //! Why: the reference normal must be more accurate than every f32 candidate, and at f32 a
-//! finite difference is limited by the rounding noise of the SDF itself (a 4th-order central
-//! difference bottoms out around 1e-4 degrees at unit scale, barely below an f32 central
-//! difference's best). Running the scene's own `map()` in f64 (with its f32 constants) removes
-//! that floor: the same difference is then good to about 1e-9 degrees. naga has already
+//! finite difference is limited by the rounding noise of the SDF itself (~1e-7 at unit scale:
+//! over a 4th-order difference's best step of ~0.04 that is ~1e-4 degrees, barely below an f32
+//! central difference's best of ~3e-4). Running the scene's own `map()` in f64 (with its f32
+//! constants) removes that floor: the same difference is then good to ~1e-10 degrees. naga has already
 //! resolved every overload, conversion and swizzle, so interpreting its IR is far simpler
 //! and more faithful than interpreting GLSL.
 //!
