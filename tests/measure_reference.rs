@@ -7,7 +7,8 @@ use measure_support::*;
 use sdf_normals::measure::estimators::FORMS;
 use sdf_normals::measure::evaluate::{evaluate, Task};
 use sdf_normals::measure::geometry::{angle_deg, f64s, V3};
-use sdf_normals::measure::run::{references, surface_points};
+use sdf_normals::measure::run::surface_points;
+use sdf_normals::measure::select_reference::references;
 use sdf_normals::measure::{candidates, NoProgress, ReferenceChoice};
 
 struct Check {

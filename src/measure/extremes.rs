@@ -2,8 +2,7 @@
 //! and an offset below half of it rounds away), large offsets at sharp edges, and two SDFs
 //! whose gradient degenerates: a clamped distance (zero gradient) and the seam inside a union.
 
-use super::geometry::{angle_deg, f64s, length, normalize, sub, V3};
-use super::rays::fibonacci_sphere;
+use super::geometry::{f64s, length, normalize, V3};
 use super::report::ExtremeRow;
 use super::stats::Summary;
 use crate::analysis::Estimator;
@@ -38,42 +37,6 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     }
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
-}
-
-/// The probe SDF of the degenerate cases: `sn_case` 0 is a sphere's distance clamped to 4 (as
-/// `min(d, far)` clamps: constant, zero gradient, beyond radius 5), 1 is the union of two unit
-/// spheres whose centres are 1 apart.
-pub const SYNTHETIC_MAP: &str = "(sn_case < 0.5) ? min(length(sn_q) - 1.0, 4.0) \
-    : (min(length(sn_q - vec3(0.5, 0.0, 0.0)), length(sn_q + vec3(0.5, 0.0, 0.0))) - 1.0)";
-
-pub const FLAT_CASE: f32 = 0.0;
-pub const UNION_CASE: f32 = 1.0;
-
-/// Points of the flat case: on a sphere of radius 6, where the clamp holds.
-pub fn flat_points(n: usize) -> Vec<[f32; 3]> {
-    (0..n)
-        .map(|i| fibonacci_sphere(i, n).map(|c| (c * 6.0) as f32))
-        .collect()
-}
-
-/// Points of the union case: the centre of the seam (where the two spheres' gradients are
-/// opposite) and a sunflower disk of radius 0.3 on the seam plane x = 0.
-pub fn union_points(n: usize) -> Vec<[f32; 3]> {
-    (0..n)
-        .map(|i| {
-            let r = 0.3 * (i as f64 / n.max(1) as f64).sqrt();
-            let a = i as f64 * 2.399_963_229_728_653;
-            [0.0, (r * a.cos()) as f32, (r * a.sin()) as f32]
-        })
-        .collect()
-}
-
-/// At the seam the normal is either sphere's; an estimate is judged against the nearer one.
-pub fn union_error(p: [f32; 3], n: V3) -> f64 {
-    let q = f64s(p);
-    let g1 = normalize(sub(q, [0.5, 0.0, 0.0]));
-    let g2 = normalize(sub(q, [-0.5, 0.0, 0.0]));
-    angle_deg(n, g1).min(angle_deg(n, g2))
 }
 
 /// One row from per-point errors (`None`: non-finite estimate).

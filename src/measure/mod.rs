@@ -15,6 +15,8 @@
 
 pub mod candidates;
 pub mod cost;
+pub mod current;
+pub mod degenerate;
 pub mod error;
 pub mod estimators;
 pub mod evaluate;
@@ -32,10 +34,13 @@ pub mod reference;
 pub mod reference_gpu;
 pub mod report;
 pub mod run;
+pub mod select_reference;
 pub mod stats;
+pub mod sweep;
 pub mod table;
 pub mod target;
 pub mod trace;
+pub mod translate;
 
 pub use error::MeasureError;
 pub use progress::{NoProgress, Progress};

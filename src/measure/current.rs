@@ -1,0 +1,117 @@
+//! The user's own normal function beside the candidates: run as written when a probe can call
+//! it (so a broken estimator shows its real error), else as its form at its epsilon.
+
+use super::cost::FormCost;
+use super::estimators::{self, EpsilonChoice, FORMS};
+use super::evaluate::{evaluate_function, Task};
+use super::reference::RefNormal;
+use super::report::{CurrentReport, EstimatorRow};
+use super::run::MeasureOptions;
+use super::stats::Summary;
+use super::sweep::error_of;
+use super::target::Scene;
+use super::trace::Hit;
+use crate::analysis::Estimator;
+use crate::gpu::GpuRunner;
+
+/// The user's form and epsilon, when it is a correct instance of one of the six forms (a
+/// broken one, say with a tetrahedron vertex missing, is only measured as written).
+pub fn as_candidate(scene: &Scene) -> Option<(Estimator, EpsilonChoice)> {
+    let c = scene.current.as_ref()?;
+    super::candidates::current_epsilon(&c.epsilon, None)
+        .filter(|_| {
+            FORMS.contains(&c.estimator)
+                && c.consistent
+                && c.samples == estimators::samples(c.estimator)
+        })
+        .map(|e| (c.estimator, e))
+}
+
+/// Measures the current normal and describes it; problems go to `warnings`.
+#[allow(clippy::too_many_arguments)]
+pub fn report(
+    scene: &Scene,
+    runner: &dyn GpuRunner,
+    valid: &[(Hit, RefNormal)],
+    rows: &[EstimatorRow],
+    costs: &[FormCost],
+    opts: &MeasureOptions,
+    warnings: &mut Vec<String>,
+) -> Option<CurrentReport> {
+    let current_choice = as_candidate(scene);
+    let as_written = match scene.current.as_ref().and_then(|c| c.call.as_ref()) {
+        Some(call) => {
+            let tasks: Vec<Task> = valid
+                .iter()
+                .map(|(h, _)| Task {
+                    p: h.p,
+                    h: h.t,
+                    offset: [0.0; 3],
+                    case: 0.0,
+                })
+                .collect();
+            match evaluate_function(scene, runner, call, &tasks, opts.time) {
+                Ok(out) => {
+                    let errors: Vec<Option<f64>> = out
+                        .iter()
+                        .zip(valid)
+                        .map(|(e, (_, r))| error_of(*e, r))
+                        .collect();
+                    Some(Summary::of(&errors))
+                }
+                Err(e) => {
+                    warnings.push(format!(
+                        "the current normal could not be run as written: {e}"
+                    ));
+                    None
+                }
+            }
+        }
+        None => None,
+    };
+    let current = scene.current.as_ref().map(|c| {
+        let row = rows.iter().find(|r| r.current);
+        let cost = costs.iter().find(|k| k.estimator == c.estimator);
+        let (error_deg, nan, measured) = match (&as_written, row) {
+            (Some(s), _) => (Some(s.error), Some(s.non_finite), "as_written"),
+            (None, Some(r)) => (Some(r.error_deg), Some(r.nan), "as_form"),
+            (None, None) => (None, None, "no"),
+        };
+        CurrentReport {
+            measured: measured.to_string(),
+            spirv_words: cost.map(|k| k.spirv_words),
+            pipeline_ms: cost.map(|k| k.pipeline_ms),
+            compile_ms: cost.map(|k| k.compile_ms),
+            frame_ms: cost.map(|k| k.frame_ms),
+            function: c.function.clone(),
+            line: c.line,
+            estimator: c.estimator,
+            epsilon: c.epsilon.expr.clone(),
+            samples: c.samples,
+            error_deg,
+            nan,
+        }
+    });
+    if let Some(c) = &scene.current {
+        if !c.consistent || !FORMS.contains(&c.estimator) {
+            warnings.push(format!(
+                "the current normal `{}` is not a correct {} estimator (see `sdf-normals \
+                 check`); {}",
+                c.function,
+                c.estimator.as_str(),
+                if as_written.is_some() {
+                    "it was measured as written"
+                } else {
+                    "it could not be measured"
+                }
+            ));
+        } else if as_written.is_none() && current_choice.is_none() {
+            warnings.push(format!(
+                "the current normal `{}` could not be measured: it takes arguments a probe \
+                 cannot supply and its epsilon `{}` is not a constant or k*t",
+                c.function, c.epsilon.expr
+            ));
+        }
+    }
+    current
+}
