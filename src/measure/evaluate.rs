@@ -68,7 +68,7 @@ pub fn evaluate(
     evaluate_map(scene, runner, form, &scene_map(&scene.sdf), tasks, time)
 }
 
-/// [`evaluate`] with another SDF expression (see [`shader`]).
+/// [`evaluate`] with another SDF expression, which may read `sn_offset` and `sn_case`.
 pub fn evaluate_map(
     scene: &Scene,
     runner: &dyn GpuRunner,

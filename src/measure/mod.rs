@@ -6,12 +6,15 @@
 //! by side. The extremes test the scene far from the origin, at sharp edges and at degenerate
 //! gradients. The recommendation is the cheapest estimator meeting `--max-error`.
 //!
-//! The pieces, one concept each: [`target`] (which SDF), [`estimators`] (the forms as GLSL),
-//! [`candidates`] (the epsilons), [`probe_shader`] (the compute harness: the one place to
-//! switch to `harness` + `emit`), [`rays`] and [`trace`] (surface points), [`interp`] and
-//! [`reference`] (the f64 reference; [`reference_gpu`] is the f32 fallback), [`evaluate`]
-//! (running estimators), [`stats`], [`cost`], [`extremes`], [`recommend`], [`report`],
-//! [`table`] and [`plot`] (output), [`run`] (the whole measurement).
+//! The pieces, one concept each: [`target`] (which SDF, and the user's normal), [`estimators`]
+//! (the forms as GLSL), [`candidates`] (the epsilons), [`probe_shader`] (the compute and
+//! fragment harness: the one place to switch to `harness` + `emit`), [`rays`] and [`trace`]
+//! (surface points), [`interp`] and [`reference`](mod@reference) (the f64 reference), [`reference_gpu`] (the
+//! f32 fallback), [`select_reference`] (which one), [`evaluate`] and [`jobs`] (running probes),
+//! [`sweep`] (every form at every epsilon), [`current`] (the user's own normal), [`stats`],
+//! [`cost`], [`extremes`], [`translate`] and [`degenerate`] (the stability cases),
+//! [`recommend`], [`report`], [`table`] and [`plot`] with [`pixel_font`] (output), [`run`] (the
+//! whole measurement).
 
 pub mod candidates;
 pub mod cost;

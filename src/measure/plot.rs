@@ -320,7 +320,7 @@ fn error_vs_cost<DB: DrawingBackend>(
     for (k, (form, x, y, eps)) in pts.into_iter().enumerate() {
         let c = color(form);
         // Forms with the same math land on the same spot: stagger their labels.
-        let label_y = -16 + 16 * (k as i32 % 3);
+        let label_y = -36 + 14 * k as i32;
         let marker = EmptyElement::at((x, y))
             + Circle::new((0, 0), 6, c.filled())
             + Text::new(
