@@ -28,7 +28,6 @@ pub fn as_candidate(scene: &Scene) -> Option<(Estimator, EpsilonChoice)> {
 }
 
 /// Measures the current normal and describes it; problems go to `warnings`.
-#[allow(clippy::too_many_arguments)]
 pub fn report(
     scene: &Scene,
     runner: &dyn GpuRunner,

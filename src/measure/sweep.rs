@@ -26,7 +26,6 @@ pub struct Swept {
 
 /// Runs every form. `valid` are the points with a reference, `far` the translated copies of
 /// the first of them, `current` the user's form and epsilon when it joins the sweep.
-#[allow(clippy::too_many_arguments)]
 pub fn sweep(
     scene: &Scene,
     runner: &dyn GpuRunner,
