@@ -12,6 +12,7 @@ pub mod fix;
 pub mod gpu;
 pub mod harness;
 pub mod image;
+pub mod measure;
 pub mod parse;
 pub mod printer;
 pub mod rules;

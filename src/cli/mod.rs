@@ -6,6 +6,7 @@ mod emit;
 mod explain;
 mod fix;
 mod gpu_worker;
+mod measure;
 mod output;
 mod paths;
 mod verify;
@@ -44,6 +45,8 @@ enum Command {
     Explain(explain::ExplainArgs),
     /// List the rules.
     Rules(explain::RulesArgs),
+    /// Measure every estimator's accuracy and cost on the scene and recommend the cheapest.
+    Measure(measure::MeasureArgs),
 }
 
 /// When to colour terminal output.
@@ -92,5 +95,6 @@ pub fn main() -> i32 {
         Command::Verify(args) => verify::run(args),
         Command::Explain(args) => explain::run_explain(args),
         Command::Rules(args) => explain::run_rules(args),
+        Command::Measure(args) => measure::run(args),
     }
 }

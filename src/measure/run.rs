@@ -1,0 +1,312 @@
+//! The measurement, end to end: trace surface points, compute reference normals, run every
+//! estimator at every epsilon on the device, measure costs, test the extremes, recommend.
+
+use super::candidates;
+use super::cost::{self, FormCost};
+use super::current;
+use super::degenerate;
+use super::error::MeasureError;
+use super::estimators::{EpsilonChoice, FORMS};
+use super::extremes;
+use super::progress::Progress;
+use super::rays::probe_rays;
+use super::recommend;
+use super::reference::RefNormal;
+use super::report::{EstimatorRow, Report};
+use super::select_reference;
+pub use super::select_reference::ReferenceChoice;
+use super::stats::Summary;
+use super::sweep;
+use super::target::Scene;
+use super::trace::{self, Hit};
+use super::translate;
+use crate::analysis::Estimator;
+use crate::gpu::GpuRunner;
+
+#[derive(Debug, Clone)]
+pub struct MeasureOptions {
+    /// Surface points to measure at.
+    pub points: usize,
+    /// Fixed epsilons swept.
+    pub epsilons: Vec<f64>,
+    /// Coefficients `k` of the adaptive epsilons `k * t`.
+    pub adaptive_k: Vec<f64>,
+    /// The accuracy the recommendation must meet: p99 angular error, degrees.
+    pub max_error_deg: f64,
+    /// `iTime` of the frame measured.
+    pub time: f32,
+    /// Radius of the sphere of viewpoints the probe rays start from.
+    pub view_distance: f64,
+    /// Radius of the ball at the origin the rays aim into.
+    pub target_radius: f64,
+    pub extremes: bool,
+    /// Points per translated or synthetic extremes case.
+    pub extreme_points: usize,
+    /// Measure compile and run time (cold, one worker per measurement).
+    pub cost: bool,
+    pub cost_rounds: usize,
+    pub reference: ReferenceChoice,
+}
+
+impl Default for MeasureOptions {
+    fn default() -> MeasureOptions {
+        MeasureOptions {
+            points: 512,
+            epsilons: candidates::default_sweep(),
+            adaptive_k: candidates::DEFAULT_ADAPTIVE_K.to_vec(),
+            max_error_deg: 0.5,
+            time: 0.0,
+            view_distance: 6.0,
+            target_radius: 1.5,
+            extremes: true,
+            extreme_points: 64,
+            cost: true,
+            cost_rounds: 3,
+            reference: ReferenceChoice::Auto,
+        }
+    }
+}
+
+/// Where GPU work runs: `eval` for the accuracy probes, `cold` for cost measurements (a fresh
+/// shader cache per job, e.g. a [`Worker`](crate::gpu::Worker) with `ShaderCache::Fresh`).
+#[derive(Clone, Copy)]
+pub struct Runners<'a> {
+    pub eval: &'a dyn GpuRunner,
+    pub cold: &'a dyn GpuRunner,
+}
+
+fn check_options(o: &MeasureOptions) -> Result<(), MeasureError> {
+    let bad = |m: String| Err(MeasureError::Options(m));
+    if o.points == 0 || o.points > 100_000 {
+        return bad(format!("--points must be 1..=100000, not {}", o.points));
+    }
+    if o.epsilons.is_empty() && o.adaptive_k.is_empty() {
+        return bad("no epsilons to sweep".into());
+    }
+    if let Some(e) = o
+        .epsilons
+        .iter()
+        .chain(&o.adaptive_k)
+        .find(|e| !(e.is_finite() && **e > 0.0 && **e < 1e3))
+    {
+        return bad(format!("epsilon {e} is not a positive offset"));
+    }
+    if !(o.max_error_deg.is_finite() && o.max_error_deg > 0.0) {
+        return bad(format!(
+            "--max-error must be positive, not {}",
+            o.max_error_deg
+        ));
+    }
+    if !(o.view_distance.is_finite() && o.view_distance > 0.0) {
+        return bad(format!(
+            "--view-distance must be positive, not {}",
+            o.view_distance
+        ));
+    }
+    Ok(())
+}
+
+/// Up to `opts.points` surface points, the adapter's name and the number of rays traced.
+pub fn surface_points(
+    scene: &Scene,
+    runner: &dyn GpuRunner,
+    opts: &MeasureOptions,
+) -> Result<(Vec<Hit>, String, usize), MeasureError> {
+    check_options(opts)?;
+    let rays = probe_rays(
+        (opts.points * 4).clamp(64, 1 << 18),
+        opts.view_distance,
+        opts.target_radius,
+    );
+    let (traced, adapter) = trace::trace(scene, runner, &rays, opts.time)?;
+    let hits: Vec<Hit> = traced.into_iter().flatten().take(opts.points).collect();
+    if hits.is_empty() {
+        return Err(MeasureError::NoSurface(format!(
+            "{}: none of {} probe rays from distance {} hit the scene (try --view-distance)",
+            scene.file.name(),
+            rays.len(),
+            opts.view_distance
+        )));
+    }
+    Ok((hits, adapter, rays.len()))
+}
+
+/// Runs the whole measurement.
+pub fn measure(
+    scene: &Scene,
+    opts: &MeasureOptions,
+    runners: Runners<'_>,
+    progress: &dyn Progress,
+) -> Result<Report, MeasureError> {
+    check_options(opts)?;
+    let mut warnings = Vec::new();
+
+    progress.stage("tracing surface points", 1);
+    let (hits, adapter, rays) = surface_points(scene, runners.eval, opts)?;
+    progress.advance(1);
+    if hits.len() < opts.points {
+        warnings.push(format!(
+            "only {} of {rays} probe rays hit the scene",
+            hits.len()
+        ));
+    }
+
+    progress.stage("reference normals", hits.len() as u64);
+    let refs = select_reference::references(scene, runners.eval, &hits, opts, progress)?;
+    warnings.extend(refs.warnings.iter().cloned());
+    let valid: Vec<(Hit, RefNormal)> = hits
+        .iter()
+        .zip(&refs.refs)
+        .filter(|(_, r)| r.converged)
+        .map(|(h, r)| (*h, *r))
+        .collect();
+    if valid.is_empty() {
+        return Err(MeasureError::NoSurface(format!(
+            "{}: no surface point has a reliable reference normal (the SDF may be \
+             discontinuous or have no gradient at its surface)",
+            scene.file.name()
+        )));
+    }
+
+    let current_choice = current::as_candidate(scene);
+
+    let ext_base: Vec<(Hit, RefNormal)> = valid
+        .iter()
+        .take(opts.extreme_points.max(1))
+        .copied()
+        .collect();
+    let translated = if opts.extremes {
+        translate::translated(scene, &ext_base, &refs, opts)?
+    } else {
+        Vec::new()
+    };
+
+    progress.stage(
+        "estimators on the device",
+        (FORMS.len() + usize::from(opts.extremes)) as u64,
+    );
+    let swept = sweep::sweep(
+        scene,
+        runners.eval,
+        &valid,
+        &translated,
+        current_choice,
+        opts,
+        progress,
+    )?;
+    let mut rows = swept.rows;
+    let mut extreme_rows = swept.extremes;
+    let sharp_points = valid.iter().filter(|(_, r)| r.sharp).count();
+    if opts.extremes {
+        extreme_rows.extend(degenerate::synthetic(scene, runners.eval, opts)?);
+        progress.advance(1);
+    }
+    // Group extremes by case and distance, then estimator, for reading.
+    extreme_rows.sort_by(|a, b| {
+        case_rank(&a.case)
+            .cmp(&case_rank(&b.case))
+            .then(a.distance.total_cmp(&b.distance))
+            .then(form_rank(a.estimator).cmp(&form_rank(b.estimator)))
+            .then(a.epsilon.total_cmp(&b.epsilon))
+    });
+
+    let costs: Vec<FormCost> = if opts.cost {
+        progress.stage(
+            "cost (cold compiles)",
+            (FORMS.len() * opts.cost_rounds.max(1)) as u64,
+        );
+        let h = match current_choice {
+            Some((_, EpsilonChoice::Fixed(h))) => h,
+            _ => 1e-3,
+        };
+        let pts: Vec<[f32; 4]> = valid
+            .iter()
+            .map(|(hit, _)| [hit.p[0], hit.p[1], hit.p[2], h as f32])
+            .collect();
+        cost::measure_costs(
+            scene,
+            runners.cold,
+            &pts,
+            opts.cost_rounds,
+            opts.time,
+            progress,
+        )?
+    } else {
+        Vec::new()
+    };
+    attach_costs(&mut rows, &costs);
+
+    let current = current::report(
+        scene,
+        runners.eval,
+        &valid,
+        &rows,
+        &costs,
+        opts,
+        &mut warnings,
+    );
+    let recommendation =
+        recommend::recommend(&rows, opts.max_error_deg, &scene.sdf, current.as_ref());
+    let bounds: Vec<Option<f64>> = valid.iter().map(|(_, r)| Some(r.error_bound_deg)).collect();
+    Ok(Report {
+        scene: scene.file.name().to_string(),
+        sdf: scene.sdf.call("p"),
+        points: valid.len(),
+        excluded_points: hits.len() - valid.len(),
+        sharp_points,
+        reference: refs.method,
+        reference_error_deg: Summary::of(&bounds).error,
+        adapter,
+        ray_distance: extremes::median(valid.iter().map(|(h, _)| h.t as f64).collect()),
+        max_error_deg: opts.max_error_deg,
+        current,
+        estimators: rows,
+        costs,
+        extremes: extreme_rows,
+        recommendation,
+        warnings,
+    })
+}
+
+fn case_rank(case: &str) -> u8 {
+    match case {
+        "distance" => 0,
+        "sharp_edges" => 1,
+        "flat" => 2,
+        _ => 3,
+    }
+}
+
+fn form_rank(e: Estimator) -> usize {
+    FORMS.iter().position(|&f| f == e).unwrap_or(FORMS.len())
+}
+
+fn attach_costs(rows: &mut [EstimatorRow], costs: &[FormCost]) {
+    if costs.is_empty() {
+        return;
+    }
+    let min = |f: fn(&FormCost) -> f64| {
+        costs
+            .iter()
+            .map(f)
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (pmin, cmin, fmin) = (
+        min(|c| c.pipeline_ms),
+        min(|c| c.compile_ms),
+        min(|c| c.frame_ms),
+    );
+    let ratio = |x: f64, m: f64| (m.is_finite() && x.is_finite()).then(|| x / m);
+    for r in rows {
+        if let Some(c) = costs.iter().find(|c| c.estimator == r.estimator) {
+            r.spirv_words = Some(c.spirv_words);
+            r.pipeline_ms = Some(c.pipeline_ms);
+            r.compile_ms = Some(c.compile_ms);
+            r.frame_ms = Some(c.frame_ms);
+            r.pipeline_ratio = ratio(c.pipeline_ms, pmin);
+            r.compile_ratio = ratio(c.compile_ms, cmin);
+            r.frame_ratio = ratio(c.frame_ms, fmin);
+        }
+    }
+}
