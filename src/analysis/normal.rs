@@ -120,6 +120,10 @@ pub struct NormalFunction {
     pub loop_init: Option<(String, Range<usize>)>,
 }
 
+/// Below this absolute offset single-precision noise shows in the normals of unit-scale scenes.
+pub const MIN_EPSILON: f64 = 1e-5;
+/// `k` in an adaptive `k*t` below which the offset is within a few ulps of `t` itself.
+pub const MIN_RELATIVE_EPSILON: f64 = 8.0 * f32::EPSILON as f64;
 /// Offsets of at least this size round edges visibly (the rounding idiom).
 pub const ROUNDING_EPSILON: f64 = 0.01;
 /// Above this size the normal loses real detail.

@@ -8,6 +8,7 @@
 use super::estimators::{self, EpsilonChoice};
 use super::report::{short, CurrentReport, EstimatorRow, Recommendation};
 use super::target::SdfCall;
+use crate::analysis::normal::{LARGE_EPSILON, MIN_EPSILON, MIN_RELATIVE_EPSILON};
 use crate::analysis::Estimator;
 
 /// Frame times within this factor of the fastest count as the same cost.
@@ -17,18 +18,76 @@ fn p99(r: &EstimatorRow) -> f64 {
     r.error_deg.p99.unwrap_or(f64::INFINITY)
 }
 
+/// Whether a row may be recommended. Epsilons `check` flags (SN101 below 1e-5, SN102 above
+/// 0.05) never are, and a fixed epsilon must also meet the bound at its neighbours in the
+/// sweep: on a scene made mostly of planes any epsilon is exact at most points, so a tiny one
+/// can pass by the luck of f32 rounding and still be noise on the curved rest.
+fn recommendable(r: &EstimatorRow, rows: &[EstimatorRow]) -> bool {
+    match r.epsilon.0 {
+        EpsilonChoice::Adaptive(k) => (MIN_RELATIVE_EPSILON..=LARGE_EPSILON).contains(&k),
+        EpsilonChoice::Fixed(e) => {
+            if !(MIN_EPSILON..=LARGE_EPSILON).contains(&e) {
+                return false;
+            }
+            let mut sweep: Vec<&EstimatorRow> = rows
+                .iter()
+                .filter(|o| {
+                    o.estimator == r.estimator
+                        && !o.current
+                        && matches!(o.epsilon.0, EpsilonChoice::Fixed(_))
+                })
+                .collect();
+            sweep.sort_by(|a, b| fixed(a).total_cmp(&fixed(b)));
+            let Some(i) = sweep.iter().position(|o| fixed(o) == e) else {
+                return true;
+            };
+            let below = i.checked_sub(1).map(|j| sweep[j].meets_bound);
+            let above = sweep.get(i + 1).map(|o| o.meets_bound);
+            below.unwrap_or(true) && above.unwrap_or(true)
+        }
+    }
+}
+
+/// More accurate first: p99, then the mean, then (for equal errors, as on planes where every
+/// epsilon is exact) the epsilon nearest the conventional 1e-3, which leaves the most margin
+/// to float noise on one side and to lost detail on the other.
+fn accuracy_order(a: &EstimatorRow, b: &EstimatorRow) -> std::cmp::Ordering {
+    let mean = |r: &EstimatorRow| r.error_deg.mean.unwrap_or(f64::INFINITY);
+    let margin = |r: &EstimatorRow| match r.epsilon.0 {
+        EpsilonChoice::Fixed(e) => (e.log10() + 3.0).abs(),
+        EpsilonChoice::Adaptive(_) => 0.0,
+    };
+    p99(a)
+        .total_cmp(&p99(b))
+        .then(mean(a).total_cmp(&mean(b)))
+        .then(margin(a).total_cmp(&margin(b)))
+}
+
+fn fixed(r: &EstimatorRow) -> f64 {
+    match r.epsilon.0 {
+        EpsilonChoice::Fixed(e) => e,
+        EpsilonChoice::Adaptive(_) => f64::NAN,
+    }
+}
+
 pub fn recommend(
     rows: &[EstimatorRow],
     bound: f64,
     sdf: &SdfCall,
     current: Option<&CurrentReport>,
 ) -> Recommendation {
-    let passing: Vec<&EstimatorRow> = rows.iter().filter(|r| r.meets_bound).collect();
+    let passing: Vec<&EstimatorRow> = rows
+        .iter()
+        .filter(|r| r.meets_bound && recommendable(r, rows))
+        .collect();
     let (chosen, meets) = if passing.is_empty() {
-        let best = rows
-            .iter()
-            .filter(|r| r.nan == 0)
-            .min_by(|a, b| p99(a).total_cmp(&p99(b)))
+        let best_of = |eligible: bool| {
+            rows.iter()
+                .filter(|r| r.nan == 0 && (!eligible || recommendable(r, rows)))
+                .min_by(|a, b| accuracy_order(a, b))
+        };
+        let best = best_of(true)
+            .or_else(|| best_of(false))
             .or_else(|| rows.first());
         (best, false)
     } else {
@@ -46,7 +105,7 @@ pub fn recommend(
             .iter()
             .copied()
             .filter(|r| r.frame_ms.is_none_or_fast(fastest))
-            .min_by(|a, b| p99(a).total_cmp(&p99(b)));
+            .min_by(|a, b| accuracy_order(a, b));
         (pick, true)
     };
     let Some(r) = chosen else {
@@ -167,5 +226,89 @@ impl FastEnough for Option<f64> {
             Some(ms) => !fastest.is_finite() || *ms <= fastest * SAME_COST,
             None => true,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measure::stats::ErrorStats;
+
+    fn row(e: Estimator, eps: f64, p99: f64, meets: bool) -> EstimatorRow {
+        EstimatorRow {
+            estimator: e,
+            epsilon: super::super::report::EpsilonField(EpsilonChoice::Fixed(eps)),
+            adaptive_k: None,
+            samples: if e == Estimator::Central { 6 } else { 4 },
+            error_deg: ErrorStats {
+                mean: Some(p99 / 2.0),
+                p99: Some(p99),
+                max: Some(p99 * 2.0),
+            },
+            nan: 0,
+            spirv_words: None,
+            pipeline_ms: None,
+            frame_ms: None,
+            compile_ms: None,
+            pipeline_ratio: None,
+            frame_ratio: None,
+            compile_ratio: None,
+            current: false,
+            meets_bound: meets,
+        }
+    }
+
+    fn sdf() -> SdfCall {
+        SdfCall {
+            callee: "map".into(),
+            accessor: None,
+            extra_args: Vec::new(),
+            position_arg: 0,
+        }
+    }
+
+    #[test]
+    fn never_recommends_an_epsilon_check_flags() {
+        // Forward passes only at 1e-7 (below SN101's floor) and 0.1 (above SN102's ceiling);
+        // the tetrahedron passes in the middle of its sweep.
+        let rows = vec![
+            row(Estimator::Forward, 1e-7, 0.0, true),
+            row(Estimator::Forward, 1e-3, 0.9, false),
+            row(Estimator::Forward, 0.1, 0.1, true),
+            row(Estimator::Tetrahedron, 1e-4, 0.3, true),
+            row(Estimator::Tetrahedron, 3e-4, 0.05, true),
+            row(Estimator::Tetrahedron, 1e-3, 0.2, true),
+        ];
+        let r = recommend(&rows, 0.5, &sdf(), None);
+        assert_eq!(
+            (r.estimator, r.epsilon.0),
+            (Estimator::Tetrahedron, EpsilonChoice::Fixed(3e-4))
+        );
+    }
+
+    #[test]
+    fn a_fixed_epsilon_needs_passing_neighbours() {
+        // 1e-3 passes alone between two failures: luck, not a setting to use.
+        let rows = vec![
+            row(Estimator::Forward, 1e-4, 0.9, false),
+            row(Estimator::Forward, 1e-3, 0.01, true),
+            row(Estimator::Forward, 1e-2, 0.9, false),
+            row(Estimator::Central, 1e-3, 0.2, true),
+            row(Estimator::Central, 1e-2, 0.3, true),
+        ];
+        let r = recommend(&rows, 0.5, &sdf(), None);
+        assert_eq!(r.estimator, Estimator::Central);
+    }
+
+    #[test]
+    fn equal_errors_prefer_the_conventional_epsilon() {
+        let rows = vec![
+            row(Estimator::Forward, 1e-5, 0.0, true),
+            row(Estimator::Forward, 1e-4, 0.0, true),
+            row(Estimator::Forward, 1e-3, 0.0, true),
+            row(Estimator::Forward, 1e-2, 0.0, true),
+        ];
+        let r = recommend(&rows, 0.5, &sdf(), None);
+        assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(1e-3));
     }
 }

@@ -2,14 +2,13 @@
 //! distance accessor, extra arguments), plus their current estimator for comparison.
 
 use std::collections::BTreeSet;
-use std::ops::Range;
 
 use super::error::MeasureError;
 use crate::analysis::{self, Epsilon, Estimator};
 use crate::parse;
 use crate::shadertoy::Uniform;
+use crate::source::compose::compose;
 use crate::source::compose::MappedText;
-use crate::source::compose::{compose, version_line};
 use crate::source::{Origin, SourceFile};
 
 /// How the estimators read the distance: `callee(<pos>, extra...)<.accessor>`.
@@ -92,9 +91,6 @@ pub struct Scene {
     pub common: Option<SourceFile>,
     /// The Common tab and the user's file as one text, with offsets back to both.
     pub composed: MappedText,
-    /// Ranges of `composed` left out of probe shaders: `#version` lines and `mainImage`
-    /// (the probe has its own entry point, and less code means fewer naga gaps to hit).
-    pub omit: Vec<Range<usize>>,
     pub sdf: SdfCall,
     pub current: Option<CurrentNormal>,
     /// Shadertoy uniforms the code names.
@@ -207,24 +203,11 @@ fn load_on_this_thread(
         }
     };
 
-    let mut omit = Vec::new();
-    let text = composed.text();
-    if let Some(v) = version_line(text) {
-        omit.push(v);
-    }
-    for f in &prog.functions {
-        if f.def.is_some() && matches!(f.name.as_str(), "mainImage" | "mainVR" | "mainSound") {
-            omit.push(f.range.clone());
-        }
-    }
-    omit.sort_by_key(|r| r.start);
-
-    let (uniforms, channels) = inputs_named(text);
+    let (uniforms, channels) = inputs_named(composed.text());
     Ok(Scene {
         file: file.clone(),
         common: common.cloned(),
         composed: composed.clone(),
-        omit,
         sdf,
         current,
         uniforms,

@@ -1,18 +1,15 @@
 //! SN101: an epsilon too small for float precision.
 
 use super::{eps, Context, Rule};
+use crate::analysis::normal::{MIN_EPSILON, MIN_RELATIVE_EPSILON as MIN_RELATIVE};
 use crate::analysis::NormalFunction;
 use crate::diagnostic::{Diagnostic, Severity};
 
 pub struct EpsilonTooSmall;
 
-/// Below this absolute offset single-precision noise shows in the normals of unit-scale scenes.
-pub const MIN_EPSILON: f64 = 1e-5;
 /// An offset of fewer float steps than this (at the scene's far distance) quantises the
 /// differences to a few bits.
 const MIN_ULPS: f64 = 4.0;
-/// `k` in an adaptive `k*t` below which the offset is within a few ulps of `t` itself.
-const MIN_RELATIVE: f64 = 8.0 * f32::EPSILON as f64;
 
 const EXPLANATION: &str = "\
 ## What it does
