@@ -5,7 +5,6 @@ use super::device::Gpu;
 use super::error::GpuError;
 use super::job::{ComputeJob, ComputeOutput, ComputeTimings, Dispatch};
 use super::render::{ms_since, require_entry_point};
-use std::borrow::Cow;
 use std::time::Instant;
 
 /// The workgroup grid for a dispatch. Counts beyond `max` workgroups per dimension become
@@ -68,27 +67,8 @@ pub(crate) fn compute(gpu: &Gpu, job: &ComputeJob) -> Result<ComputeOutput, GpuE
         wgpu::ShaderStages::COMPUTE,
     )?;
 
-    let module = job.module.clone();
-    let t = Instant::now();
-    let (shader, err) = gpu.scoped(|| {
-        gpu.device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("compute"),
-                source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
-            })
-    });
-    let shader_module_ms = ms_since(t);
-    if let Some(e) = err {
-        return Err(GpuError::Shader(e));
-    }
-
-    let pipeline_layout = gpu
-        .device
-        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("compute"),
-            bind_group_layouts: &[Some(&bindings.layout)],
-            immediate_size: 0,
-        });
+    let (shader, shader_module_ms) = gpu.naga_shader("compute", &job.module)?;
+    let pipeline_layout = gpu.pipeline_layout("compute", &bindings.layout);
     let t = Instant::now();
     let (pipeline, err) = gpu.scoped(|| {
         gpu.device

@@ -133,6 +133,42 @@ impl Gpu {
     }
 
     /// Runs `f` inside error scopes and returns its value with the first error it raised.
+    /// Hands a validated naga module to the device as it is (no re-parse) and times it.
+    pub(crate) fn naga_shader(
+        &self,
+        label: &str,
+        module: &naga::Module,
+    ) -> Result<(wgpu::ShaderModule, f64), GpuError> {
+        let module = module.clone();
+        let t = Instant::now();
+        let (shader, err) = self.scoped(|| {
+            self.device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(label),
+                    source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module)),
+                })
+        });
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        match err {
+            Some(e) => Err(GpuError::Shader(e)),
+            None => Ok((shader, ms)),
+        }
+    }
+
+    /// The pipeline layout of the one bind group every job uses.
+    pub(crate) fn pipeline_layout(
+        &self,
+        label: &str,
+        group: &wgpu::BindGroupLayout,
+    ) -> wgpu::PipelineLayout {
+        self.device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(group)],
+                immediate_size: 0,
+            })
+    }
+
     pub(crate) fn scoped<T>(&self, f: impl FnOnce() -> T) -> (T, Option<String>) {
         let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let memory = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);

@@ -74,27 +74,8 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
         return Err(GpuError::Shader(format!("fullscreen vertex shader: {e}")));
     }
 
-    let module = job.module.clone();
-    let t = Instant::now();
-    let (fragment, err) = gpu.scoped(|| {
-        gpu.device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("shadertoy fragment"),
-                source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
-            })
-    });
-    let shader_module_ms = ms_since(t);
-    if let Some(e) = err {
-        return Err(GpuError::Shader(e));
-    }
-
-    let pipeline_layout = gpu
-        .device
-        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shadertoy"),
-            bind_group_layouts: &[Some(&bindings.layout)],
-            immediate_size: 0,
-        });
+    let (fragment, shader_module_ms) = gpu.naga_shader("shadertoy fragment", &job.module)?;
+    let pipeline_layout = gpu.pipeline_layout("shadertoy", &bindings.layout);
     let t = Instant::now();
     let (pipeline, err) = gpu.scoped(|| {
         gpu.device
