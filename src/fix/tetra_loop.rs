@@ -16,6 +16,7 @@ use super::syntax::{
 use crate::analysis::program::range_of;
 use crate::analysis::{Analysis, Estimator, NormalFunction};
 use crate::diagnostic::Applicability;
+use crate::source::identifiers;
 
 /// The vertex order the canonical bit formula produces, i = 0..3.
 pub const CANONICAL_ORDER: [[i8; 3]; 4] = [[1, -1, -1], [-1, -1, 1], [-1, 1, -1], [1, 1, 1]];
@@ -105,9 +106,9 @@ pub fn plan(
 
     // Names the loop borrows must keep their definitions.
     let mut borrowed = BTreeSet::new();
-    collect_text_idents(&pieces.eps_text, &mut borrowed);
+    borrowed.extend(identifiers(&pieces.eps_text).map(str::to_string));
     for a in &extra {
-        collect_text_idents(a, &mut borrowed);
+        borrowed.extend(identifiers(a).map(str::to_string));
     }
     let mut kept = vec![false; body.len()];
     closure(&names, &mut kept, borrowed.clone(), ret_index);
@@ -567,20 +568,6 @@ fn fresh(taken: &BTreeSet<String>, candidates: &[&str]) -> String {
         .map(|i| format!("sn_tmp{i}"))
         .find(|c| !taken.contains(c))
         .expect("unbounded")
-}
-
-fn collect_text_idents(text: &str, out: &mut BTreeSet<String>) {
-    let mut cur = String::new();
-    for ch in text.chars().chain(std::iter::once(' ')) {
-        if ch.is_ascii_alphanumeric() || ch == '_' {
-            cur.push(ch);
-        } else {
-            if !cur.is_empty() && !cur.starts_with(|c: char| c.is_ascii_digit()) {
-                out.insert(cur.clone());
-            }
-            cur.clear();
-        }
-    }
 }
 
 fn contains(outer: &Range<usize>, inner: &Range<usize>) -> bool {

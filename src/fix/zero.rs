@@ -70,7 +70,8 @@ pub fn choose(analysis: &Analysis<'_>) -> Result<ZeroChoice, String> {
             });
         }
     }
-    let used = identifiers(unit.composed.text());
+    let used: std::collections::BTreeSet<&str> =
+        crate::source::identifiers(unit.composed.text()).collect();
     for name in std::iter::once("ZERO").chain(FALLBACK_NAMES.iter().copied()) {
         if !used.contains(name) {
             return Ok(ZeroChoice {
@@ -313,22 +314,6 @@ fn other_uses(text: &str, name: &str) -> Vec<String> {
         }
     }
     reasons
-}
-
-fn identifiers(text: &str) -> std::collections::BTreeSet<String> {
-    let mut out = std::collections::BTreeSet::new();
-    let mut cur = String::new();
-    for ch in text.chars().chain(std::iter::once(' ')) {
-        if ch.is_ascii_alphanumeric() || ch == '_' {
-            cur.push(ch);
-        } else {
-            if !cur.is_empty() {
-                out.insert(std::mem::take(&mut cur));
-            }
-            cur.clear();
-        }
-    }
-    out
 }
 
 #[cfg(test)]

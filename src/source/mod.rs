@@ -233,6 +233,14 @@ impl SourceFile {
     }
 }
 
+/// The identifiers of a piece of GLSL text, in order (runs of letters, digits and `_` that do
+/// not start with a digit). Comments are not skipped: callers use this to find names a text
+/// may refer to, where a false positive only makes them more careful.
+pub fn identifiers(text: &str) -> impl Iterator<Item = &str> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .filter(|w| !w.is_empty() && !w.starts_with(|c: char| c.is_ascii_digit()))
+}
+
 fn line_starts(text: &str) -> Vec<usize> {
     std::iter::once(0)
         .chain(text.match_indices('\n').map(|(i, _)| i + 1))
@@ -286,6 +294,12 @@ mod tests {
                 ..
             }
         ));
+    }
+
+    #[test]
+    fn identifiers_skip_numbers_and_punctuation() {
+        let ids: Vec<&str> = identifiers("0.001*t + e.xyy*map(p, 2u) // k_1").collect();
+        assert_eq!(ids, ["t", "e", "xyy", "map", "p", "k_1"]);
     }
 
     #[test]

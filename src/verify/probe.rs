@@ -98,7 +98,7 @@ pub fn trace_entry(
     is_global: impl Fn(&str) -> bool,
 ) -> Result<(String, String), String> {
     for a in &n.sdf.extra_args {
-        let local = identifiers(a).into_iter().find(|id| !is_global(id));
+        let local = crate::source::identifiers(a).find(|id| !is_global(id));
         if let Some(id) = local {
             return Err(format!(
                 "the SDF call takes `{a}`, and `{id}` has no value on a probe ray"
@@ -159,22 +159,6 @@ pub fn trace_entry(
         pack = pack.join(", "),
     );
     Ok((declarations, body))
-}
-
-fn identifiers(text: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    for ch in text.chars().chain(std::iter::once(' ')) {
-        if ch.is_ascii_alphanumeric() || ch == '_' {
-            cur.push(ch);
-        } else {
-            if !cur.is_empty() && !cur.starts_with(|c: char| c.is_ascii_digit()) {
-                out.push(cur.clone());
-            }
-            cur.clear();
-        }
-    }
-    out
 }
 
 /// The points of a capture or trace buffer that hold a hit, as two `vec4` each.
