@@ -331,3 +331,31 @@ fn common_tab_from_the_command_line() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["files"][0]["normals"][0]["accessor"], "d");
 }
+
+#[test]
+fn standard_input_gets_the_same_checks_as_a_file() {
+    let pipe = |args: &[&str], input: Vec<u8>| {
+        let mut child = bin()
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut stdin = child.stdin.take().unwrap();
+        // The tool stops reading past the size limit, so the write may see a closed pipe.
+        let _ = stdin.write_all(&input);
+        drop(stdin);
+        child.wait_with_output().unwrap()
+    };
+    let o = pipe(&["check", "-"], b"float x; // caf\xe9\n".to_vec());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stdout(&o).contains("<stdin>:1:16: not UTF-8"),
+        "{}",
+        stdout(&o)
+    );
+    let o = pipe(&["measure", "-"], vec![b'a'; 5_000_000]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("larger than the 4 MB limit"));
+}

@@ -1,6 +1,6 @@
 //! `sdf-normals check`.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -125,16 +125,8 @@ fn check_all(inputs: &[Input], common: Option<&SourceFile>, ignore: &[String]) -
         .max(1);
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<FileReport>>> = Mutex::new(vec![None; inputs.len()]);
-    let stdin_text: Option<Result<SourceFile, String>> =
-        inputs.contains(&Input::Stdin).then(|| {
-            let mut bytes = Vec::new();
-            std::io::stdin()
-                .take(sdf_normals::source::MAX_FILE_BYTES as u64 + 1)
-                .read_to_end(&mut bytes)
-                .map_err(|e| e.to_string())?;
-            SourceFile::from_bytes("<stdin>".into(), bytes, std::path::Path::new("<stdin>"))
-                .map_err(|e| e.to_string())
-        });
+    let stdin_text: Option<Result<SourceFile, sdf_normals::source::LoadError>> =
+        inputs.contains(&Input::Stdin).then(SourceFile::read_stdin);
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| loop {
@@ -157,20 +149,12 @@ fn check_input(
     input: &Input,
     common: Option<&SourceFile>,
     ignore: &[String],
-    stdin: Option<&Result<SourceFile, String>>,
+    stdin: Option<&Result<SourceFile, sdf_normals::source::LoadError>>,
 ) -> FileReport {
     let (file, explicit) = match input {
         Input::Stdin => match stdin {
             Some(Ok(f)) => (f.clone(), true),
-            Some(Err(e)) => {
-                return FileReport::from_load_error(
-                    "<stdin>".into(),
-                    &sdf_normals::source::LoadError::Io {
-                        path: "<stdin>".into(),
-                        message: e.clone(),
-                    },
-                )
-            }
+            Some(Err(e)) => return FileReport::from_load_error("<stdin>".into(), e),
             None => unreachable!("stdin is read when it is an input"),
         },
         Input::File { path, explicit } => match SourceFile::load(path) {

@@ -1,6 +1,6 @@
 //! `sdf-normals fix`.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -149,17 +149,9 @@ pub fn run(args: FixArgs) -> i32 {
 
 fn load(input: &Input) -> Result<(SourceFile, Option<PathBuf>), String> {
     match input {
-        Input::Stdin => {
-            let mut bytes = Vec::new();
-            std::io::stdin()
-                .take(sdf_normals::source::MAX_FILE_BYTES as u64 + 1)
-                .read_to_end(&mut bytes)
-                .map_err(|e| format!("<stdin>: {e}"))?;
-            let f =
-                SourceFile::from_bytes("<stdin>".into(), bytes, std::path::Path::new("<stdin>"))
-                    .map_err(|e| e.to_string())?;
-            Ok((f, None))
-        }
+        Input::Stdin => SourceFile::read_stdin()
+            .map(|f| (f, None))
+            .map_err(|e| e.to_string()),
         Input::File { path, .. } => SourceFile::load(path)
             .map(|f| (f, Some(path.clone())))
             .map_err(|e| e.to_string()),

@@ -1,6 +1,6 @@
 //! `sdf-normals measure`.
 
-use std::io::{IsTerminal, Read, Write};
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -111,12 +111,7 @@ impl Progress for Bar {
 
 fn load(path: &std::path::Path) -> Result<SourceFile, String> {
     if path.as_os_str() == "-" {
-        let mut bytes = Vec::new();
-        std::io::stdin()
-            .read_to_end(&mut bytes)
-            .map_err(|e| format!("<stdin>: {e}"))?;
-        return SourceFile::from_bytes("<stdin>".into(), bytes, std::path::Path::new("<stdin>"))
-            .map_err(|e| e.to_string());
+        return SourceFile::read_stdin().map_err(|e| e.to_string());
     }
     SourceFile::load(path).map_err(|e| e.to_string())
 }

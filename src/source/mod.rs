@@ -127,6 +127,22 @@ impl SourceFile {
         Self::from_bytes(path.display().to_string(), bytes, path)
     }
 
+    /// Reads standard input as a file named `<stdin>`, with the same size limit and checks as
+    /// [`load`](Self::load) (at most one byte past the limit is read).
+    pub fn read_stdin() -> Result<SourceFile, LoadError> {
+        use std::io::Read;
+        let path = Path::new("<stdin>");
+        let mut bytes = Vec::new();
+        std::io::stdin()
+            .take(MAX_FILE_BYTES as u64 + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| LoadError::Io {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        Self::from_bytes("<stdin>".into(), bytes, path)
+    }
+
     /// Validates raw bytes as shader text; `path` only names the file in errors.
     pub fn from_bytes(name: String, bytes: Vec<u8>, path: &Path) -> Result<SourceFile, LoadError> {
         if bytes.len() > MAX_FILE_BYTES {
