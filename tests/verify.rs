@@ -225,3 +225,32 @@ fn every_check_fixture_and_its_fix_compile() {
         }
     }
 }
+
+#[test]
+fn sphere_probe_traces_the_scene_and_compares_the_normals() {
+    use sdf_normals::verify::{ProbeMode, Sphere};
+    let file = load("fixtures/check/adaptive_vec2.glsl");
+    let opts = VerifyOptions {
+        width: 160,
+        height: 90,
+        frames: vec![(0.0, 0)],
+        probe: ProbeMode::Sphere(Sphere {
+            radius: 4.0,
+            rays: 8192,
+        }),
+        ..VerifyOptions::default()
+    };
+    let report = verify_fix(&file, None, false, &opts, &worker()).unwrap();
+    let probe = &report.normals[0];
+    assert_eq!(
+        (probe.source, probe.verdict),
+        (Some("sphere"), "same"),
+        "{}",
+        report.human()
+    );
+    assert!(
+        probe.stats.as_ref().unwrap().compared > 1000,
+        "{}",
+        report.human()
+    );
+}

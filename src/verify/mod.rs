@@ -314,12 +314,22 @@ type Pairs = Vec<(
     Result<(Signature, Signature, crate::analysis::NormalFunction), String>,
 )>;
 
-fn pairs(a: &Shader, b: &Shader, functions: Option<&[String]>) -> Result<Pairs, VerifyError> {
-    let na = analyse(a, |an| {
-        an.normals
+/// The pairs to probe, and the names `a` declares at file scope (globals and macros, which a
+/// traced probe ray may use in an SDF call), from one analysis of each shader.
+fn pairs(
+    a: &Shader,
+    b: &Shader,
+    functions: Option<&[String]>,
+) -> Result<(Pairs, Vec<String>), VerifyError> {
+    let (na, globals) = analyse(a, |an| {
+        let normals: Vec<_> = an
+            .normals
             .iter()
             .map(|n| (n.clone(), Signature::of(an, n)))
-            .collect::<Vec<_>>()
+            .collect();
+        let mut globals: Vec<String> = an.program.globals.keys().cloned().collect();
+        globals.extend(an.program.unit.macros.iter().map(|m| m.name.clone()));
+        (normals, globals)
     })?;
     let nb = analyse(b, |an| {
         an.normals
@@ -339,7 +349,7 @@ fn pairs(a: &Shader, b: &Shader, functions: Option<&[String]>) -> Result<Pairs, 
         names.push((na[0].0.name.clone(), nb[0].0.clone()));
     }
     names.dedup();
-    Ok(names
+    let pairs = names
         .into_iter()
         .map(|(an, bn)| {
             let sa = na.iter().find(|(n, _)| n.name == an);
@@ -351,7 +361,8 @@ fn pairs(a: &Shader, b: &Shader, functions: Option<&[String]>) -> Result<Pairs, 
             };
             (an, r)
         })
-        .collect())
+        .collect();
+    Ok((pairs, globals))
 }
 
 fn probe_normals(
@@ -362,7 +373,7 @@ fn probe_normals(
     opts: &VerifyOptions,
     runner: &dyn GpuRunner,
 ) -> Result<Vec<ProbeResult>, VerifyError> {
-    let pairs = pairs(a, b, functions)?;
+    let (pairs, globals) = pairs(a, b, functions)?;
     let usable: Vec<(
         String,
         Signature,
@@ -424,11 +435,6 @@ fn probe_normals(
             rays: 65_536,
         },
     };
-    let globals = analyse(a, |an| {
-        let mut g: Vec<String> = an.program.globals.keys().cloned().collect();
-        g.extend(an.program.unit.macros.iter().map(|m| m.name.clone()));
-        g
-    })?;
     let is_global = |id: &str| {
         globals.iter().any(|g| g == id) || crate::shadertoy::Uniform::from_name(id).is_some()
     };
