@@ -6,7 +6,6 @@
 //! that dividing by an epsilon stays exact.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 
 /// Index of an atom in an [`Atoms`] table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -322,10 +321,7 @@ impl Poly {
                         let last = factors.pop().unwrap_or_else(|| "1".into());
                         factors.push(format!("{last}/{name}"));
                     }
-                    e => {
-                        let _ = write!(&mut out, "");
-                        factors.push(format!("pow({name},{e})"));
-                    }
+                    e => factors.push(format!("pow({name},{e})")),
                 }
             }
             out.push_str(&factors.join("*"));

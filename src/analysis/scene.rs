@@ -7,7 +7,7 @@ use std::ops::Range;
 use glsl_lang::ast::{self, ExprData as E};
 
 use super::normal::NormalFunction;
-use super::program::{range_of, Program};
+use super::program::Program;
 
 /// One call of a normal function.
 #[derive(Debug, Clone)]
@@ -227,5 +227,4 @@ fn comparisons(e: &ast::Expr, f: &mut impl FnMut(f64)) {
             _ => {}
         }
     }
-    let _ = range_of(e);
 }

@@ -10,9 +10,7 @@ use std::ops::Range;
 
 use glsl_lang::ast::{self, ExprData as E};
 
-use super::syntax::{
-    expr_idents, is_primary, product_factors, statement_names, sum_terms, StatementNames,
-};
+use super::syntax::{is_primary, product_factors, statement_names, sum_terms, StatementNames};
 use crate::analysis::program::range_of;
 use crate::analysis::{Analysis, Estimator, NormalFunction};
 use crate::diagnostic::Applicability;
@@ -83,10 +81,6 @@ pub fn plan(
         return Err("the result is transformed after `normalize`".into());
     }
     let mut unsafe_reasons = Vec::new();
-    if !normalized {
-        // Exact only when the weights are exactly the loop's; decided below.
-    }
-
     // Which top-level statements compute the sum.
     let names: Vec<StatementNames> = body.iter().map(statement_names).collect();
     let ret_index = body.len() - 1;
@@ -353,11 +347,11 @@ fn pieces(
         if let Some(init) = vector_definition(prog, def, factor) {
             saw_vector = true;
             for g in product_factors(init) {
-                classify(prog, g, &mut eps, &mut coef, &mut folded, true)?;
+                classify(g, &mut eps, &mut coef, &mut folded, true)?;
             }
         } else {
             let before = eps.len();
-            classify(prog, factor, &mut eps, &mut coef, &mut folded, false)?;
+            classify(factor, &mut eps, &mut coef, &mut folded, false)?;
             if eps.len() > before && !saw_vector {
                 eps_first = true;
             }
@@ -409,14 +403,12 @@ fn pieces(
 /// Sorts one factor of the vertex vector's definition or of the offset into the epsilon, the
 /// coefficient or the `vec2(a, -a)` sign vector.
 fn classify<'e>(
-    prog: &crate::analysis::Program<'_>,
     f: &'e ast::Expr,
     eps: &mut Vec<&'e ast::Expr>,
     coef: &mut Option<&'e ast::Expr>,
     folded: &mut bool,
     in_vector: bool,
 ) -> Result<(), String> {
-    let _ = prog;
     match &f.content {
         E::FloatConst(v) if ((*v as f64) - 1.0 / 3f64.sqrt()).abs() < 2e-3 && coef.is_none() => {
             *coef = Some(f);
@@ -685,5 +677,4 @@ fn visit_expr<'a>(e: &'a ast::Expr, f: &mut impl FnMut(&'a ast::Expr)) {
         }
         _ => {}
     }
-    let _ = expr_idents;
 }
