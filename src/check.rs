@@ -110,8 +110,8 @@ impl FileReport {
 /// What `check` should do besides the defaults.
 #[derive(Debug, Clone, Default)]
 pub struct CheckOptions {
-    /// Rule codes not to report.
-    pub ignore: Vec<String>,
+    /// Which rules run, their severities and parameters.
+    pub rules: rules::RuleSettings,
     /// A file with no normal function is not an error (set for files found in directories).
     pub allow_no_normals: bool,
 }
@@ -177,8 +177,7 @@ pub fn check_on_this_thread(
         .iter()
         .map(|n| NormalSummary::new(n, file, &unit.composed))
         .collect();
-    let mut diagnostics = rules::run(&analysis, file);
-    diagnostics.retain(|d| !opts.ignore.iter().any(|c| c.eq_ignore_ascii_case(d.code)));
+    let diagnostics = rules::run(&analysis, file, &opts.rules);
     let error = (normals.is_empty() && !opts.allow_no_normals).then(|| FileError {
         message: "no normal function found: no function returning vec3 samples an SDF at three or more offset positions"
             .into(),

@@ -166,6 +166,11 @@ const EXPECTED: &[Expected] = &[
         &["SN201"],
     ),
     (
+        "sn901_unused_suppression.glsl",
+        &[("calcNormal", TetrahedronLoop, 4, "0.001", true)],
+        &["SN901", "SN901"],
+    ),
+    (
         "tetrahedron_loop.glsl",
         &[("calcNormal", TetrahedronLoop, 4, "0.001*t", true)],
         &[],

@@ -130,7 +130,7 @@ proptest! {
     fn fix_keeps_every_other_byte_and_is_idempotent(v in variant()) {
         let src = source(&v);
         for unsafe_fixes in [false, true] {
-            let out = fix(&src, &FixOptions { unsafe_fixes, common: None }).expect("fix runs");
+            let out = fix(&src, &FixOptions { unsafe_fixes, ..FixOptions::default() }).expect("fix runs");
             let mut at_in = 0;
             let mut at_out = 0;
             for e in &out.edits {
@@ -140,7 +140,7 @@ proptest! {
                 at_in = e.range.end;
             }
             prop_assert_eq!(&src[at_in..], &out.text[at_out..]);
-            let again = fix(&out.text, &FixOptions { unsafe_fixes, common: None }).unwrap();
+            let again = fix(&out.text, &FixOptions { unsafe_fixes, ..FixOptions::default() }).unwrap();
             prop_assert!(!again.changed(), "second run changed {:?}", again.edits);
             let rewrite = out.edits.iter().find(|e| e.function == "calcNormal");
             if !unsafe_fixes {

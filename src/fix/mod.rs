@@ -22,6 +22,7 @@ use serde::Serialize;
 use crate::analysis::{self, Analysis, Estimator, LoopBound, NormalFunction};
 use crate::diagnostic::Applicability;
 use crate::parse::{self, ParseFailure};
+use crate::rules::{Linter, RuleSettings};
 use crate::source::{compose::compose, SourceFile};
 
 pub use tetra_loop::CANONICAL_ORDER;
@@ -34,6 +35,8 @@ pub struct FixOptions {
     pub unsafe_fixes: bool,
     /// The Shadertoy Common tab, prepended as Shadertoy does.
     pub common: Option<String>,
+    /// Rule selection: a fix applies only where its rule reports (enabled, not suppressed).
+    pub rules: RuleSettings,
 }
 
 /// One change to the user's text.
@@ -119,17 +122,30 @@ pub fn fix(source: &str, opts: &FixOptions) -> Result<FixOutcome, FixError> {
         .common
         .as_ref()
         .map(|c| SourceFile::new("<common>", c.as_str()));
-    fix_file(&file, common.as_ref(), opts.unsafe_fixes)
+    fix_file_with(&file, common.as_ref(), opts.unsafe_fixes, &opts.rules)
 }
 
-/// Fixes one file.
+/// Fixes one file with every rule enabled.
 pub fn fix_file(
     file: &SourceFile,
     common: Option<&SourceFile>,
     unsafe_fixes: bool,
 ) -> Result<FixOutcome, FixError> {
-    let (file, common) = (file.clone(), common.cloned());
-    parse::with_large_stack(move || fix_on_this_thread(&file, common.as_ref(), unsafe_fixes))
+    fix_file_with(file, common, unsafe_fixes, &RuleSettings::default())
+}
+
+/// Fixes one file, applying only the fixes of findings `check` would report with `rules`:
+/// a rule switched off, or a finding suppressed by a comment, is left as it is.
+pub fn fix_file_with(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    unsafe_fixes: bool,
+    rules: &RuleSettings,
+) -> Result<FixOutcome, FixError> {
+    let (file, common, rules) = (file.clone(), common.cloned(), rules.clone());
+    parse::with_large_stack(move || {
+        fix_on_this_thread(&file, common.as_ref(), unsafe_fixes, &rules)
+    })
 }
 
 fn parse_failure(
@@ -150,11 +166,25 @@ fn fix_on_this_thread(
     file: &SourceFile,
     common: Option<&SourceFile>,
     unsafe_fixes: bool,
+    rules: &RuleSettings,
 ) -> Result<FixOutcome, FixError> {
     let composed = compose(file, common);
     let unit = parse::parse(composed.clone()).map_err(|f| parse_failure(file, &composed, f))?;
     let analysis = analysis::analyze(&unit);
-    let planned = plan_all(&analysis, file);
+    let mut planned = plan_all(&analysis, file);
+    let linter = Linter::new(&analysis, file, rules);
+    let reported = |code: &str, function: &str| {
+        let rule = crate::rules::find(code).expect("fixes are for known rules");
+        analysis
+            .normals
+            .iter()
+            .filter(|n| n.name == function)
+            .any(|n| !linter.reports(rule, n).is_empty())
+    };
+    planned
+        .edits
+        .retain(|p| reported(p.edit.code, &p.edit.function));
+    planned.skipped.retain(|s| reported(s.code, &s.function));
 
     let mut edits = Vec::new();
     let mut skipped = planned.skipped;

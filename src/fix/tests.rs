@@ -10,7 +10,7 @@ fn fixed(src: &str, unsafe_fixes: bool) -> FixOutcome {
         src,
         &FixOptions {
             unsafe_fixes,
-            common: None,
+            ..FixOptions::default()
         },
     )
     .unwrap_or_else(|e| panic!("fix failed: {e}\n{src}"))

@@ -1,7 +1,6 @@
 //! SN102: an epsilon large enough to smooth away detail.
 
 use super::{eps, Context, Rule};
-use crate::analysis::normal::LARGE_EPSILON;
 use crate::analysis::NormalFunction;
 use crate::diagnostic::{Diagnostic, Severity};
 
@@ -46,15 +45,17 @@ impl Rule for EpsilonTooLarge {
     }
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
+        let max = ctx.settings.epsilon.max;
         let too_large = match n.epsilon.value {
-            Some(v) => (v > LARGE_EPSILON).then(|| {
+            Some(v) => (v > max).then(|| {
                 format!(
-                    "epsilon {} is above 0.05: the normal smooths away detail",
-                    eps(v)
+                    "epsilon {} is above {}: the normal smooths away detail",
+                    eps(v),
+                    eps(max)
                 )
             }),
             None if n.epsilon.adaptive => super::epsilon_too_small::relative_factor(n)
-                .filter(|k| *k > LARGE_EPSILON)
+                .filter(|k| *k > max)
                 .map(|k| {
                     format!(
                         "adaptive epsilon {} grows to {}% of the ray distance",

@@ -1,7 +1,7 @@
 //! SN101: an epsilon too small for float precision.
 
 use super::{eps, Context, Rule};
-use crate::analysis::normal::{MIN_EPSILON, MIN_RELATIVE_EPSILON as MIN_RELATIVE};
+use crate::analysis::normal::MIN_RELATIVE_EPSILON as MIN_RELATIVE;
 use crate::analysis::NormalFunction;
 use crate::diagnostic::{Diagnostic, Severity};
 
@@ -64,10 +64,12 @@ impl Rule for EpsilonTooSmall {
                     n.name
                 ));
             }
-            if v < MIN_EPSILON {
+            let min = ctx.settings.epsilon.min;
+            if v < min {
                 return make(format!(
-                    "epsilon {} is below 1e-5: single-precision noise dominates the normal",
-                    eps(v)
+                    "epsilon {} is below {}: single-precision noise dominates the normal",
+                    eps(v),
+                    eps(min)
                 ));
             }
             if let Some(far) = ctx.analysis.scene.far_distance {

@@ -14,17 +14,22 @@ mod forward_mismatch;
 mod inward_normal;
 mod normalized_twice;
 mod not_normalized;
+pub mod settings;
+pub mod suppression;
 mod tetrahedron_vertices;
 mod unrolled_tetrahedron;
+mod unused_suppression;
 mod zero_macro_constant;
 
 use std::ops::Range;
 
+pub use settings::{EpsilonBounds, RuleSettings};
 pub use zero_macro_constant::is_constant_body as is_constant_zero_body;
 
 use crate::analysis::{Analysis, NormalFunction};
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
 use crate::source::{Origin, SourceFile};
+use suppression::Suppressions;
 
 /// A lint rule.
 pub trait Rule: Sync {
@@ -56,6 +61,7 @@ pub static ALL: &[&dyn Rule] = &[
     &not_normalized::NotNormalized,
     &normalized_twice::NormalizedTwice,
     &central_could_be_tetrahedron::CentralCouldBeTetrahedron,
+    &unused_suppression::UnusedSuppression,
 ];
 
 /// The rule with this code (case-insensitive) or name.
@@ -69,6 +75,7 @@ pub fn find(code_or_name: &str) -> Option<&'static dyn Rule> {
 pub struct Context<'a> {
     pub analysis: &'a Analysis<'a>,
     pub file: &'a SourceFile,
+    pub settings: &'a RuleSettings,
 }
 
 impl Context<'_> {
@@ -99,74 +106,79 @@ impl Context<'_> {
     }
 }
 
-/// Runs every rule over every normal function, dropping what the file's
-/// `// sdf-normals: allow(CODE)` comments allow, sorted by position.
-pub fn run(analysis: &Analysis<'_>, file: &SourceFile) -> Vec<Diagnostic> {
-    let ctx = Context { analysis, file };
-    let allows = Allows::scan(file.text());
-    let mut out = Vec::new();
-    for n in &analysis.normals {
-        let fn_line = ctx.name_span(n).range.start;
-        let fn_line = file.line_col(fn_line).0;
-        for rule in ALL {
-            for d in rule.check(&ctx, n) {
-                let line = file.line_col(d.span.range.start).0;
-                if !allows.allowed(rule.code(), line) && !allows.allowed(rule.code(), fn_line) {
+/// Runs the enabled rules over one file's normal functions and applies its suppression
+/// comments and the severity overrides. `check` reports what [`Linter::run`] returns; `fix`
+/// asks [`Linter::reports`] so that it rewrites exactly what `check` would report.
+pub struct Linter<'a> {
+    ctx: Context<'a>,
+    suppressions: Suppressions,
+}
+
+impl<'a> Linter<'a> {
+    pub fn new(
+        analysis: &'a Analysis<'a>,
+        file: &'a SourceFile,
+        settings: &'a RuleSettings,
+    ) -> Self {
+        Linter {
+            ctx: Context {
+                analysis,
+                file,
+                settings,
+            },
+            suppressions: Suppressions::scan(file.text()),
+        }
+    }
+
+    /// The findings of `rule` in `n` that survive suppressions and rule selection.
+    pub fn reports(&self, rule: &dyn Rule, n: &NormalFunction) -> Vec<Diagnostic> {
+        let file = self.ctx.file;
+        let fn_line = file.line_col(self.ctx.name_span(n).range.start).0;
+        let mut out = Vec::new();
+        for mut d in rule.check(&self.ctx, n) {
+            let line = file.line_col(d.span.range.start).0;
+            // Suppression is decided first, so that a comment for a rule switched off in the
+            // configuration still counts as used.
+            if self.suppressions.suppresses(rule.code(), &[line, fn_line])
+                || !self.ctx.settings.enabled(rule.code())
+            {
+                continue;
+            }
+            d.severity = self.ctx.settings.severity_of(rule);
+            out.push(d);
+        }
+        out
+    }
+
+    /// Every finding in the file, sorted by position.
+    pub fn run(self) -> Vec<Diagnostic> {
+        let mut out = Vec::new();
+        for n in &self.ctx.analysis.normals {
+            for rule in ALL {
+                out.extend(self.reports(*rule, n));
+            }
+        }
+        let unused = &unused_suppression::UnusedSuppression;
+        if self.ctx.settings.enabled(unused.code()) {
+            for s in self.suppressions.iter() {
+                let Some(mut d) = unused_suppression::finding(s) else {
+                    continue;
+                };
+                let line = self.ctx.file.line_col(d.span.range.start).0;
+                if !self.suppressions.suppresses(unused.code(), &[line]) {
+                    d.severity = self.ctx.settings.severity_of(unused);
                     out.push(d);
                 }
             }
         }
+        out.sort_by_key(|d| (d.span.range.start, d.code));
+        out
     }
-    out.sort_by_key(|d| (d.span.range.start, d.code));
-    out
 }
 
-/// Suppression comments: `// sdf-normals: allow(SN201, SN103)` applies to its own line, the
-/// next line and, on the line of (or above) a function's name, to the whole function;
-/// `// sdf-normals: allow-file(SN201)` anywhere applies to the file.
-struct Allows {
-    lines: Vec<(usize, Vec<String>)>,
-    file: Vec<String>,
-}
-
-impl Allows {
-    fn scan(text: &str) -> Allows {
-        let mut lines = Vec::new();
-        let mut file = Vec::new();
-        for (i, line) in text.lines().enumerate() {
-            for (marker, whole_file) in [
-                ("sdf-normals: allow-file(", true),
-                ("sdf-normals: allow(", false),
-            ] {
-                if let Some(at) = line.find(marker) {
-                    let rest = &line[at + marker.len()..];
-                    let codes: Vec<String> = rest
-                        .split(')')
-                        .next()
-                        .unwrap_or("")
-                        .split(',')
-                        .map(|c| c.trim().to_ascii_uppercase())
-                        .filter(|c| !c.is_empty())
-                        .collect();
-                    if whole_file {
-                        file.extend(codes);
-                    } else {
-                        lines.push((i + 1, codes));
-                    }
-                    break;
-                }
-            }
-        }
-        Allows { lines, file }
-    }
-
-    fn allowed(&self, code: &str, line: usize) -> bool {
-        self.file.iter().any(|c| c == code)
-            || self
-                .lines
-                .iter()
-                .any(|(l, codes)| (*l == line || *l + 1 == line) && codes.iter().any(|c| c == code))
-    }
+/// Every finding of the enabled rules in one file (see [`Linter`]).
+pub fn run(analysis: &Analysis<'_>, file: &SourceFile, settings: &RuleSettings) -> Vec<Diagnostic> {
+    Linter::new(analysis, file, settings).run()
 }
 
 /// `(+,-,-)` for a sign triple.
