@@ -1,18 +1,20 @@
 //! `sdf-normals check`.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
 use termcolor::{StandardStream, WriteColor};
 
-use super::paths::{self, Input};
+use super::paths::{self, Input, Target};
 use super::{ColorChoice, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
 use sdf_normals::check::{self, CheckOptions, FileReport};
+use sdf_normals::config::Config;
 use sdf_normals::diagnostic::{Diagnostic, Severity, SourceSet};
+use sdf_normals::parse;
 use sdf_normals::printer;
+use sdf_normals::rules::RuleSettings;
 use sdf_normals::source::SourceFile;
 
 #[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
@@ -29,6 +31,19 @@ pub enum FailOn {
     Hint,
 }
 
+impl FailOn {
+    fn severity(self) -> Severity {
+        match self {
+            FailOn::Error => Severity::Error,
+            FailOn::Warning => Severity::Warning,
+            FailOn::Hint => Severity::Hint,
+        }
+    }
+}
+
+/// Runs with at least this many files show a progress bar (on a terminal, human formats).
+const PROGRESS_MIN_FILES: usize = 100;
+
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// Shader files or directories (searched for *.glsl, *.frag, *.fs, *.fsh, *.shader); `-` reads standard input.
@@ -37,27 +52,52 @@ pub struct CheckArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
-    /// Lowest severity that makes the run fail (exit 1).
-    #[arg(long, value_enum, default_value_t = FailOn::Warning)]
-    pub fail_on: FailOn,
+    /// Lowest severity that makes the run fail (exit 1) [default: `fail-on` from the
+    /// configuration, else warning].
+    #[arg(long, value_enum)]
+    pub fail_on: Option<FailOn>,
     /// A Shadertoy Common tab, prepended to every file as Shadertoy does.
     #[arg(long, value_name = "FILE")]
     pub common: Option<PathBuf>,
-    /// Rule codes not to report (comma-separated or repeated).
+    /// Rule codes, prefixes or names to run, replacing the configuration's `select`
+    /// (comma-separated or repeated).
+    #[arg(long, value_delimiter = ',', value_name = "CODE")]
+    pub select: Vec<String>,
+    /// Rule codes, prefixes or names not to report, added to the configuration's `ignore`.
     #[arg(long, value_delimiter = ',', value_name = "CODE")]
     pub ignore: Vec<String>,
+    /// A file named on the command line with no normal function is not an error (for
+    /// pre-commit, which names every staged shader, 2D ones included).
+    #[arg(long)]
+    pub allow_no_normals: bool,
+    #[command(flatten)]
+    pub config: paths::ConfigArgs,
+    /// Worker threads [default: one per core].
+    #[arg(short = 'j', long, value_name = "N")]
+    pub threads: Option<usize>,
     /// Also list the normal functions found.
-    #[arg(short, long)]
+    #[arg(short, long, conflicts_with = "quiet")]
     pub verbose: bool,
+    /// Print findings only: no summary line and no progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
     #[arg(long, value_enum, default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 }
 
+/// One input's result with the failure threshold that applies to it.
+struct Checked {
+    report: FileReport,
+    fail_on: Severity,
+}
+
 pub fn run(args: CheckArgs) -> i32 {
-    for code in &args.ignore {
-        if sdf_normals::rules::find(code).is_none() {
-            eprintln!("error: unknown rule code `{code}` in --ignore (see `sdf-normals rules`)");
-            return EXIT_ERROR;
+    for (flag, list) in [("--select", &args.select), ("--ignore", &args.ignore)] {
+        for s in list {
+            if let Err(m) = sdf_normals::rules::settings::validate_selector(s) {
+                eprintln!("error: {flag}: {m}");
+                return EXIT_ERROR;
+            }
         }
     }
     let common = match &args.common {
@@ -70,30 +110,37 @@ pub fn run(args: CheckArgs) -> i32 {
         },
         None => None,
     };
-    let (inputs, path_errors) = paths::expand(&args.paths);
-    let mut reports: Vec<FileReport> = path_errors
+    let expanded = args
+        .config
+        .resolver()
+        .and_then(|mut r| paths::expand(&args.paths, &mut r));
+    let (targets, path_errors) = match expanded {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
+    let mut checked: Vec<Checked> = path_errors
         .iter()
-        .map(|e| {
-            FileReport::from_load_error(
+        .map(|e| Checked {
+            report: FileReport::from_load_error(
                 e.path.display().to_string(),
                 &sdf_normals::source::LoadError::Io {
                     path: e.path.clone(),
                     message: e.message.clone(),
                 },
-            )
+            ),
+            fail_on: Severity::Warning,
         })
         .collect();
-    reports.extend(check_all(&inputs, common.as_ref(), &args.ignore));
+    checked.extend(check_all(&targets, common.as_ref(), &args));
 
-    let fail_on = match args.fail_on {
-        FailOn::Error => Severity::Error,
-        FailOn::Warning => Severity::Warning,
-        FailOn::Hint => Severity::Hint,
-    };
-    let errors = reports.iter().any(|r| r.error.is_some());
-    let findings = reports
+    let errors = checked.iter().any(|c| c.report.error.is_some());
+    let findings = checked
         .iter()
-        .any(|r| r.worst().is_some_and(|s| s >= fail_on));
+        .any(|c| c.report.worst().is_some_and(|s| s >= c.fail_on));
+    let reports: Vec<FileReport> = checked.into_iter().map(|c| c.report).collect();
 
     let written = match args.format {
         Format::Json => {
@@ -117,41 +164,71 @@ pub fn run(args: CheckArgs) -> i32 {
     }
 }
 
-/// Checks every input, files in parallel (one worker per core), reports in input order.
-fn check_all(inputs: &[Input], common: Option<&SourceFile>, ignore: &[String]) -> Vec<FileReport> {
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(inputs.len())
-        .max(1);
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<FileReport>>> = Mutex::new(vec![None; inputs.len()]);
-    let stdin_text: Option<Result<SourceFile, sdf_normals::source::LoadError>> =
-        inputs.contains(&Input::Stdin).then(SourceFile::read_stdin);
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(input) = inputs.get(i) else { break };
-                let report = check_input(input, common, ignore, stdin_text.as_ref());
-                results.lock().expect("no worker panics holding the lock")[i] = Some(report);
-            });
-        }
+/// The rule settings for one input: its configuration's, with the command line's on top.
+fn settings_for(config: &Config, args: &CheckArgs) -> (RuleSettings, Severity) {
+    let mut rules = config.rules.clone();
+    if !args.select.is_empty() {
+        rules.select = args.select.clone();
+    }
+    rules.ignore.extend(args.ignore.iter().cloned());
+    let fail_on = args
+        .fail_on
+        .map(FailOn::severity)
+        .or(config.fail_on)
+        .unwrap_or(Severity::Warning);
+    (rules, fail_on)
+}
+
+/// Checks every input on a pool of workers; results come back in input order.
+fn check_all(targets: &[Target], common: Option<&SourceFile>, args: &CheckArgs) -> Vec<Checked> {
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let stdin_text: Option<Result<SourceFile, sdf_normals::source::LoadError>> = targets
+        .iter()
+        .any(|t| t.input == Input::Stdin)
+        .then(SourceFile::read_stdin);
+    let progress = progress_bar(targets.len(), args);
+    let results = parse::map_on_large_stacks(targets, threads, |target| {
+        let (rules, fail_on) = settings_for(&target.config, args);
+        let report = check_input(
+            target,
+            common,
+            rules,
+            args.allow_no_normals,
+            stdin_text.as_ref(),
+        );
+        progress.inc(1);
+        Checked { report, fail_on }
     });
+    progress.finish_and_clear();
     results
-        .into_inner()
-        .expect("workers done")
-        .into_iter()
-        .flatten()
-        .collect()
+}
+
+fn progress_bar(files: usize, args: &CheckArgs) -> ProgressBar {
+    let wanted = files >= PROGRESS_MIN_FILES
+        && !args.quiet
+        && args.format == Format::Human
+        && std::io::stderr().is_terminal();
+    if !wanted {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(files as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} files checked ({elapsed})")
+            .expect("valid template"),
+    );
+    bar
 }
 
 fn check_input(
-    input: &Input,
+    target: &Target,
     common: Option<&SourceFile>,
-    ignore: &[String],
+    rules: RuleSettings,
+    allow_no_normals: bool,
     stdin: Option<&Result<SourceFile, sdf_normals::source::LoadError>>,
 ) -> FileReport {
-    let (file, explicit) = match input {
+    let (file, explicit) = match &target.input {
         Input::Stdin => match stdin {
             Some(Ok(f)) => (f.clone(), true),
             Some(Err(e)) => return FileReport::from_load_error("<stdin>".into(), e),
@@ -163,10 +240,27 @@ fn check_input(
         },
     };
     let opts = CheckOptions {
-        ignore: ignore.to_vec(),
-        allow_no_normals: !explicit,
+        rules,
+        allow_no_normals: allow_no_normals || !explicit,
     };
-    check::check_file(&file, common, &opts)
+    let name = file.name().to_string();
+    // One file's internal error must not take the others' results with it.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        check::check_on_this_thread(&file, common, &opts)
+    }))
+    .unwrap_or_else(|_| FileReport {
+        path: name.clone(),
+        source: None,
+        normals: Vec::new(),
+        diagnostics: Vec::new(),
+        error: Some(sdf_normals::check::FileError {
+            message: format!(
+                "{name}: internal error while checking this file (please report it with the file)"
+            ),
+            position: None,
+            span: None,
+        }),
+    })
 }
 
 fn print_human(
@@ -240,6 +334,9 @@ fn print_human(
                 printer::human::render_colored(d, &set, &mut out)?;
             }
         }
+    }
+    if args.quiet {
+        return out.flush();
     }
     let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
     let files = reports.len();

@@ -7,7 +7,7 @@ use clap::Args;
 
 use super::paths::{self, Input};
 use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
-use sdf_normals::fix::{self, write::write_atomic, FixError, FixOutcome};
+use sdf_normals::fix::{self, write::replace_if_unchanged, FixError, FixOutcome};
 use sdf_normals::source::SourceFile;
 
 #[derive(Debug, Args)]
@@ -30,6 +30,11 @@ pub struct FixArgs {
     /// A Shadertoy Common tab, prepended as Shadertoy does.
     #[arg(long, value_name = "FILE")]
     pub common: Option<PathBuf>,
+    #[command(flatten)]
+    pub config: paths::ConfigArgs,
+    /// Print errors only: no per-file notes and no summary.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 pub fn run(args: FixArgs) -> i32 {
@@ -43,20 +48,30 @@ pub fn run(args: FixArgs) -> i32 {
         },
         None => None,
     };
-    let (inputs, path_errors) = paths::expand(&args.paths);
+    let expanded = args
+        .config
+        .resolver()
+        .and_then(|mut r| paths::expand(&args.paths, &mut r));
+    let (targets, path_errors) = match expanded {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
     let mut status = EXIT_OK;
     for e in &path_errors {
         eprintln!("error: {}: {}", e.path.display(), e.message);
         status = EXIT_ERROR;
     }
-    let to_stdout = args.stdout || inputs.contains(&Input::Stdin);
-    if to_stdout && inputs.len() != 1 {
+    let to_stdout = args.stdout || targets.iter().any(|t| t.input == Input::Stdin);
+    if to_stdout && targets.len() != 1 {
         eprintln!("error: --stdout (and `-`) take exactly one file");
         return EXIT_ERROR;
     }
     let (mut changed_files, mut edits_total, mut unsafe_skipped) = (0, 0, 0);
-    for input in &inputs {
-        let (file, path) = match load(input) {
+    for target in &targets {
+        let (file, path) = match load(&target.input) {
             Ok(x) => x,
             Err(msg) => {
                 eprintln!("error: {msg}");
@@ -64,7 +79,12 @@ pub fn run(args: FixArgs) -> i32 {
                 continue;
             }
         };
-        let outcome = match fix::fix_file(&file, common.as_ref(), args.unsafe_fixes) {
+        let outcome = match fix::fix_file_with(
+            &file,
+            common.as_ref(),
+            args.unsafe_fixes,
+            &target.config.rules,
+        ) {
             Ok(o) => o,
             Err(FixError::Parse {
                 line,
@@ -84,7 +104,7 @@ pub fn run(args: FixArgs) -> i32 {
                 continue;
             }
         };
-        report_skipped(&file, &outcome, &mut unsafe_skipped);
+        report_skipped(&file, &outcome, &mut unsafe_skipped, args.quiet);
         if to_stdout {
             let mut out = std::io::stdout().lock();
             let _ = out
@@ -114,7 +134,8 @@ pub fn run(args: FixArgs) -> i32 {
                 describe(&outcome)
             ));
         } else if let Some(path) = path {
-            match write_atomic(&path, &outcome.text) {
+            match replace_if_unchanged(&path, file.text(), &outcome.text) {
+                Ok(()) if args.quiet => {}
                 Ok(()) => eprintln!("fixed {}: {}", file.name(), describe(&outcome)),
                 Err(e) => {
                     eprintln!(
@@ -126,7 +147,7 @@ pub fn run(args: FixArgs) -> i32 {
             }
         }
     }
-    if !to_stdout {
+    if !to_stdout && !args.quiet {
         let verb = if args.diff || args.check {
             "would be fixed"
         } else {
@@ -168,10 +189,18 @@ fn describe(outcome: &FixOutcome) -> String {
     parts.join(", ")
 }
 
-fn report_skipped(file: &SourceFile, outcome: &FixOutcome, unsafe_skipped: &mut usize) {
+fn report_skipped(
+    file: &SourceFile,
+    outcome: &FixOutcome,
+    unsafe_skipped: &mut usize,
+    quiet: bool,
+) {
     for s in &outcome.skipped {
         if s.reason.starts_with("unsafe") {
             *unsafe_skipped += 1;
+        }
+        if quiet {
+            continue;
         }
         eprintln!(
             "note: {}: `{}` ({}) left alone: {}",

@@ -2,6 +2,10 @@
 //! `-` for standard input.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use clap::Args;
+use sdf_normals::config::{Config, ConfigError, Resolver};
 
 /// Extensions searched for in directories.
 pub const SHADER_EXTENSIONS: &[&str] = &["glsl", "frag", "fs", "fsh", "shader"];
@@ -24,14 +28,51 @@ pub struct PathError {
     pub message: String,
 }
 
+/// An input and the configuration that governs it.
+#[derive(Debug, Clone)]
+pub struct Target {
+    pub input: Input,
+    pub config: Arc<Config>,
+}
+
+/// Where configuration comes from (shared by `check` and `fix`).
+#[derive(Debug, Args)]
+pub struct ConfigArgs {
+    /// Use this configuration file for every input instead of looking for `sdf-normals.toml`
+    /// above each file.
+    #[arg(long, value_name = "PATH", conflicts_with = "no_config")]
+    pub config: Option<PathBuf>,
+    /// Ignore configuration files: built-in defaults and command-line flags only.
+    #[arg(long)]
+    pub no_config: bool,
+}
+
+impl ConfigArgs {
+    pub fn resolver(&self) -> Result<Resolver, ConfigError> {
+        let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+        match (&self.config, self.no_config) {
+            (Some(p), _) => Resolver::fixed(p),
+            (None, true) => Ok(Resolver::defaults(&cwd)),
+            (None, false) => Ok(Resolver::discover(&cwd)),
+        }
+    }
+}
+
 /// Expands the command-line paths in order; directories are walked depth-first in sorted
-/// order, skipping hidden entries.
-pub fn expand(paths: &[PathBuf]) -> (Vec<Input>, Vec<PathError>) {
-    let mut inputs = Vec::new();
+/// order, skipping hidden entries and what the governing configuration excludes.
+pub fn expand(
+    paths: &[PathBuf],
+    resolver: &mut Resolver,
+) -> Result<(Vec<Target>, Vec<PathError>), ConfigError> {
+    let mut targets = Vec::new();
     let mut errors = Vec::new();
     for p in paths {
         if p.as_os_str() == "-" {
-            inputs.push(Input::Stdin);
+            let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+            targets.push(Target {
+                input: Input::Stdin,
+                config: resolver.for_path(&cwd, true)?,
+            });
             continue;
         }
         match std::fs::metadata(p) {
@@ -44,9 +85,14 @@ pub fn expand(paths: &[PathBuf]) -> (Vec<Input>, Vec<PathError>) {
                 },
             }),
             Ok(m) if m.is_dir() => {
-                let before = inputs.len();
-                walk(p, &mut inputs, &mut errors);
-                if inputs.len() == before {
+                let config = resolver.for_path(p, true)?;
+                if config.excludes(p, true) {
+                    continue;
+                }
+                let before = targets.len();
+                let mut excluded = 0;
+                walk(p, resolver, &mut targets, &mut errors, &mut excluded)?;
+                if targets.len() == before && excluded == 0 {
                     errors.push(PathError {
                         path: p.clone(),
                         message: format!(
@@ -56,16 +102,30 @@ pub fn expand(paths: &[PathBuf]) -> (Vec<Input>, Vec<PathError>) {
                     });
                 }
             }
-            Ok(_) => inputs.push(Input::File {
-                path: p.clone(),
-                explicit: true,
-            }),
+            Ok(_) => {
+                let config = resolver.for_path(p, false)?;
+                if !config.excludes(p, false) {
+                    targets.push(Target {
+                        input: Input::File {
+                            path: p.clone(),
+                            explicit: true,
+                        },
+                        config,
+                    });
+                }
+            }
         }
     }
-    (inputs, errors)
+    Ok((targets, errors))
 }
 
-fn walk(dir: &Path, inputs: &mut Vec<Input>, errors: &mut Vec<PathError>) {
+fn walk(
+    dir: &Path,
+    resolver: &mut Resolver,
+    targets: &mut Vec<Target>,
+    errors: &mut Vec<PathError>,
+    excluded: &mut usize,
+) -> Result<(), ConfigError> {
     let entries = match std::fs::read_dir(dir) {
         Ok(e) => e,
         Err(e) => {
@@ -73,7 +133,7 @@ fn walk(dir: &Path, inputs: &mut Vec<Input>, errors: &mut Vec<PathError>) {
                 path: dir.to_path_buf(),
                 message: e.to_string(),
             });
-            return;
+            return Ok(());
         }
     };
     let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
@@ -86,15 +146,23 @@ fn walk(dir: &Path, inputs: &mut Vec<Input>, errors: &mut Vec<PathError>) {
         if hidden {
             continue;
         }
-        if p.is_dir() {
-            walk(&p, inputs, errors);
-        } else if is_shader(&p) {
-            inputs.push(Input::File {
-                path: p,
-                explicit: false,
+        let is_dir = p.is_dir();
+        let config = resolver.for_path(&p, is_dir)?;
+        if config.excludes(&p, is_dir) {
+            *excluded += 1;
+        } else if is_dir {
+            walk(&p, resolver, targets, errors, excluded)?;
+        } else if config.includes(&p, is_shader(&p)) {
+            targets.push(Target {
+                input: Input::File {
+                    path: p,
+                    explicit: false,
+                },
+                config,
             });
         }
     }
+    Ok(())
 }
 
 pub fn is_shader(p: &Path) -> bool {
@@ -115,11 +183,12 @@ mod tests {
         for f in ["b.frag", "a.glsl", "notes.txt", "sub/c.fs", ".git/x.glsl"] {
             std::fs::write(d.path().join(f), "").unwrap();
         }
-        let (inputs, errors) = expand(&[d.path().to_path_buf()]);
+        let mut r = Resolver::defaults(d.path());
+        let (inputs, errors) = expand(&[d.path().to_path_buf()], &mut r).unwrap();
         assert!(errors.is_empty());
         let names: Vec<String> = inputs
             .iter()
-            .map(|i| match i {
+            .map(|t| match &t.input {
                 Input::File { path, .. } => {
                     path.strip_prefix(d.path()).unwrap().display().to_string()
                 }
@@ -132,11 +201,52 @@ mod tests {
     #[test]
     fn reports_missing_paths_and_empty_directories() {
         let d = tempfile::tempdir().unwrap();
-        let (_, errors) = expand(&[d.path().join("nope.glsl"), d.path().to_path_buf()]);
+        let mut r = Resolver::defaults(d.path());
+        let (_, errors) = expand(
+            &[d.path().join("nope.glsl"), d.path().to_path_buf()],
+            &mut r,
+        )
+        .unwrap();
         assert_eq!(errors.len(), 2);
         assert_eq!(errors[0].message, "no such file or directory");
         assert!(errors[1]
             .message
             .starts_with("directory has no shader files"));
+    }
+
+    #[test]
+    fn configuration_excludes_and_includes() {
+        let d = tempfile::tempdir().unwrap();
+        for dir in ["vendor", "src", "src/gen"] {
+            std::fs::create_dir(d.path().join(dir)).unwrap();
+        }
+        for f in [
+            "vendor/v.glsl",
+            "src/a.glsl",
+            "src/b.comp",
+            "src/gen/g.glsl",
+            "top.glsl",
+        ] {
+            std::fs::write(d.path().join(f), "").unwrap();
+        }
+        std::fs::write(
+            d.path().join("sdf-normals.toml"),
+            "include = [\"*.glsl\", \"*.comp\"]\nexclude = [\"vendor/\", \"src/gen\"]\n",
+        )
+        .unwrap();
+        let mut r = Resolver::discover(d.path());
+        let explicit = d.path().join("vendor/v.glsl");
+        let (targets, errors) = expand(&[d.path().to_path_buf(), explicit], &mut r).unwrap();
+        assert!(errors.is_empty(), "{errors:?}");
+        let names: Vec<String> = targets
+            .iter()
+            .map(|t| match &t.input {
+                Input::File { path, .. } => {
+                    path.strip_prefix(d.path()).unwrap().display().to_string()
+                }
+                Input::Stdin => "-".into(),
+            })
+            .collect();
+        assert_eq!(names, ["src/a.glsl", "src/b.comp", "top.glsl"]);
     }
 }

@@ -9,7 +9,7 @@ use glsl_lang::ast;
 use glsl_lang::parse::{DefaultParse, ParseContext, ParseOptions};
 use lang_util::error::ParseErrorKind;
 
-pub use stack::with_large_stack;
+pub use stack::{map_on_large_stacks, with_large_stack};
 
 use crate::source::Composed;
 

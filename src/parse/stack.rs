@@ -22,3 +22,41 @@ where
         Err(panic) => std::panic::resume_unwind(panic),
     }
 }
+
+/// Maps `f` over `items` on `threads` worker threads (at least one), each with the same large
+/// stack as [`with_large_stack`], and returns the results in input order. A panic in `f` is
+/// resumed on the caller's thread.
+pub fn map_on_large_stacks<T, R, F>(items: &[T], threads: usize, f: F) -> Vec<R>
+where
+    T: Sync,
+    R: Send,
+    F: Fn(&T) -> R + Sync,
+{
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .stack_size(STACK_BYTES)
+        .thread_name(|i| format!("sdf-normals-worker-{i}"))
+        .build()
+        .expect("start worker threads");
+    pool.install(|| items.par_iter().map(&f).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn keeps_input_order_and_uses_deep_stacks() {
+        fn depth(n: u64) -> u64 {
+            // Frames large enough that 100k of them need far more than the default 2 MiB.
+            let pad = std::hint::black_box([n; 16]);
+            if n == 0 {
+                pad[0]
+            } else {
+                depth(n - 1) + pad[1] / n.max(1)
+            }
+        }
+        let items: Vec<u64> = (0..64).collect();
+        let out = super::map_on_large_stacks(&items, 3, |&i| (i, depth(100_000)));
+        assert_eq!(out.iter().map(|x| x.0).collect::<Vec<_>>(), items);
+    }
+}
