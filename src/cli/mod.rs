@@ -5,6 +5,7 @@ mod check;
 mod emit;
 mod explain;
 mod fix;
+mod generate;
 mod gpu_worker;
 mod measure;
 mod output;
@@ -47,6 +48,10 @@ enum Command {
     Rules(explain::RulesArgs),
     /// Measure every estimator's accuracy and cost on the scene and recommend the cheapest.
     Measure(measure::MeasureArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(generate::CompletionsArgs),
+    /// Print the man page (roff), or write one per subcommand with --out-dir.
+    Man(generate::ManArgs),
 }
 
 /// When to colour terminal output.
@@ -96,5 +101,7 @@ pub fn main() -> i32 {
         Command::Explain(args) => explain::run_explain(args),
         Command::Rules(args) => explain::run_rules(args),
         Command::Measure(args) => measure::run(args),
+        Command::Completions(args) => generate::run_completions(args),
+        Command::Man(args) => generate::run_man(args),
     }
 }
