@@ -9,6 +9,7 @@ pub mod diff;
 pub mod github;
 pub mod human;
 pub mod json;
+pub mod sarif;
 
 use std::borrow::Cow;
 
