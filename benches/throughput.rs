@@ -102,7 +102,10 @@ fn main() {
         .filter(|r| r.error.is_some() || r.normals.len() != 1)
         .map(|r| r.path.as_str())
         .collect();
-    assert!(failed.is_empty(), "generated shaders not checked: {failed:?}");
+    assert!(
+        failed.is_empty(),
+        "generated shaders not checked: {failed:?}"
+    );
     let findings: usize = reports.iter().map(|r| r.diagnostics.len()).sum();
     println!(
         "{} generated shaders, {:.0} KB ({:.1} KB each on average), {findings} findings",

@@ -359,3 +359,34 @@ fn standard_input_gets_the_same_checks_as_a_file() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("larger than the 4 MB limit"));
 }
+
+#[test]
+fn every_format_reports_the_same_findings_with_the_same_exit_code() {
+    let files = [
+        "fixtures/check/sn001_flipped_vertex.glsl",
+        "fixtures/check/tetrahedron.glsl",
+    ];
+    for format in ["human", "concise", "json", "sarif", "github"] {
+        let mut args = vec!["check", "--format", format];
+        args.extend(files);
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(1), "{format}");
+        let text = stdout(&o);
+        for code in ["SN001", "SN103", "SN201"] {
+            assert!(text.contains(code), "{format} lacks {code}:\n{text}");
+        }
+    }
+    let o = run(&["check", "--format", "sarif", files[0], files[1]]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["version"], "2.1.0");
+    assert_eq!(v["runs"][0]["results"].as_array().unwrap().len(), 4);
+    let o = run(&["check", "--format", "github", files[0]]);
+    assert!(
+        stdout(&o)
+            .starts_with("::notice file=fixtures/check/sn001_flipped_vertex.glsl,line=15,col=6,"),
+        "{}",
+        stdout(&o)
+    );
+    assert!(stdout(&o)
+        .contains("\n::error file=fixtures/check/sn001_flipped_vertex.glsl,line=22,col=28,"));
+}

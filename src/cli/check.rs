@@ -19,9 +19,17 @@ use sdf_normals::source::SourceFile;
 
 #[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
 pub enum Format {
+    /// rustc-style: the source line, the span underlined, help and notes.
     #[default]
     Human,
+    /// One line per finding: `path:line:col: severity[CODE] message`.
+    Concise,
+    /// One JSON document with normals, findings and a summary.
     Json,
+    /// SARIF 2.1.0, for code-scanning services.
+    Sarif,
+    /// GitHub Actions workflow commands (`::warning file=...`), annotating pull requests.
+    Github,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -142,12 +150,22 @@ pub fn run(args: CheckArgs) -> i32 {
         .any(|c| c.report.worst().is_some_and(|s| s >= c.fail_on));
     let reports: Vec<FileReport> = checked.into_iter().map(|c| c.report).collect();
 
-    let written = match args.format {
-        Format::Json => {
+    let common = common.as_ref();
+    let text = match args.format {
+        Format::Human => None,
+        Format::Json => Some(printer::json::render(&reports, common)),
+        Format::Sarif => Some(printer::sarif::render(&reports, common)),
+        Format::Concise if args.quiet => Some(printer::concise::findings(&reports, common)),
+        Format::Concise => Some(printer::concise::render(&reports, common)),
+        Format::Github if args.quiet => Some(printer::github::findings(&reports, common)),
+        Format::Github => Some(printer::github::render(&reports, common)),
+    };
+    let written = match text {
+        Some(text) => {
             let mut out = std::io::stdout().lock();
-            out.write_all(printer::json::render(&reports, common.as_ref()).as_bytes())
+            out.write_all(text.as_bytes()).and_then(|()| out.flush())
         }
-        Format::Human => print_human(&reports, common.as_ref(), &args),
+        None => print_human(&reports, common, &args),
     };
     if let Err(e) = written {
         if e.kind() != std::io::ErrorKind::BrokenPipe {
@@ -208,7 +226,7 @@ fn check_all(targets: &[Target], common: Option<&SourceFile>, args: &CheckArgs) 
 fn progress_bar(files: usize, args: &CheckArgs) -> ProgressBar {
     let wanted = files >= PROGRESS_MIN_FILES
         && !args.quiet
-        && args.format == Format::Human
+        && matches!(args.format, Format::Human | Format::Concise)
         && std::io::stderr().is_terminal();
     if !wanted {
         return ProgressBar::hidden();
@@ -269,10 +287,8 @@ fn print_human(
     args: &CheckArgs,
 ) -> std::io::Result<()> {
     let mut out = StandardStream::stdout(args.color.for_stdout());
-    let (mut errors, mut warnings, mut hints, mut failed) = (0, 0, 0, 0);
     for r in reports {
         if let Some(err) = &r.error {
-            failed += 1;
             match (&r.source, &err.span) {
                 (Some(src), Some(span)) => {
                     let d = Diagnostic::new(
@@ -326,11 +342,6 @@ fn print_human(
         if let Some(src) = &r.source {
             let set = SourceSet::new(src, common);
             for d in &r.diagnostics {
-                match d.severity {
-                    Severity::Error => errors += 1,
-                    Severity::Warning => warnings += 1,
-                    Severity::Hint => hints += 1,
-                }
                 printer::human::render_colored(d, &set, &mut out)?;
             }
         }
@@ -338,25 +349,6 @@ fn print_human(
     if args.quiet {
         return out.flush();
     }
-    let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
-    let files = reports.len();
-    if errors + warnings + hints == 0 && failed == 0 {
-        writeln!(out, "All checks passed ({}).", plural(files, "file"))?;
-    } else {
-        let mut parts = vec![
-            plural(errors, "error"),
-            plural(warnings, "warning"),
-            plural(hints, "hint"),
-        ];
-        if failed > 0 {
-            parts.push(format!("{} not checked", plural(failed, "file")));
-        }
-        writeln!(
-            out,
-            "Found {} in {}.",
-            parts.join(", "),
-            plural(files, "file")
-        )?;
-    }
+    writeln!(out, "{}", printer::summary(reports))?;
     out.flush()
 }
