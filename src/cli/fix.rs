@@ -115,8 +115,7 @@ pub fn run(args: FixArgs) -> i32 {
         if !outcome.changed() {
             continue;
         }
-        changed_files += 1;
-        edits_total += outcome
+        let edits = outcome
             .edits
             .iter()
             .filter(|e| !e.function.is_empty())
@@ -134,18 +133,21 @@ pub fn run(args: FixArgs) -> i32 {
                 describe(&outcome)
             ));
         } else if let Some(path) = path {
-            match replace_if_unchanged(&path, file.text(), &outcome.text) {
-                Ok(()) if args.quiet => {}
-                Ok(()) => eprintln!("fixed {}: {}", file.name(), describe(&outcome)),
-                Err(e) => {
-                    eprintln!(
-                        "error: {}: could not write: {e} (file not changed)",
-                        file.name()
-                    );
-                    status = EXIT_ERROR;
-                }
+            if let Err(e) = replace_if_unchanged(&path, file.text(), &outcome.text) {
+                eprintln!(
+                    "error: {}: could not write: {e} (file not changed)",
+                    file.name()
+                );
+                status = EXIT_ERROR;
+                continue;
+            }
+            if !args.quiet {
+                eprintln!("fixed {}: {}", file.name(), describe(&outcome));
             }
         }
+        // Counted once the file is written (or, for --diff and --check, would be).
+        changed_files += 1;
+        edits_total += edits;
     }
     if !to_stdout && !args.quiet {
         let verb = if args.diff || args.check {
