@@ -131,3 +131,34 @@ fn unsafe_fixes_need_the_flag() {
         .unwrap()
         .contains("for( int i=ZERO"));
 }
+
+#[test]
+fn bad_input_is_never_written() {
+    let deep = format!(
+        "float map(vec3 p){{ return {}1.0{}; }}\n",
+        "(".repeat(10_000),
+        ")".repeat(10_000)
+    );
+    let big = "// padding\n".repeat(1_000_000);
+    let cases: [(&str, &[u8], &str); 4] = [
+        ("bin.glsl", b"\x00\x01ELF", "binary file"),
+        (
+            "latin1.glsl",
+            b"float x; // caf\xe9\n",
+            "latin1.glsl:1:16: not UTF-8",
+        ),
+        ("deep.glsl", deep.as_bytes(), "nested more than 2048 deep"),
+        ("big.glsl", big.as_bytes(), "larger than the 4 MB limit"),
+    ];
+    for (name, bytes, expect) in cases {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        let o = run(&["fix", p.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(expect), "{name}: {err}");
+        assert_eq!(std::fs::read(&p).unwrap(), bytes, "{name} untouched");
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1, "{name}");
+    }
+}

@@ -25,6 +25,10 @@ Use instead:
 ```glsl
 vec2 e = vec2(1.0, -1.0) * 0.5773 * 0.0005;   // or 0.015 for intentional rounding
 ```
+
+## Configuration
+The bound (0.05) is `[epsilon] max` in `sdf-normals.toml`, for scenes whose scale is not
+about one unit.
 ";
 
 impl Rule for EpsilonTooLarge {

@@ -29,6 +29,10 @@ const float EPS = 1e-7;
 vec3 n = normalize(vec3(map(p + vec3(EPS,0,0)) - map(p), ...));
 ```
 Use instead a relative epsilon, `0.001*t` with `t` the ray distance, or at least `1e-4`.
+
+## Configuration
+The bound (1e-5) is `[epsilon] min` in `sdf-normals.toml`, for scenes whose scale is not
+about one unit.
 ";
 
 impl Rule for EpsilonTooSmall {
