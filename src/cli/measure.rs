@@ -34,6 +34,9 @@ pub enum ReferenceArg {
 pub struct MeasureArgs {
     /// The shader (a Shadertoy image pass); `-` reads standard input.
     pub path: PathBuf,
+    /// `[epsilon]` bounds come from the nearest `sdf-normals.toml`, as for `check`.
+    #[command(flatten)]
+    pub config: super::paths::ConfigArgs,
     /// The p99 angular error (degrees) the recommended estimator must meet.
     #[arg(long, value_name = "DEG", default_value_t = 0.5)]
     pub max_error: f64,
@@ -138,6 +141,24 @@ pub fn run(args: MeasureArgs) -> i32 {
         },
         None => None,
     };
+    // The recommendation respects the epsilon bounds `check` applies to this file.
+    let stdin = args.path.as_os_str() == "-";
+    let config_at = if stdin {
+        std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."))
+    } else {
+        args.path.clone()
+    };
+    let epsilon_bounds = match args
+        .config
+        .resolver()
+        .and_then(|mut r| r.for_path(&config_at, stdin))
+    {
+        Ok(c) => c.rules.epsilon,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
     let choice = SdfChoice {
         normal_function: args.function.clone(),
         sdf: args.sdf.clone(),
@@ -188,6 +209,7 @@ pub fn run(args: MeasureArgs) -> i32 {
             ReferenceArg::Cpu => ReferenceChoice::Cpu,
             ReferenceArg::Gpu => ReferenceChoice::Gpu,
         },
+        epsilon_bounds,
         ..defaults
     };
     let bar = ProgressBar::new(1);

@@ -8,8 +8,9 @@
 use super::estimators::{self, EpsilonChoice};
 use super::report::{short, CurrentReport, EstimatorRow, Recommendation};
 use super::target::SdfCall;
-use crate::analysis::normal::{LARGE_EPSILON, MIN_EPSILON, MIN_RELATIVE_EPSILON};
+use crate::analysis::normal::MIN_RELATIVE_EPSILON;
 use crate::analysis::Estimator;
+use crate::rules::EpsilonBounds;
 
 /// Frame times within this factor of the fastest count as the same cost.
 pub const SAME_COST: f64 = 1.25;
@@ -18,15 +19,15 @@ fn p99(r: &EstimatorRow) -> f64 {
     r.error_deg.p99.unwrap_or(f64::INFINITY)
 }
 
-/// Whether a row may be recommended. Epsilons `check` flags (SN101 below 1e-5, SN102 above
-/// 0.05) never are, and a fixed epsilon must also meet the bound at its neighbours in the
+/// Whether a row may be recommended. Epsilons `check` flags (SN101 below `bounds.min`, SN102
+/// above `bounds.max`; 1e-5 and 0.05 unless `sdf-normals.toml` says otherwise) never are, and a fixed epsilon must also meet the bound at its neighbours in the
 /// sweep: on a scene made mostly of planes any epsilon is exact at most points, so a tiny one
 /// can pass by the luck of f32 rounding and still be noise on the curved rest.
-fn recommendable(r: &EstimatorRow, rows: &[EstimatorRow]) -> bool {
+fn recommendable(r: &EstimatorRow, rows: &[EstimatorRow], bounds: EpsilonBounds) -> bool {
     match r.epsilon.0 {
-        EpsilonChoice::Adaptive(k) => (MIN_RELATIVE_EPSILON..=LARGE_EPSILON).contains(&k),
+        EpsilonChoice::Adaptive(k) => (MIN_RELATIVE_EPSILON..=bounds.max).contains(&k),
         EpsilonChoice::Fixed(e) => {
-            if !(MIN_EPSILON..=LARGE_EPSILON).contains(&e) {
+            if !(bounds.min..=bounds.max).contains(&e) {
                 return false;
             }
             let mut sweep: Vec<&EstimatorRow> = rows
@@ -73,17 +74,18 @@ fn fixed(r: &EstimatorRow) -> f64 {
 pub fn recommend(
     rows: &[EstimatorRow],
     bound: f64,
+    epsilon: EpsilonBounds,
     sdf: &SdfCall,
     current: Option<&CurrentReport>,
 ) -> Recommendation {
     let passing: Vec<&EstimatorRow> = rows
         .iter()
-        .filter(|r| r.meets_bound && recommendable(r, rows))
+        .filter(|r| r.meets_bound && recommendable(r, rows, epsilon))
         .collect();
     let (chosen, meets) = if passing.is_empty() {
         let best_of = |eligible: bool| {
             rows.iter()
-                .filter(|r| r.nan == 0 && (!eligible || recommendable(r, rows)))
+                .filter(|r| r.nan == 0 && (!eligible || recommendable(r, rows, epsilon)))
                 .min_by(|a, b| accuracy_order(a, b))
         };
         let best = best_of(true)
@@ -279,7 +281,7 @@ mod tests {
             row(Estimator::Tetrahedron, 3e-4, 0.05, true),
             row(Estimator::Tetrahedron, 1e-3, 0.2, true),
         ];
-        let r = recommend(&rows, 0.5, &sdf(), None);
+        let r = recommend(&rows, 0.5, EpsilonBounds::default(), &sdf(), None);
         assert_eq!(
             (r.estimator, r.epsilon.0),
             (Estimator::Tetrahedron, EpsilonChoice::Fixed(3e-4))
@@ -296,7 +298,7 @@ mod tests {
             row(Estimator::Central, 1e-3, 0.2, true),
             row(Estimator::Central, 1e-2, 0.3, true),
         ];
-        let r = recommend(&rows, 0.5, &sdf(), None);
+        let r = recommend(&rows, 0.5, EpsilonBounds::default(), &sdf(), None);
         assert_eq!(r.estimator, Estimator::Central);
     }
 
@@ -308,7 +310,26 @@ mod tests {
             row(Estimator::Forward, 1e-3, 0.0, true),
             row(Estimator::Forward, 1e-2, 0.0, true),
         ];
-        let r = recommend(&rows, 0.5, &sdf(), None);
+        let r = recommend(&rows, 0.5, EpsilonBounds::default(), &sdf(), None);
         assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(1e-3));
+    }
+
+    #[test]
+    fn configured_bounds_move_the_floor() {
+        // The same rows as above: a project whose floor is 5e-4 loses the tetrahedron's 3e-4.
+        let rows = vec![
+            row(Estimator::Tetrahedron, 1e-4, 0.3, true),
+            row(Estimator::Tetrahedron, 3e-4, 0.05, true),
+            row(Estimator::Tetrahedron, 1e-3, 0.2, true),
+            row(Estimator::Tetrahedron, 3e-3, 0.3, true),
+        ];
+        let bounds = EpsilonBounds {
+            min: 5e-4,
+            max: 0.05,
+        };
+        let r = recommend(&rows, 0.5, bounds, &sdf(), None);
+        assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(1e-3));
+        let r = recommend(&rows, 0.5, EpsilonBounds::default(), &sdf(), None);
+        assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(3e-4));
     }
 }

@@ -46,6 +46,8 @@ pub struct MeasureOptions {
     pub cost: bool,
     pub cost_rounds: usize,
     pub reference: ReferenceChoice,
+    /// The epsilons `check` accepts; the recommendation stays inside them.
+    pub epsilon_bounds: crate::rules::EpsilonBounds,
 }
 
 impl Default for MeasureOptions {
@@ -63,6 +65,7 @@ impl Default for MeasureOptions {
             cost: true,
             cost_rounds: 3,
             reference: ReferenceChoice::Auto,
+            epsilon_bounds: crate::rules::EpsilonBounds::default(),
         }
     }
 }
@@ -245,8 +248,13 @@ pub fn measure(
         opts,
         &mut warnings,
     );
-    let recommendation =
-        recommend::recommend(&rows, opts.max_error_deg, &scene.sdf, current.as_ref());
+    let recommendation = recommend::recommend(
+        &rows,
+        opts.max_error_deg,
+        opts.epsilon_bounds,
+        &scene.sdf,
+        current.as_ref(),
+    );
     let bounds: Vec<Option<f64>> = valid.iter().map(|(_, r)| Some(r.error_bound_deg)).collect();
     Ok(Report {
         scene: scene.file.name().to_string(),
