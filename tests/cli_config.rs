@@ -296,3 +296,47 @@ fn completions_and_man_pages_are_generated_from_the_flags() {
     let o = run_in(here, &["completions", "tcsh"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Runs the binary under a pseudo-terminal (util-linux `script`, essential on Debian), so
+/// standard error is a terminal; returns everything the terminal showed.
+fn on_a_terminal(dir: &Path, args: &str) -> String {
+    let cmd = format!("{} {args}", env!("CARGO_BIN_EXE_sdf-normals"));
+    let o = Command::new("script")
+        .current_dir(dir)
+        .args(["-qfec", &cmd, "/dev/null"])
+        .output()
+        .expect("util-linux `script` runs (apt-get install bsdutils)");
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn the_progress_bar_shows_on_a_terminal_for_long_human_runs_only() {
+    let d = tempfile::tempdir().unwrap();
+    for i in 0..120 {
+        std::fs::copy(
+            fixture("tetrahedron.glsl"),
+            d.path().join(format!("s{i:03}.glsl")),
+        )
+        .unwrap();
+    }
+    let shown = on_a_terminal(d.path(), "check .");
+    assert!(shown.contains("/120 files checked"), "{shown}");
+    assert!(shown.contains("in 120 files."), "{shown}");
+    for quiet_kind in [
+        "check -q .",
+        "check --format json .",
+        "check --format sarif .",
+    ] {
+        let shown = on_a_terminal(d.path(), quiet_kind);
+        assert!(!shown.contains("files checked"), "{quiet_kind}: {shown}");
+    }
+    for i in 20..120 {
+        std::fs::remove_file(d.path().join(format!("s{i:03}.glsl"))).unwrap();
+    }
+    let shown = on_a_terminal(d.path(), "check .");
+    assert!(
+        !shown.contains("files checked"),
+        "20 files is not a long run: {shown}"
+    );
+    assert!(shown.contains("in 20 files."), "{shown}");
+}
