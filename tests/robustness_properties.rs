@@ -1,0 +1,433 @@
+//! Robustness of `check` and `fix` on damaged shaders: every fixture with bytes deleted, a
+//! range duplicated or two ranges swapped goes through the same steps as the CLI. Bytes that are
+//! no longer UTF-8 end in a load error, never a panic; `check` always returns a report whose
+//! spans lie in the file and render; and whenever `fix` rewrites something, its output parses
+//! again and a second `fix` changes nothing.
+//!
+//! `PROPTEST_CASES` overrides the case count (64 by default, sized for CI's two cores).
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use proptest::prelude::*;
+use proptest::sample::Index;
+
+use sdf_normals::check::{check_file, CheckOptions, FileReport};
+use sdf_normals::diagnostic::SourceSet;
+use sdf_normals::fix::{self, fix_file};
+use sdf_normals::parse;
+use sdf_normals::printer::{human, json};
+use sdf_normals::source::{compose::compose, SourceFile};
+
+const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures");
+
+/// A fixture and the Common tab it is checked with.
+struct Fixture {
+    name: String,
+    user: Vec<u8>,
+    common: Option<Vec<u8>>,
+}
+
+/// Every shader under `fixtures/` (`.glsl`, `.frag`), each with its Common tab when it has one
+/// (`NAME.common.glsl` beside it; `fixtures/common/image.glsl` with `common.glsl`).
+fn fixtures() -> Vec<Fixture> {
+    let mut paths: Vec<PathBuf> = Vec::new();
+    for dir in std::fs::read_dir(FIXTURES).expect("fixtures/") {
+        let dir = dir.expect("entry").path();
+        if !dir.is_dir() {
+            continue;
+        }
+        for f in std::fs::read_dir(&dir).expect("fixture dir") {
+            let p = f.expect("entry").path();
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            let shader = name.ends_with(".glsl") || name.ends_with(".frag");
+            if shader && !name.ends_with(".common.glsl") && name != "common.glsl" {
+                paths.push(p);
+            }
+        }
+    }
+    paths.sort();
+    assert!(
+        paths.len() > 50,
+        "expected the fixtures, found {}",
+        paths.len()
+    );
+    paths
+        .into_iter()
+        .map(|p| {
+            let beside = p.with_extension("common.glsl");
+            let shared = p.with_file_name("common.glsl");
+            let common = [beside, shared]
+                .into_iter()
+                .find(|c| c.exists())
+                .map(|c| std::fs::read(c).expect("read common"));
+            Fixture {
+                name: p.strip_prefix(FIXTURES).unwrap().display().to_string(),
+                user: std::fs::read(&p).expect("read fixture"),
+                common,
+            }
+        })
+        .collect()
+}
+
+/// What a mutation counts in: bytes (may split a UTF-8 character), GLSL-ish tokens (runs of
+/// word characters, of spaces, or one punctuation byte), or lines. Whole tokens and lines keep
+/// many mutants parseable, so the analysis and `fix` see them, not only the parser's errors.
+#[derive(Debug, Clone, Copy)]
+enum Unit {
+    Byte,
+    Token,
+    Line,
+}
+
+/// One change to a byte string, in `unit`s. Positions are fractions of the number of units
+/// (`u32::MAX` is the end), so one mutation means something for every fixture and shrinking
+/// moves it to the start.
+#[derive(Debug, Clone)]
+enum Mutation {
+    Delete {
+        at: u32,
+        len: usize,
+    },
+    /// A copy of `len` units from `from`, inserted at `to`.
+    Duplicate {
+        from: u32,
+        len: usize,
+        to: u32,
+    },
+    /// Two ranges exchange places (clipped so they do not overlap).
+    Swap {
+        a: u32,
+        a_len: usize,
+        b: u32,
+        b_len: usize,
+    },
+    /// Two words (identifiers, swizzles, numbers) exchange places, whatever `unit` is: the
+    /// mutant often still parses and means something else.
+    SwapWords {
+        a: u32,
+        b: u32,
+    },
+}
+
+/// The unit boundary `frac` names among `n + 1` boundaries (`0..=n`).
+fn pos(frac: u32, n: usize) -> usize {
+    ((n as u128 * u128::from(frac)) / u128::from(u32::MAX)) as usize
+}
+
+/// Byte offsets of the boundaries between units, first 0 and last `bytes.len()`.
+fn boundaries(bytes: &[u8], unit: Unit) -> Vec<usize> {
+    let n = bytes.len();
+    let mut out = vec![0];
+    out.extend((1..n).filter(|&i| match unit {
+        Unit::Byte => true,
+        Unit::Line => bytes[i - 1] == b'\n',
+        Unit::Token => {
+            let (c0, c1) = (class(bytes[i - 1]), class(bytes[i]));
+            c0 != c1 || c1 == 2
+        }
+    }));
+    if n > 0 {
+        out.push(n);
+    }
+    out
+}
+
+/// 0: word bytes, 1: white space, 2: punctuation (each byte a token of its own).
+fn class(b: u8) -> u8 {
+    match b {
+        b if b.is_ascii_alphanumeric() || b == b'_' || b == b'.' || b >= 0x80 => 0,
+        b' ' | b'\t' | b'\r' | b'\n' => 1,
+        _ => 2,
+    }
+}
+
+/// Byte ranges of the words (runs of word bytes).
+fn words(bytes: &[u8]) -> Vec<Range<usize>> {
+    let cuts = boundaries(bytes, Unit::Token);
+    cuts.windows(2)
+        .filter(|w| class(bytes[w[0]]) == 0)
+        .map(|w| w[0]..w[1])
+        .collect()
+}
+
+fn mutation() -> impl Strategy<Value = (Unit, Mutation)> {
+    let unit = prop_oneof![Just(Unit::Byte), Just(Unit::Token), Just(Unit::Line)];
+    let len = || prop_oneof![6 => 1usize..4, 3 => 4usize..32, 1 => 32usize..1024];
+    let m = prop_oneof![
+        2 => (any::<u32>(), len()).prop_map(|(at, len)| Mutation::Delete { at, len }),
+        2 => (any::<u32>(), len(), any::<u32>())
+            .prop_map(|(from, len, to)| Mutation::Duplicate { from, len, to }),
+        2 => (any::<u32>(), len(), any::<u32>(), len()).prop_map(|(a, a_len, b, b_len)| {
+            Mutation::Swap {
+                a,
+                a_len,
+                b,
+                b_len,
+            }
+        }),
+        2 => (any::<u32>(), any::<u32>()).prop_map(|(a, b)| Mutation::SwapWords { a, b }),
+    ];
+    (unit, m)
+}
+
+fn apply(bytes: &mut Vec<u8>, unit: Unit, m: &Mutation) {
+    let cuts = boundaries(bytes, unit);
+    let last = cuts.len() - 1;
+    // `len` units on from boundary `frac`, as a byte range.
+    let range = |frac: u32, len: usize| {
+        let i = pos(frac, last);
+        cuts[i]..cuts[(i + len).min(last)]
+    };
+    match *m {
+        Mutation::Delete { at, len } => {
+            bytes.drain(range(at, len));
+        }
+        Mutation::Duplicate { from, len, to } => {
+            let copy = bytes[range(from, len)].to_vec();
+            let to = cuts[pos(to, last)];
+            bytes.splice(to..to, copy);
+        }
+        Mutation::SwapWords { a, b } => {
+            let words = words(bytes);
+            if words.len() > 1 {
+                let last = words.len() - 1;
+                let (a, b) = (&words[pos(a, last)], &words[pos(b, last)]);
+                swap(bytes, a.clone(), b.clone());
+            }
+        }
+        Mutation::Swap { a, a_len, b, b_len } => swap(bytes, range(a, a_len), range(b, b_len)),
+    }
+}
+
+/// Exchanges two byte ranges; the earlier is clipped where the later starts.
+fn swap(bytes: &mut Vec<u8>, mut a: Range<usize>, mut b: Range<usize>) {
+    if b.start < a.start {
+        std::mem::swap(&mut a, &mut b);
+    }
+    a.end = a.end.min(b.start);
+    let mut out = Vec::with_capacity(bytes.len());
+    out.extend_from_slice(&bytes[..a.start]);
+    out.extend_from_slice(&bytes[b.clone()]);
+    out.extend_from_slice(&bytes[a.end..b.start]);
+    out.extend_from_slice(&bytes[a]);
+    out.extend_from_slice(&bytes[b.end..]);
+    *bytes = out;
+}
+
+/// Loads bytes as `SourceFile::load` does; on failure, checks the error is a positioned report.
+fn load(name: &str, bytes: Vec<u8>) -> Result<SourceFile, ()> {
+    match SourceFile::from_bytes(name.to_string(), bytes, Path::new(name)) {
+        Ok(f) => Ok(f),
+        Err(e) => {
+            let report = FileReport::from_load_error(name.to_string(), &e);
+            let error = report.error.expect("a load error is reported");
+            assert!(!error.message.is_empty());
+            assert!(error.position.is_some(), "{e}: no position");
+            assert!(e.to_string().contains(name), "{e}");
+            Err(())
+        }
+    }
+}
+
+fn in_file(span: &Range<usize>, file: &SourceFile) -> bool {
+    let t = file.text();
+    span.start <= span.end
+        && span.end <= t.len()
+        && t.is_char_boundary(span.start)
+        && t.is_char_boundary(span.end)
+}
+
+/// `check` as the CLI runs it, rendered both ways; returns the report.
+fn check(user: &SourceFile, common: Option<&SourceFile>) -> FileReport {
+    let report = check_file(user, common, &CheckOptions::default());
+    assert!(
+        report.error.is_some() || !report.normals.is_empty(),
+        "a report has normals or an error"
+    );
+    let set = SourceSet::new(user, common);
+    for d in &report.diagnostics {
+        let spans = std::iter::once(&d.span).chain(d.secondary.iter().map(|(s, _)| s));
+        for s in spans {
+            let file = set.file(s.origin);
+            assert!(
+                in_file(&s.range, file),
+                "{}: span {:?} outside {} ({} bytes)",
+                d.code,
+                s.range,
+                file.name(),
+                file.text().len()
+            );
+        }
+        assert!(!human::render(d, &set).is_empty());
+    }
+    if let Some(span) = report.error.as_ref().and_then(|e| e.span.as_ref()) {
+        let file = set.file(span.origin);
+        assert!(in_file(&span.range, file), "error span {:?}", span.range);
+    }
+    json::render(std::slice::from_ref(&report), common);
+    report
+}
+
+/// The properties `fix` guarantees for any input: the text is the input with the edits
+/// applied; a rewrite parses again and is a fixed point. Returns whether anything changed.
+fn fix_round_trip(user: &SourceFile, common: Option<&SourceFile>, unsafe_fixes: bool) -> bool {
+    let Ok(out) = fix_file(user, common, unsafe_fixes) else {
+        return false;
+    };
+    assert_eq!(out.text, fix::apply(user.text(), &out.edits));
+    if !out.changed() {
+        assert_eq!(out.text, user.text());
+        return false;
+    }
+    let rewritten = SourceFile::new(user.name(), out.text.clone());
+    let composed = compose(&rewritten, common);
+    let reparsed = parse::with_large_stack(move || parse::parse(composed).map(|_| ()));
+    assert!(
+        reparsed.is_ok(),
+        "fix output does not parse: {:?}\n{}",
+        reparsed.err(),
+        out.text
+    );
+    let second = fix_file(&rewritten, common, unsafe_fixes)
+        .unwrap_or_else(|e| panic!("second fix failed: {e}\n{}", out.text));
+    assert!(
+        !second.changed(),
+        "second fix changed {:?}\n{}",
+        second.edits,
+        out.text
+    );
+    true
+}
+
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(64)
+}
+
+#[test]
+fn every_fixture_checks_and_its_fix_is_a_fixed_point() {
+    let mut changed = Vec::new();
+    for f in fixtures() {
+        let user = SourceFile::from_bytes(f.name.clone(), f.user, Path::new(&f.name)).unwrap();
+        let common = f
+            .common
+            .map(|c| SourceFile::new("common.glsl", String::from_utf8(c).unwrap()));
+        check(&user, common.as_ref());
+        for unsafe_fixes in [false, true] {
+            if fix_round_trip(&user, common.as_ref(), unsafe_fixes) {
+                changed.push((f.name.clone(), unsafe_fixes));
+            }
+        }
+    }
+    // The property is only worth something if fixes happen.
+    assert!(changed.len() >= 10, "only {changed:?} changed");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_fixtures_never_break_check_or_fix(
+        which in any::<Index>(),
+        mutations in prop::collection::vec(mutation(), 1..3),
+        mutate_common in prop::bool::weighted(0.2),
+        unsafe_fixes in any::<bool>(),
+    ) {
+        let all = fixtures();
+        let f = which.get(&all);
+        let (mut user, mut common) = (f.user.clone(), f.common.clone());
+        let target = match common.as_mut() {
+            Some(c) if mutate_common => c,
+            _ => &mut user,
+        };
+        for (unit, m) in &mutations {
+            apply(target, *unit, m);
+        }
+        let Ok(user) = load(&f.name, user) else { return Ok(()) };
+        let common = match common.map(|c| load("common.glsl", c)) {
+            Some(Err(())) => return Ok(()),
+            Some(Ok(c)) => Some(c),
+            None => None,
+        };
+        let report = check(&user, common.as_ref());
+        prop_assert_eq!(&report.path, &f.name);
+        fix_round_trip(&user, common.as_ref(), unsafe_fixes);
+    }
+}
+
+#[test]
+fn mutations_delete_copy_and_swap_units() {
+    let at = |i: u32, of: u32| (u64::from(u32::MAX) * u64::from(i)).div_ceil(u64::from(of)) as u32;
+    assert_eq!(pos(at(10, 10), 10), 10);
+    assert_eq!(pos(at(3, 10), 10), 3);
+    let base: Vec<u8> = b"0123456789".to_vec();
+    let mut b = base.clone();
+    apply(
+        &mut b,
+        Unit::Byte,
+        &Mutation::Delete {
+            at: at(2, 10),
+            len: 3,
+        },
+    );
+    assert_eq!(b, b"0156789");
+    let mut b = base.clone();
+    let dup = Mutation::Duplicate {
+        from: 0,
+        len: 2,
+        to: u32::MAX,
+    };
+    apply(&mut b, Unit::Byte, &dup);
+    assert_eq!(b, b"012345678901");
+    let mut b = base.clone();
+    let swap = Mutation::Swap {
+        a: at(7, 10),
+        a_len: 2,
+        b: at(1, 10),
+        b_len: 2,
+    };
+    apply(&mut b, Unit::Byte, &swap);
+    assert_eq!(b, b"0783456129");
+    // Overlapping ranges are clipped: the first ends where the second starts.
+    let mut b = base.clone();
+    let overlap = Mutation::Swap {
+        a: at(1, 10),
+        a_len: 4,
+        b: at(3, 10),
+        b_len: 1,
+    };
+    apply(&mut b, Unit::Byte, &overlap);
+    assert_eq!(b, b"0312456789");
+
+    let text = b"vec2 e = vec2(1.0,-1.0);\nreturn e.xyy;\n".to_vec();
+    let tokens = boundaries(&text, Unit::Token);
+    let words: Vec<&str> = tokens
+        .windows(2)
+        .map(|w| std::str::from_utf8(&text[w[0]..w[1]]).unwrap())
+        .collect();
+    assert_eq!(
+        words,
+        [
+            "vec2", " ", "e", " ", "=", " ", "vec2", "(", "1.0", ",", "-", "1.0", ")", ";", "\n",
+            "return", " ", "e.xyy", ";", "\n"
+        ]
+    );
+    assert_eq!(boundaries(&text, Unit::Line), [0, 25, 39]);
+    let mut b = text.clone();
+    apply(&mut b, Unit::Line, &Mutation::Delete { at: 0, len: 1 });
+    assert_eq!(b, b"return e.xyy;\n");
+    let mut b = text.clone();
+    apply(
+        &mut b,
+        Unit::Byte,
+        &Mutation::SwapWords { a: 0, b: u32::MAX },
+    );
+    assert_eq!(b, b"e.xyy e = vec2(1.0,-1.0);\nreturn vec2;\n");
+    assert_eq!(boundaries(b"", Unit::Token), [0]);
+    let mut empty = Vec::new();
+    apply(&mut empty, Unit::Token, &dup);
+    assert!(empty.is_empty());
+}
