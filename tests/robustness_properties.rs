@@ -14,7 +14,7 @@ use proptest::sample::Index;
 
 use sdf_normals::check::{check_file, CheckOptions, FileReport};
 use sdf_normals::diagnostic::SourceSet;
-use sdf_normals::fix::{self, fix_file};
+use sdf_normals::fix::fix_file;
 use sdf_normals::parse;
 use sdf_normals::printer::{human, json};
 use sdf_normals::source::{compose::compose, SourceFile};
@@ -275,7 +275,20 @@ fn fix_round_trip(user: &SourceFile, common: Option<&SourceFile>, unsafe_fixes: 
     let Ok(out) = fix_file(user, common, unsafe_fixes) else {
         return false;
     };
-    assert_eq!(out.text, fix::apply(user.text(), &out.edits));
+    // The output is the input with the edits spliced in, in order, and nothing else.
+    let (text, mut expect, mut at) = (user.text(), String::new(), 0);
+    for e in &out.edits {
+        assert!(
+            at <= e.range.start && e.range.start <= e.range.end,
+            "{:?}",
+            e.range
+        );
+        expect.push_str(&text[at..e.range.start]);
+        expect.push_str(&e.replacement);
+        at = e.range.end;
+    }
+    expect.push_str(&text[at..]);
+    assert_eq!(out.text, expect, "bytes outside the edits changed");
     if !out.changed() {
         assert_eq!(out.text, user.text());
         return false;
