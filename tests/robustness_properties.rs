@@ -1,23 +1,21 @@
 //! Robustness of `check` and `fix` on damaged shaders: every fixture with bytes deleted, a
-//! range duplicated or two ranges swapped goes through the same steps as the CLI. Bytes that are
-//! no longer UTF-8 end in a load error, never a panic; `check` always returns a report whose
-//! spans lie in the file and render; and whenever `fix` rewrites something, its output parses
-//! again and a second `fix` changes nothing.
+//! range duplicated or two ranges swapped goes through the same steps as the CLI
+//! ([`pipeline`]). Bytes that are no longer UTF-8 end in a load error, never a panic; `check`
+//! always returns a report whose spans lie in the file and render; and whenever `fix` rewrites
+//! something, its output parses again and a second `fix` changes nothing.
 //!
 //! `PROPTEST_CASES` overrides the case count (64 by default, sized for CI's two cores).
 
+mod pipeline;
+
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use proptest::prelude::*;
 use proptest::sample::Index;
 
-use sdf_normals::check::{check_file, CheckOptions, FileReport};
-use sdf_normals::diagnostic::SourceSet;
-use sdf_normals::fix::fix_file;
-use sdf_normals::parse;
-use sdf_normals::printer::{human, json};
-use sdf_normals::source::{compose::compose, SourceFile};
+use sdf_normals::parse::with_large_stack;
+use sdf_normals::source::SourceFile;
 
 const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures");
 
@@ -215,104 +213,6 @@ fn swap(bytes: &mut Vec<u8>, mut a: Range<usize>, mut b: Range<usize>) {
     *bytes = out;
 }
 
-/// Loads bytes as `SourceFile::load` does; on failure, checks the error is a positioned report.
-fn load(name: &str, bytes: Vec<u8>) -> Result<SourceFile, ()> {
-    match SourceFile::from_bytes(name.to_string(), bytes, Path::new(name)) {
-        Ok(f) => Ok(f),
-        Err(e) => {
-            let report = FileReport::from_load_error(name.to_string(), &e);
-            let error = report.error.expect("a load error is reported");
-            assert!(!error.message.is_empty());
-            assert!(error.position.is_some(), "{e}: no position");
-            assert!(e.to_string().contains(name), "{e}");
-            Err(())
-        }
-    }
-}
-
-fn in_file(span: &Range<usize>, file: &SourceFile) -> bool {
-    let t = file.text();
-    span.start <= span.end
-        && span.end <= t.len()
-        && t.is_char_boundary(span.start)
-        && t.is_char_boundary(span.end)
-}
-
-/// `check` as the CLI runs it, rendered both ways; returns the report.
-fn check(user: &SourceFile, common: Option<&SourceFile>) -> FileReport {
-    let report = check_file(user, common, &CheckOptions::default());
-    assert!(
-        report.error.is_some() || !report.normals.is_empty(),
-        "a report has normals or an error"
-    );
-    let set = SourceSet::new(user, common);
-    for d in &report.diagnostics {
-        let spans = std::iter::once(&d.span).chain(d.secondary.iter().map(|(s, _)| s));
-        for s in spans {
-            let file = set.file(s.origin);
-            assert!(
-                in_file(&s.range, file),
-                "{}: span {:?} outside {} ({} bytes)",
-                d.code,
-                s.range,
-                file.name(),
-                file.text().len()
-            );
-        }
-        assert!(!human::render(d, &set).is_empty());
-    }
-    if let Some(span) = report.error.as_ref().and_then(|e| e.span.as_ref()) {
-        let file = set.file(span.origin);
-        assert!(in_file(&span.range, file), "error span {:?}", span.range);
-    }
-    json::render(std::slice::from_ref(&report), common);
-    report
-}
-
-/// The properties `fix` guarantees for any input: the text is the input with the edits
-/// applied; a rewrite parses again and is a fixed point. Returns whether anything changed.
-fn fix_round_trip(user: &SourceFile, common: Option<&SourceFile>, unsafe_fixes: bool) -> bool {
-    let Ok(out) = fix_file(user, common, unsafe_fixes) else {
-        return false;
-    };
-    // The output is the input with the edits spliced in, in order, and nothing else.
-    let (text, mut expect, mut at) = (user.text(), String::new(), 0);
-    for e in &out.edits {
-        assert!(
-            at <= e.range.start && e.range.start <= e.range.end,
-            "{:?}",
-            e.range
-        );
-        expect.push_str(&text[at..e.range.start]);
-        expect.push_str(&e.replacement);
-        at = e.range.end;
-    }
-    expect.push_str(&text[at..]);
-    assert_eq!(out.text, expect, "bytes outside the edits changed");
-    if !out.changed() {
-        assert_eq!(out.text, user.text());
-        return false;
-    }
-    let rewritten = SourceFile::new(user.name(), out.text.clone());
-    let composed = compose(&rewritten, common);
-    let reparsed = parse::with_large_stack(move || parse::parse(composed).map(|_| ()));
-    assert!(
-        reparsed.is_ok(),
-        "fix output does not parse: {:?}\n{}",
-        reparsed.err(),
-        out.text
-    );
-    let second = fix_file(&rewritten, common, unsafe_fixes)
-        .unwrap_or_else(|e| panic!("second fix failed: {e}\n{}", out.text));
-    assert!(
-        !second.changed(),
-        "second fix changed {:?}\n{}",
-        second.edits,
-        out.text
-    );
-    true
-}
-
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES")
         .ok()
@@ -324,15 +224,19 @@ fn cases() -> u32 {
 fn every_fixture_checks_and_its_fix_is_a_fixed_point() {
     let mut changed = Vec::new();
     for f in fixtures() {
-        let user = SourceFile::from_bytes(f.name.clone(), f.user, Path::new(&f.name)).unwrap();
+        let user = SourceFile::new(f.name.clone(), String::from_utf8(f.user).unwrap());
         let common = f
             .common
             .map(|c| SourceFile::new("common.glsl", String::from_utf8(c).unwrap()));
-        check(&user, common.as_ref());
-        for unsafe_fixes in [false, true] {
-            if fix_round_trip(&user, common.as_ref(), unsafe_fixes) {
-                changed.push((f.name.clone(), unsafe_fixes));
-            }
+        let name = f.name.clone();
+        let fixed = with_large_stack(move || {
+            pipeline::check(&user, common.as_ref());
+            [false, true].map(|unsafe_fixes| {
+                pipeline::fix_round_trip(&user, common.as_ref(), unsafe_fixes).0
+            })
+        });
+        for (unsafe_fixes, _) in [false, true].into_iter().zip(fixed).filter(|f| f.1) {
+            changed.push((name.clone(), unsafe_fixes));
         }
     }
     // The property is only worth something if fixes happen.
@@ -347,7 +251,6 @@ proptest! {
         which in any::<Index>(),
         mutations in prop::collection::vec(mutation(), 1..3),
         mutate_common in prop::bool::weighted(0.2),
-        unsafe_fixes in any::<bool>(),
     ) {
         let all = fixtures();
         let f = which.get(&all);
@@ -359,15 +262,16 @@ proptest! {
         for (unit, m) in &mutations {
             apply(target, *unit, m);
         }
-        let Ok(user) = load(&f.name, user) else { return Ok(()) };
-        let common = match common.map(|c| load("common.glsl", c)) {
-            Some(Err(())) => return Ok(()),
-            Some(Ok(c)) => Some(c),
-            None => None,
-        };
-        let report = check(&user, common.as_ref());
-        prop_assert_eq!(&report.path, &f.name);
-        fix_round_trip(&user, common.as_ref(), unsafe_fixes);
+        let name = f.name.clone();
+        with_large_stack(move || {
+            let Some(user) = pipeline::load(&name, user) else { return };
+            let common = match common.map(|c| pipeline::load("common.glsl", c)) {
+                Some(None) => return,
+                Some(Some(c)) => Some(c),
+                None => None,
+            };
+            pipeline::check_and_fix(&user, common.as_ref());
+        });
     }
 }
 
