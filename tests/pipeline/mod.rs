@@ -42,18 +42,38 @@ pub fn split(bytes: &[u8]) -> (Option<&[u8]>, &[u8]) {
     }
 }
 
-/// A fuzz input, all the way: split, load, check, fix. Returns whether `fix` changed it.
-pub fn run_input(bytes: &[u8]) -> bool {
+/// How far an input got.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Reached {
+    /// It was shader text (UTF-8, no NUL) in both tabs.
+    pub loaded: bool,
+    /// `check` found normal functions (and no error).
+    pub normals: usize,
+    /// `fix` rewrote something.
+    pub fixed: bool,
+}
+
+/// A fuzz input, all the way: split, load, check, fix.
+pub fn run_input(bytes: &[u8]) -> Reached {
     let (common, user) = split(bytes);
     let Some(user) = load("fuzz.glsl", user.to_vec()) else {
-        return false;
+        return Reached::default();
     };
     let common = match common.map(|c| load("common.glsl", c.to_vec())) {
-        Some(None) => return false,
+        Some(None) => return Reached::default(),
         Some(Some(c)) => Some(c),
         None => None,
     };
-    check_and_fix(&user, common.as_ref())
+    let (report, fixed) = check_and_fix(&user, common.as_ref());
+    Reached {
+        loaded: true,
+        normals: if report.error.is_none() {
+            report.normals.len()
+        } else {
+            0
+        },
+        fixed,
+    }
 }
 
 /// Loads bytes as `SourceFile::load` does; a refusal must be a positioned, named error.
@@ -72,12 +92,12 @@ pub fn load(name: &str, bytes: Vec<u8>) -> Option<SourceFile> {
 }
 
 /// `check`, then `fix` (with `--unsafe-fixes` too when a fix was held back as unsafe).
-/// Returns whether a fix changed the text.
-pub fn check_and_fix(user: &SourceFile, common: Option<&SourceFile>) -> bool {
-    check(user, common);
+/// Returns the report and whether a fix changed the text.
+pub fn check_and_fix(user: &SourceFile, common: Option<&SourceFile>) -> (FileReport, bool) {
+    let report = check(user, common);
     let (changed, held_back) = fix_round_trip(user, common, false);
     let changed_unsafe = held_back && fix_round_trip(user, common, true).0;
-    changed || changed_unsafe
+    (report, changed || changed_unsafe)
 }
 
 fn in_file(span: &Range<usize>, file: &SourceFile) -> bool {
