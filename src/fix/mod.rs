@@ -159,7 +159,25 @@ fn fix_on_this_thread(
     let mut edits = Vec::new();
     let mut skipped = planned.skipped;
     let mut first_use: Option<(usize, &'static str)> = None;
+    // A loop started at a constant `#define ZERO 0` is unrolled anyway unless the same run
+    // redefines the macro.
+    let zero_fixed = !planned.zero.constant
+        || planned
+            .edits
+            .iter()
+            .any(|p| p.fixes_zero && (unsafe_fixes || p.edit.applicability == Applicability::Safe));
     for p in planned.edits {
+        if p.uses_zero && !zero_fixed {
+            skipped.push(Skipped {
+                code: p.edit.code,
+                function: p.edit.function.clone(),
+                reason: format!(
+                    "the loop would start at `{}`, a constant until SN203 redefines it",
+                    planned.zero.name
+                ),
+            });
+            continue;
+        }
         if p.edit.applicability == Applicability::Unsafe && !unsafe_fixes {
             skipped.push(Skipped {
                 code: p.edit.code,
@@ -220,6 +238,8 @@ struct PlannedEdit {
     edit: Edit,
     unsafe_reasons: Vec<String>,
     uses_zero: bool,
+    /// The SN203 edit of the constant macro the rewritten loops start at.
+    fixes_zero: bool,
     /// Start of the function the edit is in, in the user's file (where a `#define` may go).
     anchor: usize,
 }
@@ -270,6 +290,7 @@ fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
                         },
                         unsafe_reasons: plan.unsafe_reasons,
                         uses_zero: true,
+                        fixes_zero: false,
                         anchor,
                     }),
                     None => skipped.push(Skipped {
@@ -291,6 +312,7 @@ fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
                     edit,
                     unsafe_reasons: Vec::new(),
                     uses_zero: true,
+                    fixes_zero: false,
                     anchor,
                 }),
                 Err(reason) => skipped.push(Skipped {
@@ -311,6 +333,7 @@ fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
                             },
                             unsafe_reasons: reasons,
                             uses_zero: false,
+                            fixes_zero: zero.as_ref().is_ok_and(|z| z.constant && &z.name == name),
                             anchor,
                         }),
                         Ok(None) => {}
@@ -321,6 +344,31 @@ fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
                         }),
                     }
                 }
+            }
+        }
+    }
+    // Rewritten loops that start at a constant `#define ZERO 0` need its SN203 edit even
+    // when no existing loop starts at it.
+    if let (Ok(z), Some(first)) = (&zero, edits.iter().find(|p| p.uses_zero)) {
+        if z.constant && !fixed_macros.contains(&z.name) {
+            let (function, anchor) = (first.edit.function.clone(), first.anchor);
+            match zero::zero_macro_edit(analysis, file, &z.name) {
+                Ok(Some((edit, reasons))) => edits.push(PlannedEdit {
+                    edit: Edit {
+                        function: function.clone(),
+                        ..edit
+                    },
+                    unsafe_reasons: reasons,
+                    uses_zero: false,
+                    fixes_zero: true,
+                    anchor,
+                }),
+                Ok(None) => {}
+                Err(reason) => skipped.push(Skipped {
+                    code: "SN203",
+                    function,
+                    reason,
+                }),
             }
         }
     }

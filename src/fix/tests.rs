@@ -172,6 +172,52 @@ fn constant_zero_macro_is_redefined() {
     assert_eq!(out.text.len(), src.len() + "(min(iFrame,0))".len() - 1);
 }
 
+#[test]
+fn rewrite_at_a_constant_zero_macro_redefines_it() {
+    // Found by fuzzing: with `#define ZERO 0` and no loop already starting at it, the rewrite
+    // started its loop at the constant and nothing redefined it (a second run then did).
+    let src = format!(
+        "#define ZERO 0\n{MAP}vec3 calcNormal(vec3 p)
+{{
+    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
+    return normalize(e.xyy*map(p + e.xyy) + e.yyx*map(p + e.yyx) + e.yxy*map(p + e.yxy) + e.xxx*map(p + e.xxx));
+}}
+"
+    );
+    let out = fixed(&src, false);
+    assert!(
+        out.text.starts_with("#define ZERO (min(iFrame,0))\n"),
+        "{}",
+        out.text
+    );
+    assert!(
+        out.text.contains("for( int i=ZERO; i<4; i++ )"),
+        "{}",
+        out.text
+    );
+    assert_eq!(
+        out.edits.iter().map(|e| e.code).collect::<Vec<_>>(),
+        ["SN203", "SN201"]
+    );
+    assert!(!fixed(&out.text, false).changed());
+
+    // Where the constant must stay one (an array size), redefining it is unsafe, and so is the
+    // rewrite that relies on it.
+    let sized = format!("{src}float k[ZERO+1];\n");
+    let out = fixed(&sized, false);
+    assert!(!out.changed(), "{}", out.text);
+    assert!(
+        out.skipped
+            .iter()
+            .any(|s| s.code == "SN201" && s.reason.contains("constant until SN203")),
+        "{:?}",
+        out.skipped
+    );
+    let out = fixed(&sized, true);
+    assert_eq!(out.edits.len(), 2, "{:?}", out.edits);
+    assert!(!fixed(&out.text, true).changed());
+}
+
 /// Runs the proof on the tetrahedron of `MAP` with its body replaced by `replacement`, as if
 /// the planner had produced it.
 fn prove_replacement(replacement: &str) -> Result<(), FixError> {

@@ -20,6 +20,9 @@ pub struct ZeroChoice {
     pub name: String,
     /// The macro must be defined (no suitable one exists).
     pub insert: bool,
+    /// The macro is the user's constant `#define ZERO 0`: loops started at it are only fixed
+    /// together with its SN203 edit.
+    pub constant: bool,
 }
 
 /// `true` for a macro body that is `min(iFrame, 0)` in either order, parenthesised or not.
@@ -57,6 +60,7 @@ pub fn choose(analysis: &Analysis<'_>) -> Result<ZeroChoice, String> {
         return Ok(ZeroChoice {
             name: name.to_string(),
             insert: false,
+            constant: false,
         });
     }
     // `#define ZERO 0` is fixed in the same run (SN203), so loops may start at it.
@@ -67,6 +71,7 @@ pub fn choose(analysis: &Analysis<'_>) -> Result<ZeroChoice, String> {
             return Ok(ZeroChoice {
                 name: "ZERO".into(),
                 insert: false,
+                constant: true,
             });
         }
     }
@@ -77,6 +82,7 @@ pub fn choose(analysis: &Analysis<'_>) -> Result<ZeroChoice, String> {
             return Ok(ZeroChoice {
                 name: name.to_string(),
                 insert: true,
+                constant: false,
             });
         }
     }
