@@ -2,6 +2,8 @@
 # Seeds corpus/check_fix/ from the fixtures: every shader as it is, and every shader with a
 # Common tab also as one input, Common tab first, then the `//@@image` marker line, then the
 # Image pass (the split fuzz_targets/check_fix.rs makes, see tests/pipeline/mod.rs). The
+# hand-written edge cases of `fix` in seeds/ (ZERO taken or `#define ZERO 0`, `#if` blocks,
+# overloads, one-line files, CRLF, BOM, `#version`, the normal in the Common tab) and the
 # committed crash repros in regressions/ are added too. The copies are not committed
 # (corpus/ is git-ignored); run this again after the fixtures change.
 set -euo pipefail
@@ -28,6 +30,11 @@ for f in ../fixtures/*/*.glsl ../fixtures/*/*.frag; do
     { cat "$common"; printf '\n//@@image\n'; cat "$f"; } > "$out/${dir}_${name%.*}_with_common.glsl"
     n=$((n + 1))
   fi
+done
+for f in seeds/*; do
+  [ -e "$f" ] || continue
+  cp "$f" "$out/seed_$(basename "$f")"
+  n=$((n + 1))
 done
 for f in regressions/*; do
   [ -e "$f" ] || continue
