@@ -18,6 +18,7 @@ use sdf_normals::parse::with_large_stack;
 use sdf_normals::source::SourceFile;
 
 const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures");
+const SEEDS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/seeds");
 
 /// A fixture and the Common tab it is checked with.
 struct Fixture {
@@ -27,7 +28,8 @@ struct Fixture {
 }
 
 /// Every shader under `fixtures/` (`.glsl`, `.frag`), each with its Common tab when it has one
-/// (`NAME.common.glsl` beside it; `fixtures/common/image.glsl` with `common.glsl`).
+/// (`NAME.common.glsl` beside it; `fixtures/common/image.glsl` with `common.glsl`), then the
+/// fuzzer's seeds.
 fn fixtures() -> Vec<Fixture> {
     let mut paths: Vec<PathBuf> = Vec::new();
     for dir in std::fs::read_dir(FIXTURES).expect("fixtures/") {
@@ -50,7 +52,7 @@ fn fixtures() -> Vec<Fixture> {
         "expected the fixtures, found {}",
         paths.len()
     );
-    paths
+    let mut out: Vec<Fixture> = paths
         .into_iter()
         .map(|p| {
             let beside = p.with_extension("common.glsl");
@@ -65,7 +67,23 @@ fn fixtures() -> Vec<Fixture> {
                 common,
             }
         })
-        .collect()
+        .collect();
+    // The fuzzer's hand-written seeds: `fix`'s edge cases, some with a Common tab in front.
+    let mut seeds: Vec<PathBuf> = std::fs::read_dir(SEEDS)
+        .expect("fuzz/seeds/")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    seeds.sort();
+    for p in seeds {
+        let bytes = std::fs::read(&p).expect("read seed");
+        let (common, user) = pipeline::split(&bytes);
+        out.push(Fixture {
+            name: format!("seeds/{}", p.file_name().unwrap().to_string_lossy()),
+            user: user.to_vec(),
+            common: common.map(<[u8]>::to_vec),
+        });
+    }
+    out
 }
 
 /// What a mutation counts in: bytes (may split a UTF-8 character), GLSL-ish tokens (runs of
