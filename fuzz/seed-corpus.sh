@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Seeds corpus/check_fix/ from the fixtures: every shader as it is, and every shader with a
-# Common tab also as one input, Common tab first, then the `//@@image` marker line, then the
-# Image pass (the split fuzz_targets/check_fix.rs makes, see tests/pipeline/mod.rs). The
-# hand-written edge cases of `fix` in seeds/ (ZERO taken or `#define ZERO 0`, `#if` blocks,
-# overloads, one-line files, CRLF, BOM, `#version`, the normal in the Common tab) and the
-# committed crash repros in regressions/ are added too. The copies are not committed
-# (corpus/ is git-ignored); run this again after the fixtures change.
+# Seeds corpus/check_fix/ and corpus/emit/ (the same inputs) from the fixtures: every shader
+# as it is, and every shader with a Common tab also as one input, Common tab first, then the
+# `//@@image` marker line, then the Image pass (the split the targets make, see
+# tests/pipeline/mod.rs). The hand-written edge cases of `fix` in seeds/ (ZERO taken or
+# `#define ZERO 0`, `#if` blocks, overloads, one-line files, CRLF, BOM, `#version`, the normal
+# in the Common tab) and the committed crash repros in regressions/ are added too. The copies
+# are not committed (corpus/ is git-ignored); run this again after the fixtures change.
 set -euo pipefail
 cd "$(dirname "$0")"
 out=corpus/check_fix
@@ -41,4 +41,6 @@ for f in regressions/*; do
   cp "$f" "$out/regression_$(basename "$f")"
   n=$((n + 1))
 done
-echo "seeded $n inputs into fuzz/$out"
+mkdir -p corpus/emit
+cp "$out"/* corpus/emit/
+echo "seeded $n inputs into fuzz/$out and fuzz/corpus/emit"
