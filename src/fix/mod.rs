@@ -181,9 +181,25 @@ fn fix_on_this_thread(
             .filter(|n| n.name == function)
             .any(|n| !linter.reports(rule, n).is_empty())
     };
+    // The SN203 edit of a constant `#define ZERO 0` is reported on the loops that start at it,
+    // not on a function about to become such a loop: it stays while a kept edit starts a loop
+    // at the macro, unless SN203 is switched off (then those edits are skipped, see
+    // `zero_fixed` below).
+    let keep: Vec<bool> = planned
+        .edits
+        .iter()
+        .map(|p| reported(p.edit.code, &p.edit.function))
+        .collect();
+    let zero_fix_needed = rules.enabled("SN203")
+        && planned
+            .edits
+            .iter()
+            .zip(&keep)
+            .any(|(p, &k)| k && p.uses_zero);
+    let mut keep = keep.into_iter();
     planned
         .edits
-        .retain(|p| reported(p.edit.code, &p.edit.function));
+        .retain(|p| keep.next().unwrap_or(false) || (p.fixes_zero && zero_fix_needed));
     planned.skipped.retain(|s| reported(s.code, &s.function));
 
     let mut edits = Vec::new();

@@ -216,6 +216,25 @@ fn rewrite_at_a_constant_zero_macro_redefines_it() {
     let out = fixed(&sized, true);
     assert_eq!(out.edits.len(), 2, "{:?}", out.edits);
     assert!(!fixed(&out.text, true).changed());
+
+    // With SN203 switched off the macro cannot be redefined, so the rewrite waits too.
+    let no_sn203 = crate::rules::RuleSettings {
+        ignore: vec!["SN203".into()],
+        ..Default::default()
+    };
+    let opts = FixOptions {
+        rules: no_sn203,
+        ..FixOptions::default()
+    };
+    let out = fix(&src, &opts).unwrap();
+    assert!(!out.changed(), "{}", out.text);
+    assert!(
+        out.skipped
+            .iter()
+            .any(|s| s.code == "SN201" && s.reason.contains("constant until SN203")),
+        "{:?}",
+        out.skipped
+    );
 }
 
 /// Runs the proof on the tetrahedron of `MAP` with its body replaced by `replacement`, as if
