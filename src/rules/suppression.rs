@@ -85,7 +85,7 @@ impl Suppressions {
                     }
                     offset += part.len() + 1;
                 }
-                // `allow-file(` also contains no `allow(`, but one marker per line is the form.
+                // One suppression comment per line: the first marker found is the one.
                 break;
             }
             line_start += line.len();
