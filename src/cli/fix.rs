@@ -38,21 +38,14 @@ pub struct FixArgs {
 }
 
 pub fn run(args: FixArgs) -> i32 {
-    let common = match &args.common {
-        Some(p) => match SourceFile::load(p) {
-            Ok(f) => Some(f),
-            Err(e) => {
-                eprintln!("error: --common {e}");
-                return EXIT_ERROR;
-            }
-        },
-        None => None,
+    let common = match paths::load_common(args.common.as_deref()) {
+        Ok(c) => c,
+        Err(line) => {
+            eprintln!("{line}");
+            return EXIT_ERROR;
+        }
     };
-    let expanded = args
-        .config
-        .resolver()
-        .and_then(|mut r| paths::expand(&args.paths, &mut r));
-    let (targets, path_errors) = match expanded {
+    let (targets, path_errors) = match args.config.expand(&args.paths) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("error: {e}");

@@ -7,6 +7,7 @@ use std::time::Duration;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::paths;
 use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
 use sdf_normals::gpu::{GpuError, GpuOptions, ShaderCache, Worker};
 use sdf_normals::measure::{
@@ -36,7 +37,7 @@ pub struct MeasureArgs {
     pub path: PathBuf,
     /// `[epsilon]` bounds come from the nearest `sdf-normals.toml`, as for `check`.
     #[command(flatten)]
-    pub config: super::paths::ConfigArgs,
+    pub config: paths::ConfigArgs,
     /// The p99 angular error (degrees) the recommended estimator must meet.
     #[arg(long, value_name = "DEG", default_value_t = 0.5)]
     pub max_error: f64,
@@ -131,15 +132,12 @@ pub fn run(args: MeasureArgs) -> i32 {
             return EXIT_ERROR;
         }
     };
-    let common = match &args.common {
-        Some(p) => match SourceFile::load(p) {
-            Ok(f) => Some(f),
-            Err(e) => {
-                eprintln!("error: --common {e}");
-                return EXIT_ERROR;
-            }
-        },
-        None => None,
+    let common = match paths::load_common(args.common.as_deref()) {
+        Ok(c) => c,
+        Err(line) => {
+            eprintln!("{line}");
+            return EXIT_ERROR;
+        }
     };
     // The recommendation respects the epsilon bounds `check` applies to this file.
     let stdin = args.path.as_os_str() == "-";

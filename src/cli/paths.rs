@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use clap::Args;
 use sdf_normals::config::{Config, ConfigError, Resolver};
+use sdf_normals::source::SourceFile;
 
 /// Extensions searched for in directories.
 pub const SHADER_EXTENSIONS: &[&str] = &["glsl", "frag", "fs", "fsh", "shader"];
@@ -48,6 +49,11 @@ pub struct ConfigArgs {
 }
 
 impl ConfigArgs {
+    /// [`expand`] with the configuration these flags name.
+    pub fn expand(&self, paths: &[PathBuf]) -> Result<(Vec<Target>, Vec<PathError>), ConfigError> {
+        expand(paths, &mut self.resolver()?)
+    }
+
     pub fn resolver(&self) -> Result<Resolver, ConfigError> {
         let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
         match (&self.config, self.no_config) {
@@ -56,6 +62,12 @@ impl ConfigArgs {
             (None, false) => Ok(Resolver::discover(&cwd)),
         }
     }
+}
+
+/// Loads the `--common FILE` of `check`, `fix` and `measure`; `Err` is the line to print.
+pub fn load_common(path: Option<&Path>) -> Result<Option<SourceFile>, String> {
+    path.map(|p| SourceFile::load(p).map_err(|e| format!("error: --common {e}")))
+        .transpose()
 }
 
 /// Expands the command-line paths in order; directories are walked depth-first in sorted
