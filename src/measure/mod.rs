@@ -6,7 +6,8 @@
 //! by side. The extremes test the scene far from the origin, at sharp edges and at degenerate
 //! gradients. The recommendation is the cheapest estimator meeting `--max-error`.
 //!
-//! The pieces, one concept each: [`target`] (which SDF, and the user's normal), [`estimators`]
+//! The pieces, one concept each: [`target`] (which SDF, and the user's normal), [`call_locals`]
+//! (the normal's own variables its SDF call passes), [`estimators`]
 //! (the forms as GLSL), [`candidates`] (the epsilons), [`probe_shader`] (the compute and
 //! fragment harness: the one place to switch to `harness` + `emit`), [`rays`] and [`trace`]
 //! (surface points), [`interp`] and [`reference`](mod@reference) (the f64 reference), [`reference_gpu`] (the
@@ -16,6 +17,7 @@
 //! [`recommend`], [`report`], [`table`] and [`plot`] with [`pixel_font`] (output), [`run`] (the
 //! whole measurement).
 
+pub mod call_locals;
 pub mod camera;
 pub mod candidates;
 pub mod cost;

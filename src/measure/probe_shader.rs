@@ -62,8 +62,9 @@ pub fn build(scene: &Scene, generated: &str, compact: bool) -> Result<Probe, Mea
         ));
     }
     let text = format!(
-        "{}\n// sdf-normals measure probe\n{renamed}",
-        scene.file.text()
+        "{}\n// sdf-normals measure probe\n{}{renamed}",
+        scene.file.text(),
+        scene.sdf.declarations()
     );
     let file = SourceFile::new(scene.file.name(), text);
     let opts = HarnessOptions {
@@ -74,7 +75,7 @@ pub fn build(scene: &Scene, generated: &str, compact: bool) -> Result<Probe, Mea
             local_size: LOCAL_SIZE,
         },
     };
-    let (layout, mut module, info) = compile(scene, &file, &opts)?;
+    let (layout, mut module, info) = compile(scene, &file, &opts, scene.file.text().len())?;
     if !compact {
         return Ok(Probe {
             module,
@@ -109,7 +110,7 @@ pub fn build_fragment(scene: &Scene) -> Result<Probe, MeasureError> {
 /// [`build_fragment`] of another text of the pass (an instrumented copy), with the scene's
 /// Common tab.
 pub fn build_fragment_of(scene: &Scene, file: &SourceFile) -> Result<Probe, MeasureError> {
-    let (layout, module, info) = compile(scene, file, &HarnessOptions::default())?;
+    let (layout, module, info) = compile(scene, file, &HarnessOptions::default(), usize::MAX)?;
     Ok(Probe {
         module,
         info,
@@ -117,19 +118,43 @@ pub fn build_fragment_of(scene: &Scene, file: &SourceFile) -> Result<Probe, Meas
     })
 }
 
+/// `generated_from`: where the code measure appended starts in `file` (`usize::MAX` for none);
+/// an error there is reported at the user's normal function (or SDF), whose call the generated
+/// code copies, rather than at a line past the end of their file.
 fn compile(
     scene: &Scene,
     file: &SourceFile,
     opts: &HarnessOptions,
+    generated_from: usize,
 ) -> Result<(InputLayout, naga::Module, naga::valid::ModuleInfo), MeasureError> {
     let h = harness::build(file, scene.common.as_ref(), opts)
         .map_err(|e| MeasureError::Shader(format!("cannot build the probe shader: {e}")))?;
     let c = crate::emit::compile(&h).map_err(|e| {
-        let where_ = e.diagnostics.first().map(|d| {
+        let first = e.diagnostics.first();
+        let in_generated = first.is_some_and(|d| {
+            d.span.origin != crate::source::Origin::Common && d.span.range.start >= generated_from
+        });
+        let where_ = first.map(|d| {
             let f = match (d.span.origin, &scene.common) {
                 (crate::source::Origin::Common, Some(c)) => c,
                 _ => file,
             };
+            if in_generated {
+                return match &scene.current {
+                    Some(c) => format!(
+                        "{}:{}: in measure's probe calling `{}` as `{}` does",
+                        scene.file.name(),
+                        c.line,
+                        scene.sdf.call("p"),
+                        c.function
+                    ),
+                    None => format!(
+                        "{}: in measure's probe calling `{}`",
+                        scene.file.name(),
+                        scene.sdf.call("p")
+                    ),
+                };
+            }
             let (l, col) = f.line_col(d.span.range.start);
             format!("{}:{l}:{col}", f.name())
         });

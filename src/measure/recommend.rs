@@ -324,6 +324,7 @@ mod tests {
             accessor: None,
             extra_args: Vec::new(),
             position_arg: 0,
+            locals: Vec::new(),
         }
     }
 

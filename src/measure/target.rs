@@ -12,6 +12,7 @@ use crate::source::compose::MappedText;
 use crate::source::{Origin, SourceFile};
 use crate::verify::signature::Signature;
 
+use super::call_locals::{self, ProbeLocal};
 use super::estimators::PasteTarget;
 
 /// How the estimators read the distance: `callee(<pos>, extra...)<.accessor>`.
@@ -21,6 +22,9 @@ pub struct SdfCall {
     pub accessor: Option<String>,
     pub extra_args: Vec<String>,
     pub position_arg: usize,
+    /// Locals of the normal function the call passes to `out`/`inout` parameters, which every
+    /// probe declares at file scope (see [`call_locals`](super::call_locals)).
+    pub locals: Vec<ProbeLocal>,
 }
 
 impl SdfCall {
@@ -34,6 +38,15 @@ impl SdfCall {
             s.push_str(a);
         }
         s
+    }
+
+    /// File-scope declarations the call needs outside the user's normal function (empty for
+    /// most SDFs).
+    pub fn declarations(&self) -> String {
+        self.locals
+            .iter()
+            .map(|l| format!("{} {};\n", l.ty, l.name))
+            .collect()
     }
 }
 
@@ -194,6 +207,9 @@ fn load_on_this_thread(
             accessor: n.sdf.accessor.clone(),
             extra_args: n.sdf.extra_args.clone(),
             position_arg: n.sdf.position_arg,
+            locals: call_locals::probe_locals(prog, n).map_err(|why| {
+                MeasureError::NoSdf(format!("{}: {why}", position(n.name_range.start)))
+            })?,
         },
         (None, None) => {
             let f = ["map", "sdf", "scene", "de"]
@@ -312,6 +328,7 @@ fn sdf_from_return(name: &str, ret: &analysis::value::Ty) -> Result<SdfCall, Mea
         accessor,
         extra_args: Vec::new(),
         position_arg: 0,
+        locals: Vec::new(),
     })
 }
 
