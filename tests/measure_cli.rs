@@ -75,6 +75,34 @@ fn json_has_the_stable_shape_and_plots_are_written() {
         assert!(num(&e["frame_ms"], "frame_ms") > 0.0);
     }
     assert!(adaptive >= 6 * 4);
+    // Costs are of the whole pass: each form in place of calcNormal, beside the pass as written.
+    let written = &j["cost_as_written"];
+    assert_eq!(written["basis"], "pass");
+    let words = |c: &serde_json::Value| c["spirv_words"].as_u64().unwrap();
+    let costs = j["costs"].as_array().unwrap();
+    assert_eq!(costs.len(), forms.len());
+    for c in costs {
+        assert_eq!(c["basis"], "pass");
+        for k in [
+            "pipeline_vs_current",
+            "first_frame_vs_current",
+            "frame_vs_current",
+        ] {
+            assert!(num(&c[k], k) > 0.0, "{k}: {c}");
+        }
+        assert!(num(&c["first_frame_ms"], "first_frame_ms") > 0.0);
+    }
+    let cost = |f: &str| costs.iter().find(|c| c["estimator"] == f).unwrap();
+    // The scene's own form, substituted, is the pass as written give or take naming; a
+    // six-call form is a bigger pass than a four-call one, and the whole pass is far bigger
+    // than a normal alone would be.
+    let own = words(cost("forward")) as f64 / words(written) as f64;
+    assert!(
+        (0.97..1.03).contains(&own),
+        "forward {own}x the pass as written"
+    );
+    assert!(words(cost("central")) > words(cost("forward")));
+    assert!(words(written) > 1000, "{}", words(written));
     let ext = j["extremes"].as_array().unwrap();
     assert!(!ext.is_empty());
     for x in ext {

@@ -1,44 +1,91 @@
-//! What each form costs: SPIR-V size, and on the device (cold shader cache, one fresh worker
-//! process per measurement) pipeline creation, the compile paid by the first dispatch, and the
-//! steady time of a dispatch of one normal per pixel of a 512 x 512 frame at the scene's
-//! surface points. This is a compute dispatch of the normal estimator alone (no marching, no
-//! shading), so the ratios isolate the estimator.
+//! What each form costs in the user's whole shader: each candidate estimator, written as the
+//! user would paste it (their function's name and parameters, their SDF call), put in place of
+//! their normal function in their pass, and the pass rendered as Shadertoy renders it: SPIR-V
+//! size, pipeline creation, the first frame (which holds the driver's compile: LLVM on
+//! lavapipe) and the steady frame time, each with a cold shader cache (one fresh worker process
+//! per measurement), and each as a ratio to the user's pass as written, measured the same way.
+//!
+//! The normal alone, as a compute dispatch of one normal per pixel of a 512 x 512 frame at the
+//! scene's surface points, is what is measured when the pass cannot take a substitute (no
+//! normal function, or one defined in a macro or the Common tab); the JSON says which
+//! (`basis`).
+
+use std::ops::Range;
 
 use serde::Serialize;
 
 use super::error::MeasureError;
-use super::estimators::{self, FORMS};
+use super::estimators::{self, EpsilonChoice, FORMS};
 use super::evaluate::PROBE_ZERO;
 use super::jobs::{self, vec4_bytes, FIRST_BINDING};
 use super::probe_shader::{self, index_prelude, Probe};
 use super::progress::Progress;
 use super::target::Scene;
 use crate::analysis::Estimator;
-use crate::gpu::{GpuRunner, StorageBuffer};
+use crate::gpu::{self, GpuRunner, ImageReadback, RenderJob, StorageBuffer};
+use crate::shadertoy::FrameInputs;
+use crate::source::SourceFile;
 
-/// Dispatches after the first (the steady-state sample).
+/// Dispatches (or frames) after the first (the steady-state sample).
 pub const STEADY_DISPATCHES: usize = 9;
+
+/// Frames after the first in a whole-pass measurement: fewer than dispatches, since a frame of
+/// a real scene takes tens of milliseconds on lavapipe.
+pub const STEADY_FRAMES: usize = 5;
+
+/// Size of a whole-pass measurement frame (the capture render's, so the same pixels).
+pub const PASS_WIDTH: u32 = super::camera::WIDTH;
+pub const PASS_HEIGHT: u32 = super::camera::HEIGHT;
 
 /// Normals per cost dispatch: one per pixel of a 512 x 512 frame, enough work that a
 /// dispatch takes milliseconds and its timing noise stays small against the differences.
 pub const COST_PIXELS: usize = 512 * 512;
 
+/// What a cost was measured on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CostBasis {
+    /// The user's whole pass with the form in place of their normal function, rendered.
+    Pass,
+    /// A compute dispatch of the normal alone (the pass could not take a substitute).
+    NormalAlone,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FormCost {
     pub estimator: Estimator,
     pub samples: usize,
+    /// SPIR-V size of what was run (the whole fragment shader, or the compute probe).
     pub spirv_words: usize,
-    /// `create_compute_pipeline`, median over rounds.
+    /// Pipeline creation, median over rounds.
     pub pipeline_ms: f64,
-    /// First dispatch minus a steady one: the driver's compile (LLVM on lavapipe).
+    /// First frame (or dispatch) minus a steady one: the driver's compile (LLVM on lavapipe).
     pub compile_ms: f64,
+    /// The first frame or dispatch (named for the dispatch it first was; see `first_frame_ms`).
     pub first_dispatch_ms: f64,
-    /// Median steady dispatch.
+    /// Median steady frame (or dispatch).
     pub frame_ms: f64,
     /// The lowest and highest of the rounds' steady times: the spread a difference between two
     /// forms must clear before it counts (see `recommend`).
     pub frame_ms_range: [f64; 2],
     pub rounds: usize,
+    pub basis: CostBasis,
+    /// The first frame, submit to completion, with the compile it holds (= `first_dispatch_ms`).
+    pub first_frame_ms: f64,
+    /// Lowest and highest first frame over the rounds.
+    pub first_frame_ms_range: [f64; 2],
+    /// Ratios to the user's pass as written, measured the same way in the same rounds
+    /// (`basis` `pass` only): above 1 costs more than what they have.
+    pub pipeline_vs_current: Option<f64>,
+    pub first_frame_vs_current: Option<f64>,
+    pub frame_vs_current: Option<f64>,
+}
+
+/// The costs measured: per form, and the user's pass as written (`basis` `pass`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Costs {
+    pub forms: Vec<FormCost>,
+    pub as_written: Option<FormCost>,
 }
 
 /// The cost probe: the estimator reading the user's SDF directly (as their shader would), run
@@ -65,6 +112,224 @@ void main() {{
     probe_shader::build(scene, &code, true)
 }
 
+/// Timings of one measurement: pipeline, first frame or dispatch, median steady one.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    pipeline: f64,
+    first: f64,
+    steady: f64,
+}
+
+/// One form's samples over the rounds, as a [`FormCost`].
+fn summarize(
+    estimator: Estimator,
+    spirv_words: usize,
+    samples: &[Sample],
+    basis: CostBasis,
+) -> FormCost {
+    let col = |f: fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
+    let first = median(&mut col(|s| s.first));
+    FormCost {
+        estimator,
+        samples: estimators::samples(estimator),
+        spirv_words,
+        pipeline_ms: median(&mut col(|s| s.pipeline)),
+        compile_ms: median(&mut col(|s| (s.first - s.steady).max(0.0))),
+        first_dispatch_ms: first,
+        frame_ms: median(&mut col(|s| s.steady)),
+        frame_ms_range: range(&col(|s| s.steady)),
+        rounds: samples.len(),
+        basis,
+        first_frame_ms: first,
+        first_frame_ms_range: range(&col(|s| s.first)),
+        pipeline_vs_current: None,
+        first_frame_vs_current: None,
+        frame_vs_current: None,
+    }
+}
+
+/// Measures every form side by side as a compute dispatch of the normal alone: `rounds`
+/// rounds, each running all forms once in turn, so drift in the machine's load hits every form
+/// alike. `points` are (position, h).
+pub fn measure_costs(
+    scene: &Scene,
+    cold: &dyn GpuRunner,
+    points: &[[f32; 4]],
+    rounds: usize,
+    time: f32,
+    progress: &dyn Progress,
+) -> Result<Vec<FormCost>, MeasureError> {
+    let probes: Vec<Probe> = FORMS
+        .iter()
+        .map(|&f| cost_probe(scene, f))
+        .collect::<Result<_, _>>()?;
+    let words: Vec<usize> = probes
+        .iter()
+        .map(Probe::spirv_words)
+        .collect::<Result<_, _>>()?;
+    let pixels = COST_PIXELS;
+    let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); FORMS.len()];
+    for _ in 0..rounds.max(1) {
+        for (k, probe) in probes.iter().enumerate() {
+            let storage = vec![
+                StorageBuffer {
+                    binding: FIRST_BINDING,
+                    data: vec4_bytes(points),
+                },
+                StorageBuffer::zeroed(FIRST_BINDING + 1, pixels * 4),
+            ];
+            let out = jobs::run(
+                cold,
+                probe,
+                storage,
+                pixels as u64,
+                1 + STEADY_DISPATCHES,
+                time,
+            )?;
+            let mut steady = out.timings.later_dispatches_ms.clone();
+            samples[k].push(Sample {
+                pipeline: out.timings.pipeline_ms,
+                first: out.timings.first_dispatch_ms,
+                steady: median(&mut steady),
+            });
+            progress.advance(1);
+        }
+    }
+    Ok(FORMS
+        .iter()
+        .zip(&samples)
+        .zip(words)
+        .map(|((&e, s), w)| summarize(e, w, s, CostBasis::NormalAlone))
+        .collect())
+}
+
+/// The user's pass with `form` (at `eps`) in place of their normal function, written as
+/// `measure` would print it, or why the pass cannot take one.
+pub fn pass_with(scene: &Scene, form: Estimator, eps: EpsilonChoice) -> Result<SourceFile, String> {
+    let sig = scene.signature.as_ref().map_err(Clone::clone)?;
+    let definition: Range<usize> = sig.definition.clone();
+    let text = scene.file.text();
+    if definition.end > text.len() || !text.is_char_boundary(definition.start) {
+        return Err(format!(
+            "`{}` is not where its definition was found",
+            sig.name
+        ));
+    }
+    let sdf = &scene.sdf;
+    // An `out` local of the user's function becomes a file-scope variable, as in the probes.
+    let function = format!(
+        "{}{}",
+        sdf.declarations(),
+        estimators::user_function(form, &|q| sdf.call(q), eps, &scene.paste)
+    );
+    let mut out = String::with_capacity(text.len() + function.len());
+    out.push_str(&text[..definition.start]);
+    out.push_str(&function);
+    out.push_str(&text[definition.end..]);
+    Ok(SourceFile::new(scene.file.name(), out))
+}
+
+/// One cold render of `probe`: pipeline creation, the first frame and the median later one.
+fn render_once(probe: &Probe, cold: &dyn GpuRunner, time: f32) -> Result<Sample, MeasureError> {
+    let mut job = RenderJob::new(
+        probe.module.clone(),
+        probe.layout.clone(),
+        PASS_WIDTH,
+        PASS_HEIGHT,
+    );
+    job.frames = (0..1 + STEADY_FRAMES)
+        .map(|k| FrameInputs::at(time, k as i32, PASS_WIDTH, PASS_HEIGHT))
+        .collect();
+    gpu::set_channel_resolutions(&mut job.frames, &job.channels);
+    job.readback = ImageReadback::None;
+    let out = cold.render(&job)?;
+    let mut later = out.timings.later_frames_ms.clone();
+    Ok(Sample {
+        pipeline: out.timings.pipeline_ms,
+        first: out.timings.first_frame_ms,
+        steady: median(&mut later),
+    })
+}
+
+/// Measures the user's pass as written and with each of `forms` in its normal function's
+/// place, side by side: `rounds` rounds, each rendering every variant once in turn in a fresh
+/// process with an empty shader cache. `Ok(Err(why))` when the pass cannot take a substitute
+/// (the caller measures the normal alone instead and says why).
+pub fn measure_pass_costs(
+    scene: &Scene,
+    cold: &dyn GpuRunner,
+    forms: &[Estimator],
+    eps: EpsilonChoice,
+    rounds: usize,
+    time: f32,
+    progress: &dyn Progress,
+) -> Result<Result<Costs, String>, MeasureError> {
+    let mut variants: Vec<(Option<Estimator>, Probe)> = Vec::new();
+    match probe_shader::build_fragment(scene) {
+        Ok(p) => variants.push((None, p)),
+        Err(MeasureError::Shader(m)) => return Ok(Err(format!("the pass does not compile: {m}"))),
+        Err(e) => return Err(e),
+    }
+    for &form in forms {
+        let file = match pass_with(scene, form, eps) {
+            Ok(f) => f,
+            Err(why) => return Ok(Err(why)),
+        };
+        match probe_shader::build_fragment_of(scene, &file) {
+            Ok(p) => variants.push((Some(form), p)),
+            Err(MeasureError::Shader(m)) => {
+                return Ok(Err(format!(
+                    "the pass with {} in place of its normal does not compile: {m}",
+                    form.as_str()
+                )))
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let words: Vec<usize> = variants
+        .iter()
+        .map(|(_, p)| p.spirv_words_of(naga::ShaderStage::Fragment))
+        .collect::<Result<_, _>>()?;
+    let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); variants.len()];
+    let n = variants.len();
+    for round in 0..rounds.max(1) {
+        // Each round starts at the next variant: the first process of a round was seen to run
+        // slower (files not yet in the page cache), which must not always fall on one variant.
+        for k in (0..n).map(|i| (i + round) % n) {
+            samples[k].push(render_once(&variants[k].1, cold, time)?);
+            progress.advance(1);
+        }
+    }
+    let estimator_of_current = scene
+        .current
+        .as_ref()
+        .map_or(Estimator::Unknown, |c| c.estimator);
+    let as_written = summarize(estimator_of_current, words[0], &samples[0], CostBasis::Pass);
+    let ratio = |a: f64, b: f64| (a.is_finite() && b.is_finite() && b > 0.0).then(|| a / b);
+    let forms = variants
+        .iter()
+        .zip(&samples)
+        .zip(&words)
+        .skip(1)
+        .map(|(((form, _), s), &w)| {
+            let mut c = summarize(
+                form.expect("forms follow the pass as written"),
+                w,
+                s,
+                CostBasis::Pass,
+            );
+            c.pipeline_vs_current = ratio(c.pipeline_ms, as_written.pipeline_ms);
+            c.first_frame_vs_current = ratio(c.first_frame_ms, as_written.first_frame_ms);
+            c.frame_vs_current = ratio(c.frame_ms, as_written.frame_ms);
+            c
+        })
+        .collect();
+    Ok(Ok(Costs {
+        forms,
+        as_written: Some(as_written),
+    }))
+}
+
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -87,71 +352,6 @@ fn range(v: &[f64]) -> [f64; 2] {
         v.iter().copied().fold(f64::INFINITY, f64::min),
         v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     ]
-}
-
-/// Measures every form side by side: `rounds` rounds, each running all forms once in turn,
-/// so drift in the machine's load hits every form alike. `points` are (position, h).
-pub fn measure_costs(
-    scene: &Scene,
-    cold: &dyn GpuRunner,
-    points: &[[f32; 4]],
-    rounds: usize,
-    time: f32,
-    progress: &dyn Progress,
-) -> Result<Vec<FormCost>, MeasureError> {
-    let probes: Vec<Probe> = FORMS
-        .iter()
-        .map(|&f| cost_probe(scene, f))
-        .collect::<Result<_, _>>()?;
-    let words: Vec<usize> = probes
-        .iter()
-        .map(Probe::spirv_words)
-        .collect::<Result<_, _>>()?;
-    let pixels = COST_PIXELS;
-    let mut samples: Vec<[Vec<f64>; 4]> = vec![Default::default(); FORMS.len()];
-    for _ in 0..rounds.max(1) {
-        for (k, probe) in probes.iter().enumerate() {
-            let storage = vec![
-                StorageBuffer {
-                    binding: FIRST_BINDING,
-                    data: vec4_bytes(points),
-                },
-                StorageBuffer::zeroed(FIRST_BINDING + 1, pixels * 4),
-            ];
-            let out = jobs::run(
-                cold,
-                probe,
-                storage,
-                pixels as u64,
-                1 + STEADY_DISPATCHES,
-                time,
-            )?;
-            let mut steady = out.timings.later_dispatches_ms.clone();
-            let frame = median(&mut steady);
-            let s = &mut samples[k];
-            s[0].push(out.timings.pipeline_ms);
-            s[1].push((out.timings.first_dispatch_ms - frame).max(0.0));
-            s[2].push(out.timings.first_dispatch_ms);
-            s[3].push(frame);
-            progress.advance(1);
-        }
-    }
-    Ok(FORMS
-        .iter()
-        .zip(samples.iter_mut())
-        .zip(words)
-        .map(|((&estimator, s), spirv_words)| FormCost {
-            estimator,
-            samples: estimators::samples(estimator),
-            spirv_words,
-            pipeline_ms: median(&mut s[0]),
-            compile_ms: median(&mut s[1]),
-            first_dispatch_ms: median(&mut s[2]),
-            frame_ms: median(&mut s[3]),
-            frame_ms_range: range(&s[3]),
-            rounds: rounds.max(1),
-        })
-        .collect())
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! The user's own normal function beside the candidates: run as written when a probe can call
 //! it (so a broken estimator shows its real error), else as its form at its epsilon.
 
-use super::cost::FormCost;
+use super::cost::Costs;
 use super::estimators::{self, EpsilonChoice, FORMS};
 use super::evaluate::{evaluate_function, Task};
 use super::reference::RefNormal;
@@ -61,7 +61,7 @@ pub fn report(
     runner: &dyn GpuRunner,
     valid: &[(Hit, RefNormal)],
     rows: &[EstimatorRow],
-    costs: &[FormCost],
+    costs: &Costs,
     opts: &MeasureOptions,
     warnings: &mut Vec<String>,
 ) -> Option<CurrentReport> {
@@ -98,7 +98,11 @@ pub fn report(
     };
     let current = scene.current.as_ref().map(|c| {
         let row = rows.iter().find(|r| r.current);
-        let cost = costs.iter().find(|k| k.estimator == c.estimator);
+        // The pass as written where it was measured, else the form's own cost.
+        let cost = costs
+            .as_written
+            .as_ref()
+            .or_else(|| costs.forms.iter().find(|k| k.estimator == c.estimator));
         let (error_deg, nan, measured) = match (&as_written, row) {
             (Some(s), _) => (Some(s.error), Some(s.non_finite), "as_written"),
             (None, Some(r)) => (Some(r.error_deg), Some(r.nan), "as_form"),

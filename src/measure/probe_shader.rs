@@ -37,8 +37,13 @@ pub struct Probe {
 impl Probe {
     /// SPIR-V size in 32-bit words, as naga's SPIR-V back end writes the compute entry point.
     pub fn spirv_words(&self) -> Result<usize, MeasureError> {
+        self.spirv_words_of(naga::ShaderStage::Compute)
+    }
+
+    /// SPIR-V size in 32-bit words of the entry point `main` of `stage`.
+    pub fn spirv_words_of(&self, stage: naga::ShaderStage) -> Result<usize, MeasureError> {
         let pipeline = naga::back::spv::PipelineOptions {
-            shader_stage: naga::ShaderStage::Compute,
+            shader_stage: stage,
             entry_point: "main".to_string(),
         };
         let options = naga::back::spv::Options::default();

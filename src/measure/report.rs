@@ -178,7 +178,12 @@ pub struct Report {
     pub max_error_deg: f64,
     pub current: Option<CurrentReport>,
     pub estimators: Vec<EstimatorRow>,
+    /// Per form: its cost in your pass (`basis` `pass`: the form in place of your normal
+    /// function, the whole pass rendered) or of the normal alone (`normal_alone`).
     pub costs: Vec<FormCost>,
+    /// Your pass as written, measured beside the forms (`null` when the costs are of the
+    /// normal alone, or not measured).
+    pub cost_as_written: Option<FormCost>,
     pub extremes: Vec<ExtremeRow>,
     pub recommendation: Recommendation,
     pub warnings: Vec<String>,

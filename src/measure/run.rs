@@ -3,7 +3,7 @@
 
 use super::camera;
 use super::candidates;
-use super::cost::{self, FormCost};
+use super::cost::{self, Costs, FormCost};
 use super::current;
 use super::degenerate;
 use super::error::MeasureError;
@@ -274,31 +274,63 @@ pub fn measure(
             .then(a.epsilon.total_cmp(&b.epsilon))
     });
 
-    let costs: Vec<FormCost> = if opts.cost {
+    let costs: Costs = if opts.cost {
+        let rounds = opts.cost_rounds.max(1);
         progress.stage(
-            "cost (cold compiles)",
-            (FORMS.len() * opts.cost_rounds.max(1)) as u64,
+            "cost (cold compiles of your pass)",
+            ((FORMS.len() + 1) * rounds) as u64,
         );
-        let h = match current_choice {
-            Some((_, EpsilonChoice::Fixed(h))) => h,
-            _ => 1e-3,
+        // The epsilon changes no cost; the user's own keeps the pass as close to theirs as can be.
+        let eps = match current_choice {
+            Some((_, EpsilonChoice::Adaptive(k))) if scene.paste.ray_distance.is_some() => {
+                EpsilonChoice::Adaptive(k)
+            }
+            Some((_, EpsilonChoice::Fixed(h))) => EpsilonChoice::Fixed(h),
+            _ => EpsilonChoice::Fixed(1e-3),
         };
-        let pts: Vec<[f32; 4]> = valid
-            .iter()
-            .map(|(hit, _)| [hit.p[0], hit.p[1], hit.p[2], h as f32])
-            .collect();
-        cost::measure_costs(
+        match cost::measure_pass_costs(
             scene,
             runners.cold,
-            &pts,
-            opts.cost_rounds,
+            &FORMS,
+            eps,
+            rounds,
             opts.time,
             progress,
-        )?
+        )? {
+            Ok(c) => c,
+            Err(why) => {
+                warnings.push(format!(
+                    "costs are of the normal alone (a compute dispatch), not of your whole pass: {why}"
+                ));
+                progress.stage(
+                    "cost (cold compiles of the normal alone)",
+                    (FORMS.len() * rounds) as u64,
+                );
+                let h = match current_choice {
+                    Some((_, EpsilonChoice::Fixed(h))) => h,
+                    _ => 1e-3,
+                };
+                let pts: Vec<[f32; 4]> = valid
+                    .iter()
+                    .map(|(hit, _)| [hit.p[0], hit.p[1], hit.p[2], h as f32])
+                    .collect();
+                Costs {
+                    forms: cost::measure_costs(
+                        scene,
+                        runners.cold,
+                        &pts,
+                        rounds,
+                        opts.time,
+                        progress,
+                    )?,
+                    as_written: None,
+                }
+            }
+        }
     } else {
-        Vec::new()
+        Costs::default()
     };
-    attach_costs(&mut rows, &costs);
+    attach_costs(&mut rows, &costs.forms);
 
     let current = current::report(
         scene,
@@ -332,7 +364,8 @@ pub fn measure(
         max_error_deg: opts.max_error_deg,
         current,
         estimators: rows,
-        costs,
+        costs: costs.forms,
+        cost_as_written: costs.as_written,
         extremes: extreme_rows,
         recommendation,
         warnings,

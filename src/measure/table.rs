@@ -87,10 +87,15 @@ pub fn render(r: &Report, sweep: bool) -> String {
         );
     }
     let _ = writeln!(o);
+    let in_pass = r.cost_as_written.is_some();
     let _ = writeln!(
         o,
-        "Best epsilon per estimator (angular error in degrees; cost: one compute dispatch of the \
-         normal alone over 512x512 points, cold compile, ratio to the lowest)"
+        "Best epsilon per estimator (angular error in degrees; cost: {}, cold compile, ratio to the lowest)",
+        if in_pass {
+            "your whole pass with the form in place of your normal function"
+        } else {
+            "one compute dispatch of the normal alone over 512x512 points"
+        }
     );
     let _ = writeln!(
         o,
@@ -134,7 +139,38 @@ pub fn render(r: &Report, sweep: bool) -> String {
             if e.current { "  <- current" } else { "" }
         );
     }
-    if !r.costs.is_empty() {
+    if let (Some(w), Some(first)) = (&r.cost_as_written, r.costs.first()) {
+        let _ = writeln!(
+            o,
+            "\nCost in your whole pass ({}x{}, each form in place of `{}`, cold shader cache, median of {} processes; ratios to your code as written)",
+            super::cost::PASS_WIDTH,
+            super::cost::PASS_HEIGHT,
+            r.current.as_ref().map_or("the normal", |c| c.function.as_str()),
+            first.rounds
+        );
+        let _ = writeln!(
+            o,
+            "  {:<17} {} SPIR-V words, pipeline {} ms, first frame {} ms (compile {} ms), frame {} ms",
+            "as written",
+            w.spirv_words,
+            short(w.pipeline_ms),
+            short(w.first_frame_ms),
+            short(w.compile_ms),
+            short(w.frame_ms)
+        );
+        let x = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}x"));
+        for c in &r.costs {
+            let _ = writeln!(
+                o,
+                "  {:<17} {} SPIR-V words, pipeline {}, first frame {}, frame {}",
+                c.estimator.as_str(),
+                c.spirv_words,
+                x(c.pipeline_vs_current),
+                x(c.first_frame_vs_current),
+                x(c.frame_vs_current)
+            );
+        }
+    } else if !r.costs.is_empty() {
         let _ = writeln!(
             o,
             "  absolute (median of {} cold runs): {}",
