@@ -536,7 +536,7 @@ fn sn201_numbers_are_the_ones_the_readme_table_measured() {
     // Every number quoted is in the benchmark table the README measured.
     let table: String = readme
         .lines()
-        .filter(|l| l.starts_with("| first frame") || l.starts_with("| create_render_pipeline"))
+        .filter(|l| l.starts_with("| `fixtures/"))
         .collect();
     for number in measured
         .split(|c: char| !c.is_ascii_digit() && c != '.')
@@ -547,6 +547,28 @@ fn sn201_numbers_are_the_ones_the_readme_table_measured() {
             "{number} is not in the table: {table}"
         );
     }
+}
+
+#[test]
+fn sn201_explains_the_threshold_it_and_measure_read() {
+    // One threshold: the constant SN201 and `measure` both call through `loop_form_pays`, and
+    // the number `explain SN201` and the README state.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let t = sdf_normals::rules::LOOP_PAYS_FROM_CALLS;
+    let o = run_in(root, &["explain", "SN201"]);
+    let explained = out(&o).split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        explained.contains(&format!("From {t} calls SN201 is a **warning**")),
+        "{explained}"
+    );
+    assert!(
+        explained.contains(&format!("Below {t} it is a **hint**")),
+        "{explained}"
+    );
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let readme_flat = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(readme_flat.contains(&format!("SN201 is a warning from {t} calls")));
+    assert!(sdf_normals::rules::loop_form_pays(t) && !sdf_normals::rules::loop_form_pays(t - 1));
 }
 
 /// Runs `script` in bash with the completion script loaded; returns its stdout.

@@ -10,6 +10,7 @@ pub mod builtins;
 pub mod bump;
 pub mod eval;
 pub mod geometry;
+pub mod inline_size;
 pub mod normal;
 pub mod poly;
 pub mod program;

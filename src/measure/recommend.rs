@@ -138,7 +138,8 @@ pub fn recommend(
             .min_by(|a, b| accuracy_order(a, b));
         (pick, true)
     };
-    // `check` reports an unrolled tetrahedron (SN201) and `fix` rewrites it into the loop: the
+    // `check` reports every unrolled tetrahedron (SN201: a warning where the SDF is big enough
+    // for the loop to compile faster, a hint below) and `fix` rewrites it into the loop: the
     // two compute the same sum, so the loop is what is recommended and printed.
     let chosen = chosen.map(|r| {
         if r.estimator != Estimator::Tetrahedron {
@@ -202,10 +203,21 @@ pub fn recommend(
         )
     };
     if r.estimator == Estimator::TetrahedronLoop {
-        reason.push_str(
+        let pays = crate::rules::loop_form_pays(sdf.inlined_calls);
+        reason.push_str(&format!(
             "; printed in the loop form `check` asks for (SN201): the same sum as the unrolled \
-             tetrahedron with one copy of map() in the compiled shader",
-        );
+             tetrahedron with one copy of {} in the compiled shader; at {} calls per inlined \
+             copy it is {} SN201's {} from which the loop compiles measurably faster{}",
+            sdf.callee,
+            sdf.inlined_calls,
+            if pays { "at least" } else { "below" },
+            crate::rules::LOOP_PAYS_FROM_CALLS,
+            if pays {
+                ""
+            } else {
+                " (below it the two forms cost the same within noise)"
+            }
+        ));
         if let Some(u) = rows
             .iter()
             .find(|o| o.estimator == Estimator::Tetrahedron && o.epsilon == r.epsilon)
@@ -325,6 +337,8 @@ mod tests {
             extra_args: Vec::new(),
             position_arg: 0,
             locals: Vec::new(),
+            // A scene big enough for the loop form to pay (SN201 fires).
+            inlined_calls: 100,
         }
     }
 
@@ -446,6 +460,43 @@ mod tests {
         ];
         let r = rec(&rows);
         assert_eq!(r.estimator, Estimator::Tetrahedron);
+    }
+
+    #[test]
+    fn the_loop_form_reason_says_which_side_of_sn201s_threshold_the_sdf_is() {
+        let rows = vec![
+            row(Estimator::Tetrahedron, 1e-3, 0.1, true),
+            row(Estimator::TetrahedronLoop, 1e-3, 0.1, true),
+        ];
+        let with_size = |inlined_calls| {
+            let sdf = SdfCall {
+                inlined_calls,
+                ..sdf()
+            };
+            recommend(
+                &rows,
+                0.5,
+                EpsilonBounds::default(),
+                &sdf,
+                &PasteTarget::default(),
+                None,
+            )
+        };
+        let small = with_size(crate::rules::LOOP_PAYS_FROM_CALLS - 1);
+        assert_eq!(
+            small.estimator,
+            Estimator::TetrahedronLoop,
+            "{}",
+            small.reason
+        );
+        assert!(
+            small.reason.contains("is below SN201's"),
+            "{}",
+            small.reason
+        );
+        let big = with_size(crate::rules::LOOP_PAYS_FROM_CALLS);
+        assert_eq!(big.estimator, Estimator::TetrahedronLoop, "{}", big.reason);
+        assert!(big.reason.contains("is at least SN201's"), "{}", big.reason);
     }
 
     #[test]

@@ -25,6 +25,9 @@ pub struct SdfCall {
     /// Locals of the normal function the call passes to `out`/`inout` parameters, which every
     /// probe declares at file scope (see [`call_locals`](super::call_locals)).
     pub locals: Vec<ProbeLocal>,
+    /// Calls in one inlined copy of the SDF (see [`analysis::inline_size`]): what decides
+    /// whether the tetrahedron's loop form pays (SN201's policy, which `measure` follows).
+    pub inlined_calls: usize,
 }
 
 impl SdfCall {
@@ -117,6 +120,8 @@ pub struct Scene {
     pub signature: Result<Signature, String>,
     /// How code printed for the user must be declared to take the current function's place.
     pub paste: PasteTarget,
+    /// Calls in the whole pass once inlined (`mainImage` and all it reaches).
+    pub pass_inlined_calls: usize,
 }
 
 /// Finds the SDF of a pass. Parses on a large-stack thread.
@@ -210,6 +215,7 @@ fn load_on_this_thread(
             locals: call_locals::probe_locals(prog, n).map_err(|why| {
                 MeasureError::NoSdf(format!("{}: {why}", position(n.name_range.start)))
             })?,
+            inlined_calls: 0,
         },
         (None, None) => {
             let f = ["map", "sdf", "scene", "de"]
@@ -232,6 +238,10 @@ fn load_on_this_thread(
     };
     let paste = paste_target(&unit, normal, signature.as_ref().ok(), current.as_ref());
     let (uniforms, channels) = inputs_named(composed.text());
+    let sizes = analysis::inline_size::InlineSizes::new(prog);
+    let mut sdf = sdf;
+    sdf.inlined_calls = sizes.of(&sdf.callee);
+    let pass_inlined_calls = sizes.of("mainImage");
     Ok(Scene {
         file: file.clone(),
         common: common.cloned(),
@@ -242,6 +252,7 @@ fn load_on_this_thread(
         channels,
         signature,
         paste,
+        pass_inlined_calls,
     })
 }
 
@@ -329,6 +340,7 @@ fn sdf_from_return(name: &str, ret: &analysis::value::Ty) -> Result<SdfCall, Mea
         extra_args: Vec::new(),
         position_arg: 0,
         locals: Vec::new(),
+        inlined_calls: 0,
     })
 }
 

@@ -30,6 +30,7 @@ mod zero_macro_constant;
 use std::ops::Range;
 
 pub use settings::{EpsilonBounds, RuleSettings};
+pub use unrolled_tetrahedron::{loop_form_pays, LOOP_PAYS_FROM_CALLS};
 pub use zero_macro_constant::is_constant_body as is_constant_zero_body;
 
 use crate::analysis::{Analysis, NormalFunction};
@@ -193,7 +194,7 @@ impl<'a> Linter<'a> {
                     "`{}` is defined in the Common tab; `sdf-normals fix` edits the pass only",
                     n.name
                 ));
-                d.severity = self.ctx.settings.severity_of(rule);
+                d.severity = self.ctx.settings.severity_for(rule, d.severity);
                 out.push(d);
                 continue;
             }
@@ -205,7 +206,7 @@ impl<'a> Linter<'a> {
             {
                 continue;
             }
-            d.severity = self.ctx.settings.severity_of(rule);
+            d.severity = self.ctx.settings.severity_for(rule, d.severity);
             out.push(d);
         }
         out
@@ -276,7 +277,7 @@ impl<'a> Linter<'a> {
             {
                 continue;
             }
-            d.severity = self.ctx.settings.severity_of(rule);
+            d.severity = self.ctx.settings.severity_for(rule, d.severity);
             out.push(d);
         }
         let unused = &unused_suppression::UnusedSuppression;

@@ -65,6 +65,12 @@ impl RuleSettings {
         }
     }
 
+    /// The severity a finding of `rule` that the rule gave `found` is reported with: the
+    /// configured override, else the rule's own (SN201 gives a larger one where it matters).
+    pub fn severity_for(&self, rule: &dyn Rule, found: Severity) -> Severity {
+        self.severity.get(rule.code()).copied().unwrap_or(found)
+    }
+
     /// The severity findings of `rule` are reported with.
     pub fn severity_of(&self, rule: &dyn Rule) -> Severity {
         self.severity
