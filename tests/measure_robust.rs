@@ -53,6 +53,35 @@ fn a_local_passed_to_an_out_parameter_is_declared_by_the_probes() {
 }
 
 #[test]
+fn the_whole_pass_cost_takes_a_substitute_calling_the_sdf_with_the_local() {
+    // Each form in place of calcNormal calls `map(..., kk)` too: the pass must still compile.
+    let out = Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .args([
+            "measure",
+            "fixtures/measure/out_local.glsl",
+            "--format",
+            "json",
+        ])
+        .args([
+            "--points",
+            "16",
+            "--cost-rounds",
+            "1",
+            "--no-extremes",
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["cost_as_written"]["basis"], "pass", "{}", j["warnings"]);
+    let costs = j["costs"].as_array().unwrap();
+    assert_eq!(costs.len(), 6);
+    assert!(costs.iter().all(|c| c["basis"] == "pass"));
+}
+
+#[test]
 fn a_local_value_in_the_sdf_call_is_an_error_at_the_normal_function() {
     // `float id = 1.0; map(p, id)`: the distance may depend on `id`, which a probe cannot know.
     let text = std::fs::read_to_string("fixtures/measure/out_local.glsl")

@@ -292,9 +292,11 @@ pub fn measure_pass_costs(
         .collect::<Result<_, _>>()?;
     let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); variants.len()];
     let n = variants.len();
+    // The first cold process of a measurement ran 20-50% slower than the rest (the worker's
+    // files not yet in the page cache): one render, not counted, takes that. Each round then
+    // starts at the next variant, so what drift remains does not always fall on one variant.
+    render_once(&variants[0].1, cold, time)?;
     for round in 0..rounds.max(1) {
-        // Each round starts at the next variant: the first process of a round was seen to run
-        // slower (files not yet in the page cache), which must not always fall on one variant.
         for k in (0..n).map(|i| (i + round) % n) {
             samples[k].push(render_once(&variants[k].1, cold, time)?);
             progress.advance(1);
