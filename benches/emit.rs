@@ -8,9 +8,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use sdf_normals::emit;
 use sdf_normals::harness::{self, HarnessOptions};
 use sdf_normals::source::SourceFile;
+use sdf_normals::{emit, naga_front};
 
 const REPS: usize = 31;
 
@@ -42,7 +42,7 @@ fn bare_naga(text: &str) -> Vec<u32> {
         .expect("naga parses the final harness");
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
-        emit::front::capabilities(),
+        naga_front::capabilities(),
     )
     .validate(&module)
     .expect("naga validates the final harness");
@@ -68,8 +68,8 @@ fn main() {
             .then(|| SourceFile::load(&common_path).unwrap());
         let opts = HarnessOptions::default();
         let run = || {
-            let h = harness::build(&user, common.as_ref(), &opts).unwrap();
-            let c = emit::compile(&h).unwrap();
+            let mut h = harness::build(&user, common.as_ref(), &opts).unwrap();
+            let c = emit::compile(&mut h).unwrap();
             (h, emit::to_spirv(&c).unwrap())
         };
         let (h, _) = run();

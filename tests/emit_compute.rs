@@ -29,13 +29,13 @@ fn compute_opts() -> HarnessOptions {
 fn compute_harness_evaluates_map_over_a_buffer() {
     let path = Path::new(SCENES).join("temple_columns.glsl");
     let user = load(&path);
-    let h = harness::build(&user, None, &compute_opts()).unwrap();
+    let mut h = harness::build(&user, None, &compute_opts()).unwrap();
     assert_eq!(h.stage, naga::ShaderStage::Compute);
     assert_eq!(h.flip, FlipHeight::None);
-    let text = h.text.text();
+    let text = h.text.text().to_string();
     assert!(text.contains("layout(local_size_x = 64) in;"), "{text}");
     assert!(!text.contains("sdfn_fragColor"), "{text}");
-    let c = emit::compile(&h).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let c = emit::compile(&mut h).unwrap_or_else(|e| panic!("{e}\n{text}"));
     check_outputs(&c, "compute harness");
 }
 
@@ -49,9 +49,9 @@ fn compute_harness_keeps_channels_and_gap_passes() {
         *main_body = "    uint i = gl_GlobalInvocationID.x;\n    p[i].xyz = getNormal(p[i].xyz) + textureLod(iChannel1, p[i].xy, 0.0).rgb;".into();
     }
     opts.channels = vec![(2, ChannelKind::Texture2D)];
-    let h = harness::build(&user, None, &opts).unwrap();
+    let mut h = harness::build(&user, None, &opts).unwrap();
     assert!(h.passes.contains(&"sampler_params"), "{:?}", h.passes);
     assert_eq!(h.layout.channels.len(), 4);
-    let c = emit::compile(&h).unwrap_or_else(|e| panic!("{e}\n{}", h.text.text()));
+    let c = emit::compile(&mut h).unwrap_or_else(|e| panic!("{e}\n{}", h.text.text()));
     check_outputs(&c, "compute harness with channels");
 }

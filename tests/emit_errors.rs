@@ -17,8 +17,8 @@ fn errors_dir() -> String {
 }
 
 fn compile_err(user: &SourceFile, common: Option<&SourceFile>) -> EmitError {
-    let h = harness::build(user, common, &HarnessOptions::default()).unwrap();
-    emit::compile(&h).expect_err("should not compile")
+    let mut h = harness::build(user, common, &HarnessOptions::default()).unwrap();
+    emit::compile(&mut h).expect_err("should not compile")
 }
 
 fn render(e: &EmitError, user: &SourceFile, common: Option<&SourceFile>) -> String {
@@ -64,9 +64,9 @@ fn errors_after_a_pass_still_map_to_the_user_file() {
         "after_pass.glsl",
         "float f(const in vec3 p) { return p.x; }\nvoid mainImage(out vec4 c, in vec2 g) {\n    c = vec4(f(vec3(g, 1.0)) * missing);\n}\n",
     );
-    let h = harness::build(&user, None, &HarnessOptions::default()).unwrap();
+    let mut h = harness::build(&user, None, &HarnessOptions::default()).unwrap();
     assert_eq!(h.passes, vec!["const_params"]);
-    let e = emit::compile(&h).unwrap_err();
+    let e = emit::compile(&mut h).unwrap_err();
     let d = &e.diagnostics[0];
     assert_eq!(user.line_col(d.span.range.start), (3, 32));
     assert_eq!(&user.text()[d.span.range.clone()], "missing");
@@ -90,8 +90,8 @@ fn a_naga_panic_is_an_internal_error_naming_the_file() {
 #[test]
 fn a_component_pointer_left_over_is_named_at_the_users_line() {
     let user = load(&Path::new(&errors_dir()).join("component_in_macro.glsl"));
-    let h = harness::build(&user, None, &HarnessOptions::default()).unwrap();
-    let c = emit::compile(&h).expect("naga validates it; only its back ends fail");
+    let mut h = harness::build(&user, None, &HarnessOptions::default()).unwrap();
+    let c = emit::compile(&mut h).expect("naga validates it; only its back ends fail");
     // SPIR-V: naga's writer panics; the internal error names the construct and the place.
     let e = emit::to_spirv(&c).unwrap_err();
     assert!(e.is_internal(), "{e}");

@@ -6,8 +6,8 @@ mod support;
 
 use std::path::Path;
 
-use sdf_normals::emit;
 use sdf_normals::harness::Mode;
+use sdf_normals::{emit, naga_front};
 use support::*;
 
 /// The pass each repro needs.
@@ -69,14 +69,14 @@ fn bare_naga(text: &str) -> Result<(), String> {
         .map_err(|e| e.emit_to_string(text))?;
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
-        emit::front::capabilities(),
+        naga_front::capabilities(),
     )
     .validate(&module)
     .map_err(|e| e.emit_to_string(text))?;
     naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
         .map_err(|e| e.to_string())?;
     // Some gaps only show in the SPIR-V writer, as a panic.
-    emit::guard::catch(|| {
+    naga_front::guard::catch(|| {
         naga::back::spv::write_vec(&module, &info, &emit::spirv_options(), None)
             .map_err(|e| e.to_string())
     })

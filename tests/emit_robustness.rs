@@ -9,10 +9,10 @@ use sdf_normals::source::SourceFile;
 /// Builds, compiles and writes both outputs; only the absence of a panic is checked.
 fn run(text: &str) {
     let user = SourceFile::new("fuzz.glsl", text);
-    let Ok(h) = harness::build(&user, None, &HarnessOptions::default()) else {
+    let Ok(mut h) = harness::build(&user, None, &HarnessOptions::default()) else {
         return;
     };
-    if let Ok(c) = emit::compile(&h) {
+    if let Ok(c) = emit::compile(&mut h) {
         let _ = emit::to_spirv(&c);
         let _ = emit::to_wgsl(&c);
     }

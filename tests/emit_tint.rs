@@ -62,9 +62,9 @@ fn all_fixtures() -> Vec<PathBuf> {
 fn wgsl_of(path: &Path) -> Result<String, String> {
     let user = load(path);
     let common = common_for(path);
-    let h = harness::build(&user, common.as_ref(), &HarnessOptions::default())
+    let mut h = harness::build(&user, common.as_ref(), &HarnessOptions::default())
         .map_err(|e| e.to_string())?;
-    let c = emit::compile(&h).map_err(|e| e.to_string())?;
+    let c = emit::compile(&mut h).map_err(|e| e.to_string())?;
     emit::to_wgsl(&c).map_err(|e| e.to_string())
 }
 

@@ -333,9 +333,9 @@ fn every_check_fixture_and_its_fix_compile() {
             ("original", file.clone()),
             ("fixed", SourceFile::new(file.name(), fixed.text)),
         ] {
-            let h = build(&f, None, &HarnessOptions::default())
+            let mut h = build(&f, None, &HarnessOptions::default())
                 .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-            if let Err(e) = sdf_normals::emit::compile(&h) {
+            if let Err(e) = sdf_normals::emit::compile(&mut h) {
                 panic!("{} ({label}) does not compile: {e}", p.display());
             }
         }

@@ -36,12 +36,12 @@ fn run(data: &[u8]) {
         Some(Some(c)) => Some(c),
         None => None,
     };
-    let h = match harness::build(&user, common.as_ref(), &HarnessOptions::default()) {
+    let mut h = match harness::build(&user, common.as_ref(), &HarnessOptions::default()) {
         Ok(h) => h,
         Err(HarnessError::Internal { message, .. }) => return internal("harness", &message),
         Err(_) => return,
     };
-    let compiled = match emit::compile(&h) {
+    let compiled = match emit::compile(&mut h) {
         Ok(c) => c,
         Err(e) => {
             if e.is_internal() {

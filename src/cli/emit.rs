@@ -221,7 +221,7 @@ fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>, announce: bool) -
         channels: args.channels.clone(),
         ..HarnessOptions::default()
     };
-    let h = match harness::build(&user, common.as_ref(), &opts) {
+    let mut h = match harness::build(&user, common.as_ref(), &opts) {
         Ok(h) => h,
         Err(e) => {
             print_diagnostics(&[e.diagnostic()], &files, args.color);
@@ -244,7 +244,7 @@ fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>, announce: bool) -
             }
         };
     }
-    let compiled = emit::compile(&h);
+    let compiled = emit::compile(&mut h);
     print_report(&h);
     let compiled = match compiled {
         Ok(c) => c,

@@ -1,10 +1,12 @@
-//! From a [`Harness`] to a validated naga module, and from that to SPIR-V or WGSL.
+//! The back ends, on top of the harness: from a [`Harness`] to a [`Compiled`] module (the one
+//! naga validated while the harness was built, see [`crate::naga_front`]), and from that to
+//! SPIR-V or WGSL.
 //!
 //! ```no_run
 //! use sdf_normals::{emit, harness, source::SourceFile};
 //! let user = SourceFile::load("scene.glsl".as_ref()).unwrap();
-//! let h = harness::build(&user, None, &harness::HarnessOptions::default()).unwrap();
-//! let compiled = emit::compile(&h).unwrap();
+//! let mut h = harness::build(&user, None, &harness::HarnessOptions::default()).unwrap();
+//! let compiled = emit::compile(&mut h).unwrap();
 //! let words = emit::to_spirv(&compiled).unwrap();
 //! # let _ = words;
 //! ```
@@ -13,20 +15,17 @@
 //! ready for [`crate::printer::human::render`]. A naga panic is caught and becomes an internal
 //! error naming the file.
 
-pub mod errors;
-pub mod front;
-pub mod guard;
-
 use std::fmt;
 
 use naga::valid::ModuleInfo;
 use naga::{Module, ShaderStage};
 
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
-use crate::harness::Harness;
-use errors::Anchor;
+use crate::harness::{self, Harness};
+use crate::naga_front::errors::{self, Anchor};
+use crate::naga_front::{self, guard};
 
-pub use front::{Checked, Failure};
+pub use crate::naga_front::{Checked, Failure};
 
 /// A validated module, ready for the back ends (or for wgpu as naga IR).
 #[derive(Debug, Clone)]
@@ -75,22 +74,23 @@ impl fmt::Display for EmitError {
 
 impl std::error::Error for EmitError {}
 
-/// Parses and validates the harness with naga. The first call reuses the module `build`
-/// already validated.
-pub fn compile(harness: &Harness) -> Result<Compiled, EmitError> {
+/// The harness's validated module, ready for the back ends: the one `build` validated (taken
+/// out of [`Harness::validated`]), or, when there is none (naga rejected the text, or it was
+/// taken already), naga's verdict on the text now, as diagnostics in the user's terms.
+pub fn compile(harness: &mut Harness) -> Result<Compiled, EmitError> {
     let anchor = harness.anchor();
-    let checked = match harness.take_checked() {
+    let checked = match harness.validated.take() {
         Some(c) => Ok(c),
-        None if harness.is_shallow() => front::check(harness.text.text(), harness.stage),
+        None if harness.is_shallow() => harness::validate(harness.text.text(), harness.stage),
         None => {
             let text = harness.text.text().to_string();
             let stage = harness.stage;
-            crate::parse::with_large_stack(move || front::check(&text, stage))
+            crate::parse::with_large_stack(move || harness::validate(&text, stage))
         }
     };
     match checked {
         Ok(c) => {
-            let component_pointer = front::component_pointer(&c.module).map(|span| {
+            let component_pointer = naga_front::component_pointer(&c.module).map(|span| {
                 span.to_range()
                     .and_then(|r| errors::map_range(&harness.text, r))
                     .unwrap_or_else(|| FileSpan::user(anchor.range.clone()))
@@ -115,7 +115,7 @@ pub fn compile(harness: &Harness) -> Result<Compiled, EmitError> {
         Err(failure) => {
             let mut diagnostics =
                 errors::diagnostics(&failure, &harness.text, &anchor, &harness.file_name);
-            if matches!(failure, front::Failure::Panic { .. }) {
+            if matches!(failure, naga_front::Failure::Panic { .. }) {
                 // Which rewrites the text had been through: the first suspects of a panic.
                 let passes = if harness.passes.is_empty() {
                     "none".to_string()
@@ -222,7 +222,7 @@ pub fn to_wgsl(c: &Compiled) -> Result<String, EmitError> {
     })
     .map_err(|m| backend_panic(c, "WGSL", m))?
     .map_err(|e| backend_error(c, "WGSL", e))?;
-    if c.stage == ShaderStage::Fragment && front::uses_derivatives(&c.module) {
+    if c.stage == ShaderStage::Fragment && naga_front::uses_derivatives(&c.module) {
         return Ok(format!("{DERIVATIVE_UNIFORMITY_OFF}{body}"));
     }
     Ok(body)

@@ -10,8 +10,9 @@
 //!
 //! Everything on the first line runs on tokens: glsl-lang takes about twice as long to parse a
 //! pass as naga takes to compile it, so the full parse is kept for texts naga rejects. A naga
-//! panic anywhere is caught; the module naga validated is kept in the [`Harness`] for
-//! [`crate::emit::compile`].
+//! panic anywhere is caught. naga's half ([`crate::naga_front`]) sits below the harness; the
+//! module it validated comes back in [`Harness::validated`], which [`crate::emit::compile`]
+//! takes for the back ends.
 //!
 //! The harness declares only what the pass reads: a std140 uniform block with the referenced
 //! Shadertoy uniforms (set 0, binding 0) and, per referenced channel, a `texture2D` /
@@ -44,14 +45,12 @@ pub use crate::source::lex;
 use std::collections::{BTreeSet, HashMap};
 use std::fmt;
 use std::ops::Range;
-use std::sync::Mutex;
 
 use naga::ShaderStage;
 
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
-use crate::emit::errors::Anchor;
-use crate::emit::front::{self, Checked};
-use crate::emit::guard;
+use crate::naga_front::errors::{self, Anchor};
+use crate::naga_front::{self as front, guard, Checked, Failure};
 use crate::shadertoy::{ChannelKind, InputLayout, Uniform};
 use crate::source::compose::{self, MappedText};
 use crate::source::SourceFile;
@@ -124,17 +123,15 @@ pub struct Harness {
     pub flip: FlipHeight,
     /// The user's file name, for messages.
     pub file_name: String,
+    /// The module naga validated for `text`, when it did: the caller owns it
+    /// ([`crate::emit::compile`] takes it rather than have naga compile the text again).
+    pub validated: Option<Checked>,
     anchor: Range<usize>,
     /// naga can compile the text on an ordinary thread's stack.
     shallow: bool,
-    checked: Mutex<Option<Checked>>,
 }
 
 impl Harness {
-    pub(crate) fn take_checked(&self) -> Option<Checked> {
-        self.checked.lock().ok()?.take()
-    }
-
     pub(crate) fn is_shallow(&self) -> bool {
         self.shallow
     }
@@ -189,7 +186,7 @@ impl HarnessError {
     /// The error as a diagnostic on the user's file.
     pub fn diagnostic(&self) -> Diagnostic {
         let code = match self {
-            HarnessError::Internal { .. } => crate::emit::errors::CODE_INTERNAL,
+            HarnessError::Internal { .. } => errors::CODE_INTERNAL,
             _ => "harness",
         };
         let message = match self {
@@ -407,7 +404,7 @@ fn build_inner(
     let mut passes = Vec::new();
     let first = match route {
         Route::Passes => None,
-        _ => Some(front::check(built.text.text(), stage)),
+        _ => Some(validate(built.text.text(), stage)),
     };
     let checked = match first {
         Some(Ok(c)) if !front::needs_gap_passes(&c.module) => Some(c),
@@ -416,7 +413,7 @@ fn build_inner(
             let before = built.text.text().to_string();
             let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
             if outcome.changed || built.text.text() != before {
-                match front::check(built.text.text(), stage) {
+                match validate(built.text.text(), stage) {
                     Ok(c) if !front::passes_component_pointer(&c.module) => Some(c),
                     // A component pointer left over (the call sat in code the passes could
                     // not see on the first round): one more round, and keep the result only
@@ -425,7 +422,7 @@ fn build_inner(
                     Ok(c) => {
                         let more = passes::run_text_passes(&mut built.text, None, &mut passes);
                         if more.changed {
-                            front::check(built.text.text(), stage).ok()
+                            validate(built.text.text(), stage).ok()
                         } else {
                             Some(c)
                         }
@@ -435,7 +432,7 @@ fn build_inner(
                     Err(_) => {
                         let more = passes::run_text_passes(&mut built.text, None, &mut passes);
                         more.changed
-                            .then(|| front::check(built.text.text(), stage).ok())
+                            .then(|| validate(built.text.text(), stage).ok())
                             .flatten()
                     }
                 }
@@ -460,8 +457,14 @@ fn build_inner(
         flip: built.flip,
         file_name: user.name().to_string(),
         anchor: anchor_in(user.text()),
-        checked: Mutex::new(checked),
+        validated: checked,
     }))
+}
+
+/// naga's verdict on a harness text, with the harness's IR passes ([`passes::apply_ir`]) run
+/// between its front end and the validator.
+pub fn validate(text: &str, stage: ShaderStage) -> Result<Checked, Failure> {
+    front::check(text, stage, passes::apply_ir)
 }
 
 /// Where errors in generated code point: the user's `mainImage` name, else the file start.
@@ -599,7 +602,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(h.passes, vec!["const_params"]);
-        assert!(crate::emit::compile(&h).is_ok());
+        assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
     }
 
     #[test]
@@ -613,7 +616,7 @@ mod tests {
             .stack_size(2 << 20)
             .spawn(move || {
                 let h = build(&user, None, &HarnessOptions::default()).unwrap();
-                (h.passes.clone(), crate::emit::compile(&h).is_ok())
+                (h.passes.clone(), h.validated.is_some())
             })
             .unwrap()
             .join()

@@ -86,7 +86,7 @@ pub fn build(scene: &Scene, generated: &str, compact: bool) -> Result<Probe, Mea
     let info = catch_unwind(AssertUnwindSafe(|| {
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
-            crate::emit::front::capabilities(),
+            crate::naga_front::capabilities(),
         )
         .validate(&module)
         .map_err(|e| e.into_inner().to_string())
@@ -122,9 +122,9 @@ fn compile(
     file: &SourceFile,
     opts: &HarnessOptions,
 ) -> Result<(InputLayout, naga::Module, naga::valid::ModuleInfo), MeasureError> {
-    let h = harness::build(file, scene.common.as_ref(), opts)
+    let mut h = harness::build(file, scene.common.as_ref(), opts)
         .map_err(|e| MeasureError::Shader(format!("cannot build the probe shader: {e}")))?;
-    let c = crate::emit::compile(&h).map_err(|e| {
+    let c = crate::emit::compile(&mut h).map_err(|e| {
         let where_ = e.diagnostics.first().map(|d| {
             let f = match (d.span.origin, &scene.common) {
                 (crate::source::Origin::Common, Some(c)) => c,

@@ -321,8 +321,9 @@ fn compile(
     common: Option<&SourceFile>,
     opts: &HarnessOptions,
 ) -> Result<(harness::Harness, emit::Compiled), VerifyError> {
-    let h = harness::build(file, common, opts).map_err(|e| VerifyError::Harness(e.to_string()))?;
-    let c = emit::compile(&h).map_err(|e| VerifyError::Emit {
+    let mut h =
+        harness::build(file, common, opts).map_err(|e| VerifyError::Harness(e.to_string()))?;
+    let c = emit::compile(&mut h).map_err(|e| VerifyError::Emit {
         file: file.name().to_string(),
         diagnostics: e.diagnostics,
     })?;

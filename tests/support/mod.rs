@@ -46,8 +46,8 @@ pub fn build(path: &Path) -> Harness {
 }
 
 pub fn compile(path: &Path) -> (Harness, Compiled) {
-    let h = build(path);
-    let c = emit::compile(&h).unwrap_or_else(|e| {
+    let mut h = build(path);
+    let c = emit::compile(&mut h).unwrap_or_else(|e| {
         panic!(
             "{} does not compile: {e}\n--- harness:\n{}",
             path.display(),

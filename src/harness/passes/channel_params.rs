@@ -118,7 +118,7 @@ mod tests {
         )
         .unwrap();
         assert!(h.passes.contains(&NAME), "{:?}", h.passes);
-        crate::emit::compile(&h).unwrap_or_else(|e| panic!("{e}\n{}", h.text.text()));
+        assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
     }
 
     #[test]

@@ -12,7 +12,7 @@
 //! front end cannot take as an l-value ("Can't lookup field on this type"): the helper copies
 //! the column, writes the swizzle into the copy and stores the column back.
 //!
-//! naga accepts the first kind of shader, so the harness asks [`crate::emit::front::needs_gap_passes`] to
+//! naga accepts the first kind of shader, so the harness asks [`crate::naga_front::needs_gap_passes`] to
 //! send them here.
 
 use std::collections::HashMap;
@@ -417,10 +417,10 @@ mod tests {
     fn closes_component_out_arguments() {
         let src = repro("component_out_args");
         // naga compiles this, then its SPIR-V writer panics.
-        let panic = crate::emit::guard::catch(|| naga(&src));
+        let panic = crate::naga_front::guard::catch(|| naga(&src));
         assert!(panic.is_err(), "naga no longer panics: {panic:?}");
         let out = run_alone(&PASS, &src);
-        crate::emit::guard::catch(|| naga(&out))
+        crate::naga_front::guard::catch(|| naga(&out))
             .unwrap_or_else(|p| panic!("still panics: {p}\n{out}"))
             .unwrap_or_else(|e| panic!("{e}\n{out}"));
         assert!(out.contains("float n = sdfn_fold_out(q, 0.25);"), "{out}");
@@ -454,7 +454,7 @@ mod tests {
     fn two_components_of_one_local_share_its_copy() {
         let src = "#version 450\nlayout(location=0) out vec4 o;\nvoid swap(inout float a, inout float b) { float t = a; a = b; b = t; }\nvoid main() { vec2 v = gl_FragCoord.xy; swap(v.x, v.y); o = vec4(v, 0.0, 1.0); }\n";
         let out = run_alone(&PASS, src);
-        crate::emit::guard::catch(|| naga(&out))
+        crate::naga_front::guard::catch(|| naga(&out))
             .unwrap_or_else(|p| panic!("still panics: {p}\n{out}"))
             .unwrap_or_else(|e| panic!("{e}\n{out}"));
         assert!(out.contains("sdfn_swap_out(v);"), "{out}");

@@ -1,7 +1,6 @@
 //! Test support for the passes: run one pass alone on a repro and check naga before and after.
 
 use super::{Ctx, Pass};
-use crate::emit::front;
 use crate::harness::syntax;
 use crate::source::{compose::compose, SourceFile};
 
@@ -18,7 +17,7 @@ pub fn naga(text: &str) -> Result<(), String> {
     } else {
         naga::ShaderStage::Fragment
     };
-    let c = front::check(text, stage).map_err(|e| format!("{e:?}"))?;
+    let c = crate::harness::validate(text, stage).map_err(|e| format!("{e:?}"))?;
     naga::back::wgsl::write_string(&c.module, &c.info, naga::back::wgsl::WriterFlags::empty())
         .map_err(|e| format!("WGSL: {e}"))?;
     naga::back::spv::write_vec(&c.module, &c.info, &Default::default(), None)

@@ -1,11 +1,16 @@
-//! naga's GLSL front end and validator on a harness text, with the IR-level gap passes in
-//! between and panics caught.
+//! naga's half below the harness: its GLSL front end and validator on a harness text, the
+//! panic guard around them, and their errors mapped back to the user's files.
+//!
+//! The harness asks this layer whether naga accepts its text (and whether the module still
+//! needs the gap passes); [`crate::emit`] sits on top and writes the validated module out
+//! (SPIR-V, WGSL). Nothing here knows the harness: the IR passes to run between the front end
+//! and the validator are the caller's.
+
+pub mod errors;
+pub mod guard;
 
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 use naga::{Module, ShaderStage};
-
-use super::guard;
-use crate::harness::passes;
 
 /// A module naga parsed and validated.
 #[derive(Debug, Clone)]
@@ -28,14 +33,18 @@ pub enum Failure {
     },
 }
 
+/// IR rewrites run on a module fresh from the front end, before validation; each returns the
+/// names of the passes that changed something.
+pub type IrPasses = fn(&mut Module) -> Vec<&'static str>;
+
 /// Capabilities the validator allows: naga's defaults (what every Vulkan 1.0 device wgpu
 /// supports offers). Shadertoy passes need nothing beyond them; a shader that does is reported.
 pub fn capabilities() -> Capabilities {
     Capabilities::default()
 }
 
-/// Parses and validates `text` as one shader stage.
-pub fn check(text: &str, stage: ShaderStage) -> Result<Checked, Failure> {
+/// Parses `text` as one shader stage, runs `ir_passes` on the module, and validates it.
+pub fn check(text: &str, stage: ShaderStage, ir_passes: IrPasses) -> Result<Checked, Failure> {
     let mut module = guard::catch(|| {
         let mut frontend = naga::front::glsl::Frontend::default();
         frontend.parse(&naga::front::glsl::Options::from(stage), text)
@@ -45,7 +54,7 @@ pub fn check(text: &str, stage: ShaderStage) -> Result<Checked, Failure> {
         message,
     })?
     .map_err(Failure::Parse)?;
-    let ir_passes = passes::apply_ir(&mut module);
+    let ir_passes = ir_passes(&mut module);
     let info = guard::catch(|| {
         Validator::new(ValidationFlags::all(), capabilities())
             .validate(&module)

@@ -4,12 +4,12 @@
 use std::error::Error as _;
 use std::ops::Range;
 
-use super::front::Failure;
+use super::Failure;
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
 use crate::source::compose::MappedText;
 use crate::source::Origin;
 
-/// Stable diagnostic codes of the emit stage.
+/// Stable diagnostic codes of naga's errors and of internal errors (emit and the harness).
 pub const CODE_NAGA: &str = "naga";
 pub const CODE_INTERNAL: &str = "internal";
 
