@@ -14,6 +14,7 @@ fn run(args: &[&str]) -> Output {
 const STARS: &str = "fixtures/parse/comment_star_run.glsl";
 const SHADOW: &str = "fixtures/parse/struct_shadow.glsl";
 const SHADOW_DISTANCE: &str = "fixtures/parse/struct_shadow_distance.glsl";
+const EXPONENT: &str = "fixtures/parse/exponent_sign.glsl";
 
 /// Line and column (1-based) of the first occurrence of `needle` in `text`.
 fn position(text: &str, needle: &str) -> (u64, u64) {
@@ -99,6 +100,55 @@ fn assert_emits(fixture: &str) {
 #[test]
 fn emit_compiles_star_run_comments() {
     assert_emits(STARS);
+}
+
+#[test]
+fn exponent_floats_against_a_sign_are_checked_at_the_users_positions() {
+    let o = run(&["check", "--format", "json", EXPONENT]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
+    let file = &v["files"][0];
+    assert!(file["error"].is_null(), "{}", file["error"]);
+    let normals = file["normals"].as_array().unwrap();
+    assert_eq!(normals.len(), 1, "{normals:?}");
+    assert_eq!(normals[0]["estimator"], "tetrahedron");
+    // The inserted spaces (one per `e-4+`) come before `calcNormal`; its position is the user's.
+    let text = std::fs::read_to_string(EXPONENT).unwrap();
+    let (line, col) = position(&text, "calcNormal(in");
+    let sn201 = file["diagnostics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["code"] == "SN201")
+        .expect("SN201 on the unrolled tetrahedron");
+    assert_eq!(
+        (sn201["line"].as_u64(), sn201["column"].as_u64()),
+        (Some(line), Some(col))
+    );
+}
+
+#[test]
+fn fix_and_emit_keep_exponent_floats_as_written() {
+    let out = fix_stdout(EXPONENT);
+    assert!(out.contains("for( int i=ZERO; i<4; i++ )"), "{out}");
+    assert!(out.contains("2.5e-2*sin(3.0e+1*p.x)"), "{out}");
+    assert!(
+        out.contains("float t = 1e-3+fragCoord.x*1e-4-0.5;"),
+        "{out}"
+    );
+    assert_emits(EXPONENT);
+    // The gap passes ran on glsl-lang's parse of the repaired text.
+    let o = run(&["emit", "--harness", "--report", "json", EXPONENT]);
+    assert_eq!(o.status.code(), Some(0));
+    let report: serde_json::Value = serde_json::from_slice(
+        String::from_utf8_lossy(&o.stderr)
+            .lines()
+            .last()
+            .unwrap()
+            .as_bytes(),
+    )
+    .unwrap();
+    assert_eq!(report["passes"], serde_json::json!(["const_params"]));
 }
 
 #[test]

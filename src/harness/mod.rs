@@ -52,7 +52,8 @@ use crate::diagnostic::{Diagnostic, FileSpan, Severity};
 use crate::naga_front::errors::{self, Anchor};
 use crate::naga_front::{self as front, guard, Checked, Failure};
 use crate::shadertoy::{ChannelKind, InputLayout, Uniform};
-use crate::source::compose::{self, MappedText};
+use crate::source::compose::{self, ComposeOptions, MappedText};
+use crate::source::Repair;
 use crate::source::SourceFile;
 
 pub use inputs::{ChannelUse, KindSource, SceneInputs};
@@ -348,24 +349,23 @@ fn stage_of(mode: Mode, scan: &inputs::Scan, entry: &Entry) -> ShaderStage {
     }
 }
 
-fn build_inner(
-    user: &SourceFile,
+/// The mode, after the checks that refuse a file, from the scan of its composed text.
+fn mode_of(
+    scan: &inputs::Scan,
+    file: &str,
     common: Option<&SourceFile>,
     opts: &HarnessOptions,
-    route: Route,
-) -> Result<Option<Harness>, Retry> {
-    let composed = template::compose_for_naga(user, common);
-    let scan = inputs::scan(composed.text());
-    let file = user.name().to_string();
+) -> Result<Mode, HarnessError> {
+    let file = file.to_string();
     if scan.is_too_deep() {
-        return Err(HarnessError::TooDeep { file }.into());
+        return Err(HarnessError::TooDeep { file });
     }
     let mode = if scan.defines_main && !scan.defines_main_image {
         Mode::Vulkan
     } else if scan.defines_main_image || matches!(opts.entry, Entry::Compute { .. }) {
         Mode::Shadertoy
     } else {
-        return Err(HarnessError::NoEntryPoint { file }.into());
+        return Err(HarnessError::NoEntryPoint { file });
     };
     if mode == Mode::Vulkan {
         let reason = if common.is_some() {
@@ -379,74 +379,136 @@ fn build_inner(
             return Err(HarnessError::NotAShadertoyPass {
                 file,
                 reason: reason.to_string(),
-            }
-            .into());
+            });
         }
     }
+    Ok(mode)
+}
+
+/// What the wrapping takes out of the composed text: re-declared uniforms, and a Shadertoy
+/// pass's own `#version` line (the harness states its own).
+fn blanked(composed: &MappedText, scan: &inputs::Scan, mode: Mode) -> Vec<Range<usize>> {
     let mut blank = scan.redeclared.clone();
     if mode == Mode::Shadertoy {
         if let Some(v) = compose::version_line(composed.text()) {
             blank.push(v);
         }
     }
+    blank
+}
+
+fn build_inner(
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &HarnessOptions,
+    route: Route,
+) -> Result<Option<Harness>, Retry> {
+    if route != Route::Passes {
+        // naga first, on the user's bytes as written (only a BOM and a late `#version` blanked).
+        let composed = compose::compose_with(user, common, ComposeOptions { verbatim: true });
+        let scan = inputs::scan(composed.text());
+        let mode = mode_of(&scan, user.name(), common, opts)?;
+        if route == Route::Fast && !scan.is_shallow() {
+            return Err(Retry::Deep);
+        }
+        let plan = Plan {
+            composed: &composed,
+            scan: &scan,
+            opts,
+            mode,
+            blank: blanked(&composed, &scan, mode),
+        };
+        let stage = stage_of(mode, &scan, &opts.entry);
+        let built = plan.build(&HashMap::new());
+        match validate(built.text.text(), stage) {
+            Ok(c) if !front::needs_gap_passes(&c.module) => {
+                return Ok(Some(finish(
+                    user,
+                    &scan,
+                    built,
+                    Vec::new(),
+                    mode,
+                    stage,
+                    Some(c),
+                )));
+            }
+            _ if route == Route::Fast => return Ok(None),
+            _ => {}
+        }
+    }
+    // The gap passes, on the front end's composition: glsl-lang parses the harness text, so
+    // it gets the repairs glsl-lang needs (which naga reads the same).
+    let composed = compose::compose(user, common);
+    let scan = inputs::scan(composed.text());
+    let mode = mode_of(&scan, user.name(), common, opts)?;
     let plan = Plan {
         composed: &composed,
         scan: &scan,
         opts,
         mode,
-        blank,
+        blank: blanked(&composed, &scan, mode),
     };
-    if route == Route::Fast && !scan.is_shallow() {
-        return Err(Retry::Deep);
-    }
     let stage = stage_of(mode, &scan, &opts.entry);
     let mut built = plan.build(&HashMap::new());
     let mut passes = Vec::new();
-    let first = match route {
-        Route::Passes => None,
-        _ => Some(validate(built.text.text(), stage)),
-    };
-    let checked = match first {
-        Some(Ok(c)) if !front::needs_gap_passes(&c.module) => Some(c),
-        _ if route == Route::Fast => return Ok(None),
-        _ => {
-            let before = built.text.text().to_string();
-            let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
-            if outcome.changed || built.text.text() != before {
-                match validate(built.text.text(), stage) {
-                    Ok(c) if !front::passes_component_pointer(&c.module) => Some(c),
-                    // A component pointer left over (the call sat in code the passes could
-                    // not see on the first round): one more round, and keep the result only
-                    // if naga still accepts it; the SPIR-V writer's guard names the construct
-                    // otherwise.
-                    Ok(c) => {
-                        let more = passes::run_text_passes(&mut built.text, None, &mut passes);
-                        if more.changed {
-                            validate(built.text.text(), stage).ok()
-                        } else {
-                            Some(c)
-                        }
-                    }
-                    // A fix can uncover the next gap (or one edit gave way to another):
-                    // one more look at the new text.
-                    Err(_) => {
-                        let more = passes::run_text_passes(&mut built.text, None, &mut passes);
-                        more.changed
-                            .then(|| validate(built.text.text(), stage).ok())
-                            .flatten()
+    // Repairs beyond the verbatim text's (a BOM, a late `#version`) change what naga reads.
+    let repaired = composed
+        .repairs()
+        .iter()
+        .any(|r| !matches!(r, Repair::Bom | Repair::LateVersion));
+    let checked = {
+        let before = built.text.text().to_string();
+        let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
+        if outcome.changed || repaired || built.text.text() != before {
+            match validate(built.text.text(), stage) {
+                Ok(c) if !front::passes_component_pointer(&c.module) => Some(c),
+                // A component pointer left over (the call sat in code the passes could
+                // not see on the first round): one more round, and keep the result only
+                // if naga still accepts it; the SPIR-V writer's guard names the construct
+                // otherwise.
+                Ok(c) => {
+                    let more = passes::run_text_passes(&mut built.text, None, &mut passes);
+                    if more.changed {
+                        validate(built.text.text(), stage).ok()
+                    } else {
+                        Some(c)
                     }
                 }
-            } else {
-                None
+                // A fix can uncover the next gap (or one edit gave way to another):
+                // one more look at the new text.
+                Err(_) => {
+                    let more = passes::run_text_passes(&mut built.text, None, &mut passes);
+                    more.changed
+                        .then(|| validate(built.text.text(), stage).ok())
+                        .flatten()
+                }
             }
+        } else {
+            None
         }
     };
+    Ok(Some(finish(
+        user, &scan, built, passes, mode, stage, checked,
+    )))
+}
+
+/// The harness, with the IR passes of the module naga validated (if it did) listed after the
+/// text passes.
+fn finish(
+    user: &SourceFile,
+    scan: &inputs::Scan,
+    built: Built,
+    mut passes: Vec<&'static str>,
+    mode: Mode,
+    stage: ShaderStage,
+    checked: Option<Checked>,
+) -> Harness {
     for p in checked.iter().flat_map(|c| &c.ir_passes) {
         if !passes.contains(p) {
             passes.push(p);
         }
     }
-    Ok(Some(Harness {
+    Harness {
         shallow: scan.is_shallow(),
         text: built.text,
         layout: built.layout,
@@ -458,7 +520,7 @@ fn build_inner(
         file_name: user.name().to_string(),
         anchor: anchor_in(user.text()),
         validated: checked,
-    }))
+    }
 }
 
 /// naga's verdict on a harness text, with the harness's IR passes ([`passes::apply_ir`]) run
@@ -603,6 +665,44 @@ mod tests {
         .unwrap();
         assert_eq!(h.passes, vec!["const_params"]);
         assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
+    }
+
+    /// A local named like a struct: naga and glsl-lang alike read it as the type. The repair
+    /// is the front end's; the harness reports it among its gap passes.
+    #[test]
+    fn struct_shadow_is_the_front_ends_repair_and_closes_nagas_gap() {
+        let src = passes::testing::repro("struct_name_shadow");
+        assert!(passes::testing::naga(&src).is_err());
+        let h = build(
+            &SourceFile::new("s.frag", src),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert!(h.passes.contains(&passes::STRUCT_SHADOW), "{:?}", h.passes);
+        let out = h.text.text();
+        assert!(
+            out.contains("float hit_v = gl_FragCoord.x * 0.5; fragColor = vec4(hit_v, 0.0"),
+            "{out}"
+        );
+        assert!(out.contains("struct hit { float t; };"), "{out}");
+        assert!(h.validated.is_some(), "{out}");
+        let at = out.find("hit_v =").unwrap();
+        assert_eq!(h.text.location(at).origin, crate::source::Origin::User);
+    }
+
+    #[test]
+    fn struct_shadow_renames_parameters_but_not_members() {
+        let src = "#version 450\nlayout(location=0) out vec4 o;\nstruct d { float v; };\nstruct S { float d; };\nfloat f(vec2 d){ S s; s.d = d.x; return s.d; }\nd g() { d r; r.v = 1.0; return r; }\nvoid main() { o = vec4(f(gl_FragCoord.xy) + g().v); }\n";
+        assert!(passes::testing::naga(src).is_err());
+        let out = compose::compose(&SourceFile::new("p.frag", src), None);
+        let out = out.text();
+        assert!(
+            out.contains("float f(vec2 d_v){ S s; s.d = d_v.x; return s.d; }"),
+            "{out}"
+        );
+        assert!(out.contains("d g() { d r;"), "{out}");
+        passes::testing::naga(out).unwrap();
     }
 
     #[test]

@@ -7,8 +7,7 @@ use crate::shadertoy::{
     channel_sampler_binding, channel_texture_binding, InputLayout, Uniform, BIND_GROUP,
     UNIFORM_BINDING,
 };
-use crate::source::compose::{version_line, MappedText, TextBuilder};
-use crate::source::{Origin, SourceFile};
+use crate::source::compose::{MappedText, TextBuilder};
 
 const FRAGMENT_HEADER: &str = include_str!("../../glsl/fragment_header.glsl");
 const FRAGMENT_FOOTER: &str = include_str!("../../glsl/fragment_footer.glsl");
@@ -133,52 +132,6 @@ pub fn wrap(composed: &MappedText, blank: &[Range<usize>], inputs: &str, wrap: &
     }
 }
 
-/// The Common tab (if any) then the pass, as naga gets them: like
-/// [`compose::compose`](crate::source::compose::compose) but byte for byte, without the spaces
-/// that text inserts for glsl-lang's lexer (naga reads `5e-4+t` correctly). A UTF-8 BOM becomes
-/// spaces, and a `#version` line after the Common tab is blanked (the harness states its own).
-pub fn compose_for_naga(user: &SourceFile, common: Option<&SourceFile>) -> MappedText {
-    let mut b = TextBuilder::new();
-    if let Some(common) = common {
-        push_file(&mut b, common, Origin::Common, true);
-        b.push_generated("\n");
-    }
-    push_file(&mut b, user, Origin::User, common.is_some());
-    b.finish()
-}
-
-fn push_file(b: &mut TextBuilder, file: &SourceFile, origin: Origin, blank_version: bool) {
-    let text = file.text();
-    let mut at = 0;
-    if file.has_bom() {
-        b.push_generated("   ");
-        at = 3;
-    }
-    if let Some(v) = version_line(text).filter(|_| blank_version) {
-        b.push_source(&text[at..v.start.max(at)], origin, at);
-        b.push_generated(&blank_like(&text[v.clone()]));
-        at = v.end.max(at);
-    }
-    b.push_source(&text[at..], origin, at);
-}
-
-/// Where glsl-lang's lexer would misread an exponent float followed by a sign (`5e-4+t` read
-/// as one bad number): the offsets to insert a space at, for the gap passes' parse only.
-pub fn glsl_lang_lexer_fixes(text: &str) -> Vec<usize> {
-    let toks = crate::harness::lex::tokenize(text);
-    toks.windows(2)
-        .filter(|w| {
-            w[0].kind == crate::harness::lex::TokKind::Number
-                && w[0].end == w[1].start
-                && matches!(w[1].text(text), "+" | "-" | "+=" | "-=" | "++" | "--")
-                && w[0].text(text).bytes().any(|c| c == b'e' || c == b'E')
-                && !w[0].text(text).starts_with("0x")
-                && !w[0].text(text).starts_with("0X")
-        })
-        .map(|w| w[0].end)
-        .collect()
-}
-
 /// Copies `src`, commenting out the `blank` ranges (a `#version` line, re-declared uniforms)
 /// so that `--harness` shows what was taken out.
 pub fn push_blanked(b: &mut TextBuilder, src: &MappedText, blank: &[Range<usize>]) {
@@ -220,6 +173,7 @@ mod tests {
     use super::*;
     use crate::shadertoy::ChannelKind;
     use crate::source::compose::compose;
+    use crate::source::{Origin, SourceFile};
     use std::collections::BTreeSet;
 
     #[test]
@@ -235,26 +189,6 @@ mod tests {
         );
         assert!(d.contains("#define iChannel1 samplerCube(iChannel1_tex, iChannel1_smp)"));
         assert!(input_declarations(&InputLayout::default(), false, false).is_empty());
-    }
-
-    #[test]
-    fn naga_text_is_byte_for_byte_and_lexer_fixes_are_separate() {
-        let user = SourceFile::new(
-            "u.glsl",
-            "\u{feff}float f(float t) { return 5e-4+t + 1.5E3-t + 0x1e-1; }",
-        );
-        let common = SourceFile::new("c.glsl", "#version 300 es\nfloat g;");
-        let t = compose_for_naga(&user, Some(&common));
-        assert_eq!(
-            t.text(),
-            " \nfloat g;\n   float f(float t) { return 5e-4+t + 1.5E3-t + 0x1e-1; }"
-        );
-        let at = t.text().find("return").unwrap();
-        assert_eq!(t.location(at).origin, Origin::User);
-        assert_eq!(t.location(at).offset, user.text().find("return").unwrap());
-        let fixes = glsl_lang_lexer_fixes(t.text());
-        assert_eq!(fixes.len(), 2);
-        assert_eq!(&t.text()[fixes[0]..fixes[0] + 1], "+");
     }
 
     #[test]

@@ -3,7 +3,8 @@
 //!
 //! The text glsl-lang parses is not the user's file: a Common tab is prepended, a BOM is blanked,
 //! a space is inserted where glsl-lang's lexer would misread a float, a local named like a struct
-//! is renamed ([`struct_shadow`]). The harness naga compiles adds more.
+//! is renamed ([`struct_shadow`]): each a named [`Repair`], made by [`compose`] alone. The
+//! harness composes with the same function (verbatim first, for naga) and adds its own code.
 //! Each of those is a [`MappedText`], and any offset in it resolves to a [`Location`] in the
 //! user's own bytes; a renamed identifier maps, as a whole, onto the name the user wrote.
 
@@ -48,6 +49,41 @@ pub struct MappedText {
     segments: Vec<Segment>,
     /// Each name a front-end repair made up, with the name it stands for: `(fresh, original)`.
     respellings: Vec<(String, String)>,
+    /// The repairs [`compose`] made to this text, each once, in the order first made.
+    repairs: Vec<Repair>,
+}
+
+/// A repair the front end makes so that glsl-lang reads what GLSL compilers accept. None moves
+/// a token the user wrote out of its place in the byte map: each either blanks bytes, inserts
+/// generated ones, or respells an identifier as a whole ([`MappedText::renamed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Repair {
+    /// A UTF-8 BOM (an invalid token at 1:1) becomes three spaces.
+    Bom,
+    /// A `#version` line after another file (the Common tab) is blanked: it must come first.
+    LateVersion,
+    /// A float with an exponent directly followed by `+`/`-` (`5e-4+t`), which glsl-lang 0.8's
+    /// lexer reads as one invalid number, gets a space after it.
+    ExponentSign,
+    /// The extra stars of a block comment's closing run (`/* x **/`, `/***/`), which glsl-lang
+    /// 0.8 does not take as the end of the comment, become spaces.
+    CommentStarRun,
+    /// A local or parameter named like a struct is renamed within its scope (see
+    /// [`struct_shadow`]); naga needs it as much as glsl-lang.
+    StructShadow,
+}
+
+impl Repair {
+    /// The repair's stable name (the harness reports `struct_shadow` among its gap passes).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Repair::Bom => "bom",
+            Repair::LateVersion => "late_version",
+            Repair::ExponentSign => "exponent_sign",
+            Repair::CommentStarRun => "comment_star_run",
+            Repair::StructShadow => "struct_shadow",
+        }
+    }
 }
 
 /// The text glsl-lang parses for one user file.
@@ -56,6 +92,17 @@ pub type Composed = MappedText;
 impl MappedText {
     pub fn text(&self) -> &str {
         &self.text
+    }
+
+    /// The repairs [`compose`] made to this text (empty for texts built otherwise).
+    pub fn repairs(&self) -> &[Repair] {
+        &self.repairs
+    }
+
+    fn record(&mut self, repair: Repair) {
+        if !self.repairs.contains(&repair) {
+            self.repairs.push(repair);
+        }
     }
 
     /// Where the byte at `offset` came from. Offsets in inserted text resolve to the next
@@ -277,17 +324,59 @@ impl TextBuilder {
     }
 }
 
+/// How to compose.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ComposeOptions {
+    /// Only the repairs every GLSL compiler needs (a BOM, a late `#version`): the rest of the
+    /// text byte for byte as the user wrote it, for naga, which reads `5e-4+t` and `**/`
+    /// correctly. The harness compiles this first, so that a pass naga accepts as written is
+    /// compiled as written.
+    pub verbatim: bool,
+}
+
 /// The text glsl-lang parses: the Common tab (if any) then the user's file, each with the
 /// lexer workarounds applied, then the token repairs over both (a struct declared in the Common
 /// tab can be shadowed in the user's file).
 pub fn compose(user: &SourceFile, common: Option<&SourceFile>) -> Composed {
+    compose_with(user, common, ComposeOptions::default())
+}
+
+/// [`compose`] with options: every [`Repair`] the front end makes is made here, and recorded
+/// in the result ([`MappedText::repairs`]).
+pub fn compose_with(
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: ComposeOptions,
+) -> Composed {
     let mut b = TextBuilder::new();
+    let mut repairs = Vec::new();
     if let Some(common) = common {
-        push_lexer_safe(&mut b, common.text(), Origin::Common, true);
+        push_lexer_safe(
+            &mut b,
+            common.text(),
+            Origin::Common,
+            true,
+            opts,
+            &mut repairs,
+        );
         b.push_generated("\n");
     }
-    push_lexer_safe(&mut b, user.text(), Origin::User, common.is_some());
-    repair_struct_shadows(b.finish())
+    push_lexer_safe(
+        &mut b,
+        user.text(),
+        Origin::User,
+        common.is_some(),
+        opts,
+        &mut repairs,
+    );
+    let mut text = b.finish();
+    for r in repairs {
+        text.record(r);
+    }
+    if opts.verbatim {
+        return text;
+    }
+    repair_struct_shadows(text)
 }
 
 /// The `struct_shadow` repair: each local or parameter named like a struct is renamed (see
@@ -319,21 +408,28 @@ fn repair_struct_shadows(text: MappedText) -> MappedText {
     b.push_mapped(&text, copied..text.text().len());
     let mut out = b.finish();
     out.respellings = respellings;
+    out.repairs = text.repairs;
+    out.record(Repair::StructShadow);
     out
 }
 
-/// Copies one file, working around glsl-lang 0.8 lexer limits without moving any token:
-/// - a UTF-8 BOM (an invalid token at 1:1) becomes three spaces;
-/// - a float with an exponent directly followed by `+`/`-` (`5e-4+t`), which the lexer reads as
-///   one invalid number, gets a space inserted after it;
-/// - the extra stars of a block comment's closing run (`/* x **/`, `/***/`) become spaces;
-/// - when another file precedes this one, its `#version` line is blanked (it must come first).
-fn push_lexer_safe(b: &mut TextBuilder, text: &str, origin: Origin, blank_version: bool) {
+/// Copies one file, making the character-level [`Repair`]s without moving any token (the
+/// lexer ones only when `opts` is not verbatim): [`Repair::Bom`], [`Repair::LateVersion`]
+/// (when another file precedes this one), [`Repair::ExponentSign`], [`Repair::CommentStarRun`].
+fn push_lexer_safe(
+    b: &mut TextBuilder,
+    text: &str,
+    origin: Origin,
+    blank_version: bool,
+    opts: ComposeOptions,
+    repairs: &mut Vec<Repair>,
+) {
     let bytes = text.as_bytes();
     let mut copied = 0;
     let mut i = 0;
     if text.starts_with('\u{feff}') {
         b.push_generated("   ");
+        repairs.push(Repair::Bom);
         copied = 3;
         i = 3;
     }
@@ -341,9 +437,14 @@ fn push_lexer_safe(b: &mut TextBuilder, text: &str, origin: Origin, blank_versio
         if let Some(range) = version_line(text) {
             b.push_source(&text[copied..range.start], origin, copied);
             b.push_generated(&" ".repeat(range.len()));
+            repairs.push(Repair::LateVersion);
             copied = range.end;
             i = i.max(range.end);
         }
+    }
+    if opts.verbatim {
+        b.push_source(&text[copied..], origin, copied);
+        return;
     }
     while i < bytes.len() {
         let c = bytes[i];
@@ -369,6 +470,7 @@ fn push_lexer_safe(b: &mut TextBuilder, text: &str, origin: Origin, blank_versio
             if run < i && i < bytes.len() {
                 b.push_source(&text[copied..run], origin, copied);
                 b.push_generated(&" ".repeat(i - run));
+                repairs.push(Repair::CommentStarRun);
                 copied = i;
             }
             i += 2;
@@ -386,6 +488,7 @@ fn push_lexer_safe(b: &mut TextBuilder, text: &str, origin: Origin, blank_versio
             if matches!(bytes.get(end), Some(b'+' | b'-')) {
                 b.push_source(&text[copied..end], origin, copied);
                 b.push_generated(" ");
+                repairs.push(Repair::ExponentSign);
                 copied = end;
             }
             i = end;
@@ -472,6 +575,55 @@ mod tests {
         let plus = c.text().find("+t").unwrap();
         assert_eq!(c.location(plus).offset, 8);
         assert_eq!(c.location(plus).origin, Origin::User);
+    }
+
+    #[test]
+    fn verbatim_keeps_the_bytes_and_every_repair_is_recorded() {
+        let user = SourceFile::new(
+            "u.glsl",
+            "\u{feff}float f(float t) { return 5e-4+t + 1.5E3-t + 0x1e-1; } /* x **/",
+        );
+        let common = SourceFile::new("c.glsl", "#version 300 es\nfloat g;");
+        let naga = compose_with(&user, Some(&common), ComposeOptions { verbatim: true });
+        assert_eq!(
+            naga.text(),
+            "               \nfloat g;\n   float f(float t) { return 5e-4+t + 1.5E3-t + 0x1e-1; } /* x **/"
+        );
+        assert_eq!(naga.repairs(), &[Repair::LateVersion, Repair::Bom]);
+        let at = naga.text().find("return").unwrap();
+        assert_eq!(naga.location(at).origin, Origin::User);
+        assert_eq!(
+            naga.location(at).offset,
+            user.text().find("return").unwrap()
+        );
+        let glsl_lang = compose(&user, Some(&common));
+        assert!(
+            glsl_lang
+                .text()
+                .ends_with("return 5e-4 +t + 1.5E3 -t + 0x1e-1; } /* x  */"),
+            "{}",
+            glsl_lang.text()
+        );
+        assert_eq!(
+            glsl_lang.repairs(),
+            &[
+                Repair::LateVersion,
+                Repair::Bom,
+                Repair::ExponentSign,
+                Repair::CommentStarRun
+            ]
+        );
+        let shadow = compose(
+            &SourceFile::new(
+                "s.glsl",
+                "struct d { float v; }; float f(float d) { return d; }",
+            ),
+            None,
+        );
+        assert_eq!(shadow.repairs(), &[Repair::StructShadow]);
+        assert!(compose(&SourceFile::new("p.glsl", "float x;"), None)
+            .repairs()
+            .is_empty());
     }
 
     #[test]

@@ -12,7 +12,7 @@ pub mod struct_shadow;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-pub use compose::{Composed, Origin};
+pub use compose::{Composed, Origin, Repair};
 
 /// Shaders on Shadertoy are at most a few hundred KB; anything far larger is generated or not a
 /// shader, and glsl-lang's parse time and memory grow with it.

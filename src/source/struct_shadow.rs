@@ -6,8 +6,9 @@
 //! on tokens, before any parse. Inside the scope of the declaration every use of the name means
 //! the variable, so renaming all of them to a fresh name keeps every reference pointing where it
 //! did. The front end ([`super::compose`]) records each renamed identifier so that positions
-//! map back to the user's spelling; the harness pass of the same name applies the same renames
-//! to the text naga compiles.
+//! map back to the user's spelling. The harness's gap passes start from that composed text, so
+//! naga, which has the same trouble, gets the same renames (reported as the `struct_shadow`
+//! pass).
 
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;

@@ -7,9 +7,12 @@
 //! file. A pass whose edits would overlap another's waits for the next round (a fresh parse).
 //!
 //! They run only when naga rejects the harness (see [`super`]); [`PASSES`] lists them in order.
-//! Four passes are not text passes: [`keyword_idents`], [`channel_params`] and [`struct_shadow`] run on tokens
-//! before parsing (glsl-lang has the same trouble as naga with those constructs), and [`switch_case_terminators`] rewrites
-//! naga's IR, always, after the front end.
+//! Four passes are not text passes: [`keyword_idents`] and [`channel_params`] run on tokens
+//! before parsing (glsl-lang has the same trouble as naga with those constructs);
+//! [`STRUCT_SHADOW`] is the front end's repair of the same name
+//! ([`crate::source::Repair::StructShadow`]), made when the harness composes the pass for
+//! these passes; and [`switch_case_terminators`] rewrites naga's IR, always, after the front
+//! end.
 
 pub mod bool_vector_ctor;
 pub mod channel_params;
@@ -36,7 +39,6 @@ pub mod prototype_param_names;
 pub mod sampler_params;
 pub mod scalar_dot;
 pub mod split_array_declarators;
-pub mod struct_shadow;
 pub mod switch_case_terminators;
 pub mod switch_empty_tail;
 pub mod switch_fallthrough;
@@ -56,6 +58,12 @@ use super::lex::{self, TokKind};
 use super::syntax::{self, Ast, SyntaxError};
 use super::{channel_kinds, Built, KindSource, Mode, Plan};
 use crate::source::compose::MappedText;
+use crate::source::Repair;
+
+/// The name the front end's struct_shadow repair is reported under among the gap passes:
+/// naga reads a local named like a struct as the type ("Expected LeftParen, found Comma") just
+/// as glsl-lang does.
+pub const STRUCT_SHADOW: &str = Repair::StructShadow.name();
 
 /// A text pass.
 pub struct Pass {
@@ -213,17 +221,9 @@ pub fn run_text_passes(
     outcome
 }
 
-/// The token-level work before glsl-lang parses: its lexer's blind spot (`5e-4+t`), then the
-/// `keyword_idents`, `channel_params` and `struct_shadow` passes. Only the pass counts as a change worth reporting.
+/// The token-level passes before glsl-lang parses: `keyword_idents` and `channel_params` (the
+/// repairs glsl-lang's lexer needs were made when the pass was composed).
 fn lexical(text: &mut MappedText, applied: &mut Vec<&'static str>) -> bool {
-    let fixes = super::template::glsl_lang_lexer_fixes(text.text());
-    if !fixes.is_empty() {
-        let mut spaces = Edits::new();
-        for at in fixes {
-            spaces.insert(at, " ");
-        }
-        *text = spaces.apply(text);
-    }
     let mut changed = false;
     for (name, run) in [
         (
@@ -231,7 +231,6 @@ fn lexical(text: &mut MappedText, applied: &mut Vec<&'static str>) -> bool {
             keyword_idents::run as fn(&str) -> Edits,
         ),
         (channel_params::NAME, channel_params::run),
-        (struct_shadow::NAME, struct_shadow::run),
     ] {
         let edits = run(text.text());
         if edits.is_empty() {
@@ -254,6 +253,10 @@ pub(super) fn close_gaps(
 ) -> Outcome {
     let mut text = built.text.clone();
     let mut changed = lexical(&mut text, applied);
+    if plan.composed.repairs().contains(&Repair::StructShadow) && !applied.contains(&STRUCT_SHADOW)
+    {
+        applied.push(STRUCT_SHADOW);
+    }
     let mut ast = match syntax::parse(text.text()) {
         Ok(a) => a,
         Err(e) => {
