@@ -31,7 +31,6 @@
 
 pub mod channel_kinds;
 pub mod cond;
-pub mod edit;
 pub mod inputs;
 pub mod passes;
 pub mod syntax;

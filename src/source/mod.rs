@@ -3,9 +3,11 @@
 //!
 //! Every position the tool reports is a byte offset into one of these files' original text;
 //! everything derived (the composed text glsl-lang parses, the harness naga compiles) maps back
-//! here through a [`MappedText`](compose::MappedText).
+//! here through a [`MappedText`](compose::MappedText), and an edit of such a text
+//! ([`edit::Edits`]) keeps that map through moved and rewritten code.
 
 pub mod compose;
+pub mod edit;
 pub mod lex;
 pub mod struct_shadow;
 

@@ -11,8 +11,8 @@
 
 use std::collections::{HashMap, HashSet};
 
-use crate::harness::edit::Edits;
 use crate::harness::lex::{self, TokKind};
+use crate::source::edit::Edits;
 use crate::source::struct_shadow::scope_end;
 
 pub const NAME: &str = "channel_params";

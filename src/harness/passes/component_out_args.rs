@@ -21,9 +21,9 @@ use glsl_lang::ast::{self, ExprData};
 
 use super::const_params::prototypes;
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::{self, span};
 use crate::harness::types::{self, Env, Scalar, Ty, Visit};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "component_out_args",

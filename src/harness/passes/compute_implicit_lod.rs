@@ -15,7 +15,7 @@
 
 use super::math_helpers;
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "compute_implicit_lod",

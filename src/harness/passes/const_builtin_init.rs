@@ -17,9 +17,9 @@ use glsl_lang::ast::{self, ExprData};
 
 use super::tree::{self, expr_any};
 use super::{Ctx, Pass};
-use crate::harness::edit::{Edit, Edits, Piece};
 use crate::harness::lex;
 use crate::harness::syntax::{self, span};
+use crate::source::edit::{Edit, Edits, Piece};
 
 pub const PASS: Pass = Pass {
     name: "const_builtin_init",

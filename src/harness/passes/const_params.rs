@@ -8,8 +8,8 @@
 use glsl_lang::ast;
 
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::span;
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "const_params",

@@ -9,9 +9,9 @@
 use glsl_lang::ast;
 
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::lex;
 use crate::harness::syntax::span;
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "for_condition_parens",

@@ -14,9 +14,9 @@ use std::ops::Range;
 use glsl_lang::ast::{self, ExprData};
 
 use super::{tree, Ctx, Pass};
-use crate::harness::edit::{Edit, Edits, Piece};
 use crate::harness::lex::{self, TokKind};
 use crate::harness::syntax::{self, span};
+use crate::source::edit::{Edit, Edits, Piece};
 
 pub const PASS: Pass = Pass {
     name: "function_order",

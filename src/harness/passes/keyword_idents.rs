@@ -11,8 +11,8 @@
 
 use std::collections::HashSet;
 
-use crate::harness::edit::Edits;
 use crate::harness::lex::{self, Tok, TokKind};
+use crate::source::edit::Edits;
 
 pub const NAME: &str = "keyword_idents";
 

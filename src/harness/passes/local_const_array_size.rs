@@ -12,8 +12,8 @@ use std::ops::Range;
 use glsl_lang::ast::{self, ArraySpecifierDimensionData as Dim, ExprData};
 
 use super::{tree, Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::{self, span};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "local_const_array_size",

@@ -10,9 +10,9 @@
 use glsl_lang::ast;
 
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::span;
 use crate::harness::types::{self, Ty};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "loose_uniforms",

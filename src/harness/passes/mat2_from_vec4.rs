@@ -9,9 +9,9 @@
 use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
 
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::{self, span};
 use crate::harness::types::{self, Env, Scalar, Ty, Visit};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "mat2_from_vec4",

@@ -7,9 +7,9 @@ use std::ops::Range;
 use glsl_lang::ast::{self, ExprData};
 
 use super::Ctx;
-use crate::harness::edit::Edits;
 use crate::harness::syntax::{self, span};
 use crate::harness::types::{self, Env, Ty, Visit};
+use crate::source::edit::Edits;
 
 /// One call of a builtin.
 #[derive(Clone)]

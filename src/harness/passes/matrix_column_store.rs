@@ -14,9 +14,9 @@ use std::collections::BTreeMap;
 use glsl_lang::ast::{self, ExprData, StatementData as S};
 
 use super::{tree, Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::span;
 use crate::harness::types::{self, Env, Ty, Visit};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "matrix_column_store",

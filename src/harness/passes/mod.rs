@@ -53,11 +53,11 @@ pub(crate) mod testing;
 use std::cell::RefCell;
 use std::collections::HashSet;
 
-use super::edit::Edits;
 use super::lex::{self, TokKind};
 use super::syntax::{self, Ast, SyntaxError};
 use super::{channel_kinds, Built, KindSource, Mode, Plan};
 use crate::source::compose::MappedText;
+use crate::source::edit::Edits;
 use crate::source::Repair;
 
 /// The name the front end's struct_shadow repair is reported under among the gap passes:

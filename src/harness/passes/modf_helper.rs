@@ -8,7 +8,7 @@
 
 use super::math_helpers::{self, float_size, float_type};
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "modf_helper",

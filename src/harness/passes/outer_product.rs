@@ -7,8 +7,8 @@
 
 use super::math_helpers::{self, mat_type};
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::types::Ty;
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "outer_product",

@@ -9,8 +9,8 @@ use glsl_lang::ast;
 
 use super::const_params::prototypes;
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::span;
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "param_precision",

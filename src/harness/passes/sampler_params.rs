@@ -14,9 +14,9 @@ use std::ops::Range;
 use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
 
 use super::{tree, Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::lex;
 use crate::harness::syntax::{self, span};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "sampler_params",

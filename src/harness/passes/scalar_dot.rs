@@ -8,8 +8,8 @@
 
 use super::math_helpers::{self, float_type, Call};
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::types::{Scalar, Ty};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "scalar_dot",

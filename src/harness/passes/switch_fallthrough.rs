@@ -11,8 +11,8 @@
 use glsl_lang::ast::{self, StatementData as S};
 
 use super::{tree, Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::span;
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "switch_fallthrough",

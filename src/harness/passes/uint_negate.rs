@@ -7,9 +7,9 @@
 use glsl_lang::ast::{self, ExprData};
 
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::span;
 use crate::harness::types::{self, Env, Scalar, Ty, Visit};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "uint_negate",

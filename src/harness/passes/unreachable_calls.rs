@@ -10,9 +10,9 @@ use glsl_lang::ast::{self, ExprData, StatementData as S};
 
 use super::tree::{self, naga_terminates};
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::{self, span};
 use crate::harness::template::blank_like;
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "unreachable_calls",

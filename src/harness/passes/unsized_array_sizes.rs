@@ -9,8 +9,8 @@
 use glsl_lang::ast::{self, ArraySpecifierDimensionData as Dim};
 
 use super::{Ctx, Pass};
-use crate::harness::edit::Edits;
 use crate::harness::syntax::{self, span};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "unsized_array_sizes",

@@ -1,5 +1,7 @@
-//! Text edits against one version of the harness text, applied all at once into the next
-//! [`MappedText`] so that every byte kept or moved still maps back to the user's files.
+//! Text edits against one version of a [`MappedText`] (the composed pass, the harness text),
+//! applied all at once into the next one so that every byte kept or moved still maps back to
+//! the user's files. The front end's one edit type: the harness's gap passes write these, and
+//! a rewrite of the composed text can too.
 
 use std::ops::Range;
 
