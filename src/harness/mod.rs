@@ -2,17 +2,33 @@
 //! source-to-source passes closing naga's GLSL gaps.
 //!
 //! ```text
-//! user (+ Common) --compose--> text --scan (tokens)--> inputs, channel kinds (a first guess)
-//!                                   --wrap (glsl/)---> harness text --naga--> valid: done
-//!                                                                     \-> rejected: glsl-lang
-//!                      parse, channel kinds from types, gap passes (rounds) --naga--> done
+//! user (+ Common) --compose, verbatim--> text --scan (tokens)--> inputs, channel kinds (guess)
+//!                                             --wrap (glsl/)---> harness text --naga--> valid: done
+//!                                                                              \-> rejected:
+//! user (+ Common) --compose (the front end's repairs)--> scan, wrap --> glsl-lang parse,
+//!                      channel kinds from types, gap passes (rounds) --naga--> done
 //! ```
 //!
-//! Everything on the first line runs on tokens: glsl-lang takes about twice as long to parse a
-//! pass as naga takes to compile it, so the full parse is kept for texts naga rejects. A naga
-//! panic anywhere is caught. naga's half ([`crate::naga_front`]) sits below the harness; the
-//! module it validated comes back in [`Harness::validated`], which [`crate::emit::compile`]
-//! takes for the back ends.
+//! The first line runs on tokens and naga alone: glsl-lang takes 1.5 to 2 times as long to
+//! parse a pass as naga takes to compile it, so the parse is kept for texts naga rejects. Both
+//! lines compose with [`crate::source::compose`], the front end's one composer: naga's look is
+//! at the user's bytes as written (only a BOM and a late `#version` blanked), the gap passes
+//! start from the text with every [`crate::source::Repair`] glsl-lang needs.
+//!
+//! Where glsl-lang parses ([`syntax::parse`], always of the harness text, never of the user's
+//! file on its own): once when naga rejects the text; once more if the channel kinds the types
+//! tell differ from the token guess (the declarations change); once per further round of the
+//! passes ([`passes::run_text_passes`], a round only when one pass's edits had to wait for
+//! another's); and once more if naga still rejects the result (or it
+//! still passes a pointer to a component of a local). Each re-parse is of the passes'
+//! own output. The front end's parse of the same file ([`crate::parse`], which `check`, `fix`,
+//! `verify` and `measure` make) is not reused here: its spans are offsets into the composed
+//! pass, not the wrapped text, and it lacks the harness declarations (`iChannelN` as the
+//! `samplerXX(tex, smp)` macro expansion, the uniform block) that the passes type against.
+//!
+//! A naga panic anywhere is caught. naga's half ([`crate::naga_front`]) sits below the
+//! harness; the module it validated comes back in [`Harness::validated`], which
+//! [`crate::emit::compile`] takes for the back ends.
 //!
 //! The harness declares only what the pass reads: a std140 uniform block with the referenced
 //! Shadertoy uniforms (set 0, binding 0) and, per referenced channel, a `texture2D` /
