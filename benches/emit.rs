@@ -3,7 +3,9 @@
 //! `emit` is what `sdf-normals emit` does after reading the files: build the harness (token
 //! scan, wrapping, naga's check, the gap passes when naga rejects the text), compile, write
 //! SPIR-V. `naga` is naga alone on the final harness text: GLSL front end, validation, SPIR-V
-//! back end. Both are medians over repetitions. Run with `cargo bench --bench emit`.
+//! back end. Both are medians over repetitions, and minimums: on a loaded machine a run of a few
+//! milliseconds is often preempted, which the median then shows and the minimum does not. Run
+//! with `cargo bench --bench emit`.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -52,10 +54,11 @@ fn bare_naga(text: &str) -> Vec<u32> {
 fn main() {
     let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     println!(
-        "{:<24} {:>10} {:>10} {:>7}  passes",
-        "scene", "emit ms", "naga ms", "ratio"
+        "{:<24} {:>10} {:>10} {:>7} {:>9} {:>9} {:>7}  passes",
+        "scene", "emit ms", "naga ms", "ratio", "emit min", "naga min", "ratio"
     );
     let (mut fast, mut slow) = (Vec::new(), Vec::new());
+    let (mut fast_min, mut slow_min) = (Vec::new(), Vec::new());
     for path in scenes() {
         let name = path.file_stem().unwrap().to_str().unwrap().to_string();
         if filter.as_ref().is_some_and(|f| !name.contains(f.as_str())) {
@@ -84,10 +87,13 @@ fn main() {
             std::hint::black_box(bare_naga(&text));
             naga_ms.push(t.elapsed().as_secs_f64() * 1e3);
         }
+        let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+        let (em, nm) = (min(&emit_ms), min(&naga_ms));
         let (e, n) = (median(emit_ms), median(naga_ms));
         println!(
-            "{name:<24} {e:>10.3} {n:>10.3} {:>6.2}x  {}",
+            "{name:<24} {e:>10.3} {n:>10.3} {:>6.2}x {em:>9.3} {nm:>9.3} {:>6.2}x  {}",
             e / n,
+            em / nm,
             if h.passes.is_empty() {
                 "-".to_string()
             } else {
@@ -96,8 +102,10 @@ fn main() {
         );
         if h.passes.is_empty() {
             fast.push(e / n);
+            fast_min.push(em / nm);
         } else {
             slow.push(e / n);
+            slow_min.push(em / nm);
         }
     }
     let show = |label: &str, v: Vec<f64>| {
@@ -111,4 +119,6 @@ fn main() {
     };
     show("no gap passes needed", fast);
     show("gap passes applied", slow);
+    show("no gap passes needed, minimums", fast_min);
+    show("gap passes applied, minimums", slow_min);
 }
