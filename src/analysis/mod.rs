@@ -17,7 +17,6 @@ pub mod scene;
 pub mod shadow;
 pub mod triplanar;
 pub mod value;
-pub mod walk;
 
 use std::collections::{BTreeMap, BTreeSet};
 

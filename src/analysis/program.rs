@@ -7,6 +7,7 @@ use std::ops::Range;
 use glsl_lang::ast::{self, TypeSpecifierNonArrayData as T};
 
 use super::value::{Scalar, Ty};
+use crate::parse::visit::{walk_expr, Visitor};
 use crate::parse::ParsedUnit;
 
 /// How a parameter passes its value.
@@ -120,8 +121,11 @@ impl<'a> Program<'a> {
                     caller: &f.name,
                     calls: &mut p.calls,
                     assigned: &mut p.assigned_globals,
+                    in_normalize: false,
                 };
-                walker.compound(&def.statement);
+                for s in &def.statement.statement_list {
+                    walker.visit_statement(s);
+                }
             }
         }
         let locals_only: Vec<String> = p
@@ -398,93 +402,14 @@ struct CallWalker<'w, 'a> {
     caller: &'w str,
     calls: &'w mut HashMap<String, Vec<CallSite<'a>>>,
     assigned: &'w mut HashSet<String>,
+    /// The expression about to be visited is the argument of a one-argument `normalize`.
+    in_normalize: bool,
 }
 
-impl<'a> CallWalker<'_, 'a> {
-    fn compound(&mut self, c: &'a ast::CompoundStatement) {
-        for s in &c.statement_list {
-            self.statement(s);
-        }
-    }
-
-    fn statement(&mut self, s: &'a ast::Statement) {
-        use ast::StatementData as S;
-        match &s.content {
-            S::Declaration(d) => self.declaration(d),
-            S::Expression(e) => {
-                if let Some(e) = &e.0 {
-                    self.expr(e, false);
-                }
-            }
-            S::Selection(sel) => {
-                self.expr(&sel.cond, false);
-                match &sel.rest.content {
-                    ast::SelectionRestStatementData::Statement(a) => self.statement(a),
-                    ast::SelectionRestStatementData::Else(a, b) => {
-                        self.statement(a);
-                        self.statement(b);
-                    }
-                }
-            }
-            S::Switch(sw) => {
-                self.expr(&sw.head, false);
-                for s in &sw.body {
-                    self.statement(s);
-                }
-            }
-            S::CaseLabel(_) => {}
-            S::Iteration(it) => match &it.content {
-                ast::IterationStatementData::While(c, body) => {
-                    if let ast::ConditionData::Expr(e) = &c.content {
-                        self.expr(e, false);
-                    }
-                    self.statement(body);
-                }
-                ast::IterationStatementData::DoWhile(body, e) => {
-                    self.statement(body);
-                    self.expr(e, false);
-                }
-                ast::IterationStatementData::For(init, rest, body) => {
-                    match &init.content {
-                        ast::ForInitStatementData::Expression(Some(e)) => self.expr(e, false),
-                        ast::ForInitStatementData::Declaration(d) => self.declaration(d),
-                        _ => {}
-                    }
-                    if let Some(c) = &rest.condition {
-                        if let ast::ConditionData::Expr(e) = &c.content {
-                            self.expr(e, false);
-                        }
-                    }
-                    if let Some(e) = &rest.post_expr {
-                        self.expr(e, false);
-                    }
-                    self.statement(body);
-                }
-            },
-            S::Jump(j) => {
-                if let ast::JumpStatementData::Return(Some(e)) = &j.content {
-                    self.expr(e, false);
-                }
-            }
-            S::Compound(c) => self.compound(c),
-        }
-    }
-
-    fn declaration(&mut self, d: &'a ast::Declaration) {
-        if let ast::DeclarationData::InitDeclaratorList(list) = &d.content {
-            if let Some(e) = simple_init(list.head.initializer.as_ref()) {
-                self.expr(e, false);
-            }
-            for t in &list.tail {
-                if let Some(e) = simple_init(t.initializer.as_ref()) {
-                    self.expr(e, false);
-                }
-            }
-        }
-    }
-
-    fn expr(&mut self, e: &'a ast::Expr, in_normalize: bool) {
+impl<'a> Visitor<'a> for CallWalker<'_, 'a> {
+    fn visit_expr(&mut self, e: &'a ast::Expr) {
         use ast::ExprData as E;
+        let in_normalize = std::mem::take(&mut self.in_normalize);
         match &e.content {
             E::FunCall(id, args) => {
                 let name = match &id.content {
@@ -505,48 +430,31 @@ impl<'a> CallWalker<'_, 'a> {
                             normalized_by_caller: in_normalize,
                         });
                 }
+                self.visit_callee(id);
                 let is_normalize = name == Some("normalize") && args.len() == 1;
                 for a in args {
-                    self.expr(a, is_normalize);
+                    self.in_normalize = is_normalize;
+                    self.visit_expr(a);
                 }
+                return;
             }
-            E::Assignment(lhs, _, rhs) => {
-                if let Some(base) = base_variable(lhs) {
-                    self.assigned.insert(base.to_string());
-                }
-                self.expr(lhs, false);
-                self.expr(rhs, false);
+            E::Assignment(lhs, _, _) => self.assigned_through(lhs),
+            E::Unary(op, x)
+                if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) =>
+            {
+                self.assigned_through(x)
             }
-            E::Unary(op, x) => {
-                if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) {
-                    if let Some(base) = base_variable(x) {
-                        self.assigned.insert(base.to_string());
-                    }
-                }
-                self.expr(x, false)
-            }
-            E::PostInc(x) | E::PostDec(x) => {
-                if let Some(base) = base_variable(x) {
-                    self.assigned.insert(base.to_string());
-                }
-                self.expr(x, false)
-            }
-            E::Binary(_, a, b) | E::Bracket(a, b) | E::Comma(a, b) => {
-                self.expr(a, false);
-                self.expr(b, false);
-            }
-            E::Ternary(a, b, c) => {
-                self.expr(a, false);
-                self.expr(b, false);
-                self.expr(c, false);
-            }
-            E::Dot(x, _) => self.expr(x, false),
-            E::Variable(_)
-            | E::IntConst(_)
-            | E::UIntConst(_)
-            | E::BoolConst(_)
-            | E::FloatConst(_)
-            | E::DoubleConst(_) => {}
+            E::PostInc(x) | E::PostDec(x) => self.assigned_through(x),
+            _ => {}
+        }
+        walk_expr(self, e);
+    }
+}
+
+impl CallWalker<'_, '_> {
+    fn assigned_through(&mut self, lvalue: &ast::Expr) {
+        if let Some(base) = base_variable(lvalue) {
+            self.assigned.insert(base.to_string());
         }
     }
 }

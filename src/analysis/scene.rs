@@ -5,6 +5,7 @@ use crate::source::compose::MappedText;
 use std::collections::HashMap;
 use std::ops::Range;
 
+use crate::parse::visit::{each_statement, walk_statement, DeclKind, Visitor};
 use glsl_lang::ast::{self, ExprData as E};
 
 use super::normal::NormalFunction;
@@ -134,7 +135,7 @@ fn assigned_ray_scalar(
     spelling: &MappedText,
 ) -> Option<String> {
     let mut found = None;
-    visit_statements(&def.statement.statement_list, &mut |s| match &s.content {
+    each_statement(&def.statement.statement_list, |s| match &s.content {
         ast::StatementData::Declaration(d) => {
             if let ast::DeclarationData::InitDeclaratorList(list) = &d.content {
                 if list
@@ -167,32 +168,6 @@ fn assigned_ray_scalar(
         _ => {}
     });
     found
-}
-
-fn visit_statements(list: &[ast::Statement], f: &mut impl FnMut(&ast::Statement)) {
-    for s in list {
-        f(s);
-        match &s.content {
-            ast::StatementData::Compound(c) => visit_statements(&c.statement_list, f),
-            ast::StatementData::Selection(sel) => match &sel.rest.content {
-                ast::SelectionRestStatementData::Statement(a) => {
-                    visit_statements(std::slice::from_ref(a), f)
-                }
-                ast::SelectionRestStatementData::Else(a, b) => {
-                    visit_statements(std::slice::from_ref(a), f);
-                    visit_statements(std::slice::from_ref(b), f);
-                }
-            },
-            ast::StatementData::Iteration(it) => match &it.content {
-                ast::IterationStatementData::For(_, _, body)
-                | ast::IterationStatementData::While(_, body)
-                | ast::IterationStatementData::DoWhile(body, _) => {
-                    visit_statements(std::slice::from_ref(body), f)
-                }
-            },
-            _ => {}
-        }
-    }
 }
 
 /// The largest float constant a loop compares a variable against: the march's far limit.
@@ -285,7 +260,7 @@ pub(crate) fn hit_tests(e: &ast::Expr, f: &mut impl FnMut(Threshold)) {
 fn loop_conditions(prog: &Program<'_>, f: &mut impl FnMut(&ast::Expr)) {
     for f_ in &prog.functions {
         let Some(def) = f_.def else { continue };
-        visit_statements(&def.statement.statement_list, &mut |s| {
+        each_statement(&def.statement.statement_list, |s| {
             let ast::StatementData::Iteration(it) = &s.content else {
                 return;
             };
@@ -297,7 +272,7 @@ fn loop_conditions(prog: &Program<'_>, f: &mut impl FnMut(&ast::Expr)) {
                     {
                         consider(e);
                     }
-                    visit_statements(std::slice::from_ref(body), &mut |inner| {
+                    each_statement(std::slice::from_ref(&**body), |inner| {
                         if let ast::StatementData::Selection(sel) = &inner.content {
                             consider(&sel.cond);
                         }
@@ -307,7 +282,7 @@ fn loop_conditions(prog: &Program<'_>, f: &mut impl FnMut(&ast::Expr)) {
                     if let ast::ConditionData::Expr(e) = &c.content {
                         consider(e);
                     }
-                    visit_statements(std::slice::from_ref(body), &mut |inner| {
+                    each_statement(std::slice::from_ref(&**body), |inner| {
                         if let ast::StatementData::Selection(sel) = &inner.content {
                             consider(&sel.cond);
                         }
@@ -479,96 +454,59 @@ fn check_uses(
 }
 
 /// Every top-level expression of `list` and the statements inside it, each with the variable
-/// it initialises (a declaration); `unmodelled` is set by initialiser lists and `switch`.
+/// it initialises (a declaration); `unmodelled` is set by initialiser lists, declaring
+/// conditions and `switch`.
 fn top_level_exprs<'e>(
     list: &'e [ast::Statement],
     out: &mut Vec<(&'e ast::Expr, Option<String>)>,
     unmodelled: &mut bool,
 ) {
+    let mut v = TopLevelExprs { out, unmodelled };
     for s in list {
-        statement_exprs(s, out, unmodelled);
+        v.visit_statement(s);
     }
 }
 
-fn declaration_exprs<'e>(
-    d: &'e ast::Declaration,
-    out: &mut Vec<(&'e ast::Expr, Option<String>)>,
-    unmodelled: &mut bool,
-) {
-    let ast::DeclarationData::InitDeclaratorList(list) = &d.content else {
-        return;
-    };
-    let mut one = |name: String, init: Option<&'e ast::Initializer>| match init.map(|i| &i.content)
-    {
-        Some(ast::InitializerData::Simple(e)) => out.push((e, Some(name))),
-        Some(ast::InitializerData::List(_)) => *unmodelled = true,
-        None => {}
-    };
-    if let Some(n) = &list.head.name {
-        one(n.0.to_string(), list.head.initializer.as_ref());
-    }
-    for t in &list.tail {
-        one(t.ident.ident.0.to_string(), t.initializer.as_ref());
-    }
+struct TopLevelExprs<'o, 'e> {
+    out: &'o mut Vec<(&'e ast::Expr, Option<String>)>,
+    unmodelled: &'o mut bool,
 }
 
-fn statement_exprs<'e>(
-    s: &'e ast::Statement,
-    out: &mut Vec<(&'e ast::Expr, Option<String>)>,
-    unmodelled: &mut bool,
-) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Declaration(d) => declaration_exprs(d, out, unmodelled),
-        S::Expression(e) => out.extend(e.0.iter().map(|e| (e, None))),
-        S::Compound(c) => top_level_exprs(&c.statement_list, out, unmodelled),
-        S::Selection(sel) => {
-            out.push((&sel.cond, None));
-            match &sel.rest.content {
-                ast::SelectionRestStatementData::Statement(a) => {
-                    statement_exprs(a, out, unmodelled)
-                }
-                ast::SelectionRestStatementData::Else(a, b) => {
-                    statement_exprs(a, out, unmodelled);
-                    statement_exprs(b, out, unmodelled);
-                }
+impl<'e> Visitor<'e> for TopLevelExprs<'_, 'e> {
+    fn visit_statement(&mut self, s: &'e ast::Statement) {
+        match &s.content {
+            ast::StatementData::Switch(_) | ast::StatementData::CaseLabel(_) => {
+                *self.unmodelled = true
             }
+            _ => walk_statement(self, s),
         }
-        S::Iteration(it) => match &it.content {
-            ast::IterationStatementData::For(init, rest, body) => {
-                match &init.content {
-                    ast::ForInitStatementData::Declaration(d) => {
-                        declaration_exprs(d, out, unmodelled)
-                    }
-                    ast::ForInitStatementData::Expression(e) => {
-                        out.extend(e.iter().map(|e| (e, None)))
-                    }
-                }
-                match rest.condition.as_ref().map(|c| &c.content) {
-                    Some(ast::ConditionData::Expr(e)) => out.push((e, None)),
-                    Some(ast::ConditionData::Assignment(..)) => *unmodelled = true,
-                    None => {}
-                }
-                out.extend(rest.post_expr.iter().map(|e| (&**e, None)));
-                statement_exprs(body, out, unmodelled);
-            }
-            ast::IterationStatementData::While(c, body) => {
-                match &c.content {
-                    ast::ConditionData::Expr(e) => out.push((e, None)),
-                    ast::ConditionData::Assignment(..) => *unmodelled = true,
-                }
-                statement_exprs(body, out, unmodelled);
-            }
-            ast::IterationStatementData::DoWhile(body, e) => {
-                statement_exprs(body, out, unmodelled);
-                out.push((e, None));
-            }
-        },
-        S::Jump(j) => {
-            if let ast::JumpStatementData::Return(Some(e)) = &j.content {
-                out.push((e, None));
-            }
+    }
+
+    fn visit_declaration(&mut self, d: &'e ast::Declaration, _kind: DeclKind) {
+        let ast::DeclarationData::InitDeclaratorList(list) = &d.content else {
+            return;
+        };
+        let mut one =
+            |name: String, init: Option<&'e ast::Initializer>| match init.map(|i| &i.content) {
+                Some(ast::InitializerData::Simple(e)) => self.out.push((e, Some(name))),
+                Some(ast::InitializerData::List(_)) => *self.unmodelled = true,
+                None => {}
+            };
+        if let Some(n) = &list.head.name {
+            one(n.0.to_string(), list.head.initializer.as_ref());
         }
-        S::Switch(_) | S::CaseLabel(_) => *unmodelled = true,
+        for t in &list.tail {
+            one(t.ident.ident.0.to_string(), t.initializer.as_ref());
+        }
+    }
+
+    /// Reached only from a condition that declares (`while (bool b = ...)`).
+    fn visit_initializer(&mut self, _i: &'e ast::Initializer) {
+        *self.unmodelled = true;
+    }
+
+    /// Top level only: the expression, not what is inside it.
+    fn visit_expr(&mut self, e: &'e ast::Expr) {
+        self.out.push((e, None));
     }
 }

@@ -11,7 +11,7 @@ use glsl_lang::ast::{self, BinaryOpData as B, ExprData as E};
 use super::normal::NormalFunction;
 use super::program::{range_of, CallSite, Function, ParamMode, Program};
 use super::scene::{hit_tests, is_distance_name, ray_scalar, Threshold};
-pub(super) use super::walk::visit_expr;
+use crate::parse::visit::{each_expr_in_statement, walk_expr, walk_statement, DeclKind, Visitor};
 use crate::source::compose::MappedText;
 
 /// One call of a shadow march whose start point is the primary hit, offset or not.
@@ -426,36 +426,33 @@ pub(super) fn definitions<'a>(
     out
 }
 
-// Walkers over one function's statements.
+// Walkers over one function's statements: small visitors (see `crate::parse::visit`).
 
 pub(super) fn for_each_expr<'a>(
     def: &'a ast::FunctionDefinition,
     f: &mut impl FnMut(&'a ast::Expr),
 ) {
-    walk_statements(
-        &def.statement.statement_list,
-        &mut |s| statement_exprs(s, f),
-        &mut |_| {},
-    );
+    for s in &def.statement.statement_list {
+        each_expr_in_statement(s, &mut *f);
+    }
 }
 
+/// Every local declaration of `def` in source order: the name and its initializer when it is
+/// a single expression.
 fn for_each_declaration<'a>(
     def: &'a ast::FunctionDefinition,
     f: &mut impl FnMut(&str, Option<&'a ast::Expr>),
 ) {
-    let mut decls = Vec::new();
-    let mut for_decls = Vec::new();
-    walk_statements(
-        &def.statement.statement_list,
-        &mut |s| {
-            if let ast::StatementData::Declaration(d) = &s.content {
-                decls.push(d);
-            }
-        },
-        &mut |d| for_decls.push(d),
-    );
-    for d in decls.into_iter().chain(for_decls) {
-        declarators(d, f);
+    struct Declarations<F>(F);
+    impl<'a, F: FnMut(&'a ast::Declaration)> Visitor<'a> for Declarations<F> {
+        fn visit_declaration(&mut self, d: &'a ast::Declaration, _kind: DeclKind) {
+            (self.0)(d);
+        }
+        fn visit_expr(&mut self, _e: &'a ast::Expr) {}
+    }
+    let mut v = Declarations(|d| declarators(d, &mut *f));
+    for s in &def.statement.statement_list {
+        v.visit_statement(s);
     }
 }
 
@@ -484,140 +481,100 @@ fn for_each_loop_condition<'a>(
     def: &'a ast::FunctionDefinition,
     f: &mut impl FnMut(&'a ast::Expr),
 ) {
-    fn inner<'a>(s: &'a ast::Statement, in_loop: bool, f: &mut impl FnMut(&'a ast::Expr)) {
-        use ast::StatementData as S;
-        match &s.content {
-            S::Compound(c) => c.statement_list.iter().for_each(|s| inner(s, in_loop, f)),
-            S::Selection(sel) => {
-                if in_loop {
-                    f(&sel.cond);
-                }
-                match &sel.rest.content {
-                    ast::SelectionRestStatementData::Statement(a) => inner(a, in_loop, f),
-                    ast::SelectionRestStatementData::Else(a, b) => {
-                        inner(a, in_loop, f);
-                        inner(b, in_loop, f);
-                    }
-                }
-            }
-            S::Iteration(it) => match &it.content {
-                ast::IterationStatementData::For(_, rest, body) => {
-                    if let Some(ast::ConditionData::Expr(e)) =
-                        rest.condition.as_ref().map(|c| &c.content)
-                    {
-                        f(e);
-                    }
-                    inner(body, true, f);
-                }
-                ast::IterationStatementData::While(c, body) => {
-                    if let ast::ConditionData::Expr(e) = &c.content {
-                        f(e);
-                    }
-                    inner(body, true, f);
-                }
-                ast::IterationStatementData::DoWhile(body, e) => {
-                    inner(body, true, f);
-                    f(e);
-                }
-            },
-            _ => {}
-        }
+    struct LoopConditions<F> {
+        f: F,
+        in_loop: bool,
     }
-    def.statement
-        .statement_list
-        .iter()
-        .for_each(|s| inner(s, false, f));
+    impl<'a, F: FnMut(&'a ast::Expr)> Visitor<'a> for LoopConditions<F> {
+        fn visit_statement(&mut self, s: &'a ast::Statement) {
+            use ast::StatementData as S;
+            match &s.content {
+                S::Selection(sel) if self.in_loop => (self.f)(&sel.cond),
+                S::Iteration(it) => {
+                    let cond = match &it.content {
+                        ast::IterationStatementData::For(_, rest, _) => {
+                            match rest.condition.as_ref().map(|c| &c.content) {
+                                Some(ast::ConditionData::Expr(e)) => Some(e),
+                                _ => None,
+                            }
+                        }
+                        ast::IterationStatementData::While(c, _) => match &c.content {
+                            ast::ConditionData::Expr(e) => Some(e),
+                            ast::ConditionData::Assignment(..) => None,
+                        },
+                        ast::IterationStatementData::DoWhile(_, e) => Some(&**e),
+                    };
+                    if let Some(e) = cond {
+                        (self.f)(e);
+                    }
+                    let outer = std::mem::replace(&mut self.in_loop, true);
+                    walk_statement(self, s);
+                    self.in_loop = outer;
+                    return;
+                }
+                _ => {}
+            }
+            walk_statement(self, s);
+        }
+        fn visit_expr(&mut self, _e: &'a ast::Expr) {}
+    }
+    let mut v = LoopConditions { f, in_loop: false };
+    for s in &def.statement.statement_list {
+        v.visit_statement(s);
+    }
 }
 
 /// Calls `on_stmt` for every statement (nested ones included) and `on_decl` for the
-/// declarations of `for` initialisers and conditions.
+/// declarations of `for` initialisers.
 pub(super) fn walk_statements<'a>(
     list: &'a [ast::Statement],
     on_stmt: &mut impl FnMut(&'a ast::Statement),
     on_decl: &mut impl FnMut(&'a ast::Declaration),
 ) {
-    use ast::StatementData as S;
-    for s in list {
-        on_stmt(s);
-        match &s.content {
-            S::Compound(c) => walk_statements(&c.statement_list, on_stmt, on_decl),
-            S::Selection(sel) => match &sel.rest.content {
-                ast::SelectionRestStatementData::Statement(a) => {
-                    walk_statements(std::slice::from_ref(a), on_stmt, on_decl)
-                }
-                ast::SelectionRestStatementData::Else(a, b) => {
-                    walk_statements(std::slice::from_ref(a), on_stmt, on_decl);
-                    walk_statements(std::slice::from_ref(b), on_stmt, on_decl);
-                }
-            },
-            S::Switch(sw) => walk_statements(&sw.body, on_stmt, on_decl),
-            S::Iteration(it) => match &it.content {
-                ast::IterationStatementData::For(init, _, body) => {
-                    if let ast::ForInitStatementData::Declaration(d) = &init.content {
-                        on_decl(d);
-                    }
-                    walk_statements(std::slice::from_ref(body), on_stmt, on_decl)
-                }
-                ast::IterationStatementData::While(_, body)
-                | ast::IterationStatementData::DoWhile(body, _) => {
-                    walk_statements(std::slice::from_ref(body), on_stmt, on_decl)
-                }
-            },
-            _ => {}
+    struct Statements<'f, S, D> {
+        on_stmt: &'f mut S,
+        on_decl: &'f mut D,
+    }
+    impl<'a, S: FnMut(&'a ast::Statement), D: FnMut(&'a ast::Declaration)> Visitor<'a>
+        for Statements<'_, S, D>
+    {
+        fn visit_statement(&mut self, s: &'a ast::Statement) {
+            (self.on_stmt)(s);
+            // A declaration statement was reported whole; only `for` initialisers reach
+            // `visit_declaration` below.
+            if !matches!(s.content, ast::StatementData::Declaration(_)) {
+                walk_statement(self, s);
+            }
         }
+        fn visit_declaration(&mut self, d: &'a ast::Declaration, _kind: DeclKind) {
+            (self.on_decl)(d);
+        }
+        fn visit_expr(&mut self, _e: &'a ast::Expr) {}
+    }
+    let mut v = Statements { on_stmt, on_decl };
+    for s in list {
+        v.visit_statement(s);
     }
 }
 
 /// The expressions a statement holds itself (not those of nested statements).
 pub(super) fn statement_exprs<'a>(s: &'a ast::Statement, f: &mut impl FnMut(&'a ast::Expr)) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Declaration(d) => declarators(d, &mut |_, init| {
-            if let Some(e) = init {
-                visit_expr(e, f)
-            }
-        }),
-        S::Expression(e) => {
-            if let Some(e) = &e.0 {
-                visit_expr(e, f)
-            }
-        }
-        S::Jump(j) => {
-            if let ast::JumpStatementData::Return(Some(e)) = &j.content {
-                visit_expr(e, f)
-            }
-        }
-        S::Selection(sel) => visit_expr(&sel.cond, f),
-        S::Switch(sw) => visit_expr(&sw.head, f),
-        S::Iteration(it) => match &it.content {
-            ast::IterationStatementData::For(init, rest, _) => {
-                match &init.content {
-                    ast::ForInitStatementData::Expression(Some(e)) => visit_expr(e, f),
-                    ast::ForInitStatementData::Declaration(d) => declarators(d, &mut |_, init| {
-                        if let Some(e) = init {
-                            visit_expr(e, f)
-                        }
-                    }),
-                    _ => {}
-                }
-                if let Some(ast::ConditionData::Expr(e)) =
-                    rest.condition.as_ref().map(|c| &c.content)
-                {
-                    visit_expr(e, f);
-                }
-                if let Some(e) = &rest.post_expr {
-                    visit_expr(e, f);
-                }
-            }
-            ast::IterationStatementData::While(c, _) => {
-                if let ast::ConditionData::Expr(e) = &c.content {
-                    visit_expr(e, f)
-                }
-            }
-            ast::IterationStatementData::DoWhile(_, e) => visit_expr(e, f),
-        },
-        _ => {}
+    struct OwnExprs<'f, F> {
+        f: &'f mut F,
+        top: bool,
     }
+    impl<'a, F: FnMut(&'a ast::Expr)> Visitor<'a> for OwnExprs<'_, F> {
+        fn visit_statement(&mut self, s: &'a ast::Statement) {
+            if std::mem::replace(&mut self.top, false) {
+                walk_statement(self, s);
+            }
+        }
+        fn visit_expr(&mut self, e: &'a ast::Expr) {
+            (self.f)(e);
+            walk_expr(self, e);
+        }
+    }
+    OwnExprs { f, top: true }.visit_statement(s);
 }
 
 #[cfg(test)]

@@ -6,7 +6,8 @@ use std::ops::Range;
 use glsl_lang::ast::{self, BinaryOpData as B, ExprData as E};
 
 use super::program::{range_of, Program};
-use super::shadow::{definitions, for_each_expr, product_factors, visit_expr, Def};
+use super::shadow::{definitions, for_each_expr, product_factors, Def};
+use crate::parse::visit::each_expr;
 
 /// One blend with unnormalized weights.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,7 +43,7 @@ pub fn triplanar_blends(prog: &Program<'_>) -> Vec<TriplanarBlend> {
         });
         let reads = |e: &ast::Expr, w: &str| {
             let mut found = false;
-            visit_expr(e, &mut |x| {
+            each_expr(e, |x| {
                 if matches!(&x.content, E::Variable(v) if v.0.as_str() == w) {
                     found = true;
                 }

@@ -644,7 +644,7 @@ fn globals_written(
         }
         // A global passed to an `out`/`inout` parameter of a callee is written too.
         for st in &def.statement.statement_list {
-            tetra_loop::visit_statement(st, &mut |e| {
+            crate::parse::visit::each_expr_in_statement(st, |e| {
                 let glsl_lang::ast::ExprData::FunCall(id, args) = &e.content else {
                     return;
                 };

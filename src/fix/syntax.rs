@@ -5,40 +5,38 @@ use std::collections::BTreeSet;
 
 use glsl_lang::ast::{self, ExprData as E};
 
+use crate::parse::visit::{walk_callee, walk_expr, Declared, Visitor};
+
 /// Every identifier an expression reads or calls.
 pub fn expr_idents(e: &ast::Expr, out: &mut BTreeSet<String>) {
-    match &e.content {
-        E::Variable(v) => {
-            out.insert(v.0.to_string());
+    Idents(out).visit_expr(e);
+}
+
+/// Collects every name read, called or used as a constructor type.
+struct Idents<'o>(&'o mut BTreeSet<String>);
+
+impl<'a> Visitor<'a> for Idents<'_> {
+    fn visit_expr(&mut self, e: &'a ast::Expr) {
+        if let E::Variable(v) = &e.content {
+            self.0.insert(v.0.to_string());
         }
-        E::Unary(_, x) | E::PostInc(x) | E::PostDec(x) | E::Dot(x, _) => expr_idents(x, out),
-        E::Binary(_, a, b) | E::Bracket(a, b) | E::Comma(a, b) | E::Assignment(a, _, b) => {
-            expr_idents(a, out);
-            expr_idents(b, out);
-        }
-        E::Ternary(a, b, c) => {
-            expr_idents(a, out);
-            expr_idents(b, out);
-            expr_idents(c, out);
-        }
-        E::FunCall(id, args) => {
-            match &id.content {
-                ast::FunIdentifierData::Expr(x) => expr_idents(x, out),
-                ast::FunIdentifierData::TypeSpecifier(t) => {
-                    if let ast::TypeSpecifierNonArrayData::TypeName(n) = &t.ty.content {
-                        out.insert(n.0.to_string());
-                    }
+        walk_expr(self, e);
+    }
+
+    fn visit_callee(&mut self, f: &'a ast::FunIdentifier) {
+        match &f.content {
+            ast::FunIdentifierData::Expr(x) => {
+                if let E::Variable(v) = &x.content {
+                    self.0.insert(v.0.to_string());
                 }
             }
-            for a in args {
-                expr_idents(a, out);
+            ast::FunIdentifierData::TypeSpecifier(t) => {
+                if let ast::TypeSpecifierNonArrayData::TypeName(n) = &t.ty.content {
+                    self.0.insert(n.0.to_string());
+                }
             }
         }
-        E::IntConst(_)
-        | E::UIntConst(_)
-        | E::BoolConst(_)
-        | E::FloatConst(_)
-        | E::DoubleConst(_) => {}
+        walk_callee(self, f);
     }
 }
 
@@ -52,139 +50,50 @@ pub struct StatementNames {
     pub calls: BTreeSet<String>,
 }
 
+/// What `s` and every statement and expression inside it declare, write, read and call.
 pub fn statement_names(s: &ast::Statement) -> StatementNames {
     let mut n = StatementNames::default();
-    collect_statement(s, &mut n);
+    n.visit_statement(s);
     n
 }
 
-fn collect_statement(s: &ast::Statement, n: &mut StatementNames) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Declaration(d) => {
-            if let ast::DeclarationData::InitDeclaratorList(list) = &d.content {
-                if let Some(name) = &list.head.name {
-                    n.declares.insert(name.0.to_string());
-                }
-                if let Some(ast::InitializerData::Simple(e)) =
-                    list.head.initializer.as_ref().map(|i| &i.content)
-                {
-                    collect_expr(e, n);
-                }
-                for t in &list.tail {
-                    n.declares.insert(t.ident.ident.0.to_string());
-                    if let Some(ast::InitializerData::Simple(e)) =
-                        t.initializer.as_ref().map(|i| &i.content)
-                    {
-                        collect_expr(e, n);
-                    }
-                }
-            }
-        }
-        S::Expression(e) => {
-            if let Some(e) = &e.0 {
-                collect_expr(e, n);
-            }
-        }
-        S::Jump(j) => {
-            if let ast::JumpStatementData::Return(Some(e)) = &j.content {
-                collect_expr(e, n);
-            }
-        }
-        S::Compound(c) => {
-            for s in &c.statement_list {
-                collect_statement(s, n);
-            }
-        }
-        S::Selection(sel) => {
-            collect_expr(&sel.cond, n);
-            match &sel.rest.content {
-                ast::SelectionRestStatementData::Statement(a) => collect_statement(a, n),
-                ast::SelectionRestStatementData::Else(a, b) => {
-                    collect_statement(a, n);
-                    collect_statement(b, n);
-                }
-            }
-        }
-        S::Iteration(it) => match &it.content {
-            ast::IterationStatementData::For(init, rest, body) => {
-                match &init.content {
-                    ast::ForInitStatementData::Expression(Some(e)) => collect_expr(e, n),
-                    ast::ForInitStatementData::Declaration(d) => {
-                        collect_statement(&ast::StatementData::Declaration((**d).clone()).into(), n)
-                    }
-                    ast::ForInitStatementData::Expression(None) => {}
-                }
-                if let Some(ast::ConditionData::Expr(e)) =
-                    rest.condition.as_ref().map(|c| &c.content)
-                {
-                    collect_expr(e, n);
-                }
-                if let Some(e) = &rest.post_expr {
-                    collect_expr(e, n);
-                }
-                collect_statement(body, n);
-            }
-            ast::IterationStatementData::While(c, body) => {
-                if let ast::ConditionData::Expr(e) = &c.content {
-                    collect_expr(e, n);
-                }
-                collect_statement(body, n);
-            }
-            ast::IterationStatementData::DoWhile(body, e) => {
-                collect_statement(body, n);
-                collect_expr(e, n);
-            }
-        },
-        S::Switch(sw) => {
-            collect_expr(&sw.head, n);
-            for s in &sw.body {
-                collect_statement(s, n);
-            }
-        }
-        S::CaseLabel(_) => {}
+impl<'a> Visitor<'a> for StatementNames {
+    fn declare(&mut self, d: Declared<'a>) {
+        self.declares.insert(d.name.0.to_string());
     }
-}
 
-fn collect_expr(e: &ast::Expr, n: &mut StatementNames) {
-    match &e.content {
-        E::Assignment(lhs, _, rhs) => {
-            if let Some(base) = crate::analysis::program::base_variable(lhs) {
-                n.writes.insert(base.to_string());
+    fn visit_expr(&mut self, e: &'a ast::Expr) {
+        let written = match &e.content {
+            E::Assignment(lhs, _, _) => Some(lhs),
+            E::PostInc(x) | E::PostDec(x) => Some(x),
+            E::Unary(op, x)
+                if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) =>
+            {
+                Some(x)
             }
-            collect_expr(lhs, n);
-            collect_expr(rhs, n);
+            _ => None,
+        };
+        if let Some(base) = written.and_then(|x| crate::analysis::program::base_variable(x)) {
+            self.writes.insert(base.to_string());
         }
-        E::PostInc(x) | E::PostDec(x) => {
-            if let Some(base) = crate::analysis::program::base_variable(x) {
-                n.writes.insert(base.to_string());
+        match &e.content {
+            E::Variable(v) => {
+                self.reads.insert(v.0.to_string());
             }
-            collect_expr(x, n);
-        }
-        E::Unary(op, x) => {
-            if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) {
-                if let Some(base) = crate::analysis::program::base_variable(x) {
-                    n.writes.insert(base.to_string());
+            E::FunCall(id, _) => {
+                if let Some(name) = id.as_ident() {
+                    self.calls.insert(name.0.to_string());
                 }
             }
-            collect_expr(x, n);
+            _ => {}
         }
-        E::FunCall(id, args) => {
-            if let Some(name) = id.as_ident() {
-                n.calls.insert(name.0.to_string());
-            }
-            let mut ids = BTreeSet::new();
-            expr_idents(e, &mut ids);
-            n.reads.extend(ids);
-            for a in args {
-                collect_expr(a, n);
-            }
-        }
-        _ => {
-            let mut ids = BTreeSet::new();
-            expr_idents(e, &mut ids);
-            n.reads.extend(ids);
-        }
+        walk_expr(self, e);
+    }
+
+    /// A called name or constructor type counts as read (the rewrite must not move a
+    /// statement above the declaration of what it calls).
+    fn visit_callee(&mut self, f: &'a ast::FunIdentifier) {
+        Idents(&mut self.reads).visit_callee(f);
     }
 }
 

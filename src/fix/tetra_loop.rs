@@ -14,9 +14,9 @@ use super::syntax::{is_primary, product_factors, statement_names, sum_terms, Sta
 use crate::analysis::geometry::weight_poly;
 use crate::analysis::poly::{approx_eq, format_number, Atom, Atoms, Poly};
 use crate::analysis::program::range_of;
-use crate::analysis::walk::visit_expr;
 use crate::analysis::{Analysis, Estimator, NormalFunction};
 use crate::diagnostic::Applicability;
+use crate::parse::visit::each_expr_in_statement;
 use crate::source::identifiers;
 
 /// The vertex order the canonical bit formula produces, i = 0..3.
@@ -1024,77 +1024,11 @@ fn one_line(s: &str) -> String {
 pub fn find_expr<'a>(c: &'a ast::CompoundStatement, range: &Range<usize>) -> Option<&'a ast::Expr> {
     let mut found = None;
     for s in &c.statement_list {
-        visit_statement(s, &mut |e| {
+        each_expr_in_statement(s, |e| {
             if found.is_none() && range_of(e) == *range {
                 found = Some(e);
             }
         });
     }
     found
-}
-
-pub(super) fn visit_statement<'a>(s: &'a ast::Statement, f: &mut impl FnMut(&'a ast::Expr)) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Declaration(d) => {
-            if let ast::DeclarationData::InitDeclaratorList(list) = &d.content {
-                if let Some(ast::InitializerData::Simple(e)) =
-                    list.head.initializer.as_ref().map(|i| &i.content)
-                {
-                    visit_expr(e, f);
-                }
-                for t in &list.tail {
-                    if let Some(ast::InitializerData::Simple(e)) =
-                        t.initializer.as_ref().map(|i| &i.content)
-                    {
-                        visit_expr(e, f);
-                    }
-                }
-            }
-        }
-        S::Expression(e) => {
-            if let Some(e) = &e.0 {
-                visit_expr(e, f);
-            }
-        }
-        S::Jump(j) => {
-            if let ast::JumpStatementData::Return(Some(e)) = &j.content {
-                visit_expr(e, f);
-            }
-        }
-        S::Compound(c) => {
-            for s in &c.statement_list {
-                visit_statement(s, f);
-            }
-        }
-        S::Selection(sel) => {
-            visit_expr(&sel.cond, f);
-            match &sel.rest.content {
-                ast::SelectionRestStatementData::Statement(a) => visit_statement(a, f),
-                ast::SelectionRestStatementData::Else(a, b) => {
-                    visit_statement(a, f);
-                    visit_statement(b, f);
-                }
-            }
-        }
-        S::Iteration(it) => match &it.content {
-            ast::IterationStatementData::For(_, rest, body) => {
-                if let Some(ast::ConditionData::Expr(e)) =
-                    rest.condition.as_ref().map(|c| &c.content)
-                {
-                    visit_expr(e, f);
-                }
-                if let Some(e) = &rest.post_expr {
-                    visit_expr(e, f);
-                }
-                visit_statement(body, f);
-            }
-            ast::IterationStatementData::While(_, body) => visit_statement(body, f),
-            ast::IterationStatementData::DoWhile(body, e) => {
-                visit_statement(body, f);
-                visit_expr(e, f);
-            }
-        },
-        S::Switch(_) | S::CaseLabel(_) => {}
-    }
 }
