@@ -131,3 +131,43 @@ pub fn sum_terms(e: &ast::Expr) -> (Vec<&ast::Expr>, bool) {
         _ => (vec![e], true),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use glsl_lang::parse::DefaultParse;
+
+    use super::*;
+
+    fn body(src: &str) -> Vec<ast::Statement> {
+        let unit = ast::TranslationUnit::parse(src).expect("parses");
+        let ast::ExternalDeclarationData::FunctionDefinition(f) = &unit.0[0].content else {
+            panic!("a function");
+        };
+        f.statement.statement_list.clone()
+    }
+
+    #[test]
+    fn names_inside_switch_while_condition_for_init_and_operands() {
+        let b = body(
+            "void main() {
+                switch (k) { case 0: a = f(x); break; }
+                while ((b = g(y)) > 0.0) {}
+                for (c = h(z); c < 1.0;) {}
+                float d = 1.0 + m(w), e[2] = float[](n(v), 0.0);
+            }",
+        );
+        let all: Vec<StatementNames> = b.iter().map(statement_names).collect();
+        let set = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<BTreeSet<_>>();
+        assert_eq!(all[0].writes, set(&["a"]));
+        assert_eq!(all[0].calls, set(&["f"]));
+        assert!(all[0].reads.is_superset(&set(&["k", "x"])));
+        assert_eq!(all[1].writes, set(&["b"]));
+        assert_eq!(all[1].calls, set(&["g"]));
+        assert_eq!(all[2].writes, set(&["c"]));
+        assert_eq!(all[2].calls, set(&["h"]));
+        // A call inside an operand and one in an initializer list count as calls.
+        assert_eq!(all[3].declares, set(&["d", "e"]));
+        assert_eq!(all[3].calls, set(&["m", "n"]));
+        assert!(all[3].reads.is_superset(&set(&["w", "v"])));
+    }
+}

@@ -10,6 +10,8 @@ use std::collections::HashMap;
 
 use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
 
+use crate::parse::visit::{self, DeclKind, Declared, Scope, Visitor};
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Scalar {
     Bool,
@@ -459,29 +461,53 @@ pub trait Visit {
 
 /// Walks the whole unit in order, keeping scopes, and calls `v` on the way.
 pub fn walk(unit: &ast::TranslationUnit, v: &mut impl Visit) {
-    let mut env = Env::new();
-    for d in &unit.0 {
-        match &d.content {
-            ast::ExternalDeclarationData::Declaration(decl) => declaration(decl, &mut env, v),
-            ast::ExternalDeclarationData::FunctionDefinition(f) => {
-                signature(&f.prototype, &mut env);
-                env.scopes.push(HashMap::new());
-                env.function = Some(f.prototype.name.0.to_string());
-                for p in &f.prototype.parameters {
-                    if let ast::FunctionParameterDeclarationData::Named(_, decl) = &p.content {
-                        let t = from_specifier(&decl.ty, decl.ident.array_spec.as_ref(), &env);
-                        env.declare(decl.ident.ident.0.as_str(), t);
-                    }
-                }
-                v.function(f, &env);
-                for s in &f.statement.statement_list {
-                    statement(s, &mut env, v);
-                }
-                env.function = None;
-                env.scopes.pop();
-            }
-            ast::ExternalDeclarationData::Preprocessor(_) => {}
+    let mut typed = Typed { env: Env::new(), v };
+    visit::walk_unit(&mut typed, unit);
+}
+
+/// The generic traversal (see [`crate::parse::visit`]) keeping the environment: scopes,
+/// declared types, signatures and structs.
+struct Typed<'v, V> {
+    env: Env,
+    v: &'v mut V,
+}
+
+impl<'a, V: Visit> Visitor<'a> for Typed<'_, V> {
+    fn visit_function(&mut self, f: &'a ast::FunctionDefinition) {
+        signature(&f.prototype, &mut self.env);
+        self.env.scopes.push(HashMap::new());
+        self.env.function = Some(f.prototype.name.0.to_string());
+        visit::walk_parameters(self, &f.prototype);
+        self.v.function(f, &self.env);
+        for s in &f.statement.statement_list {
+            self.visit_statement(s);
         }
+        self.env.function = None;
+        self.env.scopes.pop();
+    }
+
+    fn visit_declaration(&mut self, d: &'a ast::Declaration, _kind: DeclKind) {
+        declaration(d, self);
+    }
+
+    fn visit_expr(&mut self, e: &'a ast::Expr) {
+        self.v.expr(e, &self.env);
+        visit::walk_expr(self, e);
+    }
+
+    /// Parameters and names declared by a condition (`while (bool b = ...)`); declarations
+    /// are typed in [`declaration`].
+    fn declare(&mut self, d: Declared<'a>) {
+        let t = from_specifier(d.ty, d.array, &self.env);
+        self.env.declare(d.name.0.as_str(), t);
+    }
+
+    fn enter_scope(&mut self, _s: Scope<'a>) {
+        self.env.scopes.push(HashMap::new());
+    }
+
+    fn leave_scope(&mut self, _s: Scope<'a>) {
+        self.env.scopes.pop();
     }
 }
 
@@ -521,25 +547,26 @@ fn note_struct(t: &ast::TypeSpecifier, env: &mut Env) {
     }
 }
 
-fn declaration(decl: &ast::Declaration, env: &mut Env, v: &mut impl Visit) {
+fn declaration<V: Visit>(decl: &ast::Declaration, typed: &mut Typed<'_, V>) {
     match &decl.content {
-        ast::DeclarationData::FunctionPrototype(p) => signature(p, env),
+        ast::DeclarationData::FunctionPrototype(p) => signature(p, &mut typed.env),
         ast::DeclarationData::InitDeclaratorList(list) => {
             let head = &list.head;
-            note_struct(&head.ty.ty, env);
+            note_struct(&head.ty.ty, &mut typed.env);
             let is_const = head.ty.qualifier.as_ref().is_some_and(|q| {
                 q.qualifiers.iter().any(|s| {
                     matches!(&s.content, ast::TypeQualifierSpecData::Storage(st)
                         if st.content == ast::StorageQualifierData::Const)
                 })
             });
-            let mut declare_one = |name: &ast::Identifier,
-                                   spec: Option<&ast::ArraySpecifier>,
-                                   init: Option<&ast::Initializer>,
-                                   env: &mut Env| {
+            let declare_one = |name: &ast::Identifier,
+                               spec: Option<&ast::ArraySpecifier>,
+                               init: Option<&ast::Initializer>,
+                               typed: &mut Typed<'_, V>| {
                 if let Some(init) = init {
-                    initializer(init, env, v);
+                    typed.visit_initializer(init);
                 }
+                let env = &mut typed.env;
                 let mut t = from_specifier(&head.ty.ty, spec, env);
                 // `float a[] = float[](...)`: the initializer gives the size.
                 if let (Some(Ty::Array(_, None)), Some(ast::InitializerData::Simple(e))) =
@@ -561,7 +588,7 @@ fn declaration(decl: &ast::Declaration, env: &mut Env, v: &mut impl Visit) {
                     name,
                     head.array_specifier.as_ref(),
                     head.initializer.as_ref(),
-                    env,
+                    typed,
                 );
             }
             for tail in &list.tail {
@@ -569,11 +596,12 @@ fn declaration(decl: &ast::Declaration, env: &mut Env, v: &mut impl Visit) {
                     &tail.ident.ident,
                     tail.ident.array_spec.as_ref(),
                     tail.initializer.as_ref(),
-                    env,
+                    typed,
                 );
             }
         }
         ast::DeclarationData::Block(b) => {
+            let env = &mut typed.env;
             let mut fields = Vec::new();
             for f in &b.fields {
                 for id in &f.identifiers {
@@ -599,147 +627,6 @@ fn declaration(decl: &ast::Declaration, env: &mut Env, v: &mut impl Visit) {
         ast::DeclarationData::Precision(..)
         | ast::DeclarationData::Invariant(_)
         | ast::DeclarationData::TypeOnly(_) => {}
-    }
-}
-
-fn initializer(init: &ast::Initializer, env: &mut Env, v: &mut impl Visit) {
-    match &init.content {
-        ast::InitializerData::Simple(e) => expr(e, env, v),
-        ast::InitializerData::List(list) => {
-            for i in list {
-                initializer(i, env, v);
-            }
-        }
-    }
-}
-
-fn statement(s: &ast::Statement, env: &mut Env, v: &mut impl Visit) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Declaration(d) => declaration(d, env, v),
-        S::Expression(e) => {
-            if let Some(e) = &e.0 {
-                expr(e, env, v);
-            }
-        }
-        S::Selection(sel) => {
-            expr(&sel.cond, env, v);
-            match &sel.rest.content {
-                ast::SelectionRestStatementData::Statement(a) => scoped(a, env, v),
-                ast::SelectionRestStatementData::Else(a, b) => {
-                    scoped(a, env, v);
-                    scoped(b, env, v);
-                }
-            }
-        }
-        S::Switch(sw) => {
-            expr(&sw.head, env, v);
-            env.scopes.push(HashMap::new());
-            for s in &sw.body {
-                statement(s, env, v);
-            }
-            env.scopes.pop();
-        }
-        S::CaseLabel(l) => {
-            if let ast::CaseLabelData::Case(e) = &l.content {
-                expr(e, env, v);
-            }
-        }
-        S::Iteration(it) => {
-            env.scopes.push(HashMap::new());
-            match &it.content {
-                ast::IterationStatementData::While(c, body) => {
-                    condition(c, env, v);
-                    scoped(body, env, v);
-                }
-                ast::IterationStatementData::DoWhile(body, c) => {
-                    scoped(body, env, v);
-                    expr(c, env, v);
-                }
-                ast::IterationStatementData::For(init, rest, body) => {
-                    match &init.content {
-                        ast::ForInitStatementData::Expression(Some(e)) => expr(e, env, v),
-                        ast::ForInitStatementData::Expression(None) => {}
-                        ast::ForInitStatementData::Declaration(d) => declaration(d, env, v),
-                    }
-                    if let Some(c) = &rest.condition {
-                        condition(c, env, v);
-                    }
-                    if let Some(e) = &rest.post_expr {
-                        expr(e, env, v);
-                    }
-                    scoped(body, env, v);
-                }
-            }
-            env.scopes.pop();
-        }
-        S::Jump(j) => {
-            if let ast::JumpStatementData::Return(Some(e)) = &j.content {
-                expr(e, env, v);
-            }
-        }
-        S::Compound(c) => {
-            env.scopes.push(HashMap::new());
-            for s in &c.statement_list {
-                statement(s, env, v);
-            }
-            env.scopes.pop();
-        }
-    }
-}
-
-fn scoped(s: &ast::Statement, env: &mut Env, v: &mut impl Visit) {
-    env.scopes.push(HashMap::new());
-    statement(s, env, v);
-    env.scopes.pop();
-}
-
-fn condition(c: &ast::Condition, env: &mut Env, v: &mut impl Visit) {
-    match &c.content {
-        ast::ConditionData::Expr(e) => expr(e, env, v),
-        ast::ConditionData::Assignment(ty, name, init) => {
-            initializer(init, env, v);
-            let t = from_specifier(&ty.ty, None, env);
-            env.declare(name.0.as_str(), t);
-        }
-    }
-}
-
-fn expr(e: &ast::Expr, env: &mut Env, v: &mut impl Visit) {
-    v.expr(e, env);
-    match &e.content {
-        ExprData::Unary(_, a)
-        | ExprData::Dot(a, _)
-        | ExprData::PostInc(a)
-        | ExprData::PostDec(a) => expr(a, env, v),
-        ExprData::Binary(_, a, b)
-        | ExprData::Assignment(a, _, b)
-        | ExprData::Bracket(a, b)
-        | ExprData::Comma(a, b) => {
-            expr(a, env, v);
-            expr(b, env, v);
-        }
-        ExprData::Ternary(a, b, c) => {
-            expr(a, env, v);
-            expr(b, env, v);
-            expr(c, env, v);
-        }
-        ExprData::FunCall(f, args) => {
-            if let ast::FunIdentifierData::Expr(fe) = &f.content {
-                if !matches!(fe.content, ExprData::Variable(_)) {
-                    expr(fe, env, v);
-                }
-            }
-            for a in args {
-                expr(a, env, v);
-            }
-        }
-        ExprData::Variable(_)
-        | ExprData::IntConst(_)
-        | ExprData::UIntConst(_)
-        | ExprData::BoolConst(_)
-        | ExprData::FloatConst(_)
-        | ExprData::DoubleConst(_) => {}
     }
 }
 

@@ -108,7 +108,7 @@ pub fn walk_function<'a, V: Visitor<'a> + ?Sized>(v: &mut V, f: &'a ast::Functio
     v.leave_scope(Scope::Function(f));
 }
 
-fn walk_parameters<'a, V: Visitor<'a> + ?Sized>(v: &mut V, p: &'a ast::FunctionPrototype) {
+pub fn walk_parameters<'a, V: Visitor<'a> + ?Sized>(v: &mut V, p: &'a ast::FunctionPrototype) {
     for param in &p.parameters {
         match &param.content {
             ast::FunctionParameterDeclarationData::Named(q, d) => {
