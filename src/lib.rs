@@ -24,6 +24,7 @@ pub mod image;
 pub mod measure;
 pub mod parse;
 pub mod printer;
+pub mod rewrite;
 pub mod rules;
 pub mod server;
 pub mod shadertoy;

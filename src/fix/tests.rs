@@ -1,6 +1,7 @@
 //! Rewrites of every tetrahedron form, checked byte for byte.
 
 use super::*;
+use crate::rewrite::user_spelling;
 use crate::source::SourceFile;
 
 const MAP: &str = "float map(vec3 p){ return length(p)-1.0; }\n";

@@ -62,7 +62,7 @@ impl Rule for ConstantLoopBound {
         )
         .with_label("compile-time constant")
         .with_help("start the loop at ZERO, with #define ZERO (min(iFrame,0))");
-        match crate::fix::loop_bound_applicability(ctx.analysis, n) {
+        match crate::rewrite::loop_bound_applicability(ctx.analysis, n) {
             Ok(a) => d = d.with_fix(a),
             Err(why) => d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}")),
         }

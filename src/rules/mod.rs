@@ -29,8 +29,8 @@ mod zero_macro_constant;
 
 use std::ops::Range;
 
+pub use crate::rewrite::zero::is_constant_body as is_constant_zero_body;
 pub use settings::{EpsilonBounds, RuleSettings};
-pub use zero_macro_constant::is_constant_body as is_constant_zero_body;
 
 use crate::analysis::{Analysis, NormalFunction};
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};

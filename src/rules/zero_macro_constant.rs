@@ -3,6 +3,7 @@
 use super::{Context, Rule};
 use crate::analysis::{LoopBound, NormalFunction};
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+use crate::rewrite::zero::is_constant_body;
 
 pub struct ZeroMacroConstant;
 
@@ -25,18 +26,6 @@ Use instead:
 #define ZERO (min(iFrame,0))
 ```
 ";
-
-/// The body of a `ZERO` macro that is a compile-time constant.
-pub fn is_constant_body(body: &str) -> bool {
-    let b: String = body.chars().filter(|c| !c.is_whitespace()).collect();
-    let b = b.trim_start_matches('(').trim_end_matches(')');
-    let b = b
-        .strip_prefix("int(")
-        .or_else(|| b.strip_prefix("uint("))
-        .unwrap_or(b);
-    let b = b.trim_end_matches(')').trim_end_matches(['u', 'U']);
-    !b.is_empty() && b.chars().all(|c| c.is_ascii_digit())
-}
 
 impl Rule for ZeroMacroConstant {
     fn code(&self) -> &'static str {
@@ -93,7 +82,7 @@ impl Rule for ZeroMacroConstant {
             "used as the loop start here",
         )
         .with_help(format!("#define {name} (min(iFrame,0))"));
-        match crate::fix::zero_macro_applicability(ctx.analysis, n) {
+        match crate::rewrite::zero_macro_applicability(ctx.analysis, n) {
             Ok(a) => d = d.with_fix(a),
             Err(why) => d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}")),
         }

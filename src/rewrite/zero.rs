@@ -25,6 +25,18 @@ pub struct ZeroChoice {
     pub constant: bool,
 }
 
+/// The body of a `ZERO` macro that is a compile-time constant.
+pub fn is_constant_body(body: &str) -> bool {
+    let b: String = body.chars().filter(|c| !c.is_whitespace()).collect();
+    let b = b.trim_start_matches('(').trim_end_matches(')');
+    let b = b
+        .strip_prefix("int(")
+        .or_else(|| b.strip_prefix("uint("))
+        .unwrap_or(b);
+    let b = b.trim_end_matches(')').trim_end_matches(['u', 'U']);
+    !b.is_empty() && b.chars().all(|c| c.is_ascii_digit())
+}
+
 /// `true` for a macro body that is `min(iFrame, 0)` in either order, parenthesised or not.
 pub fn is_runtime_zero(body: &str) -> bool {
     let b: String = body.chars().filter(|c| !c.is_whitespace()).collect();
@@ -68,7 +80,7 @@ pub fn choose(analysis: &Analysis<'_>, before: usize) -> Result<ZeroChoice, Stri
     }
     // `#define ZERO 0` is fixed in the same run (SN203), so loops may start at it.
     if let Some(m) = unit.macro_named("ZERO") {
-        if crate::rules::is_constant_zero_body(&m.body)
+        if is_constant_body(&m.body)
             && m.range.start < before
             && unit.composed.location(m.range.start).origin == Origin::User
         {
@@ -226,7 +238,7 @@ pub fn zero_macro_edit(
     let Some(m) = unit.macro_named(name) else {
         return Ok(None);
     };
-    if !crate::rules::is_constant_zero_body(&m.body) {
+    if !is_constant_body(&m.body) {
         return Ok(None);
     }
     let body = body_range(file, analysis, &m.range, name)?;

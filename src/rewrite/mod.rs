@@ -1,0 +1,541 @@
+//! The rewrites `fix` makes, planned from the analysis and proved on the re-parsed output:
+//! unrolled tetrahedron normals into the anti-inlining loop form (SN201), literal loop starts
+//! to `ZERO` (SN202), and a constant `#define ZERO 0` to a runtime zero (SN203).
+//!
+//! Every rewrite is planned from the analysis, applied as byte edits to the user's text, and
+//! then proved on the re-parsed output: the rewritten function must sample the same SDF at the
+//! same offsets in the same order, with weights equal to the source's (a safe fix) or a
+//! positive multiple of them (safe only when the result is normalized). Nothing is returned
+//! that has not passed that check.
+//!
+//! It sits below [`crate::rules`] (a rule reads the applicability of its fix here) and below
+//! [`crate::fix`] (which applies the fixes of the findings check reports).
+
+pub(crate) mod syntax;
+pub(crate) mod tetra_loop;
+pub(crate) mod verify;
+pub(crate) mod zero;
+
+use std::collections::BTreeSet;
+use std::fmt;
+use std::ops::Range;
+
+use serde::Serialize;
+
+use crate::analysis::{self, Analysis, Estimator, LoopBound, NormalFunction};
+use crate::diagnostic::Applicability;
+use crate::source::SourceFile;
+
+pub use tetra_loop::CANONICAL_ORDER;
+pub use zero::ZERO_BODY;
+
+/// One change to the user's text.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Edit {
+    /// The rule the edit fixes.
+    pub code: &'static str,
+    /// The function it belongs to (empty for a file-level insertion).
+    pub function: String,
+    /// Byte range of the original text that is replaced (empty for an insertion).
+    pub range: Range<usize>,
+    pub replacement: String,
+    pub applicability: Applicability,
+}
+
+/// A fix that was not applied, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Skipped {
+    pub code: &'static str,
+    pub function: String,
+    pub reason: String,
+}
+
+/// Why nothing could be produced.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FixError {
+    /// The input does not parse (nothing is rewritten in a file the tool cannot read).
+    Parse {
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// The rewritten text failed its own checks; it is never returned.
+    Rewrite { message: String },
+}
+
+impl fmt::Display for FixError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FixError::Parse {
+                line,
+                column,
+                message,
+            } => write!(f, "{line}:{column}: {message}"),
+            FixError::Rewrite { message } => write!(f, "{message}"),
+        }
+    }
+}
+
+impl std::error::Error for FixError {}
+
+/// Applies non-overlapping edits sorted by position.
+pub fn apply(text: &str, edits: &[Edit]) -> String {
+    let mut out = String::with_capacity(text.len() + 256);
+    let mut at = 0;
+    for e in edits {
+        out.push_str(&text[at..e.range.start]);
+        out.push_str(&e.replacement);
+        at = e.range.end;
+    }
+    out.push_str(&text[at..]);
+    out
+}
+
+pub(crate) struct PlannedEdit {
+    pub(crate) edit: Edit,
+    pub(crate) unsafe_reasons: Vec<String>,
+    pub(crate) uses_zero: bool,
+    /// The SN203 edit of the constant macro the rewritten loops start at.
+    pub(crate) fixes_zero: bool,
+    /// Start of the function the edit is in, in the user's file (where a `#define` may go).
+    pub(crate) anchor: usize,
+}
+
+pub(crate) struct Plans {
+    pub(crate) edits: Vec<PlannedEdit>,
+    pub(crate) skipped: Vec<Skipped>,
+    pub(crate) zero: zero::ZeroChoice,
+}
+
+/// Start of the first function a fix will make start a loop at `ZERO` (composed text).
+pub(crate) fn first_zero_user(analysis: &Analysis<'_>) -> usize {
+    analysis
+        .normals
+        .iter()
+        .filter(|n| {
+            (n.estimator == Estimator::Tetrahedron && n.geometry.is_consistent())
+                || n.loop_bound == Some(LoopBound::Literal)
+        })
+        .map(|n| n.range.start)
+        .min()
+        .unwrap_or(usize::MAX)
+}
+
+/// Proves one SN201 edit on its own (with the `#define` it needs), so that a candidate the
+/// proof rejects gives way to the next instead of failing the whole file.
+fn prove_alone(
+    analysis: &Analysis<'_>,
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    edit: &Edit,
+    zero: &zero::ZeroChoice,
+    anchor: usize,
+) -> Result<(), String> {
+    let mut edits = vec![edit.clone()];
+    if let Some(insert) = zero.insertion(file, anchor, edit.code) {
+        edits.push(insert);
+    }
+    edits.sort_by_key(|e| (e.range.start, e.range.end));
+    if edits.windows(2).any(|w| w[0].range.end > w[1].range.start) {
+        return Err("the `#define` of the loop start would land inside the rewrite".into());
+    }
+    let text = apply(file.text(), &edits);
+    verify::rewritten(analysis, &edits, &text, common).map_err(|e| e.to_string())
+}
+
+pub(crate) fn plan_all(
+    analysis: &Analysis<'_>,
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+) -> Plans {
+    let zero = zero::choose(analysis, first_zero_user(analysis));
+    let mut edits = Vec::new();
+    let mut skipped = Vec::new();
+    let mut fixed_macros = BTreeSet::new();
+    let newline = file.line_ending();
+    let composed = &analysis.program.unit.composed;
+    for n in &analysis.normals {
+        let anchor = composed.user_range(n.range.clone()).map_or(0, |r| r.start);
+        let zero_name = match &zero {
+            Ok(z) => z.name.clone(),
+            Err(why) => {
+                if n.estimator == Estimator::Tetrahedron || n.loop_bound == Some(LoopBound::Literal)
+                {
+                    skipped.push(Skipped {
+                        code: if n.estimator == Estimator::Tetrahedron {
+                            "SN201"
+                        } else {
+                            "SN202"
+                        },
+                        function: n.name.clone(),
+                        reason: why.clone(),
+                    });
+                }
+                continue;
+            }
+        };
+        if n.estimator == Estimator::Tetrahedron && n.geometry.is_consistent() {
+            match tetra_loop::plans(analysis, n, &zero_name, newline) {
+                Ok(candidates) => {
+                    let zc = zero.clone().unwrap_or_default();
+                    let mut why: Option<String> = None;
+                    let mut chosen = None;
+                    for plan in candidates {
+                        let Some(range) = composed.user_range(plan.region.clone()) else {
+                            why.get_or_insert("the function is not in this file".into());
+                            continue;
+                        };
+                        let replacement = match user_spelling(composed, file, &plan.replacement) {
+                            Ok(r) => r,
+                            Err(e) => {
+                                why.get_or_insert(e);
+                                continue;
+                            }
+                        };
+                        let edit = Edit {
+                            code: "SN201",
+                            function: n.name.clone(),
+                            range,
+                            replacement,
+                            applicability: plan.applicability,
+                        };
+                        match prove_alone(analysis, file, common, &edit, &zc, anchor) {
+                            Ok(()) => {
+                                chosen = Some((edit, plan.unsafe_reasons));
+                                break;
+                            }
+                            Err(e) => {
+                                why.get_or_insert(e);
+                            }
+                        }
+                    }
+                    match chosen {
+                        Some((edit, unsafe_reasons)) => edits.push(PlannedEdit {
+                            edit,
+                            unsafe_reasons,
+                            uses_zero: true,
+                            fixes_zero: false,
+                            anchor,
+                        }),
+                        None => skipped.push(Skipped {
+                            code: "SN201",
+                            function: n.name.clone(),
+                            reason: why.unwrap_or_else(|| "no rewrite could be built".into()),
+                        }),
+                    }
+                }
+                Err(reason) => skipped.push(Skipped {
+                    code: "SN201",
+                    function: n.name.clone(),
+                    reason,
+                }),
+            }
+        }
+        if n.loop_bound == Some(LoopBound::Literal) {
+            match zero::loop_bound_edit(analysis, n, &zero_name) {
+                Ok(edit) => edits.push(PlannedEdit {
+                    edit,
+                    unsafe_reasons: Vec::new(),
+                    uses_zero: true,
+                    fixes_zero: false,
+                    anchor,
+                }),
+                Err(reason) => skipped.push(Skipped {
+                    code: "SN202",
+                    function: n.name.clone(),
+                    reason,
+                }),
+            }
+        }
+        if n.loop_bound == Some(LoopBound::ZeroMacro) {
+            if let Some((name, _)) = &n.loop_init {
+                if fixed_macros.insert(name.clone()) {
+                    match zero::zero_macro_edit(analysis, file, name) {
+                        Ok(Some((edit, reasons))) => edits.push(PlannedEdit {
+                            edit: Edit {
+                                function: n.name.clone(),
+                                ..edit
+                            },
+                            unsafe_reasons: reasons,
+                            uses_zero: false,
+                            fixes_zero: zero.as_ref().is_ok_and(|z| z.constant && &z.name == name),
+                            anchor,
+                        }),
+                        Ok(None) => {}
+                        Err(reason) => skipped.push(Skipped {
+                            code: "SN203",
+                            function: n.name.clone(),
+                            reason,
+                        }),
+                    }
+                }
+            }
+        }
+    }
+    // Rewritten loops that start at a constant `#define ZERO 0` need its SN203 edit even
+    // when no existing loop starts at it.
+    if let (Ok(z), Some(first)) = (&zero, edits.iter().find(|p| p.uses_zero)) {
+        if z.constant && !fixed_macros.contains(&z.name) {
+            let (function, anchor) = (first.edit.function.clone(), first.anchor);
+            match zero::zero_macro_edit(analysis, file, &z.name) {
+                Ok(Some((edit, reasons))) => edits.push(PlannedEdit {
+                    edit: Edit {
+                        function: function.clone(),
+                        ..edit
+                    },
+                    unsafe_reasons: reasons,
+                    uses_zero: false,
+                    fixes_zero: true,
+                    anchor,
+                }),
+                Ok(None) => {}
+                Err(reason) => skipped.push(Skipped {
+                    code: "SN203",
+                    function,
+                    reason,
+                }),
+            }
+        }
+    }
+    // Every replacement is written in the user's spelling (SN201's already is, before its
+    // proof); one that cannot be is not written at all.
+    let mut kept = Vec::with_capacity(edits.len());
+    for mut p in edits {
+        match user_spelling(composed, file, &p.edit.replacement) {
+            Ok(r) => {
+                p.edit.replacement = r;
+                kept.push(p);
+            }
+            Err(reason) => skipped.push(Skipped {
+                code: p.edit.code,
+                function: p.edit.function.clone(),
+                reason,
+            }),
+        }
+    }
+    Plans {
+        edits: kept,
+        skipped,
+        zero: zero.unwrap_or_default(),
+    }
+}
+
+/// `replacement` (built from the parsed text) with every name a front-end repair made up put
+/// back as the user wrote it. The `struct_shadow` repair renames a local that hides a struct
+/// (`light` -> `light_v`) and its fresh names occur nowhere in the user's text, so each one in
+/// a replacement stands for the user's name at the same place; the rewrite is then proved on
+/// the re-parsed file as any other. A made-up name for a name in the Common tab cannot be
+/// spelled in this file: `Err`, and nothing is written.
+pub(crate) fn user_spelling(
+    composed: &crate::source::Composed,
+    file: &SourceFile,
+    replacement: &str,
+) -> Result<String, String> {
+    // One fresh name serves every scope hiding the same struct, in either file; it can be
+    // written here when one of those scopes is in this file (the spelling is the same name).
+    let mut originals: Vec<(&str, Option<&str>)> = Vec::new();
+    for (out, origin, src) in composed.renamed() {
+        let fresh = &composed.text()[out];
+        let original = (origin == crate::source::Origin::User).then(|| file.slice(src));
+        match originals.iter_mut().find(|(f, _)| *f == fresh) {
+            Some((_, known)) => *known = known.or(original),
+            None => originals.push((fresh, original)),
+        }
+    }
+    if originals.is_empty() {
+        return Ok(replacement.to_string());
+    }
+    let mut out = String::with_capacity(replacement.len());
+    let mut copied = 0;
+    for tok in crate::source::lex::tokenize(replacement) {
+        if tok.kind != crate::source::lex::TokKind::Ident {
+            continue;
+        }
+        let Some((fresh, original)) = originals.iter().find(|(f, _)| *f == tok.text(replacement))
+        else {
+            continue;
+        };
+        let Some(original) = original else {
+            return Err(format!(
+                "the rewrite would need `{fresh}`, a name the tool gives a local that hides a struct of the Common tab"
+            ));
+        };
+        out.push_str(&replacement[copied..tok.start]);
+        out.push_str(original);
+        copied = tok.end;
+    }
+    out.push_str(&replacement[copied..]);
+    Ok(out)
+}
+
+/// How `fix` would treat SN201 on `n` (for the diagnostic); `Err` says why it would not.
+pub fn applicability(analysis: &Analysis<'_>, n: &NormalFunction) -> Result<Applicability, String> {
+    let z = zero::choose(analysis, first_zero_user(analysis))?;
+    tetra_loop::plan(analysis, n, &z.name, "\n").map(|p| p.applicability)
+}
+
+/// How `fix` would treat SN202 on `n`.
+pub fn loop_bound_applicability(
+    analysis: &Analysis<'_>,
+    n: &NormalFunction,
+) -> Result<Applicability, String> {
+    let z = zero::choose(analysis, first_zero_user(analysis))?;
+    zero::loop_bound_edit(analysis, n, &z.name).map(|e| e.applicability)
+}
+
+/// How `fix` would treat SN203 on `n`'s loop macro.
+pub fn zero_macro_applicability(
+    analysis: &Analysis<'_>,
+    n: &NormalFunction,
+) -> Result<Applicability, String> {
+    let Some((name, _)) = &n.loop_init else {
+        return Err("the loop has no start macro".into());
+    };
+    zero::zero_macro_applicability(analysis, name)
+}
+
+/// `true` when `function` (or anything it calls) writes a global or has out parameters: the
+/// order and number of its calls are then observable.
+pub fn has_side_effects(prog: &analysis::Program<'_>, function: &str) -> bool {
+    let e = effects(prog, function);
+    !e.globals.is_empty() || !e.out_params.is_empty()
+}
+
+/// What calling a function can change outside itself.
+#[derive(Debug, Default)]
+struct Effects {
+    /// Globals it (or anything it calls) writes.
+    globals: BTreeSet<String>,
+    /// `(parameter index, name)` of its own `out`/`inout` parameters.
+    out_params: Vec<(usize, String)>,
+}
+
+fn effects(prog: &analysis::Program<'_>, function: &str) -> Effects {
+    let mut e = Effects::default();
+    for f in prog.functions_named(function) {
+        for (i, p) in f.params.iter().enumerate() {
+            if p.mode != analysis::program::ParamMode::In && !e.out_params.iter().any(|x| x.0 == i)
+            {
+                e.out_params.push((i, p.name.clone()));
+            }
+        }
+    }
+    let mut seen = BTreeSet::new();
+    globals_written(prog, function, &mut seen, &mut e.globals);
+    e
+}
+
+fn globals_written(
+    prog: &analysis::Program<'_>,
+    function: &str,
+    seen: &mut BTreeSet<String>,
+    out: &mut BTreeSet<String>,
+) {
+    if !seen.insert(function.to_string()) {
+        return;
+    }
+    for f in prog.functions_named(function) {
+        let Some(def) = f.def else { continue };
+        let names: Vec<_> = def
+            .statement
+            .statement_list
+            .iter()
+            .map(syntax::statement_names)
+            .collect();
+        let mut locals: BTreeSet<String> = f.params.iter().map(|p| p.name.clone()).collect();
+        locals.extend(names.iter().flat_map(|n| n.declares.iter().cloned()));
+        for n in &names {
+            out.extend(
+                n.writes
+                    .iter()
+                    .filter(|w| !locals.contains(*w) && prog.globals.contains_key(*w))
+                    .cloned(),
+            );
+            for c in &n.calls {
+                if prog.is_user_function(c) {
+                    globals_written(prog, c, seen, out);
+                }
+            }
+        }
+        // A global passed to an `out`/`inout` parameter of a callee is written too.
+        for st in &def.statement.statement_list {
+            crate::parse::visit::each_expr_in_statement(st, |e| {
+                let glsl_lang::ast::ExprData::FunCall(id, args) = &e.content else {
+                    return;
+                };
+                let Some(name) = id.as_ident() else { return };
+                for g in prog.functions_named(name.0.as_str()) {
+                    for (i, p) in g.params.iter().enumerate() {
+                        if p.mode == analysis::program::ParamMode::In {
+                            continue;
+                        }
+                        if let Some(base) = args
+                            .get(i)
+                            .and_then(|a| analysis::program::base_variable(a))
+                        {
+                            if !locals.contains(base) && prog.globals.contains_key(base) {
+                                out.insert(base.to_string());
+                            }
+                        }
+                    }
+                }
+            });
+        }
+    }
+}
+
+/// Why the loop could compute something else than the unrolled sum because of what `callee`
+/// changes, naming the variable. The loop calls the SDF with the same arguments, as many
+/// times, in the same order, so the state it leaves (a material id, a glow accumulator) is
+/// the same; what can differ is a value the sum itself reads between the calls, where GLSL
+/// does not fix the order in which the terms of `a + b` are evaluated.
+/// `sum_text` is the source of the statements the loop replaces.
+pub(crate) fn side_effect_reasons(
+    prog: &analysis::Program<'_>,
+    callee: &str,
+    position_arg: usize,
+    extra: &[String],
+    sum_text: &[&str],
+) -> Vec<String> {
+    let e = effects(prog, callee);
+    let mut counts: std::collections::BTreeMap<&str, usize> = Default::default();
+    for t in sum_text {
+        for id in crate::source::identifiers(t) {
+            *counts.entry(id).or_default() += 1;
+        }
+    }
+    let mut reasons = Vec::new();
+    for g in &e.globals {
+        if counts.contains_key(g.as_str()) {
+            reasons.push(format!(
+                "`{callee}` writes the global `{g}`, which the sum reads between the calls"
+            ));
+        }
+    }
+    for (i, name) in &e.out_params {
+        if *i == position_arg {
+            reasons.push(format!(
+                "`{callee}` writes its position parameter `{name}` (`out`/`inout`)"
+            ));
+            continue;
+        }
+        let k = if *i < position_arg { *i } else { i - 1 };
+        let Some(arg) = extra.get(k) else {
+            reasons.push(format!(
+                "`{callee}` has an `out`/`inout` parameter `{name}`"
+            ));
+            continue;
+        };
+        // Each of the four calls names the argument once; any other mention reads it.
+        for id in crate::source::identifiers(arg) {
+            let per_call = crate::source::identifiers(arg).filter(|x| *x == id).count();
+            if counts.get(id).copied().unwrap_or(0) > 4 * per_call {
+                reasons.push(format!(
+                    "`{callee}` writes `{id}` through its `out`/`inout` parameter `{name}`, and the sum reads it between the calls"
+                ));
+                break;
+            }
+        }
+    }
+    reasons
+}
