@@ -22,6 +22,13 @@ pub enum Uniform {
     SampleRate,
 }
 
+/// Names Shadertoy still accepts for a uniform: `iGlobalTime` is the old `iTime`. The harness
+/// declares the uniform under its own name and `#define`s the alias a pass reads.
+pub const ALIASES: &[(&str, Uniform)] = &[("iGlobalTime", Uniform::Time)];
+
+/// The names of the four channels.
+pub const CHANNELS: [&str; 4] = ["iChannel0", "iChannel1", "iChannel2", "iChannel3"];
+
 /// GLSL type of a uniform as declared in the harness.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum UniformType {
@@ -74,8 +81,20 @@ impl Uniform {
         }
     }
 
+    /// The uniform a name reads: its own name or a deprecated alias ([`ALIASES`]).
     pub fn from_name(name: &str) -> Option<Uniform> {
-        Uniform::ALL.into_iter().find(|u| u.name() == name)
+        Uniform::ALL
+            .into_iter()
+            .find(|u| u.name() == name)
+            .or_else(|| ALIASES.iter().find(|(a, _)| *a == name).map(|&(_, u)| u))
+    }
+
+    /// Never negative, so `min(u, 0)` is 0 on every frame: the anti-inlining `ZERO` idiom.
+    pub fn is_non_negative(self) -> bool {
+        matches!(
+            self,
+            Uniform::Frame | Uniform::Time | Uniform::TimeDelta | Uniform::FrameRate
+        )
     }
 
     pub fn ty(self) -> UniformType {

@@ -5,10 +5,11 @@
 use super::poly::{Atom, Atoms, Poly};
 use super::value::{Scalar, Ty, Value};
 
-/// Shadertoy uniforms that are never negative, so `min(u, 0)` folds to 0: the anti-inlining
+/// A Shadertoy uniform that is never negative, so `min(u, 0)` folds to 0: the anti-inlining
 /// `ZERO` idiom.
-const NON_NEGATIVE_UNIFORMS: &[&str] =
-    &["iFrame", "iTime", "iTimeDelta", "iFrameRate", "iGlobalTime"];
+fn is_non_negative_uniform(name: &str) -> bool {
+    crate::shadertoy::Uniform::from_name(name).is_some_and(|u| u.is_non_negative())
+}
 
 /// Result of a built-in call, or `None` when it cannot be represented (the caller makes an
 /// opaque value of [`result_type`]).
@@ -111,9 +112,7 @@ fn is_zero_idiom(uniform: &Value, constant: &Value, atoms: &Atoms) -> bool {
     let [(atom, 1)] = m.0.as_slice() else {
         return false;
     };
-    c <= 0.0
-        && k > 0.0
-        && matches!(atoms.get(*atom), Atom::Global(n) if NON_NEGATIVE_UNIFORMS.contains(&n.as_str()))
+    c <= 0.0 && k > 0.0 && matches!(atoms.get(*atom), Atom::Global(n) if is_non_negative_uniform(n))
 }
 
 fn fold(name: &str, a: &[Vec<f64>], scalar: Scalar) -> Option<Value> {

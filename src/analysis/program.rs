@@ -75,19 +75,20 @@ pub struct Program<'a> {
     pub calls: HashMap<String, Vec<CallSite<'a>>>,
 }
 
-/// Shadertoy's implicit uniforms, typed.
+/// Shadertoy's implicit inputs, typed (from the one table in [`crate::shadertoy`]).
 pub fn shadertoy_uniform_type(name: &str) -> Option<Ty> {
-    Some(match name {
-        "iTime" | "iTimeDelta" | "iFrameRate" | "iSampleRate" | "iGlobalTime" => {
-            Ty::Scalar(Scalar::Float)
-        }
-        "iFrame" => Ty::Scalar(Scalar::Int),
-        "iResolution" => Ty::Vector(Scalar::Float, 3),
-        "iMouse" | "iDate" => Ty::Vector(Scalar::Float, 4),
-        "iChannelTime" => Ty::Array(Box::new(Ty::Scalar(Scalar::Float)), Some(4)),
-        "iChannelResolution" => Ty::Array(Box::new(Ty::Vector(Scalar::Float, 3)), Some(4)),
-        "iChannel0" | "iChannel1" | "iChannel2" | "iChannel3" => Ty::Other("sampler".into()),
-        _ => return None,
+    use crate::shadertoy::{UniformType as U, CHANNELS};
+    if CHANNELS.contains(&name) {
+        return Some(Ty::Other("sampler".into()));
+    }
+    let float = || Ty::Scalar(Scalar::Float);
+    Some(match crate::shadertoy::Uniform::from_name(name)?.ty() {
+        U::Float => float(),
+        U::Int => Ty::Scalar(Scalar::Int),
+        U::Vec3 => Ty::Vector(Scalar::Float, 3),
+        U::Vec4 => Ty::Vector(Scalar::Float, 4),
+        U::FloatArray4 => Ty::Array(Box::new(float()), Some(4)),
+        U::Vec3Array4 => Ty::Array(Box::new(Ty::Vector(Scalar::Float, 3)), Some(4)),
     })
 }
 

@@ -51,6 +51,9 @@ pub struct SceneInputs {
 #[derive(Debug, Clone, Default)]
 pub struct Scan {
     pub uniforms: BTreeSet<Uniform>,
+    /// Deprecated names of uniforms the pass reads and does not define itself
+    /// (`iGlobalTime`): the harness `#define`s them.
+    pub aliases: BTreeSet<&'static str>,
     /// Channels referenced, with the kind their sampling suggests (if any) and the kind a user
     /// declaration gave them (if any).
     pub channels: BTreeMap<u8, ChannelEvidence>,
@@ -126,9 +129,13 @@ pub fn scan(src: &str) -> Scan {
         }
     }
 
+    let mut defined_aliases: BTreeSet<&'static str> = BTreeSet::new();
     let mut note_ident = |name: &str, out: &mut Scan| {
         if let Some(u) = Uniform::from_name(name) {
             out.uniforms.insert(u);
+            if let Some(&(alias, _)) = crate::shadertoy::ALIASES.iter().find(|(a, _)| *a == name) {
+                out.aliases.insert(alias);
+            }
         } else if let Some(i) = channel_index(name) {
             out.channels.entry(i).or_default();
         } else if name == "HW_PERFORMANCE" {
@@ -161,6 +168,13 @@ pub fn scan(src: &str) -> Scan {
                 if let Some(def) = lex::parse_define(src, t) {
                     if def.name == "HW_PERFORMANCE" {
                         hw_defined = true;
+                    }
+                    // A port that spells the alias itself (`#define iGlobalTime iTime`).
+                    if let Some(&(alias, _)) = crate::shadertoy::ALIASES
+                        .iter()
+                        .find(|(a, _)| *a == def.name)
+                    {
+                        defined_aliases.insert(alias);
                     }
                     // The code-golf form: `#define mainImage(c, u) c = ...` is the entry point,
                     // and the harness's `mainImage(fragColor, fragCoord)` call expands it.
@@ -219,6 +233,7 @@ pub fn scan(src: &str) -> Scan {
         }
     }
     out.needs_hw_performance = hw_used && !hw_defined;
+    out.aliases.retain(|a| !defined_aliases.contains(a));
     out
 }
 

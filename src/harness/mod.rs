@@ -313,6 +313,7 @@ impl Plan<'_> {
             &layout,
             flip == FlipHeight::Private,
             self.scan.needs_hw_performance,
+            &self.scan.aliases,
         );
         let height = match flip {
             FlipHeight::Private => format!("{}.y", template::PRIVATE_RESOLUTION),
@@ -619,5 +620,29 @@ mod tests {
             .join()
             .unwrap();
         assert_eq!(h, (vec!["const_params"], true));
+    }
+
+    #[test]
+    fn the_old_time_alias_reads_itime() {
+        let src = "void mainImage(out vec4 c, in vec2 g) { c = vec4(sin(iGlobalTime)); }\n";
+        let h = build(
+            &SourceFile::new("alias.glsl", src),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert!(h.inputs.uniforms.contains(&Uniform::Time));
+        assert!(h.text.text().contains("#define iGlobalTime iTime\n"));
+        assert!(crate::emit::compile(&h).is_ok());
+        // A port that defines the alias itself keeps its own definition.
+        let own = format!("#define iGlobalTime iTime\n{src}");
+        let h = build(
+            &SourceFile::new("own.glsl", own),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(h.text.text().matches("#define iGlobalTime").count(), 1);
+        assert!(crate::emit::compile(&h).is_ok());
     }
 }

@@ -1,6 +1,7 @@
 //! The harness text: the templates in `glsl/` around the composed pass, with the input
 //! declarations the pass needs.
 
+use std::collections::BTreeSet;
 use std::ops::Range;
 
 use crate::shadertoy::{
@@ -37,6 +38,7 @@ pub fn input_declarations(
     layout: &InputLayout,
     private_resolution: bool,
     hw_performance: bool,
+    aliases: &BTreeSet<&'static str>,
 ) -> String {
     let mut s = String::new();
     if !layout.uniforms.is_empty() {
@@ -53,6 +55,11 @@ pub fn input_declarations(
             }
         }
         s.push_str("};\n");
+    }
+    for &(alias, u) in crate::shadertoy::ALIASES {
+        if aliases.contains(alias) && layout.uniforms.iter().any(|&(v, _)| v == u) {
+            s.push_str(&format!("#define {alias} {}\n", u.name()));
+        }
     }
     for &(i, kind) in &layout.channels {
         let (tex, smp) = channel_names(i);
@@ -226,7 +233,7 @@ mod tests {
     fn declares_block_channels_and_private_height() {
         let used: BTreeSet<Uniform> = [Uniform::Time, Uniform::Resolution].into_iter().collect();
         let layout = InputLayout::new(&used, vec![(1, ChannelKind::Cube)]);
-        let d = input_declarations(&layout, true, false);
+        let d = input_declarations(&layout, true, false, &BTreeSet::new());
         assert!(d.contains("vec3 sdfn_resolution;"), "{d}");
         assert!(d.contains("float iTime;"), "{d}");
         assert!(
@@ -234,7 +241,9 @@ mod tests {
             "{d}"
         );
         assert!(d.contains("#define iChannel1 samplerCube(iChannel1_tex, iChannel1_smp)"));
-        assert!(input_declarations(&InputLayout::default(), false, false).is_empty());
+        assert!(
+            input_declarations(&InputLayout::default(), false, false, &BTreeSet::new()).is_empty()
+        );
     }
 
     #[test]
