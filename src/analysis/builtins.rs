@@ -234,8 +234,8 @@ pub fn result_type(name: &str, args: &[Ty]) -> Ty {
             None => Ty::Scalar(Scalar::Int),
         },
         "floatBitsToUint" => match first.components() {
-            Some((_, n)) => Ty::numeric(Scalar::UInt, n),
-            None => Ty::Scalar(Scalar::UInt),
+            Some((_, n)) => Ty::numeric(Scalar::Uint, n),
+            None => Ty::Scalar(Scalar::Uint),
         },
         "intBitsToFloat" | "uintBitsToFloat" => match first.components() {
             Some((_, n)) => Ty::numeric(Scalar::Float, n),

@@ -563,7 +563,7 @@ impl Interp<'_, '_> {
         Ok(match &e.content {
             E::Variable(id) => self.variable(id.0.as_str(), e)?,
             E::IntConst(i) => Value::int(*i as i64),
-            E::UIntConst(u) => Value::num(Scalar::UInt, vec![Poly::constant(*u as f64)]),
+            E::UIntConst(u) => Value::num(Scalar::Uint, vec![Poly::constant(*u as f64)]),
             E::BoolConst(b) => Value::boolean(*b),
             E::FloatConst(f) => Value::float(*f as f64),
             E::DoubleConst(f) => Value::float(*f),

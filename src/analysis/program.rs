@@ -360,36 +360,14 @@ fn global_kind(q: Option<&ast::TypeQualifier>) -> GlobalKind {
 }
 
 fn base_ty(t: &T) -> Ty {
-    use Scalar::*;
-    match t {
-        T::Void => Ty::Void,
-        T::Bool => Ty::Scalar(Bool),
-        T::Int => Ty::Scalar(Int),
-        T::UInt => Ty::Scalar(UInt),
-        T::Float | T::Double => Ty::Scalar(Float),
-        T::Vec2 | T::DVec2 => Ty::Vector(Float, 2),
-        T::Vec3 | T::DVec3 => Ty::Vector(Float, 3),
-        T::Vec4 | T::DVec4 => Ty::Vector(Float, 4),
-        T::IVec2 => Ty::Vector(Int, 2),
-        T::IVec3 => Ty::Vector(Int, 3),
-        T::IVec4 => Ty::Vector(Int, 4),
-        T::UVec2 => Ty::Vector(UInt, 2),
-        T::UVec3 => Ty::Vector(UInt, 3),
-        T::UVec4 => Ty::Vector(UInt, 4),
-        T::BVec2 => Ty::Vector(Bool, 2),
-        T::BVec3 => Ty::Vector(Bool, 3),
-        T::BVec4 => Ty::Vector(Bool, 4),
-        T::Mat2 | T::Mat22 => Ty::Matrix(2, 2),
-        T::Mat3 | T::Mat33 => Ty::Matrix(3, 3),
-        T::Mat4 | T::Mat44 => Ty::Matrix(4, 4),
-        T::Mat23 => Ty::Matrix(2, 3),
-        T::Mat24 => Ty::Matrix(2, 4),
-        T::Mat32 => Ty::Matrix(3, 2),
-        T::Mat34 => Ty::Matrix(3, 4),
-        T::Mat42 => Ty::Matrix(4, 2),
-        T::Mat43 => Ty::Matrix(4, 3),
-        T::TypeName(n) => Ty::Struct(n.0.to_string()),
-        other => Ty::Other(format!("{other:?}")),
+    let ty = crate::parse::ty::from_non_array(&ast::Node::new(t.clone(), None));
+    match ty {
+        // The interpreter computes in `float`: GLSL ES (Shadertoy's dialect) has no doubles.
+        Some(ty @ (Ty::Scalar(Scalar::Double) | Ty::Vector(Scalar::Double, _))) => {
+            ty.with_scalar(Scalar::Float)
+        }
+        Some(ty) => ty,
+        None => Ty::Other(format!("{t:?}")),
     }
 }
 

@@ -3,49 +3,9 @@
 use super::poly::{Poly, MAX_TERMS};
 
 /// Scalar kind of a numeric value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Scalar {
-    Float,
-    Int,
-    UInt,
-    Bool,
-}
-
-/// The GLSL types the interpreter distinguishes.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Ty {
-    Void,
-    Scalar(Scalar),
-    Vector(Scalar, u8),
-    Matrix(u8, u8),
-    Struct(String),
-    Array(Box<Ty>, Option<usize>),
-    /// Samplers, textures and anything else that holds no numbers the analysis follows.
-    Other(String),
-}
-
-impl Ty {
-    /// Number of numeric components (`None` for non-numeric types).
-    pub fn components(&self) -> Option<(Scalar, usize)> {
-        match self {
-            Ty::Scalar(s) => Some((*s, 1)),
-            Ty::Vector(s, n) => Some((*s, *n as usize)),
-            _ => None,
-        }
-    }
-
-    pub fn is_vec3(&self) -> bool {
-        matches!(self, Ty::Vector(Scalar::Float, 3))
-    }
-
-    pub fn numeric(scalar: Scalar, n: usize) -> Ty {
-        if n == 1 {
-            Ty::Scalar(scalar)
-        } else {
-            Ty::Vector(scalar, n as u8)
-        }
-    }
-}
+/// The one model of GLSL types (see [`crate::parse::ty`]); the interpreter reads `double` as
+/// `float` (GLSL ES has no doubles).
+pub use crate::parse::ty::{Scalar, Ty};
 
 /// A value in the symbolic interpreter.
 #[derive(Debug, Clone, PartialEq)]
@@ -151,7 +111,7 @@ impl Value {
                 let comps = comps
                     .iter()
                     .map(|p| match (p.as_const(), to) {
-                        (Some(c), Scalar::Int | Scalar::UInt) => Poly::constant(c.trunc()),
+                        (Some(c), Scalar::Int | Scalar::Uint) => Poly::constant(c.trunc()),
                         (Some(c), Scalar::Bool) => Poly::constant(if c != 0.0 { 1.0 } else { 0.0 }),
                         _ => p.clone(),
                     })
@@ -194,7 +154,7 @@ pub enum BinOp {
 fn result_scalar(a: Scalar, b: Scalar) -> Scalar {
     match (a, b) {
         (Scalar::Float, _) | (_, Scalar::Float) => Scalar::Float,
-        (Scalar::UInt, _) | (_, Scalar::UInt) => Scalar::UInt,
+        (Scalar::Uint, _) | (_, Scalar::Uint) => Scalar::Uint,
         (Scalar::Int, _) | (_, Scalar::Int) => Scalar::Int,
         _ => Scalar::Bool,
     }

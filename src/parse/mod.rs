@@ -2,6 +2,7 @@
 //! declared elsewhere, and report failures at a position in the user's bytes.
 
 mod stack;
+pub mod ty;
 pub mod visit;
 
 use std::ops::Range;
