@@ -15,11 +15,13 @@ use crate::parse::{self, ParseFailure};
 use crate::rules::{Linter, RuleSettings};
 use crate::source::{compose::compose, SourceFile};
 
+use crate::rewrite::verify;
 pub use crate::rewrite::{
-    applicability, apply, has_side_effects, loop_bound_applicability, zero_macro_applicability,
-    Edit, FixError, Skipped, CANONICAL_ORDER, ZERO_BODY,
+    apply, has_side_effects, loop_bound_applicability, zero_macro_applicability, Edit, FixError,
+    Skipped, CANONICAL_ORDER, ZERO_BODY,
 };
-use crate::rewrite::{plan_all, verify};
+
+use std::collections::HashSet;
 
 /// What `fix` may do.
 #[derive(Debug, Clone, Default)]
@@ -115,16 +117,32 @@ fn fix_on_this_thread(
     let composed = compose(file, common);
     let unit = parse::parse(composed.clone()).map_err(|f| parse_failure(file, &composed, f))?;
     let analysis = analysis::analyze(&unit);
-    let mut planned = plan_all(&analysis, file, common);
+    // Check's findings decide what is fixed; the rewrites their fixes stand for were planned
+    // once, by the rules that report them.
     let linter = Linter::new(&analysis, file, rules);
-    let reported = |code: &str, function: &str| {
-        let rule = crate::rules::find(code).expect("fixes are for known rules");
-        analysis
-            .normals
+    let reported_keys: HashSet<(&'static str, String)> = {
+        let plans = linter.plans();
+        let keys: Vec<(&'static str, String)> = plans
+            .edits
             .iter()
-            .filter(|n| n.name == function)
-            .any(|n| !linter.reports(rule, n).is_empty())
+            .map(|p| (p.edit.code, p.edit.function.clone()))
+            .chain(plans.skipped.iter().map(|s| (s.code, s.function.clone())))
+            .collect();
+        keys.into_iter()
+            .filter(|(code, function)| {
+                let rule = crate::rules::find(code).expect("fixes are for known rules");
+                analysis
+                    .normals
+                    .iter()
+                    .filter(|n| &n.name == function)
+                    .any(|n| !linter.reports(rule, n).is_empty())
+            })
+            .collect()
     };
+    let mut planned = linter.into_plans();
+    planned.prove(&analysis, file, common);
+    let reported =
+        |code: &'static str, function: &str| reported_keys.contains(&(code, function.to_string()));
     // The SN203 edit of a constant `#define ZERO 0` is reported on the loops that start at it,
     // not on a function about to become such a loop: it stays while a kept edit starts a loop
     // at the macro, unless SN203 is switched off (then those edits are skipped, see

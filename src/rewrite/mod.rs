@@ -91,8 +91,11 @@ pub fn apply(text: &str, edits: &[Edit]) -> String {
     out
 }
 
-pub(crate) struct PlannedEdit {
+pub struct PlannedEdit {
     pub(crate) edit: Edit,
+    /// Further candidates for the same rewrite (SN201), each with its unsafe reasons, tried in
+    /// order when the proof rejects `edit` ([`Plans::prove`]).
+    pub(crate) alternatives: Vec<(Edit, Vec<String>)>,
     pub(crate) unsafe_reasons: Vec<String>,
     pub(crate) uses_zero: bool,
     /// The SN203 edit of the constant macro the rewritten loops start at.
@@ -101,10 +104,78 @@ pub(crate) struct PlannedEdit {
     pub(crate) anchor: usize,
 }
 
-pub(crate) struct Plans {
+pub struct Plans {
     pub(crate) edits: Vec<PlannedEdit>,
     pub(crate) skipped: Vec<Skipped>,
     pub(crate) zero: zero::ZeroChoice,
+}
+
+impl Plans {
+    /// The fix of `code` in `function` as check reports it: its applicability, or why `fix`
+    /// leaves the finding alone.
+    pub fn applicability(
+        &self,
+        code: &str,
+        function: &str,
+    ) -> Option<Result<Applicability, String>> {
+        if let Some(p) = self
+            .edits
+            .iter()
+            .find(|p| p.edit.code == code && p.edit.function == function)
+        {
+            return Some(Ok(p.edit.applicability));
+        }
+        self.skipped
+            .iter()
+            .find(|s| s.code == code && s.function == function)
+            .map(|s| Err(s.reason.clone()))
+    }
+
+    /// Proves each SN201 rewrite on its own and keeps the first of its candidates that passes;
+    /// a rewrite with none is skipped with the first candidate's reason.
+    pub fn prove(
+        &mut self,
+        analysis: &Analysis<'_>,
+        file: &SourceFile,
+        common: Option<&SourceFile>,
+    ) {
+        let zero = self.zero.clone();
+        let mut kept = Vec::with_capacity(self.edits.len());
+        for mut p in std::mem::take(&mut self.edits) {
+            if p.edit.code != "SN201" {
+                kept.push(p);
+                continue;
+            }
+            let mut first_error = None;
+            let candidates = std::iter::once((p.edit.clone(), p.unsafe_reasons.clone()))
+                .chain(std::mem::take(&mut p.alternatives));
+            let mut chosen = None;
+            for (edit, reasons) in candidates {
+                match prove_alone(analysis, file, common, &edit, &zero, p.anchor) {
+                    Ok(()) => {
+                        chosen = Some((edit, reasons));
+                        break;
+                    }
+                    Err(e) => {
+                        first_error.get_or_insert(e);
+                    }
+                }
+            }
+            match chosen {
+                Some((edit, reasons)) => {
+                    p.edit = edit;
+                    p.unsafe_reasons = reasons;
+                    kept.push(p);
+                }
+                None => self.skipped.push(Skipped {
+                    code: p.edit.code,
+                    function: p.edit.function.clone(),
+                    reason: first_error.unwrap_or_else(|| "no rewrite could be built".into()),
+                }),
+            }
+        }
+        self.edits = kept;
+    }
 }
 
 /// Start of the first function a fix will make start a loop at `ZERO` (composed text).
@@ -143,11 +214,10 @@ fn prove_alone(
     verify::rewritten(analysis, &edits, &text, common).map_err(|e| e.to_string())
 }
 
-pub(crate) fn plan_all(
-    analysis: &Analysis<'_>,
-    file: &SourceFile,
-    common: Option<&SourceFile>,
-) -> Plans {
+/// Plans every rewrite of the file from the analysis, unproved: what check reports as a fix
+/// (its applicability, or why there is none), and what `fix` proves ([`Plans::prove`]) and
+/// applies. Built once per file and command.
+pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
     let zero = zero::choose(analysis, first_zero_user(analysis));
     let mut edits = Vec::new();
     let mut skipped = Vec::new();
@@ -177,9 +247,8 @@ pub(crate) fn plan_all(
         if n.estimator == Estimator::Tetrahedron && n.geometry.is_consistent() {
             match tetra_loop::plans(analysis, n, &zero_name, newline) {
                 Ok(candidates) => {
-                    let zc = zero.clone().unwrap_or_default();
                     let mut why: Option<String> = None;
-                    let mut chosen = None;
+                    let mut built = Vec::new();
                     for plan in candidates {
                         let Some(range) = composed.user_range(plan.region.clone()) else {
                             why.get_or_insert("the function is not in this file".into());
@@ -199,19 +268,13 @@ pub(crate) fn plan_all(
                             replacement,
                             applicability: plan.applicability,
                         };
-                        match prove_alone(analysis, file, common, &edit, &zc, anchor) {
-                            Ok(()) => {
-                                chosen = Some((edit, plan.unsafe_reasons));
-                                break;
-                            }
-                            Err(e) => {
-                                why.get_or_insert(e);
-                            }
-                        }
+                        built.push((edit, plan.unsafe_reasons));
                     }
-                    match chosen {
+                    let mut built = built.into_iter();
+                    match built.next() {
                         Some((edit, unsafe_reasons)) => edits.push(PlannedEdit {
                             edit,
+                            alternatives: built.collect(),
                             unsafe_reasons,
                             uses_zero: true,
                             fixes_zero: false,
@@ -235,6 +298,7 @@ pub(crate) fn plan_all(
             match zero::loop_bound_edit(analysis, n, &zero_name) {
                 Ok(edit) => edits.push(PlannedEdit {
                     edit,
+                    alternatives: Vec::new(),
                     unsafe_reasons: Vec::new(),
                     uses_zero: true,
                     fixes_zero: false,
@@ -256,6 +320,7 @@ pub(crate) fn plan_all(
                                 function: n.name.clone(),
                                 ..edit
                             },
+                            alternatives: Vec::new(),
                             unsafe_reasons: reasons,
                             uses_zero: false,
                             fixes_zero: zero.as_ref().is_ok_and(|z| z.constant && &z.name == name),
@@ -283,6 +348,7 @@ pub(crate) fn plan_all(
                         function: function.clone(),
                         ..edit
                     },
+                    alternatives: Vec::new(),
                     unsafe_reasons: reasons,
                     uses_zero: false,
                     fixes_zero: true,
@@ -366,12 +432,6 @@ pub(crate) fn user_spelling(
     }
     out.push_str(&replacement[copied..]);
     Ok(out)
-}
-
-/// How `fix` would treat SN201 on `n` (for the diagnostic); `Err` says why it would not.
-pub fn applicability(analysis: &Analysis<'_>, n: &NormalFunction) -> Result<Applicability, String> {
-    let z = zero::choose(analysis, first_zero_user(analysis))?;
-    tetra_loop::plan(analysis, n, &z.name, "\n").map(|p| p.applicability)
 }
 
 /// How `fix` would treat SN202 on `n`.

@@ -43,16 +43,6 @@ struct Pieces {
     folded: bool,
 }
 
-/// Plans the rewrite of `n` using `zero` as the loop start macro: the preferred candidate.
-pub fn plan(
-    analysis: &Analysis<'_>,
-    n: &NormalFunction,
-    zero: &str,
-    newline: &str,
-) -> Result<TetraPlan, String> {
-    plans(analysis, n, zero, newline).map(|mut v| v.remove(0))
-}
-
 /// Every rewrite of `n` the tool can build, best first: from the user's own pieces (their
 /// `vec2` vertex vector, epsilon text and coefficient) when the function is spelled that way,
 /// then from what the analysis proved about the samples (offsets, order, weights), with the

@@ -88,9 +88,18 @@ pub struct Context<'a> {
     pub analysis: &'a Analysis<'a>,
     pub file: &'a SourceFile,
     pub settings: &'a RuleSettings,
+    /// The file's rewrites, planned on first use by a rule that offers a fix and handed on to
+    /// `fix` with the findings, so each is built once per command.
+    plans: std::cell::OnceCell<crate::rewrite::Plans>,
 }
 
 impl Context<'_> {
+    /// The rewrites `fix` would make in this file (unproved).
+    pub fn plans(&self) -> &crate::rewrite::Plans {
+        self.plans
+            .get_or_init(|| crate::rewrite::plan_all(self.analysis, self.file))
+    }
+
     /// A composed-text range as a span in the user's file; falls back to `fallback` (e.g. the
     /// function's name) when the range is not the user's bytes (a macro from the Common tab).
     pub fn span(&self, range: Range<usize>, fallback: &Range<usize>) -> FileSpan {
@@ -169,9 +178,29 @@ impl<'a> Linter<'a> {
                 analysis,
                 file,
                 settings,
+                plans: std::cell::OnceCell::new(),
             },
             suppressions: Suppressions::scan(file.text()),
         }
+    }
+
+    /// The rewrites the rules' fixes stand for (see [`Context::plans`]).
+    pub fn plans(&self) -> &crate::rewrite::Plans {
+        self.ctx.plans()
+    }
+
+    /// The rewrites the rules' fixes stand for, planned once (see [`Context::plans`]).
+    pub fn into_plans(self) -> crate::rewrite::Plans {
+        let Linter { ctx, .. } = self;
+        let Context {
+            analysis,
+            file,
+            plans,
+            ..
+        } = ctx;
+        plans
+            .into_inner()
+            .unwrap_or_else(|| crate::rewrite::plan_all(analysis, file))
     }
 
     /// The findings of `rule` in `n` that survive suppressions and rule selection.

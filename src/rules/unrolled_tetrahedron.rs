@@ -81,9 +81,12 @@ impl Rule for UnrolledTetrahedron {
         .with_help(
             "rewrite it as `for (int i = ZERO; i < 4; i++)` with `#define ZERO (min(iFrame,0))`",
         );
-        match crate::rewrite::applicability(ctx.analysis, n) {
-            Ok(applicability) => d = d.with_fix(applicability),
-            Err(why) => d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}")),
+        match ctx.plans().applicability(self.code(), &n.name) {
+            Some(Ok(applicability)) => d = d.with_fix(applicability),
+            Some(Err(why)) => {
+                d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
+            }
+            None => {}
         }
         vec![d]
     }
