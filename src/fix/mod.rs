@@ -17,8 +17,8 @@ use crate::source::{compose::compose, SourceFile};
 
 use crate::rewrite::verify;
 pub use crate::rewrite::{
-    apply, has_side_effects, loop_bound_applicability, zero_macro_applicability, Edit, FixError,
-    Skipped, CANONICAL_ORDER, ZERO_BODY,
+    apply, has_side_effects, zero_macro_applicability, Edit, FixError, Skipped, CANONICAL_ORDER,
+    ZERO_BODY,
 };
 
 use std::collections::HashSet;

@@ -434,15 +434,6 @@ pub(crate) fn user_spelling(
     Ok(out)
 }
 
-/// How `fix` would treat SN202 on `n`.
-pub fn loop_bound_applicability(
-    analysis: &Analysis<'_>,
-    n: &NormalFunction,
-) -> Result<Applicability, String> {
-    let z = zero::choose(analysis, first_zero_user(analysis))?;
-    zero::loop_bound_edit(analysis, n, &z.name).map(|e| e.applicability)
-}
-
 /// How `fix` would treat SN203 on `n`'s loop macro.
 pub fn zero_macro_applicability(
     analysis: &Analysis<'_>,

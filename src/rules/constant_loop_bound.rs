@@ -62,9 +62,12 @@ impl Rule for ConstantLoopBound {
         )
         .with_label("compile-time constant")
         .with_help("start the loop at ZERO, with #define ZERO (min(iFrame,0))");
-        match crate::rewrite::loop_bound_applicability(ctx.analysis, n) {
-            Ok(a) => d = d.with_fix(a),
-            Err(why) => d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}")),
+        match ctx.plans().applicability(self.code(), &n.name) {
+            Some(Ok(a)) => d = d.with_fix(a),
+            Some(Err(why)) => {
+                d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
+            }
+            None => {}
         }
         vec![d]
     }
