@@ -12,6 +12,7 @@ use super::{Ctx, Pass};
 use crate::harness::edit::Edits;
 use crate::harness::lex;
 use crate::harness::syntax::span;
+use crate::parse::visit::{walk_statement, Visitor};
 
 pub const PASS: Pass = Pass {
     name: "for_condition_parens",
@@ -31,35 +32,26 @@ fn is_type_name(word: &str) -> bool {
             })
 }
 
-fn statement(ctx: &Ctx, s: &ast::Statement, edits: &mut Edits) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Compound(c) => c
-            .statement_list
-            .iter()
-            .for_each(|s| statement(ctx, s, edits)),
-        S::Selection(sel) => match &sel.rest.content {
-            ast::SelectionRestStatementData::Statement(a) => statement(ctx, a, edits),
-            ast::SelectionRestStatementData::Else(a, b) => {
-                statement(ctx, a, edits);
-                statement(ctx, b, edits);
-            }
-        },
-        S::Switch(sw) => sw.body.iter().for_each(|s| statement(ctx, s, edits)),
-        S::Iteration(it) => match &it.content {
-            ast::IterationStatementData::While(_, b)
-            | ast::IterationStatementData::DoWhile(b, _) => statement(ctx, b, edits),
-            ast::IterationStatementData::For(_, rest, b) => {
+/// Every `for` condition, in loops nested anywhere (switch bodies included).
+struct ForConditions<'c, 'e> {
+    ctx: &'c Ctx<'c>,
+    edits: &'e mut Edits,
+}
+
+impl<'a> Visitor<'a> for ForConditions<'_, '_> {
+    fn visit_statement(&mut self, s: &'a ast::Statement) {
+        if let ast::StatementData::Iteration(it) = &s.content {
+            if let ast::IterationStatementData::For(_, rest, _) = &it.content {
                 if let Some(ast::ConditionData::Expr(e)) =
                     rest.condition.as_ref().map(|c| &c.content)
                 {
-                    wrap(ctx, e, edits);
+                    wrap(self.ctx, e, self.edits);
                 }
-                statement(ctx, b, edits);
             }
-        },
-        S::Declaration(_) | S::Expression(_) | S::CaseLabel(_) | S::Jump(_) => {}
+        }
+        walk_statement(self, s);
     }
+    fn visit_expr(&mut self, _e: &'a ast::Expr) {}
 }
 
 fn wrap(ctx: &Ctx, e: &ast::Expr, edits: &mut Edits) {
@@ -87,10 +79,12 @@ fn wrap(ctx: &Ctx, e: &ast::Expr, edits: &mut Edits) {
 
 fn run(ctx: &Ctx) -> Edits {
     let mut edits = Edits::new();
+    let mut v = ForConditions {
+        ctx,
+        edits: &mut edits,
+    };
     for f in super::tree::functions(&ctx.ast.unit) {
-        for s in &f.statement.statement_list {
-            statement(ctx, s, &mut edits);
-        }
+        v.visit_function(f);
     }
     edits
 }

@@ -14,6 +14,7 @@ use glsl_lang::ast::{self, ArraySpecifierDimensionData as Dim, ExprData};
 use super::{tree, Ctx, Pass};
 use crate::harness::edit::Edits;
 use crate::harness::syntax::{self, span};
+use crate::parse::visit::{walk_expr, walk_function, walk_unit, DeclKind, Visitor};
 
 pub const PASS: Pass = Pass {
     name: "local_const_array_size",
@@ -161,34 +162,30 @@ impl Walk<'_> {
             }
         }
     }
+}
 
-    fn statement(&mut self, s: &ast::Statement) {
-        use ast::StatementData as S;
-        match &s.content {
-            S::Declaration(d) => self.declaration(d),
-            S::Compound(c) => c.statement_list.iter().for_each(|s| self.statement(s)),
-            S::Selection(sel) => match &sel.rest.content {
-                ast::SelectionRestStatementData::Statement(a) => self.statement(a),
-                ast::SelectionRestStatementData::Else(a, b) => {
-                    self.statement(a);
-                    self.statement(b);
-                }
-            },
-            S::Switch(sw) => sw.body.iter().for_each(|s| self.statement(s)),
-            S::Iteration(it) => match &it.content {
-                ast::IterationStatementData::While(_, b)
-                | ast::IterationStatementData::DoWhile(b, _) => self.statement(b),
-                ast::IterationStatementData::For(init, _, b) => {
-                    if let ast::ForInitStatementData::Declaration(d) = &init.content {
-                        self.declaration(d);
-                    }
-                    self.statement(b);
-                }
-            },
-            S::Expression(_) | S::Jump(_) | S::CaseLabel(_) => {
-                self.exprs(&mut |p| tree::statement_any(s, p));
+/// Local declarations in order (each function starts with no constants), and array
+/// constructors in every other expression, conditions included.
+impl<'a> Visitor<'a> for Walk<'_> {
+    fn visit_function(&mut self, f: &'a ast::FunctionDefinition) {
+        self.consts.clear();
+        walk_function(self, f);
+    }
+
+    fn visit_declaration(&mut self, d: &'a ast::Declaration, kind: DeclKind) {
+        // naga reads global constants as array sizes itself.
+        if kind != DeclKind::Global {
+            self.declaration(d);
+        }
+    }
+
+    fn visit_expr(&mut self, e: &'a ast::Expr) {
+        if let ExprData::FunCall(f, _) = &e.content {
+            if let Some(t) = syntax::constructor_type(f) {
+                self.size(t.array_specifier.as_ref());
             }
         }
+        walk_expr(self, e);
     }
 }
 
@@ -199,12 +196,7 @@ fn run(ctx: &Ctx) -> Edits {
         edits: Edits::new(),
         seen: Vec::new(),
     };
-    for f in tree::functions(&ctx.ast.unit) {
-        w.consts.clear();
-        for s in &f.statement.statement_list {
-            w.statement(s);
-        }
-    }
+    walk_unit(&mut w, &ctx.ast.unit);
     w.edits
 }
 
@@ -229,5 +221,15 @@ mod tests {
             &PASS,
             "#version 450\nconst int K = 2;\nvoid main() { float a[K]; int m = 3; const int k = m; a[0] = float(k); }\n",
         );
+    }
+
+    #[test]
+    fn sizes_constructors_in_conditions_and_switch_bodies() {
+        let out = assert_closes(
+            &PASS,
+            "#version 450\nlayout(location=0) out vec4 o;\nvoid main() {\n    const int n = 2;\n    o = vec4(0.0);\n    if (float[n](1.0, 2.0)[1] > 1.5) { o.x = 1.0; }\n    switch (int(o.x)) { case 1: { float w[n]; w[0] = 1.0; o.y = w[0]; break; } default: break; }\n}\n",
+        );
+        assert!(out.contains("if (float[2](1.0, 2.0)[1] > 1.5)"), "{out}");
+        assert!(out.contains("float w[2];"), "{out}");
     }
 }

@@ -11,6 +11,7 @@ use glsl_lang::ast;
 use super::{Ctx, Pass};
 use crate::harness::edit::Edits;
 use crate::harness::syntax::span;
+use crate::parse::visit::{walk_statement, walk_unit, DeclKind, Visitor};
 
 pub const PASS: Pass = Pass {
     name: "split_array_declarators",
@@ -57,45 +58,37 @@ fn declaration(ctx: &Ctx, d: &ast::Declaration, edits: &mut Edits) {
     }
 }
 
-fn statement(ctx: &Ctx, s: &ast::Statement, edits: &mut Edits) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Declaration(d) => declaration(ctx, d, edits),
-        S::Compound(c) => c
-            .statement_list
-            .iter()
-            .for_each(|s| statement(ctx, s, edits)),
-        S::Selection(sel) => match &sel.rest.content {
-            ast::SelectionRestStatementData::Statement(a) => statement(ctx, a, edits),
-            ast::SelectionRestStatementData::Else(a, b) => {
-                statement(ctx, a, edits);
-                statement(ctx, b, edits);
-            }
-        },
-        S::Switch(sw) => sw.body.iter().for_each(|s| statement(ctx, s, edits)),
-        // A `for` header holds a single declaration statement: splitting it is not GLSL.
-        S::Iteration(it) => match &it.content {
-            ast::IterationStatementData::While(_, b)
-            | ast::IterationStatementData::DoWhile(b, _)
-            | ast::IterationStatementData::For(_, _, b) => statement(ctx, b, edits),
-        },
-        S::Expression(_) | S::CaseLabel(_) | S::Jump(_) => {}
+/// Global declarations and declaration statements anywhere; not a `for` header, which holds a
+/// single declaration (splitting it is not GLSL).
+struct Declarations<'c, 'e> {
+    ctx: &'c Ctx<'c>,
+    edits: &'e mut Edits,
+}
+
+impl<'a> Visitor<'a> for Declarations<'_, '_> {
+    fn visit_statement(&mut self, s: &'a ast::Statement) {
+        match &s.content {
+            ast::StatementData::Declaration(d) => declaration(self.ctx, d, self.edits),
+            _ => walk_statement(self, s),
+        }
     }
+    fn visit_declaration(&mut self, d: &'a ast::Declaration, kind: DeclKind) {
+        if kind == DeclKind::Global {
+            declaration(self.ctx, d, self.edits);
+        }
+    }
+    fn visit_expr(&mut self, _e: &'a ast::Expr) {}
 }
 
 fn run(ctx: &Ctx) -> Edits {
     let mut edits = Edits::new();
-    for d in &ctx.ast.unit.0 {
-        match &d.content {
-            ast::ExternalDeclarationData::Declaration(decl) => declaration(ctx, decl, &mut edits),
-            ast::ExternalDeclarationData::FunctionDefinition(f) => f
-                .statement
-                .statement_list
-                .iter()
-                .for_each(|s| statement(ctx, s, &mut edits)),
-            ast::ExternalDeclarationData::Preprocessor(_) => {}
-        }
-    }
+    walk_unit(
+        &mut Declarations {
+            ctx,
+            edits: &mut edits,
+        },
+        &ctx.ast.unit,
+    );
     edits
 }
 

@@ -11,6 +11,7 @@ use glsl_lang::ast::{self, ArraySpecifierDimensionData as Dim};
 use super::{Ctx, Pass};
 use crate::harness::edit::Edits;
 use crate::harness::syntax::{self, span};
+use crate::parse::visit::{walk_unit, DeclKind, Visitor};
 
 pub const PASS: Pass = Pass {
     name: "unsized_array_sizes",
@@ -94,50 +95,28 @@ fn declaration(ctx: &Ctx, d: &ast::Declaration, edits: &mut Edits) {
     }
 }
 
-fn statements(ctx: &Ctx, list: &[ast::Statement], edits: &mut Edits) {
-    for s in list {
-        statement(ctx, s, edits);
-    }
+/// Every declaration, global or local (in `for` initialisers and switch bodies too).
+struct Declarations<'c, 'e> {
+    ctx: &'c Ctx<'c>,
+    edits: &'e mut Edits,
 }
 
-fn statement(ctx: &Ctx, s: &ast::Statement, edits: &mut Edits) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Declaration(d) => declaration(ctx, d, edits),
-        S::Compound(c) => statements(ctx, &c.statement_list, edits),
-        S::Selection(sel) => match &sel.rest.content {
-            ast::SelectionRestStatementData::Statement(a) => statement(ctx, a, edits),
-            ast::SelectionRestStatementData::Else(a, b) => {
-                statement(ctx, a, edits);
-                statement(ctx, b, edits);
-            }
-        },
-        S::Switch(sw) => statements(ctx, &sw.body, edits),
-        S::Iteration(it) => match &it.content {
-            ast::IterationStatementData::While(_, b)
-            | ast::IterationStatementData::DoWhile(b, _) => statement(ctx, b, edits),
-            ast::IterationStatementData::For(init, _, b) => {
-                if let ast::ForInitStatementData::Declaration(d) = &init.content {
-                    declaration(ctx, d, edits);
-                }
-                statement(ctx, b, edits);
-            }
-        },
-        S::Expression(_) | S::CaseLabel(_) | S::Jump(_) => {}
+impl<'a> Visitor<'a> for Declarations<'_, '_> {
+    fn visit_declaration(&mut self, d: &'a ast::Declaration, _kind: DeclKind) {
+        declaration(self.ctx, d, self.edits);
     }
+    fn visit_expr(&mut self, _e: &'a ast::Expr) {}
 }
 
 fn run(ctx: &Ctx) -> Edits {
     let mut edits = Edits::new();
-    for d in &ctx.ast.unit.0 {
-        match &d.content {
-            ast::ExternalDeclarationData::Declaration(decl) => declaration(ctx, decl, &mut edits),
-            ast::ExternalDeclarationData::FunctionDefinition(f) => {
-                statements(ctx, &f.statement.statement_list, &mut edits)
-            }
-            ast::ExternalDeclarationData::Preprocessor(_) => {}
-        }
-    }
+    walk_unit(
+        &mut Declarations {
+            ctx,
+            edits: &mut edits,
+        },
+        &ctx.ast.unit,
+    );
     edits
 }
 
