@@ -5,7 +5,7 @@ use crate::source::compose::MappedText;
 use std::collections::HashMap;
 use std::ops::Range;
 
-use crate::parse::visit::{each_statement, walk_statement, DeclKind, Visitor};
+use crate::parse::visit::{children, each_statement, walk_statement, DeclKind, Visitor};
 use glsl_lang::ast::{self, ExprData as E};
 
 use super::normal::NormalFunction;
@@ -383,19 +383,6 @@ fn is_call_of(e: &ast::Expr, name: &str) -> bool {
 fn contains(e: &ast::Expr, range: &Range<usize>) -> bool {
     let mut chain = Vec::new();
     find_chain(e, range, &mut chain)
-}
-
-/// The direct sub-expressions of `e`.
-fn children(e: &ast::Expr) -> Vec<&ast::Expr> {
-    match &e.content {
-        E::Unary(_, x) | E::Dot(x, _) | E::PostInc(x) | E::PostDec(x) => vec![x],
-        E::Binary(_, a, b) | E::Assignment(a, _, b) | E::Bracket(a, b) | E::Comma(a, b) => {
-            vec![a, b]
-        }
-        E::Ternary(c, a, b) => vec![c, a, b],
-        E::FunCall(_, args) => args.iter().collect(),
-        _ => Vec::new(),
-    }
 }
 
 fn find_chain<'e>(e: &'e ast::Expr, range: &Range<usize>, chain: &mut Vec<&'e ast::Expr>) -> bool {

@@ -356,6 +356,19 @@ pub fn walk_expr<'a, V: Visitor<'a> + ?Sized>(v: &mut V, e: &'a ast::Expr) {
     }
 }
 
+/// The direct sub-expressions of `e`, in source order (what [`walk_expr`] visits).
+pub fn children(e: &ast::Expr) -> Vec<&ast::Expr> {
+    struct Children<'a>(Vec<&'a ast::Expr>);
+    impl<'a> Visitor<'a> for Children<'a> {
+        fn visit_expr(&mut self, e: &'a ast::Expr) {
+            self.0.push(e);
+        }
+    }
+    let mut c = Children(Vec::new());
+    walk_expr(&mut c, e);
+    c.0
+}
+
 /// A visitor that calls a closure on every expression, parents before children.
 struct EachExpr<F>(F);
 
