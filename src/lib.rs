@@ -25,6 +25,7 @@ pub mod measure;
 pub mod naga_front;
 pub mod parse;
 pub mod printer;
+pub mod rewrite;
 pub mod rules;
 pub mod server;
 pub mod shadertoy;

@@ -7,6 +7,7 @@ use std::ops::Range;
 use glsl_lang::ast::{self, TypeSpecifierNonArrayData as T};
 
 use super::value::{Scalar, Ty};
+use crate::parse::visit::{walk_expr, Visitor};
 use crate::parse::ParsedUnit;
 
 /// How a parameter passes its value.
@@ -74,19 +75,20 @@ pub struct Program<'a> {
     pub calls: HashMap<String, Vec<CallSite<'a>>>,
 }
 
-/// Shadertoy's implicit uniforms, typed.
+/// Shadertoy's implicit inputs, typed (from the one table in [`crate::shadertoy`]).
 pub fn shadertoy_uniform_type(name: &str) -> Option<Ty> {
-    Some(match name {
-        "iTime" | "iTimeDelta" | "iFrameRate" | "iSampleRate" | "iGlobalTime" => {
-            Ty::Scalar(Scalar::Float)
-        }
-        "iFrame" => Ty::Scalar(Scalar::Int),
-        "iResolution" => Ty::Vector(Scalar::Float, 3),
-        "iMouse" | "iDate" => Ty::Vector(Scalar::Float, 4),
-        "iChannelTime" => Ty::Array(Box::new(Ty::Scalar(Scalar::Float)), Some(4)),
-        "iChannelResolution" => Ty::Array(Box::new(Ty::Vector(Scalar::Float, 3)), Some(4)),
-        "iChannel0" | "iChannel1" | "iChannel2" | "iChannel3" => Ty::Other("sampler".into()),
-        _ => return None,
+    use crate::shadertoy::{UniformType as U, CHANNELS};
+    if CHANNELS.contains(&name) {
+        return Some(Ty::Other("sampler".into()));
+    }
+    let float = || Ty::Scalar(Scalar::Float);
+    Some(match crate::shadertoy::Uniform::from_name(name)?.ty() {
+        U::Float => float(),
+        U::Int => Ty::Scalar(Scalar::Int),
+        U::Vec3 => Ty::Vector(Scalar::Float, 3),
+        U::Vec4 => Ty::Vector(Scalar::Float, 4),
+        U::FloatArray4 => Ty::Array(Box::new(float()), Some(4)),
+        U::Vec3Array4 => Ty::Array(Box::new(Ty::Vector(Scalar::Float, 3)), Some(4)),
     })
 }
 
@@ -120,8 +122,11 @@ impl<'a> Program<'a> {
                     caller: &f.name,
                     calls: &mut p.calls,
                     assigned: &mut p.assigned_globals,
+                    in_normalize: false,
                 };
-                walker.compound(&def.statement);
+                for s in &def.statement.statement_list {
+                    walker.visit_statement(s);
+                }
             }
         }
         let locals_only: Vec<String> = p
@@ -355,36 +360,14 @@ fn global_kind(q: Option<&ast::TypeQualifier>) -> GlobalKind {
 }
 
 fn base_ty(t: &T) -> Ty {
-    use Scalar::*;
-    match t {
-        T::Void => Ty::Void,
-        T::Bool => Ty::Scalar(Bool),
-        T::Int => Ty::Scalar(Int),
-        T::UInt => Ty::Scalar(UInt),
-        T::Float | T::Double => Ty::Scalar(Float),
-        T::Vec2 | T::DVec2 => Ty::Vector(Float, 2),
-        T::Vec3 | T::DVec3 => Ty::Vector(Float, 3),
-        T::Vec4 | T::DVec4 => Ty::Vector(Float, 4),
-        T::IVec2 => Ty::Vector(Int, 2),
-        T::IVec3 => Ty::Vector(Int, 3),
-        T::IVec4 => Ty::Vector(Int, 4),
-        T::UVec2 => Ty::Vector(UInt, 2),
-        T::UVec3 => Ty::Vector(UInt, 3),
-        T::UVec4 => Ty::Vector(UInt, 4),
-        T::BVec2 => Ty::Vector(Bool, 2),
-        T::BVec3 => Ty::Vector(Bool, 3),
-        T::BVec4 => Ty::Vector(Bool, 4),
-        T::Mat2 | T::Mat22 => Ty::Matrix(2, 2),
-        T::Mat3 | T::Mat33 => Ty::Matrix(3, 3),
-        T::Mat4 | T::Mat44 => Ty::Matrix(4, 4),
-        T::Mat23 => Ty::Matrix(2, 3),
-        T::Mat24 => Ty::Matrix(2, 4),
-        T::Mat32 => Ty::Matrix(3, 2),
-        T::Mat34 => Ty::Matrix(3, 4),
-        T::Mat42 => Ty::Matrix(4, 2),
-        T::Mat43 => Ty::Matrix(4, 3),
-        T::TypeName(n) => Ty::Struct(n.0.to_string()),
-        other => Ty::Other(format!("{other:?}")),
+    let ty = crate::parse::ty::from_non_array(&ast::Node::new(t.clone(), None));
+    match ty {
+        // The interpreter computes in `float`: GLSL ES (Shadertoy's dialect) has no doubles.
+        Some(ty @ (Ty::Scalar(Scalar::Double) | Ty::Vector(Scalar::Double, _))) => {
+            ty.with_scalar(Scalar::Float)
+        }
+        Some(ty) => ty,
+        None => Ty::Other(format!("{t:?}")),
     }
 }
 
@@ -398,93 +381,14 @@ struct CallWalker<'w, 'a> {
     caller: &'w str,
     calls: &'w mut HashMap<String, Vec<CallSite<'a>>>,
     assigned: &'w mut HashSet<String>,
+    /// The expression about to be visited is the argument of a one-argument `normalize`.
+    in_normalize: bool,
 }
 
-impl<'a> CallWalker<'_, 'a> {
-    fn compound(&mut self, c: &'a ast::CompoundStatement) {
-        for s in &c.statement_list {
-            self.statement(s);
-        }
-    }
-
-    fn statement(&mut self, s: &'a ast::Statement) {
-        use ast::StatementData as S;
-        match &s.content {
-            S::Declaration(d) => self.declaration(d),
-            S::Expression(e) => {
-                if let Some(e) = &e.0 {
-                    self.expr(e, false);
-                }
-            }
-            S::Selection(sel) => {
-                self.expr(&sel.cond, false);
-                match &sel.rest.content {
-                    ast::SelectionRestStatementData::Statement(a) => self.statement(a),
-                    ast::SelectionRestStatementData::Else(a, b) => {
-                        self.statement(a);
-                        self.statement(b);
-                    }
-                }
-            }
-            S::Switch(sw) => {
-                self.expr(&sw.head, false);
-                for s in &sw.body {
-                    self.statement(s);
-                }
-            }
-            S::CaseLabel(_) => {}
-            S::Iteration(it) => match &it.content {
-                ast::IterationStatementData::While(c, body) => {
-                    if let ast::ConditionData::Expr(e) = &c.content {
-                        self.expr(e, false);
-                    }
-                    self.statement(body);
-                }
-                ast::IterationStatementData::DoWhile(body, e) => {
-                    self.statement(body);
-                    self.expr(e, false);
-                }
-                ast::IterationStatementData::For(init, rest, body) => {
-                    match &init.content {
-                        ast::ForInitStatementData::Expression(Some(e)) => self.expr(e, false),
-                        ast::ForInitStatementData::Declaration(d) => self.declaration(d),
-                        _ => {}
-                    }
-                    if let Some(c) = &rest.condition {
-                        if let ast::ConditionData::Expr(e) = &c.content {
-                            self.expr(e, false);
-                        }
-                    }
-                    if let Some(e) = &rest.post_expr {
-                        self.expr(e, false);
-                    }
-                    self.statement(body);
-                }
-            },
-            S::Jump(j) => {
-                if let ast::JumpStatementData::Return(Some(e)) = &j.content {
-                    self.expr(e, false);
-                }
-            }
-            S::Compound(c) => self.compound(c),
-        }
-    }
-
-    fn declaration(&mut self, d: &'a ast::Declaration) {
-        if let ast::DeclarationData::InitDeclaratorList(list) = &d.content {
-            if let Some(e) = simple_init(list.head.initializer.as_ref()) {
-                self.expr(e, false);
-            }
-            for t in &list.tail {
-                if let Some(e) = simple_init(t.initializer.as_ref()) {
-                    self.expr(e, false);
-                }
-            }
-        }
-    }
-
-    fn expr(&mut self, e: &'a ast::Expr, in_normalize: bool) {
+impl<'a> Visitor<'a> for CallWalker<'_, 'a> {
+    fn visit_expr(&mut self, e: &'a ast::Expr) {
         use ast::ExprData as E;
+        let in_normalize = std::mem::take(&mut self.in_normalize);
         match &e.content {
             E::FunCall(id, args) => {
                 let name = match &id.content {
@@ -505,48 +409,31 @@ impl<'a> CallWalker<'_, 'a> {
                             normalized_by_caller: in_normalize,
                         });
                 }
+                self.visit_callee(id);
                 let is_normalize = name == Some("normalize") && args.len() == 1;
                 for a in args {
-                    self.expr(a, is_normalize);
+                    self.in_normalize = is_normalize;
+                    self.visit_expr(a);
                 }
+                return;
             }
-            E::Assignment(lhs, _, rhs) => {
-                if let Some(base) = base_variable(lhs) {
-                    self.assigned.insert(base.to_string());
-                }
-                self.expr(lhs, false);
-                self.expr(rhs, false);
+            E::Assignment(lhs, _, _) => self.assigned_through(lhs),
+            E::Unary(op, x)
+                if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) =>
+            {
+                self.assigned_through(x)
             }
-            E::Unary(op, x) => {
-                if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) {
-                    if let Some(base) = base_variable(x) {
-                        self.assigned.insert(base.to_string());
-                    }
-                }
-                self.expr(x, false)
-            }
-            E::PostInc(x) | E::PostDec(x) => {
-                if let Some(base) = base_variable(x) {
-                    self.assigned.insert(base.to_string());
-                }
-                self.expr(x, false)
-            }
-            E::Binary(_, a, b) | E::Bracket(a, b) | E::Comma(a, b) => {
-                self.expr(a, false);
-                self.expr(b, false);
-            }
-            E::Ternary(a, b, c) => {
-                self.expr(a, false);
-                self.expr(b, false);
-                self.expr(c, false);
-            }
-            E::Dot(x, _) => self.expr(x, false),
-            E::Variable(_)
-            | E::IntConst(_)
-            | E::UIntConst(_)
-            | E::BoolConst(_)
-            | E::FloatConst(_)
-            | E::DoubleConst(_) => {}
+            E::PostInc(x) | E::PostDec(x) => self.assigned_through(x),
+            _ => {}
+        }
+        walk_expr(self, e);
+    }
+}
+
+impl CallWalker<'_, '_> {
+    fn assigned_through(&mut self, lvalue: &ast::Expr) {
+        if let Some(base) = base_variable(lvalue) {
+            self.assigned.insert(base.to_string());
         }
     }
 }
