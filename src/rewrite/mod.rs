@@ -29,7 +29,8 @@ use crate::source::SourceFile;
 pub use tetra_loop::CANONICAL_ORDER;
 pub use zero::ZERO_BODY;
 
-/// One change to the user's text.
+/// One change to the user's text, with the rule, function and applicability it is for; the
+/// change itself is applied through the front end's one edit type ([`crate::source::edit`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Edit {
     /// The rule the edit fixes.
@@ -78,17 +79,14 @@ impl fmt::Display for FixError {
 
 impl std::error::Error for FixError {}
 
-/// Applies non-overlapping edits sorted by position.
+/// Applies non-overlapping edits, through the front end's one edit type
+/// ([`crate::source::edit`]).
 pub fn apply(text: &str, edits: &[Edit]) -> String {
-    let mut out = String::with_capacity(text.len() + 256);
-    let mut at = 0;
+    let mut all = crate::source::edit::Edits::new();
     for e in edits {
-        out.push_str(&text[at..e.range.start]);
-        out.push_str(&e.replacement);
-        at = e.range.end;
+        all.replace(e.range.clone(), e.replacement.as_str());
     }
-    out.push_str(&text[at..]);
-    out
+    all.apply_to_str(text)
 }
 
 pub struct PlannedEdit {

@@ -127,6 +127,13 @@ impl Edits {
         self.list.extend(other.list);
     }
 
+    /// The edited plain text (a user's file as `fix` writes it back).
+    pub fn apply_to_str(&self, old: &str) -> String {
+        let mut b = TextBuilder::new();
+        b.push_source(old, crate::source::Origin::User, 0);
+        self.apply(&b.finish()).text().to_string()
+    }
+
     /// The edited text. Insertions at the same offset keep the order they were added in.
     pub fn apply(&self, old: &MappedText) -> MappedText {
         let mut order: Vec<usize> = (0..self.list.len()).collect();
