@@ -7,8 +7,12 @@ use clap::Args;
 
 use super::paths::{self, Input};
 use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use sdf_normals::analysis::Estimator;
 use sdf_normals::diagnostic::Applicability;
-use sdf_normals::fix::{self, write::replace_if_unchanged, FixError, FixOutcome};
+use sdf_normals::fix::estimator_change::{parse_estimator, EpsilonRequest};
+use sdf_normals::fix::{
+    self, write::replace_if_unchanged, EstimatorChange, EstimatorRequest, FixError, FixOutcome,
+};
 use sdf_normals::source::SourceFile;
 
 #[derive(Debug, Args)]
@@ -49,6 +53,19 @@ pub struct FixArgs {
     /// within tolerance; the others are held back with the reason (exit 1).
     #[arg(long, conflicts_with = "stdout")]
     pub verify: bool,
+    /// Rewrite each normal function (or the one --function names) to this estimator:
+    /// forward, reverse_forward, central, tetrahedron or tetrahedron_loop, as `measure` names
+    /// them. This changes the image on purpose (an unsafe fix the request itself allows); no
+    /// other fix runs. With --verify the change is graded (pixels, PSNR, normal angles).
+    #[arg(long, value_name = "NAME", value_parser = parse_estimator)]
+    pub estimator: Option<Estimator>,
+    /// With --estimator: the step, `1e-3`, or `1e-3*t` to scale with the float parameter
+    /// `t` (the ray distance). Default: each function's own epsilon, kept.
+    #[arg(long, value_name = "EPS", requires = "estimator", value_parser = EpsilonRequest::parse)]
+    pub epsilon: Option<EpsilonRequest>,
+    /// With --estimator: rewrite only this normal function.
+    #[arg(long, value_name = "NAME", requires = "estimator")]
+    pub function: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -68,6 +85,10 @@ struct FileResult {
     error: Option<String>,
     /// Why `--verify` kept the file as it was.
     held_back: Option<String>,
+    /// With --estimator: each function rewritten.
+    estimator_changes: Vec<EstimatorChange>,
+    /// With --estimator --verify: the graded change.
+    grade: Option<serde_json::Value>,
 }
 
 pub fn run(mut args: FixArgs) -> i32 {
@@ -160,7 +181,24 @@ pub fn run(mut args: FixArgs) -> i32 {
             (None, None) => target.config.rules.clone(),
         };
         let common = target.common.as_deref();
-        let outcome = match fix::fix_file_with(&file, common, args.unsafe_fixes, &rules) {
+        let request = args.estimator.map(|estimator| EstimatorRequest {
+            estimator,
+            epsilon: args.epsilon.clone(),
+            function: args.function.clone(),
+        });
+        let fixed = match &request {
+            Some(r) => fix::change_estimator(&file, common, r, &rules).map(|o| {
+                for f in &o.findings {
+                    if !quiet {
+                        eprintln!("note: {}: check will report {f}", file.name());
+                    }
+                }
+                result.estimator_changes = o.changes;
+                o.fix
+            }),
+            None => fix::fix_file_with(&file, common, args.unsafe_fixes, &rules),
+        };
+        let outcome = match fixed {
             Ok(o) => o,
             Err(e) => {
                 let message = match e {
@@ -200,7 +238,25 @@ pub fn run(mut args: FixArgs) -> i32 {
             results.push(result);
             continue;
         }
-        if let Some(worker) = &worker {
+        if let (Some(worker), true) = (&worker, request.is_some()) {
+            match super::fix_grade::graded(&file, common, &outcome, worker) {
+                Ok((human, grade)) => {
+                    if !quiet {
+                        eprint!("graded {}:\n{human}", file.name());
+                    }
+                    result.grade = Some(grade);
+                }
+                Err(why) => {
+                    if !json {
+                        eprintln!("held back {}: {why}", file.name());
+                    }
+                    result.held_back = Some(why);
+                    results.push(result);
+                    held_back += 1;
+                    continue;
+                }
+            }
+        } else if let Some(worker) = &worker {
             if let Err(why) = verified(&file, common, &outcome, worker) {
                 if !json {
                     eprintln!("held back {}: {why}", file.name());
@@ -240,7 +296,7 @@ pub fn run(mut args: FixArgs) -> i32 {
                 super::output::print(&format!(
                     "would fix {}: {}\n",
                     file.name(),
-                    describe(&outcome)
+                    describe(&outcome, &result.estimator_changes)
                 ));
             }
         } else if let Some(path) = path {
@@ -254,7 +310,11 @@ pub fn run(mut args: FixArgs) -> i32 {
                 continue;
             }
             if !quiet {
-                eprintln!("fixed {}: {}", file.name(), describe(&outcome));
+                eprintln!(
+                    "fixed {}: {}",
+                    file.name(),
+                    describe(&outcome, &result.estimator_changes)
+                );
             }
         }
         // Counted once the file is written (or, for --diff and --check, would be).
@@ -267,7 +327,7 @@ pub fn run(mut args: FixArgs) -> i32 {
         let files: Vec<serde_json::Value> = results
             .iter()
             .map(|r| {
-                serde_json::json!({
+                let mut entry = serde_json::json!({
                     "path": r.path,
                     "changed": !r.fixes.is_empty(),
                     "fixes": r.fixes,
@@ -275,7 +335,12 @@ pub fn run(mut args: FixArgs) -> i32 {
                     "diff": r.diff,
                     "error": r.error,
                     "held_back": r.held_back,
-                })
+                });
+                if args.estimator.is_some() {
+                    entry["estimator_changes"] = serde_json::json!(r.estimator_changes);
+                    entry["grade"] = serde_json::json!(r.grade);
+                }
+                entry
             })
             .collect();
         let doc = serde_json::json!({
@@ -296,7 +361,13 @@ pub fn run(mut args: FixArgs) -> i32 {
     } else if !to_stdout && !quiet {
         eprintln!(
             "{}",
-            fix_summary(edits_total, changed_files, targets.len(), dry_run)
+            fix_summary(
+                edits_total,
+                changed_files,
+                targets.len(),
+                dry_run,
+                args.estimator.is_some()
+            )
         );
         if unsafe_skipped > 0 && !args.unsafe_fixes {
             eprintln!("{unsafe_skipped} more with --unsafe-fixes.");
@@ -315,16 +386,25 @@ pub fn run(mut args: FixArgs) -> i32 {
 }
 
 /// The closing line: `Fixed 4 findings in 3 files.`, `Would fix ...` for --diff and --check,
-/// `Nothing to fix (N files).`
-fn fix_summary(fixes: usize, changed: usize, files: usize, dry_run: bool) -> String {
+/// `Nothing to fix (N files).`; with --estimator, `Rewrote 2 functions in 1 file.`
+fn fix_summary(fixes: usize, changed: usize, files: usize, dry_run: bool, rewrite: bool) -> String {
     let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+    let (verb, done, noun) = if rewrite {
+        ("rewrite", "Rewrote", "function")
+    } else {
+        ("fix", "Fixed", "finding")
+    };
     if fixes == 0 && changed == 0 {
-        return format!("Nothing to fix ({}).", plural(files, "file"));
+        return format!("Nothing to {verb} ({}).", plural(files, "file"));
     }
     format!(
         "{} {} in {}.",
-        if dry_run { "Would fix" } else { "Fixed" },
-        plural(fixes, "finding"),
+        if dry_run {
+            format!("Would {verb}")
+        } else {
+            done.to_string()
+        },
+        plural(fixes, noun),
         plural(changed, "file")
     )
 }
@@ -432,11 +512,21 @@ fn load(
     }
 }
 
-fn describe(outcome: &FixOutcome) -> String {
+fn describe(outcome: &FixOutcome, changes: &[EstimatorChange]) -> String {
     let parts: Vec<String> = findings_fixed(outcome)
-        .map(|e| match e.function.as_str() {
-            "" => format!("`#define` ({})", e.code),
-            f => format!("`{f}` ({})", e.code),
+        .map(|e| {
+            let change = changes.iter().find(|c| c.function == e.function);
+            match (e.function.as_str(), change) {
+                ("", _) => format!("`#define` ({})", e.code),
+                (f, Some(c)) => format!(
+                    "`{f}` ({} -> {}, epsilon {}{})",
+                    c.from.as_str(),
+                    c.to.as_str(),
+                    c.epsilon,
+                    if c.epsilon_kept { ", kept" } else { "" }
+                ),
+                (f, None) => format!("`{f}` ({})", e.code),
+            }
         })
         .collect();
     parts.join(", ")

@@ -5,6 +5,7 @@ mod check;
 mod emit;
 mod explain;
 mod fix;
+mod fix_grade;
 mod generate;
 mod gpu_worker;
 mod measure;

@@ -32,28 +32,7 @@ pub fn as_candidate(scene: &Scene) -> Option<(Estimator, EpsilonChoice)> {
         })
 }
 
-/// The step `h` a generated form needs for its samples to lie `distance` away, as the author
-/// would write it. The tetrahedron forms offset by `0.5773 * (±1, ±1, ±1) * h`, which is
-/// 0.99991 h away: the user's `0.5773 * 0.0005` is `h = 0.0005`, not the 4.99956e-4 of its
-/// distance (a printed `const float h = 4.99956e-4;` is the distance in the wrong terms). A
-/// quotient within 1e-4 of a three-digit number is that number.
-pub fn code_step(e: Estimator, distance: f64) -> f64 {
-    let per_h = match e {
-        Estimator::Tetrahedron | Estimator::TetrahedronLoop => 0.5773 * 3f64.sqrt(),
-        _ => 1.0,
-    };
-    let h = distance / per_h;
-    if !(h.is_finite() && h > 0.0) {
-        return h;
-    }
-    let scale = 10f64.powi(2 - h.log10().floor() as i32);
-    let round = (h * scale).round() / scale;
-    if (round - h).abs() <= 1e-4 * h {
-        round
-    } else {
-        h
-    }
-}
+pub use crate::fix::estimator::code_step;
 
 /// Measures the current normal and describes it; problems go to `warnings`.
 pub fn report(

@@ -644,7 +644,7 @@ fn scalar_looking(e: &ast::Expr) -> bool {
 }
 
 /// A GLSL float literal that reads back as the same `f32`: `1.0`, `0.001`, `1e-06`.
-fn float_literal(v: f64) -> String {
+pub(crate) fn float_literal(v: f64) -> String {
     let s = format_number(v);
     if s.contains(['.', 'e', 'E']) {
         s
@@ -655,7 +655,7 @@ fn float_literal(v: f64) -> String {
 
 /// A polynomial over the function's names as GLSL: constants as float literals that read
 /// back as the same `f32`, parameters and globals by name, other values by their source text.
-fn glsl_poly(p: &Poly, atoms: &Atoms) -> Result<String, String> {
+pub(crate) fn glsl_poly(p: &Poly, atoms: &Atoms) -> Result<String, String> {
     if p.is_zero() {
         return Err("the epsilon is zero".into());
     }

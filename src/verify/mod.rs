@@ -6,6 +6,7 @@
 //! shader that never terminates becomes a timeout error, not a hang.
 
 mod angles;
+pub mod grade;
 pub mod probe;
 mod report;
 pub mod signature;
@@ -267,7 +268,8 @@ pub fn verify_pair(
         let (ia, ib) = (&ra.images[i], &rb.images[i]);
         let c = compare::compare(ia, ib, &opts.tolerance)
             .map_err(|e| VerifyError::Io(e.to_string()))?;
-        frames.push(FrameResult::new(time, frame, &c));
+        frames
+            .push(FrameResult::new(time, frame, &c).with_colour(grade::colour_difference(ia, ib)));
     }
     let differs = frames.iter().any(|f| f.verdict == Verdict::Different);
     let images = if opts.out_dir.is_some() || differs {
@@ -299,7 +301,8 @@ pub fn verify_pair(
     };
     timings.probe_ms = ms(t);
     timings.total_ms = ms(start);
-    Ok(VerifyReport::new(
+    let estimator_changes = grade::estimator_changes(a, b, functions)?;
+    let mut report = VerifyReport::new(
         a.file.name(),
         b.file.name(),
         &ra.adapter,
@@ -309,7 +312,9 @@ pub fn verify_pair(
         images,
         timings,
         opts,
-    ))
+    );
+    report.grade.estimator_changes = estimator_changes;
+    Ok(report)
 }
 
 fn ms(t: Instant) -> f64 {

@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use super::angles::{AngleStats, NormalLimits};
+use super::grade::{ColourDifference, Grade};
 use super::VerifyOptions;
 use crate::gpu::{AdapterSummary, RenderTimings};
 use crate::image::compare::{Comparison, Tolerance, Verdict};
@@ -26,6 +27,10 @@ pub struct FrameResult {
     pub flips_excused: bool,
     #[serde(serialize_with = "verdict_str")]
     pub verdict: Verdict,
+    /// Mean absolute RGB difference over every pixel, of 255.
+    pub mean_channel_diff: f64,
+    /// PSNR of the RGB difference in dB; `null` when the frames are identical.
+    pub psnr_db: Option<f64>,
 }
 
 /// Flips excused in one frame: at most this share of its pixels (the grazing-ray flips seen on
@@ -44,7 +49,16 @@ impl FrameResult {
             shading_bad: c.shading_bad,
             flips_excused: false,
             verdict: c.verdict,
+            mean_channel_diff: 0.0,
+            psnr_db: None,
         }
+    }
+
+    /// With the colour difference of the two frames (the grade's per-frame numbers).
+    pub fn with_colour(mut self, d: ColourDifference) -> FrameResult {
+        self.mean_channel_diff = d.mean;
+        self.psnr_db = d.psnr_db;
+        self
     }
 
     /// Whether this frame is `different` only by silhouette flips, few enough to excuse.
@@ -165,6 +179,9 @@ pub struct VerifyReport {
     /// Why a frame with bad pixels still counts as within tolerance, if one does.
     pub note: Option<String>,
     pub timings: Timings,
+    /// How much the images and normals changed; with `estimator_changes`, a deliberate
+    /// estimator change graded rather than judged.
+    pub grade: Grade,
 }
 
 fn verdict_str<S: serde::Serializer>(v: &Verdict, s: S) -> Result<S::Ok, S::Error> {
@@ -216,6 +233,7 @@ impl VerifyReport {
         } else {
             image_verdict
         };
+        let grade = Grade::new(&frames, &normals, pixels, Vec::new());
         VerifyReport {
             original: original.to_string(),
             rewritten: rewritten.to_string(),
@@ -230,6 +248,7 @@ impl VerifyReport {
             images,
             note,
             timings,
+            grade,
         }
     }
 
@@ -276,7 +295,12 @@ impl VerifyReport {
                     p.function,
                     st.compared,
                     p.source.unwrap_or(""),
-                    p.verdict,
+                    // Another estimator is meant to move the normals: graded, not broken.
+                    if self.grade.is_estimator_change() && p.verdict == "different" {
+                        "changed (graded)"
+                    } else {
+                        p.verdict
+                    },
                     st.p50_deg,
                     st.p99_deg,
                     st.max_deg,
@@ -292,6 +316,9 @@ impl VerifyReport {
                     p.reason.as_deref().unwrap_or("")
                 )),
             }
+        }
+        if self.grade.is_estimator_change() {
+            s.push_str(&self.grade.human(false));
         }
         let t = &self.timings;
         let later = |v: &[f64]| {
@@ -323,7 +350,14 @@ impl VerifyReport {
         if let Some(n) = &self.note {
             s.push_str(&format!("  note: {n}\n"));
         }
-        s.push_str(&format!("verdict: {}\n", self.verdict));
+        if self.grade.is_estimator_change() {
+            s.push_str(&format!(
+                "verdict: {} (an intended estimator change: see the graded change above)\n",
+                self.verdict
+            ));
+        } else {
+            s.push_str(&format!("verdict: {}\n", self.verdict));
+        }
         s
     }
 }
@@ -387,6 +421,8 @@ mod tests {
             shading_bad: shading,
             flips_excused: false,
             verdict: Verdict::Different,
+            mean_channel_diff: 0.0,
+            psnr_db: None,
         }
     }
 
