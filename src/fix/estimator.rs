@@ -232,6 +232,32 @@ pub fn user_body(
     eps: &Step,
     target: &PasteTarget,
 ) -> String {
+    user_body_as(e, sdf, eps, target, false)
+}
+
+/// What the unnormalized sum of form `e` with step `h` is, in units of the gradient: the
+/// divisor that makes it one (`h` for the forward forms, `2h` central, `4 * 0.5773^2 * h`
+/// for the tetrahedron, whose four vertices each contribute `0.5773^2 h` per axis).
+pub fn gradient_gain(e: Estimator, h: &str) -> String {
+    match e {
+        Estimator::Central | Estimator::CentralEdge => format!("2.0 * {h}"),
+        Estimator::Tetrahedron | Estimator::TetrahedronLoop => {
+            format!("4.0 * 0.5773 * 0.5773 * {h}")
+        }
+        _ => h.to_string(),
+    }
+}
+
+/// [`user_body`]; with `unit_gradient`, a function that does not normalize returns the
+/// gradient itself (its sum divided by [`gradient_gain`]), as one written `.../(2.0*eps)`
+/// does, so callers that step along it keep their distances.
+pub fn user_body_as(
+    e: Estimator,
+    sdf: &dyn Fn(&str) -> String,
+    eps: &Step,
+    target: &PasteTarget,
+    unit_gradient: bool,
+) -> String {
     let params: Vec<&str> = target
         .declarations
         .iter()
@@ -292,7 +318,22 @@ pub fn user_body(
             .unwrap_or(&b.normal)
             .to_string()
     };
-    out.push_str(&format!("    return {normal};\n}}\n"));
+    if unit_gradient && !target.normalizes {
+        out.push_str(&format!(
+            "    return {} / {};\n}}\n",
+            if is_primary(&normal) {
+                normal.clone()
+            } else {
+                format!("({normal})")
+            },
+            match gradient_gain(e, h) {
+                g if g.contains(' ') => format!("({g})"),
+                g => g,
+            }
+        ));
+    } else {
+        out.push_str(&format!("    return {normal};\n}}\n"));
+    }
     out
 }
 
@@ -321,6 +362,37 @@ pub fn distance_per_step(e: Estimator) -> f64 {
         Estimator::Tetrahedron | Estimator::TetrahedronLoop => 0.5773 * 3f64.sqrt(),
         _ => 1.0,
     }
+}
+
+/// A name, or one call whose parentheses close at the end (`vec3(a - b, ...)`): an operand
+/// that needs no parentheses of its own.
+fn is_primary(expr: &str) -> bool {
+    if expr.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        return true;
+    }
+    let Some(open) = expr.find('(') else {
+        return false;
+    };
+    if !expr[..open]
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '_')
+    {
+        return false;
+    }
+    let mut depth = 0;
+    for (i, c) in expr.char_indices().skip(open) {
+        match c {
+            '(' => depth += 1,
+            ')' => {
+                depth -= 1;
+                if depth == 0 {
+                    return i == expr.len() - 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    false
 }
 
 /// A float literal GLSL reads back as the same f32.

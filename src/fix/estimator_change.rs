@@ -164,6 +164,8 @@ struct Planned {
     /// The sample distance the rewrite must have.
     distance: Named,
     normalizes: bool,
+    /// The function returns the gradient itself, unnormalized.
+    unit_gradient: bool,
     callee: String,
     /// Start of the function in the user's file (where a `#define ZERO` may go).
     anchor: usize,
@@ -271,6 +273,51 @@ fn distance(n: &NormalFunction) -> Poly {
             .unwrap_or(0.0)
     });
     g.scale.scale(radius)
+}
+
+/// An object-like macro or a `const float` global defined before `before` (composed text) as
+/// a literal that reads as the same `f32` as `value`.
+fn named_constant(analysis: &Analysis<'_>, value: f64, before: usize) -> Option<String> {
+    let same = |text: &str| {
+        let t = text
+            .trim()
+            .trim_start_matches('(')
+            .trim_end_matches(')')
+            .trim();
+        let t = t.strip_suffix(['f', 'F']).unwrap_or(t);
+        t.parse::<f64>().is_ok_and(|x| x as f32 == value as f32)
+    };
+    let unit = analysis.program.unit;
+    if let Some(m) = unit
+        .macros
+        .iter()
+        .find(|m| m.params.is_none() && m.range.start < before && same(&m.body))
+    {
+        return Some(m.name.clone());
+    }
+    let text = unit.text();
+    let mut globals: Vec<(&String, std::ops::Range<usize>)> = analysis
+        .program
+        .globals
+        .iter()
+        .filter(|(_, g)| {
+            g.kind == crate::analysis::program::GlobalKind::Const
+                && g.ty == Ty::Scalar(Scalar::Float)
+        })
+        .filter_map(|(name, g)| g.init.map(|e| (name, range_of(e))))
+        .filter(|(_, r)| r.end <= before && same(&text[r.clone()]))
+        .collect();
+    globals.sort_by_key(|(_, r)| r.start);
+    globals.first().map(|(name, _)| (*name).clone())
+}
+
+/// Whether `n` returns about the gradient itself: its sum is `λ · scale · ∇f`, and a function
+/// written `.../(2.0*eps)` has `λ · scale = 1`.
+fn is_unit_gradient(n: &NormalFunction) -> bool {
+    n.geometry
+        .scale
+        .as_const()
+        .is_some_and(|s| (s.abs() * n.geometry.lambda() - 1.0).abs() < 1e-2)
 }
 
 /// A polynomial with its atoms by name, sorted: comparable across two analyses.
@@ -424,6 +471,12 @@ fn plan(
                 ));
             }
             let constant = h.as_const().is_some();
+            // A constant the file names (`#define EPS 0.0007`, `const float EPS = ...`) is
+            // written by that name.
+            let written = h
+                .as_const()
+                .and_then(|v| named_constant(analysis, v, n.range.start))
+                .unwrap_or(written);
             (
                 written,
                 constant,
@@ -446,7 +499,11 @@ fn plan(
         text: written.clone(),
         constant,
     };
-    let body = estimator::user_body(to, &sdf, &step, &target);
+    // A function that returns the gradient itself (its sum divided by the step, length
+    // about 1) keeps doing so; one that returns the raw sum for its callers to normalize
+    // returns the new raw sum.
+    let unit_gradient = !target.normalizes && is_unit_gradient(n);
+    let body = estimator::user_body_as(to, &sdf, &step, &target, unit_gradient);
     let body = body.strip_suffix('\n').unwrap_or(&body);
     let body = body.replace('\n', file.line_ending());
     let replacement = user_spelling(composed, file, &body)?;
@@ -467,6 +524,7 @@ fn plan(
         },
         distance,
         normalizes: target.normalizes,
+        unit_gradient,
         callee: n.sdf.callee.clone(),
         anchor,
     })
@@ -549,6 +607,9 @@ fn prove(
         }
         if (n.normalize_count > 0) != p.normalizes {
             return fail("changed whether it normalizes".into());
+        }
+        if p.unit_gradient && !is_unit_gradient(n) {
+            return fail("no longer returns the gradient at its length".into());
         }
         let same = same_distance(&named(&distance(n), &n.interpretation.atoms), &p.distance);
         if !same {
