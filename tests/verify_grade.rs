@@ -56,18 +56,31 @@ fn central_to_forward_is_named_and_graded_small_but_not_zero() {
     assert_eq!(g.estimator_changes.len(), 1, "{human}");
     let d = &g.estimator_changes[0];
     assert_eq!(
-        (d.function.as_str(), d.original.estimator, d.rewritten.estimator),
+        (
+            d.function.as_str(),
+            d.original.estimator,
+            d.rewritten.estimator
+        ),
         ("getNormal", "central", "forward")
     );
-    assert_eq!(d.original.epsilon, d.rewritten.epsilon, "the epsilon is kept");
+    assert_eq!(
+        d.original.epsilon, d.rewritten.epsilon,
+        "the epsilon is kept"
+    );
     // Seen: 3,960 of 172,800 pixels (2.3 %), max 8/255, PSNR 64 dB; normals mean 0.022°,
     // p99 0.75°, max 1.4° at 76,959 points. A first-order estimator moves the normals by a
     // fraction of a degree and the picture by a few levels, no more.
     let i = &g.image;
     assert_eq!(i.pixels, 3 * 320 * 180);
     assert!(i.pixels_changed > 0 && i.changed_share < 0.1, "{human}");
-    assert!(i.max_channel_diff > 0 && i.max_channel_diff <= 40, "{human}");
-    assert!(i.mean_channel_diff > 0.0 && i.mean_channel_diff < 1.0, "{human}");
+    assert!(
+        i.max_channel_diff > 0 && i.max_channel_diff <= 40,
+        "{human}"
+    );
+    assert!(
+        i.mean_channel_diff > 0.0 && i.mean_channel_diff < 1.0,
+        "{human}"
+    );
     let psnr = i.psnr_db.expect("the images differ");
     assert!(psnr > 40.0 && psnr < 120.0, "{human}");
     let n = &g.normals[0];
@@ -98,7 +111,10 @@ fn rewriting_into_the_same_form_grades_about_zero() {
     assert!(g.image.changed_share < 0.01, "{human}");
     assert!(g.image.psnr_db.is_none_or(|p| p > 60.0), "{human}");
     let n = &g.normals[0];
-    assert!(n.points > 10_000 && n.mean_deg < 1e-3 && n.p99_deg < 0.01, "{human}");
+    assert!(
+        n.points > 10_000 && n.mean_deg < 1e-3 && n.p99_deg < 0.01,
+        "{human}"
+    );
     // Not an estimator change: the plain report, without the grade's lines.
     assert!(!human.contains("estimator change"), "{human}");
 }
@@ -128,7 +144,10 @@ fn fix_estimator_verify_writes_the_change_and_reports_the_grade() {
     assert_eq!(f["held_back"], serde_json::Value::Null);
     assert_eq!(f["changed"], true);
     let g = &f["grade"];
-    assert_eq!(g["estimator_changes"][0]["rewritten"]["estimator"], "forward");
+    assert_eq!(
+        g["estimator_changes"][0]["rewritten"]["estimator"],
+        "forward"
+    );
     assert!(g["image"]["pixels_changed"].as_u64().unwrap() > 0, "{g}");
     assert!(g["normals"][0]["p99_deg"].as_f64().unwrap() > 0.0, "{g}");
     assert!(std::fs::read_to_string(&p)
@@ -139,7 +158,10 @@ fn fix_estimator_verify_writes_the_change_and_reports_the_grade() {
     // code keep their meaning (the normals moved past the equivalence limits: different).
     let o = run(&["verify", "--format", "json", SCENE, p.to_str().unwrap()]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["grade"]["estimator_changes"][0]["original"]["estimator"], "central");
+    assert_eq!(
+        v["grade"]["estimator_changes"][0]["original"]["estimator"],
+        "central"
+    );
     assert!(v["frames"][0]["psnr_db"].as_f64().is_some(), "{v}");
     let code = if v["verdict"] == "different" { 1 } else { 0 };
     assert_eq!(o.status.code(), Some(code));
