@@ -166,3 +166,37 @@ fn fix_estimator_verify_writes_the_change_and_reports_the_grade() {
     let code = if v["verdict"] == "different" { 1 } else { 0 };
     assert_eq!(o.status.code(), Some(code));
 }
+
+fn git(dir: &std::path::Path, args: &[&str]) {
+    let o = Command::new("git")
+        .args(["-c", "user.name=t", "-c", "user.email=t@t"])
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("git runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn verify_against_after_an_in_place_estimator_change_shows_the_grade() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("scene.glsl");
+    std::fs::copy(SCENE, &p).unwrap();
+    git(d.path(), &["init", "-q"]);
+    git(d.path(), &["add", "."]);
+    git(d.path(), &["commit", "-qm", "x"]);
+    let o = run(&["fix", "--estimator", "forward", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let o = run(&["verify", "--against", "--time", "0", p.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("estimator change: `getNormal` central (epsilon 0.0005*t) -> forward"),
+        "{out}"
+    );
+    assert!(out.contains("image change: "), "{out}");
+    assert!(out.contains("verdict: "), "{out}");
+    assert!(
+        out.contains("(an intended estimator change: see the graded change above)"),
+        "{out}"
+    );
+}
