@@ -272,3 +272,35 @@ fn bad_requests_are_exit_2_with_the_reason() {
     let o = run(&["fix", "--epsilon", "1e-3", f]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn function_picks_one_of_several_normals() {
+    let f = "fixtures/check/two_normals.glsl";
+    let original = std::fs::read_to_string(f).unwrap();
+    let o = run(&[
+        "fix",
+        "--estimator",
+        "central",
+        "--function",
+        "coarseNormal",
+        "--stdout",
+        f,
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let (_, normals) = check(&text, None);
+    assert_eq!(
+        normals,
+        [
+            ("coarseNormal".to_string(), "central".to_string()),
+            ("calcNormal".to_string(), "tetrahedron".to_string())
+        ]
+    );
+    // The other function is left byte for byte.
+    let tail = |t: &str| t[t.find("vec3 calcNormal").unwrap()..].to_string();
+    assert_eq!(tail(&text), tail(&original));
+    // Without --function, both.
+    let o = run(&["fix", "--estimator", "central", "--stdout", f]);
+    let (_, normals) = check(&String::from_utf8(o.stdout).unwrap(), None);
+    assert!(normals.iter().all(|(_, e)| e == "central"), "{normals:?}");
+}
