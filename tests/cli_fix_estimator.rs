@@ -144,6 +144,19 @@ fn the_declaration_sdf_call_and_epsilon_stay_the_users() {
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.contains("float h = 0.001*t;"), "{text}");
     assert!(text.contains("float d = map(pos).x;"), "{text}");
+    // Line endings and a BOM are the file's.
+    let o = run(&[
+        "fix",
+        "--estimator",
+        "tetrahedron_loop",
+        "--stdout",
+        "fixtures/check/crlf_bom.glsl",
+    ]);
+    let bytes = o.stdout;
+    assert!(bytes.starts_with("\u{feff}".as_bytes()));
+    let lf = bytes.iter().filter(|&&b| b == b'\n').count();
+    let crlf = bytes.windows(2).filter(|w| w == b"\r\n").count();
+    assert!(lf > 10 && lf == crlf, "{lf} newlines, {crlf} CRLF");
     // `--epsilon`, fixed or over a float parameter.
     for (eps, line) in [
         ("2e-3", "const float h = 0.002;"),
