@@ -220,7 +220,7 @@ fn on_this_thread(
             }
             Some(Ok(z)) if z.constant => {
                 skipped.push(skip(format!(
-                    "the loop would start at `{}`, a constant `#define {} 0` the compiler unrolls; run `fix --unsafe-fixes` first (SN203)",
+                    "the loop would start at `{}`, a constant `#define {} 0` the compiler unrolls; run `sdf-normals fix` first (its SN203 fix makes it `min(iFrame,0)`)",
                     z.name, z.name
                 )));
                 continue;
