@@ -317,3 +317,57 @@ fn function_picks_one_of_several_normals() {
     let (_, normals) = check(&String::from_utf8(o.stdout).unwrap(), None);
     assert!(normals.iter().all(|(_, e)| e == "central"), "{normals:?}");
 }
+
+#[test]
+fn measures_recommendation_applies_with_the_arguments_it_prints() {
+    // measure -> `recommendation.apply` -> fix: the function becomes what measure named, and
+    // check finds nothing new on it but the form's own hint (SN103 on the fixed-epsilon
+    // tetrahedron is the original's: its caller has `t`, the function is not passed it).
+    for fixture in [
+        "fixtures/check/tetrahedron.glsl",
+        "fixtures/check/central.glsl",
+    ] {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("scene.glsl");
+        std::fs::copy(fixture, &p).unwrap();
+        let (before, _) = check(&std::fs::read_to_string(fixture).unwrap(), None);
+        let o = run(&[
+            "measure",
+            p.to_str().unwrap(),
+            "--format",
+            "json",
+            "--points",
+            "64",
+            "--no-cost",
+            "--no-extremes",
+            "--quiet",
+        ]);
+        let m: serde_json::Value = serde_json::from_slice(&o.stdout).expect("measure prints JSON");
+        let rec = &m["recommendation"];
+        let apply = rec["apply"]
+            .as_str()
+            .expect("fix can write the recommendation");
+        let args: Vec<String> = apply
+            .split_whitespace()
+            .skip(1)
+            .map(|a| a.trim_matches('\'').to_string())
+            .collect();
+        assert_eq!(args[..2], ["fix", "--estimator"], "{apply}");
+        let mut argv: Vec<&str> = args.iter().map(String::as_str).collect();
+        argv.push(p.to_str().unwrap());
+        let o = run(&argv);
+        assert_eq!(o.status.code(), Some(0), "{apply}: {}", stderr(&o));
+        let text = std::fs::read_to_string(&p).unwrap();
+        let (codes, normals) = check(&text, None);
+        let form = rec["estimator"].as_str().unwrap();
+        assert_eq!(normals[0].1, form, "{fixture}: {apply}:\n{text}");
+        let new: Vec<&String> = codes
+            .iter()
+            .filter(|c| !before.contains(c) && Some(c.as_str()) != form_hint(form))
+            .collect();
+        assert!(
+            new.is_empty(),
+            "{fixture}: {apply}: check reports {new:?} on\n{text}"
+        );
+    }
+}

@@ -166,6 +166,7 @@ pub fn recommend(
             compile_ms: None,
             frame_ms: None,
             code: String::new(),
+            apply: None,
         };
     };
     let mut reason = if meets {
@@ -247,6 +248,7 @@ pub fn recommend(
         }
     }
     let code = estimators::user_function(r.estimator, &|q| sdf.call(q), r.epsilon.0, paste);
+    let apply = current.and_then(|c| fix_arguments(r.estimator, r.epsilon.0, paste, &c.function));
     Recommendation {
         estimator: r.estimator,
         epsilon: r.epsilon,
@@ -260,7 +262,33 @@ pub fn recommend(
         compile_ms: r.compile_ms,
         frame_ms: r.frame_ms,
         code,
+        apply,
     }
+}
+
+/// `fix --estimator NAME --epsilon EPS --function NAME`: what writes `e` at `eps` in place of
+/// `function` (the same generator as the printed code); `None` where `fix` cannot (a form it
+/// does not write, an adaptive epsilon the function has no ray distance for).
+fn fix_arguments(
+    e: Estimator,
+    eps: EpsilonChoice,
+    paste: &PasteTarget,
+    function: &str,
+) -> Option<String> {
+    use crate::analysis::poly::format_number;
+    if !crate::fix::estimator_change::FORMS.contains(&e) {
+        return None;
+    }
+    let eps = match eps {
+        EpsilonChoice::Fixed(h) => format_number(h),
+        EpsilonChoice::Adaptive(k) => {
+            format!("'{}*{}'", format_number(k), paste.ray_distance.as_ref()?)
+        }
+    };
+    Some(format!(
+        "sdf-normals fix --estimator {} --epsilon {eps} --function {function}",
+        e.as_str()
+    ))
 }
 
 /// Whether `r` is slower than `fastest` by more than timing noise: even its quickest round is
@@ -503,6 +531,38 @@ mod tests {
             with_t.code.contains("float h = 1.0e-3 * t;"),
             "{}",
             with_t.code
+        );
+    }
+
+    #[test]
+    fn the_fix_arguments_write_the_recommendation() {
+        let t = PasteTarget {
+            ray_distance: Some("dist".into()),
+            ..PasteTarget::default()
+        };
+        let apply = |e, eps| fix_arguments(e, eps, &t, "getNormal");
+        assert_eq!(
+            apply(Estimator::TetrahedronLoop, EpsilonChoice::Adaptive(1e-4)).as_deref(),
+            Some("sdf-normals fix --estimator tetrahedron_loop --epsilon '0.0001*dist' --function getNormal")
+        );
+        assert_eq!(
+            apply(Estimator::Forward, EpsilonChoice::Fixed(3.16e-4)).as_deref(),
+            Some("sdf-normals fix --estimator forward --epsilon 0.000316 --function getNormal")
+        );
+        // `fix` does not write the edge form, nor `k*t` without a `t` to scale by.
+        assert_eq!(
+            apply(Estimator::CentralEdge, EpsilonChoice::Fixed(1e-3)),
+            None
+        );
+        let no_t = PasteTarget::default();
+        assert_eq!(
+            fix_arguments(
+                Estimator::Forward,
+                EpsilonChoice::Adaptive(1e-3),
+                &no_t,
+                "f"
+            ),
+            None
         );
     }
 }

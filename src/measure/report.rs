@@ -150,6 +150,9 @@ pub struct Recommendation {
     pub frame_ms: Option<f64>,
     /// The estimator as GLSL for the user's SDF.
     pub code: String,
+    /// The `sdf-normals fix` arguments that put it in place of the current normal function
+    /// (the file goes last), when `fix --estimator` can write it.
+    pub apply: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -188,6 +188,13 @@ pub fn render(r: &Report, sweep: bool) -> String {
     for line in rec.code.lines() {
         let _ = writeln!(o, "    {line}");
     }
+    if let Some(apply) = &rec.apply {
+        let _ = writeln!(
+            o,
+            "  to apply it: {apply} {}; then `sdf-normals verify {} --against` grades the change",
+            r.scene, r.scene
+        );
+    }
     for w in &r.warnings {
         let _ = writeln!(o, "warning: {w}");
     }
