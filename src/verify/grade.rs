@@ -11,7 +11,7 @@
 use serde::Serialize;
 
 use super::report::{FrameResult, ProbeResult};
-use super::{Shader, VerifyError};
+use super::Shader;
 use crate::analysis::{Estimator, NormalFunction};
 use crate::image::RgbaImage;
 
@@ -208,14 +208,16 @@ fn form_step(n: &NormalFunction) -> FormStep {
 }
 
 /// The normal functions compared (`functions`, or those both shaders have, or the only one of
-/// each) whose estimator or sample distance differs between `a` and `b`.
+/// each) whose estimator or sample distance differs between `a` and `b`. A shader the analysis
+/// cannot read (one naga renders but glsl-lang does not parse, with `--probe off`) has no
+/// estimator to compare: none, and the verification goes on.
 pub fn estimator_changes(
     a: &Shader,
     b: &Shader,
     functions: Option<&[String]>,
-) -> Result<Vec<EstimatorDelta>, VerifyError> {
-    let na = super::analyse(a, |an| an.normals.clone())?;
-    let nb = super::analyse(b, |an| an.normals.clone())?;
+) -> Vec<EstimatorDelta> {
+    let normals = |s: &Shader| super::analyse(s, |an| an.normals.clone()).unwrap_or_default();
+    let (na, nb) = (normals(a), normals(b));
     let mut pairs: Vec<(&NormalFunction, &NormalFunction)> = Vec::new();
     for x in &na {
         let wanted = functions.is_none_or(|f| f.contains(&x.name));
@@ -228,7 +230,7 @@ pub fn estimator_changes(
     if pairs.is_empty() && na.len() == 1 && nb.len() == 1 {
         pairs.push((&na[0], &nb[0]));
     }
-    Ok(pairs
+    pairs
         .into_iter()
         .filter(|(x, y)| {
             let step_differs = match (x.epsilon.value, y.epsilon.value) {
@@ -242,7 +244,7 @@ pub fn estimator_changes(
             original: form_step(x),
             rewritten: form_step(y),
         })
-        .collect())
+        .collect()
 }
 
 #[cfg(test)]

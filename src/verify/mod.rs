@@ -301,7 +301,7 @@ pub fn verify_pair(
     };
     timings.probe_ms = ms(t);
     timings.total_ms = ms(start);
-    let estimator_changes = grade::estimator_changes(a, b, functions)?;
+    let estimator_changes = grade::estimator_changes(a, b, functions);
     let mut report = VerifyReport::new(
         a.file.name(),
         b.file.name(),
