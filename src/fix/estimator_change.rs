@@ -19,13 +19,14 @@ use std::collections::BTreeSet;
 use serde::Serialize;
 
 use super::estimator::{self, code_step, distance_per_step, PasteTarget, Step};
-use super::{apply, parse_failure, user_spelling, zero, Edit, FixError, FixOutcome, Skipped};
+use super::{apply, parse_failure, Edit, FixError, FixOutcome, Skipped};
 use crate::analysis::poly::Poly;
 use crate::analysis::program::{range_of, ParamMode};
 use crate::analysis::value::{Scalar, Ty};
 use crate::analysis::{self, Analysis, Estimator, NormalFunction};
 use crate::diagnostic::Applicability;
 use crate::parse;
+use crate::rewrite::{syntax, tetra_loop, user_spelling, zero};
 use crate::rules::RuleSettings;
 use crate::source::{compose::compose, Origin, SourceFile};
 
@@ -386,7 +387,7 @@ fn plan(
     let anchor = composed.user_range(f.range.clone()).map_or(0, |r| r.start);
     let mut locals = BTreeSet::new();
     for st in &def.statement.statement_list {
-        locals.extend(super::syntax::statement_names(st).declares);
+        locals.extend(syntax::statement_names(st).declares);
     }
     for arg in &n.sdf.extra_args {
         if let Some(l) = crate::source::identifiers(arg).find(|id| locals.contains(*id)) {
@@ -415,7 +416,7 @@ fn plan(
     // whether it is the user's own.
     let (written, constant, distance, kept) = match &request.epsilon {
         Some(EpsilonRequest::Fixed(x)) => (
-            super::tetra_loop::float_literal(*x),
+            tetra_loop::float_literal(*x),
             true,
             vec![(Vec::new(), f64::from(*x as f32) * distance_per_step(to))],
             false,
@@ -446,7 +447,7 @@ fn plan(
                 vec![(param.clone(), 1)],
                 f64::from(*k as f32) * distance_per_step(to),
             )];
-            let text = format!("{}*{param}", super::tetra_loop::float_literal(*k));
+            let text = format!("{}*{param}", tetra_loop::float_literal(*k));
             (text, false, d, false)
         }
         None => {
@@ -463,7 +464,7 @@ fn plan(
             }
             // The user's distance in the new form's step: `0.5773*0.0005` is `h = 0.0005`.
             let h = d.scale(code_step(to, lead) / lead);
-            let written = super::tetra_loop::glsl_poly(&h, &n.interpretation.atoms)
+            let written = tetra_loop::glsl_poly(&h, &n.interpretation.atoms)
                 .map_err(|e| format!("{e}; give one with --epsilon"))?;
             if let Some(l) = crate::source::identifiers(&written).find(|id| locals.contains(*id)) {
                 return Err(format!(

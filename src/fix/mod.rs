@@ -18,12 +18,10 @@ use crate::rules::{Linter, RuleSettings};
 use crate::source::{compose::compose, SourceFile};
 
 use crate::rewrite::verify;
-// What the estimator rewrite (`estimator_change`) builds on, as the rule fixes do.
 pub use crate::rewrite::{
     apply, has_side_effects, zero_macro_applicability, Edit, FixError, Skipped, CANONICAL_ORDER,
     ZERO_BODY,
 };
-use crate::rewrite::{syntax, tetra_loop, user_spelling, zero};
 pub use estimator_change::{change_estimator, EstimatorChange, EstimatorOutcome, EstimatorRequest};
 
 use std::collections::HashSet;
