@@ -7,6 +7,8 @@
 //! positive multiple of them (safe only when the result is normalized). Nothing is returned
 //! that has not passed that check.
 
+pub mod estimator;
+pub mod estimator_change;
 pub mod write;
 
 use crate::analysis;
@@ -20,6 +22,7 @@ pub use crate::rewrite::{
     apply, has_side_effects, zero_macro_applicability, Edit, FixError, Skipped, CANONICAL_ORDER,
     ZERO_BODY,
 };
+pub use estimator_change::{change_estimator, EstimatorChange, EstimatorOutcome, EstimatorRequest};
 
 use std::collections::HashSet;
 
