@@ -49,6 +49,8 @@ const EXPECTED: &[(&str, &str)] = &[
     ("nan_inf_helpers", "nan_inf_helpers"),
     ("switch_fallthrough", "switch_fallthrough"),
     ("global_init_runtime", "const_builtin_init"),
+    ("const_math_domain", "const_math_domain"),
+    ("struct_matrix_columns", "struct_matrix_columns"),
 ];
 
 fn repros() -> Vec<std::path::PathBuf> {
@@ -154,4 +156,66 @@ fn naga_compatible_shaders_stay_byte_identical() {
     let h = sdf_normals::harness::build(&user, None, &Default::default()).unwrap();
     assert_eq!(h.text.text(), text);
     assert!(h.passes.is_empty());
+}
+
+#[test]
+fn out_of_domain_global_becomes_glslangs_nan_at_the_start_of_main() {
+    let (h, c) = compile(Path::new(&format!("{GAPS}/const_math_domain.frag")));
+    let text = h.text.text();
+    // glslang folds `acos(-2.0)` to a NaN: the global gets exactly that bit pattern, computed
+    // before any read, and no call to `acos` is left for a GPU to evaluate its own way.
+    let main = text.find("void main()").expect("main");
+    let store = text
+        .find("FAR = sdfn_float_bits(0x7FC00000u);")
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(store > main, "{text}");
+    assert!(!text.contains("acos("), "{text}");
+    assert!(c.passes.contains(&"const_builtin_init"), "{:?}", c.passes);
+    let wgsl = emit::to_wgsl(&c).unwrap();
+    assert!(wgsl.contains("bitcast<f32>"), "{wgsl}");
+}
+
+#[test]
+fn struct_matrix_members_are_columns_and_every_use_follows() {
+    let (h, _) = compile(Path::new(&format!("{GAPS}/struct_matrix_columns.frag")));
+    let text = h.text.text();
+    for want in [
+        "vec2 spin_c0, spin_c1;",
+        "Frame f = sdfn_make_Frame(mat2(c, -s, s, c), vec2(0.5));",
+        "f.spin_c1.x *= 0.5;",
+        "return sdfn_get_Frame_spin(f) * p + f.shift;",
+        "f.spin_c0.y",
+    ] {
+        assert!(text.contains(want), "{want}\n{text}");
+    }
+    assert!(!text.contains("f.spin["), "{text}");
+}
+
+#[test]
+fn a_two_row_matrix_in_a_uniform_block_is_still_reported_at_the_users_line() {
+    let text = "#version 450\nlayout(location=0) out vec4 o;\nstruct S { mat2 m; };\nlayout(set=0, binding=0) uniform U { S s; };\nvoid main() { o = vec4(s.m[0], 0.0, 1.0); }\n";
+    let user = sdf_normals::source::SourceFile::new("ubo.frag", text);
+    let h = sdf_normals::harness::build(&user, None, &Default::default()).unwrap();
+    assert!(
+        !h.passes.contains(&"struct_matrix_columns"),
+        "{:?}",
+        h.passes
+    );
+    let e = emit::compile(&h).expect_err("a std140 mat2 naga cannot lay out");
+    let d = &e.diagnostics[0];
+    assert!(d.message.contains("std140"), "{}", d.message);
+    assert_eq!(user.line_col(d.span.range.start).0, 3);
+}
+
+#[test]
+fn an_out_of_domain_call_left_over_points_at_the_call() {
+    // `-K` is not a literal, so the pass leaves it; the error still names the line of the call.
+    let text = "const float K = 2.0;\nvoid mainImage(out vec4 c, in vec2 u) {\n    float k = acos(-K);\n    c = vec4(k);\n}\n";
+    let user = sdf_normals::source::SourceFile::new("k.glsl", text);
+    let h = sdf_normals::harness::build(&user, None, &Default::default()).unwrap();
+    let e = emit::compile(&h).expect_err("naga refuses acos(-2.0)");
+    let d = &e.diagnostics[0];
+    assert!(d.message.contains("acos"), "{}", d.message);
+    assert_eq!(user.line_col(d.span.range.start), (3, 15));
+    assert!(d.note.is_none(), "{:?}", d.note);
 }

@@ -74,6 +74,17 @@ fn at_range(
     }
 }
 
+/// naga's constant evaluator names the builtin it refused (`acos built-in function argument is
+/// out of valid range`) but gives no span: the first call of that builtin in the user's code.
+fn folded_call_site(text: &MappedText, message: &str) -> Option<Range<usize>> {
+    let name = message.strip_suffix(" built-in function argument is out of valid range")?;
+    let t = text.text();
+    let toks = crate::source::lex::tokenize(t);
+    toks.windows(2)
+        .find(|w| w[0].is(t, name) && w[1].is(t, "(") && map_range(text, w[0].range()).is_some())
+        .map(|w| w[0].range())
+}
+
 fn label(naga_label: &str) -> String {
     naga_label.replace("naga::ir::", "").to_lowercase()
 }
@@ -89,7 +100,14 @@ pub fn diagnostics(
         Failure::Parse(errors) => errors
             .errors
             .iter()
-            .map(|e| at_range(text, e.meta.to_range(), anchor, e.kind.to_string()))
+            .map(|e| {
+                let message = e.kind.to_string();
+                let r = e
+                    .meta
+                    .to_range()
+                    .or_else(|| folded_call_site(text, &message));
+                at_range(text, r, anchor, message)
+            })
             .collect(),
         Failure::Validate(err) => {
             let mut message = err.as_inner().to_string();

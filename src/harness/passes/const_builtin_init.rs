@@ -7,7 +7,9 @@
 //! unchanged, into an assignment at the top of `main()`, before any code that could read the
 //! name runs, so every read sees the value GLSL's constant would have had (the GPU computes it
 //! instead of the compiler). Globals initialized from such a name follow it, in declaration
-//! order. Not done when the name sizes an array (that needs a true constant), or when `main()`
+//! order. A call of a user function counts too: naga accepts it in a global initializer but
+//! never stores the result. So does a builtin naga refuses to fold out of its domain
+//! (`acos(-3.0)`), which [`super::const_math_domain`] then replaces in `main()`. Not done when the name sizes an array (that needs a true constant), or when `main()`
 //! comes before the declaration.
 
 use std::collections::HashSet;
@@ -158,8 +160,14 @@ fn run(ctx: &Ctx) -> Edits {
         let decls = declarators(list);
         let mut needs = |init: &ast::Initializer| {
             init_any(init, &mut |e| match &e.content {
-                ExprData::FunCall(f, _) => syntax::call_name(f)
-                    .is_some_and(|n| NOT_CONSTANT.contains(&n) && ctx.is_builtin(n)),
+                // A user function is never a constant; naga takes the call but drops the
+                // store into the global (it reads as zero).
+                ExprData::FunCall(f, _) => {
+                    syntax::call_name(f).is_some_and(|n| {
+                        (NOT_CONSTANT.contains(&n) && ctx.is_builtin(n))
+                            || ctx.user_functions.contains(n)
+                    }) || super::const_math_domain::is_out_of_domain(ctx, e)
+                }
                 ExprData::Variable(v) => demoted.contains(v.0.as_str()),
                 // naga's constant evaluator loses the selected value ("Handle 0 of
                 // LocalVariable is either not present").

@@ -94,6 +94,15 @@ fn run(ctx: &Ctx) -> Edits {
             let Some(Ty::Matrix(_, rows)) = env.type_of(m) else {
                 return;
             };
+            // A two-row matrix in a struct becomes vector members (`struct_matrix_columns`),
+            // and its columns plain vectors.
+            if rows == 2 {
+                if let ExprData::Dot(base, _) = &m.content {
+                    if matches!(env.type_of(base), Some(Ty::Struct(_))) {
+                        return;
+                    }
+                }
+            }
             let sw = sw.0.as_str();
             let Some(op) = op_text(&op.content) else {
                 return;

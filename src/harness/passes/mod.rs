@@ -16,6 +16,7 @@ pub mod channel_params;
 pub mod component_out_args;
 pub mod compute_implicit_lod;
 pub mod const_builtin_init;
+pub mod const_math_domain;
 pub mod const_params;
 pub mod for_condition_parens;
 pub mod function_order;
@@ -36,6 +37,7 @@ pub mod prototype_param_names;
 pub mod sampler_params;
 pub mod scalar_dot;
 pub mod split_array_declarators;
+pub mod struct_matrix_columns;
 pub mod struct_shadow;
 pub mod switch_case_terminators;
 pub mod switch_empty_tail;
@@ -137,6 +139,7 @@ pub const PASSES: &[Pass] = &[
     unreachable_calls::PASS,
     implicit_return::PASS,
     const_builtin_init::PASS,
+    const_math_domain::PASS,
     modf_helper::PASS,
     matrix_comp_mult::PASS,
     outer_product::PASS,
@@ -147,6 +150,7 @@ pub const PASSES: &[Pass] = &[
     int_vector_mod::PASS,
     scalar_dot::PASS,
     local_const_array_size::PASS,
+    struct_matrix_columns::PASS,
     matrix_column_store::PASS,
     component_out_args::PASS,
     for_condition_parens::PASS,
