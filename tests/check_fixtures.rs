@@ -214,6 +214,26 @@ const EXPECTED: &[Expected] = &[
         &["SN103", "SN201", "SN504", "SN504"],
     ),
     (
+        "sn505_clean.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.000866", true)],
+        &["SN103", "SN201"],
+    ),
+    (
+        "sn505_fresnel_view_ray.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.000866", true)],
+        &["SN103", "SN201", "SN505", "SN505", "SN505"],
+    ),
+    (
+        "sn506_clean.glsl",
+        &[("calcNormal", Central, 6, "0.001", true)],
+        &["SN103", "SN401"],
+    ),
+    (
+        "sn506_redundant_sampling.glsl",
+        &[("calcNormal", Central, 6, "0.001", true)],
+        &["SN103", "SN401", "SN506"],
+    ),
+    (
         "sn901_unused_suppression.glsl",
         &[("calcNormal", TetrahedronLoop, 4, "0.001", true)],
         &["SN901", "SN901"],

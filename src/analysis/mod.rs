@@ -9,10 +9,12 @@ pub mod ao;
 pub mod builtins;
 pub mod bump;
 pub mod eval;
+pub mod fresnel;
 pub mod geometry;
 pub mod normal;
 pub mod poly;
 pub mod program;
+pub mod sampling;
 pub mod scene;
 pub mod shadow;
 pub mod triplanar;
@@ -47,6 +49,10 @@ pub struct Analysis<'a> {
     pub bump_uses: Vec<bump::BumpUse>,
     /// Triplanar blends whose `abs(nor)` weights are not divided by their sum (SN504).
     pub triplanar_blends: Vec<triplanar::TriplanarBlend>,
+    /// Fresnel terms `1.0 - dot(nor, rd)` with `rd` the view ray (SN505).
+    pub fresnel_terms: Vec<fresnel::FresnelTerm>,
+    /// A normal and an edge/curvature term sampled separately at one point (SN506).
+    pub redundant_sampling: Vec<sampling::RedundantSampling>,
     /// Names defined nowhere in the pass that may be why a normal function was not found.
     pub undefined: Vec<Undefined>,
 }
@@ -145,6 +151,8 @@ pub fn analyze(unit: &ParsedUnit) -> Analysis<'_> {
     let ao_steps = ao::ao_steps(&program, &all);
     let bump_uses = bump::bump_uses(&program, &all);
     let triplanar_blends = triplanar::triplanar_blends(&program);
+    let fresnel_terms = fresnel::fresnel_terms(&program, &all);
+    let redundant_sampling = sampling::redundant_sampling(&program, &all);
     Analysis {
         program,
         normals,
@@ -154,6 +162,8 @@ pub fn analyze(unit: &ParsedUnit) -> Analysis<'_> {
         ao_steps,
         bump_uses,
         triplanar_blends,
+        fresnel_terms,
+        redundant_sampling,
         undefined,
     }
 }

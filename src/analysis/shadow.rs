@@ -477,7 +477,7 @@ fn declarators<'a>(d: &'a ast::Declaration, f: &mut impl FnMut(&str, Option<&'a 
 }
 
 /// Loop conditions and the conditions of `if`s inside loops (where marches test for a hit).
-fn for_each_loop_condition<'a>(
+pub(super) fn for_each_loop_condition<'a>(
     def: &'a ast::FunctionDefinition,
     f: &mut impl FnMut(&'a ast::Expr),
 ) {

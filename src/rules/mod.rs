@@ -14,9 +14,11 @@ mod epsilon_too_small;
 mod fixed_epsilon;
 mod forward_mismatch;
 mod forward_skips_centre;
+mod fresnel_sign;
 mod inward_normal;
 mod normalized_twice;
 mod not_normalized;
+mod redundant_sampling;
 pub mod settings;
 mod shadow_ray_start;
 pub mod suppression;
@@ -72,6 +74,8 @@ pub static ALL: &[&dyn Rule] = &[
     &ao_unnormalized_normal::AoUnnormalizedNormal,
     &bump_not_renormalized::BumpNotRenormalized,
     &triplanar_weights::TriplanarWeights,
+    &fresnel_sign::FresnelSign,
+    &redundant_sampling::RedundantSampling,
     &unused_suppression::UnusedSuppression,
     &undefined_name::UndefinedName,
 ];
@@ -292,6 +296,21 @@ impl<'a> Linter<'a> {
                 .iter()
                 .map(|b| (tri as &dyn Rule, triplanar_weights::finding(&self.ctx, b))),
         );
+        let fresnel = &fresnel_sign::FresnelSign;
+        let usage = usage.chain(
+            self.ctx
+                .analysis
+                .fresnel_terms
+                .iter()
+                .map(|t| (fresnel as &dyn Rule, fresnel_sign::finding(&self.ctx, t))),
+        );
+        let redundant = &redundant_sampling::RedundantSampling;
+        let usage = usage.chain(self.ctx.analysis.redundant_sampling.iter().map(|r| {
+            (
+                redundant as &dyn Rule,
+                redundant_sampling::finding(&self.ctx, r),
+            )
+        }));
         for (rule, mut d) in usage {
             // The user's suppressions are about the user's lines; a use in the Common tab
             // is that tab's own check.

@@ -40,6 +40,19 @@ const CHECKED: [(&str, usize); 8] = [
     ("pow", 2),
 ];
 
+/// Whether `name(` appears with a literal (or a signed one) right after the parenthesis.
+fn called_on_literal(text: &str, name: &str) -> bool {
+    text.match_indices(name).any(|(at, _)| {
+        let rest = text[at + name.len()..].trim_start();
+        let Some(args) = rest.strip_prefix('(') else {
+            return false;
+        };
+        let args = args.trim_start();
+        let args = args.strip_prefix(['-', '+']).unwrap_or(args).trim_start();
+        args.starts_with(|c: char| c.is_ascii_digit() || c == '.')
+    })
+}
+
 /// The value of a literal argument, sign included.
 fn literal(e: &ast::Expr) -> Option<f64> {
     match &e.content {
@@ -127,7 +140,8 @@ fn spelled(v: f64, helper: &str) -> String {
 }
 
 fn run(ctx: &Ctx) -> Edits {
-    if !CHECKED.iter().any(|(n, _)| ctx.text.contains(n)) {
+    // The typed walk is for texts that spell one of the builtins on a literal.
+    if !CHECKED.iter().any(|(n, _)| called_on_literal(ctx.text, n)) {
         return Edits::new();
     }
     struct Find<'a> {

@@ -350,17 +350,17 @@ impl Visit for Rewrite<'_> {
                 self.used_set.insert((s, m));
                 self.done.insert(lhs_span);
             }
+            // `++`/`--` on a member or a column: not rewritten.
             ExprData::Unary(op, x)
-                if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) =>
+                if matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec)
+                    && lvalue_root(x, env, self.targets).is_some() =>
             {
-                if lvalue_root(x, env, self.targets).is_some() {
-                    self.failed = true;
-                }
+                self.failed = true;
             }
-            ExprData::PostInc(x) | ExprData::PostDec(x) => {
-                if lvalue_root(x, env, self.targets).is_some() {
-                    self.failed = true;
-                }
+            ExprData::PostInc(x) | ExprData::PostDec(x)
+                if lvalue_root(x, env, self.targets).is_some() =>
+            {
+                self.failed = true;
             }
             ExprData::Bracket(a, i) => {
                 let Some((s, m, cols)) = member_of(a, env, self.targets) else {
