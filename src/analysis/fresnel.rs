@@ -3,14 +3,15 @@
 //! There `dot(nor, rd) <= 0`, so `1.0 - dot(nor, rd)` runs from 1 at grazing angles to 2
 //! facing the camera: the rim is inverted.
 //!
-//! Recorded only when every link is certain, in one function: `t` defined once as the call of
-//! a march (a function that samples `origin + dir*s` of two of its parameters and a local
-//! distance `s`), called with plain variables `ro` and `rd` in those places, or marched in place
-//! (a loop of the function samples `ro + rd*t`, tests for a hit, and only adds to `t` from a
-//! constant start); the hit point `ro +
-//! rd*t` (a local defined once, or written in place) passed to a normal function that returns
-//! the outward unit normal, kept in `nor` (defined once); `rd` never written in the function
-//! but by its one definition.
+//! Recorded only when every link is certain, in one function: `t` is defined once as the
+//! call of a march (a function that samples `sdf(origin + dir*s)` of two of its parameters and
+//! a local distance `s`) with plain variables `ro` and `rd` in those places, or is marched in
+//! place (a loop of the function samples `sdf(ro + rd*t)`, tests for a hit, and only adds to
+//! `t` from a constant start); the hit point `ro + rd*t` (a local defined once, or written in
+//! place) is passed to a normal function of that same `sdf` that returns the outward unit
+//! normal, kept in `nor` (defined once); `rd` is never written but by its one definition. A
+//! march that negates the SDF or takes its `abs` (inside a surface, where the sign flips) is
+//! not one.
 
 use std::ops::Range;
 
@@ -242,7 +243,7 @@ fn view_ray(
         if dir != rd {
             continue;
         }
-        if let Some(r) = inline_march(prog, def, &ro, rd, &t) {
+        if let Some(r) = inline_march(prog, def, &n.sdf.callee, &ro, rd, &t) {
             return Some((f.name.clone(), r));
         }
         if !single_valued(prog, f, def, &t) {
@@ -262,7 +263,7 @@ fn view_ray(
         let Some(m) = prog.functions.iter().find(|x| x.name == mname) else {
             continue;
         };
-        let Some((o, d)) = stepped_params(m) else {
+        let Some((o, d)) = stepped_params(m, &n.sdf.callee) else {
             continue;
         };
         let is_var = |e: Option<&&ast::Expr>, name: &str| matches!(e.map(|e| &e.content), Some(E::Variable(v)) if v.0.as_str() == name);
@@ -275,11 +276,12 @@ fn view_ray(
 }
 
 /// The loop of `def` that marches `ro + rd*t` itself: `t` starts at a constant of at least 0
-/// and only grows (`t += h`), a call in the function samples `ro + rd*t`, and the function's
+/// and only grows (`t += h`), the function samples `sdf(ro + rd*t)` (never negated), and its
 /// loops test for a hit. The range of that sample's argument.
 fn inline_march(
     prog: &Program<'_>,
     def: &ast::FunctionDefinition,
+    sdf: &str,
     ro: &str,
     rd: &str,
     t: &str,
@@ -318,28 +320,65 @@ fn inline_march(
         return None;
     }
     let mut sample = None;
-    for_each_expr(def, &mut |e| {
-        let E::FunCall(_, args) = &e.content else {
-            return;
-        };
-        for a in args {
-            if ray(a).iter().any(|(o, d, s)| o == ro && d == rd && s == t) {
-                sample.get_or_insert_with(|| range_of(a));
-            }
+    sdf_samples(def, sdf, &mut |a, readings| {
+        if readings
+            .iter()
+            .any(|(o, d, s)| o == ro && d == rd && s == t)
+        {
+            sample.get_or_insert_with(|| range_of(a));
         }
-    });
+    })?;
     sample
 }
 
-/// `(origin, direction)` parameter indices of a march that samples `origin + direction*s`
-/// with `s` a local, when there is exactly one such pair.
-fn stepped_params(m: &Function<'_>) -> Option<(usize, usize)> {
+/// Calls `f` with every argument of a call of `sdf` in `def` that reads as a ray, with its
+/// readings. `None` when some call of `sdf` is negated or under `abs` (a march inside the
+/// surface, where the normal points the other way relative to the ray).
+fn sdf_samples<'a>(
+    def: &'a ast::FunctionDefinition,
+    sdf: &str,
+    f: &mut impl FnMut(&'a ast::Expr, Vec<(String, String, String)>),
+) -> Option<()> {
+    let is_sdf_call = |e: &ast::Expr| {
+        let e = match &e.content {
+            E::Dot(x, _) => x,
+            _ => e,
+        };
+        matches!(&e.content, E::FunCall(id, _) if id.as_ident().is_some_and(|i| i.0.as_str() == sdf))
+    };
+    let mut inside = false;
+    for_each_expr(def, &mut |e| match &e.content {
+        E::Unary(op, x) if matches!(op.content, ast::UnaryOpData::Minus) && is_sdf_call(x) => {
+            inside = true
+        }
+        E::FunCall(id, args) => {
+            let name = id.as_ident().map(|i| i.0.as_str());
+            if name == Some("abs") && args.first().is_some_and(&is_sdf_call) {
+                inside = true;
+            }
+            if name == Some(sdf) {
+                for a in args {
+                    let readings = ray(a);
+                    if !readings.is_empty() {
+                        f(a, readings);
+                    }
+                }
+            }
+        }
+        _ => {}
+    });
+    (!inside).then_some(())
+}
+
+/// `(origin, direction)` parameter indices of a march that samples `sdf(origin +
+/// direction*s)` with `s` a local, when there is exactly one such pair.
+fn stepped_params(m: &Function<'_>, sdf: &str) -> Option<(usize, usize)> {
     let def = m.def?;
     let mut found: Option<(usize, usize)> = None;
     let mut ambiguous = false;
-    for_each_expr(def, &mut |e| {
+    sdf_samples(def, sdf, &mut |_, readings| {
         let idx = |n: &str| m.params.iter().position(|p| p.name == n);
-        for (o, d, s) in ray(e) {
+        for (o, d, s) in readings {
             // The distance is the march's own local, the origin and direction its parameters.
             let (Some(o), Some(d), None) = (idx(&o), idx(&d), idx(&s)) else {
                 continue;
@@ -349,7 +388,7 @@ fn stepped_params(m: &Function<'_>) -> Option<(usize, usize)> {
                 _ => found = Some((o, d)),
             }
         }
-    });
+    })?;
     found.filter(|_| !ambiguous)
 }
 

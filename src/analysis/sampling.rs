@@ -8,7 +8,8 @@
 //! built from samples of the same SDF (same callee, same extra arguments) at exactly the six
 //! axis offsets `±e` of the normal's epsilon, with at most one centre sample, and nothing else
 //! of that SDF; both are called in one function with the same variable as the point, a
-//! variable that holds one value there.
+//! variable that holds one value there, not on the two sides of an `if`/`else`, in a `return`
+//! or in a `switch`.
 
 use std::ops::Range;
 
@@ -16,8 +17,8 @@ use super::eval;
 use super::geometry;
 use super::normal::{self, Estimator, NormalFunction};
 use super::poly::Atom;
-use super::program::{Function, Program};
-use super::shadow::{definitions, Def};
+use super::program::{range_of, Function, Program};
+use super::shadow::{definitions, walk_statements, Def};
 use super::value::Value;
 use glsl_lang::ast::ExprData as E;
 
@@ -91,6 +92,9 @@ pub fn redundant_sampling(
                             == Some(point.as_str())
                 });
                 let Some(tcall) = same_point else { continue };
+                if exclusive(cdef, &ncall.range, &tcall.range) {
+                    continue;
+                }
                 if out
                     .iter()
                     .any(|o: &RedundantSampling| o.term_call == tcall.range)
@@ -114,6 +118,44 @@ pub fn redundant_sampling(
     }
     out.sort_by_key(|r| r.term_call.start);
     out
+}
+
+/// Whether the two calls may not both run: on the two sides of an `if`/`else`, either in a
+/// `return` (the function hands out one of them), or anywhere in one `switch` (its cases are
+/// not followed).
+fn exclusive(def: &glsl_lang::ast::FunctionDefinition, a: &Range<usize>, b: &Range<usize>) -> bool {
+    use glsl_lang::ast::{SelectionRestStatementData as R, StatementData as S};
+    let within = |r: &Range<usize>, x: &Range<usize>| r.start <= x.start && x.end <= r.end;
+    let mut apart = false;
+    walk_statements(
+        &def.statement.statement_list,
+        &mut |st| match &st.content {
+            S::Selection(sel) => {
+                if let R::Else(then, other) = &sel.rest.content {
+                    let (t, o) = (range_of(then.as_ref()), range_of(other.as_ref()));
+                    if (within(&t, a) && within(&o, b)) || (within(&t, b) && within(&o, a)) {
+                        apart = true;
+                    }
+                }
+            }
+            // `if (debug) return calcNormal(p); return vec3(curvature(p));`: one of them.
+            S::Jump(j) if matches!(j.content, glsl_lang::ast::JumpStatementData::Return(_)) => {
+                let r = range_of(st);
+                if within(&r, a) || within(&r, b) {
+                    apart = true;
+                }
+            }
+            S::Switch(_) => {
+                let r = range_of(st);
+                if within(&r, a) && within(&r, b) {
+                    apart = true;
+                }
+            }
+            _ => {}
+        },
+        &mut |_| {},
+    );
+    apart
 }
 
 fn is_float(f: &Function<'_>) -> bool {
