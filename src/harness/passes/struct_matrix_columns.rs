@@ -15,8 +15,9 @@
 //!   a plain variable path (read twice);
 //! - the constructor `Xf(a, b)` is `sdfn_make_Xf(a, b)`, which evaluates each argument once.
 //!
-//! Left alone (so naga's error stays): a struct named in a uniform or buffer block or a
-//! `uniform` global (there the layout is an interface, and it is not this pass's to change), a
+//! Left alone (so naga's error stays): a struct named in a uniform or buffer block or by a
+//! qualified global (`uniform`, `in`, `const`: there the layout may be an interface, and it is
+//! not this pass's to change), a
 //! matrix member with array brackets, a struct declared inside a function, a column picked by
 //! a non-literal index that is written, `++`/`--` on a column, a member passed to a function
 //! that has an `out`/`inout` parameter in that place, and any of these spelled in a macro.
