@@ -1,16 +1,23 @@
 //! sdf-normals: lint, rewrite, compile, verify and measure the normal estimators of Shadertoy
 //! raymarching shaders.
 //!
-//! Data flows: [`source`] (loading, Common-tab composition, the token-level repairs with the
-//! byte map back to the user's files) -> [`parse`] (glsl-lang) -> [`analysis`] -> ([`rules`] /
-//! [`check`] -> [`printer`] | [`fix`]) -> [`harness`] (over [`naga_front`]: naga's GLSL front
-//! end and validator) -> [`emit`] (naga's back ends) -> [`gpu`] (wgpu);
-//! [`verify`], [`measure`] and [`server`] sit on top. [`measure`] reuses [`verify`]'s
-//! capture-render probe for its camera points.
+//! Data flows one way (`tests/layering.rs` holds every module to it): [`source`] (loading,
+//! Common-tab composition, the named repairs glsl-lang needs, with the byte map back to the
+//! user's files; [`source::edit`], the one edit type) -> [`parse`] (glsl-lang; [`parse::visit`],
+//! the one traversal; [`parse::ty`], the one model of GLSL types) -> [`analysis`] ->
+//! [`rewrite`] (the rewrites `fix` makes, planned and proved) -> [`rules`] (each finding with
+//! its fix's applicability, read from the rewrites planned once per file) -> [`check`] ->
+//! [`printer`] | [`fix`] (applies the fixes of the findings check reports, re-proved).
+//! Beside them, [`harness`] (the Vulkan harness and naga's gap passes, over [`naga_front`]:
+//! naga's GLSL front end and validator) -> [`emit`] (naga's back ends) -> [`gpu`] (wgpu).
+//! [`verify`], [`measure`] and [`server`] sit on top; [`measure`] reuses [`verify`]'s
+//! capture-render probe for its camera points. [`shadertoy`] is the one table of Shadertoy's
+//! inputs.
 //!
-//! Where it does not flow one way yet (the front-end issue, #12): [`rules`] and [`fix`] import
-//! each other (a rule asks `fix` for its fix's applicability). [`printer`] reads [`check`]'s
-//! report types.
+//! Where a file is parsed: `check` and `fix` once with glsl-lang; `emit` not at all while naga
+//! accepts the pass as written, else the harness parses its own wrapped text once and again
+//! per round of gap passes (see [`harness`]); `verify` and `measure` parse with glsl-lang for
+//! the analysis and build a harness, which parses only when naga needs the gap passes.
 
 pub mod analysis;
 pub mod check;

@@ -1,19 +1,48 @@
-//! The front end and naga's half stay below the harness, and the harness below `emit`: data
-//! flows source -> parse -> ... -> harness (over naga_front) -> emit, and no module on that path
-//! names one above it in code (doc comments may point up). A `use crate::emit` in the harness,
-//! the cycle issue #12 removed, fails here.
+//! Data flows one way: every module of the library names, in code, only modules below it in
+//! [`LAYERS`] (doc comments may point up). The front end and naga's half stay below the
+//! harness and the harness below `emit`; the analysis below the rewrites, the rewrites below
+//! the rules that report them, the rules below `fix` that applies them. A `use crate::emit` in
+//! the harness or a `crate::fix` in a rule, the cycles issue #12 removed, fails here.
 
 use std::path::{Path, PathBuf};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// Each layer, with the modules above it that it must not name.
-const BELOW: &[(&str, &[&str])] = &[
-    ("src/source", &["parse", "harness", "naga_front", "emit"]),
-    ("src/parse", &["harness", "naga_front", "emit"]),
-    ("src/naga_front", &["harness", "emit"]),
-    ("src/harness", &["emit"]),
+/// The library's modules, bottom first. Siblings that do not name each other (the harness and
+/// the analysis) are in either order.
+const LAYERS: &[&str] = &[
+    "shadertoy",
+    "image",
+    "source",
+    "diagnostic",
+    "parse",
+    "naga_front",
+    "harness",
+    "emit",
+    "gpu",
+    "analysis",
+    "rewrite",
+    "rules",
+    "config",
+    "check",
+    "printer",
+    "fix",
+    "verify",
+    "measure",
+    "server",
 ];
+
+/// The module's files: `src/NAME/**.rs` or `src/NAME.rs`.
+fn module_files(name: &str) -> Vec<PathBuf> {
+    let dir = Path::new(ROOT).join("src").join(name);
+    let mut files = Vec::new();
+    if dir.is_dir() {
+        rust_files(&dir, &mut files);
+    } else {
+        files.push(Path::new(ROOT).join("src").join(format!("{name}.rs")));
+    }
+    files
+}
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
@@ -46,20 +75,36 @@ fn naming(text: &str, module: &str) -> Vec<String> {
 #[test]
 fn no_layer_names_one_above_it() {
     let mut found = Vec::new();
-    for (dir, above) in BELOW {
-        let mut files = Vec::new();
-        rust_files(&Path::new(ROOT).join(dir), &mut files);
-        assert!(!files.is_empty(), "{dir} has no Rust files");
+    for (i, layer) in LAYERS.iter().enumerate() {
+        let files = module_files(layer);
+        assert!(!files.is_empty(), "{layer} has no Rust files");
         for f in files {
-            let text = std::fs::read_to_string(&f).unwrap();
-            for module in *above {
-                for line in naming(&text, module) {
-                    found.push(format!("{}: names {module}: {line}", f.display()));
+            let text =
+                std::fs::read_to_string(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+            for above in &LAYERS[i + 1..] {
+                for line in naming(&text, above) {
+                    found.push(format!("{}: names {above}: {line}", f.display()));
                 }
             }
         }
     }
     assert!(found.is_empty(), "{}", found.join("\n"));
+}
+
+#[test]
+fn every_module_has_a_layer() {
+    let lib = std::fs::read_to_string(Path::new(ROOT).join("src/lib.rs")).unwrap();
+    for line in lib.lines() {
+        if let Some(name) = line
+            .strip_prefix("pub mod ")
+            .and_then(|l| l.strip_suffix(';'))
+        {
+            assert!(
+                LAYERS.contains(&name),
+                "`{name}` is in no layer of tests/layering.rs"
+            );
+        }
+    }
 }
 
 #[test]

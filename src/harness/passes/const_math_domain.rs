@@ -18,9 +18,9 @@
 use glsl_lang::ast::{self, ExprData};
 
 use super::{Ctx, Pass};
-use crate::source::edit::Edits;
 use crate::harness::syntax::{self, span};
 use crate::harness::types::{self, Env, Visit};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "const_math_domain",

@@ -28,9 +28,9 @@ use std::ops::Range;
 use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
 
 use super::{math_helpers, Ctx, Pass};
-use crate::source::edit::Edits;
 use crate::harness::syntax::{self, span};
 use crate::harness::types::{self, Env, Ty, Visit};
+use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "struct_matrix_columns",
