@@ -24,23 +24,18 @@ fn position(text: &str, needle: &str) -> (u64, u64) {
     (line as u64, col as u64)
 }
 
-#[test]
-fn comments_closed_by_star_runs_hide_nothing_from_check() {
-    let o = run(&["check", "--format", "json", STARS]);
+/// Checks `path` as JSON: it parses, has exactly one normal function (`estimator`), and its
+/// SN201 finding sits at the user's `calcNormal(in`, whatever the repair changed before it.
+fn assert_one_normal_at_users_position(path: &str, estimator: &str) -> serde_json::Value {
+    let o = run(&["check", "--format", "json", path]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout)
         .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
     let file = &v["files"][0];
     assert!(file["error"].is_null(), "{}", file["error"]);
     let normals = file["normals"].as_array().unwrap();
-    assert_eq!(
-        normals.len(),
-        1,
-        "the normal after `/***/` is found: {normals:?}"
-    );
-    assert_eq!(normals[0]["function"], "calcNormal");
-    assert_eq!(normals[0]["estimator"], "tetrahedron");
-    // The position is the user's: the comment repair moved no byte.
-    let text = std::fs::read_to_string(STARS).unwrap();
+    assert_eq!(normals.len(), 1, "{path}: {normals:?}");
+    assert_eq!(normals[0]["estimator"], estimator);
+    let text = std::fs::read_to_string(path).unwrap();
     let (line, col) = position(&text, "calcNormal(in");
     let sn201 = file["diagnostics"]
         .as_array()
@@ -52,6 +47,14 @@ fn comments_closed_by_star_runs_hide_nothing_from_check() {
         (sn201["line"].as_u64(), sn201["column"].as_u64()),
         (Some(line), Some(col))
     );
+    file.clone()
+}
+
+#[test]
+fn comments_closed_by_star_runs_hide_nothing_from_check() {
+    // The normal after `/***/` is found, and the comment repair moved no byte.
+    let file = assert_one_normal_at_users_position(STARS, "tetrahedron");
+    assert_eq!(file["normals"][0]["function"], "calcNormal");
 }
 
 #[test]
@@ -104,27 +107,8 @@ fn emit_compiles_star_run_comments() {
 
 #[test]
 fn exponent_floats_against_a_sign_are_checked_at_the_users_positions() {
-    let o = run(&["check", "--format", "json", EXPONENT]);
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
-        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
-    let file = &v["files"][0];
-    assert!(file["error"].is_null(), "{}", file["error"]);
-    let normals = file["normals"].as_array().unwrap();
-    assert_eq!(normals.len(), 1, "{normals:?}");
-    assert_eq!(normals[0]["estimator"], "tetrahedron");
     // The inserted spaces (one per `e-4+`) come before `calcNormal`; its position is the user's.
-    let text = std::fs::read_to_string(EXPONENT).unwrap();
-    let (line, col) = position(&text, "calcNormal(in");
-    let sn201 = file["diagnostics"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|d| d["code"] == "SN201")
-        .expect("SN201 on the unrolled tetrahedron");
-    assert_eq!(
-        (sn201["line"].as_u64(), sn201["column"].as_u64()),
-        (Some(line), Some(col))
-    );
+    assert_one_normal_at_users_position(EXPONENT, "tetrahedron");
 }
 
 #[test]

@@ -445,23 +445,7 @@ fn verified(
     outcome: &FixOutcome,
     worker: &sdf_normals::gpu::Worker,
 ) -> Result<(), String> {
-    use sdf_normals::verify::{verify_pair, Shader, VerifyOptions};
-    let functions: Vec<String> = outcome
-        .edits
-        .iter()
-        .filter(|e| !e.function.is_empty())
-        .map(|e| e.function.clone())
-        .collect();
-    let a = Shader {
-        file: file.clone(),
-        common: common.cloned(),
-    };
-    let b = Shader {
-        file: SourceFile::new(format!("{} (fixed)", file.name()), outcome.text.clone()),
-        common: common.cloned(),
-    };
-    let report = verify_pair(&a, &b, Some(&functions), &VerifyOptions::default(), worker)
-        .map_err(|e| format!("verify could not run: {e}"))?;
+    let report = super::fix_grade::verify_rewrite(file, common, outcome, "fixed", worker)?;
     if report.verdict != sdf_normals::image::compare::Verdict::Different {
         return Ok(());
     }

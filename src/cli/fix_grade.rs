@@ -16,22 +16,7 @@ pub fn graded(
     outcome: &FixOutcome,
     worker: &Worker,
 ) -> Result<(String, serde_json::Value), String> {
-    let functions: Vec<String> = outcome
-        .edits
-        .iter()
-        .filter(|e| !e.function.is_empty())
-        .map(|e| e.function.clone())
-        .collect();
-    let a = Shader {
-        file: file.clone(),
-        common: common.cloned(),
-    };
-    let b = Shader {
-        file: SourceFile::new(format!("{} (rewritten)", file.name()), outcome.text.clone()),
-        common: common.cloned(),
-    };
-    let report = verify_pair(&a, &b, Some(&functions), &VerifyOptions::default(), worker)
-        .map_err(|e| format!("verify could not run: {e}"))?;
+    let report = verify_rewrite(file, common, outcome, "rewritten", worker)?;
     let broken: Vec<String> = report
         .normals
         .iter()
@@ -50,4 +35,31 @@ pub fn graded(
     }
     let json = serde_json::to_value(&report.grade).expect("the grade serializes");
     Ok((report.grade.human(true), json))
+}
+
+/// Renders the file as it was and as `outcome` rewrote it (labelled `(label)`), comparing the
+/// functions the edits touched: what `fix --verify` and `fix --estimator --verify` judge.
+pub fn verify_rewrite(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    outcome: &FixOutcome,
+    label: &str,
+    worker: &Worker,
+) -> Result<sdf_normals::verify::VerifyReport, String> {
+    let functions: Vec<String> = outcome
+        .edits
+        .iter()
+        .filter(|e| !e.function.is_empty())
+        .map(|e| e.function.clone())
+        .collect();
+    let a = Shader {
+        file: file.clone(),
+        common: common.cloned(),
+    };
+    let b = Shader {
+        file: SourceFile::new(format!("{} ({label})", file.name()), outcome.text.clone()),
+        common: common.cloned(),
+    };
+    verify_pair(&a, &b, Some(&functions), &VerifyOptions::default(), worker)
+        .map_err(|e| format!("verify could not run: {e}"))
 }
