@@ -2,16 +2,33 @@
 //! source-to-source passes closing naga's GLSL gaps.
 //!
 //! ```text
-//! user (+ Common) --compose--> text --scan (tokens)--> inputs, channel kinds (a first guess)
-//!                                   --wrap (glsl/)---> harness text --naga--> valid: done
-//!                                                                     \-> rejected: glsl-lang
-//!                      parse, channel kinds from types, gap passes (rounds) --naga--> done
+//! user (+ Common) --compose, verbatim--> text --scan (tokens)--> inputs, channel kinds (guess)
+//!                                             --wrap (glsl/)---> harness text --naga--> valid: done
+//!                                                                              \-> rejected:
+//! user (+ Common) --compose (the front end's repairs)--> scan, wrap --> glsl-lang parse,
+//!                      channel kinds from types, gap passes (rounds) --naga--> done
 //! ```
 //!
-//! Everything on the first line runs on tokens: glsl-lang takes about twice as long to parse a
-//! pass as naga takes to compile it, so the full parse is kept for texts naga rejects. A naga
-//! panic anywhere is caught; the module naga validated is kept in the [`Harness`] for
-//! [`crate::emit::compile`].
+//! The first line runs on tokens and naga alone: glsl-lang takes 1.5 to 2 times as long to
+//! parse a pass as naga takes to compile it, so the parse is kept for texts naga rejects. Both
+//! lines compose with [`crate::source::compose`], the front end's one composer: naga's look is
+//! at the user's bytes as written (only a BOM and a late `#version` blanked), the gap passes
+//! start from the text with every [`crate::source::Repair`] glsl-lang needs.
+//!
+//! Where glsl-lang parses ([`syntax::parse`], always of the harness text, never of the user's
+//! file on its own): once when naga rejects the text; once more if the channel kinds the types
+//! tell differ from the token guess (the declarations change); once per further round of the
+//! passes ([`passes::run_text_passes`], a round only when one pass's edits had to wait for
+//! another's); and once more if naga still rejects the result (or it
+//! still passes a pointer to a component of a local). Each re-parse is of the passes'
+//! own output. The front end's parse of the same file ([`crate::parse`], which `check`, `fix`,
+//! `verify` and `measure` make) is not reused here: its spans are offsets into the composed
+//! pass, not the wrapped text, and it lacks the harness declarations (`iChannelN` as the
+//! `samplerXX(tex, smp)` macro expansion, the uniform block) that the passes type against.
+//!
+//! A naga panic anywhere is caught. naga's half ([`crate::naga_front`]) sits below the
+//! harness; the module it validated comes back in [`Harness::validated`], which
+//! [`crate::emit::compile`] takes for the back ends.
 //!
 //! The harness declares only what the pass reads: a std140 uniform block with the referenced
 //! Shadertoy uniforms (set 0, binding 0) and, per referenced channel, a `texture2D` /
@@ -30,7 +47,6 @@
 
 pub mod channel_kinds;
 pub mod cond;
-pub mod edit;
 pub mod inputs;
 pub mod passes;
 pub mod syntax;
@@ -44,16 +60,15 @@ pub use crate::source::lex;
 use std::collections::{BTreeSet, HashMap};
 use std::fmt;
 use std::ops::Range;
-use std::sync::Mutex;
 
 use naga::ShaderStage;
 
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
-use crate::emit::errors::Anchor;
-use crate::emit::front::{self, Checked};
-use crate::emit::guard;
+use crate::naga_front::errors::{self, Anchor};
+use crate::naga_front::{self as front, guard, Checked, Failure};
 use crate::shadertoy::{ChannelKind, InputLayout, Uniform};
-use crate::source::compose::{self, MappedText};
+use crate::source::compose::{self, ComposeOptions, MappedText};
+use crate::source::Repair;
 use crate::source::SourceFile;
 
 pub use inputs::{ChannelUse, KindSource, SceneInputs};
@@ -124,17 +139,15 @@ pub struct Harness {
     pub flip: FlipHeight,
     /// The user's file name, for messages.
     pub file_name: String,
+    /// The module naga validated for `text`, when it did: the caller owns it
+    /// ([`crate::emit::compile`] takes it rather than have naga compile the text again).
+    pub validated: Option<Checked>,
     anchor: Range<usize>,
     /// naga can compile the text on an ordinary thread's stack.
     shallow: bool,
-    checked: Mutex<Option<Checked>>,
 }
 
 impl Harness {
-    pub(crate) fn take_checked(&self) -> Option<Checked> {
-        self.checked.lock().ok()?.take()
-    }
-
     pub(crate) fn is_shallow(&self) -> bool {
         self.shallow
     }
@@ -189,7 +202,7 @@ impl HarnessError {
     /// The error as a diagnostic on the user's file.
     pub fn diagnostic(&self) -> Diagnostic {
         let code = match self {
-            HarnessError::Internal { .. } => crate::emit::errors::CODE_INTERNAL,
+            HarnessError::Internal { .. } => errors::CODE_INTERNAL,
             _ => "harness",
         };
         let message = match self {
@@ -313,6 +326,7 @@ impl Plan<'_> {
             &layout,
             flip == FlipHeight::Private,
             self.scan.needs_hw_performance,
+            &self.scan.aliases,
         );
         let height = match flip {
             FlipHeight::Private => format!("{}.y", template::PRIVATE_RESOLUTION),
@@ -351,24 +365,23 @@ fn stage_of(mode: Mode, scan: &inputs::Scan, entry: &Entry) -> ShaderStage {
     }
 }
 
-fn build_inner(
-    user: &SourceFile,
+/// The mode, after the checks that refuse a file, from the scan of its composed text.
+fn mode_of(
+    scan: &inputs::Scan,
+    file: &str,
     common: Option<&SourceFile>,
     opts: &HarnessOptions,
-    route: Route,
-) -> Result<Option<Harness>, Retry> {
-    let composed = template::compose_for_naga(user, common);
-    let scan = inputs::scan(composed.text());
-    let file = user.name().to_string();
+) -> Result<Mode, HarnessError> {
+    let file = file.to_string();
     if scan.is_too_deep() {
-        return Err(HarnessError::TooDeep { file }.into());
+        return Err(HarnessError::TooDeep { file });
     }
     let mode = if scan.defines_main && !scan.defines_main_image {
         Mode::Vulkan
     } else if scan.defines_main_image || matches!(opts.entry, Entry::Compute { .. }) {
         Mode::Shadertoy
     } else {
-        return Err(HarnessError::NoEntryPoint { file }.into());
+        return Err(HarnessError::NoEntryPoint { file });
     };
     if mode == Mode::Vulkan {
         let reason = if common.is_some() {
@@ -382,74 +395,136 @@ fn build_inner(
             return Err(HarnessError::NotAShadertoyPass {
                 file,
                 reason: reason.to_string(),
-            }
-            .into());
+            });
         }
     }
+    Ok(mode)
+}
+
+/// What the wrapping takes out of the composed text: re-declared uniforms, and a Shadertoy
+/// pass's own `#version` line (the harness states its own).
+fn blanked(composed: &MappedText, scan: &inputs::Scan, mode: Mode) -> Vec<Range<usize>> {
     let mut blank = scan.redeclared.clone();
     if mode == Mode::Shadertoy {
         if let Some(v) = compose::version_line(composed.text()) {
             blank.push(v);
         }
     }
+    blank
+}
+
+fn build_inner(
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &HarnessOptions,
+    route: Route,
+) -> Result<Option<Harness>, Retry> {
+    if route != Route::Passes {
+        // naga first, on the user's bytes as written (only a BOM and a late `#version` blanked).
+        let composed = compose::compose_with(user, common, ComposeOptions { verbatim: true });
+        let scan = inputs::scan(composed.text());
+        let mode = mode_of(&scan, user.name(), common, opts)?;
+        if route == Route::Fast && !scan.is_shallow() {
+            return Err(Retry::Deep);
+        }
+        let plan = Plan {
+            composed: &composed,
+            scan: &scan,
+            opts,
+            mode,
+            blank: blanked(&composed, &scan, mode),
+        };
+        let stage = stage_of(mode, &scan, &opts.entry);
+        let built = plan.build(&HashMap::new());
+        match validate(built.text.text(), stage) {
+            Ok(c) if !front::needs_gap_passes(&c.module) => {
+                return Ok(Some(finish(
+                    user,
+                    &scan,
+                    built,
+                    Vec::new(),
+                    mode,
+                    stage,
+                    Some(c),
+                )));
+            }
+            _ if route == Route::Fast => return Ok(None),
+            _ => {}
+        }
+    }
+    // The gap passes, on the front end's composition: glsl-lang parses the harness text, so
+    // it gets the repairs glsl-lang needs (which naga reads the same).
+    let composed = compose::compose(user, common);
+    let scan = inputs::scan(composed.text());
+    let mode = mode_of(&scan, user.name(), common, opts)?;
     let plan = Plan {
         composed: &composed,
         scan: &scan,
         opts,
         mode,
-        blank,
+        blank: blanked(&composed, &scan, mode),
     };
-    if route == Route::Fast && !scan.is_shallow() {
-        return Err(Retry::Deep);
-    }
     let stage = stage_of(mode, &scan, &opts.entry);
     let mut built = plan.build(&HashMap::new());
     let mut passes = Vec::new();
-    let first = match route {
-        Route::Passes => None,
-        _ => Some(front::check(built.text.text(), stage)),
-    };
-    let checked = match first {
-        Some(Ok(c)) if !front::needs_gap_passes(&c.module) => Some(c),
-        _ if route == Route::Fast => return Ok(None),
-        _ => {
-            let before = built.text.text().to_string();
-            let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
-            if outcome.changed || built.text.text() != before {
-                match front::check(built.text.text(), stage) {
-                    Ok(c) if !front::passes_component_pointer(&c.module) => Some(c),
-                    // A component pointer left over (the call sat in code the passes could
-                    // not see on the first round): one more round, and keep the result only
-                    // if naga still accepts it; the SPIR-V writer's guard names the construct
-                    // otherwise.
-                    Ok(c) => {
-                        let more = passes::run_text_passes(&mut built.text, None, &mut passes);
-                        if more.changed {
-                            front::check(built.text.text(), stage).ok()
-                        } else {
-                            Some(c)
-                        }
-                    }
-                    // A fix can uncover the next gap (or one edit gave way to another):
-                    // one more look at the new text.
-                    Err(_) => {
-                        let more = passes::run_text_passes(&mut built.text, None, &mut passes);
-                        more.changed
-                            .then(|| front::check(built.text.text(), stage).ok())
-                            .flatten()
+    // Repairs beyond the verbatim text's (a BOM, a late `#version`) change what naga reads.
+    let repaired = composed
+        .repairs()
+        .iter()
+        .any(|r| !matches!(r, Repair::Bom | Repair::LateVersion));
+    let checked = {
+        let before = built.text.text().to_string();
+        let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
+        if outcome.changed || repaired || built.text.text() != before {
+            match validate(built.text.text(), stage) {
+                Ok(c) if !front::passes_component_pointer(&c.module) => Some(c),
+                // A component pointer left over (the call sat in code the passes could
+                // not see on the first round): one more round, and keep the result only
+                // if naga still accepts it; the SPIR-V writer's guard names the construct
+                // otherwise.
+                Ok(c) => {
+                    let more = passes::run_text_passes(&mut built.text, None, &mut passes);
+                    if more.changed {
+                        validate(built.text.text(), stage).ok()
+                    } else {
+                        Some(c)
                     }
                 }
-            } else {
-                None
+                // A fix can uncover the next gap (or one edit gave way to another):
+                // one more look at the new text.
+                Err(_) => {
+                    let more = passes::run_text_passes(&mut built.text, None, &mut passes);
+                    more.changed
+                        .then(|| validate(built.text.text(), stage).ok())
+                        .flatten()
+                }
             }
+        } else {
+            None
         }
     };
+    Ok(Some(finish(
+        user, &scan, built, passes, mode, stage, checked,
+    )))
+}
+
+/// The harness, with the IR passes of the module naga validated (if it did) listed after the
+/// text passes.
+fn finish(
+    user: &SourceFile,
+    scan: &inputs::Scan,
+    built: Built,
+    mut passes: Vec<&'static str>,
+    mode: Mode,
+    stage: ShaderStage,
+    checked: Option<Checked>,
+) -> Harness {
     for p in checked.iter().flat_map(|c| &c.ir_passes) {
         if !passes.contains(p) {
             passes.push(p);
         }
     }
-    Ok(Some(Harness {
+    Harness {
         shallow: scan.is_shallow(),
         text: built.text,
         layout: built.layout,
@@ -460,8 +535,14 @@ fn build_inner(
         flip: built.flip,
         file_name: user.name().to_string(),
         anchor: anchor_in(user.text()),
-        checked: Mutex::new(checked),
-    }))
+        validated: checked,
+    }
+}
+
+/// naga's verdict on a harness text, with the harness's IR passes ([`passes::apply_ir`]) run
+/// between its front end and the validator.
+pub fn validate(text: &str, stage: ShaderStage) -> Result<Checked, Failure> {
+    front::check(text, stage, passes::apply_ir)
 }
 
 /// Where errors in generated code point: the user's `mainImage` name, else the file start.
@@ -599,7 +680,45 @@ mod tests {
         )
         .unwrap();
         assert_eq!(h.passes, vec!["const_params"]);
-        assert!(crate::emit::compile(&h).is_ok());
+        assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
+    }
+
+    /// A local named like a struct: naga and glsl-lang alike read it as the type. The repair
+    /// is the front end's; the harness reports it among its gap passes.
+    #[test]
+    fn struct_shadow_is_the_front_ends_repair_and_closes_nagas_gap() {
+        let src = passes::testing::repro("struct_name_shadow");
+        assert!(passes::testing::naga(&src).is_err());
+        let h = build(
+            &SourceFile::new("s.frag", src),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert!(h.passes.contains(&passes::STRUCT_SHADOW), "{:?}", h.passes);
+        let out = h.text.text();
+        assert!(
+            out.contains("float hit_v = gl_FragCoord.x * 0.5; fragColor = vec4(hit_v, 0.0"),
+            "{out}"
+        );
+        assert!(out.contains("struct hit { float t; };"), "{out}");
+        assert!(h.validated.is_some(), "{out}");
+        let at = out.find("hit_v =").unwrap();
+        assert_eq!(h.text.location(at).origin, crate::source::Origin::User);
+    }
+
+    #[test]
+    fn struct_shadow_renames_parameters_but_not_members() {
+        let src = "#version 450\nlayout(location=0) out vec4 o;\nstruct d { float v; };\nstruct S { float d; };\nfloat f(vec2 d){ S s; s.d = d.x; return s.d; }\nd g() { d r; r.v = 1.0; return r; }\nvoid main() { o = vec4(f(gl_FragCoord.xy) + g().v); }\n";
+        assert!(passes::testing::naga(src).is_err());
+        let out = compose::compose(&SourceFile::new("p.frag", src), None);
+        let out = out.text();
+        assert!(
+            out.contains("float f(vec2 d_v){ S s; s.d = d_v.x; return s.d; }"),
+            "{out}"
+        );
+        assert!(out.contains("d g() { d r;"), "{out}");
+        passes::testing::naga(out).unwrap();
     }
 
     #[test]
@@ -613,11 +732,35 @@ mod tests {
             .stack_size(2 << 20)
             .spawn(move || {
                 let h = build(&user, None, &HarnessOptions::default()).unwrap();
-                (h.passes.clone(), crate::emit::compile(&h).is_ok())
+                (h.passes.clone(), h.validated.is_some())
             })
             .unwrap()
             .join()
             .unwrap();
         assert_eq!(h, (vec!["const_params"], true));
+    }
+
+    #[test]
+    fn the_old_time_alias_reads_itime() {
+        let src = "void mainImage(out vec4 c, in vec2 g) { c = vec4(sin(iGlobalTime)); }\n";
+        let h = build(
+            &SourceFile::new("alias.glsl", src),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert!(h.inputs.uniforms.contains(&Uniform::Time));
+        assert!(h.text.text().contains("#define iGlobalTime iTime\n"));
+        assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
+        // A port that defines the alias itself keeps its own definition.
+        let own = format!("#define iGlobalTime iTime\n{src}");
+        let h = build(
+            &SourceFile::new("own.glsl", own),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(h.text.text().matches("#define iGlobalTime").count(), 1);
+        assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
     }
 }

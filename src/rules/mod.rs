@@ -14,9 +14,11 @@ mod epsilon_too_small;
 mod fixed_epsilon;
 mod forward_mismatch;
 mod forward_skips_centre;
+mod fresnel_sign;
 mod inward_normal;
 mod normalized_twice;
 mod not_normalized;
+mod redundant_sampling;
 pub mod settings;
 mod shadow_ray_start;
 pub mod suppression;
@@ -29,9 +31,9 @@ mod zero_macro_constant;
 
 use std::ops::Range;
 
+pub use crate::rewrite::zero::is_constant_body as is_constant_zero_body;
 pub use settings::{EpsilonBounds, RuleSettings};
 pub use unrolled_tetrahedron::{loop_form_pays, LOOP_PAYS_FROM_CALLS};
-pub use zero_macro_constant::is_constant_body as is_constant_zero_body;
 
 use crate::analysis::{Analysis, NormalFunction};
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
@@ -73,6 +75,8 @@ pub static ALL: &[&dyn Rule] = &[
     &ao_unnormalized_normal::AoUnnormalizedNormal,
     &bump_not_renormalized::BumpNotRenormalized,
     &triplanar_weights::TriplanarWeights,
+    &fresnel_sign::FresnelSign,
+    &redundant_sampling::RedundantSampling,
     &unused_suppression::UnusedSuppression,
     &undefined_name::UndefinedName,
 ];
@@ -89,9 +93,18 @@ pub struct Context<'a> {
     pub analysis: &'a Analysis<'a>,
     pub file: &'a SourceFile,
     pub settings: &'a RuleSettings,
+    /// The file's rewrites, planned on first use by a rule that offers a fix and handed on to
+    /// `fix` with the findings, so each is built once per command.
+    plans: std::cell::OnceCell<crate::rewrite::Plans>,
 }
 
 impl Context<'_> {
+    /// The rewrites `fix` would make in this file (unproved).
+    pub fn plans(&self) -> &crate::rewrite::Plans {
+        self.plans
+            .get_or_init(|| crate::rewrite::plan_all(self.analysis, self.file))
+    }
+
     /// A composed-text range as a span in the user's file; falls back to `fallback` (e.g. the
     /// function's name) when the range is not the user's bytes (a macro from the Common tab).
     pub fn span(&self, range: Range<usize>, fallback: &Range<usize>) -> FileSpan {
@@ -170,9 +183,29 @@ impl<'a> Linter<'a> {
                 analysis,
                 file,
                 settings,
+                plans: std::cell::OnceCell::new(),
             },
             suppressions: Suppressions::scan(file.text()),
         }
+    }
+
+    /// The rewrites the rules' fixes stand for (see [`Context::plans`]).
+    pub fn plans(&self) -> &crate::rewrite::Plans {
+        self.ctx.plans()
+    }
+
+    /// The rewrites the rules' fixes stand for, planned once (see [`Context::plans`]).
+    pub fn into_plans(self) -> crate::rewrite::Plans {
+        let Linter { ctx, .. } = self;
+        let Context {
+            analysis,
+            file,
+            plans,
+            ..
+        } = ctx;
+        plans
+            .into_inner()
+            .unwrap_or_else(|| crate::rewrite::plan_all(analysis, file))
     }
 
     /// The findings of `rule` in `n` that survive suppressions and rule selection.
@@ -264,6 +297,21 @@ impl<'a> Linter<'a> {
                 .iter()
                 .map(|b| (tri as &dyn Rule, triplanar_weights::finding(&self.ctx, b))),
         );
+        let fresnel = &fresnel_sign::FresnelSign;
+        let usage = usage.chain(
+            self.ctx
+                .analysis
+                .fresnel_terms
+                .iter()
+                .map(|t| (fresnel as &dyn Rule, fresnel_sign::finding(&self.ctx, t))),
+        );
+        let redundant = &redundant_sampling::RedundantSampling;
+        let usage = usage.chain(self.ctx.analysis.redundant_sampling.iter().map(|r| {
+            (
+                redundant as &dyn Rule,
+                redundant_sampling::finding(&self.ctx, r),
+            )
+        }));
         for (rule, mut d) in usage {
             // The user's suppressions are about the user's lines; a use in the Common tab
             // is that tab's own check.

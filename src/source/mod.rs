@@ -3,16 +3,18 @@
 //!
 //! Every position the tool reports is a byte offset into one of these files' original text;
 //! everything derived (the composed text glsl-lang parses, the harness naga compiles) maps back
-//! here through a [`MappedText`](compose::MappedText).
+//! here through a [`MappedText`](compose::MappedText), and an edit of such a text
+//! ([`edit::Edits`]) keeps that map through moved and rewritten code.
 
 pub mod compose;
+pub mod edit;
 pub mod lex;
 pub mod struct_shadow;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-pub use compose::{Composed, Origin};
+pub use compose::{Composed, Origin, Repair};
 
 /// Shaders on Shadertoy are at most a few hundred KB; anything far larger is generated or not a
 /// shader, and glsl-lang's parse time and memory grow with it.

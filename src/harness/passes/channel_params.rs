@@ -11,8 +11,8 @@
 
 use std::collections::{HashMap, HashSet};
 
-use crate::harness::edit::Edits;
 use crate::harness::lex::{self, TokKind};
+use crate::source::edit::Edits;
 use crate::source::struct_shadow::scope_end;
 
 pub const NAME: &str = "channel_params";
@@ -118,7 +118,7 @@ mod tests {
         )
         .unwrap();
         assert!(h.passes.contains(&NAME), "{:?}", h.passes);
-        crate::emit::compile(&h).unwrap_or_else(|e| panic!("{e}\n{}", h.text.text()));
+        assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
     }
 
     #[test]

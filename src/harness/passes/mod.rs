@@ -7,15 +7,19 @@
 //! file. A pass whose edits would overlap another's waits for the next round (a fresh parse).
 //!
 //! They run only when naga rejects the harness (see [`super`]); [`PASSES`] lists them in order.
-//! Four passes are not text passes: [`keyword_idents`], [`channel_params`] and [`struct_shadow`] run on tokens
-//! before parsing (glsl-lang has the same trouble as naga with those constructs), and [`switch_case_terminators`] rewrites
-//! naga's IR, always, after the front end.
+//! Four passes are not text passes: [`keyword_idents`] and [`channel_params`] run on tokens
+//! before parsing (glsl-lang has the same trouble as naga with those constructs);
+//! [`STRUCT_SHADOW`] is the front end's repair of the same name
+//! ([`crate::source::Repair::StructShadow`]), made when the harness composes the pass for
+//! these passes; and [`switch_case_terminators`] rewrites naga's IR, always, after the front
+//! end.
 
 pub mod bool_vector_ctor;
 pub mod channel_params;
 pub mod component_out_args;
 pub mod compute_implicit_lod;
 pub mod const_builtin_init;
+pub mod const_math_domain;
 pub mod const_params;
 pub mod for_condition_parens;
 pub mod function_order;
@@ -36,7 +40,7 @@ pub mod prototype_param_names;
 pub mod sampler_params;
 pub mod scalar_dot;
 pub mod split_array_declarators;
-pub mod struct_shadow;
+pub mod struct_matrix_columns;
 pub mod switch_case_terminators;
 pub mod switch_empty_tail;
 pub mod switch_fallthrough;
@@ -51,11 +55,17 @@ pub(crate) mod testing;
 use std::cell::RefCell;
 use std::collections::HashSet;
 
-use super::edit::Edits;
 use super::lex::{self, TokKind};
 use super::syntax::{self, Ast, SyntaxError};
 use super::{channel_kinds, Built, KindSource, Mode, Plan};
 use crate::source::compose::MappedText;
+use crate::source::edit::Edits;
+use crate::source::Repair;
+
+/// The name the front end's struct_shadow repair is reported under among the gap passes:
+/// naga reads a local named like a struct as the type ("Expected LeftParen, found Comma") just
+/// as glsl-lang does.
+pub const STRUCT_SHADOW: &str = Repair::StructShadow.name();
 
 /// A text pass.
 pub struct Pass {
@@ -137,6 +147,7 @@ pub const PASSES: &[Pass] = &[
     unreachable_calls::PASS,
     implicit_return::PASS,
     const_builtin_init::PASS,
+    const_math_domain::PASS,
     modf_helper::PASS,
     matrix_comp_mult::PASS,
     outer_product::PASS,
@@ -147,6 +158,7 @@ pub const PASSES: &[Pass] = &[
     int_vector_mod::PASS,
     scalar_dot::PASS,
     local_const_array_size::PASS,
+    struct_matrix_columns::PASS,
     matrix_column_store::PASS,
     component_out_args::PASS,
     for_condition_parens::PASS,
@@ -213,17 +225,9 @@ pub fn run_text_passes(
     outcome
 }
 
-/// The token-level work before glsl-lang parses: its lexer's blind spot (`5e-4+t`), then the
-/// `keyword_idents`, `channel_params` and `struct_shadow` passes. Only the pass counts as a change worth reporting.
+/// The token-level passes before glsl-lang parses: `keyword_idents` and `channel_params` (the
+/// repairs glsl-lang's lexer needs were made when the pass was composed).
 fn lexical(text: &mut MappedText, applied: &mut Vec<&'static str>) -> bool {
-    let fixes = super::template::glsl_lang_lexer_fixes(text.text());
-    if !fixes.is_empty() {
-        let mut spaces = Edits::new();
-        for at in fixes {
-            spaces.insert(at, " ");
-        }
-        *text = spaces.apply(text);
-    }
     let mut changed = false;
     for (name, run) in [
         (
@@ -231,7 +235,6 @@ fn lexical(text: &mut MappedText, applied: &mut Vec<&'static str>) -> bool {
             keyword_idents::run as fn(&str) -> Edits,
         ),
         (channel_params::NAME, channel_params::run),
-        (struct_shadow::NAME, struct_shadow::run),
     ] {
         let edits = run(text.text());
         if edits.is_empty() {
@@ -254,6 +257,10 @@ pub(super) fn close_gaps(
 ) -> Outcome {
     let mut text = built.text.clone();
     let mut changed = lexical(&mut text, applied);
+    if plan.composed.repairs().contains(&Repair::StructShadow) && !applied.contains(&STRUCT_SHADOW)
+    {
+        applied.push(STRUCT_SHADOW);
+    }
     let mut ast = match syntax::parse(text.text()) {
         Ok(a) => a,
         Err(e) => {

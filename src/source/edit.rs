@@ -1,5 +1,7 @@
-//! Text edits against one version of the harness text, applied all at once into the next
-//! [`MappedText`] so that every byte kept or moved still maps back to the user's files.
+//! Text edits against one version of a [`MappedText`] (the composed pass, the harness text),
+//! applied all at once into the next one so that every byte kept or moved still maps back to
+//! the user's files. The front end's one edit type: the harness's gap passes write these, and
+//! a rewrite of the composed text can too.
 
 use std::ops::Range;
 
@@ -123,6 +125,13 @@ impl Edits {
 
     pub fn extend(&mut self, other: Edits) {
         self.list.extend(other.list);
+    }
+
+    /// The edited plain text (a user's file as `fix` writes it back).
+    pub fn apply_to_str(&self, old: &str) -> String {
+        let mut b = TextBuilder::new();
+        b.push_source(old, crate::source::Origin::User, 0);
+        self.apply(&b.finish()).text().to_string()
     }
 
     /// The edited text. Insertions at the same offset keep the order they were added in.
