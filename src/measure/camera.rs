@@ -5,7 +5,7 @@
 //! from a sphere of viewpoints.
 
 use super::error::MeasureError;
-use super::run::MeasureOptions;
+use super::options::MeasureOptions;
 use super::target::{ProbeArg, Scene};
 use super::trace::{self, Hit};
 use crate::gpu::{self, GpuRunner, ImageReadback, RenderJob, StorageBuffer};

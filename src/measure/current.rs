@@ -4,9 +4,9 @@
 use super::cost::Costs;
 use super::estimators::{self, EpsilonChoice, FORMS};
 use super::evaluate::{evaluate_function, Task};
+use super::options::MeasureOptions;
 use super::reference::RefNormal;
 use super::report::{CurrentReport, EstimatorRow};
-use super::run::MeasureOptions;
 use super::stats::Summary;
 use super::sweep::error_of;
 use super::target::Scene;

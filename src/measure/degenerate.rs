@@ -7,9 +7,9 @@ use super::estimators::FORMS;
 use super::evaluate::{evaluate_map, Task};
 use super::extremes;
 use super::geometry::{angle_deg, f64s, normalize, sub, V3};
+use super::options::MeasureOptions;
 use super::rays::fibonacci_sphere;
 use super::report::ExtremeRow;
-use super::run::MeasureOptions;
 use super::target::Scene;
 use crate::gpu::GpuRunner;
 

@@ -30,6 +30,7 @@ pub mod extremes;
 pub mod geometry;
 pub mod interp;
 pub mod jobs;
+pub mod options;
 pub mod pixel_font;
 pub mod plot;
 pub mod probe_shader;

@@ -163,7 +163,7 @@ pub struct Report {
     /// Surface points with a reliable reference normal.
     pub points: usize,
     /// Where they come from: `camera` (the scene's own render) or `sphere` (probe rays).
-    pub points_source: super::run::PointsSource,
+    pub points_source: super::options::PointsSource,
     /// Points traced but left out (no reliable reference: a crease within the reference's
     /// step, a vanishing gradient).
     pub excluded_points: usize,

@@ -5,24 +5,14 @@ use super::error::MeasureError;
 use super::geometry::{f64s, length, V3};
 use super::interp::{InterpError, InterpErrorKind};
 use super::jobs::FRAME_SIZE;
+use super::options::{MeasureOptions, ReferenceChoice};
 use super::progress::Progress;
 use super::reference::{self, CpuSdf, RefNormal};
 use super::reference_gpu;
-use super::run::MeasureOptions;
 use super::target::Scene;
 use super::trace::Hit;
 use crate::gpu::GpuRunner;
 use crate::shadertoy::FrameInputs;
-
-/// Which reference to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ReferenceChoice {
-    /// f64 on the CPU when the interpreter can run the SDF, else the GPU fit.
-    #[default]
-    Auto,
-    Cpu,
-    Gpu,
-}
 
 /// References for the points: how they were computed, one per point.
 #[derive(Debug, Clone)]

@@ -31,8 +31,8 @@ pub fn render(r: &Report, sweep: bool) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "measure {}", r.scene);
     let from = match r.points_source {
-        super::run::PointsSource::Camera => "shaded by the scene's own render",
-        super::run::PointsSource::Sphere => "hit by probe rays from a sphere of viewpoints",
+        super::options::PointsSource::Camera => "shaded by the scene's own render",
+        super::options::PointsSource::Sphere => "hit by probe rays from a sphere of viewpoints",
     };
     let _ = writeln!(
         o,
@@ -40,8 +40,8 @@ pub fn render(r: &Report, sweep: bool) -> String {
         r.sdf, r.points, r.excluded_points, r.sharp_points
     );
     let t_from = match r.points_source {
-        super::run::PointsSource::Camera => "the scene's own t",
-        super::run::PointsSource::Sphere => "the probe rays' t",
+        super::options::PointsSource::Camera => "the scene's own t",
+        super::options::PointsSource::Sphere => "the probe rays' t",
     };
     if r.ray_distance.is_finite() {
         let _ = writeln!(

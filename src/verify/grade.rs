@@ -10,43 +10,11 @@
 
 use serde::Serialize;
 
+pub use crate::image::compare::{colour_difference, ColourDifference};
+
 use super::report::{FrameResult, ProbeResult};
 use super::Shader;
 use crate::analysis::{Estimator, NormalFunction};
-use crate::image::RgbaImage;
-
-/// Mean and PSNR of the colour difference of one frame (RGB; alpha is not shown).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ColourDifference {
-    /// Mean absolute difference of the R, G, B channels over every pixel, of 255.
-    pub mean: f64,
-    /// Peak signal-to-noise ratio in dB; `None` when the images are the same (infinite).
-    pub psnr_db: Option<f64>,
-}
-
-/// The colour difference of two images of the same size.
-pub fn colour_difference(a: &RgbaImage, b: &RgbaImage) -> ColourDifference {
-    let (mut abs, mut sq, mut n) = (0u64, 0u64, 0u64);
-    for (pa, pb) in a.pixels.chunks_exact(4).zip(b.pixels.chunks_exact(4)) {
-        for c in 0..3 {
-            let d = u64::from(pa[c].abs_diff(pb[c]));
-            abs += d;
-            sq += d * d;
-        }
-        n += 3;
-    }
-    if n == 0 {
-        return ColourDifference {
-            mean: 0.0,
-            psnr_db: None,
-        };
-    }
-    let mse = sq as f64 / n as f64;
-    ColourDifference {
-        mean: abs as f64 / n as f64,
-        psnr_db: (sq > 0).then(|| 10.0 * (255.0f64 * 255.0 / mse).log10()),
-    }
-}
 
 /// A normal function whose estimator or epsilon differs between the two shaders.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -250,6 +218,7 @@ pub fn estimator_changes(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::image::RgbaImage;
 
     fn image(rgb: [u8; 3], n: usize) -> RgbaImage {
         RgbaImage {

@@ -3,9 +3,10 @@
 use serde::Serialize;
 
 use super::angles::{AngleStats, NormalLimits};
-use super::grade::{ColourDifference, Grade};
+use super::grade::Grade;
 use super::VerifyOptions;
 use crate::gpu::{AdapterSummary, RenderTimings};
+use crate::image::compare::ColourDifference;
 use crate::image::compare::{Comparison, Tolerance, Verdict};
 
 /// One compared frame.
