@@ -50,6 +50,9 @@ fn a_local_passed_to_an_out_parameter_is_declared_by_the_probes() {
     );
     assert_eq!(j["current"]["measured"], "as_written");
     every_form_measured(&j);
+    // The printed function declares the local its SDF call writes, as the user's does.
+    let code = j["recommendation"]["code"].as_str().unwrap();
+    assert!(code.contains("    float kk;\n"), "{code}");
 }
 
 #[test]

@@ -259,7 +259,10 @@ pub fn recommend(
             )),
         }
     }
-    let code = estimators::user_function(r.estimator, &|q| sdf.call(q), r.epsilon.0, paste);
+    let code = with_call_locals(
+        estimators::user_function(r.estimator, &|q| sdf.call(q), r.epsilon.0, paste),
+        &sdf.declarations(),
+    );
     let apply = current.and_then(|c| fix_arguments(r.estimator, r.epsilon.0, paste, &c.function));
     Recommendation {
         estimator: r.estimator,
@@ -314,6 +317,22 @@ fn slower_beyond_noise(r: &EstimatorRow, fastest: &EstimatorRow) -> bool {
         (Some([r_lo, _]), Some([_, f_hi])) => r_lo > f_hi * SAME_COST,
         _ => false,
     }
+}
+
+/// `code` with the locals its SDF call writes through `out` parameters (`float kk;`) declared
+/// at the top of the body, as the user's function declares them: the printed function must
+/// compile where it is pasted.
+fn with_call_locals(code: String, locals: &str) -> String {
+    if locals.is_empty() {
+        return code;
+    }
+    let Some(open) = code.find("{\n") else {
+        return code;
+    };
+    let indented: String = locals.lines().map(|l| format!("    {l}\n")).collect();
+    let mut out = code;
+    out.insert_str(open + 2, &indented);
+    out
 }
 
 #[cfg(test)]
