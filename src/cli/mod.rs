@@ -39,7 +39,11 @@ struct Cli {
 enum Command {
     /// Find normal functions and report mistakes in them.
     Check(check::CheckArgs),
-    /// Rewrite unrolled tetrahedron normals into the anti-inlining loop form.
+    /// Apply the fixes of check's findings, or change a normal's estimator.
+    ///
+    /// Safe fixes: unrolled tetrahedra into the anti-inlining loop form (SN201), loop starts to
+    /// `ZERO` (SN202, SN203). With --unsafe-fixes also the fixes that change the image on
+    /// purpose (SN502, SN503, SN505). With --estimator, a normal rewritten to another estimator.
     Fix(fix::FixArgs),
     /// Compile a Shadertoy pass to SPIR-V or WGSL through naga.
     Emit(emit::EmitArgs),

@@ -142,6 +142,14 @@ fn fix_on_this_thread(
             })
             .collect()
     };
+    // The usage fixes (SN502, SN503, SN505) are findings about call sites, not functions:
+    // each is kept where check reports its finding, at the edit's own range.
+    let usage_reported: HashSet<(&'static str, std::ops::Range<usize>)> = linter
+        .findings()
+        .into_iter()
+        .filter(|d| d.fix.is_some() && crate::rewrite::USAGE_FIXES.contains(&d.code))
+        .map(|d| (d.code, d.span.range))
+        .collect();
     let mut planned = linter.into_plans();
     planned.prove(&analysis, file, common);
     let reported =
@@ -153,7 +161,13 @@ fn fix_on_this_thread(
     let keep: Vec<bool> = planned
         .edits
         .iter()
-        .map(|p| reported(p.edit.code, &p.edit.function))
+        .map(|p| {
+            if crate::rewrite::USAGE_FIXES.contains(&p.edit.code) {
+                usage_reported.contains(&(p.edit.code, p.edit.range.clone()))
+            } else {
+                reported(p.edit.code, &p.edit.function)
+            }
+        })
         .collect();
     let zero_fix_needed = rules.enabled("SN203")
         && planned

@@ -361,6 +361,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
             }
         }
     }
+    usage_edits(analysis, file, &mut edits);
     // Every replacement is written in the user's spelling (SN201's already is, before its
     // proof); one that cannot be is not written at all.
     let mut kept = Vec::with_capacity(edits.len());
@@ -381,6 +382,97 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
         edits: kept,
         skipped,
         zero: zero.unwrap_or_default(),
+    }
+}
+
+/// The rules about how the pass uses its normals whose finding has an obvious edit: wrap the
+/// raw normal an AO loop steps along in `normalize` (SN502), wrap a bumped normal in
+/// `normalize` (SN503), turn `1.0 - dot(nor, rd)` into `1.0 + dot(nor, rd)` (SN505). Each
+/// changes the image (that is the point), so each is unsafe.
+pub const USAGE_FIXES: [&str; 3] = ["SN502", "SN503", "SN505"];
+
+fn usage_edits(analysis: &Analysis<'_>, file: &SourceFile, edits: &mut Vec<PlannedEdit>) {
+    let normalize = |t: &str| Some(format!("normalize({t})"));
+    let mut add = |code: &'static str,
+                   function: &str,
+                   range: &Range<usize>,
+                   replace: &dyn Fn(&str) -> Option<String>,
+                   reason: &str| {
+        let composed = &analysis.program.unit.composed;
+        let Some(user) = composed.user_range(range.clone()) else {
+            return;
+        };
+        if edits
+            .iter()
+            .any(|p| p.edit.code == code && p.edit.range == user)
+        {
+            return;
+        }
+        let Some(replacement) = replace(file.slice(user.clone())) else {
+            return;
+        };
+        edits.push(PlannedEdit {
+            edit: Edit {
+                code,
+                function: function.to_string(),
+                range: user.clone(),
+                replacement,
+                applicability: Applicability::Unsafe,
+            },
+            alternatives: Vec::new(),
+            unsafe_reasons: vec![reason.to_string()],
+            uses_zero: false,
+            fixes_zero: false,
+            anchor: user.start,
+        });
+    };
+    for s in &analysis.ao_steps {
+        add(
+            "SN502",
+            &s.function,
+            &s.source_range,
+            &normalize,
+            "the AO taps move to where a unit normal puts them, which changes the image",
+        );
+    }
+    for b in &analysis.bump_uses {
+        add(
+            "SN503",
+            &b.function,
+            &b.bump_range,
+            &normalize,
+            "the lighting gets a unit normal, which changes the image",
+        );
+    }
+    for t in &analysis.fresnel_terms {
+        add(
+            "SN505",
+            &t.function,
+            &t.term_range,
+            &fresnel_towards_eye,
+            "the fresnel rim moves to the silhouette, which changes the image",
+        );
+    }
+}
+
+/// `1.0 - dot(nor, rd)` as `1.0 + dot(nor, rd)`: the `-` before the `dot` becomes `+`.
+fn fresnel_towards_eye(term: &str) -> Option<String> {
+    let dot = term.find("dot")?;
+    let minus = term[..dot].rfind('-')?;
+    term[minus + 1..dot]
+        .chars()
+        .all(|c| c.is_whitespace() || c == '(')
+        .then(|| format!("{}+{}", &term[..minus], &term[minus + 1..]))
+}
+
+impl Plans {
+    /// The applicability of the usage fix (see [`USAGE_FIXES`]) of `code` at `range` of the
+    /// user's file, where its finding is reported.
+    pub fn usage_fix(&self, code: &str, range: &Range<usize>) -> Option<Applicability> {
+        self.edits
+            .iter()
+            .find(|p| p.edit.code == code && p.edit.range == *range)
+            .map(|p| p.edit.applicability)
     }
 }
 

@@ -32,6 +32,10 @@ Use instead:
 ```glsl
 float ao = calcAO(pos, normalize(calcNormal(pos)));
 ```
+
+## Fix safety
+Unsafe: `sdf-normals fix --unsafe-fixes` wraps the raw normal where it enters the loop in
+`normalize(...)`. The taps then land where they were meant to, which changes the image.
 ";
 
 impl Rule for AoUnnormalizedNormal {

@@ -33,6 +33,10 @@ Use instead:
 ```glsl
 vec3 bn = normalize(nor + 0.3 * grad);
 ```
+
+## Fix safety
+Unsafe: `sdf-normals fix --unsafe-fixes` wraps the bumped normal in `normalize(...)`. The
+lighting then sees a unit normal, which changes the image.
 ";
 
 impl Rule for BumpNotRenormalized {

@@ -38,6 +38,10 @@ Use instead:
 ```glsl
 float fre = pow(1.0 + dot(nor, rd), 5.0);    // or 1.0 - dot(nor, -rd)
 ```
+
+## Fix safety
+Unsafe: `sdf-normals fix --unsafe-fixes` turns `1.0 - dot(nor, rd)` into `1.0 + dot(nor, rd)`.
+The rim moves to the silhouette, which changes the image.
 ";
 
 impl Rule for FresnelSign {

@@ -247,6 +247,12 @@ impl<'a> Linter<'a> {
 
     /// Every finding in the file, sorted by position.
     pub fn run(self) -> Vec<Diagnostic> {
+        self.findings()
+    }
+
+    /// Every finding in the file, sorted by position (the linter stays usable: `fix` then
+    /// takes its planned rewrites, [`Linter::into_plans`]).
+    pub fn findings(&self) -> Vec<Diagnostic> {
         let mut out = Vec::new();
         let a = self.ctx.analysis;
         for n in a.normals.iter().chain(&a.common_normals) {
@@ -326,6 +332,11 @@ impl<'a> Linter<'a> {
                 continue;
             }
             d.severity = self.ctx.settings.severity_for(rule, d.severity);
+            if crate::rewrite::USAGE_FIXES.contains(&rule.code()) {
+                if let Some(a) = self.ctx.plans().usage_fix(rule.code(), &d.span.range) {
+                    d = d.with_fix(a);
+                }
+            }
             out.push(d);
         }
         let unused = &unused_suppression::UnusedSuppression;
