@@ -23,10 +23,16 @@ this hint; `sdf-normals measure` reports both on your scene.
 vec2 e = vec2(0.001, 0.0);
 return normalize(vec3(map(p+e.xyy)-map(p-e.xyy), map(p+e.yxy)-map(p-e.yxy), map(p+e.yyx)-map(p-e.yyx)));
 ```
-Use instead:
+Use instead (the tetrahedron in the loop form SN201 asks for; `sdf-normals fix --estimator
+tetrahedron_loop` writes it in your function's terms):
 ```glsl
-vec2 e = vec2(1.0, -1.0) * 0.5773 * 0.0005;
-return normalize(e.xyy*map(p+e.xyy) + e.yyx*map(p+e.yyx) + e.yxy*map(p+e.yxy) + e.xxx*map(p+e.xxx));
+#define ZERO (min(iFrame,0))
+vec3 n = vec3(0.0);
+for (int i = ZERO; i < 4; i++) {
+    vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1), ((i>>1)&1), (i&1)) - 1.0);
+    n += e*map(p + 0.0005*e);
+}
+return normalize(n);
 ```
 ";
 
