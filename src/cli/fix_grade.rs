@@ -4,7 +4,7 @@
 use sdf_normals::fix::FixOutcome;
 use sdf_normals::gpu::Worker;
 use sdf_normals::source::SourceFile;
-use sdf_normals::verify::{verify_pair, Shader, VerifyOptions};
+use sdf_normals::verify::VerifyOptions;
 
 /// Renders `outcome` against `file` (as `verify` does, default settings) and returns the
 /// grade's terminal lines and JSON. `Err` holds the file back: verify could not run, or the
@@ -46,20 +46,13 @@ pub fn verify_rewrite(
     label: &str,
     worker: &Worker,
 ) -> Result<sdf_normals::verify::VerifyReport, String> {
-    let functions: Vec<String> = outcome
-        .edits
-        .iter()
-        .filter(|e| !e.function.is_empty())
-        .map(|e| e.function.clone())
-        .collect();
-    let a = Shader {
-        file: file.clone(),
-        common: common.cloned(),
-    };
-    let b = Shader {
-        file: SourceFile::new(format!("{} ({label})", file.name()), outcome.text.clone()),
-        common: common.cloned(),
-    };
-    verify_pair(&a, &b, Some(&functions), &VerifyOptions::default(), worker)
-        .map_err(|e| format!("verify could not run: {e}"))
+    sdf_normals::verify::verify_outcome(
+        file,
+        common,
+        outcome,
+        label,
+        &VerifyOptions::default(),
+        worker,
+    )
+    .map_err(|e| format!("verify could not run: {e}"))
 }

@@ -179,6 +179,33 @@ pub struct Shader {
     pub common: Option<SourceFile>,
 }
 
+/// Renders `file` as it is and as `outcome` rewrote it (named `NAME (label)`), comparing the
+/// normal functions the edits touched.
+pub fn verify_outcome(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    outcome: &crate::fix::FixOutcome,
+    label: &str,
+    opts: &VerifyOptions,
+    runner: &dyn GpuRunner,
+) -> Result<VerifyReport, VerifyError> {
+    let functions: Vec<String> = outcome
+        .edits
+        .iter()
+        .filter(|e| !e.function.is_empty())
+        .map(|e| e.function.clone())
+        .collect();
+    let a = Shader {
+        file: file.clone(),
+        common: common.cloned(),
+    };
+    let b = Shader {
+        file: SourceFile::new(format!("{} ({label})", file.name()), outcome.text.clone()),
+        common: common.cloned(),
+    };
+    verify_pair(&a, &b, Some(&functions), opts, runner)
+}
+
 /// Verifies the rewrite `fix` would make of `file` (with `--unsafe-fixes` when `unsafe_fixes`).
 pub fn verify_fix(
     file: &SourceFile,
@@ -205,21 +232,7 @@ pub fn verify_fix(
         m.push_str("\n  to check a rewrite already written, compare it with the committed version: `sdf-normals verify FILE --against` (or `verify ORIGINAL REWRITTEN`)");
         return Err(VerifyError::NothingToVerify(m));
     }
-    let functions: Vec<String> = outcome
-        .edits
-        .iter()
-        .filter(|e| !e.function.is_empty())
-        .map(|e| e.function.clone())
-        .collect();
-    let a = Shader {
-        file: file.clone(),
-        common: common.cloned(),
-    };
-    let b = Shader {
-        file: SourceFile::new(format!("{} (fixed)", file.name()), outcome.text),
-        common: common.cloned(),
-    };
-    verify_pair(&a, &b, Some(&functions), opts, runner)
+    verify_outcome(file, common, &outcome, "fixed", opts, runner)
 }
 
 /// Compares two shaders. `functions` limits the normal probe to these names (default: the
