@@ -273,3 +273,20 @@ fn bad_jobs_are_clear_errors() {
         "{e}"
     );
 }
+
+#[test]
+fn a_global_initialised_by_a_user_function_has_its_value_when_rendered() {
+    // Vulkan GLSL allows it; naga accepts it but drops the store, so the harness must run the
+    // gap pass that moves the initializer into main() even though naga raised no error.
+    let text = "#version 450\nlayout(location=0) out vec4 o;\nfloat half_of(float x) { return 0.5 * x; }\nfloat K = half_of(1.0);\nvoid main() { o = vec4(K, 0.0, 0.0, 1.0); }\n";
+    let user = sdf_normals::source::SourceFile::new("user_init.frag", text);
+    let h = sdf_normals::harness::build(&user, None, &Default::default()).unwrap();
+    assert!(h.passes.contains(&"const_builtin_init"), "{:?}", h.passes);
+    let module = h.validated.expect("validated").module;
+    let img = &gpu()
+        .render(&RenderJob::new(module, h.layout, 4, 4))
+        .unwrap()
+        .images[0];
+    let red = img.pixels[0];
+    assert!((127..=128).contains(&red), "K reads {red}/255, not 0.5");
+}

@@ -66,6 +66,10 @@ pub struct Scan {
     pub has_local_size: bool,
     /// `HW_PERFORMANCE` appears and the pass does not define it.
     pub needs_hw_performance: bool,
+    /// A global's initializer calls a function the text defines (`float k = f();`, legal in
+    /// Vulkan GLSL): naga accepts it but never stores the value, so the gap passes must move
+    /// it into `main()` even though naga raised no error.
+    pub global_init_calls_user_function: bool,
     /// The most tokens in one statement and the deepest bracket nesting: how deep the
     /// recursion of a parser over this text can go.
     pub max_statement_tokens: usize,
@@ -234,6 +238,7 @@ pub fn scan(src: &str) -> Scan {
     }
     out.needs_hw_performance = hw_used && !hw_defined;
     out.aliases.retain(|a| !defined_aliases.contains(a));
+    out.global_init_calls_user_function = global_init_calls_user_function(src, &toks, &mask);
     out
 }
 
@@ -339,6 +344,60 @@ fn find_redeclarations(
 
 /// `type name` declarations of scalars and vectors, by name, in text order, so a use can look up
 /// the nearest preceding one.
+/// Whether a declaration at file scope initializes from a call of a function the text defines
+/// (see [`Scan::global_init_calls_user_function`]). Tokens only: a function is a name that,
+/// at file scope, is followed by `(` in a statement that ends in `{`.
+fn global_init_calls_user_function(src: &str, toks: &[Tok], mask: &[bool]) -> bool {
+    // File-scope statements as token index ranges, each with how it ends.
+    let mut statements: Vec<(usize, usize, &str)> = Vec::new();
+    let (mut depth, mut start) = (0i32, 0usize);
+    for (i, t) in toks.iter().enumerate() {
+        if !mask[i] || t.kind == TokKind::Directive {
+            continue;
+        }
+        match t.text(src) {
+            "{" if depth == 0 => {
+                statements.push((start, i, "{"));
+                depth += 1;
+            }
+            "(" | "[" | "{" => depth += 1,
+            ")" | "]" => depth -= 1,
+            "}" => {
+                depth -= 1;
+                if depth == 0 {
+                    start = i + 1;
+                }
+            }
+            ";" if depth == 0 => {
+                statements.push((start, i, ";"));
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    let live = |k: usize| mask[k] && toks[k].kind != TokKind::Directive;
+    let called = |a: usize, b: usize| {
+        (a..b).filter(|&k| live(k)).filter_map(move |k| {
+            let next = (k + 1..b).find(|&n| live(n))?;
+            (toks[k].kind == TokKind::Ident && toks[next].text(src) == "(").then_some(k)
+        })
+    };
+    let functions: std::collections::HashSet<&str> = statements
+        .iter()
+        .filter(|(_, _, end)| *end == "{")
+        .filter_map(|&(a, b, _)| called(a, b).next().map(|k| toks[k].text(src)))
+        .collect();
+    statements
+        .iter()
+        .filter(|(_, _, end)| *end == ";")
+        .any(|&(a, b, _)| {
+            let Some(eq) = (a..b).find(|&k| live(k) && toks[k].text(src) == "=") else {
+                return false;
+            };
+            called(eq, b).any(|k| functions.contains(toks[k].text(src)))
+        })
+}
+
 struct Declarations {
     by_name: HashMap<String, Vec<(usize, u8)>>,
 }
@@ -613,6 +672,20 @@ mod tests {
         assert_eq!(s.channels[&0].sampled, Some(ChannelKind::Cube));
         assert_eq!(s.channels[&2].sampled, Some(ChannelKind::Cube));
         assert_eq!(s.channels[&3].sampled, Some(ChannelKind::Texture2D));
+    }
+
+    #[test]
+    fn sees_a_global_initialised_by_a_user_function() {
+        let yes = "float f(float x) { return x; }\nfloat K = 2.0 * f(1.0);\nvoid main() {}\n";
+        assert!(scan(yes).global_init_calls_user_function);
+        for no in [
+            // Builtins and constructors, a prototype, a struct, a macro, a local.
+            "const float K = sin(1.0);\nvec3 c = vec3(1.0);\nfloat f(float x);\nvoid main() {}\n",
+            "struct S { float a; };\nS s = S(1.0);\nvoid main() {}\n",
+            "float f() { return 1.0; }\n#define K f()\nvoid main() { float k = f(); }\n",
+        ] {
+            assert!(!scan(no).global_init_calls_user_function, "{no}");
+        }
     }
 
     #[test]

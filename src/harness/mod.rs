@@ -437,7 +437,9 @@ fn build_inner(
         let stage = stage_of(mode, &scan, &opts.entry);
         let built = plan.build(&HashMap::new());
         match validate(built.text.text(), stage) {
-            Ok(c) if !front::needs_gap_passes(&c.module) => {
+            Ok(c)
+                if !front::needs_gap_passes(&c.module) && !scan.global_init_calls_user_function =>
+            {
                 return Ok(Some(finish(
                     user,
                     &scan,
