@@ -15,6 +15,7 @@ use glsl_lang::ast;
 
 use crate::analysis::program::{range_of, ParamMode, Program};
 use crate::analysis::NormalFunction;
+use crate::parse::visit::{DeclKind, Declared, Visitor};
 
 /// A variable the probes declare so that the SDF call compiles outside the normal function.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -35,8 +36,12 @@ pub fn probe_locals(prog: &Program<'_>, n: &NormalFunction) -> Result<Vec<ProbeL
         return Ok(Vec::new());
     };
     let def = f.def.expect("filtered on a definition");
-    let mut locals = HashMap::new();
-    declared_in_compound(&def.statement, prog, &mut locals);
+    let mut v = Locals {
+        prog,
+        out: HashMap::new(),
+    };
+    v.visit_function(def);
+    let locals = v.out;
     let params: Vec<&str> = f.params.iter().map(|p| p.name.as_str()).collect();
 
     let arity = n.sdf.extra_args.len() + 1;
@@ -83,67 +88,22 @@ pub fn probe_locals(prog: &Program<'_>, n: &NormalFunction) -> Result<Vec<ProbeL
     Ok(out)
 }
 
-/// Names declared in a block and the blocks inside it, with their type's text (`None` for an
-/// array, which needs more than the type to declare).
-fn declared_in_compound(
-    c: &ast::CompoundStatement,
-    prog: &Program<'_>,
-    out: &mut HashMap<String, Option<String>>,
-) {
-    for s in &c.statement_list {
-        declared_in_statement(s, prog, out);
-    }
+/// The function's locals (in blocks, loops and switch bodies too), with their type's text
+/// (`None` for an array, which needs more than the type to declare).
+struct Locals<'p, 'a> {
+    prog: &'p Program<'a>,
+    out: HashMap<String, Option<String>>,
 }
 
-fn declared_in_statement(
-    s: &ast::Statement,
-    prog: &Program<'_>,
-    out: &mut HashMap<String, Option<String>>,
-) {
-    use ast::StatementData as S;
-    match &s.content {
-        S::Declaration(d) => declared(d, prog, out),
-        S::Selection(sel) => match &sel.rest.content {
-            ast::SelectionRestStatementData::Statement(a) => declared_in_statement(a, prog, out),
-            ast::SelectionRestStatementData::Else(a, b) => {
-                declared_in_statement(a, prog, out);
-                declared_in_statement(b, prog, out);
-            }
-        },
-        S::Switch(sw) => {
-            for s in &sw.body {
-                declared_in_statement(s, prog, out);
-            }
+impl<'v> Visitor<'v> for Locals<'_, '_> {
+    fn declare(&mut self, d: Declared<'v>) {
+        if d.kind != DeclKind::Local {
+            return;
         }
-        S::Iteration(it) => match &it.content {
-            ast::IterationStatementData::While(_, body)
-            | ast::IterationStatementData::DoWhile(body, _) => {
-                declared_in_statement(body, prog, out)
-            }
-            ast::IterationStatementData::For(init, _, body) => {
-                if let ast::ForInitStatementData::Declaration(d) = &init.content {
-                    declared(d, prog, out);
-                }
-                declared_in_statement(body, prog, out);
-            }
-        },
-        S::Compound(c) => declared_in_compound(c, prog, out),
-        S::Expression(_) | S::CaseLabel(_) | S::Jump(_) => {}
+        let array = d.array.is_some() || d.ty.array_specifier.is_some();
+        let ty = self.prog.text(range_of(d.ty)).trim().to_string();
+        self.out
+            .insert(d.name.0.to_string(), (!array).then_some(ty));
     }
-}
-
-fn declared(d: &ast::Declaration, prog: &Program<'_>, out: &mut HashMap<String, Option<String>>) {
-    let ast::DeclarationData::InitDeclaratorList(list) = &d.content else {
-        return;
-    };
-    let head = &list.head;
-    let ty = prog.text(range_of(&head.ty.ty)).trim().to_string();
-    if let Some(name) = &head.name {
-        let array = head.array_specifier.is_some() || head.ty.ty.array_specifier.is_some();
-        out.insert(name.0.to_string(), (!array).then(|| ty.clone()));
-    }
-    for t in &list.tail {
-        let array = t.ident.array_spec.is_some() || head.ty.ty.array_specifier.is_some();
-        out.insert(t.ident.ident.0.to_string(), (!array).then(|| ty.clone()));
-    }
+    fn visit_expr(&mut self, _e: &'v ast::Expr) {}
 }
