@@ -238,26 +238,23 @@ pub fn run(mut args: FixArgs) -> i32 {
             results.push(result);
             continue;
         }
-        if let (Some(worker), true) = (&worker, request.is_some()) {
-            match super::fix_grade::graded(&file, common, &outcome, worker) {
-                Ok((human, grade)) => {
-                    if !quiet {
-                        eprint!("graded {}:\n{human}", file.name());
-                    }
-                    result.grade = Some(grade);
+        // With --verify: an estimator change is graded, any other rewrite must verify; either
+        // holds the file back with the reason when it fails.
+        let checked = match &worker {
+            Some(w) if request.is_some() => super::fix_grade::graded(&file, common, &outcome, w)
+                .map(|(human, grade)| Some((human, grade))),
+            Some(w) => verified(&file, common, &outcome, w).map(|()| None),
+            None => Ok(None),
+        };
+        match checked {
+            Ok(Some((human, grade))) => {
+                if !quiet {
+                    eprint!("graded {}:\n{human}", file.name());
                 }
-                Err(why) => {
-                    if !json {
-                        eprintln!("held back {}: {why}", file.name());
-                    }
-                    result.held_back = Some(why);
-                    results.push(result);
-                    held_back += 1;
-                    continue;
-                }
+                result.grade = Some(grade);
             }
-        } else if let Some(worker) = &worker {
-            if let Err(why) = verified(&file, common, &outcome, worker) {
+            Ok(None) => {}
+            Err(why) => {
                 if !json {
                     eprintln!("held back {}: {why}", file.name());
                 }
