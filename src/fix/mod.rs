@@ -123,25 +123,23 @@ fn fix_on_this_thread(
     // Check's findings decide what is fixed; the rewrites their fixes stand for were planned
     // once, by the rules that report them.
     let linter = Linter::new(&analysis, file, rules);
-    let reported_keys: HashSet<(&'static str, String)> = {
-        let plans = linter.plans();
-        let keys: Vec<(&'static str, String)> = plans
-            .edits
-            .iter()
-            .map(|p| (p.edit.code, p.edit.function.clone()))
-            .chain(plans.skipped.iter().map(|s| (s.code, s.function.clone())))
-            .collect();
-        keys.into_iter()
-            .filter(|(code, function)| {
-                let rule = crate::rules::find(code).expect("fixes are for known rules");
-                analysis
-                    .normals
-                    .iter()
-                    .filter(|n| &n.name == function)
-                    .any(|n| !linter.reports(rule, n).is_empty())
-            })
-            .collect()
-    };
+    let plans = linter.plans();
+    let reported_keys: HashSet<(&'static str, String)> = plans
+        .edits
+        .iter()
+        .map(|p| (p.edit.code, p.edit.function.clone()))
+        .chain(plans.skipped.iter().map(|s| (s.code, s.function.clone())))
+        // The usage fixes are matched by range below.
+        .filter(|(code, _)| !crate::rewrite::USAGE_FIXES.contains(code))
+        .filter(|(code, function)| {
+            let rule = crate::rules::find(code).expect("fixes are for known rules");
+            analysis
+                .normals
+                .iter()
+                .filter(|n| &n.name == function)
+                .any(|n| !linter.reports(rule, n).is_empty())
+        })
+        .collect();
     // The usage fixes (SN502, SN503, SN505) are findings about call sites, not functions:
     // each is kept where check reports its finding, at the edit's own range.
     let usage_reported: HashSet<(&'static str, std::ops::Range<usize>)> = linter
