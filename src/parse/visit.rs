@@ -389,11 +389,6 @@ pub fn each_expr_in_statement<'a>(s: &'a ast::Statement, f: impl FnMut(&'a ast::
     EachExpr(f).visit_statement(s);
 }
 
-/// Calls `f` on every expression of a declaration (initializers and array sizes).
-pub fn each_expr_in_declaration<'a>(d: &'a ast::Declaration, f: impl FnMut(&'a ast::Expr)) {
-    EachExpr(f).visit_declaration(d, DeclKind::Local);
-}
-
 /// A visitor that calls a closure on every statement, parents before children.
 struct EachStatement<F>(F);
 
