@@ -44,29 +44,34 @@ impl<'p> InlineSizes<'p> {
     /// which over-counts only files that overload a function the SDF calls.
     pub fn of(&self, function: &str) -> usize {
         let mut memo = HashMap::new();
-        self.size(function, &mut memo, 0)
+        let mut stack = Vec::new();
+        self.size(function, &mut memo, &mut stack)
     }
 
-    fn size<'a>(&'a self, f: &'a str, memo: &mut HashMap<&'a str, usize>, depth: usize) -> usize {
+    /// Each function is sized once (`memo`). GLSL forbids recursion; a file that has it anyway
+    /// (it will not compile) counts a call back into a function being sized as one call, so
+    /// the walk stays linear and the sum cannot overflow.
+    fn size<'a>(
+        &'a self,
+        f: &'a str,
+        memo: &mut HashMap<&'a str, usize>,
+        stack: &mut Vec<&'a str>,
+    ) -> usize {
         if let Some(&n) = memo.get(f) {
             return n;
         }
-        // GLSL forbids recursion; a file that has it anyway (it will not compile) must not hang.
-        if depth > 64 {
-            return 0;
-        }
+        stack.push(f);
         let n = self.callees.get(f).map_or(0, |calls| {
-            calls
-                .iter()
-                .map(|&c| {
-                    1 + if c != f && self.defined.contains(&c) {
-                        self.size(c, memo, depth + 1)
-                    } else {
-                        0
-                    }
-                })
-                .sum()
+            calls.iter().fold(0usize, |sum, &c| {
+                let inlined = if self.defined.contains(&c) && !stack.contains(&c) {
+                    self.size(c, memo, stack)
+                } else {
+                    0
+                };
+                sum.saturating_add(1).saturating_add(inlined)
+            })
         });
+        stack.pop();
         memo.insert(f, n);
         n
     }
@@ -95,5 +100,25 @@ mod tests {
         // map: min + 2 x (1 + 6).
         assert_eq!(sizes(text, "map"), 15);
         assert_eq!(sizes(text, "nothere"), 0);
+    }
+
+    #[test]
+    fn recursion_and_doubling_chains_neither_hang_nor_overflow() {
+        // Each of 80 functions calls the next twice (2^80 calls once inlined: the count
+        // saturates) and the last calls the first (recursion, not GLSL). This panicked with
+        // "attempt to add with overflow" in a mutated fixture.
+        let mut text = String::new();
+        for i in 0..80 {
+            let next = (i + 1) % 80;
+            text.push_str(&format!(
+                "float f{i}(vec3 p) {{ return f{next}(p) + f{next}(p * 2.0); }}\n"
+            ));
+        }
+        assert_eq!(sizes(&text, "f0"), usize::MAX);
+        // Without the doubling, the cycle back to f0 counts as one call.
+        let ring: String = (0..3)
+            .map(|i| format!("float g{i}(vec3 p) {{ return g{}(p); }}\n", (i + 1) % 3))
+            .collect();
+        assert_eq!(sizes(&ring, "g0"), 3);
     }
 }
