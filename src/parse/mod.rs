@@ -8,7 +8,7 @@ pub mod visit;
 use std::ops::Range;
 
 use glsl_lang::ast;
-use glsl_lang::parse::{DefaultParse, ParseContext, ParseOptions};
+use glsl_lang::parse::{ParseContext, ParseOptions};
 use lang_util::error::ParseErrorKind;
 
 pub use stack::{map_on_large_stacks, with_large_stack};
@@ -67,25 +67,77 @@ impl ParsedUnit {
     }
 }
 
+/// Which GLSL a text is written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dialect {
+    /// A Shadertoy pass or Common tab: GLSL ES 3.00 as WebGL2 reads it, where `texture2D` and
+    /// `sampler` are ordinary names.
+    Shadertoy,
+    /// A complete Vulkan GLSL shader: `texture2D`, `sampler` and the other separate image
+    /// types are types (glsl-lang knows them from version 460 on; a `#version 440`/`450` line
+    /// is read as 460 for the parse, which means the same for these types).
+    Vulkan,
+}
+
+/// A text glsl-lang parsed: the tree (spans are offsets into the text), its macros, and the
+/// type names it had to be told about.
+#[derive(Debug)]
+pub struct ParsedText {
+    pub unit: ast::TranslationUnit,
+    pub macros: Vec<MacroDef>,
+    pub assumed_types: Vec<String>,
+}
+
 /// Parses a composed pass. Call on a thread from [`with_large_stack`]: the tree of a long
 /// expression is as deep as the expression is long.
 pub fn parse(composed: Composed) -> Result<ParsedUnit, ParseFailure> {
-    check_nesting(composed.text())?;
+    let parsed = parse_text(composed.text(), Dialect::Shadertoy, &[])?;
+    Ok(ParsedUnit {
+        composed,
+        unit: parsed.unit,
+        macros: parsed.macros,
+        assumed_types: parsed.assumed_types,
+    })
+}
+
+/// Parses any GLSL text: the one place glsl-lang is called. `predefined` are object macros the
+/// text reads as if defined before its first line (the harness defines `HW_PERFORMANCE` as
+/// Shadertoy does); each use is read as its value, in a copy of the text of equal length, so
+/// every span is still an offset into `text`.
+pub fn parse_text(
+    text: &str,
+    dialect: Dialect,
+    predefined: &[(&str, i64)],
+) -> Result<ParsedText, ParseFailure> {
+    check_nesting(text)?;
     let opts = ParseOptions {
-        default_version: 460,
+        target_vulkan: dialect == Dialect::Vulkan,
         ..ParseOptions::default()
     };
+    let mut read = std::borrow::Cow::Borrowed(text);
+    if dialect == Dialect::Vulkan {
+        vulkan_version(read.to_mut());
+    }
+    if !predefined.is_empty() {
+        substitute_predefined(read.to_mut(), predefined);
+    }
     let mut assumed_types: Vec<String> = Vec::new();
     loop {
         let ctx = ParseContext::new();
         for name in &assumed_types {
             ctx.add_type_name(ast::IdentifierData(name.as_str().into()).into());
         }
-        match ast::TranslationUnit::parse_with_context(composed.text(), &ctx) {
+        let parsed = glsl_lang::parse::ParseBuilder::<
+            glsl_lang::parse::DefaultLexer,
+            ast::TranslationUnit,
+        >::new(read.as_ref())
+        .opts(&opts)
+        .context(&ctx)
+        .parse();
+        match parsed {
             Ok((unit, _ctx, lexer)) => {
-                let macros = collect_macros(&lexer.into_directives(), composed.text());
-                return Ok(ParsedUnit {
-                    composed,
+                let macros = collect_macros(&lexer.into_directives(), text);
+                return Ok(ParsedText {
                     unit,
                     macros,
                     assumed_types,
@@ -94,20 +146,107 @@ pub fn parse(composed: Composed) -> Result<ParsedUnit, ParseFailure> {
             Err(err) => {
                 let range = usize::from(err.pos().start())..usize::from(err.pos().end());
                 if assumed_types.len() < MAX_TYPE_NAME_RETRIES {
-                    if let Some(name) = unknown_type_name(err.inner(), composed.text(), &range) {
+                    if let Some(name) = unknown_type_name(err.inner(), text, &range) {
                         if !assumed_types.contains(&name) {
                             assumed_types.push(name);
                             continue;
                         }
                     }
                 }
-                let _ = opts;
                 return Err(ParseFailure {
                     range,
                     message: describe(err.inner()),
                 });
             }
         }
+    }
+}
+
+/// `#version 440` / `450` read as 460 (see [`Dialect::Vulkan`]), digits swapped in place.
+fn vulkan_version(text: &mut String) {
+    let Some(line) = crate::source::compose::version_line(text) else {
+        return;
+    };
+    let l = &text[line.clone()];
+    let Some(at) = l.find("version") else { return };
+    let digits = l[at + 7..].trim_start();
+    let start = line.start + (l.len() - digits.len());
+    if digits.len() >= 3 && matches!(&digits[..3], "440" | "450") {
+        text.replace_range(start..start + 3, "460");
+    }
+}
+
+/// Each use of a predefined macro becomes its value, padded with spaces to the name's length:
+/// in code (`HW_PERFORMANCE` is `1`) and in `#if`/`#elif` conditions (`defined(NAME)` and
+/// `defined NAME` are `1`); `#ifdef NAME` / `#ifndef NAME` become `#if 1` / `#if 0`. The
+/// caller predefines only macros the text does not define itself.
+fn substitute_predefined(text: &mut String, predefined: &[(&str, i64)]) {
+    use crate::source::lex::{self, TokKind};
+    use std::ops::Range;
+    let value_of = |name: &str| predefined.iter().find(|(n, _)| *n == name).map(|(_, v)| *v);
+    let mut replace: Vec<(Range<usize>, String)> = Vec::new();
+    let mut put = |range: Range<usize>, value: &str| {
+        let width = range.len();
+        if value.len() <= width {
+            replace.push((range, format!("{value:<width$}")));
+        }
+    };
+    let src = text.as_str();
+    for t in &lex::tokenize(src) {
+        match t.kind {
+            TokKind::Ident => {
+                if let Some(v) = value_of(t.text(src)) {
+                    put(t.range(), &v.to_string());
+                }
+            }
+            TokKind::Directive => {
+                let d = lex::directive(src, t);
+                let inner = lex::tokenize(d.rest);
+                let at = |r: &lex::Tok| d.rest_start + r.start..d.rest_start + r.end;
+                let named = |i: usize| {
+                    inner
+                        .get(i)
+                        .filter(|n| n.kind == TokKind::Ident && value_of(n.text(d.rest)).is_some())
+                };
+                match d.keyword {
+                    "ifdef" | "ifndef" => {
+                        if let Some(name) = named(0) {
+                            let kw = d.rest_start - d.keyword.len()..d.rest_start;
+                            put(kw, "if");
+                            put(at(name), if d.keyword == "ifdef" { "1" } else { "0" });
+                        }
+                    }
+                    "if" | "elif" => {
+                        let mut i = 0;
+                        while i < inner.len() {
+                            let tok = &inner[i];
+                            let parens = inner.get(i + 1).is_some_and(|n| n.is(d.rest, "("));
+                            let name_at = if parens { i + 2 } else { i + 1 };
+                            let close = inner.get(name_at + 1).filter(|c| c.is(d.rest, ")"));
+                            if tok.is(d.rest, "defined") && named(name_at).is_some() {
+                                let last = if parens { close } else { named(name_at) };
+                                if let Some(last) = last {
+                                    put(at(tok).start..at(last).end, "1");
+                                    i = if parens { name_at + 2 } else { name_at + 1 };
+                                    continue;
+                                }
+                            } else if tok.kind == TokKind::Ident {
+                                if let Some(v) = value_of(tok.text(d.rest)) {
+                                    put(at(tok), &v.to_string());
+                                }
+                            }
+                            i += 1;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+    }
+    replace.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
+    for (r, s) in replace {
+        text.replace_range(r, &s);
     }
 }
 
@@ -292,6 +431,42 @@ mod tests {
     #[test]
     fn exponent_float_before_sign_parses() {
         parse_str("float f(float t){ return 5e-4+t; }").unwrap();
+    }
+
+    #[test]
+    fn predefined_macros_choose_the_branch_and_keep_offsets() {
+        let src = "#ifdef HW_PERFORMANCE\nfloat a = 1.0;\n#else\nfloat b = 1.0;\n#endif\n#if defined(HW_PERFORMANCE) && HW_PERFORMANCE > 0\nint c = HW_PERFORMANCE;\n#endif\n#ifndef HW_PERFORMANCE\nfloat d;\n#endif\n";
+        let names = |p: &ParsedText| -> Vec<String> {
+            p.unit
+                .0
+                .iter()
+                .filter_map(|d| match &d.content {
+                    ast::ExternalDeclarationData::Declaration(d) => match &d.content {
+                        ast::DeclarationData::InitDeclaratorList(l) => {
+                            l.head.name.as_ref().map(|n| n.0.to_string())
+                        }
+                        _ => None,
+                    },
+                    _ => None,
+                })
+                .collect()
+        };
+        let with = parse_text(src, Dialect::Shadertoy, &[("HW_PERFORMANCE", 1)]).unwrap();
+        assert_eq!(names(&with), ["a", "c"]);
+        let without = parse_text(src, Dialect::Shadertoy, &[]).unwrap();
+        assert_eq!(names(&without), ["b", "d"]);
+        // Spans are offsets into the text as written.
+        let ast::ExternalDeclarationData::Declaration(c) = &with.unit.0[1].content else {
+            panic!()
+        };
+        let at = ParsedUnit::range_of(c.span).unwrap();
+        assert_eq!(&src[at], "int c = HW_PERFORMANCE;");
+    }
+
+    #[test]
+    fn vulkan_dialect_knows_separate_image_types() {
+        let src = "#version 450\nlayout(set=0,binding=1) uniform texture2D t;\nlayout(set=0,binding=2) uniform sampler s;\nvec4 f(vec2 p) { return texture(sampler2D(t, s), p); }\n";
+        parse_text(src, Dialect::Vulkan, &[]).unwrap();
     }
 
     #[test]
