@@ -77,19 +77,10 @@ pub struct Program<'a> {
 
 /// Shadertoy's implicit inputs, typed (from the one table in [`crate::shadertoy`]).
 pub fn shadertoy_uniform_type(name: &str) -> Option<Ty> {
-    use crate::shadertoy::{UniformType as U, CHANNELS};
-    if CHANNELS.contains(&name) {
+    if crate::shadertoy::CHANNELS.contains(&name) {
         return Some(Ty::Other("sampler".into()));
     }
-    let float = || Ty::Scalar(Scalar::Float);
-    Some(match crate::shadertoy::Uniform::from_name(name)?.ty() {
-        U::Float => float(),
-        U::Int => Ty::Scalar(Scalar::Int),
-        U::Vec3 => Ty::Vector(Scalar::Float, 3),
-        U::Vec4 => Ty::Vector(Scalar::Float, 4),
-        U::FloatArray4 => Ty::Array(Box::new(float()), Some(4)),
-        U::Vec3Array4 => Ty::Array(Box::new(Ty::Vector(Scalar::Float, 3)), Some(4)),
-    })
+    crate::shadertoy::Uniform::from_name(name).map(Ty::of_uniform)
 }
 
 pub fn range_of<T: lang_util::NodeContent>(node: &ast::Node<T>) -> Range<usize> {

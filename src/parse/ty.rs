@@ -38,6 +38,20 @@ pub enum Ty {
 }
 
 impl Ty {
+    /// The type of a Shadertoy uniform, from the one table in [`crate::shadertoy`].
+    pub fn of_uniform(u: crate::shadertoy::Uniform) -> Ty {
+        use crate::shadertoy::UniformType as U;
+        let float = || Ty::Scalar(Scalar::Float);
+        match u.ty() {
+            U::Float => float(),
+            U::Int => Ty::Scalar(Scalar::Int),
+            U::Vec3 => Ty::Vector(Scalar::Float, 3),
+            U::Vec4 => Ty::Vector(Scalar::Float, 4),
+            U::FloatArray4 => Ty::Array(Box::new(float()), Some(4)),
+            U::Vec3Array4 => Ty::Array(Box::new(Ty::Vector(Scalar::Float, 3)), Some(4)),
+        }
+    }
+
     /// Scalar kind and component count of a scalar or vector (`None` for other types).
     pub fn components(&self) -> Option<(Scalar, usize)> {
         match self {
