@@ -14,10 +14,12 @@
 //! capture-render probe for its camera points. [`shadertoy`] is the one table of Shadertoy's
 //! inputs.
 //!
-//! Where a file is parsed: `check` and `fix` once with glsl-lang; `emit` not at all while naga
-//! accepts the pass as written, else the harness parses its own wrapped text once and again
-//! per round of gap passes (see [`harness`]); `verify` and `measure` parse with glsl-lang for
-//! the analysis and build a harness, which parses only when naga needs the gap passes.
+//! Where a file is parsed, always by [`parse::parse_text`] (the one call of glsl-lang):
+//! `check` and `fix` once; `emit` not at all while naga accepts the pass as written, else the
+//! front end parses the harness's code (the pass and its `main()`, never the generated
+//! declarations) once, and again per round of gap passes (see [`harness`]); `verify` and
+//! `measure` parse for the analysis and build a harness, which parses only when naga needs
+//! the gap passes.
 
 pub mod analysis;
 pub mod check;

@@ -11,11 +11,14 @@ use super::syntax;
 use super::types::{self, Dim, Env, Ty, Visit};
 use crate::shadertoy::ChannelKind;
 
-/// The channel an expression names: the harness macro expands `iChannelN` to
-/// `samplerXX(iChannelN_tex, iChannelN_smp)`.
+/// The channel an expression names: `iChannelN` in a pass, or what the harness macro expands it
+/// to in a whole harness text, `samplerXX(iChannelN_tex, iChannelN_smp)`.
 pub fn channel_of(e: &ast::Expr) -> Option<u8> {
     let ExprData::FunCall(f, args) = &e.content else {
-        return None;
+        return match &e.content {
+            ExprData::Variable(v) => channel_index(v.0.as_str()),
+            _ => None,
+        };
     };
     syntax::constructor_type(f)?;
     let ExprData::Variable(tex) = &args.first()?.content else {
@@ -89,9 +92,9 @@ impl Visit for Infer {
 }
 
 /// Kinds of the channels whose use tells.
-pub fn infer(unit: &ast::TranslationUnit) -> HashMap<u8, ChannelKind> {
+pub fn infer(ast: &syntax::Ast) -> HashMap<u8, ChannelKind> {
     let mut v = Infer::default();
-    types::walk(unit, &mut v);
+    types::walk(ast, &mut v);
     v.kinds
 }
 
@@ -116,8 +119,23 @@ void main() {
     vec3 b = env(iChannel1, r.d);
     vec4 c = texture(iChannel2, r.d.xy);
 }";
-        let ast = syntax::parse(src).unwrap();
-        let k = infer(&ast.unit);
+        let ast = syntax::Ast::parse(src, crate::parse::Dialect::Vulkan, &[]).unwrap();
+        let k = infer(&ast);
+        assert_eq!(k.get(&0), Some(&ChannelKind::Cube));
+        assert_eq!(k.get(&1), Some(&ChannelKind::Cube));
+        assert_eq!(k.get(&2), Some(&ChannelKind::Texture2D));
+    }
+
+    /// In the pass as the user wrote it, `iChannelN` is a name the harness declares.
+    #[test]
+    fn infers_from_the_pass_as_written() {
+        let src = "vec3 env(samplerCube s, vec3 d) { return vec3(0.0); }
+void mainImage(out vec4 c, in vec2 u) {
+    vec3 d = vec3(u, 1.0);
+    c = texture(iChannel0, d) + vec4(env(iChannel1, d), 1.0) + texture(iChannel2, u);
+}";
+        let ast = syntax::Ast::parse(src, crate::parse::Dialect::Shadertoy, &[]).unwrap();
+        let k = infer(&ast);
         assert_eq!(k.get(&0), Some(&ChannelKind::Cube));
         assert_eq!(k.get(&1), Some(&ChannelKind::Cube));
         assert_eq!(k.get(&2), Some(&ChannelKind::Texture2D));

@@ -5,8 +5,9 @@
 //! user (+ Common) --compose, verbatim--> text --scan (tokens)--> inputs, channel kinds (guess)
 //!                                             --wrap (glsl/)---> harness text --naga--> valid: done
 //!                                                                              \-> rejected:
-//! user (+ Common) --compose (the front end's repairs)--> scan, wrap --> glsl-lang parse,
-//!                      channel kinds from types, gap passes (rounds) --naga--> done
+//! user (+ Common) --compose (the front end's repairs)--> scan --> code = pass + main()
+//!     --front end's parse (crate::parse::parse_text)--> channel kinds from types
+//!     --gap passes on the code (rounds)--> header (inputs) + code --naga--> done
 //! ```
 //!
 //! The first line runs on tokens and naga alone: glsl-lang takes 1.5 to 2 times as long to
@@ -15,16 +16,20 @@
 //! at the user's bytes as written (only a BOM and a late `#version` blanked), the gap passes
 //! start from the text with every [`crate::source::Repair`] glsl-lang needs.
 //!
-//! Where glsl-lang parses ([`syntax::parse`], always of the harness text, never of the user's
-//! file on its own): once when naga rejects the text; once more if the channel kinds the types
-//! tell differ from the token guess (the declarations change); once per further round of the
-//! passes ([`passes::run_text_passes`], a round only when one pass's edits had to wait for
-//! another's); and once more if naga still rejects the result (or it
-//! still passes a pointer to a component of a local). Each re-parse is of the passes'
-//! own output. The front end's parse of the same file ([`crate::parse`], which `check`, `fix`,
-//! `verify` and `measure` make) is not reused here: its spans are offsets into the composed
-//! pass, not the wrapped text, and it lacks the harness declarations (`iChannelN` as the
-//! `samplerXX(tex, smp)` macro expansion, the uniform block) that the passes type against.
+//! The gap passes work on the *code*: the composed pass (its `#version` and re-declared
+//! uniforms commented out) followed by the harness's `main()`, never on the generated
+//! declarations before it. The harness does not parse: the front end parses the code, as the
+//! Shadertoy GLSL `check` reads (the same dialect, repairs and type-name retry; the one
+//! difference is that `HW_PERFORMANCE` is read as the harness defines it). What the
+//! declarations give the code, the uniforms with their types and `iChannelN` as a sampler, is
+//! told to the passes as a [`passes::Frame`]. So a change of channel kinds, which changes only
+//! the declarations, needs no new parse. Where glsl-lang parses: once when naga rejects the
+//! text; once per further round of the passes ([`passes::run_text_passes`], a round only when
+//! one pass's edits had to wait for another's); and once more if naga still rejects the result
+//! (or it still passes a pointer to a component of a local). Each re-parse is of the passes'
+//! own output. The front end's parse of the user's file alone (which `check`, `fix`, `verify`
+//! and `measure` make) is not that tree: the code ends with the harness's `main()`, which one
+//! pass edits (a global's initializer naga cannot fold moves there).
 //!
 //! A naga panic anywhere is caught. naga's half ([`crate::naga_front`]) sits below the
 //! harness; the module it validated comes back in [`Harness::validated`], which
@@ -66,6 +71,8 @@ use naga::ShaderStage;
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
 use crate::naga_front::errors::{self, Anchor};
 use crate::naga_front::{self as front, guard, Checked, Failure};
+use crate::parse::ty::{Dim, Ty};
+use crate::parse::Dialect;
 use crate::shadertoy::{ChannelKind, InputLayout, Uniform};
 use crate::source::compose::{self, ComposeOptions, MappedText};
 use crate::source::Repair;
@@ -295,25 +302,15 @@ struct Built {
     layout: InputLayout,
     inputs: SceneInputs,
     flip: FlipHeight,
+    /// The generated text before the code.
+    header: String,
 }
 
 impl Plan<'_> {
-    fn build(&self, inferred: &HashMap<u8, ChannelKind>) -> Built {
-        if self.mode == Mode::Vulkan {
-            return Built {
-                text: self.composed.clone(),
-                layout: InputLayout::default(),
-                inputs: SceneInputs {
-                    uniforms: self.scan.uniforms.clone(),
-                    channels: Vec::new(),
-                },
-                flip: FlipHeight::None,
-            };
-        }
-        let channels = inputs::resolve_channels(self.scan, &self.opts.channels, inferred);
-        let fragment = matches!(self.opts.entry, Entry::Fragment);
+    /// The uniforms the harness binds and how `main()` knows the height.
+    fn bound(&self) -> (BTreeSet<Uniform>, FlipHeight) {
         let mut bound: BTreeSet<Uniform> = self.scan.uniforms.clone();
-        let flip = if !fragment {
+        let flip = if !matches!(self.opts.entry, Entry::Fragment) {
             FlipHeight::None
         } else if bound.contains(&Uniform::Resolution) {
             FlipHeight::Resolution
@@ -321,13 +318,10 @@ impl Plan<'_> {
             bound.insert(Uniform::Resolution);
             FlipHeight::Private
         };
-        let layout = InputLayout::new(&bound, channels.iter().map(|c| (c.index, c.kind)).collect());
-        let decls = template::input_declarations(
-            &layout,
-            flip == FlipHeight::Private,
-            self.scan.needs_hw_performance,
-            &self.scan.aliases,
-        );
+        (bound, flip)
+    }
+
+    fn wrap_with<R>(&self, flip: FlipHeight, f: impl FnOnce(&template::Wrap) -> R) -> R {
         let height = match flip {
             FlipHeight::Private => format!("{}.y", template::PRIVATE_RESOLUTION),
             _ => "iResolution.y".to_string(),
@@ -344,7 +338,47 @@ impl Plan<'_> {
                 local_size: *local_size,
             },
         };
-        let wrapped = template::wrap(self.composed, &self.blank, &decls, &wrap);
+        f(&wrap)
+    }
+
+    /// The code the gap passes edit: the pass with what the wrapping takes out blanked, then
+    /// the harness's `main()` (which they may edit too: a global's initializer moves there).
+    /// A Vulkan file is its own code.
+    fn code(&self) -> MappedText {
+        if self.mode == Mode::Vulkan {
+            return self.composed.clone();
+        }
+        let (_, flip) = self.bound();
+        let footer = self.wrap_with(flip, |w| template::header_and_footer("", w).1);
+        template::code(self.composed, &self.blank, &footer)
+    }
+
+    /// The harness text: the declarations for `code` (channel kinds from `inferred` where
+    /// nothing stronger decides), then `code`.
+    fn build(&self, code: &MappedText, inferred: &HashMap<u8, ChannelKind>) -> Built {
+        if self.mode == Mode::Vulkan {
+            return Built {
+                text: code.clone(),
+                layout: InputLayout::default(),
+                inputs: SceneInputs {
+                    uniforms: self.scan.uniforms.clone(),
+                    channels: Vec::new(),
+                },
+                flip: FlipHeight::None,
+                header: String::new(),
+            };
+        }
+        let channels = inputs::resolve_channels(self.scan, &self.opts.channels, inferred);
+        let (bound, flip) = self.bound();
+        let layout = InputLayout::new(&bound, channels.iter().map(|c| (c.index, c.kind)).collect());
+        let decls = template::input_declarations(
+            &layout,
+            flip == FlipHeight::Private,
+            self.scan.needs_hw_performance,
+            &self.scan.aliases,
+        );
+        let header = self.wrap_with(flip, |w| template::header_and_footer(&decls, w).0);
+        let wrapped = template::around(&header, code);
         Built {
             text: wrapped.text,
             layout,
@@ -353,6 +387,59 @@ impl Plan<'_> {
                 channels,
             },
             flip,
+            header,
+        }
+    }
+
+    /// How the passes read the code of `built`: what its header declares, typed, and every
+    /// name it spells.
+    fn frame(&self, built: &Built) -> passes::Frame {
+        if self.mode == Mode::Vulkan {
+            return passes::Frame::alone(Dialect::Vulkan);
+        }
+        let mut around: Vec<(String, Ty)> = Vec::new();
+        for &(u, _) in &built.layout.uniforms {
+            let name = match (u, built.flip) {
+                (Uniform::Resolution, FlipHeight::Private) => template::PRIVATE_RESOLUTION,
+                _ => u.name(),
+            };
+            around.push((name.to_string(), Ty::of_uniform(u)));
+        }
+        for &(alias, u) in crate::shadertoy::ALIASES {
+            if self.scan.aliases.contains(alias)
+                && built.layout.uniforms.iter().any(|&(v, _)| v == u)
+            {
+                around.push((alias.to_string(), Ty::of_uniform(u)));
+            }
+        }
+        for &(i, kind) in &built.layout.channels {
+            let dim = match kind {
+                ChannelKind::Texture2D => Dim::D2,
+                ChannelKind::Cube => Dim::Cube,
+                ChannelKind::Texture3D => Dim::D3,
+            };
+            around.push((format!("iChannel{i}"), Ty::Sampler(dim)));
+        }
+        if matches!(self.opts.entry, Entry::Fragment) {
+            around.push((
+                template::FRAGMENT_OUTPUT.to_string(),
+                Ty::Vector(crate::parse::ty::Scalar::Float, 4),
+            ));
+        }
+        let names = lex::tokenize(&built.header)
+            .iter()
+            .filter(|t| t.kind == lex::TokKind::Ident)
+            .map(|t| t.text(&built.header).to_string())
+            .collect();
+        passes::Frame {
+            dialect: Dialect::Shadertoy,
+            predefined: if self.scan.needs_hw_performance {
+                syntax::PREDEFINED
+            } else {
+                &[]
+            },
+            around,
+            names,
         }
     }
 }
@@ -435,7 +522,7 @@ fn build_inner(
             blank: blanked(&composed, &scan, mode),
         };
         let stage = stage_of(mode, &scan, &opts.entry);
-        let built = plan.build(&HashMap::new());
+        let built = plan.build(&plan.code(), &HashMap::new());
         match validate(built.text.text(), stage) {
             Ok(c)
                 if !front::needs_gap_passes(&c.module) && !scan.global_init_calls_user_function =>
@@ -454,8 +541,8 @@ fn build_inner(
             _ => {}
         }
     }
-    // The gap passes, on the front end's composition: glsl-lang parses the harness text, so
-    // it gets the repairs glsl-lang needs (which naga reads the same).
+    // The gap passes, on the front end's composition: glsl-lang parses the code, so it gets
+    // the repairs glsl-lang needs (which naga reads the same).
     let composed = compose::compose(user, common);
     let scan = inputs::scan(composed.text());
     let mode = mode_of(&scan, user.name(), common, opts)?;
@@ -467,7 +554,8 @@ fn build_inner(
         blank: blanked(&composed, &scan, mode),
     };
     let stage = stage_of(mode, &scan, &opts.entry);
-    let mut built = plan.build(&HashMap::new());
+    let code = plan.code();
+    let mut built = plan.build(&code, &HashMap::new());
     let mut passes = Vec::new();
     // Repairs beyond the verbatim text's (a BOM, a late `#version`) change what naga reads.
     let repaired = composed
@@ -476,7 +564,15 @@ fn build_inner(
         .any(|r| !matches!(r, Repair::Bom | Repair::LateVersion));
     let checked = {
         let before = built.text.text().to_string();
-        let outcome = passes::close_gaps(&plan, &mut built, &mut passes);
+        let (outcome, mut gaps) = passes::close_gaps(&plan, code, &mut built, &mut passes);
+        // One more round on the passes' own output (a fresh parse of it), wrapped again.
+        let mut another_round = |built: &mut Built, passes: &mut Vec<&'static str>| {
+            let more = passes::run_text_passes(&mut gaps.code, None, &gaps.frame, passes);
+            if more.changed {
+                *built = plan.build(&gaps.code, &gaps.kinds);
+            }
+            more.changed
+        };
         if outcome.changed || repaired || built.text.text() != before {
             match validate(built.text.text(), stage) {
                 Ok(c) if !front::passes_component_pointer(&c.module) => Some(c),
@@ -485,8 +581,7 @@ fn build_inner(
                 // if naga still accepts it; the SPIR-V writer's guard names the construct
                 // otherwise.
                 Ok(c) => {
-                    let more = passes::run_text_passes(&mut built.text, None, &mut passes);
-                    if more.changed {
+                    if another_round(&mut built, &mut passes) {
                         validate(built.text.text(), stage).ok()
                     } else {
                         Some(c)
@@ -494,12 +589,9 @@ fn build_inner(
                 }
                 // A fix can uncover the next gap (or one edit gave way to another):
                 // one more look at the new text.
-                Err(_) => {
-                    let more = passes::run_text_passes(&mut built.text, None, &mut passes);
-                    more.changed
-                        .then(|| validate(built.text.text(), stage).ok())
-                        .flatten()
-                }
+                Err(_) => another_round(&mut built, &mut passes)
+                    .then(|| validate(built.text.text(), stage).ok())
+                    .flatten(),
             }
         } else {
             None
@@ -740,6 +832,63 @@ mod tests {
             .join()
             .unwrap();
         assert_eq!(h, (vec!["const_params"], true));
+    }
+
+    /// The passes read the pass as the harness compiles it: `HW_PERFORMANCE` defined, so the
+    /// live branch is the one they close the gap in.
+    #[test]
+    fn gap_passes_see_the_branch_hw_performance_selects() {
+        let src = "#ifdef HW_PERFORMANCE\nfloat f(const in float t) { return t * 2.0; }\n#else\nfloat f(float t) { return t; }\n#endif\nvoid mainImage(out vec4 c, in vec2 g) { c = vec4(f(g.x)); }\n";
+        let h = build(
+            &SourceFile::new("hw.glsl", src),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(h.passes, vec!["const_params"]);
+        assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
+        assert!(h.text.text().contains("#define HW_PERFORMANCE 1\n"));
+    }
+
+    /// A channel passed to a `sampler2D` parameter: in the pass `iChannel0` is a name the
+    /// harness declares, and the call passes its texture and sampler.
+    #[test]
+    fn a_channel_argument_becomes_the_harness_texture_and_sampler() {
+        let src = "vec4 tap(sampler2D s, vec2 uv) { return texture(s, uv); }\nvoid mainImage(out vec4 c, in vec2 g) { c = tap(iChannel0, g / iResolution.xy); }\n";
+        let h = build(
+            &SourceFile::new("tap.glsl", src),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert!(h.passes.contains(&"sampler_params"), "{:?}", h.passes);
+        let out = h.text.text();
+        assert!(
+            out.contains("c = tap(iChannel0_tex, iChannel0_smp, g"),
+            "{out}"
+        );
+        assert!(h.validated.is_some(), "naga rejects:\n{out}");
+    }
+
+    /// A cubemap told by a three-component coordinate: the declarations change, the code the
+    /// passes edit does not.
+    #[test]
+    fn channel_kinds_from_types_rewrap_the_same_code() {
+        let src = "float f(const in vec3 d) { return texture(iChannel0, d).r; }\nvoid mainImage(out vec4 c, in vec2 g) { c = vec4(f(vec3(g, 1.0))); }\n";
+        let h = build(
+            &SourceFile::new("cube.glsl", src),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(h.layout.channels, vec![(0, ChannelKind::Cube)]);
+        let out = h.text.text();
+        assert!(out.contains("uniform textureCube iChannel0_tex;"), "{out}");
+        assert!(
+            out.contains("float f(vec3 d)") || out.contains("float f(in vec3 d)"),
+            "{out}"
+        );
+        assert!(h.validated.is_some(), "naga rejects:\n{out}");
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! The harness text as glsl-lang parses it, for the gap passes: the syntax tree with byte spans,
-//! plus what is needed to edit the text without breaking macros.
+//! The gap passes' view of a pass: the front end's syntax tree with byte spans, plus what is
+//! needed to edit the text without breaking macros, and what the harness declares around it.
 //!
 //! glsl-lang expands macros while parsing and gives every token of an expansion (body and
 //! arguments alike) the span of the whole invocation, `rot(0.3)`. So a node whose span is
@@ -12,12 +12,13 @@ use std::collections::HashSet;
 use std::ops::Range;
 
 use glsl_lang::ast;
-use glsl_lang::parse::{DefaultLexer, ParseBuilder, ParseContext, ParseOptions};
-use lang_util::error::ParseErrorKind;
 
 use super::lex::{self, TokKind};
+use super::types::Ty;
+use crate::parse::{Dialect, ParseFailure};
 
-/// A parsed harness text.
+/// A text the gap passes work on (the pass, or a whole Vulkan shader), as the front end parsed
+/// it, with what the wrapping declares around it.
 #[derive(Debug)]
 pub struct Ast {
     pub unit: ast::TranslationUnit,
@@ -28,106 +29,100 @@ pub struct Ast {
     pub invocations: Vec<(Range<usize>, usize)>,
     /// Macros by definition order: name and body range.
     pub macros: Vec<(String, Range<usize>)>,
-    /// Every identifier spelled in the text, to make fresh names.
+    /// Every identifier spelled in the text and in the harness around it, to make fresh names.
     pub idents: HashSet<String>,
+    /// The variables the harness declares around the pass (Shadertoy uniforms, `iChannelN`),
+    /// with their types: the text reads them without declaring them.
+    pub around: Vec<(String, Ty)>,
+    /// Ranges where the text reads a macro the harness predefines (`HW_PERFORMANCE`): the
+    /// tree holds its value there, not the name.
+    predefined_uses: Vec<Range<usize>>,
 }
 
-/// Why glsl-lang rejected the text.
-#[derive(Debug, Clone)]
-pub struct SyntaxError {
-    pub range: Range<usize>,
-    pub message: String,
-}
+/// Why glsl-lang rejected the text (the front end's failure, at an offset into the text).
+pub type SyntaxError = ParseFailure;
 
-/// Parses a complete Vulkan GLSL text. Run on a thread with a large stack (the tree of a long
-/// expression is as deep as it is long).
-pub fn parse(text: &str) -> Result<Ast, SyntaxError> {
-    let opts = ParseOptions {
-        target_vulkan: true,
-        default_version: 460,
-        ..ParseOptions::default()
-    };
-    let ctx = ParseContext::new();
-    let as_460 = vulkan_version(text);
-    let parsed = ParseBuilder::<DefaultLexer, ast::TranslationUnit>::new(as_460.as_str())
-        .opts(&opts)
-        .context(&ctx)
-        .parse();
-    let unit = match parsed {
-        Ok((unit, _, _)) => unit,
-        Err(err) => {
-            let range = usize::from(err.pos().start())..usize::from(err.pos().end());
-            let message = match err.inner() {
-                ParseErrorKind::UnrecognizedToken { token, .. } => {
-                    format!("unexpected {}", token.formatted)
-                }
-                other => other.to_string(),
-            };
-            return Err(SyntaxError { range, message });
-        }
-    };
-    let toks = lex::tokenize(text);
-    let mut defines = Vec::new();
-    let mut macros: Vec<(String, Range<usize>)> = Vec::new();
-    let mut function_like: Vec<bool> = Vec::new();
-    let mut invocations = Vec::new();
-    let mut idents = HashSet::new();
-    for (i, t) in toks.iter().enumerate() {
-        match t.kind {
-            TokKind::Directive => {
-                if let Some(def) = lex::parse_define(text, t) {
-                    defines.push(t.range());
-                    macros.push((def.name.to_string(), def.body.clone()));
-                    function_like.push(def.params.is_some());
-                    for bt in lex::tokenize(&text[def.body.clone()]) {
-                        if bt.kind == TokKind::Ident {
-                            idents.insert(bt.text(&text[def.body.clone()]).to_string());
+/// Object macros the harness defines for every pass that reads them without defining them.
+pub const PREDEFINED: &[(&str, i64)] = &[("HW_PERFORMANCE", 1)];
+
+impl Ast {
+    /// Parses `text` with the front end ([`crate::parse::parse_text`]). Run on a thread with a
+    /// large stack (the tree of a long expression is as deep as it is long).
+    pub fn parse(
+        text: &str,
+        dialect: Dialect,
+        predefined: &[(&str, i64)],
+    ) -> Result<Ast, SyntaxError> {
+        let parsed = crate::parse::parse_text(text, dialect, predefined)?;
+        Ok(Ast::from_unit(text, parsed.unit, predefined))
+    }
+
+    /// The passes' view of a tree the front end made of `text`.
+    pub fn from_unit(text: &str, unit: ast::TranslationUnit, predefined: &[(&str, i64)]) -> Ast {
+        let toks = lex::tokenize(text);
+        let mut defines = Vec::new();
+        let mut macros: Vec<(String, Range<usize>)> = Vec::new();
+        let mut function_like: Vec<bool> = Vec::new();
+        let mut invocations = Vec::new();
+        let mut idents = HashSet::new();
+        let mut predefined_uses = Vec::new();
+        for (i, t) in toks.iter().enumerate() {
+            match t.kind {
+                TokKind::Directive => {
+                    if let Some(def) = lex::parse_define(text, t) {
+                        defines.push(t.range());
+                        macros.push((def.name.to_string(), def.body.clone()));
+                        function_like.push(def.params.is_some());
+                        for bt in lex::tokenize(&text[def.body.clone()]) {
+                            if bt.kind == TokKind::Ident {
+                                idents.insert(bt.text(&text[def.body.clone()]).to_string());
+                            }
                         }
                     }
                 }
-            }
-            TokKind::Ident => {
-                let name = t.text(text);
-                idents.insert(name.to_string());
-                let Some(m) = macros.iter().rposition(|(n, _)| n == name) else {
-                    continue;
-                };
-                if !function_like[m] {
-                    invocations.push((t.range(), m));
-                } else if toks.get(i + 1).is_some_and(|n| n.is(text, "(")) {
-                    if let Some(close) = lex::matching_close(text, &toks, i + 1) {
-                        invocations.push((t.start..toks[close].end, m));
+                TokKind::Ident => {
+                    let name = t.text(text);
+                    idents.insert(name.to_string());
+                    let Some(m) = macros.iter().rposition(|(n, _)| n == name) else {
+                        if predefined.iter().any(|(n, _)| *n == name) {
+                            predefined_uses.push(t.range());
+                        }
+                        continue;
+                    };
+                    if !function_like[m] {
+                        invocations.push((t.range(), m));
+                    } else if toks.get(i + 1).is_some_and(|n| n.is(text, "(")) {
+                        if let Some(close) = lex::matching_close(text, &toks, i + 1) {
+                            invocations.push((t.start..toks[close].end, m));
+                        }
                     }
                 }
+                _ => {}
             }
-            _ => {}
+        }
+        Ast {
+            unit,
+            defines,
+            invocations,
+            macros,
+            idents,
+            around: Vec::new(),
+            predefined_uses,
         }
     }
-    Ok(Ast {
-        unit,
-        defines,
-        invocations,
-        macros,
-        idents,
-    })
-}
 
-/// glsl-lang knows `texture2D`, `sampler` and the other Vulkan types only from version 460 on;
-/// they mean the same in 450. The number is swapped in a copy of equal length, so every span
-/// is still an offset into `text`.
-fn vulkan_version(text: &str) -> String {
-    let mut out = text.to_string();
-    if let Some(line) = crate::source::compose::version_line(text) {
-        let l = &text[line.clone()];
-        if let Some(at) = l.find("version") {
-            let digits = l[at + 7..].trim_start();
-            let start = line.start + (l.len() - digits.len());
-            if digits.len() >= 3 && matches!(&digits[..3], "440" | "450") {
-                out.replace_range(start..start + 3, "460");
-            }
-        }
+    /// Tells the view what the harness around the text declares (`around`) and spells
+    /// (`names`, kept from fresh names).
+    pub fn surround(&mut self, around: Vec<(String, Ty)>, names: impl IntoIterator<Item = String>) {
+        self.idents.extend(names);
+        self.idents.extend(around.iter().map(|(n, _)| n.clone()));
+        self.around = around;
     }
-    out
+
+    /// The type the harness gives a name it declares around the text.
+    pub fn around(&self, name: &str) -> Option<&Ty> {
+        self.around.iter().find(|(n, _)| n == name).map(|(_, t)| t)
+    }
 }
 
 /// Byte range of a node's span.
@@ -150,7 +145,10 @@ impl Ast {
     /// Whether a node's span is its own text, safe to edit at: not a macro invocation (whose
     /// span every token of the expansion shares), not inside a `#define` line.
     pub fn editable(&self, range: &Range<usize>) -> bool {
-        range.start <= range.end && self.define_at(range.start).is_none() && !self.from_macro(range)
+        range.start <= range.end
+            && self.define_at(range.start).is_none()
+            && !self.from_macro(range)
+            && !self.predefined_uses.contains(range)
     }
 
     /// Whether the span is a macro invocation: the node came out of a macro expansion.
@@ -268,7 +266,7 @@ mod tests {
     #[test]
     fn parses_vulkan_types_and_flags_macro_spans() {
         let text = "#version 450\nlayout(set=0,binding=1) uniform texture2D t;\nlayout(set=0,binding=2) uniform sampler s;\n#define C sampler2D(t, s)\nvec4 f(vec2 p) { return texture(C, p); }\n";
-        let ast = parse(text).unwrap();
+        let ast = Ast::parse(text, Dialect::Vulkan, &[]).unwrap();
         assert_eq!(ast.defines.len(), 1);
         let def = ast.defines[0].clone();
         assert!(ast.in_macro(&(def.start + 10..def.start + 12)));
@@ -285,13 +283,13 @@ mod tests {
 
     #[test]
     fn reports_syntax_errors_with_a_range() {
-        let err = parse("void main() { float x = ; }").unwrap_err();
+        let err = Ast::parse("void main() { float x = ; }", Dialect::Shadertoy, &[]).unwrap_err();
         assert!(err.range.start > 0, "{err:?}");
     }
 
     #[test]
     fn fresh_names_avoid_the_text_and_each_other() {
-        let ast = parse("float sam_tex; void main() {}").unwrap();
+        let ast = Ast::parse("float sam_tex; void main() {}", Dialect::Shadertoy, &[]).unwrap();
         let mut taken = HashSet::new();
         assert_eq!(ast.fresh_name("sam_tex", &mut taken), "sam_tex2");
         assert_eq!(ast.fresh_name("sam_tex", &mut taken), "sam_tex3");

@@ -23,6 +23,9 @@ pub const BLOCK_NAME: &str = "sdfn_ShadertoyInputs";
 /// (the layout lists [`Uniform::Resolution`]), so the GPU side fills it like any other frame.
 pub const PRIVATE_RESOLUTION: &str = "sdfn_resolution";
 
+/// The fragment entry's output, declared by the header and written by `main()`.
+pub const FRAGMENT_OUTPUT: &str = "sdfn_fragColor";
+
 /// Binding numbers in set 0 from here on are never used by the harness: callers of the compute
 /// entry may declare their own buffers there.
 pub const FIRST_FREE_BINDING: u32 = 16;
@@ -101,10 +104,10 @@ pub struct Wrapped {
     pub code_start: usize,
 }
 
-/// Wraps `composed`, replacing each range in `blank` (a `#version` line, re-declared uniforms)
-/// with whitespace of the same line structure.
-pub fn wrap(composed: &MappedText, blank: &[Range<usize>], inputs: &str, wrap: &Wrap) -> Wrapped {
-    let (header, footer) = match wrap {
+/// The generated text before the pass (`#version`, the inputs, a compute entry's
+/// declarations) and after it (`main()`).
+pub fn header_and_footer(inputs: &str, wrap: &Wrap) -> (String, String) {
+    match wrap {
         Wrap::Fragment { height } => (
             FRAGMENT_HEADER.replace("{{inputs}}", inputs),
             FRAGMENT_FOOTER.replace("{{height}}", height),
@@ -127,16 +130,35 @@ pub fn wrap(composed: &MappedText, blank: &[Range<usize>], inputs: &str, wrap: &
                     .replace("{{main_body}}", main_body),
             )
         }
-    };
+    }
+}
+
+/// The code of a harness: `composed` with each range in `blank` (a `#version` line,
+/// re-declared uniforms) commented out, then `footer`.
+pub fn code(composed: &MappedText, blank: &[Range<usize>], footer: &str) -> MappedText {
     let mut b = TextBuilder::new();
-    b.push_generated(&header);
-    let code_start = b.len();
     push_blanked(&mut b, composed, blank);
-    b.push_generated(&footer);
+    b.push_generated(footer);
+    b.finish()
+}
+
+/// `header` then `code`.
+pub fn around(header: &str, code: &MappedText) -> Wrapped {
+    let mut b = TextBuilder::new();
+    b.push_generated(header);
+    let code_start = b.len();
+    b.push_mapped(code, 0..code.text().len());
     Wrapped {
         text: b.finish(),
         code_start,
     }
+}
+
+/// Wraps `composed`, replacing each range in `blank` (a `#version` line, re-declared uniforms)
+/// with whitespace of the same line structure.
+pub fn wrap(composed: &MappedText, blank: &[Range<usize>], inputs: &str, wrap: &Wrap) -> Wrapped {
+    let (header, footer) = header_and_footer(inputs, wrap);
+    around(&header, &code(composed, blank, &footer))
 }
 
 /// Copies `src`, commenting out the `blank` ranges (a `#version` line, re-declared uniforms)

@@ -10,6 +10,7 @@ use std::collections::HashMap;
 
 use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
 
+use super::syntax::Ast;
 use crate::parse::visit::{self, DeclKind, Declared, Scope, Visitor};
 
 pub use crate::parse::ty::{from_non_array, Dim, Scalar, Ty};
@@ -326,10 +327,15 @@ pub trait Visit {
     fn function(&mut self, _f: &ast::FunctionDefinition, _env: &Env) {}
 }
 
-/// Walks the whole unit in order, keeping scopes, and calls `v` on the way.
-pub fn walk(unit: &ast::TranslationUnit, v: &mut impl Visit) {
-    let mut typed = Typed { env: Env::new(), v };
-    visit::walk_unit(&mut typed, unit);
+/// Walks the whole unit in order, keeping scopes, and calls `v` on the way. What the harness
+/// declares around the text ([`Ast::around`]) is in the outermost scope.
+pub fn walk(ast: &Ast, v: &mut impl Visit) {
+    let mut env = Env::new();
+    for (name, ty) in &ast.around {
+        env.declare(name, Some(ty.clone()));
+    }
+    let mut typed = Typed { env, v };
+    visit::walk_unit(&mut typed, &ast.unit);
 }
 
 /// The generic traversal (see [`crate::parse::visit`]) keeping the environment: scopes,
@@ -514,9 +520,9 @@ mod tests {
                 }
             }
         }
-        let ast = syntax::parse(src).unwrap();
+        let ast = syntax::Ast::parse(src, crate::parse::Dialect::Vulkan, &[]).unwrap();
         let mut p = P(Vec::new());
-        walk(&ast.unit, &mut p);
+        walk(&ast, &mut p);
         p.0
     }
 

@@ -388,7 +388,7 @@ fn run(ctx: &Ctx) -> Edits {
         helpers: Vec::new(),
         seen: Vec::new(),
     };
-    types::walk(&ctx.ast.unit, &mut v);
+    types::walk(ctx.ast, &mut v);
     let mut by_place: Vec<(usize, String)> = Vec::new();
     for (at, _, text) in v.helpers {
         match by_place.iter_mut().find(|(p, _)| *p == at) {

@@ -169,7 +169,7 @@ fn run(ctx: &Ctx) -> Edits {
         ctx,
         found: Vec::new(),
     };
-    types::walk(&ctx.ast.unit, &mut v);
+    types::walk(ctx.ast, &mut v);
     let mut edits = Edits::new();
     if v.found.is_empty() {
         return edits;

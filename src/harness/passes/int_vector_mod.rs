@@ -75,7 +75,7 @@ fn run(ctx: &Ctx) -> Edits {
         edits: Edits::new(),
         seen: Vec::new(),
     };
-    types::walk(&ctx.ast.unit, &mut v);
+    types::walk(ctx.ast, &mut v);
     v.edits
 }
 

@@ -62,7 +62,7 @@ fn run(ctx: &Ctx) -> Edits {
         ctx,
         hits: Vec::new(),
     };
-    types::walk(&ctx.ast.unit, &mut v);
+    types::walk(ctx.ast, &mut v);
     // A macro body is one text for all its expansions: only worth rewriting when at least one
     // expansion is the failing form; then every overload an expansion could need is defined.
     let mut edits = Edits::new();

@@ -60,7 +60,7 @@ pub fn find_calls(ctx: &Ctx, name: &str) -> Vec<Call> {
         calls: Vec::new(),
         ctx,
     };
-    types::walk(&ctx.ast.unit, &mut v);
+    types::walk(ctx.ast, &mut v);
     v.calls
 }
 

@@ -143,7 +143,7 @@ fn run(ctx: &Ctx) -> Edits {
         helpers: BTreeMap::new(),
         statements: Vec::new(),
     };
-    types::walk(&ctx.ast.unit, &mut v);
+    types::walk(ctx.ast, &mut v);
     if v.helpers.is_empty() {
         return v.edits;
     }

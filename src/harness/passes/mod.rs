@@ -1,10 +1,13 @@
 //! Source-to-source passes closing naga's GLSL gaps, one file each.
 //!
 //! Each pass looks for exactly the construct naga mishandles and rewrites only that, in a way
-//! that keeps what the shader computes. Passes see one parsed version of the harness text and
-//! return [`Edits`] against it; all passes of a round are applied together into the next
-//! [`crate::source::compose::MappedText`], so every byte still maps to the user's
-//! file. A pass whose edits would overlap another's waits for the next round (a fresh parse).
+//! that keeps what the shader computes. Passes see the pass as the front end parsed it
+//! ([`crate::parse::parse_text`], the one glsl-lang parse), with what the harness declares
+//! around it ([`Frame`]: the uniforms, `iChannelN` as a sampler), and return [`Edits`] against
+//! the pass text; all passes of a round are applied together into the next
+//! [`crate::source::compose::MappedText`], so every byte still maps to the user's file, and the
+//! harness then wraps the result. A pass whose edits would overlap another's waits for the
+//! next round (a fresh parse, of the passes' own output).
 //!
 //! They run only when naga rejects the harness (see [`super`]); [`PASSES`] lists them in order.
 //! Four passes are not text passes: [`keyword_idents`] and [`channel_params`] run on tokens
@@ -53,11 +56,14 @@ pub mod unsized_array_sizes;
 pub(crate) mod testing;
 
 use std::cell::RefCell;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use super::lex::{self, TokKind};
 use super::syntax::{self, Ast, SyntaxError};
+use super::types::Ty;
 use super::{channel_kinds, Built, KindSource, Mode, Plan};
+use crate::parse::Dialect;
+use crate::shadertoy::ChannelKind;
 use crate::source::compose::MappedText;
 use crate::source::edit::Edits;
 use crate::source::Repair;
@@ -166,8 +172,39 @@ pub const PASSES: &[Pass] = &[
     compute_implicit_lod::PASS,
 ];
 
-/// More rounds than any real shader needs; each round is a parse.
+/// More rounds than any real shader needs; each round after the first is a parse.
 const MAX_ROUNDS: usize = 6;
+
+/// How the text the passes edit is read: its dialect, the macros the harness predefines for
+/// it, and what the harness declares and spells around it.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    pub dialect: Dialect,
+    pub predefined: &'static [(&'static str, i64)],
+    /// The variables the harness declares around the text, typed.
+    pub around: Vec<(String, Ty)>,
+    /// Every identifier of the harness text, which fresh names must avoid too.
+    pub names: HashSet<String>,
+}
+
+impl Frame {
+    /// A text read on its own (a whole Vulkan shader, or a test's text).
+    pub fn alone(dialect: Dialect) -> Frame {
+        Frame {
+            dialect,
+            predefined: &[],
+            around: Vec::new(),
+            names: HashSet::new(),
+        }
+    }
+
+    /// The front end's parse of `text`, seen in this frame.
+    pub fn parse(&self, text: &str) -> Result<Ast, SyntaxError> {
+        let mut ast = Ast::parse(text, self.dialect, self.predefined)?;
+        ast.surround(self.around.clone(), self.names.iter().cloned());
+        Ok(ast)
+    }
+}
 
 /// What running the passes did.
 #[derive(Debug, Default)]
@@ -177,18 +214,20 @@ pub struct Outcome {
     pub syntax_error: Option<SyntaxError>,
 }
 
-/// Runs the text passes on `text` until none has anything left to do. `applied` gets the
-/// names of those that changed something.
+/// Runs the text passes on `text` (seen in `frame`) until none has anything left to do;
+/// `ast` is its parse when the caller has one. `applied` gets the names of those that changed
+/// something.
 pub fn run_text_passes(
     text: &mut MappedText,
     mut ast: Option<Ast>,
+    frame: &Frame,
     applied: &mut Vec<&'static str>,
 ) -> Outcome {
     let mut outcome = Outcome::default();
     for _ in 0..MAX_ROUNDS {
         let parsed = match ast.take() {
             Some(a) => a,
-            None => match syntax::parse(text.text()) {
+            None => match frame.parse(text.text()) {
                 Ok(a) => a,
                 Err(e) => {
                     outcome.syntax_error = Some(e);
@@ -249,26 +288,40 @@ fn lexical(text: &mut MappedText, applied: &mut Vec<&'static str>) -> bool {
     changed
 }
 
-/// The slow path of [`super::build`]: settle channel kinds from types, then run the passes.
+/// The passes' work on one pass: the code they edit and what they settled about its harness.
+pub(super) struct Gaps {
+    /// The code after the harness's declarations (the pass and the harness's `main()`, or the
+    /// whole Vulkan shader), edited by the passes.
+    pub code: MappedText,
+    pub frame: Frame,
+    /// Channel kinds the types tell.
+    pub kinds: HashMap<u8, ChannelKind>,
+}
+
+/// The slow path of [`super::build`]: run the passes on the code, settling channel kinds from
+/// types first, and wrap the result into `built`.
 pub(super) fn close_gaps(
     plan: &Plan,
+    mut code: MappedText,
     built: &mut Built,
     applied: &mut Vec<&'static str>,
-) -> Outcome {
-    let mut text = built.text.clone();
-    let mut changed = lexical(&mut text, applied);
+) -> (Outcome, Gaps) {
+    let mut changed = lexical(&mut code, applied);
     if plan.composed.repairs().contains(&Repair::StructShadow) && !applied.contains(&STRUCT_SHADOW)
     {
         applied.push(STRUCT_SHADOW);
     }
-    let mut ast = match syntax::parse(text.text()) {
+    let mut frame = plan.frame(built);
+    let mut kinds = HashMap::new();
+    let mut ast = match frame.parse(code.text()) {
         Ok(a) => a,
         Err(e) => {
-            built.text = text;
-            return Outcome {
+            *built = plan.build(&code, &kinds);
+            let outcome = Outcome {
                 changed,
                 syntax_error: Some(e),
             };
+            return (outcome, Gaps { code, frame, kinds });
         }
     };
     let open = built
@@ -277,32 +330,23 @@ pub(super) fn close_gaps(
         .iter()
         .any(|c| matches!(c.source, KindSource::Inferred | KindSource::Default));
     if plan.mode == Mode::Shadertoy && open {
-        let kinds = channel_kinds::infer(&ast.unit);
-        let rebuilt = plan.build(&kinds);
+        kinds = channel_kinds::infer(&ast);
+        let rebuilt = plan.build(&code, &kinds);
         if rebuilt.layout.channels == built.layout.channels {
             // Same text; only the report learns how the kinds were decided.
             built.inputs = rebuilt.inputs;
         } else {
+            // Other declarations around the same code: its tree stands, typed anew.
             *built = rebuilt;
-            text = built.text.clone();
-            lexical(&mut text, applied);
+            frame = plan.frame(built);
+            ast.surround(frame.around.clone(), frame.names.iter().cloned());
             changed = true;
-            ast = match syntax::parse(text.text()) {
-                Ok(a) => a,
-                Err(e) => {
-                    built.text = text;
-                    return Outcome {
-                        changed,
-                        syntax_error: Some(e),
-                    };
-                }
-            };
         }
     }
-    let mut outcome = run_text_passes(&mut text, Some(ast), applied);
+    let mut outcome = run_text_passes(&mut code, Some(ast), &frame, applied);
     outcome.changed |= changed;
-    built.text = text;
-    outcome
+    *built = plan.build(&code, &kinds);
+    (outcome, Gaps { code, frame, kinds })
 }
 
 /// The IR passes, on a module fresh from the front end. Returns the names of those that

@@ -6,7 +6,7 @@
 //! Identifier(\"sampler2D\")"). The parameter becomes `texture2D sam_tex, sampler sam_smp`,
 //! every use of `sam` in the body becomes `sampler2D(sam_tex, sam_smp)`, and each call passes the
 //! pair its argument stands for (`iChannel0` is `sampler2D(iChannel0_tex, iChannel0_smp)` in the
-//! harness). The function samples the same texture with the same sampler as before.
+//! harness, so a pass's `iChannel0` argument becomes `iChannel0_tex, iChannel0_smp`). The function samples the same texture with the same sampler as before.
 
 use std::collections::HashMap;
 use std::ops::Range;
@@ -16,6 +16,7 @@ use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
 use super::{tree, Ctx, Pass};
 use crate::harness::lex;
 use crate::harness::syntax::{self, span};
+use crate::harness::types::Ty;
 use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
@@ -220,8 +221,15 @@ fn rewrite_body(
 fn pair_of(ctx: &Ctx, arg: &ast::Expr, split: &HashMap<String, SplitParam>) -> Option<String> {
     match &arg.content {
         ExprData::Variable(v) => {
-            let p = split.get(v.0.as_str())?;
-            Some(format!("{}, {}", p.tex, p.smp))
+            if let Some(p) = split.get(v.0.as_str()) {
+                return Some(format!("{}, {}", p.tex, p.smp));
+            }
+            // A channel the harness declares: `iChannelN` is its texture and sampler.
+            let ch = crate::harness::inputs::channel_index(v.0.as_str())?;
+            matches!(ctx.ast.around(v.0.as_str()), Some(Ty::Sampler(_))).then(|| {
+                let (tex, smp) = crate::harness::template::channel_names(ch);
+                format!("{tex}, {smp}")
+            })
         }
         ExprData::FunCall(f, parts) => {
             let t = syntax::constructor_type(f)?;

@@ -576,7 +576,7 @@ fn run(ctx: &Ctx) -> Edits {
         used_make: HashSet::new(),
         failed: false,
     };
-    types::walk(&ctx.ast.unit, &mut rw);
+    types::walk(ctx.ast, &mut rw);
     if rw.failed || !rw.edits.is_consistent() {
         return Edits::new();
     }

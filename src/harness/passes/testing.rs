@@ -1,7 +1,7 @@
 //! Test support for the passes: run one pass alone on a repro and check naga before and after.
 
-use super::{Ctx, Pass};
-use crate::harness::syntax;
+use super::{Ctx, Frame, Pass};
+use crate::parse::Dialect;
 use crate::source::{compose::compose, SourceFile};
 
 /// The repro `name.frag` from `fixtures/gaps/`.
@@ -32,7 +32,9 @@ pub fn run_alone(pass: &Pass, src: &str) -> String {
         let t = text.text().to_string();
         let run = pass.run;
         let edits = crate::parse::with_large_stack(move || {
-            let ast = syntax::parse(&t).unwrap_or_else(|e| panic!("glsl-lang: {e:?}\n{t}"));
+            let ast = Frame::alone(Dialect::Vulkan)
+                .parse(&t)
+                .unwrap_or_else(|e| panic!("glsl-lang: {e:?}\n{t}"));
             run(&Ctx::new(&t, &ast))
         });
         if edits.is_empty() {
