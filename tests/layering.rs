@@ -3,7 +3,11 @@
 //! harness and the harness below `emit`; the analysis below the rewrites, the rewrites below
 //! the rules that report them, the rules below `fix` that applies them. A `use crate::emit` in
 //! the harness or a `crate::fix` in a rule, the cycles issue #12 removed, fails here.
+//!
+//! The binary's subcommand modules (`src/cli/`) have no fixed order, but they must not name
+//! each other in a cycle either (`check` and `noqa` once did).
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -112,4 +116,136 @@ fn the_scan_sees_a_name_in_code_and_not_in_comments() {
     let code = "use crate::emit::compile;\n/// see [`crate::emit`]\nlet x = crate::emitter; // crate::emit\n";
     assert_eq!(naming(code, "emit"), vec!["use crate::emit::compile;"]);
     assert!(naming("use crate::harness::{self, Harness};", "harness").len() == 1);
+}
+
+/// The names a file's code reaches through `super::`: `super::noqa::run` gives `noqa`,
+/// `use super::{paths::{self, Input}, EXIT_OK}` gives `paths` and `EXIT_OK`.
+fn super_names(text: &str) -> BTreeSet<String> {
+    let code: String = text
+        .lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let ident = |s: &str| -> String {
+        s.trim_start()
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut names = BTreeSet::new();
+    for (at, _) in code.match_indices("super::") {
+        let rest = &code[at + "super::".len()..];
+        let Some(group) = rest.strip_prefix('{') else {
+            names.insert(ident(rest));
+            continue;
+        };
+        // The items of the group, split at its own commas (not those of nested groups).
+        let (mut depth, mut start) = (0usize, 0);
+        for (i, c) in group.char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' if depth == 0 => {
+                    names.insert(ident(&group[start..i]));
+                    break;
+                }
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    names.insert(ident(&group[start..i]));
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+    }
+    names.remove("");
+    names
+}
+
+/// Which CLI modules each one names (`mod.rs`, the parent that dispatches to all, aside).
+fn cli_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let dir = Path::new(ROOT).join("src/cli");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    let module = |f: &PathBuf| f.file_stem().unwrap().to_string_lossy().into_owned();
+    let modules: BTreeSet<String> = files.iter().map(module).filter(|m| m != "mod").collect();
+    assert!(modules.len() >= 5, "src/cli went missing: {modules:?}");
+    files
+        .iter()
+        .filter(|f| module(f) != "mod")
+        .map(|f| {
+            let text =
+                std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+            let named = super_names(&text)
+                .into_iter()
+                .filter(|n| modules.contains(n) && *n != module(f))
+                .collect();
+            (module(f), named)
+        })
+        .collect()
+}
+
+/// A cycle in `graph`, as the path that closes it (`a -> b -> a`).
+fn cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        node: &str,
+        graph: &BTreeMap<String, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(at) = path.iter().position(|p| p == node) {
+            let mut c = path[at..].to_vec();
+            c.push(node.to_string());
+            return Some(c);
+        }
+        if done.contains(node) {
+            return None;
+        }
+        path.push(node.to_string());
+        for next in graph.get(node).into_iter().flatten() {
+            if let Some(c) = visit(next, graph, path, done) {
+                return Some(c);
+            }
+        }
+        path.pop();
+        done.insert(node.to_string());
+        None
+    }
+    let mut done = BTreeSet::new();
+    graph
+        .keys()
+        .find_map(|n| visit(n, graph, &mut Vec::new(), &mut done))
+}
+
+#[test]
+fn no_cli_modules_name_each_other_in_a_cycle() {
+    let graph = cli_graph();
+    // The scan sees the edges that are there: `check` applies fixes through `fix`.
+    assert!(graph["check"].contains("fix"), "{graph:?}");
+    if let Some(c) = cycle(&graph) {
+        panic!(
+            "src/cli modules name each other in a cycle: {}",
+            c.join(" -> ")
+        );
+    }
+}
+
+#[test]
+fn the_cli_scan_reads_paths_and_groups_and_finds_cycles() {
+    let text = "use super::{paths::{self, Input}, EXIT_OK};\nlet r = super::noqa::run(x);\n\
+                // super::fix\nuse super::{\n    check,\n    output::print,\n};\n";
+    let names: Vec<String> = super_names(text).into_iter().collect();
+    assert_eq!(names, ["EXIT_OK", "check", "noqa", "output", "paths"]);
+    let edges = |list: &[(&str, &str)]| {
+        let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for (a, b) in list {
+            g.entry(a.to_string()).or_default().insert(b.to_string());
+            g.entry(b.to_string()).or_default();
+        }
+        g
+    };
+    assert_eq!(cycle(&edges(&[("a", "b"), ("b", "c"), ("a", "c")])), None);
+    assert_eq!(
+        cycle(&edges(&[("a", "b"), ("b", "c"), ("c", "b")])),
+        Some(vec!["b".into(), "c".into(), "b".into()])
+    );
 }

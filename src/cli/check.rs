@@ -200,7 +200,12 @@ pub fn run(mut args: CheckArgs) -> i32 {
         }
     };
     if args.add_noqa {
-        return super::noqa::run(&targets, &path_errors, &args);
+        return super::noqa::run(
+            &targets,
+            &path_errors,
+            |t| settings_for(t, &args).0,
+            args.quiet,
+        );
     }
     let mut checked: Vec<Checked> = path_errors
         .iter()
@@ -432,7 +437,7 @@ fn show_fixes(
 
 /// The rule settings for one input: its configuration's (with the `[per-file-ignores]` that
 /// match it), with the command line's on top.
-pub(super) fn settings_for(target: &Target, args: &CheckArgs) -> (RuleSettings, Severity) {
+fn settings_for(target: &Target, args: &CheckArgs) -> (RuleSettings, Severity) {
     let config: &Config = &target.config;
     let mut rules = match (&target.input, &args.stdin_filename) {
         (Input::File { path, .. }, _) => config.rules_for(path),

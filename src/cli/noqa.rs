@@ -10,12 +10,12 @@
 
 use std::collections::BTreeMap;
 
-use super::check::{settings_for, CheckArgs};
 use super::paths::{Input, PathError, Target};
 use super::{EXIT_ERROR, EXIT_OK};
 use sdf_normals::check::{self, CheckOptions, FileReport};
 use sdf_normals::diagnostic::Diagnostic;
 use sdf_normals::fix::write::replace_if_unchanged;
+use sdf_normals::rules::RuleSettings;
 use sdf_normals::source::{Origin, SourceFile};
 
 const MARKER: &str = "sdf-normals: allow(";
@@ -125,8 +125,15 @@ fn existing_list_end(body: &str) -> Option<usize> {
 }
 
 /// `check --add-noqa`: adds the comments to every file; exit 0, or 2 when a file could not be
-/// read, parsed or written.
-pub fn run(targets: &[Target], path_errors: &[PathError], args: &CheckArgs) -> i32 {
+/// read, parsed or written. `rules_for` gives a target's rule settings as `check` would run
+/// them (`check` passes its own, so this module needs nothing from it and `check` alone
+/// depends on `noqa`); `quiet` drops the notes and the summary.
+pub fn run(
+    targets: &[Target],
+    path_errors: &[PathError],
+    rules_for: impl Fn(&Target) -> RuleSettings,
+    quiet: bool,
+) -> i32 {
     let mut status = EXIT_OK;
     for e in path_errors {
         eprintln!("error: {}: {}", e.path.display(), e.message);
@@ -147,9 +154,8 @@ pub fn run(targets: &[Target], path_errors: &[PathError], args: &CheckArgs) -> i
             }
         };
         let common = target.common.as_deref();
-        let (rules, _) = settings_for(target, args);
         let opts = CheckOptions {
-            rules,
+            rules: rules_for(target),
             allow_no_normals: true,
         };
         let report = check::check_file(&file, common, &opts);
@@ -159,7 +165,7 @@ pub fn run(targets: &[Target], path_errors: &[PathError], args: &CheckArgs) -> i
             continue;
         }
         let plan = plan(&file, &report.diagnostics);
-        if !args.quiet {
+        if !quiet {
             for (line, why) in &plan.notes {
                 eprintln!("note: {}:{line}: left alone: {why}", file.name());
             }
@@ -195,7 +201,7 @@ pub fn run(targets: &[Target], path_errors: &[PathError], args: &CheckArgs) -> i
         added += plan.added;
         files += 1;
     }
-    if !args.quiet {
+    if !quiet {
         eprintln!(
             "Added {added} allow comment{} to {files} file{}.",
             if added == 1 { "" } else { "s" },
