@@ -16,11 +16,11 @@ use super::Program;
 pub struct InlineSizes<'p> {
     /// Per caller, the names of the functions each of its call sites calls.
     callees: HashMap<&'p str, Vec<&'p str>>,
-    defined: Vec<&'p str>,
+    prog: &'p Program<'p>,
 }
 
 impl<'p> InlineSizes<'p> {
-    pub fn new(prog: &'p Program<'_>) -> InlineSizes<'p> {
+    pub fn new(prog: &'p Program<'p>) -> InlineSizes<'p> {
         let mut callees: HashMap<&str, Vec<&str>> = HashMap::new();
         for (callee, sites) in &prog.calls {
             for site in sites {
@@ -30,13 +30,7 @@ impl<'p> InlineSizes<'p> {
                     .push(callee.as_str());
             }
         }
-        let defined = prog
-            .functions
-            .iter()
-            .filter(|f| f.def.is_some())
-            .map(|f| f.name.as_str())
-            .collect();
-        InlineSizes { callees, defined }
+        InlineSizes { callees, prog }
     }
 
     /// Calls in `function` once every user function it reaches is inlined (0 for a function
@@ -63,7 +57,9 @@ impl<'p> InlineSizes<'p> {
         stack.push(f);
         let n = self.callees.get(f).map_or(0, |calls| {
             calls.iter().fold(0usize, |sum, &c| {
-                let inlined = if self.defined.contains(&c) && !stack.contains(&c) {
+                // A prototype without a body also counts as a user function here; it has no
+                // call sites of its own, so it adds nothing past its call.
+                let inlined = if self.prog.is_user_function(c) && !stack.contains(&c) {
                     self.size(c, memo, stack)
                 } else {
                     0
@@ -100,6 +96,18 @@ mod tests {
         // map: min + 2 x (1 + 6).
         assert_eq!(sizes(text, "map"), 15);
         assert_eq!(sizes(text, "nothere"), 0);
+    }
+
+    #[test]
+    fn a_prototype_adds_its_definition_or_nothing() {
+        // Declared ahead and defined later: the call counts the later body.
+        let ahead = "float f(vec3 p);\nfloat map(vec3 p) { return f(p); }\n\
+                     float f(vec3 p) { return length(p); }\n";
+        assert_eq!(sizes(ahead, "map"), 2);
+        // Declared and never defined (it will not link): the call alone.
+        let never = "float f(vec3 p);\nfloat map(vec3 p) { return f(p) + sin(p.x); }\n";
+        assert_eq!(sizes(never, "map"), 2);
+        assert_eq!(sizes(never, "f"), 0);
     }
 
     #[test]
