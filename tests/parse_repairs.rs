@@ -231,13 +231,11 @@ fn emit_compiles_locals_named_like_structs() {
     assert_emits(SHADOW);
 }
 
-/// The fixture directories of working shaders: whatever `emit` compiles there, `check` must
-/// parse (one front end's repairs serve both). A file `check` cannot parse is only allowed
-/// when `emit` rejects it too.
-#[test]
-fn check_parses_every_fixture_that_emit_compiles() {
-    use sdf_normals::check::{check_file, CheckOptions};
-    use sdf_normals::source::SourceFile;
+/// The fixture directories of working shaders, each file with its Common tab when it has one
+/// (`NAME.common.glsl` beside it). Issue #12: whatever `emit` compiles there, `check`, `fix`
+/// and `measure` must parse (one front end's repairs serve all four). A file one of them cannot
+/// parse is only allowed when `emit` rejects it too.
+fn working_fixtures() -> Vec<(String, Option<String>)> {
     let mut files = Vec::new();
     for dir in [
         "fixtures/scenes",
@@ -251,37 +249,160 @@ fn check_parses_every_fixture_that_emit_compiles() {
             let path = e.unwrap().path();
             let name = path.to_string_lossy().into_owned();
             if name.ends_with(".glsl") && !name.ends_with(".common.glsl") {
-                files.push(name);
+                let common = name.replace(".glsl", ".common.glsl");
+                let common = std::path::Path::new(&common).exists().then_some(common);
+                files.push((name, common));
             }
         }
     }
     files.sort();
     assert!(files.len() >= 90, "fixtures went missing: {}", files.len());
+    files
+}
+
+/// Whether `emit` compiles `name` (with its Common tab).
+fn emit_compiles(name: &str, common: Option<&str>) -> bool {
     let dir = tempfile::tempdir().unwrap();
     let spv = dir.path().join("out.spv");
+    let mut args = vec!["emit", name, "-o", spv.to_str().unwrap()];
+    if let Some(c) = common {
+        args.extend(["--common", c]);
+    }
+    run(&args).status.success()
+}
+
+fn load(path: &str) -> sdf_normals::source::SourceFile {
+    sdf_normals::source::SourceFile::load(std::path::Path::new(path)).unwrap()
+}
+
+#[test]
+fn check_parses_every_fixture_that_emit_compiles() {
+    use sdf_normals::check::{check_file, CheckOptions};
     let mut failures = Vec::new();
-    for name in &files {
-        let common_path = name.replace(".glsl", ".common.glsl");
-        let common = std::path::Path::new(&common_path)
-            .exists()
-            .then_some(common_path);
-        let file = SourceFile::load(std::path::Path::new(name)).unwrap();
-        let common_file = common
-            .as_ref()
-            .map(|c| SourceFile::load(std::path::Path::new(c)).unwrap());
-        let r = check_file(&file, common_file.as_ref(), &CheckOptions::default());
+    for (name, common) in &working_fixtures() {
+        let common_file = common.as_deref().map(load);
+        let r = check_file(&load(name), common_file.as_ref(), &CheckOptions::default());
         let Some(err) = r.error else { continue };
-        let mut args = vec!["emit", name.as_str(), "-o", spv.to_str().unwrap()];
-        if let Some(c) = &common {
-            args.extend(["--common", c.as_str()]);
-        }
-        if run(&args).status.success() {
+        if emit_compiles(name, common.as_deref()) {
             failures.push(format!("{name}: {}", err.message));
         }
     }
     assert!(
         failures.is_empty(),
         "emit compiles these but check cannot parse them:\n{}",
+        failures.join("\n")
+    );
+}
+
+/// `fix --diff` (which writes nothing) over the same fixtures: one run for all the files
+/// without a Common tab, one per file with one. Every file gets an entry, and one with an
+/// error (exit 2) must be one `emit` rejects too.
+#[test]
+fn fix_reads_every_fixture_that_emit_compiles() {
+    let fixtures = working_fixtures();
+    let texts: Vec<String> = fixtures
+        .iter()
+        .map(|(name, _)| std::fs::read_to_string(name).unwrap())
+        .collect();
+    let mut runs: Vec<(Vec<&str>, Option<&str>)> = vec![(Vec::new(), None)];
+    for (name, common) in &fixtures {
+        match common {
+            None => runs[0].0.push(name),
+            Some(c) => runs.push((vec![name], Some(c))),
+        }
+    }
+    assert!(runs.len() > 1, "no fixture with a Common tab left");
+    let mut failures = Vec::new();
+    let mut seen = 0;
+    for (names, common) in &runs {
+        let mut args = vec!["fix", "--diff", "--format", "json"];
+        if let Some(c) = common {
+            args.extend(["--common", c]);
+        }
+        args.extend(names.iter().copied());
+        let o = run(&args);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
+        let files = v["files"].as_array().unwrap();
+        assert_eq!(files.len(), names.len(), "{v}");
+        seen += files.len();
+        let mut errors = 0;
+        for f in files {
+            let Some(err) = f["error"].as_str() else {
+                continue;
+            };
+            errors += 1;
+            let path = f["path"].as_str().unwrap();
+            let name = names
+                .iter()
+                .find(|n| path.ends_with(*n))
+                .unwrap_or_else(|| panic!("{path} is none of the files named"));
+            if emit_compiles(name, *common) {
+                failures.push(format!("{name}: {err}"));
+            }
+        }
+        // Exit 2 exactly when a file could not be fixed; otherwise 0 or 1 (would fix).
+        assert_eq!(o.status.code() == Some(2), errors > 0, "{v}");
+    }
+    assert_eq!(seen, fixtures.len());
+    assert!(
+        failures.is_empty(),
+        "emit compiles these but fix cannot read them:\n{}",
+        failures.join("\n")
+    );
+    for ((name, _), before) in fixtures.iter().zip(&texts) {
+        assert_eq!(
+            &std::fs::read_to_string(name).unwrap(),
+            before,
+            "fix --diff wrote {name}"
+        );
+    }
+}
+
+/// `measure`'s first step, [`load_scene`](sdf_normals::measure::load_scene) (the parse, the
+/// normal function and its SDF call), over the same fixtures without rendering anything. A
+/// file may have no SDF to measure, but one `emit` compiles must parse, and where `check`
+/// finds a normal function in the user's file, measure must find one too.
+#[test]
+fn measure_reads_every_fixture_that_emit_compiles() {
+    use sdf_normals::check::{check_file, CheckOptions};
+    use sdf_normals::measure::{load_scene, MeasureError, SdfChoice};
+    let mut failures = Vec::new();
+    let mut measurable = 0;
+    for (name, common) in &working_fixtures() {
+        let file = load(name);
+        let common_file = common.as_deref().map(load);
+        let checked = check_file(&file, common_file.as_ref(), &CheckOptions::default());
+        match load_scene(&file, common_file.as_ref(), &SdfChoice::default()) {
+            Ok(scene) => {
+                measurable += 1;
+                // measure takes the user's first normal function, as check lists them.
+                let found = checked
+                    .normals
+                    .iter()
+                    .find(|n| !n.common)
+                    .map(|n| n.function.as_str());
+                let current = scene.current.as_ref().map(|c| c.function.as_str());
+                if found.is_some() && current != found {
+                    failures.push(format!(
+                        "{name}: check finds {found:?}, measure {current:?}"
+                    ));
+                }
+            }
+            // No normal function and no `map(vec3)`: nothing to measure, which is not a
+            // parse error (and check must agree that the file has no normal of its own).
+            Err(MeasureError::NoSdf(_)) if checked.normals.iter().all(|n| n.common) => {}
+            Err(e) => {
+                if emit_compiles(name, common.as_deref()) {
+                    failures.push(format!("{name}: {e}"));
+                }
+            }
+        }
+    }
+    assert!(measurable >= 80, "only {measurable} fixtures measurable");
+    assert!(
+        failures.is_empty(),
+        "emit compiles these but measure cannot read them:\n{}",
         failures.join("\n")
     );
 }
