@@ -120,9 +120,11 @@ fn fix_on_this_thread(
     let composed = compose(file, common);
     let unit = parse::parse(composed.clone()).map_err(|f| parse_failure(file, &composed, f))?;
     let analysis = analysis::analyze(&unit);
-    // Check's findings decide what is fixed; the rewrites their fixes stand for were planned
-    // once, by the rules that report them.
+    // Check's findings decide what is fixed: one run of the rules gives both what check
+    // reports and which functions each rule reports on. The rewrites their fixes stand for
+    // were planned once, by the rules that report them.
     let linter = Linter::new(&analysis, file, rules);
+    let findings = linter.findings_by_function();
     let plans = linter.plans();
     let reported_keys: HashSet<(&'static str, String)> = plans
         .edits
@@ -131,19 +133,12 @@ fn fix_on_this_thread(
         .chain(plans.skipped.iter().map(|s| (s.code, s.function.clone())))
         // The usage fixes are matched by range below.
         .filter(|(code, _)| !crate::rewrite::USAGE_FIXES.contains(code))
-        .filter(|(code, function)| {
-            let rule = crate::rules::find(code).expect("fixes are for known rules");
-            analysis
-                .normals
-                .iter()
-                .filter(|n| &n.name == function)
-                .any(|n| !linter.reports(rule, n).is_empty())
-        })
+        .filter(|key| findings.reported_on.contains(key))
         .collect();
     // The usage fixes (SN502, SN503, SN505) are findings about call sites, not functions:
     // each is kept where check reports its finding, at the edit's own range.
-    let usage_reported: HashSet<(&'static str, std::ops::Range<usize>)> = linter
-        .findings()
+    let usage_reported: HashSet<(&'static str, std::ops::Range<usize>)> = findings
+        .diagnostics
         .into_iter()
         .filter(|d| d.fix.is_some() && crate::rewrite::USAGE_FIXES.contains(&d.code))
         .map(|d| (d.code, d.span.range))

@@ -325,3 +325,40 @@ fn replacements_spell_renamed_locals_as_the_user_did_or_decline() {
     let plain = compose(&SourceFile::new("p.glsl", "float d_v;"), None);
     assert_eq!(user_spelling(&plain, &user, "d_v").unwrap(), "d_v");
 }
+
+#[test]
+fn one_run_of_the_rules_says_which_normal_a_comment_keeps_from_the_fix() {
+    // Two unrolled tetrahedra; a comment allows SN201 on the second only.
+    let tetra = |name: &str| {
+        format!(
+            "vec3 {name}(vec3 p){{
+    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
+    return normalize(e.xyy*map(p+e.xyy) + e.yyx*map(p+e.yyx) + e.yxy*map(p+e.yxy) + e.xxx*map(p+e.xxx));
+}}
+"
+        )
+    };
+    let src = format!(
+        "{MAP}{}// sdf-normals: allow(SN201)\n{}",
+        tetra("nA"),
+        tetra("nB")
+    );
+    let file = SourceFile::new("t.glsl", src.as_str());
+    let unit = parse::parse(compose(&file, None)).unwrap();
+    let analysis = analysis::analyze(&unit);
+    let settings = RuleSettings::default();
+    let linter = Linter::new(&analysis, &file, &settings);
+    let found = linter.findings_by_function();
+    assert!(found.reported_on.contains(&("SN201", "nA".to_string())));
+    assert!(!found.reported_on.contains(&("SN201", "nB".to_string())));
+    assert_eq!(
+        found.diagnostics,
+        crate::rules::run(&analysis, &file, &settings)
+    );
+    // fix follows it: the first becomes the loop, the allowed one is left as written.
+    let out = fixed(&src, false);
+    // (The `#define ZERO` line the loop needs is an edit of no function.)
+    let functions: Vec<&str> = out.edits.iter().map(|e| e.function.as_str()).collect();
+    assert_eq!(functions, ["", "nA"], "{:?}", out.edits);
+    assert!(out.text.contains(&tetra("nB")), "{}", out.text);
+}

@@ -29,6 +29,7 @@ mod unrolled_tetrahedron;
 mod unused_suppression;
 mod zero_macro_constant;
 
+use std::collections::HashSet;
 use std::ops::Range;
 
 pub use crate::rewrite::zero::is_constant_body as is_constant_zero_body;
@@ -166,7 +167,8 @@ impl Context<'_> {
 
 /// Runs the enabled rules over one file's normal functions and applies its suppression
 /// comments and the severity overrides. `check` reports what [`Linter::run`] returns; `fix`
-/// asks [`Linter::reports`] so that it rewrites exactly what `check` would report.
+/// reads [`Linter::findings_by_function`] so that it rewrites exactly what `check` would
+/// report, from the same single run of the rules.
 pub struct Linter<'a> {
     ctx: Context<'a>,
     suppressions: Suppressions,
@@ -250,14 +252,26 @@ impl<'a> Linter<'a> {
         self.findings()
     }
 
-    /// Every finding in the file, sorted by position (the linter stays usable: `fix` then
-    /// takes its planned rewrites, [`Linter::into_plans`]).
+    /// Every finding in the file, sorted by position.
     pub fn findings(&self) -> Vec<Diagnostic> {
+        self.findings_by_function().diagnostics
+    }
+
+    /// Every finding in the file, and which rules reported on which of the user's normal
+    /// functions (the linter stays usable: `fix` then takes its planned rewrites,
+    /// [`Linter::into_plans`]).
+    pub fn findings_by_function(&self) -> Findings {
         let mut out = Vec::new();
+        let mut reported_on = HashSet::new();
         let a = self.ctx.analysis;
-        for n in a.normals.iter().chain(&a.common_normals) {
+        let normals = a.normals.iter().map(|n| (n, true));
+        for (n, users) in normals.chain(a.common_normals.iter().map(|n| (n, false))) {
             for rule in ALL {
-                out.extend(self.reports(*rule, n));
+                let found = self.reports(*rule, n);
+                if users && !found.is_empty() {
+                    reported_on.insert((rule.code(), n.name.clone()));
+                }
+                out.extend(found);
             }
         }
         let undefined = &undefined_name::UndefinedName;
@@ -353,8 +367,21 @@ impl<'a> Linter<'a> {
             }
         }
         out.sort_by_key(|d| (d.span.range.start, d.code));
-        out
+        Findings {
+            diagnostics: out,
+            reported_on,
+        }
     }
+}
+
+/// One run of the rules over a file (see [`Linter::findings_by_function`]).
+pub struct Findings {
+    /// Every finding, sorted by position.
+    pub diagnostics: Vec<Diagnostic>,
+    /// `(code, function)` for each rule with a finding (kept after suppressions and rule
+    /// selection) on a normal function of the user's file, the Common tab's aside: the
+    /// function rewrites `fix` may make.
+    pub reported_on: HashSet<(&'static str, String)>,
 }
 
 /// Every finding of the enabled rules in one file (see [`Linter`]).
