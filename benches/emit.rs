@@ -4,8 +4,10 @@
 //! scan, wrapping, naga's check, the gap passes when naga rejects the text), compile, write
 //! SPIR-V. `naga` is naga alone on the final harness text: GLSL front end, validation, SPIR-V
 //! back end. Both are medians over repetitions, and minimums: on a loaded machine a run of a few
-//! milliseconds is often preempted, which the median then shows and the minimum does not. Run
-//! with `cargo bench --bench emit`.
+//! milliseconds is often preempted, which the median then shows and the minimum does not.
+//! `parse min` is the front end's glsl-lang parse of the composed pass alone
+//! ([`sdf_normals::parse::parse_text`]), the largest part of what the gap passes add to naga.
+//! Run with `cargo bench --bench emit`.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -54,8 +56,8 @@ fn bare_naga(text: &str) -> Vec<u32> {
 fn main() {
     let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     println!(
-        "{:<24} {:>10} {:>10} {:>7} {:>9} {:>9} {:>7}  passes",
-        "scene", "emit ms", "naga ms", "ratio", "emit min", "naga min", "ratio"
+        "{:<24} {:>10} {:>10} {:>7} {:>9} {:>9} {:>7} {:>9}  passes",
+        "scene", "emit ms", "naga ms", "ratio", "emit min", "naga min", "ratio", "parse min"
     );
     let (mut fast, mut slow) = (Vec::new(), Vec::new());
     let (mut fast_min, mut slow_min) = (Vec::new(), Vec::new());
@@ -77,8 +79,10 @@ fn main() {
         };
         let (h, _) = run();
         let text = h.text.text().to_string();
+        let composed = sdf_normals::source::compose::compose(&user, common.as_ref());
         let mut emit_ms = Vec::new();
         let mut naga_ms = Vec::new();
+        let mut parse_ms = Vec::new();
         for _ in 0..REPS {
             let t = Instant::now();
             std::hint::black_box(run());
@@ -86,12 +90,21 @@ fn main() {
             let t = Instant::now();
             std::hint::black_box(bare_naga(&text));
             naga_ms.push(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            let parsed = sdf_normals::parse::parse_text(
+                composed.text(),
+                sdf_normals::parse::Dialect::Shadertoy,
+                &[],
+            );
+            std::hint::black_box(parsed.is_ok());
+            parse_ms.push(t.elapsed().as_secs_f64() * 1e3);
         }
         let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         let (em, nm) = (min(&emit_ms), min(&naga_ms));
+        let pm = min(&parse_ms);
         let (e, n) = (median(emit_ms), median(naga_ms));
         println!(
-            "{name:<24} {e:>10.3} {n:>10.3} {:>6.2}x {em:>9.3} {nm:>9.3} {:>6.2}x  {}",
+            "{name:<24} {e:>10.3} {n:>10.3} {:>6.2}x {em:>9.3} {nm:>9.3} {:>6.2}x {pm:>9.3}  {}",
             e / n,
             em / nm,
             if h.passes.is_empty() {
