@@ -6,8 +6,8 @@
 //! expand to `sampler2D sampler2D(...)` and naga stops at the parameter list. Inside the
 //! function every use of the name means the parameter, so renaming the parameter and those
 //! uses to a fresh name keeps each reference where it was; the caller still passes the
-//! harness's `iChannel0`. This runs on tokens before parsing, since glsl-lang expands the macro
-//! as naga does.
+//! harness's `iChannel0`. The rename is lexical (a name within a function's braces), so it
+//! runs on tokens, before the parse.
 
 use std::collections::{HashMap, HashSet};
 

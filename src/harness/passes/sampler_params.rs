@@ -5,8 +5,10 @@
 //! `vec4 tri(sampler2D sam, vec3 p)` does not parse ("Expected RightParen, found
 //! Identifier(\"sampler2D\")"). The parameter becomes `texture2D sam_tex, sampler sam_smp`,
 //! every use of `sam` in the body becomes `sampler2D(sam_tex, sam_smp)`, and each call passes the
-//! pair its argument stands for (`iChannel0` is `sampler2D(iChannel0_tex, iChannel0_smp)` in the
-//! harness, so a pass's `iChannel0` argument becomes `iChannel0_tex, iChannel0_smp`). The function samples the same texture with the same sampler as before.
+//! pair its argument stands for (the harness declares `iChannel0` as
+//! `sampler2D(iChannel0_tex, iChannel0_smp)`, so a pass's `iChannel0` argument becomes
+//! `iChannel0_tex, iChannel0_smp`). The function samples the same texture with the same
+//! sampler as before.
 
 use std::collections::HashMap;
 use std::ops::Range;
