@@ -15,6 +15,7 @@ const STARS: &str = "fixtures/parse/comment_star_run.glsl";
 const SHADOW: &str = "fixtures/parse/struct_shadow.glsl";
 const SHADOW_DISTANCE: &str = "fixtures/parse/struct_shadow_distance.glsl";
 const EXPONENT: &str = "fixtures/parse/exponent_sign.glsl";
+const HW_PERFORMANCE: &str = "fixtures/parse/hw_performance.glsl";
 
 /// Line and column (1-based) of the first occurrence of `needle` in `text`.
 fn position(text: &str, needle: &str) -> (u64, u64) {
@@ -133,6 +134,33 @@ fn fix_and_emit_keep_exponent_floats_as_written() {
     )
     .unwrap();
     assert_eq!(report["passes"], serde_json::json!(["const_params"]));
+}
+
+/// The branch `#if HW_PERFORMANCE == 0` rejects is the one check lints, fix rewrites and emit
+/// compiles: Shadertoy's desktop value, which the harness defines for naga.
+#[test]
+fn hw_performance_selects_the_same_branch_for_check_fix_and_emit() {
+    let o = run(&["check", "--format", "json", HW_PERFORMANCE]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let file = &v["files"][0];
+    let normals = file["normals"].as_array().unwrap();
+    assert_eq!(normals.len(), 1, "{normals:?}");
+    assert_eq!(normals[0]["estimator"], "tetrahedron");
+    let text = std::fs::read_to_string(HW_PERFORMANCE).unwrap();
+    let desktop = text.rfind("vec3 calcNormal(in").unwrap() + "vec3 ".len();
+    let line = text[..desktop].matches('\n').count() as u64 + 1;
+    let sn201 = file["diagnostics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["code"] == "SN201")
+        .expect("SN201 on the desktop branch's unrolled tetrahedron");
+    assert_eq!(sn201["line"].as_u64(), Some(line));
+    let out = fix_stdout(HW_PERFORMANCE);
+    assert!(out.contains("for( int i=ZERO; i<4; i++ )"), "{out}");
+    // The mobile branch is left as it is.
+    assert!(out.contains("map(p + e.yyx)) - map(p));"), "{out}");
+    assert_emits(HW_PERFORMANCE);
 }
 
 #[test]

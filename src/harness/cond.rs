@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use super::lex::{self, Tok, TokKind};
 
 /// Macros the harness itself defines before the user's code.
-pub const PREDEFINED: [(&str, i64); 1] = [("HW_PERFORMANCE", 1)];
+pub const PREDEFINED: &[(&str, i64)] = crate::shadertoy::PREDEFINED_MACROS;
 
 #[derive(Debug, Clone, Copy)]
 struct Frame {
@@ -279,7 +279,7 @@ mod tests {
 
     fn active_idents(src: &str) -> Vec<&str> {
         let toks = lex::tokenize(src);
-        let mask = active_mask(src, &toks, &PREDEFINED);
+        let mask = active_mask(src, &toks, PREDEFINED);
         toks.iter()
             .zip(mask)
             .filter(|(t, m)| *m && t.kind == TokKind::Ident)

@@ -115,7 +115,7 @@ pub fn channel_index(name: &str) -> Option<u8> {
 /// Scans the composed text (Common tab then the pass).
 pub fn scan(src: &str) -> Scan {
     let toks = lex::tokenize(src);
-    let mask = cond::active_mask(src, &toks, &cond::PREDEFINED);
+    let mask = cond::active_mask(src, &toks, cond::PREDEFINED);
     let mut out = Scan::default();
     let mut hw_used = false;
     let mut hw_defined = false;

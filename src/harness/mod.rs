@@ -434,7 +434,7 @@ impl Plan<'_> {
         passes::Frame {
             dialect: Dialect::Shadertoy,
             predefined: if self.scan.needs_hw_performance {
-                syntax::PREDEFINED
+                crate::shadertoy::PREDEFINED_MACROS
             } else {
                 &[]
             },

@@ -42,9 +42,6 @@ pub struct Ast {
 /// Why glsl-lang rejected the text (the front end's failure, at an offset into the text).
 pub type SyntaxError = ParseFailure;
 
-/// Object macros the harness defines for every pass that reads them without defining them.
-pub const PREDEFINED: &[(&str, i64)] = &[("HW_PERFORMANCE", 1)];
-
 impl Ast {
     /// Parses `text` with the front end ([`crate::parse::parse_text`]). Run on a thread with a
     /// large stack (the tree of a long expression is as deep as it is long).

@@ -90,8 +90,13 @@ pub struct ParsedText {
 
 /// Parses a composed pass. Call on a thread from [`with_large_stack`]: the tree of a long
 /// expression is as deep as the expression is long.
+///
+/// The pass is read as Shadertoy compiles it on desktop: a macro of
+/// [`crate::shadertoy::PREDEFINED_MACROS`] the text reads without defining (`#if HW_PERFORMANCE`)
+/// has Shadertoy's value, so the branch analysed is the branch the harness compiles.
 pub fn parse(composed: Composed) -> Result<ParsedUnit, ParseFailure> {
-    let parsed = parse_text(composed.text(), Dialect::Shadertoy, &[])?;
+    let predefined = undefined_predefined(composed.text());
+    let parsed = parse_text(composed.text(), Dialect::Shadertoy, &predefined)?;
     Ok(ParsedUnit {
         composed,
         unit: parsed.unit,
@@ -160,6 +165,28 @@ pub fn parse_text(
             }
         }
     }
+}
+
+/// The macros of Shadertoy's [`crate::shadertoy::PREDEFINED_MACROS`] that `text` reads and
+/// never `#define`s.
+pub fn undefined_predefined(text: &str) -> Vec<(&'static str, i64)> {
+    use crate::source::lex::{self, TokKind};
+    let read: Vec<(&'static str, i64)> = crate::shadertoy::PREDEFINED_MACROS
+        .iter()
+        .copied()
+        .filter(|(name, _)| text.contains(name))
+        .collect();
+    if read.is_empty() {
+        return read;
+    }
+    let defined: Vec<&str> = lex::tokenize(text)
+        .iter()
+        .filter(|t| t.kind == TokKind::Directive)
+        .filter_map(|t| lex::parse_define(text, t).map(|d| d.name))
+        .collect();
+    read.into_iter()
+        .filter(|(name, _)| !defined.contains(name))
+        .collect()
 }
 
 /// `#version 440` / `450` read as 460 (see [`Dialect::Vulkan`]), digits swapped in place.
@@ -461,6 +488,26 @@ mod tests {
         };
         let at = ParsedUnit::range_of(c.span).unwrap();
         assert_eq!(&src[at], "int c = HW_PERFORMANCE;");
+    }
+
+    /// `check` reads the branch Shadertoy compiles, unless the pass defines the macro itself.
+    #[test]
+    fn a_pass_reads_hw_performance_as_shadertoy_defines_it() {
+        let branch = "#if HW_PERFORMANCE == 0\nfloat mobile;\n#else\nfloat desktop;\n#endif\n";
+        let name = |p: &ParsedUnit| match &p.unit.0[0].content {
+            ast::ExternalDeclarationData::Declaration(d) => match &d.content {
+                ast::DeclarationData::InitDeclaratorList(l) => {
+                    l.head.name.as_ref().unwrap().0.to_string()
+                }
+                _ => panic!(),
+            },
+            _ => panic!(),
+        };
+        assert_eq!(name(&parse_str(branch).unwrap()), "desktop");
+        let own = format!("#define HW_PERFORMANCE 0\n{branch}");
+        assert_eq!(name(&parse_str(&own).unwrap()), "mobile");
+        assert!(undefined_predefined(&own).is_empty());
+        assert_eq!(undefined_predefined(branch), [("HW_PERFORMANCE", 1)]);
     }
 
     #[test]
