@@ -90,6 +90,9 @@ fn main() {
             let t = Instant::now();
             std::hint::black_box(bare_naga(&text));
             naga_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        // Apart from the loop above, whose allocations it would otherwise disturb.
+        for _ in 0..REPS {
             let t = Instant::now();
             let parsed = sdf_normals::parse::parse_text(
                 composed.text(),
