@@ -95,6 +95,30 @@ fn no_layer_names_one_above_it() {
     assert!(found.is_empty(), "{}", found.join("\n"));
 }
 
+/// The front end is the one door to glsl-lang: no module outside `src/parse` parses on its
+/// own (the harness asks `parse::parse_text` too), tests included.
+#[test]
+fn only_the_front_end_calls_glsl_langs_parser() {
+    let mut files = Vec::new();
+    rust_files(&Path::new(ROOT).join("src"), &mut files);
+    let front_end = Path::new(ROOT).join("src").join("parse");
+    let outside: Vec<String> = files
+        .iter()
+        .filter(|f| !f.starts_with(&front_end))
+        .filter(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            ["glsl_lang::parse", "ParseBuilder", "parse_with_context"]
+                .iter()
+                .any(|needle| text.contains(needle))
+        })
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(
+        outside.is_empty(),
+        "glsl-lang's parser called outside src/parse: {outside:?}"
+    );
+}
+
 #[test]
 fn every_module_has_a_layer() {
     let lib = std::fs::read_to_string(Path::new(ROOT).join("src/lib.rs")).unwrap();

@@ -134,12 +134,12 @@ pub fn sum_terms(e: &ast::Expr) -> (Vec<&ast::Expr>, bool) {
 
 #[cfg(test)]
 mod tests {
-    use glsl_lang::parse::DefaultParse;
-
     use super::*;
 
     fn body(src: &str) -> Vec<ast::Statement> {
-        let unit = ast::TranslationUnit::parse(src).expect("parses");
+        let unit = crate::parse::parse_text(src, crate::parse::Dialect::Shadertoy, &[])
+            .expect("parses")
+            .unit;
         let ast::ExternalDeclarationData::FunctionDefinition(f) = &unit.0[0].content else {
             panic!("a function");
         };
