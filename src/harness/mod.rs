@@ -728,6 +728,16 @@ pub fn report_json(h: &Harness) -> serde_json::Value {
 mod tests {
     use super::*;
 
+    /// The harness of a pass given as text, with the default options.
+    fn wrap_pass(name: &str, src: impl Into<String>) -> Harness {
+        build(
+            &SourceFile::new(name, src.into()),
+            None,
+            &HarnessOptions::default(),
+        )
+        .unwrap()
+    }
+
     /// The longest statement and deepest nesting the fast route takes, with a gap pass, on a
     /// test thread's 2 MiB stack.
     #[test]
@@ -759,20 +769,10 @@ mod tests {
     #[test]
     fn fast_route_keeps_bytes_and_slow_route_survives_glsl_langs_lexer() {
         let ok = "void mainImage(out vec4 c, in vec2 g) { c = vec4(5e-4+g.x); }\n";
-        let h = build(
-            &SourceFile::new("a.glsl", ok),
-            None,
-            &HarnessOptions::default(),
-        )
-        .unwrap();
+        let h = wrap_pass("a.glsl", ok);
         assert!(h.text.text().contains(ok), "{}", h.text.text());
         let gap = "float f(const in float t) { return 5e-4+t; }\nvoid mainImage(out vec4 c, in vec2 g) { c = vec4(f(g.x)); }\n";
-        let h = build(
-            &SourceFile::new("b.glsl", gap),
-            None,
-            &HarnessOptions::default(),
-        )
-        .unwrap();
+        let h = wrap_pass("b.glsl", gap);
         assert_eq!(h.passes, vec!["const_params"]);
         assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
     }
@@ -783,12 +783,7 @@ mod tests {
     fn struct_shadow_is_the_front_ends_repair_and_closes_nagas_gap() {
         let src = passes::testing::repro("struct_name_shadow");
         assert!(passes::testing::naga(&src).is_err());
-        let h = build(
-            &SourceFile::new("s.frag", src),
-            None,
-            &HarnessOptions::default(),
-        )
-        .unwrap();
+        let h = wrap_pass("s.frag", src);
         assert!(h.passes.contains(&passes::STRUCT_SHADOW), "{:?}", h.passes);
         let out = h.text.text();
         assert!(
@@ -839,12 +834,7 @@ mod tests {
     #[test]
     fn gap_passes_see_the_branch_hw_performance_selects() {
         let src = "#ifdef HW_PERFORMANCE\nfloat f(const in float t) { return t * 2.0; }\n#else\nfloat f(float t) { return t; }\n#endif\nvoid mainImage(out vec4 c, in vec2 g) { c = vec4(f(g.x)); }\n";
-        let h = build(
-            &SourceFile::new("hw.glsl", src),
-            None,
-            &HarnessOptions::default(),
-        )
-        .unwrap();
+        let h = wrap_pass("hw.glsl", src);
         assert_eq!(h.passes, vec!["const_params"]);
         assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
         assert!(h.text.text().contains("#define HW_PERFORMANCE 1\n"));
@@ -855,12 +845,7 @@ mod tests {
     #[test]
     fn a_channel_argument_becomes_the_harness_texture_and_sampler() {
         let src = "vec4 tap(sampler2D s, vec2 uv) { return texture(s, uv); }\nvoid mainImage(out vec4 c, in vec2 g) { c = tap(iChannel0, g / iResolution.xy); }\n";
-        let h = build(
-            &SourceFile::new("tap.glsl", src),
-            None,
-            &HarnessOptions::default(),
-        )
-        .unwrap();
+        let h = wrap_pass("tap.glsl", src);
         assert!(h.passes.contains(&"sampler_params"), "{:?}", h.passes);
         let out = h.text.text();
         assert!(
@@ -875,12 +860,7 @@ mod tests {
     #[test]
     fn channel_kinds_from_types_rewrap_the_same_code() {
         let src = "float f(const in vec3 d) { return texture(iChannel0, d).r; }\nvoid mainImage(out vec4 c, in vec2 g) { c = vec4(f(vec3(g, 1.0))); }\n";
-        let h = build(
-            &SourceFile::new("cube.glsl", src),
-            None,
-            &HarnessOptions::default(),
-        )
-        .unwrap();
+        let h = wrap_pass("cube.glsl", src);
         assert_eq!(h.layout.channels, vec![(0, ChannelKind::Cube)]);
         let out = h.text.text();
         assert!(out.contains("uniform textureCube iChannel0_tex;"), "{out}");
@@ -894,23 +874,13 @@ mod tests {
     #[test]
     fn the_old_time_alias_reads_itime() {
         let src = "void mainImage(out vec4 c, in vec2 g) { c = vec4(sin(iGlobalTime)); }\n";
-        let h = build(
-            &SourceFile::new("alias.glsl", src),
-            None,
-            &HarnessOptions::default(),
-        )
-        .unwrap();
+        let h = wrap_pass("alias.glsl", src);
         assert!(h.inputs.uniforms.contains(&Uniform::Time));
         assert!(h.text.text().contains("#define iGlobalTime iTime\n"));
         assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
         // A port that defines the alias itself keeps its own definition.
         let own = format!("#define iGlobalTime iTime\n{src}");
-        let h = build(
-            &SourceFile::new("own.glsl", own),
-            None,
-            &HarnessOptions::default(),
-        )
-        .unwrap();
+        let h = wrap_pass("own.glsl", own);
         assert_eq!(h.text.text().matches("#define iGlobalTime").count(), 1);
         assert!(h.validated.is_some(), "naga rejects:\n{}", h.text.text());
     }
