@@ -19,7 +19,11 @@ const HW_PERFORMANCE: &str = "fixtures/parse/hw_performance.glsl";
 
 /// Line and column (1-based) of the first occurrence of `needle` in `text`.
 fn position(text: &str, needle: &str) -> (u64, u64) {
-    let at = text.find(needle).expect("needle in fixture");
+    position_at(text, text.find(needle).expect("needle in fixture"))
+}
+
+/// Line and column (1-based) of byte `at` in `text`.
+fn position_at(text: &str, at: usize) -> (u64, u64) {
     let line = text[..at].matches('\n').count() + 1;
     let col = at - text[..at].rfind('\n').map_or(0, |n| n + 1) + 1;
     (line as u64, col as u64)
@@ -28,6 +32,13 @@ fn position(text: &str, needle: &str) -> (u64, u64) {
 /// Checks `path` as JSON: it parses, has exactly one normal function (`estimator`), and its
 /// SN201 finding sits at the user's `calcNormal(in`, whatever the repair changed before it.
 fn assert_one_normal_at_users_position(path: &str, estimator: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert_one_normal_at(path, estimator, position(&text, "calcNormal(in"))
+}
+
+/// Checks `path` as JSON: it parses, has exactly one normal function (`estimator`), and its
+/// SN201 finding sits at `(line, column)`.
+fn assert_one_normal_at(path: &str, estimator: &str, at: (u64, u64)) -> serde_json::Value {
     let o = run(&["check", "--format", "json", path]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout)
         .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
@@ -36,8 +47,7 @@ fn assert_one_normal_at_users_position(path: &str, estimator: &str) -> serde_jso
     let normals = file["normals"].as_array().unwrap();
     assert_eq!(normals.len(), 1, "{path}: {normals:?}");
     assert_eq!(normals[0]["estimator"], estimator);
-    let text = std::fs::read_to_string(path).unwrap();
-    let (line, col) = position(&text, "calcNormal(in");
+    let (line, col) = at;
     let sn201 = file["diagnostics"]
         .as_array()
         .unwrap()
@@ -140,22 +150,10 @@ fn fix_and_emit_keep_exponent_floats_as_written() {
 /// compiles: Shadertoy's desktop value, which the harness defines for naga.
 #[test]
 fn hw_performance_selects_the_same_branch_for_check_fix_and_emit() {
-    let o = run(&["check", "--format", "json", HW_PERFORMANCE]);
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let file = &v["files"][0];
-    let normals = file["normals"].as_array().unwrap();
-    assert_eq!(normals.len(), 1, "{normals:?}");
-    assert_eq!(normals[0]["estimator"], "tetrahedron");
+    // The desktop branch's function is the second one.
     let text = std::fs::read_to_string(HW_PERFORMANCE).unwrap();
-    let desktop = text.rfind("vec3 calcNormal(in").unwrap() + "vec3 ".len();
-    let line = text[..desktop].matches('\n').count() as u64 + 1;
-    let sn201 = file["diagnostics"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|d| d["code"] == "SN201")
-        .expect("SN201 on the desktop branch's unrolled tetrahedron");
-    assert_eq!(sn201["line"].as_u64(), Some(line));
+    let desktop = text.rfind("calcNormal(in").unwrap();
+    assert_one_normal_at(HW_PERFORMANCE, "tetrahedron", position_at(&text, desktop));
     let out = fix_stdout(HW_PERFORMANCE);
     assert!(out.contains("for( int i=ZERO; i<4; i++ )"), "{out}");
     // The mobile branch is left as it is.
