@@ -1,10 +1,10 @@
 //! Source-to-source passes closing naga's GLSL gaps, one file each.
 //!
 //! Each pass looks for exactly the construct naga mishandles and rewrites only that, in a way
-//! that keeps what the shader computes. Passes see the pass as the front end parsed it
-//! ([`crate::parse::parse_text`], the one glsl-lang parse), with what the harness declares
-//! around it ([`Frame`]: the uniforms, `iChannelN` as a sampler), and return [`Edits`] against
-//! the pass text; all passes of a round are applied together into the next
+//! that keeps what the shader computes. Passes see the code (the pass, then the harness's
+//! `main()`) as the front end parsed it ([`crate::parse::parse_text`], the one glsl-lang parse),
+//! with what the harness declares before it ([`Frame`]: the uniforms, `iChannelN` as a
+//! sampler), and return [`Edits`] against the code; all passes of a round are applied together into the next
 //! [`crate::source::compose::MappedText`], so every byte still maps to the user's file, and the
 //! harness then wraps the result. A pass whose edits would overlap another's waits for the
 //! next round (a fresh parse, of the passes' own output).
@@ -183,7 +183,7 @@ pub struct Frame {
     pub predefined: &'static [(&'static str, i64)],
     /// The variables the harness declares around the text, typed.
     pub around: Vec<(String, Ty)>,
-    /// Every identifier of the harness text, which fresh names must avoid too.
+    /// Every identifier the generated header spells, which fresh names must avoid too.
     pub names: HashSet<String>,
 }
 
