@@ -378,9 +378,8 @@ impl Plan<'_> {
             &self.scan.aliases,
         );
         let header = self.wrap_with(flip, |w| template::header_and_footer(&decls, w).0);
-        let wrapped = template::around(&header, code);
         Built {
-            text: wrapped.text,
+            text: template::around(&header, code),
             layout,
             inputs: SceneInputs {
                 uniforms: self.scan.uniforms.clone(),

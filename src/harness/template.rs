@@ -98,12 +98,6 @@ pub enum Wrap<'a> {
     },
 }
 
-/// The harness text, and where the pass's own code starts in it.
-pub struct Wrapped {
-    pub text: MappedText,
-    pub code_start: usize,
-}
-
 /// The generated text before the pass (`#version`, the inputs, a compute entry's
 /// declarations) and after it (`main()`).
 pub fn header_and_footer(inputs: &str, wrap: &Wrap) -> (String, String) {
@@ -142,23 +136,12 @@ pub fn code(composed: &MappedText, blank: &[Range<usize>], footer: &str) -> Mapp
     b.finish()
 }
 
-/// `header` then `code`.
-pub fn around(header: &str, code: &MappedText) -> Wrapped {
+/// The harness text: `header` then `code`.
+pub fn around(header: &str, code: &MappedText) -> MappedText {
     let mut b = TextBuilder::new();
     b.push_generated(header);
-    let code_start = b.len();
     b.push_mapped(code, 0..code.text().len());
-    Wrapped {
-        text: b.finish(),
-        code_start,
-    }
-}
-
-/// Wraps `composed`, replacing each range in `blank` (a `#version` line, re-declared uniforms)
-/// with whitespace of the same line structure.
-pub fn wrap(composed: &MappedText, blank: &[Range<usize>], inputs: &str, wrap: &Wrap) -> Wrapped {
-    let (header, footer) = header_and_footer(inputs, wrap);
-    around(&header, &code(composed, blank, &footer))
+    b.finish()
 }
 
 /// Copies `src`, commenting out the `blank` ranges (a `#version` line, re-declared uniforms)
@@ -229,20 +212,22 @@ mod tests {
             "#version 300 es\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(1); }\n",
         );
         let composed = compose(&user, None);
-        let w = wrap(
-            &composed,
-            std::slice::from_ref(&(0..15)),
+        let (header, footer) = header_and_footer(
             "",
             &Wrap::Fragment {
                 height: "sdfn_resolution.y",
             },
         );
-        let text = w.text.text();
+        let wrapped = around(
+            &header,
+            &code(&composed, std::slice::from_ref(&(0..15)), &footer),
+        );
+        let text = wrapped.text();
         assert!(text.starts_with("#version 450\n"));
         assert!(text.contains("/* #version 300 es */\n"), "{text}");
         let at = text.find("mainImage(out").unwrap();
-        assert_eq!(w.text.location(at).origin, Origin::User);
-        assert_eq!(w.text.location(at).offset, 21);
+        assert_eq!(wrapped.location(at).origin, Origin::User);
+        assert_eq!(wrapped.location(at).offset, 21);
         assert!(text.contains("sdfn_resolution.y - gl_FragCoord.y"));
     }
 }
