@@ -5,9 +5,9 @@
 //! Common-tab composition, the named repairs glsl-lang needs, with the byte map back to the
 //! user's files; [`source::edit`], the one edit type) -> [`parse`] (glsl-lang; [`parse::visit`],
 //! the one traversal; [`parse::ty`], the one model of GLSL types) -> [`analysis`] ->
-//! [`rewrite`] (the rewrites `fix` makes, planned and proved) -> [`rules`] (each finding with
-//! its fix's applicability, read from the rewrites planned once per file) -> [`check`] ->
-//! [`printer`] | [`fix`] (applies the fixes of the findings check reports, re-proved).
+//! [`rewrite`] (the rewrites `fix` makes, planned once per file, and their proof) -> [`rules`]
+//! (each finding with its [`diagnostic::Fix`]: the edit and its applicability) -> [`check`] ->
+//! [`printer`] | [`fix`] (proves and applies the fixes the findings check reports carry).
 //! Beside them, [`harness`] (the Vulkan harness and naga's gap passes, over [`naga_front`]:
 //! naga's GLSL front end and validator) -> [`emit`] (naga's back ends) -> [`gpu`] (wgpu).
 //! [`verify`], [`measure`] and [`server`] sit on top; [`measure`] reuses [`verify`]'s

@@ -11,7 +11,7 @@
 use std::path::Path;
 
 use sdf_normals::check::{check_file, CheckOptions, FileReport};
-use sdf_normals::diagnostic::{Applicability, Diagnostic, FileSpan, Severity};
+use sdf_normals::diagnostic::{Applicability, Diagnostic, FileSpan, Fix, Severity};
 use sdf_normals::printer::{concise, github, sarif};
 use sdf_normals::source::{LoadError, Origin, SourceFile};
 
@@ -93,7 +93,7 @@ fn common_tab() -> (Vec<FileReport>, SourceFile) {
         .with_secondary(FileSpan::user(used..used + 9), "used here")
         .with_help("first line\nsecond line")
         .with_note("a note")
-        .with_fix(Applicability::Unsafe),
+        .with_fix(Fix::replace("SN203", 0..0, "x", Applicability::Unsafe)),
     );
     (vec![report], common)
 }
@@ -137,7 +137,9 @@ fn the_cases_are_what_they_claim() {
     for s in [Severity::Error, Severity::Warning, Severity::Hint] {
         assert!(all.iter().any(|d| d.severity == s), "a finding of {s}");
     }
-    assert!(all.iter().any(|d| d.fix == Some(Applicability::Safe)));
+    assert!(all
+        .iter()
+        .any(|d| d.applicability() == Some(Applicability::Safe)));
     assert!(all.iter().any(|d| !d.secondary.is_empty()));
     let failed = failed_files();
     assert!(failed.iter().all(|r| r.error.is_some()));

@@ -356,7 +356,7 @@ fn statistics(reports: &[FileReport]) -> Vec<(&'static str, usize, bool)> {
     for d in reports.iter().flat_map(|r| &r.diagnostics) {
         let e = counts.entry(d.code).or_default();
         e.0 += 1;
-        e.1 |= d.fix == Some(Applicability::Safe);
+        e.1 |= d.applicability() == Some(Applicability::Safe);
     }
     let mut list: Vec<_> = counts.into_iter().map(|(c, (n, f))| (c, n, f)).collect();
     list.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
@@ -419,7 +419,7 @@ fn show_fixes(
             }
             let p = SourceSet::new(src, common).position(&d.span);
             let (line, column) = (p.line, p.column);
-            let flag = match d.fix {
+            let flag = match d.applicability() {
                 Some(Applicability::Unsafe) => " (needs --unsafe-fixes)",
                 _ => "",
             };

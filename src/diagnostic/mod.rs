@@ -2,6 +2,9 @@
 //! printer (human, JSON).
 
 pub mod files;
+pub mod fix;
+
+pub use fix::{Edit, Fix};
 
 use std::fmt;
 use std::ops::Range;
@@ -84,8 +87,8 @@ pub struct Diagnostic {
     pub secondary: Vec<(FileSpan, String)>,
     pub help: Option<String>,
     pub note: Option<String>,
-    /// Set when `fix` can rewrite the finding away.
-    pub fix: Option<Applicability>,
+    /// Set when `fix` can rewrite the finding away: the edit `fix` proves and applies.
+    pub fix: Option<Fix>,
 }
 
 impl Diagnostic {
@@ -128,9 +131,14 @@ impl Diagnostic {
         self
     }
 
-    pub fn with_fix(mut self, fix: Applicability) -> Self {
+    pub fn with_fix(mut self, fix: Fix) -> Self {
         self.fix = Some(fix);
         self
+    }
+
+    /// Whether the finding's fix keeps the result, if it has one.
+    pub fn applicability(&self) -> Option<Applicability> {
+        self.fix.as_ref().map(Fix::applicability)
     }
 }
 

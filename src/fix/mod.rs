@@ -12,19 +12,16 @@ pub mod estimator_change;
 pub mod write;
 
 use crate::analysis;
-use crate::diagnostic::Applicability;
+use crate::diagnostic::{Applicability, Fix};
 use crate::parse::{self, ParseFailure};
 use crate::rules::{Linter, RuleSettings};
 use crate::source::{compose::compose, SourceFile};
 
 use crate::rewrite::verify;
 pub use crate::rewrite::{
-    apply, has_side_effects, zero_macro_applicability, Edit, FixError, Skipped, CANONICAL_ORDER,
-    ZERO_BODY,
+    apply, has_side_effects, Edit, FixError, Skipped, CANONICAL_ORDER, ZERO_BODY,
 };
 pub use estimator_change::{change_estimator, EstimatorChange, EstimatorOutcome, EstimatorRequest};
-
-use std::collections::HashSet;
 
 /// What `fix` may do.
 #[derive(Debug, Clone, Default)]
@@ -120,78 +117,54 @@ fn fix_on_this_thread(
     let composed = compose(file, common);
     let unit = parse::parse(composed.clone()).map_err(|f| parse_failure(file, &composed, f))?;
     let analysis = analysis::analyze(&unit);
-    // Check's findings decide what is fixed: one run of the rules gives both what check
-    // reports and which functions each rule reports on. The rewrites their fixes stand for
-    // were planned once, by the rules that report them.
+    // What is fixed is what check reports: one run of the rules, and the fix each reported
+    // finding carries. A Common-tab finding carries none (fix edits the user's file only).
     let linter = Linter::new(&analysis, file, rules);
     let findings = linter.findings_by_function();
-    let plans = linter.plans();
-    let reported_keys: HashSet<(&'static str, String)> = plans
-        .edits
-        .iter()
-        .map(|p| (p.edit.code, p.edit.function.clone()))
-        .chain(plans.skipped.iter().map(|s| (s.code, s.function.clone())))
-        // The usage fixes are matched by range below.
-        .filter(|(code, _)| !crate::rewrite::USAGE_FIXES.contains(code))
-        .filter(|key| findings.reported_on.contains(key))
-        .collect();
-    // The usage fixes (SN502, SN503, SN505) are findings about call sites, not functions:
-    // each is kept where check reports its finding, at the edit's own range.
-    let usage_reported: HashSet<(&'static str, std::ops::Range<usize>)> = findings
-        .diagnostics
-        .into_iter()
-        .filter(|d| d.fix.is_some() && crate::rewrite::USAGE_FIXES.contains(&d.code))
-        .map(|d| (d.code, d.span.range))
-        .collect();
-    let mut planned = linter.into_plans();
-    planned.prove(&analysis, file, common);
-    let reported =
-        |code: &'static str, function: &str| reported_keys.contains(&(code, function.to_string()));
-    // The SN203 edit of a constant `#define ZERO 0` is reported on the loops that start at it,
-    // not on a function about to become such a loop: it stays while a kept edit starts a loop
-    // at the macro, unless SN203 is switched off (then those edits are skipped, see
+    let plans = linter.into_plans();
+    let mut fixes: Vec<Fix> = Vec::new();
+    for fix in findings.diagnostics.into_iter().filter_map(|d| d.fix) {
+        // Two findings may carry one edit (two loops starting at one constant macro).
+        if !fixes.iter().any(|f| f.edit == fix.edit) {
+            fixes.push(fix);
+        }
+    }
+    // A loop a fix starts at a constant `#define ZERO 0` needs the macro's SN203 edit, found
+    // on such a loop or not, unless SN203 is switched off (then those fixes are skipped, see
     // `zero_fixed` below).
-    let keep: Vec<bool> = planned
-        .edits
-        .iter()
-        .map(|p| {
-            if crate::rewrite::USAGE_FIXES.contains(&p.edit.code) {
-                usage_reported.contains(&(p.edit.code, p.edit.range.clone()))
-            } else {
-                reported(p.edit.code, &p.edit.function)
+    if rules.enabled("SN203") && fixes.iter().any(|f| f.uses_zero) {
+        for zero in plans.zero_fixes() {
+            if !fixes.iter().any(|f| f.edit == zero.edit) {
+                fixes.push(zero.clone());
             }
-        })
+        }
+    }
+    let (fixes, unproved) = crate::rewrite::prove(fixes, &plans.zero, &analysis, file, common);
+    // Why a finding check reports is left alone.
+    let mut skipped: Vec<Skipped> = plans
+        .skipped
+        .into_iter()
+        .filter(|s| findings.reported_on.contains(&(s.code, s.function.clone())))
         .collect();
-    let zero_fix_needed = rules.enabled("SN203")
-        && planned
-            .edits
-            .iter()
-            .zip(&keep)
-            .any(|(p, &k)| k && p.uses_zero);
-    let mut keep = keep.into_iter();
-    planned
-        .edits
-        .retain(|p| keep.next().unwrap_or(false) || (p.fixes_zero && zero_fix_needed));
-    planned.skipped.retain(|s| reported(s.code, &s.function));
+    skipped.extend(unproved);
+    let zero = plans.zero;
 
     let mut edits = Vec::new();
-    let mut skipped = planned.skipped;
     let mut first_use: Option<(usize, &'static str)> = None;
     // A loop started at a constant `#define ZERO 0` is unrolled anyway unless the same run
     // redefines the macro.
-    let zero_fixed = !planned.zero.constant
-        || planned
-            .edits
+    let zero_fixed = !zero.constant
+        || fixes
             .iter()
             .any(|p| p.fixes_zero && (unsafe_fixes || p.edit.applicability == Applicability::Safe));
-    for p in planned.edits {
+    for p in fixes {
         if p.uses_zero && !zero_fixed {
             skipped.push(Skipped {
                 code: p.edit.code,
                 function: p.edit.function.clone(),
                 reason: format!(
                     "the loop would start at `{}`, a constant until SN203 redefines it",
-                    planned.zero.name
+                    zero.name
                 ),
             });
             continue;
@@ -220,7 +193,7 @@ fn fix_on_this_thread(
         });
     }
     if let Some((at, code)) = first_use {
-        if let Some(insert) = planned.zero.insertion(file, at, code) {
+        if let Some(insert) = zero.insertion(file, at, code) {
             edits.push(insert);
         }
     }

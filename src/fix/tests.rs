@@ -239,6 +239,107 @@ fn rewrite_at_a_constant_zero_macro_redefines_it() {
     );
 }
 
+/// The findings `check` reports on `src`, with every rule.
+fn reported(src: &str) -> Vec<crate::diagnostic::Diagnostic> {
+    let file = SourceFile::new("<input>", src);
+    let composed = crate::source::compose::compose(&file, None);
+    let unit = parse::parse(composed).unwrap();
+    let analysis = analysis::analyze(&unit);
+    crate::rules::run(&analysis, &file, &RuleSettings::default())
+}
+
+/// A loop-form normal named `name` starting at `ZERO`.
+fn zero_loop(name: &str) -> String {
+    format!(
+        "vec3 {name}(vec3 p)
+{{
+    vec3 n = vec3(0.0);
+    for (int i = ZERO; i < 4; i++) {{
+        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
+        n += e*map(p+0.0005*e);
+    }}
+    return normalize(n);
+}}
+"
+    )
+}
+
+#[test]
+fn fix_applies_the_edit_the_finding_carries() {
+    let src = format!(
+        "{MAP}vec3 calcNormal(vec3 p)
+{{
+    vec3 n = vec3(0.0);
+    for (int i = 0; i < 4; i++) {{
+        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
+        n += e*map(p+0.0005*e);
+    }}
+    return normalize(n);
+}}
+"
+    );
+    let found = reported(&src);
+    let sn202 = found.iter().find(|d| d.code == "SN202").unwrap();
+    let carried = sn202.fix.as_ref().expect("SN202 carries its fix").edit();
+    assert_eq!(&src[carried.range.clone()], "0");
+    assert_eq!(carried.replacement, "ZERO");
+    let out = fixed(&src, false);
+    assert!(out.edits.contains(carried), "{:?}", out.edits);
+}
+
+#[test]
+fn a_constant_macro_reported_on_a_later_loop_is_fixed() {
+    // Both loops start at one `#define ZERO 0`, and the first one's finding is suppressed:
+    // check reports the second as fixable, so fix redefines the macro. (Fix once kept the
+    // edit only where its rewrite had been planned: the first loop.)
+    let src = format!(
+        "#define ZERO 0\n{MAP}// sdf-normals: allow(SN203)\n{}{}",
+        zero_loop("calcNormal"),
+        zero_loop("calcNormal2")
+    );
+    let found: Vec<_> = reported(&src)
+        .into_iter()
+        .filter(|d| d.code == "SN203")
+        .collect();
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert_eq!(found[0].applicability(), Some(Applicability::Safe));
+    let out = fixed(&src, false);
+    assert_eq!(
+        out.edits.iter().map(|e| e.code).collect::<Vec<_>>(),
+        ["SN203"],
+        "{}",
+        out.text
+    );
+    assert!(out.text.starts_with("#define ZERO (min(iFrame,0))\n"));
+}
+
+#[test]
+fn a_constant_macro_fix_cannot_build_says_so() {
+    // Without an iFrame to build a runtime zero from, check does not offer the SN203 fix
+    // that fix cannot make, and says why.
+    let src = format!(
+        "#version 300 es\nprecision highp float;\n#define ZERO 0\n{MAP}{}",
+        zero_loop("calcNormal")
+    );
+    let found = reported(&src);
+    let sn203 = found.iter().find(|d| d.code == "SN203").unwrap();
+    assert_eq!(sn203.fix, None);
+    assert!(
+        sn203
+            .note
+            .as_deref()
+            .is_some_and(|n| n.contains("no iFrame")),
+        "{sn203:?}"
+    );
+    let out = fixed(&src, false);
+    assert!(!out.changed());
+    assert!(
+        out.skipped.iter().any(|s| s.code == "SN203"),
+        "{:?}",
+        out.skipped
+    );
+}
+
 /// Runs the proof on the tetrahedron of `MAP` with its body replaced by `replacement`, as if
 /// the planner had produced it.
 fn prove_replacement(replacement: &str) -> Result<(), FixError> {

@@ -65,7 +65,7 @@ pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
         let set = SourceSet::new(src, common);
         for d in &r.diagnostics {
             let p = set.position(&d.span);
-            let fix = if d.fix == Some(Applicability::Safe) {
+            let fix = if d.applicability() == Some(Applicability::Safe) {
                 " [*]"
             } else {
                 ""
@@ -89,7 +89,7 @@ pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
 mod tests {
     use super::*;
     use crate::check::FileError;
-    use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+    use crate::diagnostic::{Diagnostic, FileSpan, Fix, Severity};
     use crate::source::Origin;
 
     fn report(diagnostics: Vec<Diagnostic>) -> FileReport {
@@ -107,7 +107,7 @@ mod tests {
     fn one_line_per_finding_with_fix_marker_and_summary() {
         let r = report(vec![
             Diagnostic::new("SN201", Severity::Hint, "loop it", FileSpan::user(15..16))
-                .with_fix(Applicability::Safe)
+                .with_fix(Fix::replace("SN201", 15..16, "x", Applicability::Safe))
                 .with_help("not printed"),
             Diagnostic::new(
                 "SN002",
@@ -115,7 +115,7 @@ mod tests {
                 "two\nlines",
                 FileSpan::user(0..5),
             )
-            .with_fix(Applicability::Unsafe),
+            .with_fix(Fix::replace("SN002", 0..5, "x", Applicability::Unsafe)),
         ]);
         assert_eq!(
             render(&[r], None),

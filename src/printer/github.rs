@@ -101,7 +101,7 @@ fn message(d: &Diagnostic) -> String {
         text.push_str("\nnote: ");
         text.push_str(note);
     }
-    match d.fix {
+    match d.applicability() {
         Some(Applicability::Safe) => text.push_str("\nfix: available, run `sdf-normals fix`"),
         Some(Applicability::Unsafe) => text.push_str(
             "\nfix: available with `sdf-normals fix --unsafe-fixes` (may change the result)",
@@ -145,7 +145,7 @@ fn escape_property(text: &str) -> String {
 mod tests {
     use super::*;
     use crate::check::FileError;
-    use crate::diagnostic::FileSpan;
+    use crate::diagnostic::{FileSpan, Fix};
 
     #[test]
     fn escapes_data_and_properties() {
@@ -185,7 +185,12 @@ mod tests {
                     FileSpan::user(14..15),
                 )
                 .with_help("line 1\nline 2")
-                .with_fix(Applicability::Unsafe),
+                .with_fix(Fix::replace(
+                    "SN002",
+                    14..15,
+                    "x",
+                    Applicability::Unsafe,
+                )),
                 Diagnostic::new("SN001", Severity::Error, "e", FileSpan::user(0..13)),
             ],
             error: None,

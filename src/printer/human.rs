@@ -74,7 +74,7 @@ fn to_codespan(diag: &Diagnostic) -> Rendered<Origin> {
     if let Some(note) = &diag.note {
         notes.push(format!("note: {note}"));
     }
-    match diag.fix {
+    match diag.applicability() {
         Some(Applicability::Safe) => notes.push("fix: available, run `sdf-normals fix`".into()),
         Some(Applicability::Unsafe) => notes.push(
             "fix: available with `sdf-normals fix --unsafe-fixes` (may change the result)".into(),

@@ -115,6 +115,6 @@ fn diagnostic<'a>(d: &'a Diagnostic, files: &SourceSet<'_>) -> DiagnosticJson<'a
         end_column: p.end_column,
         help: d.help.as_deref(),
         note: d.note.as_deref(),
-        fix: d.fix,
+        fix: d.applicability(),
     }
 }

@@ -53,7 +53,7 @@ pub fn fixable(reports: &[FileReport]) -> Option<String> {
         reports
             .iter()
             .flat_map(|r| &r.diagnostics)
-            .filter(|d| d.fix == Some(a))
+            .filter(|d| d.applicability() == Some(a))
             .count()
     };
     match (count(Applicability::Safe), count(Applicability::Unsafe)) {
@@ -167,7 +167,7 @@ pub(crate) fn one_line(text: &str) -> Cow<'_, str> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::diagnostic::Diagnostic;
+    use crate::diagnostic::{Diagnostic, Fix};
 
     fn report(diagnostics: Vec<Diagnostic>, error: Option<FileError>) -> FileReport {
         FileReport {
@@ -213,7 +213,7 @@ mod tests {
     fn fixable_counts_safe_and_unsafe_fixes() {
         let with = |a| {
             let mut d = diag(Severity::Hint);
-            d.fix = Some(a);
+            d.fix = Some(Fix::replace("SN201", 0..0, "x", a));
             d
         };
         assert_eq!(fixable(&[report(vec![diag(Severity::Error)], None)]), None);

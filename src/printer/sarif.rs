@@ -356,7 +356,7 @@ fn result(
             .iter()
             .map(|(span, label)| location(span, Some(label)))
             .collect(),
-        properties: d.fix.map(|fix| ResultProperties { fix }),
+        properties: d.applicability().map(|fix| ResultProperties { fix }),
     }
 }
 
@@ -434,6 +434,7 @@ fn encode(path: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::diagnostic::Fix;
 
     fn uri(path: &str) -> (Option<String>, Option<&'static str>) {
         let a = artifact_location(path);
@@ -515,7 +516,7 @@ mod tests {
         .with_label("here")
         .with_help("h")
         .with_secondary(FileSpan::user(0..5), "there")
-        .with_fix(Applicability::Unsafe);
+        .with_fix(Fix::replace("SN002", 0..5, "x", Applicability::Unsafe));
         let r = FileReport {
             common: None,
             path: "a.glsl".into(),

@@ -8,8 +8,8 @@
 //! positive multiple of them (safe only when the result is normalized). Nothing is returned
 //! that has not passed that check.
 //!
-//! It sits below [`crate::rules`] (a rule reads the applicability of its fix here) and below
-//! [`crate::fix`] (which applies the fixes of the findings check reports).
+//! It sits below [`crate::rules`] (a rule attaches the fix planned here to its finding) and
+//! below [`crate::fix`] (which proves and applies the fixes of the findings check reports).
 
 pub(crate) mod syntax;
 pub(crate) mod tetra_loop;
@@ -22,26 +22,13 @@ use std::ops::Range;
 
 use serde::Serialize;
 
-use crate::analysis::{self, Analysis, Estimator, LoopBound, NormalFunction};
+use crate::analysis::{self, Analysis, Estimator, LoopBound};
 use crate::diagnostic::Applicability;
+pub use crate::diagnostic::{Edit, Fix};
 use crate::source::SourceFile;
 
 pub use tetra_loop::CANONICAL_ORDER;
 pub use zero::ZERO_BODY;
-
-/// One change to the user's text, with the rule, function and applicability it is for; the
-/// change itself is applied through the front end's one edit type ([`crate::source::edit`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Edit {
-    /// The rule the edit fixes.
-    pub code: &'static str,
-    /// The function it belongs to (empty for a file-level insertion).
-    pub function: String,
-    /// Byte range of the original text that is replaced (empty for an insertion).
-    pub range: Range<usize>,
-    pub replacement: String,
-    pub applicability: Applicability,
-}
 
 /// A fix that was not applied, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -89,91 +76,83 @@ pub fn apply(text: &str, edits: &[Edit]) -> String {
     all.apply_to_str(text)
 }
 
-pub struct PlannedEdit {
-    pub(crate) edit: Edit,
-    /// Further candidates for the same rewrite (SN201), each with its unsafe reasons, tried in
-    /// order when the proof rejects `edit` ([`Plans::prove`]).
-    pub(crate) alternatives: Vec<(Edit, Vec<String>)>,
-    pub(crate) unsafe_reasons: Vec<String>,
-    pub(crate) uses_zero: bool,
-    /// The SN203 edit of the constant macro the rewritten loops start at.
-    pub(crate) fixes_zero: bool,
-    /// Start of the function the edit is in, in the user's file (where a `#define` may go).
-    pub(crate) anchor: usize,
-}
-
+/// Every rewrite of a file, planned once per command: the rules attach each fix to the finding
+/// it removes, and `fix` takes what the reported findings carry.
 pub struct Plans {
-    pub(crate) edits: Vec<PlannedEdit>,
+    pub(crate) fixes: Vec<Fix>,
     pub(crate) skipped: Vec<Skipped>,
     pub(crate) zero: zero::ZeroChoice,
 }
 
 impl Plans {
-    /// The fix of `code` in `function` as check reports it: its applicability, or why `fix`
-    /// leaves the finding alone.
-    pub fn applicability(
-        &self,
-        code: &str,
-        function: &str,
-    ) -> Option<Result<Applicability, String>> {
+    /// The fix of `code` in `function`, which starts at `anchor` in the user's file (one of
+    /// several overloads of the name), or why `fix` leaves the finding alone.
+    pub fn fix_for(&self, code: &str, function: &str, anchor: usize) -> Option<Result<&Fix, &str>> {
         if let Some(p) = self
-            .edits
+            .fixes
             .iter()
-            .find(|p| p.edit.code == code && p.edit.function == function)
+            .find(|p| p.edit.code == code && p.edit.function == function && p.anchor == anchor)
         {
-            return Some(Ok(p.edit.applicability));
+            return Some(Ok(p));
         }
         self.skipped
             .iter()
             .find(|s| s.code == code && s.function == function)
-            .map(|s| Err(s.reason.clone()))
+            .map(|s| Err(s.reason.as_str()))
     }
 
-    /// Proves each SN201 rewrite on its own and keeps the first of its candidates that passes;
-    /// a rewrite with none is skipped with the first candidate's reason.
-    pub fn prove(
-        &mut self,
-        analysis: &Analysis<'_>,
-        file: &SourceFile,
-        common: Option<&SourceFile>,
-    ) {
-        let zero = self.zero.clone();
-        let mut kept = Vec::with_capacity(self.edits.len());
-        for mut p in std::mem::take(&mut self.edits) {
-            if p.edit.code != "SN201" {
-                kept.push(p);
-                continue;
-            }
-            let mut first_error = None;
-            let candidates = std::iter::once((p.edit.clone(), p.unsafe_reasons.clone()))
-                .chain(std::mem::take(&mut p.alternatives));
-            let mut chosen = None;
-            for (edit, reasons) in candidates {
-                match prove_alone(analysis, file, common, &edit, &zero, p.anchor) {
-                    Ok(()) => {
-                        chosen = Some((edit, reasons));
-                        break;
-                    }
-                    Err(e) => {
-                        first_error.get_or_insert(e);
-                    }
+    /// The SN203 edits of the constant macro rewritten loops start at: needed by every fix
+    /// that starts a loop at it, whether or not an existing loop does.
+    pub(crate) fn zero_fixes(&self) -> impl Iterator<Item = &Fix> {
+        self.fixes.iter().filter(|p| p.fixes_zero)
+    }
+}
+
+/// Proves each SN201 rewrite on its own and keeps the first of its candidates that passes; a
+/// rewrite with none is returned as skipped, with the first candidate's reason.
+pub(crate) fn prove(
+    fixes: Vec<Fix>,
+    zero: &zero::ZeroChoice,
+    analysis: &Analysis<'_>,
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+) -> (Vec<Fix>, Vec<Skipped>) {
+    let mut kept = Vec::with_capacity(fixes.len());
+    let mut skipped = Vec::new();
+    for mut p in fixes {
+        if p.edit.code != "SN201" {
+            kept.push(p);
+            continue;
+        }
+        let mut first_error = None;
+        let candidates = std::iter::once((p.edit.clone(), p.unsafe_reasons.clone()))
+            .chain(std::mem::take(&mut p.alternatives));
+        let mut chosen = None;
+        for (edit, reasons) in candidates {
+            match prove_alone(analysis, file, common, &edit, zero, p.anchor) {
+                Ok(()) => {
+                    chosen = Some((edit, reasons));
+                    break;
                 }
-            }
-            match chosen {
-                Some((edit, reasons)) => {
-                    p.edit = edit;
-                    p.unsafe_reasons = reasons;
-                    kept.push(p);
+                Err(e) => {
+                    first_error.get_or_insert(e);
                 }
-                None => self.skipped.push(Skipped {
-                    code: p.edit.code,
-                    function: p.edit.function.clone(),
-                    reason: first_error.unwrap_or_else(|| "no rewrite could be built".into()),
-                }),
             }
         }
-        self.edits = kept;
+        match chosen {
+            Some((edit, reasons)) => {
+                p.edit = edit;
+                p.unsafe_reasons = reasons;
+                kept.push(p);
+            }
+            None => skipped.push(Skipped {
+                code: p.edit.code,
+                function: p.edit.function.clone(),
+                reason: first_error.unwrap_or_else(|| "no rewrite could be built".into()),
+            }),
+        }
     }
+    (kept, skipped)
 }
 
 /// Start of the first function a fix will make start a loop at `ZERO` (composed text).
@@ -212,9 +191,9 @@ fn prove_alone(
     verify::rewritten(analysis, &edits, &text, common).map_err(|e| e.to_string())
 }
 
-/// Plans every rewrite of the file from the analysis, unproved: what check reports as a fix
-/// (its applicability, or why there is none), and what `fix` proves ([`Plans::prove`]) and
-/// applies. Built once per file and command.
+/// Plans every rewrite of the file from the analysis, unproved: the fixes the rules attach to
+/// their findings (or why there is none), which `fix` proves ([`prove`]) and applies. Built
+/// once per file and command.
 pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
     let zero = zero::choose(analysis, first_zero_user(analysis));
     let mut edits = Vec::new();
@@ -235,6 +214,14 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
                         } else {
                             "SN202"
                         },
+                        function: n.name.clone(),
+                        reason: why.clone(),
+                    });
+                }
+                // A constant loop-start macro would be redefined from the same missing input.
+                if n.loop_bound == Some(LoopBound::ZeroMacro) {
+                    skipped.push(Skipped {
+                        code: "SN203",
                         function: n.name.clone(),
                         reason: why.clone(),
                     });
@@ -270,7 +257,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
                     }
                     let mut built = built.into_iter();
                     match built.next() {
-                        Some((edit, unsafe_reasons)) => edits.push(PlannedEdit {
+                        Some((edit, unsafe_reasons)) => edits.push(Fix {
                             edit,
                             alternatives: built.collect(),
                             unsafe_reasons,
@@ -294,7 +281,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
         }
         if n.loop_bound == Some(LoopBound::Literal) {
             match zero::loop_bound_edit(analysis, n, &zero_name) {
-                Ok(edit) => edits.push(PlannedEdit {
+                Ok(edit) => edits.push(Fix {
                     edit,
                     alternatives: Vec::new(),
                     unsafe_reasons: Vec::new(),
@@ -313,7 +300,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
             if let Some((name, _)) = &n.loop_init {
                 if fixed_macros.insert(name.clone()) {
                     match zero::zero_macro_edit(analysis, file, name) {
-                        Ok(Some((edit, reasons))) => edits.push(PlannedEdit {
+                        Ok(Some((edit, reasons))) => edits.push(Fix {
                             edit: Edit {
                                 function: n.name.clone(),
                                 ..edit
@@ -341,7 +328,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
         if z.constant && !fixed_macros.contains(&z.name) {
             let (function, anchor) = (first.edit.function.clone(), first.anchor);
             match zero::zero_macro_edit(analysis, file, &z.name) {
-                Ok(Some((edit, reasons))) => edits.push(PlannedEdit {
+                Ok(Some((edit, reasons))) => edits.push(Fix {
                     edit: Edit {
                         function: function.clone(),
                         ..edit
@@ -379,7 +366,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
         }
     }
     Plans {
-        edits: kept,
+        fixes: kept,
         skipped,
         zero: zero.unwrap_or_default(),
     }
@@ -391,7 +378,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
 /// changes the image (that is the point), so each is unsafe.
 pub const USAGE_FIXES: [&str; 3] = ["SN502", "SN503", "SN505"];
 
-fn usage_edits(analysis: &Analysis<'_>, file: &SourceFile, edits: &mut Vec<PlannedEdit>) {
+fn usage_edits(analysis: &Analysis<'_>, file: &SourceFile, edits: &mut Vec<Fix>) {
     let normalize = |t: &str| Some(format!("normalize({t})"));
     let mut add = |code: &'static str,
                    function: &str,
@@ -411,7 +398,7 @@ fn usage_edits(analysis: &Analysis<'_>, file: &SourceFile, edits: &mut Vec<Plann
         let Some(replacement) = replace(file.slice(user.clone())) else {
             return;
         };
-        edits.push(PlannedEdit {
+        edits.push(Fix {
             edit: Edit {
                 code,
                 function: function.to_string(),
@@ -466,13 +453,12 @@ fn fresnel_towards_eye(term: &str) -> Option<String> {
 }
 
 impl Plans {
-    /// The applicability of the usage fix (see [`USAGE_FIXES`]) of `code` at `range` of the
-    /// user's file, where its finding is reported.
-    pub fn usage_fix(&self, code: &str, range: &Range<usize>) -> Option<Applicability> {
-        self.edits
+    /// The usage fix (see [`USAGE_FIXES`]) of `code` at `range` of the user's file, where its
+    /// finding is reported.
+    pub fn usage_fix(&self, code: &str, range: &Range<usize>) -> Option<&Fix> {
+        self.fixes
             .iter()
             .find(|p| p.edit.code == code && p.edit.range == *range)
-            .map(|p| p.edit.applicability)
     }
 }
 
@@ -522,17 +508,6 @@ pub(crate) fn user_spelling(
     }
     out.push_str(&replacement[copied..]);
     Ok(out)
-}
-
-/// How `fix` would treat SN203 on `n`'s loop macro.
-pub fn zero_macro_applicability(
-    analysis: &Analysis<'_>,
-    n: &NormalFunction,
-) -> Result<Applicability, String> {
-    let Some((name, _)) = &n.loop_init else {
-        return Err("the loop has no start macro".into());
-    };
-    zero::zero_macro_applicability(analysis, name)
 }
 
 /// `true` when `function` (or anything it calls) writes a global or has out parameters: the

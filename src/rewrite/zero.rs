@@ -260,22 +260,6 @@ pub fn zero_macro_edit(
     )))
 }
 
-pub fn zero_macro_applicability(
-    analysis: &Analysis<'_>,
-    name: &str,
-) -> Result<Applicability, String> {
-    let unit = analysis.program.unit;
-    let m = unit.macro_named(name).ok_or("the macro is not defined")?;
-    if unit.composed.location(m.range.start).origin != Origin::User {
-        return Err("the macro is defined in the Common tab; fix it there".into());
-    }
-    Ok(if other_uses(unit.composed.text(), name).is_empty() {
-        Applicability::Safe
-    } else {
-        Applicability::Unsafe
-    })
-}
-
 /// Byte range (in the user's file) of a `#define`'s replacement text.
 fn body_range(
     file: &SourceFile,

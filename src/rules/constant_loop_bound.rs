@@ -62,8 +62,8 @@ impl Rule for ConstantLoopBound {
         )
         .with_label("compile-time constant")
         .with_help("start the loop at ZERO, with #define ZERO (min(iFrame,0))");
-        match ctx.plans().applicability(self.code(), &n.name) {
-            Some(Ok(a)) => d = d.with_fix(a),
+        match ctx.fix_for(self.code(), n) {
+            Some(Ok(fix)) => d = d.with_fix(fix.clone()),
             Some(Err(why)) => {
                 d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
             }

@@ -37,7 +37,7 @@ pub use settings::{EpsilonBounds, RuleSettings};
 pub use unrolled_tetrahedron::{loop_form_pays, LOOP_PAYS_FROM_CALLS};
 
 use crate::analysis::{Analysis, NormalFunction};
-use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+use crate::diagnostic::{Diagnostic, FileSpan, Fix, Severity};
 use crate::source::{Origin, SourceFile};
 use suppression::Suppressions;
 
@@ -104,6 +104,13 @@ impl Context<'_> {
     pub fn plans(&self) -> &crate::rewrite::Plans {
         self.plans
             .get_or_init(|| crate::rewrite::plan_all(self.analysis, self.file))
+    }
+
+    /// The fix of `code` in `n`, planned once per file, or why `fix` leaves the finding alone.
+    pub fn fix_for(&self, code: &str, n: &NormalFunction) -> Option<Result<&Fix, &str>> {
+        let composed = &self.analysis.program.unit.composed;
+        let anchor = composed.user_range(n.range.clone()).map_or(0, |r| r.start);
+        self.plans().fix_for(code, &n.name, anchor)
     }
 
     /// A composed-text range as a span in the user's file; falls back to `fallback` (e.g. the
@@ -191,12 +198,8 @@ impl<'a> Linter<'a> {
         }
     }
 
-    /// The rewrites the rules' fixes stand for (see [`Context::plans`]).
-    pub fn plans(&self) -> &crate::rewrite::Plans {
-        self.ctx.plans()
-    }
-
-    /// The rewrites the rules' fixes stand for, planned once (see [`Context::plans`]).
+    /// The file's rewrites, planned once (see [`Context::plans`]): what `fix` needs besides
+    /// the fixes the findings carry (the `ZERO` macro the loops start at, why a fix is left).
     pub fn into_plans(self) -> crate::rewrite::Plans {
         let Linter { ctx, .. } = self;
         let Context {
@@ -347,8 +350,8 @@ impl<'a> Linter<'a> {
             }
             d.severity = self.ctx.settings.severity_for(rule, d.severity);
             if crate::rewrite::USAGE_FIXES.contains(&rule.code()) {
-                if let Some(a) = self.ctx.plans().usage_fix(rule.code(), &d.span.range) {
-                    d = d.with_fix(a);
+                if let Some(fix) = self.ctx.plans().usage_fix(rule.code(), &d.span.range) {
+                    d = d.with_fix(fix.clone());
                 }
             }
             out.push(d);

@@ -121,8 +121,8 @@ impl Rule for UnrolledTetrahedron {
         .with_help(
             "rewrite it as `for (int i = ZERO; i < 4; i++)` with `#define ZERO (min(iFrame,0))`",
         );
-        match ctx.plans().applicability(self.code(), &n.name) {
-            Some(Ok(applicability)) => d = d.with_fix(applicability),
+        match ctx.fix_for(self.code(), n) {
+            Some(Ok(fix)) => d = d.with_fix(fix.clone()),
             Some(Err(why)) => {
                 d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
             }

@@ -99,7 +99,7 @@ pub fn actions(
         if !overlaps(&lsp.range, range) {
             continue;
         }
-        if let (Some(_), Some(outcome)) = (d.fix, by_code.get(d.code)) {
+        if let (true, Some(outcome)) = (d.fix.is_some(), by_code.get(d.code)) {
             let line = lsp.range.start.line as usize + 1;
             let target = function_at(input.report, line);
             // This function's edits and the file-level ones they need (a `ZERO` macro), not

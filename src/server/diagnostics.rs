@@ -96,7 +96,7 @@ pub fn convert(d: &lint::Diagnostic, cx: &Context<'_>) -> Diagnostic {
         message.push_str("\nhelp: ");
         message.push_str(help);
     }
-    if let Some(fix) = d.fix {
+    if let Some(fix) = d.applicability() {
         message.push_str(match fix {
             lint::Applicability::Safe => "\nfix: a quick fix is available",
             lint::Applicability::Unsafe => "\nfix: an unsafe quick fix is available",

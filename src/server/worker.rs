@@ -327,7 +327,7 @@ fn plan_fixes(
     let any_safe = report
         .diagnostics
         .iter()
-        .any(|d| d.fix == Some(Applicability::Safe));
+        .any(|d| d.applicability() == Some(Applicability::Safe));
     Fixes {
         by_code,
         all_safe: any_safe.then(|| fix_with(&config.rules, false)).flatten(),
