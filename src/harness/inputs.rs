@@ -64,8 +64,10 @@ pub struct Scan {
     pub defines_main: bool,
     /// `layout(local_size_x = ...) in;`: a compute shader.
     pub has_local_size: bool,
-    /// `HW_PERFORMANCE` appears and the pass does not define it.
-    pub needs_hw_performance: bool,
+    /// The macros Shadertoy predefines that the text reads and does not define
+    /// ([`crate::parse::undefined_predefined`]): the harness `#define`s them for naga, and the
+    /// gap passes parse with them, as the front end does for every other command.
+    pub predefined: Vec<(&'static str, i64)>,
     /// A global's initializer calls a function the text defines (`float k = f();`, legal in
     /// Vulkan GLSL): naga accepts it but never stores the value, so the gap passes must move
     /// it into `main()` even though naga raised no error.
@@ -117,8 +119,6 @@ pub fn scan(src: &str) -> Scan {
     let toks = lex::tokenize(src);
     let mask = cond::active_mask(src, &toks, cond::PREDEFINED);
     let mut out = Scan::default();
-    let mut hw_used = false;
-    let mut hw_defined = false;
 
     let redeclared = find_redeclarations(src, &toks, &mask);
     let in_redeclaration = |t: &Tok| {
@@ -134,7 +134,7 @@ pub fn scan(src: &str) -> Scan {
     }
 
     let mut defined_aliases: BTreeSet<&'static str> = BTreeSet::new();
-    let mut note_ident = |name: &str, out: &mut Scan| {
+    let note_ident = |name: &str, out: &mut Scan| {
         if let Some(u) = Uniform::from_name(name) {
             out.uniforms.insert(u);
             if let Some(&(alias, _)) = crate::shadertoy::ALIASES.iter().find(|(a, _)| *a == name) {
@@ -142,8 +142,6 @@ pub fn scan(src: &str) -> Scan {
             }
         } else if let Some(i) = channel_index(name) {
             out.channels.entry(i).or_default();
-        } else if name == "HW_PERFORMANCE" {
-            hw_used = true;
         }
     };
 
@@ -170,9 +168,6 @@ pub fn scan(src: &str) -> Scan {
         match t.kind {
             TokKind::Directive => {
                 if let Some(def) = lex::parse_define(src, t) {
-                    if def.name == "HW_PERFORMANCE" {
-                        hw_defined = true;
-                    }
                     // A port that spells the alias itself (`#define iGlobalTime iTime`).
                     if let Some(&(alias, _)) = crate::shadertoy::ALIASES
                         .iter()
@@ -236,7 +231,7 @@ pub fn scan(src: &str) -> Scan {
             TokKind::Number => {}
         }
     }
-    out.needs_hw_performance = hw_used && !hw_defined;
+    out.predefined = crate::parse::undefined_predefined(src);
     out.aliases.retain(|a| !defined_aliases.contains(a));
     out.global_init_calls_user_function = global_init_calls_user_function(src, &toks, &mask);
     out
@@ -713,9 +708,15 @@ mod tests {
 
     #[test]
     fn hw_performance_needed_only_when_not_defined() {
-        assert!(scan("#if HW_PERFORMANCE==0\n#define AA 1\n#endif").needs_hw_performance);
-        assert!(!scan("#define HW_PERFORMANCE 0\n#if HW_PERFORMANCE\n#endif").needs_hw_performance);
-        assert!(!scan("float x;").needs_hw_performance);
+        let hw = [("HW_PERFORMANCE", 1)];
+        assert_eq!(
+            scan("#if HW_PERFORMANCE==0\n#define AA 1\n#endif").predefined,
+            hw
+        );
+        assert!(scan("#define HW_PERFORMANCE 0\n#if HW_PERFORMANCE\n#endif")
+            .predefined
+            .is_empty());
+        assert!(scan("float x;").predefined.is_empty());
     }
 
     #[test]

@@ -374,7 +374,7 @@ impl Plan<'_> {
         let decls = template::input_declarations(
             &layout,
             flip == FlipHeight::Private,
-            self.scan.needs_hw_performance,
+            &self.scan.predefined,
             &self.scan.aliases,
         );
         let header = self.wrap_with(flip, |w| template::header_and_footer(&decls, w).0);
@@ -432,11 +432,7 @@ impl Plan<'_> {
             .collect();
         passes::Frame {
             dialect: Dialect::Shadertoy,
-            predefined: if self.scan.needs_hw_performance {
-                crate::shadertoy::PREDEFINED_MACROS
-            } else {
-                &[]
-            },
+            predefined: self.scan.predefined.clone(),
             around,
             names,
         }

@@ -39,7 +39,7 @@ pub fn channel_names(i: u8) -> (String, String) {
 pub fn input_declarations(
     layout: &InputLayout,
     private_resolution: bool,
-    hw_performance: bool,
+    predefined: &[(&str, i64)],
     aliases: &BTreeSet<&'static str>,
 ) -> String {
     let mut s = String::new();
@@ -79,8 +79,8 @@ pub fn input_declarations(
             kind.glsl_sampler_type()
         ));
     }
-    if hw_performance {
-        s.push_str("#define HW_PERFORMANCE 1\n");
+    for (name, value) in predefined {
+        s.push_str(&format!("#define {name} {value}\n"));
     }
     s
 }
@@ -192,7 +192,8 @@ mod tests {
     fn declares_block_channels_and_private_height() {
         let used: BTreeSet<Uniform> = [Uniform::Time, Uniform::Resolution].into_iter().collect();
         let layout = InputLayout::new(&used, vec![(1, ChannelKind::Cube)]);
-        let d = input_declarations(&layout, true, false, &BTreeSet::new());
+        let d = input_declarations(&layout, true, &[("HW_PERFORMANCE", 1)], &BTreeSet::new());
+        assert!(d.ends_with("#define HW_PERFORMANCE 1\n"), "{d}");
         assert!(d.contains("vec3 sdfn_resolution;"), "{d}");
         assert!(d.contains("float iTime;"), "{d}");
         assert!(
@@ -201,7 +202,7 @@ mod tests {
         );
         assert!(d.contains("#define iChannel1 samplerCube(iChannel1_tex, iChannel1_smp)"));
         assert!(
-            input_declarations(&InputLayout::default(), false, false, &BTreeSet::new()).is_empty()
+            input_declarations(&InputLayout::default(), false, &[], &BTreeSet::new()).is_empty()
         );
     }
 

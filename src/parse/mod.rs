@@ -167,25 +167,43 @@ pub fn parse_text(
     }
 }
 
-/// The macros of Shadertoy's [`crate::shadertoy::PREDEFINED_MACROS`] that `text` reads and
-/// never `#define`s.
+/// The macros of Shadertoy's [`crate::shadertoy::PREDEFINED_MACROS`] that `text` reads (in
+/// code or in a directive, not in a comment) and never `#define`s: the one decision of what is
+/// predefined, which the front end's parse and the harness's `#define`s for naga both follow.
 pub fn undefined_predefined(text: &str) -> Vec<(&'static str, i64)> {
     use crate::source::lex::{self, TokKind};
-    let read: Vec<(&'static str, i64)> = crate::shadertoy::PREDEFINED_MACROS
+    let candidates = crate::shadertoy::PREDEFINED_MACROS
         .iter()
-        .copied()
-        .filter(|(name, _)| text.contains(name))
-        .collect();
-    if read.is_empty() {
-        return read;
+        .filter(|(name, _)| text.contains(name));
+    if candidates.clone().next().is_none() {
+        return Vec::new();
     }
-    let defined: Vec<&str> = lex::tokenize(text)
-        .iter()
-        .filter(|t| t.kind == TokKind::Directive)
-        .filter_map(|t| lex::parse_define(text, t).map(|d| d.name))
-        .collect();
-    read.into_iter()
-        .filter(|(name, _)| !defined.contains(name))
+    let (mut read, mut defined) = (Vec::new(), Vec::new());
+    // A directive's line is one token: its names are read from a tokenization of its rest,
+    // so that a comment on the line names nothing.
+    let names = |rest: &str| -> Vec<String> {
+        lex::tokenize(rest)
+            .iter()
+            .filter(|t| t.kind == TokKind::Ident)
+            .map(|t| t.text(rest).to_string())
+            .collect()
+    };
+    for t in &lex::tokenize(text) {
+        match t.kind {
+            TokKind::Ident => read.push(t.text(text).to_string()),
+            TokKind::Directive => match lex::parse_define(text, t) {
+                Some(d) => {
+                    defined.push(d.name);
+                    read.extend(names(&text[d.body]));
+                }
+                None => read.extend(names(lex::directive(text, t).rest)),
+            },
+            _ => {}
+        }
+    }
+    candidates
+        .filter(|(name, _)| read.iter().any(|r| r == name) && !defined.contains(name))
+        .copied()
         .collect()
 }
 
@@ -508,6 +526,13 @@ mod tests {
         assert_eq!(name(&parse_str(&own).unwrap()), "mobile");
         assert!(undefined_predefined(&own).is_empty());
         assert_eq!(undefined_predefined(branch), [("HW_PERFORMANCE", 1)]);
+        // Read in code, or in a macro's body; a comment reads nothing.
+        let code = "int q = HW_PERFORMANCE;";
+        assert_eq!(undefined_predefined(code), [("HW_PERFORMANCE", 1)]);
+        let body = "#define AA (HW_PERFORMANCE + 1)\n";
+        assert_eq!(undefined_predefined(body), [("HW_PERFORMANCE", 1)]);
+        let comments = "// HW_PERFORMANCE\n/* HW_PERFORMANCE */\n#if 1 // HW_PERFORMANCE\n#endif\n";
+        assert!(undefined_predefined(comments).is_empty());
     }
 
     #[test]

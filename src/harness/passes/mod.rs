@@ -180,7 +180,7 @@ const MAX_ROUNDS: usize = 6;
 #[derive(Debug, Clone)]
 pub struct Frame {
     pub dialect: Dialect,
-    pub predefined: &'static [(&'static str, i64)],
+    pub predefined: Vec<(&'static str, i64)>,
     /// The variables the harness declares around the text, typed.
     pub around: Vec<(String, Ty)>,
     /// Every identifier the generated header spells, which fresh names must avoid too.
@@ -192,7 +192,7 @@ impl Frame {
     pub fn alone(dialect: Dialect) -> Frame {
         Frame {
             dialect,
-            predefined: &[],
+            predefined: Vec::new(),
             around: Vec::new(),
             names: HashSet::new(),
         }
@@ -200,7 +200,7 @@ impl Frame {
 
     /// The front end's parse of `text`, seen in this frame.
     pub fn parse(&self, text: &str) -> Result<Ast, SyntaxError> {
-        let mut ast = Ast::parse(text, self.dialect, self.predefined)?;
+        let mut ast = Ast::parse(text, self.dialect, &self.predefined)?;
         ast.surround(self.around.clone(), self.names.iter().cloned());
         Ok(ast)
     }
