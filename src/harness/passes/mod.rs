@@ -210,8 +210,6 @@ impl Frame {
 #[derive(Debug, Default)]
 pub struct Outcome {
     pub changed: bool,
-    /// glsl-lang could not parse the text, so only the token-level passes ran.
-    pub syntax_error: Option<SyntaxError>,
 }
 
 /// Runs the text passes on `text` (seen in `frame`) until none has anything left to do;
@@ -229,10 +227,9 @@ pub fn run_text_passes(
             Some(a) => a,
             None => match frame.parse(text.text()) {
                 Ok(a) => a,
-                Err(e) => {
-                    outcome.syntax_error = Some(e);
-                    break;
-                }
+                // glsl-lang cannot read what naga rejected: the earlier rounds' edits stand,
+                // and naga's own error is what the user sees.
+                Err(_) => break,
             },
         };
         let ctx = Ctx::new(text.text(), &parsed);
@@ -315,12 +312,10 @@ pub(super) fn close_gaps(
     let mut kinds = HashMap::new();
     let mut ast = match frame.parse(code.text()) {
         Ok(a) => a,
-        Err(e) => {
+        // Only the lexical passes could run; naga's error on their output is the user's.
+        Err(_) => {
             *built = plan.build(&code, &kinds);
-            let outcome = Outcome {
-                changed,
-                syntax_error: Some(e),
-            };
+            let outcome = Outcome { changed };
             return (outcome, Gaps { code, frame, kinds });
         }
     };
