@@ -509,31 +509,37 @@ fn build_inner(
         if route == Route::Fast && !scan.is_shallow() {
             return Err(Retry::Deep);
         }
-        let plan = Plan {
-            composed: &composed,
-            scan: &scan,
-            opts,
-            mode,
-            blank: blanked(&composed, &scan, mode),
-        };
-        let stage = stage_of(mode, &scan, &opts.entry);
-        let built = plan.build(&plan.code(), &HashMap::new());
-        match validate(built.text.text(), stage) {
-            Ok(c)
-                if !front::needs_gap_passes(&c.module) && !scan.global_init_calls_user_function =>
-            {
-                return Ok(Some(finish(
-                    user,
-                    &scan,
-                    built,
-                    Vec::new(),
-                    mode,
-                    stage,
-                    Some(c),
-                )));
+        // A global initialized by a call of the user's is accepted by naga and never stored:
+        // the gap passes run whatever naga says, so its first look would be wasted.
+        if scan.global_init_calls_user_function {
+            if route == Route::Fast {
+                return Ok(None);
             }
-            _ if route == Route::Fast => return Ok(None),
-            _ => {}
+        } else {
+            let plan = Plan {
+                composed: &composed,
+                scan: &scan,
+                opts,
+                mode,
+                blank: blanked(&composed, &scan, mode),
+            };
+            let stage = stage_of(mode, &scan, &opts.entry);
+            let built = plan.build(&plan.code(), &HashMap::new());
+            match validate(built.text.text(), stage) {
+                Ok(c) if !front::needs_gap_passes(&c.module) => {
+                    return Ok(Some(finish(
+                        user,
+                        &scan,
+                        built,
+                        Vec::new(),
+                        mode,
+                        stage,
+                        Some(c),
+                    )));
+                }
+                _ if route == Route::Fast => return Ok(None),
+                _ => {}
+            }
         }
     }
     // The gap passes, on the front end's composition: glsl-lang parses the code, so it gets
