@@ -23,7 +23,7 @@ pub struct SdfCall {
     pub extra_args: Vec<String>,
     pub position_arg: usize,
     /// Locals of the normal function the call passes to `out`/`inout` parameters, which every
-    /// probe declares at file scope (see [`call_locals`](super::call_locals)).
+    /// probe declares at file scope (see [`call_locals`]).
     pub locals: Vec<ProbeLocal>,
     /// Calls in one inlined copy of the SDF (see [`analysis::inline_size`]): what decides
     /// whether the tetrahedron's loop form pays (SN201's policy, which `measure` follows).
