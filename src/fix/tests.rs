@@ -125,18 +125,7 @@ vec3 shade(vec3 p) {{ return normalize(calcNormal(p)); }}
 
 #[test]
 fn literal_loop_start_uses_zero() {
-    let src = format!(
-        "{MAP}vec3 calcNormal(vec3 p)
-{{
-    vec3 n = vec3(0.0);
-    for (int i = 0; i < 4; i++) {{
-        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
-        n += e*map(p+0.0005*e);
-    }}
-    return normalize(n);
-}}
-"
-    );
+    let src = format!("{MAP}{}", loop_normal("calcNormal", "0"));
     let out = fixed(&src, false);
     assert!(
         out.text.contains("for (int i = ZERO; i < 4; i++)"),
@@ -248,13 +237,13 @@ fn reported(src: &str) -> Vec<crate::diagnostic::Diagnostic> {
     crate::rules::run(&analysis, &file, &RuleSettings::default())
 }
 
-/// A loop-form normal named `name` starting at `ZERO`.
-fn zero_loop(name: &str) -> String {
+/// A loop-form normal named `name` whose loop starts at `start`.
+fn loop_normal(name: &str, start: &str) -> String {
     format!(
         "vec3 {name}(vec3 p)
 {{
     vec3 n = vec3(0.0);
-    for (int i = ZERO; i < 4; i++) {{
+    for (int i = {start}; i < 4; i++) {{
         vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
         n += e*map(p+0.0005*e);
     }}
@@ -266,18 +255,7 @@ fn zero_loop(name: &str) -> String {
 
 #[test]
 fn fix_applies_the_edit_the_finding_carries() {
-    let src = format!(
-        "{MAP}vec3 calcNormal(vec3 p)
-{{
-    vec3 n = vec3(0.0);
-    for (int i = 0; i < 4; i++) {{
-        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);
-        n += e*map(p+0.0005*e);
-    }}
-    return normalize(n);
-}}
-"
-    );
+    let src = format!("{MAP}{}", loop_normal("calcNormal", "0"));
     let found = reported(&src);
     let sn202 = found.iter().find(|d| d.code == "SN202").unwrap();
     let carried = sn202.fix.as_ref().expect("SN202 carries its fix").edit();
@@ -294,8 +272,8 @@ fn a_constant_macro_reported_on_a_later_loop_is_fixed() {
     // edit only where its rewrite had been planned: the first loop.)
     let src = format!(
         "#define ZERO 0\n{MAP}// sdf-normals: allow(SN203)\n{}{}",
-        zero_loop("calcNormal"),
-        zero_loop("calcNormal2")
+        loop_normal("calcNormal", "ZERO"),
+        loop_normal("calcNormal2", "ZERO")
     );
     let found: Vec<_> = reported(&src)
         .into_iter()
@@ -319,7 +297,7 @@ fn a_constant_macro_fix_cannot_build_says_so() {
     // that fix cannot make, and says why.
     let src = format!(
         "#version 300 es\nprecision highp float;\n#define ZERO 0\n{MAP}{}",
-        zero_loop("calcNormal")
+        loop_normal("calcNormal", "ZERO")
     );
     let found = reported(&src);
     let sn203 = found.iter().find(|d| d.code == "SN203").unwrap();

@@ -337,8 +337,6 @@ fn find_redeclarations(
     out
 }
 
-/// `type name` declarations of scalars and vectors, by name, in text order, so a use can look up
-/// the nearest preceding one.
 /// Whether a declaration at file scope initializes from a call of a function the text defines
 /// (see [`Scan::global_init_calls_user_function`]). Tokens only: a function is a name that,
 /// at file scope, is followed by `(` in a statement that ends in `{`.
@@ -393,6 +391,8 @@ fn global_init_calls_user_function(src: &str, toks: &[Tok], mask: &[bool]) -> bo
         })
 }
 
+/// `type name` declarations of scalars and vectors, by name, in text order, so a use can look up
+/// the nearest preceding one.
 struct Declarations {
     by_name: HashMap<String, Vec<(usize, u8)>>,
 }

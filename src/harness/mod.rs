@@ -306,7 +306,22 @@ struct Built {
     header: String,
 }
 
-impl Plan<'_> {
+impl<'a> Plan<'a> {
+    fn new(
+        composed: &'a MappedText,
+        scan: &'a inputs::Scan,
+        opts: &'a HarnessOptions,
+        mode: Mode,
+    ) -> Plan<'a> {
+        Plan {
+            composed,
+            scan,
+            opts,
+            mode,
+            blank: blanked(composed, scan, mode),
+        }
+    }
+
     /// The uniforms the harness binds and how `main()` knows the height.
     fn bound(&self) -> (BTreeSet<Uniform>, FlipHeight) {
         let mut bound: BTreeSet<Uniform> = self.scan.uniforms.clone();
@@ -516,13 +531,7 @@ fn build_inner(
                 return Ok(None);
             }
         } else {
-            let plan = Plan {
-                composed: &composed,
-                scan: &scan,
-                opts,
-                mode,
-                blank: blanked(&composed, &scan, mode),
-            };
+            let plan = Plan::new(&composed, &scan, opts, mode);
             let stage = stage_of(mode, &scan, &opts.entry);
             let built = plan.build(&plan.code(), &HashMap::new());
             match validate(built.text.text(), stage) {
@@ -547,13 +556,7 @@ fn build_inner(
     let composed = compose::compose(user, common);
     let scan = inputs::scan(composed.text());
     let mode = mode_of(&scan, user.name(), common, opts)?;
-    let plan = Plan {
-        composed: &composed,
-        scan: &scan,
-        opts,
-        mode,
-        blank: blanked(&composed, &scan, mode),
-    };
+    let plan = Plan::new(&composed, &scan, opts, mode);
     let stage = stage_of(mode, &scan, &opts.entry);
     let code = plan.code();
     let mut built = plan.build(&code, &HashMap::new());
