@@ -192,8 +192,8 @@ fn prove_alone(
 }
 
 /// Plans every rewrite of the file from the analysis, unproved: the fixes the rules attach to
-/// their findings (or why there is none), which `fix` proves ([`prove`]) and applies. Built
-/// once per file and command.
+/// their findings (or why there is none), which `fix` proves and applies. Built once per file
+/// and command.
 pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
     let zero = zero::choose(analysis, first_zero_user(analysis));
     let mut edits = Vec::new();
