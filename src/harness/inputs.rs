@@ -231,7 +231,7 @@ pub fn scan(src: &str) -> Scan {
             TokKind::Number => {}
         }
     }
-    out.predefined = crate::parse::undefined_predefined(src);
+    out.predefined = crate::parse::undefined_predefined_in(src, &toks);
     out.aliases.retain(|a| !defined_aliases.contains(a));
     out.global_init_calls_user_function = global_init_calls_user_function(src, &toks, &mask);
     out

@@ -171,39 +171,65 @@ pub fn parse_text(
 /// code or in a directive, not in a comment) and never `#define`s: the one decision of what is
 /// predefined, which the front end's parse and the harness's `#define`s for naga both follow.
 pub fn undefined_predefined(text: &str) -> Vec<(&'static str, i64)> {
-    use crate::source::lex::{self, TokKind};
-    let candidates = crate::shadertoy::PREDEFINED_MACROS
-        .iter()
-        .filter(|(name, _)| text.contains(name));
-    if candidates.clone().next().is_none() {
+    if !mentions_predefined(text) {
         return Vec::new();
     }
-    let (mut read, mut defined) = (Vec::new(), Vec::new());
+    undefined_predefined_in(text, &crate::source::lex::tokenize(text))
+}
+
+fn mentions_predefined(text: &str) -> bool {
+    crate::shadertoy::PREDEFINED_MACROS
+        .iter()
+        .any(|(name, _)| text.contains(name))
+}
+
+/// [`undefined_predefined`] on `text` already tokenized (the harness's scan has the tokens).
+pub fn undefined_predefined_in(
+    text: &str,
+    toks: &[crate::source::lex::Tok],
+) -> Vec<(&'static str, i64)> {
+    use crate::source::lex::{self, TokKind};
+    const ALL: &[(&str, i64)] = crate::shadertoy::PREDEFINED_MACROS;
+    if !mentions_predefined(text) {
+        return Vec::new();
+    }
+    let (mut read, mut defined) = (vec![false; ALL.len()], vec![false; ALL.len()]);
+    let at = |name: &str| ALL.iter().position(|(n, _)| *n == name);
     // A directive's line is one token: its names are read from a tokenization of its rest,
     // so that a comment on the line names nothing.
-    let names = |rest: &str| -> Vec<String> {
-        lex::tokenize(rest)
+    let read_in = |rest: &str, read: &mut [bool]| {
+        for t in lex::tokenize(rest)
             .iter()
             .filter(|t| t.kind == TokKind::Ident)
-            .map(|t| t.text(rest).to_string())
-            .collect()
+        {
+            if let Some(i) = at(t.text(rest)) {
+                read[i] = true;
+            }
+        }
     };
-    for t in &lex::tokenize(text) {
+    for t in toks {
         match t.kind {
-            TokKind::Ident => read.push(t.text(text).to_string()),
+            TokKind::Ident => {
+                if let Some(i) = at(t.text(text)) {
+                    read[i] = true;
+                }
+            }
             TokKind::Directive => match lex::parse_define(text, t) {
                 Some(d) => {
-                    defined.push(d.name);
-                    read.extend(names(&text[d.body]));
+                    if let Some(i) = at(d.name) {
+                        defined[i] = true;
+                    }
+                    read_in(&text[d.body], &mut read);
                 }
-                None => read.extend(names(lex::directive(text, t).rest)),
+                None => read_in(lex::directive(text, t).rest, &mut read),
             },
             _ => {}
         }
     }
-    candidates
-        .filter(|(name, _)| read.iter().any(|r| r == name) && !defined.contains(name))
-        .copied()
+    ALL.iter()
+        .enumerate()
+        .filter(|&(i, _)| read[i] && !defined[i])
+        .map(|(_, &m)| m)
         .collect()
 }
 
