@@ -174,8 +174,8 @@ impl Context<'_> {
 
 /// Runs the enabled rules over one file's normal functions and applies its suppression
 /// comments and the severity overrides. `check` reports what [`Linter::run`] returns; `fix`
-/// reads [`Linter::findings_by_function`] so that it rewrites exactly what `check` would
-/// report, from the same single run of the rules.
+/// applies the fixes the findings of [`Linter::findings_by_function`] carry, so that it
+/// rewrites exactly what `check` reports, from the same single run of the rules.
 pub struct Linter<'a> {
     ctx: Context<'a>,
     suppressions: Suppressions,
@@ -260,9 +260,9 @@ impl<'a> Linter<'a> {
         self.findings_by_function().diagnostics
     }
 
-    /// Every finding in the file, and which rules reported on which of the user's normal
-    /// functions (the linter stays usable: `fix` then takes its planned rewrites,
-    /// [`Linter::into_plans`]).
+    /// Every finding in the file, each with its fix, and which rules reported on which of the
+    /// user's normal functions (the linter stays usable: `fix` then takes what else it needs
+    /// from the planned rewrites, [`Linter::into_plans`]).
     pub fn findings_by_function(&self) -> Findings {
         let mut out = Vec::new();
         let mut reported_on = HashSet::new();
@@ -382,8 +382,8 @@ pub struct Findings {
     /// Every finding, sorted by position.
     pub diagnostics: Vec<Diagnostic>,
     /// `(code, function)` for each rule with a finding (kept after suppressions and rule
-    /// selection) on a normal function of the user's file, the Common tab's aside: the
-    /// function rewrites `fix` may make.
+    /// selection) on a normal function of the user's file, the Common tab's aside: where
+    /// `fix` reports why it left a reported finding's fix alone.
     pub reported_on: HashSet<(&'static str, String)>,
 }
 
