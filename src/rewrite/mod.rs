@@ -82,6 +82,9 @@ pub struct Plans {
     pub(crate) fixes: Vec<Fix>,
     pub(crate) skipped: Vec<Skipped>,
     pub(crate) zero: zero::ZeroChoice,
+    /// `(macro, function, anchor)`: each loop-start macro's one SN203 fix (or why there is
+    /// none) is planned with the first normal function whose loop starts at it.
+    zero_macro_owners: Vec<(String, String, usize)>,
 }
 
 impl Plans {
@@ -99,6 +102,13 @@ impl Plans {
             .iter()
             .find(|s| s.code == code && s.function == function)
             .map(|s| Err(s.reason.as_str()))
+    }
+
+    /// The SN203 fix of the loop-start macro `name`, which every loop starting at it reports,
+    /// or why `fix` leaves it alone.
+    pub fn zero_macro_fix(&self, name: &str) -> Option<Result<&Fix, &str>> {
+        let (_, function, anchor) = self.zero_macro_owners.iter().find(|(m, ..)| m == name)?;
+        self.fix_for("SN203", function, *anchor)
     }
 
     /// The SN203 edits of the constant macro rewritten loops start at: needed by every fix
@@ -199,6 +209,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
     let mut edits = Vec::new();
     let mut skipped = Vec::new();
     let mut fixed_macros = BTreeSet::new();
+    let mut zero_macro_owners = Vec::new();
     let newline = file.line_ending();
     let composed = &analysis.program.unit.composed;
     for n in &analysis.normals {
@@ -219,12 +230,16 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
                     });
                 }
                 // A constant loop-start macro would be redefined from the same missing input.
-                if n.loop_bound == Some(LoopBound::ZeroMacro) {
-                    skipped.push(Skipped {
-                        code: "SN203",
-                        function: n.name.clone(),
-                        reason: why.clone(),
-                    });
+                if let (Some(LoopBound::ZeroMacro), Some((name, _))) = (n.loop_bound, &n.loop_init)
+                {
+                    if fixed_macros.insert(name.clone()) {
+                        zero_macro_owners.push((name.clone(), n.name.clone(), anchor));
+                        skipped.push(Skipped {
+                            code: "SN203",
+                            function: n.name.clone(),
+                            reason: why.clone(),
+                        });
+                    }
                 }
                 continue;
             }
@@ -299,6 +314,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
         if n.loop_bound == Some(LoopBound::ZeroMacro) {
             if let Some((name, _)) = &n.loop_init {
                 if fixed_macros.insert(name.clone()) {
+                    zero_macro_owners.push((name.clone(), n.name.clone(), anchor));
                     match zero::zero_macro_edit(analysis, file, name) {
                         Ok(Some((edit, reasons))) => edits.push(Fix {
                             edit: Edit {
@@ -369,6 +385,7 @@ pub fn plan_all(analysis: &Analysis<'_>, file: &SourceFile) -> Plans {
         fixes: kept,
         skipped,
         zero: zero.unwrap_or_default(),
+        zero_macro_owners,
     }
 }
 

@@ -82,17 +82,8 @@ impl Rule for ZeroMacroConstant {
             "used as the loop start here",
         )
         .with_help(format!("#define {name} (min(iFrame,0))"));
-        // One edit redefines the macro, planned with the first normal whose loop starts at it.
-        let planned_with = ctx
-            .analysis
-            .normals
-            .iter()
-            .find(|m| {
-                m.loop_bound == Some(LoopBound::ZeroMacro)
-                    && m.loop_init.as_ref().is_some_and(|(init, _)| init == name)
-            })
-            .unwrap_or(n);
-        match ctx.fix_for(self.code(), planned_with) {
+        // One edit redefines the macro, whichever loop starting at it reports it.
+        match ctx.plans().zero_macro_fix(name) {
             Some(Ok(fix)) => d = d.with_fix(fix.clone()),
             Some(Err(why)) => {
                 d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
