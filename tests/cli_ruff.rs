@@ -519,7 +519,7 @@ fn add_noqa_silences_every_current_finding_and_nothing_else() {
 }
 
 #[test]
-fn sn201_numbers_are_the_ones_the_readme_table_measured() {
+fn sn201_numbers_are_the_ones_the_benchmark_table_measured() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let measured =
         std::fs::read_to_string(root.join("src/rules/unrolled_tetrahedron_measured.txt")).unwrap();
@@ -527,13 +527,13 @@ fn sn201_numbers_are_the_ones_the_readme_table_measured() {
     let explained = out(&o).split_whitespace().collect::<Vec<_>>().join(" ");
     let one_line = measured.split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(explained.contains(&one_line), "{explained}");
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(root.join("docs/benchmark.md")).unwrap();
     let readme_flat = readme.split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(
         readme_flat.contains(&one_line),
-        "the README quotes the file"
+        "docs/benchmark.md quotes the file"
     );
-    // Every number quoted is in the benchmark table the README measured.
+    // Every number quoted is in the benchmark table docs/benchmark.md measured.
     let table: String = readme
         .lines()
         .filter(|l| l.starts_with("| `fixtures/"))
@@ -552,7 +552,7 @@ fn sn201_numbers_are_the_ones_the_readme_table_measured() {
 #[test]
 fn sn201_explains_the_threshold_it_and_measure_read() {
     // One threshold: the constant SN201 and `measure` both call through `loop_form_pays`, and
-    // the number `explain SN201` and the README state.
+    // the number `explain SN201` and docs/benchmark.md state.
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let t = sdf_normals::rules::LOOP_PAYS_FROM_CALLS;
     let o = run_in(root, &["explain", "SN201"]);
@@ -565,7 +565,7 @@ fn sn201_explains_the_threshold_it_and_measure_read() {
         explained.contains(&format!("Below {t} it is a **hint**")),
         "{explained}"
     );
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(root.join("docs/benchmark.md")).unwrap();
     let readme_flat = readme.split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(readme_flat.contains(&format!("SN201 is a warning from {t} calls")));
     assert!(sdf_normals::rules::loop_form_pays(t) && !sdf_normals::rules::loop_form_pays(t - 1));

@@ -20,7 +20,7 @@ pub fn loop_form_pays(sdf_inlined_calls: usize) -> bool {
     sdf_inlined_calls >= LOOP_PAYS_FROM_CALLS
 }
 
-// The measured numbers live in one file that the README quotes verbatim (a test holds the
+// The measured numbers live in one file that docs/benchmark.md quotes verbatim (a test holds the
 // two together), so `explain` and the benchmark table cannot drift apart.
 const EXPLANATION: &str = concat!(
     "\
