@@ -265,6 +265,37 @@ fn completions_and_man_pages_are_generated_from_the_flags() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+#[test]
+fn completions_and_man_pages_go_into_folders_that_do_not_exist_yet() {
+    let d = tempfile::tempdir().unwrap();
+    for (shell, file, head) in [
+        ("zsh", "_sdf-normals", "#compdef sdf-normals"),
+        ("bash", "sdf-normals.bash", "_sdf_normals()"),
+        ("fish", "sdf-normals.fish", "complete -c sdf-normals"),
+    ] {
+        let o = run_in(
+            d.path(),
+            &["completions", shell, "--out-dir", "new/completions"],
+        );
+        assert_eq!(o.status.code(), Some(0), "{shell}: {}", err(&o));
+        let path = d.path().join("new/completions").join(file);
+        let script = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{shell}: {e}"));
+        assert!(script.contains(head), "{shell}: {script}");
+        // The same script as printed.
+        assert_eq!(script, out(&run_in(d.path(), &["completions", shell])));
+        assert_eq!(err(&o), format!("wrote new/completions/{file}\n"));
+    }
+    let o = run_in(d.path(), &["man", "--out-dir", "share/man/man1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(d.path().join("share/man/man1/sdf-normals-fix.1").is_file());
+    assert!(err(&o).contains("share/man/man1"), "{}", err(&o));
+    // A folder that cannot be made is one error line, exit 2.
+    std::fs::write(d.path().join("plain"), "a file").unwrap();
+    let o = run_in(d.path(), &["man", "--out-dir", "plain/man1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err(&o).starts_with("error: plain/man1"), "{}", err(&o));
+}
+
 /// Runs the binary under a pseudo-terminal (util-linux `script`, essential on Debian), so
 /// standard error is a terminal; returns everything the terminal showed.
 fn on_a_terminal(dir: &Path, args: &str) -> String {

@@ -57,6 +57,122 @@ fn check_without_a_path_checks_the_current_directory() {
 }
 
 #[test]
+fn check_without_a_path_works_in_this_repository() {
+    // The repository's own sdf-normals.toml excludes the GLSL that is not a pass (harness
+    // templates, naga-gap repros), so every file `check` finds here is checked: exit 1 (the
+    // fixtures carry deliberate findings), never 2.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let o = run_in(root, &["check", "--format", "json"]);
+    let report = json(&o);
+    let not_checked: Vec<String> = report["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| !f["error"].is_null())
+        .map(|f| format!("{}: {}", f["path"], f["error"]))
+        .collect();
+    assert!(
+        not_checked.is_empty(),
+        "check finds files here that it cannot check; exclude them in sdf-normals.toml if they \
+         are not Shadertoy passes:\n{}",
+        not_checked.join("\n")
+    );
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", err(&o));
+    let paths: Vec<&str> = report["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["path"].as_str().unwrap())
+        .collect();
+    assert!(paths.len() > 100, "only {} files checked", paths.len());
+    assert!(paths.iter().any(|p| p.starts_with("fixtures/check/")));
+    assert!(
+        !paths
+            .iter()
+            .any(|p| p.starts_with("glsl/") || p.starts_with("fixtures/gaps/")),
+        "{paths:?}"
+    );
+}
+
+#[test]
+fn statistics_name_the_files_not_checked() {
+    let d = project(None, &[("a.glsl", TETRA)]);
+    std::fs::write(d.path().join("broken.glsl"), "float f( {").unwrap();
+    let o = run_in(d.path(), &["check", "--statistics"]);
+    assert_eq!(o.status.code(), Some(2));
+    let text = out(&o);
+    assert!(text.contains("1  SN201"), "{text}");
+    let line = text
+        .lines()
+        .find(|l| l.contains("broken.glsl"))
+        .unwrap_or_else(|| panic!("the file not checked is not named: {text}"));
+    assert!(line.starts_with("broken.glsl:1:"), "{line}");
+    assert!(line.contains("error[parse]"), "{line}");
+    assert!(
+        text.trim_end().ends_with("1 file not checked in 2 files."),
+        "{text}"
+    );
+    // Quiet drops the summary, not the files that were not checked.
+    let o = run_in(d.path(), &["check", "--statistics", "-q"]);
+    assert!(out(&o).contains("broken.glsl:1:"), "{}", out(&o));
+    // JSON: the rules as before, then one entry for the files not checked.
+    let o = run_in(d.path(), &["check", "--statistics", "--format", "json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let stats = json(&o);
+    let list = stats.as_array().unwrap();
+    let (last, rules) = list.split_last().unwrap();
+    assert!(rules.iter().any(|e| e["code"] == "SN201"), "{stats}");
+    assert!(rules.iter().all(|e| e["code"].is_string()), "{stats}");
+    assert!(last["code"].is_null(), "{stats}");
+    assert_eq!(last["name"], "not-checked");
+    assert_eq!(last["count"], 1);
+    assert_eq!(last["fixable"], false);
+    assert_eq!(last["files"][0]["path"], "broken.glsl");
+    assert_eq!(last["files"][0]["error_position"]["line"], 1);
+    assert!(
+        last["files"][0]["error"]
+            .as_str()
+            .unwrap()
+            .starts_with("1:"),
+        "{stats}"
+    );
+    // Without such files the list is the rules alone.
+    std::fs::remove_file(d.path().join("broken.glsl")).unwrap();
+    let o = run_in(d.path(), &["check", "--statistics", "--format", "json"]);
+    assert!(json(&o)
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|e| e["code"].is_string()));
+}
+
+#[test]
+fn fix_without_a_path_fixes_the_current_directory() {
+    let d = project(
+        None,
+        &[("scenes/a.glsl", TETRA), ("scenes/b.glsl", FLIPPED)],
+    );
+    let before = std::fs::read_to_string(d.path().join("scenes/a.glsl")).unwrap();
+    // `--check` first: nothing written, exit 1 because a fix would apply.
+    let o = run_in(d.path(), &["fix", "--check"]);
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("scenes/a.glsl")).unwrap(),
+        before
+    );
+    let o = run_in(d.path(), &["fix"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(err(&o).contains("scenes/a.glsl"), "{}", err(&o));
+    let after = std::fs::read_to_string(d.path().join("scenes/a.glsl")).unwrap();
+    assert!(after.contains("for( int i=ZERO; i<4; i++ )"), "{after}");
+    // With --stdin-filename and no path it still reads standard input.
+    let text = std::fs::read(fixture(TETRA)).unwrap();
+    let o = run_with_stdin(d.path(), &["fix", "--stdin-filename", "x.glsl"], &text);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(out(&o).contains("for( int i=ZERO; i<4; i++ )"));
+}
+
+#[test]
 fn exit_zero_passes_findings_but_not_unreadable_files() {
     let d = project(None, &[("b.glsl", FLIPPED)]);
     assert_eq!(

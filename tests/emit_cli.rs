@@ -73,6 +73,57 @@ fn spirv_goes_next_to_the_input_by_default() {
 }
 
 #[test]
+fn the_binary_says_where_it_wrote_and_creates_the_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        scene("forward_spheres.glsl"),
+        dir.path().join("spheres.glsl"),
+    )
+    .unwrap();
+    let emit = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+            .current_dir(dir.path())
+            .arg("emit")
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    // One file, default place: beside the input, and the path is on stderr.
+    let o = emit(&["spheres.glsl"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&o.stderr), "wrote spheres.spv\n");
+    assert!(dir.path().join("spheres.spv").is_file());
+    // `-o` into folders that do not exist yet: a file path, and a folder named with a `/`.
+    let o = emit(&["spheres.glsl", "-o", "out/deep/s.spv"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(String::from_utf8_lossy(&o.stderr), "wrote out/deep/s.spv\n");
+    assert!(dir.path().join("out/deep/s.spv").is_file());
+    let o = emit(&["spheres.glsl", "--target", "wgsl", "-o", "wgsl/"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(dir.path().join("wgsl/spheres.wgsl").is_file());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("spheres.wgsl"));
+    // Standard output is not announced: the text is the output.
+    let o = emit(&["spheres.glsl", "--target", "wgsl"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("fn main"));
+}
+
+#[test]
 fn wgsl_to_a_file_with_common_and_channel_override() {
     let dir = tempfile::tempdir().unwrap();
     let out: PathBuf = dir.path().join("scene.wgsl");

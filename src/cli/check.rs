@@ -287,6 +287,9 @@ fn write_report(
             out.write_all(statistics_json(reports).as_bytes())?;
         } else {
             out.write_all(statistics_table(reports).as_bytes())?;
+            // The counts say how many files were not checked; these lines say which, as the
+            // other formats do.
+            out.write_all(printer::concise::file_errors(reports, common).as_bytes())?;
             if !args.quiet {
                 writeln!(out, "{}", printer::summary(reports))?;
             }
@@ -377,13 +380,37 @@ fn statistics_table(reports: &[FileReport]) -> String {
     out
 }
 
+/// `--statistics --format json`: `{code, name, count, fixable}` per rule, then, when files could
+/// not be checked, one entry for them (`"code": null, "name": "not-checked"`) listing each as
+/// the check document does (`path`, `error`, `error_position`), as ruff counts syntax errors
+/// among its statistics.
 fn statistics_json(reports: &[FileReport]) -> String {
-    let list: Vec<serde_json::Value> = statistics(reports)
+    let mut list: Vec<serde_json::Value> = statistics(reports)
         .into_iter()
         .map(|(code, count, fixable)| {
             serde_json::json!({"code": code, "name": rule_name(code), "count": count, "fixable": fixable})
         })
         .collect();
+    let failed: Vec<serde_json::Value> = reports
+        .iter()
+        .filter_map(|r| {
+            let err = r.error.as_ref()?;
+            let (error, position) = match err.position {
+                Some((line, column)) => (
+                    format!("{line}:{column}: {}", err.message),
+                    serde_json::json!({"line": line, "column": column}),
+                ),
+                None => (err.message.clone(), serde_json::Value::Null),
+            };
+            Some(serde_json::json!({"path": r.path, "error": error, "error_position": position}))
+        })
+        .collect();
+    if !failed.is_empty() {
+        list.push(serde_json::json!({
+            "code": null, "name": "not-checked", "count": failed.len(), "fixable": false,
+            "files": failed,
+        }));
+    }
     format!(
         "{}\n",
         serde_json::to_string_pretty(&list).expect("statistics serialize")

@@ -122,8 +122,41 @@ fn write_output(path: Option<&Path>, bytes: &[u8]) -> Result<(), String> {
         Some(p) if p == Path::new("-") => std::io::stdout()
             .write_all(bytes)
             .map_err(|e| format!("stdout: {e}")),
-        Some(p) => std::fs::write(p, bytes).map_err(|e| format!("{}: {e}", p.display())),
+        Some(p) => {
+            // `-o out/scene.spv` into a folder that does not exist yet creates it.
+            if let Some(dir) = p
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty() && !d.exists())
+            {
+                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            }
+            std::fs::write(p, bytes).map_err(|e| format!("{}: {e}", p.display()))
+        }
     }
+}
+
+/// Writes `bytes` to `path` (standard output for `None` or `-`) and says on stderr where a
+/// file went (`wrote scene.spv`), since the default place is beside the input; the exit code.
+fn write_and_announce(path: Option<&Path>, bytes: &[u8]) -> i32 {
+    match write_output(path, bytes) {
+        Ok(()) => {
+            if let Some(p) = path.filter(|p| *p != Path::new("-")) {
+                eprintln!("wrote {}", p.display());
+            }
+            EXIT_OK
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_ERROR
+        }
+    }
+}
+
+/// `-o out/` (with a trailing separator) names a folder even before it exists.
+fn names_a_folder(o: &Path) -> bool {
+    o.as_os_str()
+        .to_string_lossy()
+        .ends_with(std::path::is_separator)
 }
 
 /// The extension of what `args` writes.
@@ -148,7 +181,9 @@ fn in_dir(dir: &Path, file: &Path, args: &EmitArgs) -> PathBuf {
 pub fn run(args: EmitArgs) -> i32 {
     let several = args.files.len() > 1;
     let to_dir = match args.output.as_deref() {
-        Some(o) if o != Path::new("-") && (o.is_dir() || several) => Some(o.to_path_buf()),
+        Some(o) if o != Path::new("-") && (o.is_dir() || several || names_a_folder(o)) => {
+            Some(o.to_path_buf())
+        }
         _ => None,
     };
     if several {
@@ -156,10 +191,6 @@ pub fn run(args: EmitArgs) -> i32 {
             Some("--harness prints one file's harness: give one FILE".to_string())
         } else if args.output.as_deref() == Some(Path::new("-")) {
             Some("several files cannot all go to stdout: give -o DIR".to_string())
-        } else if let Some(dir) = to_dir.as_deref().filter(|d| !d.is_dir()) {
-            std::fs::create_dir_all(dir)
-                .err()
-                .map(|e| format!("{}: {e}", dir.display()))
         } else {
             None
         };
@@ -184,6 +215,12 @@ pub fn run(args: EmitArgs) -> i32 {
             outs.push(out);
         }
     }
+    if let Some(dir) = to_dir.as_deref().filter(|d| !d.is_dir()) {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            eprintln!("error: {}: {e}", dir.display());
+            return EXIT_ERROR;
+        }
+    }
     let mut code = EXIT_OK;
     for file in &args.files {
         let out = match (&to_dir, several) {
@@ -191,16 +228,15 @@ pub fn run(args: EmitArgs) -> i32 {
             (None, true) => Some(in_dir(file.parent().unwrap_or(Path::new("")), file, &args)),
             (None, false) => args.output.clone(),
         };
-        if run_one(&args, file, out, several) != EXIT_OK {
+        if run_one(&args, file, out) != EXIT_OK {
             code = EXIT_ERROR;
         }
     }
     code
 }
 
-/// One file: compile it and write its output to `out` (or the default place). `announce`
-/// says where the output went even without a report (several files).
-fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>, announce: bool) -> i32 {
+/// One file: compile it and write its output to `out` (or the default place).
+fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>) -> i32 {
     let load = |p: &Path| SourceFile::load(p).map_err(|e| e.to_string());
     let user = match load(file) {
         Ok(f) => f,
@@ -236,13 +272,7 @@ fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>, announce: bool) -
     };
     if args.harness {
         print_report(&h);
-        return match write_output(out.as_deref(), h.text.text().as_bytes()) {
-            Ok(()) => EXIT_OK,
-            Err(e) => {
-                eprintln!("error: {e}");
-                EXIT_ERROR
-            }
-        };
+        return write_and_announce(out.as_deref(), h.text.text().as_bytes());
     }
     let compiled = emit::compile(&mut h);
     print_report(&h);
@@ -269,21 +299,7 @@ fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>, announce: bool) -
             }
         },
     };
-    let out = out.or(default_out);
-    match write_output(out.as_deref(), &bytes) {
-        Ok(()) => {
-            if let Some(p) = out.filter(|p| p != Path::new("-")) {
-                if report.is_some() || announce {
-                    eprintln!("wrote {}", p.display());
-                }
-            }
-            EXIT_OK
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            EXIT_ERROR
-        }
-    }
+    write_and_announce(out.or(default_out).as_deref(), &bytes)
 }
 
 #[cfg(test)]

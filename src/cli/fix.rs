@@ -17,8 +17,8 @@ use sdf_normals::source::SourceFile;
 
 #[derive(Debug, Args)]
 pub struct FixArgs {
-    /// Shader files or directories; `-` reads standard input (and implies --stdout).
-    #[arg(required_unless_present = "stdin_filename")]
+    /// Shader files or directories; `-` reads standard input (and implies --stdout)
+    /// [default: `.`, or `-` with --stdin-filename].
     pub paths: Vec<PathBuf>,
     /// Print a unified diff of the changes and write nothing.
     #[arg(long, conflicts_with_all = ["check", "stdout"])]
@@ -38,7 +38,7 @@ pub struct FixArgs {
     #[command(flatten)]
     pub config: paths::ConfigArgs,
     /// The path of the text piped to standard input (`-`, for editors): its configuration
-    /// applies and notes name it. Without PATHS, standard input is read.
+    /// applies and notes name it. Without PATHS, standard input is read then.
     #[arg(long, value_name = "PATH")]
     pub stdin_filename: Option<PathBuf>,
     /// Output format: `human` notes on standard error, or one JSON document on standard
@@ -93,7 +93,13 @@ struct FileResult {
 
 pub fn run(mut args: FixArgs) -> i32 {
     if args.paths.is_empty() {
-        args.paths.push(PathBuf::from("-"));
+        // As `check`: no path means the current directory, or the editor's buffer.
+        let default = if args.stdin_filename.is_some() {
+            "-"
+        } else {
+            "."
+        };
+        args.paths.push(PathBuf::from(default));
     }
     let common = match paths::load_common(args.common.as_deref()) {
         Ok(c) => c,

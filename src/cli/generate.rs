@@ -1,10 +1,10 @@
 //! `sdf-normals completions SHELL` and `sdf-normals man`: generated from the clap definition,
 //! so they never drift from the real flags.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, CommandFactory};
-use clap_complete::Shell;
+use clap_complete::{Generator, Shell};
 
 use super::{Cli, EXIT_ERROR, EXIT_OK};
 
@@ -13,6 +13,11 @@ pub struct CompletionsArgs {
     /// The shell to complete for.
     #[arg(value_enum)]
     pub shell: Shell,
+    /// Write the script into this directory, under the name the shell looks for
+    /// (`_sdf-normals` for zsh, `sdf-normals.fish`, `sdf-normals.bash`, ...), creating
+    /// the directory if needed, instead of printing it.
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -24,8 +29,30 @@ pub struct ManArgs {
 }
 
 pub fn run_completions(args: CompletionsArgs) -> i32 {
-    super::output::print(&completion_script(args.shell));
-    EXIT_OK
+    let script = completion_script(args.shell);
+    let Some(dir) = args.out_dir else {
+        super::output::print(&script);
+        return EXIT_OK;
+    };
+    let file = dir.join(args.shell.file_name("sdf-normals"));
+    match create_dir(&dir).and_then(|()| {
+        std::fs::write(&file, script).map_err(|e| format!("{}: {e}", file.display()))
+    }) {
+        Ok(()) => {
+            eprintln!("wrote {}", file.display());
+            EXIT_OK
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_ERROR
+        }
+    }
+}
+
+/// `--out-dir` names where the files should end up: a folder that does not exist yet is made,
+/// as `mkdir -p` would.
+fn create_dir(dir: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))
 }
 
 /// The bin name clap_complete's bash generator gets: without the hyphen. For a hyphenated
@@ -70,12 +97,21 @@ pub fn run_man(args: ManArgs) -> i32 {
             super::output::print(&String::from_utf8_lossy(&buf));
             EXIT_OK
         }
-        Some(dir) => match clap_mangen::generate_to(cmd, &dir) {
-            Ok(()) => EXIT_OK,
-            Err(e) => {
-                eprintln!("error: writing man pages to {}: {e}", dir.display());
-                EXIT_ERROR
+        Some(dir) => {
+            if let Err(e) = create_dir(&dir) {
+                eprintln!("error: {e}");
+                return EXIT_ERROR;
             }
-        },
+            match clap_mangen::generate_to(cmd, &dir) {
+                Ok(()) => {
+                    eprintln!("wrote the man pages to {}", dir.display());
+                    EXIT_OK
+                }
+                Err(e) => {
+                    eprintln!("error: writing man pages to {}: {e}", dir.display());
+                    EXIT_ERROR
+                }
+            }
+        }
     }
 }

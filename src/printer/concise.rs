@@ -27,11 +27,38 @@
 
 use std::fmt::Write;
 
-use crate::check::FileReport;
+use crate::check::{FileError, FileReport};
 use crate::diagnostic::{Applicability, SourceSet};
 use crate::source::SourceFile;
 
 use super::{error_place, one_line, span_path, summary};
+
+/// The line of a file that could not be checked (`PATH[:LINE:COL]: error[parse] MESSAGE`).
+pub fn file_error(r: &FileReport, err: &FileError, common: Option<&SourceFile>) -> String {
+    let place = error_place(r, err, common);
+    let mut out = place.path.to_string();
+    if let Some(start) = place.start {
+        let _ = write!(out, ":{}:{}", start.line, start.column);
+    }
+    let kind = if place.parse {
+        "error[parse]"
+    } else {
+        "error:"
+    };
+    let _ = writeln!(out, ": {kind} {}", one_line(&place.message));
+    out
+}
+
+/// Every file of the run that could not be checked, one [`file_error`] line each.
+pub fn file_errors(reports: &[FileReport], common: Option<&SourceFile>) -> String {
+    reports
+        .iter()
+        .filter_map(|r| {
+            let err = r.error.as_ref()?;
+            Some(file_error(r, err, r.common.as_ref().or(common)))
+        })
+        .collect()
+}
 
 /// The whole run, one line per finding and failed file, then the summary line; every line ends
 /// with `\n`.
@@ -49,17 +76,7 @@ pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
         // Each file may have its own Common tab (`[common]` in sdf-normals.toml).
         let common = r.common.as_ref().or(common);
         if let Some(err) = &r.error {
-            let place = error_place(r, err, common);
-            out.push_str(place.path);
-            if let Some(start) = place.start {
-                let _ = write!(out, ":{}:{}", start.line, start.column);
-            }
-            let kind = if place.parse {
-                "error[parse]"
-            } else {
-                "error:"
-            };
-            let _ = writeln!(out, ": {kind} {}", one_line(&place.message));
+            out.push_str(&file_error(r, err, common));
         }
         let Some(src) = &r.source else { continue };
         let set = SourceSet::new(src, common);
