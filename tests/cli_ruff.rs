@@ -752,16 +752,7 @@ fn zsh_and_fish_scripts_name_the_command_and_its_flags() {
             "{shell}"
         );
         assert!(script.contains(flag), "{shell}: {flag}");
-        let has_shell = Command::new(shell).arg("--version").output().is_ok();
-        if !has_shell {
-            eprintln!("SKIP: `{shell}` is not installed; its script was only read, not run");
-            continue;
-        }
-        let d = tempfile::tempdir().unwrap();
-        let file = d.path().join("completion");
-        std::fs::write(&file, &script).unwrap();
-        let o = Command::new(shell).arg("-n").arg(&file).output().unwrap();
-        assert!(o.status.success(), "{shell} -n: {}", err(&o));
+        // zsh and fish themselves load and run the scripts in tests/tools/shells.rs.
     }
 }
 

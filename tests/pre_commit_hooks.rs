@@ -73,9 +73,29 @@ fn text(o: &Output) -> String {
 fn both_hooks_are_declared_for_rust_and_shader_files() {
     let hooks = hooks();
     let ids: Vec<&str> = hooks.iter().map(|h| h.id.as_str()).collect();
-    assert_eq!(ids, ["sdf-normals-check", "sdf-normals-fix"]);
+    assert_eq!(
+        ids,
+        [
+            "sdf-normals-check",
+            "sdf-normals-fix",
+            "sdf-normals-check-system",
+            "sdf-normals-fix-system"
+        ]
+    );
+    // Each `-system` variant is its hook with the installed binary: the same entry, arguments
+    // and files, so the tests below, which run the rust hooks' entries, cover both.
     for h in &hooks {
-        assert_eq!(h.language, "rust");
+        match h.id.strip_suffix("-system") {
+            Some(base) => {
+                assert_eq!(h.language, "system", "{}", h.id);
+                let base = hook(base);
+                assert_eq!(
+                    (&h.entry, &h.files, &h.args),
+                    (&base.entry, &base.files, &base.args)
+                );
+            }
+            None => assert_eq!(h.language, "rust", "{}", h.id),
+        }
         let pattern = regex::Regex::new(&h.files).unwrap();
         for f in ["a.glsl", "dir/b.frag", "c.fs", "d.fsh", "e.shader"] {
             assert!(pattern.is_match(f), "{} takes {f}", h.id);

@@ -104,3 +104,13 @@ pub fn check_outputs(c: &Compiled, what: &str) {
     let wgsl = emit::to_wgsl(c).unwrap_or_else(|e| panic!("{what}: WGSL: {e}"));
     wgsl_roundtrip(&wgsl, what);
 }
+
+/// The WGSL of `path`, or why there is none.
+pub fn wgsl_of(path: &Path) -> Result<String, String> {
+    let user = load(path);
+    let common = common_for(path);
+    let mut h = harness::build(&user, common.as_ref(), &HarnessOptions::default())
+        .map_err(|e| e.to_string())?;
+    let c = emit::compile(&mut h).map_err(|e| e.to_string())?;
+    emit::to_wgsl(&c).map_err(|e| e.to_string())
+}

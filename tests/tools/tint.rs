@@ -1,0 +1,94 @@
+//! The WGSL `emit` writes is WGSL WebGPU accepts, checked with a WGSL compiler that is not naga:
+//! Tint (Chrome's), over the emitted module of every fixture that compiles.
+//!
+//! naga reading its own output back (the `emit_*` tests) misses what naga does not check: Tint
+//! rejects a derivative in non-uniform control flow (`textureSample` in a branch, as Shadertoy
+//! code does all the time) unless the module turns that diagnostic off, and rejects a pointer to
+//! a vector component.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::support::*;
+
+/// Every shader under `fixtures/`, Common tabs aside.
+fn all_fixtures() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+            .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+            .map(|e| e.unwrap().path())
+            .collect();
+        entries.sort();
+        for p in entries {
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            if p.is_dir() {
+                walk(&p, out);
+            } else if (name.ends_with(".glsl") || name.ends_with(".frag"))
+                && !name.ends_with(".common.glsl")
+            {
+                out.push(p);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(Path::new(FIXTURES), &mut out);
+    out
+}
+
+/// Tint's verdict: `Err(its first error lines)` when it rejects the module.
+fn tint_accepts(tint: &Path, wgsl: &str) -> Result<(), String> {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("module.wgsl");
+    std::fs::write(&path, wgsl).expect("write WGSL");
+    let out = Command::new(tint)
+        .arg(&path)
+        .args(["--format", "wgsl", "-o"])
+        .arg(dir.path().join("out.wgsl"))
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", tint.display()));
+    if out.status.success() {
+        Ok(())
+    } else {
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        Err(text.lines().take(3).collect::<Vec<_>>().join("\n"))
+    }
+}
+
+pub fn tint_accepts_the_wgsl_of_every_fixture(tint: &Path) {
+    let mut emitted = 0;
+    let mut rejected = Vec::new();
+    let mut not_emitted = Vec::new();
+    for p in all_fixtures() {
+        let rel = p.strip_prefix(FIXTURES).unwrap().display().to_string();
+        match wgsl_of(&p) {
+            Ok(wgsl) => {
+                emitted += 1;
+                if let Err(e) = tint_accepts(tint, &wgsl) {
+                    rejected.push(format!("{rel}: {e}"));
+                }
+            }
+            Err(e) => not_emitted.push((rel, e)),
+        }
+    }
+    eprintln!(
+        "tint: Tint accepted {} of {emitted} emitted WGSL modules ({} fixtures gave no WGSL)",
+        emitted - rejected.len(),
+        not_emitted.len()
+    );
+    assert!(
+        rejected.is_empty(),
+        "Tint rejects the WGSL of:\n{}",
+        rejected.join("\n")
+    );
+    // The shaders meant to compile all did: scenes and gap repros.
+    let missing: Vec<_> = not_emitted
+        .iter()
+        .filter(|(r, _)| r.starts_with("scenes/") || r.starts_with("gaps/"))
+        .collect();
+    assert!(missing.is_empty(), "no WGSL for {missing:?}");
+    assert!(emitted >= 30, "only {emitted} fixtures emitted WGSL");
+}
