@@ -125,11 +125,38 @@ fn missing(tool: &Tool) -> String {
     format!("`{}` is not {place} ({})", tool.program, tool.install)
 }
 
+/// Without libtest, a `#[test]` function in this binary is compiled out and never runs: a test
+/// added here that way would pass without a word. It belongs in [`TESTS`].
+fn no_libtest_attributes() -> Result<(), Failed> {
+    let attribute = concat!("#[", "test]");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools");
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))? {
+        let path = entry.map_err(|e| e.to_string())?.path();
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        for (n, line) in text.lines().enumerate() {
+            if line.trim_start().starts_with(attribute) {
+                found.push(format!("{}:{}", path.display(), n + 1));
+            }
+        }
+    }
+    if found.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{attribute} never runs in tests/tools (its own harness): list the test in TESTS \
+             in tests/tools/main.rs instead:\n{}",
+            found.join("\n")
+        )
+        .into())
+    }
+}
+
 fn main() {
     let args = Arguments::from_args();
     let ci = std::env::var("CI").is_ok_and(|v| v == "true");
     let mut skipped = Vec::new();
-    let trials: Vec<Trial> = TESTS
+    let mut trials: Vec<Trial> = TESTS
         .iter()
         .map(|t| match locate(t.tool) {
             Some(path) => Trial::test(t.name, move || {
@@ -150,6 +177,10 @@ fn main() {
             }
         })
         .collect();
+    trials.push(Trial::test(
+        "no_libtest_attributes_here_that_would_never_run",
+        no_libtest_attributes,
+    ));
     let conclusion = libtest_mimic::run(&args, trials);
     // The summary counts them as ignored; these lines, past the summary, say why.
     for (name, why) in &skipped {
