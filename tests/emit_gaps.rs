@@ -51,6 +51,16 @@ const EXPECTED: &[(&str, &str)] = &[
     ("global_init_runtime", "const_builtin_init"),
     ("const_math_domain", "const_math_domain"),
     ("struct_matrix_columns", "struct_matrix_columns"),
+    ("proto_across_body_if", "function_order"),
+    ("mat2_from_vec4_redefined", "mat2_from_vec4"),
+    (
+        "local_const_array_size_from_global",
+        "local_const_array_size",
+    ),
+    ("bvec_truncating_ctor", "bool_vector_ctor"),
+    ("struct_equality", "struct_equality"),
+    ("struct_array_members", "struct_array_members"),
+    ("switch_fallthrough_last_case", "switch_fallthrough"),
 ];
 
 fn repros() -> Vec<std::path::PathBuf> {

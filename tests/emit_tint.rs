@@ -131,6 +131,95 @@ fn tint_accepts_the_wgsl_of_every_fixture() {
     assert!(emitted >= 30, "only {emitted} fixtures emitted WGSL");
 }
 
+/// What shows in `emit`'s WGSL that it repaired a construct of `fixtures/gaps/tint/`: the IR
+/// pass that ran, or text the WGSL holds.
+enum Repair {
+    Pass(&'static str),
+    Holds(&'static str),
+    Lacks(&'static str),
+}
+
+/// Each file, what shows its repair, and whether Tint rejects naga's own WGSL of it.
+const TINT_GAPS: &[(&str, &[Repair], bool)] = &[
+    (
+        "prototype_without_definition.frag",
+        &[
+            Repair::Pass("prototype_returns"),
+            Repair::Holds("return vec2<f32>();"),
+        ],
+        true,
+    ),
+    (
+        "smoothstep_equal_edges.frag",
+        &[
+            Repair::Pass("const_smoothstep_edges"),
+            Repair::Lacks("smoothstep(0f, 0f,"),
+        ],
+        true,
+    ),
+    (
+        "f32_max_literal.frag",
+        &[
+            Repair::Holds("0x1.fffffep+127f"),
+            Repair::Lacks("340282350000000000000000000000000000000f"),
+        ],
+        true,
+    ),
+];
+
+fn tint_gaps() -> PathBuf {
+    Path::new(FIXTURES).join("gaps/tint")
+}
+
+/// Each construct of `fixtures/gaps/tint/` is repaired in `emit`'s WGSL (checked without Tint),
+/// and Tint rejects naga's own WGSL of it (checked when Tint is installed).
+#[test]
+fn each_tint_gap_is_repaired_and_naga_alone_fails_tint() {
+    let dir = tint_gaps();
+    let mut listed = 0;
+    for (name, repairs, gap) in TINT_GAPS {
+        let p = dir.join(name);
+        let user = load(&p);
+        let mut h = harness::build(&user, None, &HarnessOptions::default()).unwrap();
+        let c = emit::compile(&mut h).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let wgsl = emit::to_wgsl(&c).unwrap_or_else(|e| panic!("{name}: {e}"));
+        for r in *repairs {
+            match r {
+                Repair::Pass(pass) => assert!(c.passes.contains(pass), "{name}: {:?}", c.passes),
+                Repair::Holds(t) => assert!(wgsl.contains(t), "{name}: no `{t}` in\n{wgsl}"),
+                Repair::Lacks(t) => assert!(!wgsl.contains(t), "{name}: `{t}` in\n{wgsl}"),
+            }
+        }
+        listed += 1;
+        let Some(tint) = tint() else { continue };
+        // naga alone on the same harness text, no repair after its front end.
+        let text = h.text.text();
+        let module = naga::front::glsl::Frontend::default()
+            .parse(&naga::front::glsl::Options::from(h.stage), text)
+            .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+        let info = naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            sdf_normals::naga_front::capabilities(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+        let bare =
+            naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
+                .unwrap();
+        assert_eq!(
+            tint_accepts(&tint, &bare).is_err(),
+            *gap,
+            "{name}: Tint's verdict on naga's own WGSL (a gap: {gap})\n{bare}"
+        );
+    }
+    let files = files(dir.to_str().unwrap(), "");
+    assert_eq!(
+        listed,
+        files.len(),
+        "every file of gaps/tint/ is listed: {files:?}"
+    );
+}
+
 #[test]
 fn the_uniformity_directive_is_written_only_where_derivatives_are() {
     let sampled = wgsl_of(&Path::new(SCENES).join("triplanar_textures.glsl")).unwrap();

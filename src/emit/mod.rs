@@ -127,7 +127,28 @@ pub fn compile(harness: &mut Harness) -> Result<Compiled, EmitError> {
                         .push_str(&format!(" (gap passes applied: {passes})"));
                 }
             }
+            if let Some(first) = diagnostics.first_mut() {
+                tell_declined(first, &harness.declined);
+            }
             Err(EmitError { diagnostics })
+        }
+    }
+}
+
+/// Adds to naga's error what the gap passes found and left, and why: each in the note, and
+/// where it sits as a secondary span.
+fn tell_declined(d: &mut Diagnostic, declined: &[harness::passes::Declined]) {
+    for x in declined {
+        let line = format!("gap pass `{}`: {}", x.pass, x.message);
+        d.note = Some(match d.note.take() {
+            Some(n) => format!("{n}\n{line}"),
+            None => line,
+        });
+        if let Some(span) = &x.span {
+            if *span != d.span {
+                d.secondary
+                    .push((span.clone(), format!("`{}` stops here", x.pass)));
+            }
         }
     }
 }
@@ -222,6 +243,7 @@ pub fn to_wgsl(c: &Compiled) -> Result<String, EmitError> {
     })
     .map_err(|m| backend_panic(c, "WGSL", m))?
     .map_err(|e| backend_error(c, "WGSL", e))?;
+    let body = f32_max_literals(body);
     if c.stage == ShaderStage::Fragment && naga_front::uses_derivatives(&c.module) {
         return Ok(format!("{DERIVATIVE_UNIFORMITY_OFF}{body}"));
     }
@@ -236,7 +258,64 @@ pub fn to_wgsl(c: &Compiled) -> Result<String, EmitError> {
 /// the module computes what the GLSL computes. naga and wgpu accept it too.
 pub const DERIVATIVE_UNIFORMITY_OFF: &str = "// sdf-normals: GLSL allows derivatives (implicit-LOD sampling, dFdx, fwidth) in non-uniform control flow\ndiagnostic(off, derivative_uniformity);\n\n";
 
+/// The exact decimal of `f32::MAX` as naga writes it, and a spelling WGSL takes for it.
+const F32_MAX_SHORTEST: &str = "340282350000000000000000000000000000000f";
+const F32_MAX_EXACT: &str = "0x1.fffffep+127f";
+
+/// naga's WGSL writer prints `f32::MAX` (GLSL's `3.402823466e+38`, FLT_MAX) as the shortest
+/// decimal that rounds to it, `340282350000000000000000000000000000000f`, which as an exact
+/// number is above `f32::MAX`; Tint rejects it ("value cannot be represented as 'f32'").
+/// Upstream: gfx-rs/wgpu#10106 (open). The literal becomes the hex float of the same value,
+/// exactly `f32::MAX`. Only whole literals change (the digits are not part of a longer number
+/// or a name).
+fn f32_max_literals(wgsl: String) -> String {
+    if !wgsl.contains(F32_MAX_SHORTEST) {
+        return wgsl;
+    }
+    let mut out = String::with_capacity(wgsl.len());
+    let mut rest = wgsl.as_str();
+    while let Some(i) = rest.find(F32_MAX_SHORTEST) {
+        let before = rest[..i].chars().next_back();
+        let after = rest[i + F32_MAX_SHORTEST.len()..].chars().next();
+        let whole = !before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.')
+            && !after.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.');
+        out.push_str(&rest[..i]);
+        out.push_str(if whole {
+            F32_MAX_EXACT
+        } else {
+            F32_MAX_SHORTEST
+        });
+        rest = &rest[i + F32_MAX_SHORTEST.len()..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// SPIR-V words as little-endian bytes, as a `.spv` file holds them.
 pub fn spirv_bytes(words: &[u32]) -> Vec<u8> {
     words.iter().flat_map(|w| w.to_le_bytes()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f32_max_is_written_as_its_exact_hex_float() {
+        let w = "var d: f32 = 340282350000000000000000000000000000000f;\nlet e = -340282350000000000000000000000000000000f;\nlet x1340282350000000000000000000000000000000f = 0;\n".to_string();
+        let out = f32_max_literals(w);
+        assert!(out.contains("var d: f32 = 0x1.fffffep+127f;"), "{out}");
+        assert!(out.contains("let e = -0x1.fffffep+127f;"), "{out}");
+        assert!(
+            out.contains("x1340282350000000000000000000000000000000f"),
+            "{out}"
+        );
+        // The spelling is f32::MAX exactly, as a WGSL front end reads it.
+        let m = naga::front::wgsl::parse_str(&format!("const M: f32 = {F32_MAX_EXACT};")).unwrap();
+        let (_, k) = m.constants.iter().next().unwrap();
+        assert_eq!(
+            m.global_expressions[k.init],
+            naga::Expression::Literal(naga::Literal::F32(f32::MAX))
+        );
+    }
 }

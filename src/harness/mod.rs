@@ -141,6 +141,9 @@ pub struct Harness {
     pub inputs: SceneInputs,
     /// Gap passes that changed the text, in the order they ran.
     pub passes: Vec<&'static str>,
+    /// Constructs the gap passes found and left, and why: told with naga's error when naga
+    /// still rejects the text.
+    pub declined: Vec<passes::Declined>,
     pub mode: Mode,
     pub stage: ShaderStage,
     pub flip: FlipHeight,
@@ -566,14 +569,21 @@ fn build_inner(
         .repairs()
         .iter()
         .any(|r| !matches!(r, Repair::Bom | Repair::LateVersion));
+    let mut declined = Vec::new();
     let checked = {
         let before = built.text.text().to_string();
         let (outcome, mut gaps) = passes::close_gaps(&plan, code, &mut built, &mut passes);
+        declined.extend(outcome.declined.iter().cloned());
         // One more round on the passes' own output (a fresh parse of it), wrapped again.
         let mut another_round = |built: &mut Built, passes: &mut Vec<&'static str>| {
             let more = passes::run_text_passes(&mut gaps.code, None, &gaps.frame, passes);
             if more.changed {
                 *built = plan.build(&gaps.code, &gaps.kinds);
+            }
+            for d in more.declined {
+                if !declined.contains(&d) {
+                    declined.push(d);
+                }
             }
             more.changed
         };
@@ -601,9 +611,9 @@ fn build_inner(
             None
         }
     };
-    Ok(Some(finish(
-        user, &scan, built, passes, mode, stage, checked,
-    )))
+    let mut h = finish(user, &scan, built, passes, mode, stage, checked);
+    h.declined = declined;
+    Ok(Some(h))
 }
 
 /// The harness, with the IR passes of the module naga validated (if it did) listed after the
@@ -628,6 +638,7 @@ fn finish(
         layout: built.layout,
         inputs: built.inputs,
         passes,
+        declined: Vec::new(),
         mode,
         stage,
         flip: built.flip,

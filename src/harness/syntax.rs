@@ -16,6 +16,7 @@ use glsl_lang::ast;
 use super::lex::{self, TokKind};
 use super::types::Ty;
 use crate::parse::{Dialect, ParseFailure};
+use crate::source::edit::{Edit, Edits, Piece};
 
 /// A text the gap passes work on (the pass, or a whole Vulkan shader), as the front end parsed
 /// it, with what the wrapping declares around it.
@@ -203,6 +204,50 @@ impl Ast {
         }
     }
 
+    /// The same edits again in every word-for-word redefinition of a macro whose body `edits`
+    /// change. GLSL lets a macro be defined again with an identical body, and naga refuses a
+    /// redefinition that differs ("DefineRedefined"), so an edit in one copy of the body (a
+    /// pass edits the definition the invocation it saw expands) must be made in each. A copy
+    /// that `edits` already change is left to them.
+    pub fn mirror_in_redefinitions(&self, text: &str, edits: &Edits) -> Edits {
+        let mut out = Edits::new();
+        let inside = |r: &Range<usize>, d: &Range<usize>| d.start <= r.start && r.end <= d.end;
+        for (i, (name, body)) in self.macros.iter().enumerate() {
+            let mine: Vec<&Edit> = edits.iter().filter(|e| inside(&e.range, body)).collect();
+            if mine.is_empty() {
+                continue;
+            }
+            let def = &self.defines[i];
+            for (j, (other, _)) in self.macros.iter().enumerate() {
+                let copy = &self.defines[j];
+                if j == i
+                    || other != name
+                    || text.get(copy.clone()) != text.get(def.clone())
+                    || edits.iter().any(|e| inside(&e.range, copy))
+                {
+                    continue;
+                }
+                let shift = |r: &Range<usize>| {
+                    r.start - def.start + copy.start..r.end - def.start + copy.start
+                };
+                for e in &mine {
+                    out.push(Edit {
+                        range: shift(&e.range),
+                        pieces: e
+                            .pieces
+                            .iter()
+                            .map(|p| match p {
+                                Piece::Copy(r) if inside(r, def) => Piece::Copy(shift(r)),
+                                other => other.clone(),
+                            })
+                            .collect(),
+                    });
+                }
+            }
+        }
+        out
+    }
+
     /// A name based on `base` that the text does not use, remembered so that two passes in the
     /// same round do not pick the same one.
     pub fn fresh_name(&self, base: &str, taken: &mut HashSet<String>) -> String {
@@ -276,6 +321,22 @@ mod tests {
             Some(def.start + 10..def.start + 19)
         );
         assert!(ast.idents.contains("texture2D"));
+    }
+
+    #[test]
+    fn an_edit_in_a_macro_body_is_made_in_its_identical_redefinitions() {
+        let def = "#define R(a) mat2(cos(a))\n";
+        let text = format!("{def}float f() {{ return 1.0; }}\n{def}#define R(a) mat2(a)\n");
+        let ast = Ast::parse(&text, Dialect::Vulkan, &[]).unwrap();
+        let at = def.find("mat2").unwrap();
+        let mut edits = Edits::new();
+        edits.replace(at..at + 4, "h");
+        let mirrored = ast.mirror_in_redefinitions(&text, &edits);
+        edits.extend(mirrored);
+        let out = edits.apply_to_str(&text);
+        assert_eq!(out.matches("#define R(a) h(cos(a))").count(), 2, "{out}");
+        // A redefinition with another body is a different macro.
+        assert!(out.contains("#define R(a) mat2(a)\n"), "{out}");
     }
 
     #[test]

@@ -48,6 +48,8 @@ pub struct Signature {
 pub struct Env {
     scopes: Vec<HashMap<String, Ty>>,
     structs: HashMap<String, Vec<(String, Ty)>>,
+    /// Structs with a member whose type the checker does not know (left out of `structs`).
+    incomplete: std::collections::HashSet<String>,
     functions: HashMap<String, Vec<Signature>>,
     /// Integer constants (`const int N = 3;`), for array sizes.
     int_consts: HashMap<String, i64>,
@@ -74,6 +76,15 @@ impl Env {
 
     pub fn is_local(&self, name: &str) -> bool {
         self.scopes[1..].iter().any(|s| s.contains_key(name))
+    }
+
+    /// Every member of struct `name`, typed, in order; `None` when one member's type is not
+    /// known (or the struct is not).
+    pub fn struct_fields(&self, name: &str) -> Option<&[(String, Ty)]> {
+        if self.incomplete.contains(name) {
+            return None;
+        }
+        self.structs.get(name).map(Vec::as_slice)
     }
 
     pub fn functions(&self, name: &str) -> &[Signature] {
@@ -411,8 +422,11 @@ fn note_struct(t: &ast::TypeSpecifier, env: &mut Env) {
         for f in &s.fields {
             note_struct(&f.ty, env);
             for id in &f.identifiers {
-                if let Some(ty) = from_specifier(&f.ty, id.array_spec.as_ref(), env) {
-                    fields.push((id.ident.0.to_string(), ty));
+                match from_specifier(&f.ty, id.array_spec.as_ref(), env) {
+                    Some(ty) => fields.push((id.ident.0.to_string(), ty)),
+                    None => {
+                        env.incomplete.insert(name.0.to_string());
+                    }
                 }
             }
         }

@@ -85,6 +85,27 @@ fn folded_call_site(text: &MappedText, message: &str) -> Option<Range<usize>> {
         .map(|w| w[0].range())
 }
 
+/// naga says "Unknown function 'f'" both for a name nothing declares and for a call that no
+/// overload of a declared `f` takes (an argument of another type): for a declared name, the
+/// message says the second.
+fn unknown_function(text: &str, message: &str) -> Option<String> {
+    let name = message
+        .strip_prefix("Unknown function '")?
+        .strip_suffix('\'')?;
+    let toks = crate::source::lex::tokenize(text);
+    let declared = toks.windows(3).any(|w| {
+        w[0].kind == crate::source::lex::TokKind::Ident
+            && !matches!(w[0].text(text), "return" | "else" | "do")
+            && w[1].is(text, name)
+            && w[2].is(text, "(")
+    });
+    declared.then(|| {
+        format!(
+            "no overload of `{name}` takes these arguments: an argument's type differs from the parameter's (naga: \"{message}\")"
+        )
+    })
+}
+
 fn label(naga_label: &str) -> String {
     naga_label.replace("naga::ir::", "").to_lowercase()
 }
@@ -106,6 +127,7 @@ pub fn diagnostics(
                     .meta
                     .to_range()
                     .or_else(|| folded_call_site(text, &message));
+                let message = unknown_function(text.text(), &message).unwrap_or(message);
                 at_range(text, r, anchor, message)
             })
             .collect(),
@@ -159,6 +181,17 @@ pub fn internal(file: &str, stage: &str, message: &str, anchor: &Anchor) -> Diag
 mod tests {
     use super::*;
     use crate::source::compose::TextBuilder;
+
+    #[test]
+    fn an_unknown_function_the_text_declares_is_a_call_no_overload_takes() {
+        let text = "vec3 keep(vec3 v) { return v; }\nvoid main() { float x = keep(vec3(1.0)).x + blur(1.0); }\n";
+        let m = unknown_function(text, "Unknown function 'keep'").unwrap();
+        assert!(
+            m.contains("no overload of `keep` takes these arguments"),
+            "{m}"
+        );
+        assert_eq!(unknown_function(text, "Unknown function 'blur'"), None);
+    }
 
     #[test]
     fn maps_user_and_generated_ranges() {

@@ -108,6 +108,10 @@ impl Edits {
         self.list.push(edit);
     }
 
+    pub fn iter(&self) -> impl Iterator<Item = &Edit> + '_ {
+        self.list.iter()
+    }
+
     /// Whether an edit of `other` overlaps one of `self` partially.
     pub fn conflicts(&self, other: &Edits) -> bool {
         self.list

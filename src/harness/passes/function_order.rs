@@ -5,8 +5,13 @@
 //! and the validator requires every callee to come before its caller ("... depends on \[1\] ...,
 //! which has not been processed yet"). Moving a definition later in the text never hides
 //! anything it refers to (everything it used is still declared before it), and once each
-//! function follows its callees the prototypes have no work left. Not done across `#if` /
-//! `#undef` lines, where moving code could change what the preprocessor keeps.
+//! function follows its callees the prototypes have no work left.
+//!
+//! Moving text past directives is safe when the preprocessor treats it the same at its new
+//! place ([`why_not_movable`]): the conditionals it crosses open and close between the two
+//! places (an `#if` inside a function body, or a whole top-level `#if ... #endif` block), and no
+//! `#define` or `#undef` it crosses names a word of the moved text. Otherwise the pass leaves
+//! the order alone and says why (see [`super::Ctx::decline`]); naga's ordering error stands.
 
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
@@ -66,14 +71,125 @@ fn with_semicolon(text: &str, r: Range<usize>) -> Range<usize> {
     r.start..end
 }
 
-fn crosses_conditionals(text: &str, r: Range<usize>) -> bool {
-    lex::tokenize(&text[r]).iter().any(|t| {
-        t.kind == TokKind::Directive
-            && matches!(
-                lex::directive(text, t).keyword,
-                "if" | "ifdef" | "ifndef" | "elif" | "else" | "endif" | "undef"
-            )
+/// Why moving the definition `moved` to offset `at` (after it) could change what the
+/// preprocessor makes of it, in the user's terms, with the offset of the directive in the way;
+/// `None` when it cannot.
+///
+/// The text crossed, `moved.end..at`, must hold its conditionals whole: an `#endif`, `#else` or
+/// `#elif` of a block opened before `moved` would leave the definition inside a different
+/// branch, and an `#if` left open would put it inside a new one. A `#define` or `#undef` crossed
+/// changes the moved text only where it names a word of it. The moved text itself must hold
+/// its own conditionals whole, or only part of a branch would move.
+pub(crate) fn why_not_movable(
+    text: &str,
+    moved: Range<usize>,
+    at: usize,
+) -> Option<(String, usize)> {
+    if let Some(why) = unbalanced(text, moved.clone()) {
+        return Some(why);
+    }
+    let words = words(&text[moved.clone()]);
+    let crossed = moved.end..at;
+    let slice = &text[crossed.clone()];
+    let mut open: Vec<usize> = Vec::new();
+    for t in lex::tokenize(slice) {
+        if t.kind != TokKind::Directive {
+            continue;
+        }
+        // The keyword is read from the slice the tokens index (it was once read from the
+        // whole text at the slice's offsets, which made the guard depend on byte offsets).
+        let d = lex::directive(slice, &t);
+        let here = crossed.start + t.start;
+        match d.keyword {
+            "if" | "ifdef" | "ifndef" => open.push(here),
+            "elif" | "else" if open.is_empty() => {
+                return Some((
+                    format!(
+                        "it would cross this `#{}`, which ends the branch the definition is in",
+                        d.keyword
+                    ),
+                    here,
+                ))
+            }
+            "endif" if open.pop().is_none() => {
+                return Some((
+                    "it would cross this `#endif`, which closes the block the definition is in"
+                        .to_string(),
+                    here,
+                ))
+            }
+            "define" | "undef" => {
+                let name = d
+                    .rest
+                    .split(|c: char| !is_word_char(c))
+                    .find(|w| !w.is_empty());
+                if let Some(name) = name.filter(|n| words.contains(*n)) {
+                    return Some((
+                        format!(
+                            "it would cross this `#{} {name}`, and the definition uses `{name}`",
+                            d.keyword
+                        ),
+                        here,
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    open.first().map(|&here| {
+        (
+            "its new place would be inside the block of this `#if`, and its old place is not"
+                .to_string(),
+            here,
+        )
     })
+}
+
+/// Why `r` (a definition) does not hold its conditionals whole, if it does not.
+fn unbalanced(text: &str, r: Range<usize>) -> Option<(String, usize)> {
+    let slice = &text[r.clone()];
+    let mut open: Vec<usize> = Vec::new();
+    for t in lex::tokenize(slice) {
+        if t.kind != TokKind::Directive {
+            continue;
+        }
+        let d = lex::directive(slice, &t);
+        let here = r.start + t.start;
+        match d.keyword {
+            "if" | "ifdef" | "ifndef" => open.push(here),
+            "elif" | "else" | "endif" if open.is_empty() => {
+                return Some((
+                    format!(
+                        "the definition spans this `#{}` of a block around it",
+                        d.keyword
+                    ),
+                    here,
+                ))
+            }
+            "endif" => {
+                open.pop();
+            }
+            _ => {}
+        }
+    }
+    open.first().map(|&here| {
+        (
+            "the definition holds this `#if` and not its `#endif`".to_string(),
+            here,
+        )
+    })
+}
+
+fn is_word_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_'
+}
+
+/// Every identifier-like word of `text`, directives and comments included (a superset is
+/// what the guard needs).
+fn words(text: &str) -> HashSet<&str> {
+    text.split(|c: char| !is_word_char(c))
+        .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
+        .collect()
 }
 
 fn run(ctx: &Ctx) -> Edits {
@@ -161,9 +277,18 @@ fn run(ctx: &Ctx) -> Edits {
                 {
                     let j = deferred.remove(pos);
                     let moved = &defs[j];
-                    if crosses_conditionals(ctx.text, moved.range.end..at)
-                        || !ctx.ast.editable(&moved.range)
-                    {
+                    if !ctx.ast.editable(&moved.range) {
+                        return Edits::new();
+                    }
+                    if let Some((why, here)) = why_not_movable(ctx.text, moved.range.clone(), at) {
+                        ctx.decline(
+                            PASS.name,
+                            here..here,
+                            format!(
+                                "`{}` calls a function defined after it, and is not moved below `{}`: {why}",
+                                moved.name, d.name
+                            ),
+                        );
                         return Edits::new();
                     }
                     edits.delete(moved.range.clone());
@@ -182,7 +307,9 @@ fn run(ctx: &Ctx) -> Edits {
 #[cfg(test)]
 mod tests {
     use super::super::testing::{assert_closes, assert_untouched, repro};
+    use super::super::Frame;
     use super::*;
+    use crate::parse::Dialect;
 
     #[test]
     fn closes_proto_chain() {
@@ -210,6 +337,68 @@ mod tests {
         let two = out.find("bool inside(vec2 p, float r) {").unwrap();
         assert!(three < two, "{out}");
         assert!(!out.contains("float s);"), "{out}");
+    }
+
+    /// An `#if` wholly inside a function body is no reason to refuse, wherever it sits: the
+    /// old guard's verdict on this file depended on the length of a comment.
+    #[test]
+    fn moves_definitions_past_an_if_inside_a_body_at_any_offset() {
+        let base = repro("proto_across_body_if");
+        for pad in 0..40 {
+            let src = base.replace("// pixel in 64px tile", &format!("// {}", "y".repeat(pad)));
+            let out = assert_closes(&PASS, &src);
+            let (ridge, glow, main) = (
+                out.find("float ridge(vec2 p) {").unwrap(),
+                out.find("float glow(vec2 p) {").unwrap(),
+                out.find("void main() {").unwrap(),
+            );
+            assert!(ridge < glow && glow < main, "pad {pad}:\n{out}");
+            assert!(out.contains("#if 0\n    p *= 2.0;\n#endif"), "{out}");
+        }
+    }
+
+    #[test]
+    fn the_guard_reads_whole_blocks_and_the_macros_the_moved_text_uses() {
+        let f = "float f() { return g(); }\n";
+        let check = |between: &str| {
+            let text = format!("{f}{between}float g() {{ return 1.0; }}\n");
+            why_not_movable(&text, 0..f.len() - 1, text.len()).map(|(why, at)| {
+                assert!(text[at..].starts_with('#'), "{why} at {at}");
+                why
+            })
+        };
+        // A top-level block wholly crossed, a body holding one, an unrelated macro.
+        assert_eq!(
+            check("#if A\nfloat h = 1.0;\n#else\nfloat h = 2.0;\n#endif\n"),
+            None
+        );
+        assert_eq!(check("void k() {\n#ifdef B\n  return;\n#endif\n}\n"), None);
+        assert_eq!(check("#define SCALE 2.0\n"), None);
+        let why = |between: &str| check(between).unwrap_or_else(|| panic!("{between}"));
+        assert!(why("#else\n").contains("`#else`"));
+        assert!(why("#endif\n").contains("`#endif`"));
+        assert!(why("#if A\n").contains("`#if`"));
+        assert!(why("#define g h\n").contains("uses `g`"));
+        assert!(why("#undef g\n").contains("`#undef g`"));
+    }
+
+    #[test]
+    fn a_definition_that_cannot_move_says_why() {
+        let src = "#version 450\nlayout(location=0) out vec4 o;\nfloat a(float x);\nvoid main() { o = vec4(a(1.0)); }\n#ifdef FAST\nfloat a(float x) { return b(x); }\n#else\nfloat a(float x) { return b(x) * 2.0; }\n#endif\nfloat b(float x) { return x; }\n";
+        let ast = Frame::alone(Dialect::Vulkan).parse(src).unwrap();
+        let ctx = Ctx::new(src, &ast);
+        assert!(run(&ctx).is_empty());
+        let declined = ctx.declined.take();
+        let [(pass, at, message)] = declined.as_slice() else {
+            panic!("{declined:?}")
+        };
+        assert_eq!(*pass, "function_order");
+        assert!(src[at.clone().start..].starts_with("#endif"), "{at:?}");
+        assert!(
+            message.contains("`a` calls a function defined after it"),
+            "{message}"
+        );
+        assert!(message.contains("`#endif`"), "{message}");
     }
 
     #[test]

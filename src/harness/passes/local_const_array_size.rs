@@ -2,18 +2,20 @@
 //! value written as its size, `const int n = 3; float w[n];` becoming `float w[3];`.
 //!
 //! GLSL allows any constant integral expression as an array size; naga looks array sizes up
-//! among global constants only ("Unknown variable: n"). Only constants whose initializer is made
-//! of literals (possibly through macros) are substituted, so the size means the same wherever it
-//! is written. The `const` declaration itself stays for the code that reads it.
+//! among global constants only ("Unknown variable: n"). A constant whose initializer is made of
+//! literals (possibly through macros) is substituted as written; one that reads other integer
+//! constants, local or global (`const int m = N * 2 + 1;`), is substituted by its value, worked
+//! out as GLSL's 32-bit integer arithmetic does. Either way the size means the same wherever
+//! it is written. The `const` declaration itself stays for the code that reads it.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 
 use glsl_lang::ast::{self, ArraySpecifierDimensionData as Dim, ExprData};
 
 use super::{tree, Ctx, Pass};
 use crate::harness::syntax::{self, span};
-use crate::parse::visit::{walk_expr, walk_function, walk_unit, DeclKind, Visitor};
+use crate::parse::visit::{walk_expr, walk_function, walk_unit, DeclKind, Declared, Visitor};
 use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
@@ -76,11 +78,63 @@ struct Walk<'a> {
     ctx: &'a Ctx<'a>,
     /// Local constants seen so far in the function: name, value.
     consts: HashMap<String, String>,
+    /// The integer values of those local constants, and of the global ones.
+    values: HashMap<String, i64>,
+    globals: HashMap<String, i64>,
+    /// Parameters and locals of the function so far: they hide globals of the same name.
+    hidden: HashSet<String>,
     edits: Edits,
     seen: Vec<Range<usize>>,
 }
 
 impl Walk<'_> {
+    /// The value of an integer constant expression over literals and known constants, in
+    /// GLSL's 32-bit wrapping arithmetic; `None` for anything else (or a division by zero).
+    fn eval(&self, e: &ast::Expr) -> Option<i64> {
+        use ast::BinaryOpData as B;
+        let v = match &e.content {
+            ExprData::IntConst(i) => *i,
+            ExprData::UIntConst(u) => *u as i32,
+            ExprData::Variable(v) => {
+                let name = v.0.as_str();
+                let value = match self.values.get(name) {
+                    Some(x) => *x,
+                    None if !self.hidden.contains(name) => *self.globals.get(name)?,
+                    None => return None,
+                };
+                i32::try_from(value).ok()?
+            }
+            ExprData::Unary(op, x) => {
+                let x = i32::try_from(self.eval(x)?).ok()?;
+                match op.content {
+                    ast::UnaryOpData::Minus => x.wrapping_neg(),
+                    ast::UnaryOpData::Add => x,
+                    ast::UnaryOpData::Complement => !x,
+                    _ => return None,
+                }
+            }
+            ExprData::Binary(op, a, b) => {
+                let a = i32::try_from(self.eval(a)?).ok()?;
+                let b = i32::try_from(self.eval(b)?).ok()?;
+                match op.content {
+                    B::Add => a.wrapping_add(b),
+                    B::Sub => a.wrapping_sub(b),
+                    B::Mult => a.wrapping_mul(b),
+                    B::Div => a.checked_div(b)?,
+                    B::Mod => a.checked_rem(b)?,
+                    B::LShift => a.checked_shl(u32::try_from(b).ok()?)?,
+                    B::RShift => a.checked_shr(u32::try_from(b).ok()?)?,
+                    B::And => a & b,
+                    B::Or => a | b,
+                    B::Xor => a ^ b,
+                    _ => return None,
+                }
+            }
+            _ => return None,
+        };
+        Some(i64::from(v))
+    }
+
     fn size(&mut self, spec: Option<&ast::ArraySpecifier>) {
         let Some(spec) = spec else { return };
         for d in &spec.dimensions {
@@ -148,18 +202,30 @@ impl Walk<'_> {
         }));
         for (name, init, scalar) in names {
             let Some(name) = name else { continue };
-            match init
-                .filter(|_| scalar && is_const_int(&head.ty))
+            let init = init.filter(|_| scalar && is_const_int(&head.ty));
+            let number = init.and_then(|i| match &i.content {
+                ast::InitializerData::Simple(e) => self.eval(e),
+                ast::InitializerData::List(_) => None,
+            });
+            let text = init
                 .and_then(|i| value(self.ctx, i))
-            {
-                Some(v) => {
-                    self.consts.insert(name.0.to_string(), v);
+                .or_else(|| number.map(|n| n.to_string()));
+            let name = name.0.to_string();
+            match (text, number) {
+                (Some(t), n) => {
+                    self.consts.insert(name.clone(), t);
+                    match n {
+                        Some(n) => self.values.insert(name.clone(), n),
+                        None => self.values.remove(&name),
+                    };
                 }
                 // Any other local of that name hides an earlier constant.
-                None => {
-                    self.consts.remove(name.0.as_str());
+                (None, _) => {
+                    self.consts.remove(&name);
+                    self.values.remove(&name);
                 }
             }
+            self.hidden.insert(name);
         }
     }
 }
@@ -169,14 +235,38 @@ impl Walk<'_> {
 impl<'a> Visitor<'a> for Walk<'_> {
     fn visit_function(&mut self, f: &'a ast::FunctionDefinition) {
         self.consts.clear();
+        self.values.clear();
+        self.hidden.clear();
         walk_function(self, f);
     }
 
     fn visit_declaration(&mut self, d: &'a ast::Declaration, kind: DeclKind) {
-        // naga reads global constants as array sizes itself.
+        // naga reads global constants as array sizes itself; their values are kept for the
+        // local constants set from them.
         if kind != DeclKind::Global {
             self.declaration(d);
+            return;
         }
+        let ast::DeclarationData::InitDeclaratorList(list) = &d.content else {
+            return;
+        };
+        let head = &list.head;
+        if !is_const_int(&head.ty) || head.array_specifier.is_some() || !list.tail.is_empty() {
+            return;
+        }
+        let (Some(name), Some(init)) = (&head.name, &head.initializer) else {
+            return;
+        };
+        if let ast::InitializerData::Simple(e) = &init.content {
+            if let Some(v) = self.eval(e) {
+                self.globals.insert(name.0.to_string(), v);
+            }
+        }
+    }
+
+    /// Parameters hide globals of the same name.
+    fn declare(&mut self, d: Declared<'a>) {
+        self.hidden.insert(d.name.0.to_string());
     }
 
     fn visit_expr(&mut self, e: &'a ast::Expr) {
@@ -193,6 +283,9 @@ fn run(ctx: &Ctx) -> Edits {
     let mut w = Walk {
         ctx,
         consts: HashMap::new(),
+        values: HashMap::new(),
+        globals: HashMap::new(),
+        hidden: HashSet::new(),
         edits: Edits::new(),
         seen: Vec::new(),
     };
@@ -213,6 +306,21 @@ mod tests {
         assert!(out.contains("float[3](1.0, 2.0, 3.0)"), "{out}");
         // The loop bound still reads the constant.
         assert!(out.contains("i < n;"), "{out}");
+    }
+
+    /// A local constant set from a global one is a constant expression too: its value is
+    /// written as the size.
+    #[test]
+    fn sizes_from_constants_that_read_other_constants() {
+        let out = assert_closes(&PASS, &repro("local_const_array_size_from_global"));
+        assert!(out.contains("float w[7];"), "{out}");
+        assert!(out.contains("vec2 q[8];"), "{out}");
+        assert!(out.contains("i < m;"), "{out}");
+        // A parameter or local hiding the global's name is not the global.
+        assert_untouched(
+            &PASS,
+            "#version 450\nconst int N = 3;\nvoid f(int N) { const int m = N + 1; float a[m]; a[0] = 1.0; }\nvoid main() { int K = 2; const int k = K; f(k); }\n",
+        );
     }
 
     #[test]

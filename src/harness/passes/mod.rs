@@ -24,6 +24,7 @@ pub mod compute_implicit_lod;
 pub mod const_builtin_init;
 pub mod const_math_domain;
 pub mod const_params;
+pub mod const_smoothstep_edges;
 pub mod for_condition_parens;
 pub mod function_order;
 pub mod implicit_return;
@@ -40,9 +41,12 @@ pub mod nan_inf_helpers;
 pub mod outer_product;
 pub mod param_precision;
 pub mod prototype_param_names;
+pub mod prototype_returns;
 pub mod sampler_params;
 pub mod scalar_dot;
 pub mod split_array_declarators;
+pub mod struct_array_members;
+pub mod struct_equality;
 pub mod struct_matrix_columns;
 pub mod switch_case_terminators;
 pub mod switch_empty_tail;
@@ -62,6 +66,8 @@ use super::lex::{self, TokKind};
 use super::syntax::{self, Ast, SyntaxError};
 use super::types::Ty;
 use super::{channel_kinds, Built, KindSource, Mode, Plan};
+use crate::diagnostic::FileSpan;
+use crate::naga_front::errors;
 use crate::parse::Dialect;
 use crate::shadertoy::ChannelKind;
 use crate::source::compose::MappedText;
@@ -92,6 +98,7 @@ pub struct Ctx<'a> {
     /// user macro could change.
     pub helpers_at: usize,
     taken: RefCell<HashSet<String>>,
+    declined: RefCell<Vec<(&'static str, std::ops::Range<usize>, String)>>,
 }
 
 impl<'a> Ctx<'a> {
@@ -102,7 +109,14 @@ impl<'a> Ctx<'a> {
             user_functions: syntax::user_functions(&ast.unit),
             helpers_at: helpers_offset(text),
             taken: RefCell::new(HashSet::new()),
+            declined: RefCell::new(Vec::new()),
         }
+    }
+
+    /// Records that pass `pass` found its construct at `at` and left it, and why (`message`,
+    /// in the user's terms). Shown with naga's error when naga still rejects the text.
+    pub fn decline(&self, pass: &'static str, at: std::ops::Range<usize>, message: String) {
+        self.declined.borrow_mut().push((pass, at, message));
     }
 
     /// A name the text does not use yet (see [`Ast::fresh_name`]).
@@ -164,6 +178,8 @@ pub const PASSES: &[Pass] = &[
     int_vector_mod::PASS,
     scalar_dot::PASS,
     local_const_array_size::PASS,
+    struct_equality::PASS,
+    struct_array_members::PASS,
     struct_matrix_columns::PASS,
     matrix_column_store::PASS,
     component_out_args::PASS,
@@ -210,6 +226,17 @@ impl Frame {
 #[derive(Debug, Default)]
 pub struct Outcome {
     pub changed: bool,
+    /// What passes found and left, and why.
+    pub declined: Vec<Declined>,
+}
+
+/// A construct a pass found and left as it is (see [`Ctx::decline`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Declined {
+    pub pass: &'static str,
+    /// Where, in the user's (or the Common) file; `None` in generated code.
+    pub span: Option<FileSpan>,
+    pub message: String,
 }
 
 /// Runs the text passes on `text` (seen in `frame`) until none has anything left to do;
@@ -234,6 +261,7 @@ pub fn run_text_passes(
         };
         let ctx = Ctx::new(text.text(), &parsed);
         let mut all = Edits::new();
+
         let mut deferred = false;
         for pass in PASSES {
             let edits = (pass.run)(&ctx);
@@ -247,6 +275,21 @@ pub fn run_text_passes(
             all.extend(edits);
             if !applied.contains(&pass.name) {
                 applied.push(pass.name);
+            }
+        }
+        // Identical redefinitions of a macro whose body changed change alike.
+        let mirrored = parsed.mirror_in_redefinitions(text.text(), &all);
+        if !mirrored.is_empty() && !all.conflicts(&mirrored) {
+            all.extend(mirrored);
+        }
+        for (pass, at, message) in ctx.declined.take() {
+            let d = Declined {
+                pass,
+                span: errors::map_range(text, at),
+                message,
+            };
+            if !outcome.declined.contains(&d) {
+                outcome.declined.push(d);
             }
         }
         if all.is_empty() {
@@ -315,7 +358,10 @@ pub(super) fn close_gaps(
         // Only the lexical passes could run; naga's error on their output is the user's.
         Err(_) => {
             *built = plan.build(&code, &kinds);
-            let outcome = Outcome { changed };
+            let outcome = Outcome {
+                changed,
+                ..Outcome::default()
+            };
             return (outcome, Gaps { code, frame, kinds });
         }
     };
@@ -348,8 +394,17 @@ pub(super) fn close_gaps(
 /// changed it.
 pub fn apply_ir(module: &mut naga::Module) -> Vec<&'static str> {
     let mut out = Vec::new();
-    if switch_case_terminators::apply(module) {
-        out.push(switch_case_terminators::NAME);
+    for (name, apply) in [
+        (
+            switch_case_terminators::NAME,
+            switch_case_terminators::apply as fn(&mut naga::Module) -> bool,
+        ),
+        (prototype_returns::NAME, prototype_returns::apply),
+        (const_smoothstep_edges::NAME, const_smoothstep_edges::apply),
+    ] {
+        if apply(module) {
+            out.push(name);
+        }
     }
     out
 }

@@ -6,7 +6,10 @@
 //! case ("fall-through switch case block"), and both outputs come from one module. Running
 //! into the next case's statements is what fall-through does; the copy in braces runs the same
 //! statements in the same order (a `break` inside the braces still leaves the switch), and its
-//! own scope keeps a declaration in the copied code from clashing with the original.
+//! own scope keeps a declaration in the copied code from clashing with the original. When the
+//! run of statements reaches the end of the switch with no jump (`case 0: a(); case 1: b(); }`),
+//! the copy ends in a `break;`: falling off the last case leaves the switch, as `break` does,
+//! and without it the case would still fall through.
 
 use glsl_lang::ast::{self, StatementData as S};
 
@@ -51,6 +54,7 @@ fn switch(ctx: &Ctx, sw: &ast::SwitchStatement, edits: &mut Edits) {
             return;
         };
         let mut copy = Vec::new();
+        let mut ended = false;
         for later in &groups[g + 1..] {
             let (Some(first), Some(last)) =
                 (later.first().and_then(span), later.last().and_then(span))
@@ -64,11 +68,15 @@ fn switch(ctx: &Ctx, sw: &ast::SwitchStatement, edits: &mut Edits) {
             }
             copy.push(ctx.slice(&r).to_string());
             if ends_in_jump(later) {
+                ended = true;
                 break;
             }
         }
         if copy.is_empty() || !ctx.ast.editable(&(at..at)) {
             continue;
+        }
+        if !ended {
+            copy.push("break;".to_string());
         }
         edits.insert(at, format!(" {{ {} }}", copy.join(" ")));
     }
@@ -101,6 +109,18 @@ mod tests {
         );
         // Empty labels fall through as they are.
         assert!(out.contains("case 3: case 4: o.b = 1.0; break;"), "{out}");
+    }
+
+    /// The case fallen into is the last one and has no `break`: the copy gets one, or naga
+    /// still marks the first case as falling through.
+    #[test]
+    fn a_run_into_an_unterminated_last_case_ends_in_a_break() {
+        let out = assert_closes(&PASS, &repro("switch_fallthrough_last_case"));
+        assert!(
+            out.contains("case 0: o.r = 1.0; { o.g = 1.0; break; }"),
+            "{out}"
+        );
+        assert!(out.contains("case 1: o.g = 1.0;\n"), "{out}");
     }
 
     #[test]
