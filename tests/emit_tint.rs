@@ -139,7 +139,8 @@ enum Repair {
     Lacks(&'static str),
 }
 
-/// Each file, what shows its repair, and whether Tint rejects naga's own WGSL of it.
+/// Each file, what shows its repair, and whether Tint rejects naga's own WGSL of it (the one
+/// file that it does not is the control: samples in uniform control flow, no opt-out needed).
 const TINT_GAPS: &[(&str, &[Repair], bool)] = &[
     (
         "prototype_without_definition.frag",
@@ -165,6 +166,15 @@ const TINT_GAPS: &[(&str, &[Repair], bool)] = &[
         ],
         true,
     ),
+    (
+        "sample_in_branch.glsl",
+        &[
+            Repair::Holds("diagnostic(off, derivative_uniformity);"),
+            Repair::Holds("// sdf-normals: `shade` samples a texture with implicit derivatives in control flow that is not uniform"),
+        ],
+        true,
+    ),
+    ("sample_uniform.glsl", &[Repair::Lacks("diagnostic(")], false),
 ];
 
 fn tint_gaps() -> PathBuf {
@@ -220,14 +230,50 @@ fn each_tint_gap_is_repaired_and_naga_alone_fails_tint() {
     );
 }
 
+/// The opt-out is written exactly where Tint needs it, over every fixture: a module with it
+/// fails Tint without it, a module without it passes Tint.
 #[test]
-fn the_uniformity_directive_is_written_only_where_derivatives_are() {
-    let sampled = wgsl_of(&Path::new(SCENES).join("triplanar_textures.glsl")).unwrap();
+fn the_uniformity_opt_out_is_written_exactly_where_tint_needs_it() {
+    let Some(tint) = tint() else {
+        loud("SKIPPED emit_tint (uniformity): `tint` is not on PATH (nor at $TINT); whether the WGSL needs `diagnostic(off, derivative_uniformity)` was NOT checked against a WebGPU compiler");
+        return;
+    };
+    let (mut with, mut without, mut wrong) = (0, 0, Vec::new());
+    for p in all_fixtures() {
+        let Ok(wgsl) = wgsl_of(&p) else { continue };
+        let rel = p.strip_prefix(FIXTURES).unwrap().display().to_string();
+        if wgsl.contains(emit::DERIVATIVE_UNIFORMITY_OFF) {
+            with += 1;
+            let stripped = wgsl.replace(emit::DERIVATIVE_UNIFORMITY_OFF, "");
+            match tint_accepts(&tint, &stripped) {
+                Ok(()) => wrong.push(format!("{rel}: the opt-out is not needed")),
+                Err(e) if !e.contains("uniform control flow") => {
+                    wrong.push(format!("{rel}: without the opt-out Tint says {e}"))
+                }
+                Err(_) => {}
+            }
+        } else {
+            without += 1;
+        }
+    }
+    loud(&format!(
+        "emit_tint: {with} modules carry the uniformity opt-out, {without} do not"
+    ));
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    assert!(with >= 2 && without >= 10, "{with} with, {without} without");
+}
+
+#[test]
+fn the_uniformity_opt_out_is_written_only_where_a_derivative_is_not_uniform() {
+    let branch = wgsl_of(&tint_gaps().join("sample_in_branch.glsl")).unwrap();
     assert!(
-        sampled.contains("diagnostic(off, derivative_uniformity);"),
-        "{sampled}"
+        branch.starts_with("// sdf-normals: `shade` samples"),
+        "{branch}"
     );
-    wgsl_roundtrip(&sampled, "triplanar_textures");
+    wgsl_roundtrip(&branch, "sample_in_branch");
+    let uniform = wgsl_of(&tint_gaps().join("sample_uniform.glsl")).unwrap();
+    assert!(uniform.contains("textureSample("), "{uniform}");
+    assert!(!uniform.contains("diagnostic("), "{uniform}");
     let plain = wgsl_of(&Path::new(FIXTURES).join("gaps/scalar_dot.frag")).unwrap();
     assert!(!plain.contains("diagnostic("), "{plain}");
 }

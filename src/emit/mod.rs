@@ -244,19 +244,31 @@ pub fn to_wgsl(c: &Compiled) -> Result<String, EmitError> {
     .map_err(|m| backend_panic(c, "WGSL", m))?
     .map_err(|e| backend_error(c, "WGSL", e))?;
     let body = f32_max_literals(body);
-    if c.stage == ShaderStage::Fragment && naga_front::uses_derivatives(&c.module) {
-        return Ok(format!("{DERIVATIVE_UNIFORMITY_OFF}{body}"));
+    if c.stage == ShaderStage::Fragment {
+        if let Some(found) = naga_front::uniformity::nonuniform_derivative(&c.module) {
+            return Ok(format!("{}{body}", uniformity_opt_out(&found)));
+        }
     }
     Ok(body)
 }
 
-/// Put before the WGSL of a fragment shader that samples with implicit derivatives or takes
-/// them (`texture`, `dFdx`, `fwidth`, ...). WGSL makes a derivative in non-uniform control flow
-/// an error (Tint, so Chrome's WebGPU, enforces it); GLSL allows it and leaves the value
-/// undefined only where neighbouring pixels diverge, and Shadertoy code samples inside branches
-/// and loops all the time. The directive turns that error off, which is exactly GLSL's rule:
-/// the module computes what the GLSL computes. naga and wgpu accept it too.
-pub const DERIVATIVE_UNIFORMITY_OFF: &str = "// sdf-normals: GLSL allows derivatives (implicit-LOD sampling, dFdx, fwidth) in non-uniform control flow\ndiagnostic(off, derivative_uniformity);\n\n";
+/// WGSL's opt-out of derivative uniformity: it turns off the error WGSL makes of a derivative
+/// (implicit-LOD sampling, `dFdx`, `fwidth`, ...) in non-uniform control flow.
+pub const DERIVATIVE_UNIFORMITY_OFF: &str = "diagnostic(off, derivative_uniformity);";
+
+/// The opt-out, with a comment saying why this module needs it. It is written only when the
+/// module takes a derivative in control flow WGSL cannot prove uniform
+/// ([`naga_front::uniformity`]): every WebGPU implementation rejects such a module (Tint, in
+/// Chrome, with "'textureSample' must only be called from uniform control flow"). GLSL allows
+/// it, leaving the value undefined only where neighbouring pixels take different paths, and
+/// Shadertoy code samples in branches and loops all the time; the directive gives WGSL exactly
+/// GLSL's rule, so the module computes what the GLSL computes. naga and wgpu accept it too.
+fn uniformity_opt_out(found: &naga_front::uniformity::Found) -> String {
+    format!(
+        "// sdf-normals: `{}` {} in control flow that is not uniform (neighbouring pixels may take\n// different paths there): GLSL allows that, WGSL's uniformity analysis does not.\n{DERIVATIVE_UNIFORMITY_OFF}\n\n",
+        found.function, found.what
+    )
+}
 
 /// The exact decimal of `f32::MAX` as naga writes it, and a spelling WGSL takes for it.
 const F32_MAX_SHORTEST: &str = "340282350000000000000000000000000000000f";

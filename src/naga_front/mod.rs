@@ -8,6 +8,7 @@
 
 pub mod errors;
 pub mod guard;
+pub mod uniformity;
 
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 use naga::{Module, ShaderStage};
@@ -157,24 +158,6 @@ pub fn component_pointer(module: &Module) -> Option<naga::Span> {
                 .iter()
                 .find_map(|e| block(&e.function, module, &e.function.body))
         })
-}
-
-/// Whether the module takes derivatives: `dFdx` and friends, or texture sampling with an
-/// implicit level of detail (plain or biased), which WGSL's uniformity analysis checks.
-pub fn uses_derivatives(module: &Module) -> bool {
-    let uses = |f: &naga::Function| {
-        f.expressions.iter().any(|(_, e)| match e {
-            naga::Expression::Derivative { .. } => true,
-            naga::Expression::ImageSample {
-                level,
-                gather: None,
-                ..
-            } => matches!(level, naga::SampleLevel::Auto | naga::SampleLevel::Bias(_)),
-            _ => false,
-        })
-    };
-    module.functions.iter().any(|(_, f)| uses(f))
-        || module.entry_points.iter().any(|e| uses(&e.function))
 }
 
 /// Whether the module calls a math function naga's WGSL back end cannot write (`outerProduct`,
