@@ -9,7 +9,8 @@
 //! (each finding with its [`diagnostic::Fix`]: the edit and its applicability) -> [`check`] ->
 //! [`printer`] | [`fix`] (proves and applies the fixes the findings check reports carry).
 //! Beside them, [`harness`] (the Vulkan harness and naga's gap passes, over [`naga_front`]:
-//! naga's GLSL front end and validator) -> [`emit`] (naga's back ends) -> [`gpu`] (wgpu).
+//! naga's GLSL front end and validator, and WGSL's uniformity analysis on its module) ->
+//! [`emit`] (naga's back ends) -> [`gpu`] (wgpu).
 //! [`verify`], [`measure`] and [`server`] sit on top; [`measure`] reuses [`verify`]'s
 //! capture-render probe for its camera points. [`shadertoy`] is the one table of Shadertoy's
 //! inputs.

@@ -151,3 +151,31 @@ fn generated_code_errors_point_at_main_image_with_a_note() {
         "{d:?}"
     );
 }
+
+/// A gap pass that finds its construct and cannot repair it says so with naga's error: here
+/// `function_order` would have to move a definition out of an `#ifdef` branch.
+#[test]
+fn a_pass_that_declines_says_why_at_the_users_line() {
+    let user = load(&Path::new(&errors_dir()).join("order_across_else.glsl"));
+    let e = compile_err(&user, None);
+    let d = &e.diagnostics[0];
+    assert!(
+        d.message.contains("has not been processed yet"),
+        "{}",
+        d.message
+    );
+    let note = d.note.as_deref().unwrap_or("");
+    assert!(
+        note.contains("gap pass `function_order`: `glow` calls a function defined after it, and is not moved below `ridge`: it would cross this `#endif`"),
+        "{note}"
+    );
+    let (span, label) = d
+        .secondary
+        .iter()
+        .find(|(_, l)| l.contains("function_order"))
+        .unwrap_or_else(|| panic!("{:?}", d.secondary));
+    assert_eq!(span.origin, Origin::User);
+    assert_eq!(user.line_col(span.range.start).0, 9, "{label}");
+    let out = render(&e, &user, None);
+    assert!(out.contains("`function_order` stops here"), "{out}");
+}

@@ -10,12 +10,12 @@
 //! next round (a fresh parse, of the passes' own output).
 //!
 //! They run only when naga rejects the harness (see [`super`]); [`PASSES`] lists them in order.
-//! Four passes are not text passes: [`keyword_idents`] and [`channel_params`] run on tokens
+//! Six passes are not text passes: [`keyword_idents`] and [`channel_params`] run on tokens
 //! before parsing (glsl-lang has the same trouble as naga with those constructs);
 //! [`STRUCT_SHADOW`] is the front end's repair of the same name
 //! ([`crate::source::Repair::StructShadow`]), made when the harness composes the pass for
-//! these passes; and [`switch_case_terminators`] rewrites naga's IR, always, after the front
-//! end.
+//! these passes; and [`switch_case_terminators`], [`prototype_returns`] and
+//! [`const_smoothstep_edges`] rewrite naga's IR, always, after the front end ([`apply_ir`]).
 
 pub mod bool_vector_ctor;
 pub mod channel_params;
