@@ -336,6 +336,15 @@ pub trait Visit {
     fn expr(&mut self, _e: &ast::Expr, _env: &Env) {}
     /// A function definition, before its body (parameters are in scope).
     fn function(&mut self, _f: &ast::FunctionDefinition, _env: &Env) {}
+    /// Every statement, before what it holds (a declaration's names are not in scope yet).
+    fn statement(&mut self, _s: &ast::Statement, _env: &Env) {}
+    /// Every declaration, global or local, before its initializers and names.
+    fn declaration(&mut self, _d: &ast::Declaration, _kind: DeclKind, _env: &Env) {}
+    /// A parameter, or a name a condition declares (`while (bool b = ...)`), as it comes into
+    /// scope.
+    fn declare(&mut self, _d: &Declared<'_>, _env: &Env) {}
+    /// Every top-level item, in order, before what it holds.
+    fn external(&mut self, _d: &ast::ExternalDeclaration, _env: &Env) {}
 }
 
 /// Walks the whole unit in order, keeping scopes, and calls `v` on the way. What the harness
@@ -357,6 +366,16 @@ struct Typed<'v, V> {
 }
 
 impl<'a, V: Visit> Visitor<'a> for Typed<'_, V> {
+    fn visit_external(&mut self, d: &'a ast::ExternalDeclaration) {
+        self.v.external(d, &self.env);
+        visit::walk_external(self, d);
+    }
+
+    fn visit_statement(&mut self, s: &'a ast::Statement) {
+        self.v.statement(s, &self.env);
+        visit::walk_statement(self, s);
+    }
+
     fn visit_function(&mut self, f: &'a ast::FunctionDefinition) {
         signature(&f.prototype, &mut self.env);
         self.env.scopes.push(HashMap::new());
@@ -370,7 +389,8 @@ impl<'a, V: Visit> Visitor<'a> for Typed<'_, V> {
         self.env.scopes.pop();
     }
 
-    fn visit_declaration(&mut self, d: &'a ast::Declaration, _kind: DeclKind) {
+    fn visit_declaration(&mut self, d: &'a ast::Declaration, kind: DeclKind) {
+        self.v.declaration(d, kind, &self.env);
         declaration(d, self);
     }
 
@@ -382,6 +402,7 @@ impl<'a, V: Visit> Visitor<'a> for Typed<'_, V> {
     /// Parameters and names declared by a condition (`while (bool b = ...)`); declarations
     /// are typed in [`declaration`].
     fn declare(&mut self, d: Declared<'a>) {
+        self.v.declare(&d, &self.env);
         let t = from_specifier(d.ty, d.array, &self.env);
         self.env.declare(d.name.0.as_str(), t);
     }

@@ -1,13 +1,23 @@
-//! Source-to-source passes closing naga's GLSL gaps, one file each.
+//! Source-to-source passes closing naga's GLSL gaps, one file each, grouped by [`Family`] in
+//! folders: [`switch`], [`arrays`], [`parameters`], [`matrices`], [`constants`],
+//! [`polyfills`], [`functions`], [`operators`], [`names`].
 //!
 //! Each pass looks for exactly the construct naga mishandles and rewrites only that, in a way
 //! that keeps what the shader computes. Passes see the code (the pass, then the harness's
 //! `main()`) as the front end parsed it ([`crate::parse::parse_text`], the one glsl-lang parse),
 //! with what the harness declares before it ([`Frame`]: the uniforms, `iChannelN` as a
-//! sampler), and return [`Edits`] against the code; all passes of a round are applied together into the next
-//! [`crate::source::compose::MappedText`], so every byte still maps to the user's file, and the
-//! harness then wraps the result. A pass whose edits would overlap another's waits for the
-//! next round (a fresh parse, of the passes' own output).
+//! sampler), and return [`Edits`] against the code; all passes of a round are applied together
+//! into the next [`crate::source::compose::MappedText`], so every byte still maps to the user's
+//! file, and the harness then wraps the result. A pass whose edits would overlap another's
+//! waits for the next round (a fresh parse, of the passes' own output).
+//!
+//! A round walks the tree once ([`run_round`]), as ruff's checker does: each pass that applies
+//! (its [`Start`] takes a cheap look at the text first) joins the walk with the hooks it needs
+//! ([`Gap`]: expressions, statements, declarations, functions, top-level items, each with its
+//! typed environment), and gives its edits when the walk is over. A pass that reads only the
+//! top-level items joins without hooks ([`Start::Top`]). A polyfill, a builtin replaced by a
+//! helper, is not code at all but a row of [`polyfills::POLYFILLS`]: the builtin, the shape of
+//! the overloads its calls need, and the helper's text.
 //!
 //! They run only when naga rejects the harness (see [`super`]); [`PASSES`] lists them in order.
 //! Six passes are not text passes: [`keyword_idents`] and [`channel_params`] run on tokens
@@ -17,44 +27,33 @@
 //! these passes; and [`switch_case_terminators`], [`prototype_returns`] and
 //! [`const_smoothstep_edges`] rewrite naga's IR, always, after the front end ([`apply_ir`]).
 
-pub mod bool_vector_ctor;
-pub mod channel_params;
-pub mod component_out_args;
-pub mod compute_implicit_lod;
-pub mod const_builtin_init;
-pub mod const_math_domain;
-pub mod const_params;
-pub mod const_smoothstep_edges;
-pub mod for_condition_parens;
-pub mod function_order;
-pub mod implicit_return;
-pub mod int_vector_mod;
-pub mod keyword_idents;
-pub mod local_const_array_size;
-pub mod loose_uniforms;
-pub mod mat2_from_vec4;
-pub mod math_helpers;
-pub mod matrix_column_store;
-pub mod matrix_comp_mult;
-pub mod modf_helper;
-pub mod nan_inf_helpers;
-pub mod outer_product;
-pub mod param_precision;
-pub mod prototype_param_names;
-pub mod prototype_returns;
-pub mod sampler_params;
-pub mod scalar_dot;
-pub mod split_array_declarators;
-pub mod struct_array_members;
-pub mod struct_equality;
-pub mod struct_matrix_columns;
-pub mod switch_case_terminators;
-pub mod switch_empty_tail;
-pub mod switch_fallthrough;
+pub mod arrays;
+pub mod constants;
+pub mod functions;
+pub mod matrices;
+pub mod names;
+pub mod operators;
+pub mod parameters;
+pub mod polyfills;
+pub mod switch;
 pub mod tree;
-pub mod uint_negate;
-pub mod unreachable_calls;
-pub mod unsized_array_sizes;
+
+// Each pass by its own name too, whatever its family.
+pub use arrays::{
+    local_const_array_size, split_array_declarators, struct_array_members, unsized_array_sizes,
+};
+pub use constants::{const_builtin_init, const_math_domain, const_smoothstep_edges};
+pub use functions::{function_order, implicit_return, prototype_returns, unreachable_calls};
+pub use matrices::{mat2_from_vec4, matrix_column_store, struct_matrix_columns};
+pub use names::{channel_params, keyword_idents, loose_uniforms};
+pub use operators::{
+    bool_vector_ctor, for_condition_parens, int_vector_mod, struct_equality, uint_negate,
+};
+pub use parameters::{
+    component_out_args, const_params, param_precision, prototype_param_names, sampler_params,
+};
+pub use polyfills::compute_implicit_lod;
+pub use switch::{switch_case_terminators, switch_empty_tail, switch_fallthrough};
 
 #[cfg(test)]
 pub(crate) mod testing;
@@ -64,7 +63,7 @@ use std::collections::{HashMap, HashSet};
 
 use super::lex::{self, TokKind};
 use super::syntax::{self, Ast, SyntaxError};
-use super::types::Ty;
+use super::types::{self, Env, Ty, Visit};
 use super::{channel_kinds, Built, KindSource, Mode, Plan};
 use crate::diagnostic::FileSpan;
 use crate::naga_front::errors;
@@ -79,12 +78,183 @@ use crate::source::Repair;
 /// as glsl-lang does.
 pub const STRUCT_SHADOW: &str = Repair::StructShadow.name();
 
-/// A text pass.
+/// The kind of construct a pass closes a gap in; the passes of one family share a folder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    /// `switch` statements naga cannot read or write.
+    Switch,
+    /// Array sizes, declarators and whole-array copies.
+    Arrays,
+    /// Parameter qualifiers, names and opaque parameter types.
+    Parameters,
+    /// Matrix constructors, members and column stores.
+    Matrices,
+    /// Constant initializers and what naga folds.
+    Constants,
+    /// Builtins naga lacks, replaced by helpers ([`polyfills::POLYFILLS`]).
+    Polyfills,
+    /// Function order, returns and unreachable code.
+    Functions,
+    /// Constructors and operators naga reads otherwise than GLSL.
+    Operators,
+    /// Names and declarations GLSL 4.x or naga read otherwise than WebGL2.
+    Names,
+}
+
+/// A gap pass: what it closes, and how it takes part in a round.
 pub struct Pass {
     pub name: &'static str,
+    pub family: Family,
     /// The naga gap it closes, in a few words.
     pub gap: &'static str,
-    pub run: fn(&Ctx) -> Edits,
+    pub start: Start,
+}
+
+/// How a pass joins a round's one walk.
+pub enum Start {
+    /// Its own hooks; `None` when a cheap look at the text (a word it needs is absent, or the
+    /// top-level items show nothing to do) says it has nothing to do.
+    Hooks(for<'a> fn(&'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>>),
+    /// No hooks: the pass reads the top-level items (prototypes, globals, a function's last
+    /// statements) and gives its edits at once.
+    Top(fn(&Ctx) -> Edits),
+    /// A builtin replaced by a helper: a row of [`polyfills::POLYFILLS`].
+    Polyfill(&'static polyfills::Polyfill),
+}
+
+/// A pass's part in a round: the round's one walk of the tree ([`types::walk`]) calls the
+/// hooks of every pass that joined ([`types::Visit`]: expressions, statements, declarations,
+/// functions, top-level items, each with its environment), and `finish` then gives the pass's
+/// edits. A pass that needs no walk (it reads the top level, or tokens) does its work in
+/// `finish` and says so with [`Gap::walks`].
+pub trait Gap: Visit {
+    fn finish(self: Box<Self>) -> Edits;
+
+    /// Whether the walk should call this pass's hooks at all.
+    fn walks(&self) -> bool {
+        true
+    }
+}
+
+/// Starts `pass` on the round's text.
+fn start<'a>(pass: &Pass, ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
+    match pass.start {
+        Start::Hooks(f) => f(ctx),
+        Start::Top(run) => Some(Box::new(Top { ctx, run })),
+        Start::Polyfill(p) => polyfills::start(p, ctx),
+    }
+}
+
+/// A pass's visitor, which collects during the walk, and what turns what it found into edits.
+pub struct Walked<V> {
+    v: V,
+    finish: fn(V) -> Edits,
+}
+
+/// `v` as a [`Gap`]: it takes the walk's hooks, and `finish(v)` gives the edits.
+pub fn walked<'a, V: Visit + 'a>(v: V, finish: fn(V) -> Edits) -> Option<Box<dyn Gap + 'a>> {
+    Some(Box::new(Walked { v, finish }))
+}
+
+impl<V: Visit> Visit for Walked<V> {
+    fn expr(&mut self, e: &glsl_lang::ast::Expr, env: &Env) {
+        self.v.expr(e, env);
+    }
+    fn function(&mut self, f: &glsl_lang::ast::FunctionDefinition, env: &Env) {
+        self.v.function(f, env);
+    }
+    fn statement(&mut self, s: &glsl_lang::ast::Statement, env: &Env) {
+        self.v.statement(s, env);
+    }
+    fn declaration(
+        &mut self,
+        d: &glsl_lang::ast::Declaration,
+        kind: crate::parse::visit::DeclKind,
+        env: &Env,
+    ) {
+        self.v.declaration(d, kind, env);
+    }
+    fn declare(&mut self, d: &crate::parse::visit::Declared<'_>, env: &Env) {
+        self.v.declare(d, env);
+    }
+    fn external(&mut self, d: &glsl_lang::ast::ExternalDeclaration, env: &Env) {
+        self.v.external(d, env);
+    }
+}
+
+impl<V: Visit> Gap for Walked<V> {
+    fn finish(self: Box<Self>) -> Edits {
+        (self.finish)(self.v)
+    }
+}
+
+/// A pass that needs no walk, as a [`Gap`].
+struct Top<'a> {
+    ctx: &'a Ctx<'a>,
+    run: fn(&Ctx) -> Edits,
+}
+
+impl Visit for Top<'_> {}
+
+impl Gap for Top<'_> {
+    fn finish(self: Box<Self>) -> Edits {
+        (self.run)(self.ctx)
+    }
+
+    fn walks(&self) -> bool {
+        false
+    }
+}
+
+/// The one walk of a round: each hook goes to the passes that walk.
+struct Round<'g, 'a> {
+    gaps: &'g mut [Option<Box<dyn Gap + 'a>>],
+}
+
+impl Round<'_, '_> {
+    fn each(&mut self, mut f: impl FnMut(&mut dyn Gap)) {
+        for g in self.gaps.iter_mut().flatten() {
+            if g.walks() {
+                f(g.as_mut());
+            }
+        }
+    }
+}
+
+impl Visit for Round<'_, '_> {
+    fn expr(&mut self, e: &glsl_lang::ast::Expr, env: &Env) {
+        self.each(|g| g.expr(e, env));
+    }
+    fn function(&mut self, f: &glsl_lang::ast::FunctionDefinition, env: &Env) {
+        self.each(|g| g.function(f, env));
+    }
+    fn statement(&mut self, s: &glsl_lang::ast::Statement, env: &Env) {
+        self.each(|g| g.statement(s, env));
+    }
+    fn declaration(
+        &mut self,
+        d: &glsl_lang::ast::Declaration,
+        kind: crate::parse::visit::DeclKind,
+        env: &Env,
+    ) {
+        self.each(|g| g.declaration(d, kind, env));
+    }
+    fn declare(&mut self, d: &crate::parse::visit::Declared<'_>, env: &Env) {
+        self.each(|g| g.declare(d, env));
+    }
+    fn external(&mut self, d: &glsl_lang::ast::ExternalDeclaration, env: &Env) {
+        self.each(|g| g.external(d, env));
+    }
+}
+
+/// Every pass of `passes` on one text: each starts, one walk of the tree calls the hooks of
+/// those that joined, and each gives its edits (`None` for a pass that did not join).
+pub fn run_round(passes: &[&Pass], ctx: &Ctx) -> Vec<Option<Edits>> {
+    let mut gaps: Vec<Option<Box<dyn Gap + '_>>> = passes.iter().map(|p| start(p, ctx)).collect();
+    if gaps.iter().flatten().any(|g| g.walks()) {
+        types::walk(ctx.ast, &mut Round { gaps: &mut gaps });
+    }
+    gaps.into_iter().map(|g| g.map(|g| g.finish())).collect()
 }
 
 /// What a pass sees.
@@ -168,15 +338,16 @@ pub const PASSES: &[Pass] = &[
     implicit_return::PASS,
     const_builtin_init::PASS,
     const_math_domain::PASS,
-    modf_helper::PASS,
-    matrix_comp_mult::PASS,
-    outer_product::PASS,
-    nan_inf_helpers::PASS,
+    polyfills::pass(&polyfills::MODF),
+    polyfills::pass(&polyfills::MATRIX_COMP_MULT),
+    polyfills::pass(&polyfills::OUTER_PRODUCT),
+    polyfills::pass(&polyfills::ISNAN),
+    polyfills::pass(&polyfills::ISINF),
     mat2_from_vec4::PASS,
     bool_vector_ctor::PASS,
     uint_negate::PASS,
     int_vector_mod::PASS,
-    scalar_dot::PASS,
+    polyfills::pass(&polyfills::SCALAR_DOT),
     local_const_array_size::PASS,
     struct_equality::PASS,
     struct_array_members::PASS,
@@ -261,13 +432,12 @@ pub fn run_text_passes(
         };
         let ctx = Ctx::new(text.text(), &parsed);
         let mut all = Edits::new();
-
         let mut deferred = false;
-        for pass in PASSES {
-            let edits = (pass.run)(&ctx);
-            if edits.is_empty() {
+        let passes: Vec<&Pass> = PASSES.iter().collect();
+        for (pass, edits) in passes.iter().zip(run_round(&passes, &ctx)) {
+            let Some(edits) = edits.filter(|e| !e.is_empty()) else {
                 continue;
-            }
+            };
             if !edits.is_consistent() || all.conflicts(&edits) {
                 deferred = true;
                 continue;

@@ -1,6 +1,6 @@
 //! Test support for the passes: run one pass alone on a repro and check naga before and after.
 
-use super::{Ctx, Frame, Pass};
+use super::{run_round, Ctx, Frame, Pass};
 use crate::parse::Dialect;
 use crate::source::{compose::compose, SourceFile};
 
@@ -30,12 +30,19 @@ pub fn run_alone(pass: &Pass, src: &str) -> String {
     let mut text = compose(&SourceFile::new("t.frag", src), None);
     for _ in 0..4 {
         let t = text.text().to_string();
-        let run = pass.run;
-        let edits = crate::parse::with_large_stack(move || {
-            let ast = Frame::alone(Dialect::Vulkan)
-                .parse(&t)
-                .unwrap_or_else(|e| panic!("glsl-lang: {e:?}\n{t}"));
-            run(&Ctx::new(&t, &ast))
+        let edits = std::thread::scope(|s| {
+            std::thread::Builder::new()
+                .stack_size(64 << 20)
+                .spawn_scoped(s, || {
+                    let ast = Frame::alone(Dialect::Vulkan)
+                        .parse(&t)
+                        .unwrap_or_else(|e| panic!("glsl-lang: {e:?}\n{t}"));
+                    let ctx = Ctx::new(&t, &ast);
+                    run_round(&[pass], &ctx).pop().flatten().unwrap_or_default()
+                })
+                .expect("test thread")
+                .join()
+                .unwrap_or_else(|e| std::panic::resume_unwind(e))
         });
         if edits.is_empty() {
             break;
