@@ -48,6 +48,8 @@ pub struct Signature {
 pub struct Env {
     scopes: Vec<HashMap<String, Ty>>,
     structs: HashMap<String, Vec<(String, Ty)>>,
+    /// Structs with a member whose type the checker does not know (left out of `structs`).
+    incomplete: std::collections::HashSet<String>,
     functions: HashMap<String, Vec<Signature>>,
     /// Integer constants (`const int N = 3;`), for array sizes.
     int_consts: HashMap<String, i64>,
@@ -74,6 +76,15 @@ impl Env {
 
     pub fn is_local(&self, name: &str) -> bool {
         self.scopes[1..].iter().any(|s| s.contains_key(name))
+    }
+
+    /// Every member of struct `name`, typed, in order; `None` when one member's type is not
+    /// known (or the struct is not).
+    pub fn struct_fields(&self, name: &str) -> Option<&[(String, Ty)]> {
+        if self.incomplete.contains(name) {
+            return None;
+        }
+        self.structs.get(name).map(Vec::as_slice)
     }
 
     pub fn functions(&self, name: &str) -> &[Signature] {
@@ -325,6 +336,15 @@ pub trait Visit {
     fn expr(&mut self, _e: &ast::Expr, _env: &Env) {}
     /// A function definition, before its body (parameters are in scope).
     fn function(&mut self, _f: &ast::FunctionDefinition, _env: &Env) {}
+    /// Every statement, before what it holds (a declaration's names are not in scope yet).
+    fn statement(&mut self, _s: &ast::Statement, _env: &Env) {}
+    /// Every declaration, global or local, before its initializers and names.
+    fn declaration(&mut self, _d: &ast::Declaration, _kind: DeclKind, _env: &Env) {}
+    /// A parameter, or a name a condition declares (`while (bool b = ...)`), as it comes into
+    /// scope.
+    fn declare(&mut self, _d: &Declared<'_>, _env: &Env) {}
+    /// Every top-level item, in order, before what it holds.
+    fn external(&mut self, _d: &ast::ExternalDeclaration, _env: &Env) {}
 }
 
 /// Walks the whole unit in order, keeping scopes, and calls `v` on the way. What the harness
@@ -346,6 +366,16 @@ struct Typed<'v, V> {
 }
 
 impl<'a, V: Visit> Visitor<'a> for Typed<'_, V> {
+    fn visit_external(&mut self, d: &'a ast::ExternalDeclaration) {
+        self.v.external(d, &self.env);
+        visit::walk_external(self, d);
+    }
+
+    fn visit_statement(&mut self, s: &'a ast::Statement) {
+        self.v.statement(s, &self.env);
+        visit::walk_statement(self, s);
+    }
+
     fn visit_function(&mut self, f: &'a ast::FunctionDefinition) {
         signature(&f.prototype, &mut self.env);
         self.env.scopes.push(HashMap::new());
@@ -359,7 +389,8 @@ impl<'a, V: Visit> Visitor<'a> for Typed<'_, V> {
         self.env.scopes.pop();
     }
 
-    fn visit_declaration(&mut self, d: &'a ast::Declaration, _kind: DeclKind) {
+    fn visit_declaration(&mut self, d: &'a ast::Declaration, kind: DeclKind) {
+        self.v.declaration(d, kind, &self.env);
         declaration(d, self);
     }
 
@@ -371,6 +402,7 @@ impl<'a, V: Visit> Visitor<'a> for Typed<'_, V> {
     /// Parameters and names declared by a condition (`while (bool b = ...)`); declarations
     /// are typed in [`declaration`].
     fn declare(&mut self, d: Declared<'a>) {
+        self.v.declare(&d, &self.env);
         let t = from_specifier(d.ty, d.array, &self.env);
         self.env.declare(d.name.0.as_str(), t);
     }
@@ -411,8 +443,11 @@ fn note_struct(t: &ast::TypeSpecifier, env: &mut Env) {
         for f in &s.fields {
             note_struct(&f.ty, env);
             for id in &f.identifiers {
-                if let Some(ty) = from_specifier(&f.ty, id.array_spec.as_ref(), env) {
-                    fields.push((id.ident.0.to_string(), ty));
+                match from_specifier(&f.ty, id.array_spec.as_ref(), env) {
+                    Some(ty) => fields.push((id.ident.0.to_string(), ty)),
+                    None => {
+                        env.incomplete.insert(name.0.to_string());
+                    }
                 }
             }
         }

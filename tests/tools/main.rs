@@ -18,6 +18,8 @@ mod shells;
 #[path = "../support/mod.rs"]
 mod support;
 mod tint;
+#[path = "../support/tint_gaps.rs"]
+mod tint_gaps;
 
 use std::path::{Path, PathBuf};
 
@@ -94,6 +96,16 @@ const TESTS: &[Test] = &[
         name: "tint::tint_accepts_the_wgsl_of_every_fixture",
         tool: &TINT,
         run: tint::tint_accepts_the_wgsl_of_every_fixture,
+    },
+    Test {
+        name: "tint::naga_alone_fails_tint_on_each_gap",
+        tool: &TINT,
+        run: tint::naga_alone_fails_tint_on_each_gap,
+    },
+    Test {
+        name: "tint::the_uniformity_opt_out_is_written_exactly_where_tint_needs_it",
+        tool: &TINT,
+        run: tint::the_uniformity_opt_out_is_written_exactly_where_tint_needs_it,
     },
     Test {
         name: "pre_commit::the_documented_configuration_commits_through_real_pre_commit",

@@ -9,7 +9,11 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use sdf_normals::emit;
+use sdf_normals::harness::{self, HarnessOptions};
+
 use crate::support::*;
+use crate::tint_gaps::{tint_gaps, TINT_GAPS};
 
 /// Every shader under `fixtures/`, Common tabs aside.
 fn all_fixtures() -> Vec<PathBuf> {
@@ -91,4 +95,59 @@ pub fn tint_accepts_the_wgsl_of_every_fixture(tint: &Path) {
         .collect();
     assert!(missing.is_empty(), "no WGSL for {missing:?}");
     assert!(emitted >= 30, "only {emitted} fixtures emitted WGSL");
+}
+
+/// Tint rejects naga's own WGSL of each construct of `fixtures/gaps/tint/` (no repair after
+/// naga's front end), all but the control: so each repair `tests/emit_tint.rs` checks is needed.
+pub fn naga_alone_fails_tint_on_each_gap(tint: &Path) {
+    for (name, _, gap) in TINT_GAPS {
+        let user = load(&tint_gaps().join(name));
+        let h = harness::build(&user, None, &HarnessOptions::default()).unwrap();
+        let text = h.text.text();
+        let module = naga::front::glsl::Frontend::default()
+            .parse(&naga::front::glsl::Options::from(h.stage), text)
+            .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+        let info = naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            sdf_normals::naga_front::capabilities(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+        let bare =
+            naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
+                .unwrap();
+        assert_eq!(
+            tint_accepts(tint, &bare).is_err(),
+            *gap,
+            "{name}: Tint's verdict on naga's own WGSL (a gap: {gap})\n{bare}"
+        );
+    }
+}
+
+/// The opt-out is written exactly where Tint needs it, over every fixture: a module with it
+/// fails Tint without it, a module without it passes Tint.
+pub fn the_uniformity_opt_out_is_written_exactly_where_tint_needs_it(tint: &Path) {
+    let (mut with, mut without, mut wrong) = (0, 0, Vec::new());
+    for p in all_fixtures() {
+        let Ok(wgsl) = wgsl_of(&p) else { continue };
+        let rel = p.strip_prefix(FIXTURES).unwrap().display().to_string();
+        if wgsl.contains(emit::DERIVATIVE_UNIFORMITY_OFF) {
+            with += 1;
+            let stripped = wgsl.replace(emit::DERIVATIVE_UNIFORMITY_OFF, "");
+            match tint_accepts(tint, &stripped) {
+                Ok(()) => wrong.push(format!("{rel}: the opt-out is not needed")),
+                Err(e) if !e.contains("uniform control flow") => {
+                    wrong.push(format!("{rel}: without the opt-out Tint says {e}"))
+                }
+                Err(_) => {}
+            }
+        } else {
+            without += 1;
+        }
+    }
+    eprintln!(
+        "tint: {with} modules carry the uniformity opt-out, {without} do not"
+    );
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    assert!(with >= 2 && without >= 10, "{with} with, {without} without");
 }
