@@ -1,7 +1,9 @@
 //! sdf-normals: lint, rewrite, compile, verify and measure the normal estimators of Shadertoy
 //! raymarching shaders.
 //!
-//! Data flows one way (`tests/layering.rs` holds every module to it): [`source`] (loading,
+//! Data flows one way (`tests/layering.rs` holds every module to it): [`glsl`] (what the tool
+//! knows about GLSL and Shadertoy: types, built-ins, swizzles, the inputs, the `ZERO` idiom,
+//! the number writer; everything below reads it) -> [`source`] (loading,
 //! Common-tab composition, the named repairs glsl-lang needs, with the byte map back to the
 //! user's files; [`source::edit`], the one edit type) -> [`parse`] (glsl-lang; [`parse::visit`],
 //! the one traversal; [`parse::ty`], the one model of GLSL types) -> [`analysis`] ->
@@ -11,8 +13,8 @@
 //! Beside them, [`harness`] (the Vulkan harness and naga's gap passes, over [`naga_front`]:
 //! naga's GLSL front end and validator) -> [`emit`] (naga's back ends) -> [`gpu`] (wgpu).
 //! [`verify`], [`measure`] and [`server`] sit on top; [`measure`] reuses [`verify`]'s
-//! capture-render probe for its camera points. [`shadertoy`] is the one table of Shadertoy's
-//! inputs.
+//! capture-render probe for its camera points. [`glsl::shadertoy`] is the one table of
+//! Shadertoy's inputs.
 //!
 //! Where a file is parsed, always by [`parse::parse_text`] (the one call of glsl-lang):
 //! `check` and `fix` once; `emit` not at all while naga accepts the pass as written, else the
@@ -27,6 +29,7 @@ pub mod config;
 pub mod diagnostic;
 pub mod emit;
 pub mod fix;
+pub mod glsl;
 pub mod gpu;
 pub mod harness;
 pub mod image;
@@ -37,6 +40,10 @@ pub mod printer;
 pub mod rewrite;
 pub mod rules;
 pub mod server;
-pub mod shadertoy;
 pub mod source;
 pub mod verify;
+
+/// The path [`glsl::shadertoy`] had before it joined the other GLSL facts, kept so that code
+/// written against it still builds; new code names `glsl::shadertoy`.
+#[doc(hidden)]
+pub use glsl::shadertoy;

@@ -15,7 +15,7 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 /// The library's modules, bottom first. Siblings that do not name each other (the harness and
 /// the analysis) are in either order.
 const LAYERS: &[&str] = &[
-    "shadertoy",
+    "glsl",
     "image",
     "source",
     "diagnostic",

@@ -415,36 +415,29 @@ fn estimates_a_gradient(g: &geometry::Geometry) -> bool {
     }
 }
 
-/// Classifies a loop variable's initial value as written.
+/// Classifies a loop variable's initial value as written: a macro, the `ZERO` idiom in place
+/// or a constant, as [`crate::glsl::zero`] reads them.
 fn loop_bound_of(prog: &Program<'_>, text: &str) -> LoopBound {
-    let compact: String = text.chars().filter(|c| !c.is_whitespace()).collect();
-    let is_ident = !compact.is_empty()
-        && compact
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && !compact.starts_with(|c: char| c.is_ascii_digit());
-    if is_ident && prog.unit.macro_named(&compact).is_some() {
-        return LoopBound::ZeroMacro;
-    }
-    if compact.contains("min(") && compact.contains("iFrame") {
-        return LoopBound::InlineMin;
-    }
-    let literal = compact.trim_start_matches('(').trim_end_matches(')');
-    if literal
-        .trim_end_matches(['u', 'U'])
-        .chars()
-        .all(|c| c.is_ascii_digit())
-    {
-        return LoopBound::Literal;
-    }
-    if is_ident {
-        if let Some(g) = prog.globals.get(&compact) {
+    let toks = crate::source::lex::tokenize(text);
+    let texts: Vec<&str> = toks.iter().map(|t| t.text(text)).collect();
+    if let [name] = texts.as_slice() {
+        if prog.unit.macro_named(name).is_some() {
+            return LoopBound::ZeroMacro;
+        }
+        if let Some(g) = prog.globals.get(*name) {
             if g.kind == program::GlobalKind::Const {
                 return LoopBound::Literal;
             }
         }
     }
-    LoopBound::Runtime
+    let value = crate::glsl::zero::evaluate(&texts);
+    if value.is_runtime_zero() {
+        LoopBound::InlineMin
+    } else if value.is_constant() && value.value.is_some_and(|v| v >= 0.0) {
+        LoopBound::Literal
+    } else {
+        LoopBound::Runtime
+    }
 }
 
 #[cfg(test)]

@@ -334,17 +334,8 @@ pub fn approx_eq(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-30)
 }
 
-/// Shortest decimal that reads back as the same f32: `0.001`, `0.5773`, `1e-06`.
-pub fn format_number(x: f64) -> String {
-    let f = x as f32;
-    let plain = format!("{f}");
-    // Tiny and huge values read better in exponent form: `1e-7`, not `0.0000001`.
-    if f != 0.0 && (f.abs() < 1e-4 || f.abs() >= 1e7 || plain.len() > 12) {
-        format!("{f:e}")
-    } else {
-        plain
-    }
-}
+/// A number as messages and the written GLSL show it (the one writer, [`crate::glsl::float`]).
+pub use crate::glsl::float::number as format_number;
 
 #[cfg(test)]
 mod tests {

@@ -75,12 +75,11 @@ pub struct Program<'a> {
     pub calls: HashMap<String, Vec<CallSite<'a>>>,
 }
 
-/// Shadertoy's implicit inputs, typed (from the one table in [`crate::shadertoy`]).
+/// Shadertoy's implicit inputs, typed as the harness declares them
+/// ([`crate::glsl::shadertoy::input_type`]); a channel's kind is not known here, so it is
+/// read as Shadertoy's default, a 2D texture.
 pub fn shadertoy_uniform_type(name: &str) -> Option<Ty> {
-    if crate::shadertoy::CHANNELS.contains(&name) {
-        return Some(Ty::Other("sampler".into()));
-    }
-    crate::shadertoy::Uniform::from_name(name).map(Ty::of_uniform)
+    crate::glsl::shadertoy::input_type(name, |_| None)
 }
 
 pub fn range_of<T: lang_util::NodeContent>(node: &ast::Node<T>) -> Range<usize> {

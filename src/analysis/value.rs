@@ -2,8 +2,7 @@
 
 use super::poly::{Poly, MAX_TERMS};
 
-/// Scalar kind of a numeric value.
-/// The one model of GLSL types (see [`crate::parse::ty`]); the interpreter reads `double` as
+/// The one model of GLSL types (see [`crate::glsl::ty`]); the interpreter reads `double` as
 /// `float` (GLSL ES has no doubles).
 pub use crate::parse::ty::{Scalar, Ty};
 
@@ -312,18 +311,9 @@ pub fn negate(v: &Value) -> Option<Value> {
     }
 }
 
-/// Component indices of a swizzle (`xyy`, `rgb`, `st`), checked against the vector's size.
-pub fn swizzle_indices(name: &str, len: usize) -> Option<Vec<usize>> {
-    if name.is_empty() || name.len() > 4 {
-        return None;
-    }
-    let sets = ["xyzw", "rgba", "stpq"];
-    let first = name.chars().next()?;
-    let set = sets.iter().find(|s| s.contains(first))?;
-    name.chars()
-        .map(|c| set.find(c).filter(|&i| i < len))
-        .collect()
-}
+/// Component indices of a swizzle, checked against the vector's size (GLSL's rule, in
+/// [`crate::glsl::swizzle`]).
+pub use crate::glsl::swizzle::indices as swizzle_indices;
 
 /// Builds `vecN(...)`/`ivecN(...)`/`float(...)` from its arguments.
 pub fn construct(scalar: Scalar, n: usize, args: &[Value]) -> Option<Value> {
@@ -463,13 +453,5 @@ mod tests {
         let v = construct(Scalar::Float, 3, &[Value::float(2.0)]).unwrap();
         let w = binary(BinOp::Mul, &v, &Value::float(0.5)).unwrap();
         assert_eq!(w.comps().unwrap()[2].as_const(), Some(1.0));
-    }
-
-    #[test]
-    fn swizzles_are_checked_against_size() {
-        assert_eq!(swizzle_indices("xyy", 2), Some(vec![0, 1, 1]));
-        assert_eq!(swizzle_indices("z", 2), None);
-        assert_eq!(swizzle_indices("rgb", 4), Some(vec![0, 1, 2]));
-        assert_eq!(swizzle_indices("xg", 4), None);
     }
 }

@@ -12,9 +12,9 @@ use clap::{Args, ValueEnum};
 
 use sdf_normals::diagnostic::{Diagnostic, SourceSet};
 use sdf_normals::emit;
+use sdf_normals::glsl::shadertoy::ChannelKind;
 use sdf_normals::harness::{self, HarnessOptions};
 use sdf_normals::printer::human;
-use sdf_normals::shadertoy::ChannelKind;
 use sdf_normals::source::SourceFile;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

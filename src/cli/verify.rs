@@ -7,9 +7,9 @@ use clap::{Args, ValueEnum};
 
 use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
 use sdf_normals::diagnostic::SourceSet;
+use sdf_normals::glsl::shadertoy::ChannelKind;
 use sdf_normals::gpu::{GpuOptions, ShaderCache, Worker};
 use sdf_normals::image::compare::Verdict;
-use sdf_normals::shadertoy::ChannelKind;
 use sdf_normals::source::SourceFile;
 use sdf_normals::verify::{
     self, NormalLimits, ProbeMode, Shader, Sphere, VerifyError, VerifyOptions,

@@ -204,8 +204,9 @@ pub fn user_function(
     let mut out = String::new();
     if e == Estimator::TetrahedronLoop && target.define_zero {
         out.push_str(&format!(
-            "#define {} (min(iFrame, 0)) // a runtime 0: keeps map() from being inlined 4 times\n",
-            target.zero
+            "#define {} {} // a runtime 0: keeps map() from being inlined 4 times\n",
+            target.zero,
+            crate::glsl::zero::BODY
         ));
     }
     if e == Estimator::CentralEdge {
@@ -395,29 +396,12 @@ fn is_primary(expr: &str) -> bool {
     false
 }
 
-/// A float literal GLSL reads back as the same f32.
-pub fn glsl_float(x: f64) -> String {
-    let x = x as f32;
-    let s = format!("{x:e}");
-    // `1e-4` is valid GLSL; make sure the mantissa has a decimal point for old compilers.
-    match s.split_once('e') {
-        Some((m, e)) if !m.contains('.') => format!("{m}.0e{e}"),
-        _ => s,
-    }
-}
+/// A float literal GLSL reads back as the same f32 (the one writer, [`crate::glsl::float`]).
+pub use crate::glsl::float::literal as glsl_float;
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn literals_round_trip_through_f32() {
-        for x in [1e-7, 3.1622776e-4, 0.5, 1.0, 2.5e-3] {
-            let s = glsl_float(x);
-            assert_eq!(s.parse::<f32>().unwrap(), x as f32, "{s}");
-            assert!(s.contains('.'), "{s}");
-        }
-    }
 
     #[test]
     fn locals_never_hide_a_name_the_sdf_call_or_the_parameters_use() {

@@ -416,7 +416,7 @@ fn plan(
     // whether it is the user's own.
     let (written, constant, distance, kept) = match &request.epsilon {
         Some(EpsilonRequest::Fixed(x)) => (
-            tetra_loop::float_literal(*x),
+            crate::glsl::float::literal(*x),
             true,
             vec![(Vec::new(), f64::from(*x as f32) * distance_per_step(to))],
             false,
@@ -447,7 +447,7 @@ fn plan(
                 vec![(param.clone(), 1)],
                 f64::from(*k as f32) * distance_per_step(to),
             )];
-            let text = format!("{}*{param}", tetra_loop::float_literal(*k));
+            let text = format!("{}*{param}", crate::glsl::float::literal(*k));
             (text, false, d, false)
         }
         None => {

@@ -5,7 +5,7 @@ use super::device::Gpu;
 use super::error::GpuError;
 use super::job::StorageBuffer;
 use super::textures::{self, ChannelTexture};
-use crate::shadertoy::{
+use crate::glsl::shadertoy::{
     channel_sampler_binding, channel_texture_binding, ChannelKind, FrameInputs, InputLayout,
     UNIFORM_BINDING,
 };

@@ -4,8 +4,8 @@
 use super::device::AdapterSummary;
 use super::error::GpuError;
 use super::textures::{set_channel_resolutions, ChannelTexture};
+use crate::glsl::shadertoy::{FrameInputs, InputLayout};
 use crate::image::RgbaImage;
-use crate::shadertoy::{FrameInputs, InputLayout};
 
 /// A std430 storage buffer the shader reads and writes (`layout(std430, set = 0, binding = N)
 /// buffer`). It starts with `data` (its size is `data.len()`, a nonzero multiple of 4), keeps its

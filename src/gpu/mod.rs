@@ -5,7 +5,7 @@
 //!
 //! - Jobs take a validated `naga::Module` rather than GLSL: the harness and the rewriter own the
 //!   source, and wgpu takes naga IR directly (`ShaderSource::Naga`), so nothing is re-parsed.
-//! - Bindings come from [`crate::shadertoy::InputLayout`], the same description the harness
+//! - Bindings come from [`crate::glsl::shadertoy::InputLayout`], the same description the harness
 //!   declares from, so a binding or offset cannot disagree between the two.
 //! - lavapipe compiles with LLVM at the first draw or dispatch, not at pipeline creation, so the
 //!   timings separate module creation, pipeline creation, the first frame (compile included)

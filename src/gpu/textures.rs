@@ -5,8 +5,8 @@
 //! arithmetic, never `sin`/`pow` whose last bits vary between math libraries.
 
 use super::error::GpuError;
+use crate::glsl::shadertoy::{ChannelKind, InputLayout};
 use crate::image::RgbaImage;
-use crate::shadertoy::{ChannelKind, InputLayout};
 use std::path::{Path, PathBuf};
 
 /// Texel data for one channel: RGBA8, level 0 first. Each level holds its layers (cube faces in
@@ -277,7 +277,7 @@ pub fn channel_textures(
 /// Sets each frame's `iChannelResolution` from the textures actually bound (`FrameInputs::at`
 /// assumes 256x256 everywhere; the procedural cube map is 128 and the 3D texture 32).
 pub fn set_channel_resolutions(
-    frames: &mut [crate::shadertoy::FrameInputs],
+    frames: &mut [crate::glsl::shadertoy::FrameInputs],
     channels: &[(u8, ChannelTexture)],
 ) {
     for f in frames {

@@ -9,7 +9,7 @@ use super::device::{AdapterSummary, GpuOptions};
 use super::error::GpuError;
 use super::job::{ComputeTimings, Dispatch, ImageReadback, RenderTimings};
 use super::textures::ChannelTexture;
-use crate::shadertoy::{ChannelKind, FrameInputs, InputLayout, Uniform};
+use crate::glsl::shadertoy::{ChannelKind, FrameInputs, InputLayout, Uniform};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::io::Write;
 

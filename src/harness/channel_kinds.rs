@@ -6,10 +6,10 @@ use std::collections::HashMap;
 
 use glsl_lang::ast::{self, ExprData};
 
-use super::inputs::channel_index;
 use super::syntax;
 use super::types::{self, Dim, Env, Ty, Visit};
-use crate::shadertoy::ChannelKind;
+use crate::glsl::builtins::{self, Coordinate};
+use crate::glsl::shadertoy::{channel_index, ChannelKind};
 
 /// The channel an expression names: `iChannelN` in a pass, or what the harness macro expands it
 /// to in a whole harness text, `samplerXX(iChannelN_tex, iChannelN_smp)`.
@@ -61,11 +61,8 @@ impl Visit for Infer {
                     })
                     .collect();
                 if let [d] = dims.as_slice() {
-                    match d {
-                        Dim::Cube => self.note(ch, ChannelKind::Cube),
-                        Dim::D3 => self.note(ch, ChannelKind::Texture3D),
-                        Dim::D2 => self.note(ch, ChannelKind::Texture2D),
-                        Dim::Other => {}
+                    if let Some(kind) = ChannelKind::of_dim(*d) {
+                        self.note(ch, kind);
                     }
                 }
             }
@@ -77,15 +74,11 @@ impl Visit for Infer {
         let Some(size) = env.type_of(coord).and_then(|t| t.size()) else {
             return;
         };
-        match (name, size) {
-            ("texelFetch", 3) => self.note(ch, ChannelKind::Texture3D),
-            ("texelFetch", 2) => self.note(ch, ChannelKind::Texture2D),
-            ("texture" | "textureLod" | "textureGrad" | "textureGather" | "textureOffset", 3) => {
-                self.note(ch, ChannelKind::Cube)
-            }
-            ("texture" | "textureLod" | "textureGrad" | "textureGather" | "textureOffset", 2) => {
-                self.note(ch, ChannelKind::Texture2D)
-            }
+        match (builtins::coordinate(name), size) {
+            (Some(Coordinate::Texel), 3) => self.note(ch, ChannelKind::Texture3D),
+            (Some(Coordinate::Texel), 2) => self.note(ch, ChannelKind::Texture2D),
+            (Some(Coordinate::Sampled), 3) => self.note(ch, ChannelKind::Cube),
+            (Some(Coordinate::Sampled), 2) => self.note(ch, ChannelKind::Texture2D),
             _ => {}
         }
     }

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use super::lex::{self, Tok, TokKind};
 
 /// Macros the harness itself defines before the user's code.
-pub const PREDEFINED: &[(&str, i64)] = crate::shadertoy::PREDEFINED_MACROS;
+pub const PREDEFINED: &[(&str, i64)] = crate::glsl::shadertoy::PREDEFINED_MACROS;
 
 #[derive(Debug, Clone, Copy)]
 struct Frame {

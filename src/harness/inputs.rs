@@ -8,10 +8,12 @@ use serde::Serialize;
 
 use super::cond;
 use super::lex::{self, Tok, TokKind};
-use crate::shadertoy::{ChannelKind, Uniform};
+use crate::glsl::builtins::{self, Coordinate, Returns};
+use crate::glsl::shadertoy::{ChannelKind, Uniform};
+use crate::glsl::swizzle;
 
 /// Shadertoy has four channels, `iChannel0` to `iChannel3`.
-pub const CHANNELS: u8 = 4;
+pub use crate::glsl::shadertoy::{channel_index, CHANNEL_COUNT as CHANNELS};
 
 /// How a channel's kind was decided, strongest first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -108,12 +110,6 @@ pub struct ChannelEvidence {
     pub sampled: Option<ChannelKind>,
 }
 
-pub fn channel_index(name: &str) -> Option<u8> {
-    let n = name.strip_prefix("iChannel")?;
-    let i: u8 = n.parse().ok()?;
-    (n.len() == 1 && i < CHANNELS).then_some(i)
-}
-
 /// Scans the composed text (Common tab then the pass).
 pub fn scan(src: &str) -> Scan {
     let toks = lex::tokenize(src);
@@ -137,7 +133,10 @@ pub fn scan(src: &str) -> Scan {
     let note_ident = |name: &str, out: &mut Scan| {
         if let Some(u) = Uniform::from_name(name) {
             out.uniforms.insert(u);
-            if let Some(&(alias, _)) = crate::shadertoy::ALIASES.iter().find(|(a, _)| *a == name) {
+            if let Some(&(alias, _)) = crate::glsl::shadertoy::ALIASES
+                .iter()
+                .find(|(a, _)| *a == name)
+            {
                 out.aliases.insert(alias);
             }
         } else if let Some(i) = channel_index(name) {
@@ -169,7 +168,7 @@ pub fn scan(src: &str) -> Scan {
             TokKind::Directive => {
                 if let Some(def) = lex::parse_define(src, t) {
                     // A port that spells the alias itself (`#define iGlobalTime iTime`).
-                    if let Some(&(alias, _)) = crate::shadertoy::ALIASES
+                    if let Some(&(alias, _)) = crate::glsl::shadertoy::ALIASES
                         .iter()
                         .find(|(a, _)| *a == def.name)
                     {
@@ -453,35 +452,10 @@ impl Declarations {
     }
 }
 
+/// Components of a scalar or vector type name (`vec3` is 3).
 fn type_dims(name: &str) -> Option<u8> {
-    match name {
-        "float" | "int" | "uint" | "bool" => Some(1),
-        _ => {
-            let rest = name
-                .strip_prefix("vec")
-                .or_else(|| name.strip_prefix("ivec"))
-                .or_else(|| name.strip_prefix("uvec"))
-                .or_else(|| name.strip_prefix("bvec"))?;
-            match rest {
-                "2" => Some(2),
-                "3" => Some(3),
-                "4" => Some(4),
-                _ => None,
-            }
-        }
-    }
+    crate::glsl::ty::named(name)?.size()
 }
-
-const SAMPLING: [&str; 8] = [
-    "texture",
-    "textureLod",
-    "textureGrad",
-    "textureOffset",
-    "textureLodOffset",
-    "textureGather",
-    "texelFetch",
-    "textureSize",
-];
 
 /// If token `i` starts `texture(iChannelN, coord ...)`, the channel and the kind the coordinate
 /// suggests.
@@ -492,7 +466,8 @@ fn sampled_channel(
     decls: &Declarations,
 ) -> Option<(u8, ChannelKind)> {
     let func = toks[i].text(src);
-    if !SAMPLING.contains(&func) || !toks.get(i + 1)?.is(src, "(") {
+    let coordinate = builtins::coordinate(func)?;
+    if !toks.get(i + 1)?.is(src, "(") {
         return None;
     }
     let close = lex::matching_close(src, toks, i + 1)?;
@@ -502,63 +477,16 @@ fn sampled_channel(
         return None;
     }
     let ch = channel_index(toks[first.start].text(src))?;
-    if func == "textureSize" {
-        return None;
-    }
     let dims = guess_dims(src, toks, args.get(1)?.clone(), decls)?;
-    let kind = match (func, dims) {
-        ("texelFetch", 3) => ChannelKind::Texture3D,
-        ("texelFetch", _) => ChannelKind::Texture2D,
-        (_, 3) => ChannelKind::Cube,
-        (_, 2) => ChannelKind::Texture2D,
+    let kind = match (coordinate, dims) {
+        (Coordinate::Texel, 3) => ChannelKind::Texture3D,
+        (Coordinate::Texel, _) => ChannelKind::Texture2D,
+        (Coordinate::Sampled, 3) => ChannelKind::Cube,
+        (Coordinate::Sampled, 2) => ChannelKind::Texture2D,
         _ => return None,
     };
     Some((ch, kind))
 }
-
-/// Builtins whose result has the size of their widest argument.
-const GEN_TYPE: [&str; 40] = [
-    "normalize",
-    "reflect",
-    "refract",
-    "faceforward",
-    "abs",
-    "sign",
-    "floor",
-    "ceil",
-    "fract",
-    "trunc",
-    "round",
-    "mod",
-    "min",
-    "max",
-    "clamp",
-    "mix",
-    "step",
-    "smoothstep",
-    "sin",
-    "cos",
-    "tan",
-    "asin",
-    "acos",
-    "atan",
-    "pow",
-    "exp",
-    "exp2",
-    "log",
-    "log2",
-    "sqrt",
-    "inversesqrt",
-    "radians",
-    "degrees",
-    "dFdx",
-    "dFdy",
-    "fwidth",
-    "sinh",
-    "cosh",
-    "tanh",
-    "roundEven",
-];
 
 /// The vector size of an expression, guessed from its tokens. `None` when unsure.
 fn guess_dims(src: &str, toks: &[Tok], r: Range<usize>, decls: &Declarations) -> Option<u8> {
@@ -596,14 +524,7 @@ fn guess_term(src: &str, toks: &[Tok], mut r: Range<usize>, decls: &Declarations
     // A trailing swizzle decides: `p.xz`, `n.xyz`.
     if r.len() >= 3 && toks[r.end - 2].is(src, ".") {
         let sw = toks[r.end - 1].text(src);
-        if sw.len() <= 4
-            && (sw.bytes().all(|b| b"xyzw".contains(&b))
-                || sw.bytes().all(|b| b"rgba".contains(&b))
-                || sw.bytes().all(|b| b"stpq".contains(&b)))
-        {
-            return Some(sw.len() as u8);
-        }
-        return None;
+        return swizzle::is_swizzle(sw).then_some(sw.len() as u8);
     }
     let first = toks[r.start];
     if r.len() == 1 {
@@ -625,12 +546,10 @@ fn guess_term(src: &str, toks: &[Tok], mut r: Range<usize>, decls: &Declarations
         if let Some(d) = type_dims(name) {
             return Some(d);
         }
-        match name {
-            "length" | "dot" | "distance" => return Some(1),
-            "cross" => return Some(3),
-            _ => {}
+        if let Some(Returns::Fixed(_, n)) = builtins::get(name).map(|b| b.returns) {
+            return Some(n);
         }
-        if GEN_TYPE.contains(&name) {
+        if builtins::is_componentwise(name) {
             let args = lex::split_args(src, toks, r.start + 1, close);
             return args
                 .into_iter()

@@ -39,7 +39,7 @@
 //! Shadertoy uniforms (set 0, binding 0) and, per referenced channel, a `texture2D` /
 //! `textureCube` / `texture3D` plus a `sampler` with `#define iChannelN samplerXX(tex, smp)`
 //! (naga rejects combined `uniform sampler2D`). The bindings come from
-//! [`crate::shadertoy::InputLayout`], which the GPU side binds from.
+//! [`crate::glsl::shadertoy::InputLayout`], which the GPU side binds from.
 //!
 //! Gap passes run only when naga rejects the harness as written (or its module uses a math
 //! function naga's WGSL back end cannot write, or passes a pointer to a component of a local,
@@ -69,11 +69,11 @@ use std::ops::Range;
 use naga::ShaderStage;
 
 use crate::diagnostic::{Diagnostic, FileSpan, Severity};
+use crate::glsl::shadertoy::{ChannelKind, InputLayout, Uniform};
 use crate::naga_front::errors::{self, Anchor};
 use crate::naga_front::{self as front, guard, Checked, Failure};
-use crate::parse::ty::{Dim, Ty};
+use crate::parse::ty::Ty;
 use crate::parse::Dialect;
-use crate::shadertoy::{ChannelKind, InputLayout, Uniform};
 use crate::source::compose::{self, ComposeOptions, MappedText};
 use crate::source::Repair;
 use crate::source::SourceFile;
@@ -419,7 +419,7 @@ impl<'a> Plan<'a> {
             };
             around.push((name.to_string(), Ty::of_uniform(u)));
         }
-        for &(alias, u) in crate::shadertoy::ALIASES {
+        for &(alias, u) in crate::glsl::shadertoy::ALIASES {
             if self.scan.aliases.contains(alias)
                 && built.layout.uniforms.iter().any(|&(v, _)| v == u)
             {
@@ -427,12 +427,7 @@ impl<'a> Plan<'a> {
             }
         }
         for &(i, kind) in &built.layout.channels {
-            let dim = match kind {
-                ChannelKind::Texture2D => Dim::D2,
-                ChannelKind::Cube => Dim::Cube,
-                ChannelKind::Texture3D => Dim::D3,
-            };
-            around.push((format!("iChannel{i}"), Ty::Sampler(dim)));
+            around.push((format!("iChannel{i}"), kind.ty()));
         }
         if matches!(self.opts.entry, Entry::Fragment) {
             around.push((

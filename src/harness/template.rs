@@ -4,7 +4,7 @@
 use std::collections::BTreeSet;
 use std::ops::Range;
 
-use crate::shadertoy::{
+use crate::glsl::shadertoy::{
     channel_sampler_binding, channel_texture_binding, InputLayout, Uniform, BIND_GROUP,
     UNIFORM_BINDING,
 };
@@ -58,7 +58,7 @@ pub fn input_declarations(
         }
         s.push_str("};\n");
     }
-    for &(alias, u) in crate::shadertoy::ALIASES {
+    for &(alias, u) in crate::glsl::shadertoy::ALIASES {
         if aliases.contains(alias) && layout.uniforms.iter().any(|&(v, _)| v == u) {
             s.push_str(&format!("#define {alias} {}\n", u.name()));
         }
@@ -183,7 +183,7 @@ pub fn blank_like(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shadertoy::ChannelKind;
+    use crate::glsl::shadertoy::ChannelKind;
     use crate::source::compose::compose;
     use crate::source::{Origin, SourceFile};
     use std::collections::BTreeSet;

@@ -11,6 +11,7 @@ use std::collections::HashMap;
 use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
 
 use super::syntax::Ast;
+use crate::glsl::builtins;
 use crate::parse::visit::{self, DeclKind, Declared, Scope, Visitor};
 
 pub use crate::parse::ty::{from_non_array, Dim, Scalar, Ty};
@@ -69,7 +70,7 @@ impl Env {
                 return Some(t.clone());
             }
         }
-        builtin_variable(name)
+        builtins::variable(name)
     }
 
     pub fn is_local(&self, name: &str) -> bool {
@@ -210,7 +211,7 @@ impl Env {
                     return self.resolve_user(sigs, args);
                 }
                 let arg_tys: Vec<Option<Ty>> = args.iter().map(|a| self.type_of(a)).collect();
-                builtin_return(name, &arg_tys)
+                builtins::result_type(name, &arg_tys)
             }
         }
     }
@@ -241,83 +242,7 @@ impl Env {
     }
 }
 
-pub fn is_swizzle(name: &str) -> bool {
-    !name.is_empty()
-        && name.len() <= 4
-        && ["xyzw", "rgba", "stpq"]
-            .iter()
-            .any(|set| name.bytes().all(|b| set.as_bytes().contains(&b)))
-}
-
-fn builtin_variable(name: &str) -> Option<Ty> {
-    use Scalar::*;
-    Some(match name {
-        "gl_FragCoord" => Ty::Vector(Float, 4),
-        "gl_FrontFacing" => Ty::Scalar(Bool),
-        "gl_PointCoord" => Ty::Vector(Float, 2),
-        "gl_GlobalInvocationID"
-        | "gl_LocalInvocationID"
-        | "gl_WorkGroupID"
-        | "gl_NumWorkGroups" => Ty::Vector(Uint, 3),
-        "gl_LocalInvocationIndex" => Ty::Scalar(Uint),
-        _ => return None,
-    })
-}
-
-/// The first vector or matrix argument, else the first argument: the result type of GLSL's
-/// component-wise builtins (`mix(vec3, vec3, float)`, `step(float, vec3)`).
-fn widest(args: &[Option<Ty>]) -> Option<Ty> {
-    args.iter()
-        .flatten()
-        .find(|t| matches!(t, Ty::Vector(..) | Ty::Matrix(..)))
-        .cloned()
-        .or_else(|| args.first().cloned().flatten())
-}
-
-fn builtin_return(name: &str, args: &[Option<Ty>]) -> Option<Ty> {
-    use Scalar::*;
-    let first = || args.first().cloned().flatten();
-    let resized = |s: Scalar| Some(first()?.with_scalar(s));
-    Some(match name {
-        "radians" | "degrees" | "sin" | "cos" | "tan" | "asin" | "acos" | "atan" | "sinh"
-        | "cosh" | "tanh" | "asinh" | "acosh" | "atanh" | "pow" | "exp" | "log" | "exp2"
-        | "log2" | "sqrt" | "inversesqrt" | "abs" | "sign" | "floor" | "trunc" | "round"
-        | "roundEven" | "ceil" | "fract" | "mod" | "min" | "max" | "clamp" | "mix" | "step"
-        | "smoothstep" | "normalize" | "faceforward" | "reflect" | "refract" | "dFdx" | "dFdy"
-        | "fwidth" | "dFdxFine" | "dFdyFine" | "dFdxCoarse" | "dFdyCoarse" | "modf" | "fma"
-        | "matrixCompMult" | "inverse" | "bitfieldReverse" | "not" => widest(args)?,
-        "length" | "distance" | "dot" | "determinant" => Ty::Scalar(Float),
-        "cross" => Ty::Vector(Float, 3),
-        "lessThan" | "lessThanEqual" | "greaterThan" | "greaterThanEqual" | "equal"
-        | "notEqual" | "isnan" | "isinf" => resized(Bool)?,
-        "any" | "all" => Ty::Scalar(Bool),
-        "floatBitsToInt" => resized(Int)?,
-        "floatBitsToUint" => resized(Uint)?,
-        "intBitsToFloat" | "uintBitsToFloat" => resized(Float)?,
-        "bitCount" | "findLSB" | "findMSB" => resized(Int)?,
-        "transpose" => match first()? {
-            Ty::Matrix(c, r) => Ty::Matrix(r, c),
-            _ => return None,
-        },
-        "outerProduct" => match (first()?, args.get(1).cloned().flatten()?) {
-            (Ty::Vector(_, r), Ty::Vector(_, c)) => Ty::Matrix(c, r),
-            _ => return None,
-        },
-        "texture" | "textureLod" | "textureGrad" | "textureProj" | "texelFetch"
-        | "textureOffset" | "textureLodOffset" | "textureGather" | "texelFetchOffset"
-        | "textureProjLod" | "textureGradOffset" => Ty::Vector(Float, 4),
-        "textureSize" => match first()? {
-            Ty::Sampler(Dim::D3) | Ty::Texture(Dim::D3) => Ty::Vector(Int, 3),
-            _ => Ty::Vector(Int, 2),
-        },
-        "packHalf2x16" | "packUnorm2x16" | "packSnorm2x16" | "packUnorm4x8" | "packSnorm4x8" => {
-            Ty::Scalar(Uint)
-        }
-        "unpackHalf2x16" | "unpackUnorm2x16" | "unpackSnorm2x16" => Ty::Vector(Float, 2),
-        "unpackUnorm4x8" | "unpackSnorm4x8" => Ty::Vector(Float, 4),
-        _ => return None,
-    })
-}
+pub use crate::glsl::swizzle::is_swizzle;
 
 /// Callbacks of a [`walk`]. Each sees the environment at its node.
 pub trait Visit {

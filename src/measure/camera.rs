@@ -8,9 +8,9 @@ use super::error::MeasureError;
 use super::options::MeasureOptions;
 use super::target::{ProbeArg, Scene};
 use super::trace::{self, Hit};
+use crate::glsl::shadertoy::FrameInputs;
 use crate::gpu::{self, GpuRunner, ImageReadback, RenderJob, StorageBuffer};
 use crate::harness::FIRST_FREE_BINDING;
-use crate::shadertoy::FrameInputs;
 use crate::source::SourceFile;
 use crate::verify::probe;
 

@@ -22,8 +22,9 @@ use super::probe_shader::{self, index_prelude, Probe};
 use super::progress::Progress;
 use super::target::Scene;
 use crate::analysis::Estimator;
+use crate::glsl::shadertoy::FrameInputs;
+use crate::glsl::zero::BODY as ZERO_BODY;
 use crate::gpu::{self, GpuRunner, ImageReadback, RenderJob, StorageBuffer};
-use crate::shadertoy::FrameInputs;
 use crate::source::SourceFile;
 
 /// Dispatches (or frames) after the first (the steady-state sample).
@@ -95,7 +96,7 @@ pub fn cost_probe(scene: &Scene, form: Estimator) -> Result<Probe, MeasureError>
     let est = estimators::probe_function(form, "sn_est", &|q| call.call(q), PROBE_ZERO);
     let b = FIRST_BINDING;
     let code = format!(
-        "#define {PROBE_ZERO} (min(iFrame, 0))
+        "#define {PROBE_ZERO} {ZERO_BODY}
 layout(std430, set = 0, binding = {b}) buffer SnPoints {{ vec4 sn_points[]; }};
 layout(std430, set = 0, binding = {}) buffer SnOut {{ float sn_out[]; }};
 {est}

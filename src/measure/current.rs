@@ -141,7 +141,7 @@ mod tests {
         assert_eq!(odd, 0.00123456);
         assert_eq!(
             estimators::glsl_float(code_step(Estimator::Tetrahedron, 0.000499956)),
-            "5.0e-4"
+            "0.0005"
         );
     }
 }

@@ -7,6 +7,7 @@ use super::probe_shader::{self, index_prelude};
 use super::target::{ProbeCall, Scene, SdfCall};
 
 use crate::analysis::Estimator;
+use crate::glsl::zero::BODY as ZERO_BODY;
 use crate::gpu::{GpuRunner, StorageBuffer};
 
 /// One normal to estimate: at world point `p` with offset scale `h`, in a copy of the scene
@@ -36,7 +37,7 @@ pub fn scene_map(call: &SdfCall) -> String {
 fn shader(map: &str, est: &str) -> String {
     let b = FIRST_BINDING;
     format!(
-        "#define {PROBE_ZERO} (min(iFrame, 0))
+        "#define {PROBE_ZERO} {ZERO_BODY}
 layout(std430, set = 0, binding = {b}) buffer SnTasks {{ vec4 sn_tasks[]; }};
 layout(std430, set = 0, binding = {}) buffer SnOut {{ vec4 sn_out[]; }};
 vec3 sn_offset;

@@ -2,11 +2,11 @@
 
 use super::error::MeasureError;
 use super::probe_shader::Probe;
+use crate::glsl::shadertoy::FrameInputs;
 use crate::gpu::{
     set_channel_resolutions, ChannelTexture, ComputeJob, ComputeOutput, Dispatch, GpuRunner,
     StorageBuffer,
 };
-use crate::shadertoy::FrameInputs;
 
 /// Width and height of the frame the probes pretend to render (`iResolution`), and of the
 /// cost dispatch (one normal per pixel).

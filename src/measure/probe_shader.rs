@@ -9,8 +9,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use super::error::MeasureError;
 use super::target::Scene;
+use crate::glsl::shadertoy::InputLayout;
 use crate::harness::{self, Entry, HarnessOptions};
-use crate::shadertoy::InputLayout;
 use crate::source::SourceFile;
 
 /// Workgroup width of every probe (`Dispatch::Invocations` needs `(X, 1, 1)`).

@@ -599,7 +599,7 @@ mod tests {
             with_t.reason
         );
         assert!(
-            with_t.code.contains("float h = 1.0e-3 * t;"),
+            with_t.code.contains("float h = 0.001 * t;"),
             "{}",
             with_t.code
         );

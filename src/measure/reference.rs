@@ -16,7 +16,7 @@ use super::interp::value::{Scalar, Value, Vector};
 use super::interp::{InterpError, Interpreter};
 use super::probe_shader::{self, Probe};
 use super::target::Scene;
-use crate::shadertoy::FrameInputs;
+use crate::glsl::shadertoy::FrameInputs;
 
 /// First step, per unit of distance from the origin.
 pub const STEP: f64 = 1e-4;

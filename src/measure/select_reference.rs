@@ -11,8 +11,8 @@ use super::reference::{self, CpuSdf, RefNormal};
 use super::reference_gpu;
 use super::target::Scene;
 use super::trace::Hit;
+use crate::glsl::shadertoy::FrameInputs;
 use crate::gpu::GpuRunner;
-use crate::shadertoy::FrameInputs;
 
 /// References for the points: how they were computed, one per point.
 #[derive(Debug, Clone)]

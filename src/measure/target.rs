@@ -5,8 +5,8 @@ use std::collections::BTreeSet;
 
 use super::error::MeasureError;
 use crate::analysis::{self, Epsilon, Estimator};
+use crate::glsl::shadertoy::Uniform;
 use crate::parse;
-use crate::shadertoy::Uniform;
 use crate::source::compose::compose;
 use crate::source::compose::MappedText;
 use crate::source::{Origin, SourceFile};

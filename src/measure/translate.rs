@@ -10,7 +10,7 @@ use super::reference::{self, CpuSdf, RefNormal};
 use super::select_reference::References;
 use super::target::Scene;
 use super::trace::Hit;
-use crate::shadertoy::FrameInputs;
+use crate::glsl::shadertoy::FrameInputs;
 
 /// The translated copies of the extremes: per distance, the world points, the offset and
 /// each point's reference.

@@ -92,7 +92,7 @@ pub struct ParsedText {
 /// expression is as deep as the expression is long.
 ///
 /// The pass is read as Shadertoy compiles it on desktop: a macro of
-/// [`crate::shadertoy::PREDEFINED_MACROS`] the text reads without defining (`#if HW_PERFORMANCE`)
+/// [`crate::glsl::shadertoy::PREDEFINED_MACROS`] the text reads without defining (`#if HW_PERFORMANCE`)
 /// has Shadertoy's value, so the branch analysed is the branch the harness compiles.
 pub fn parse(composed: Composed) -> Result<ParsedUnit, ParseFailure> {
     let predefined = undefined_predefined(composed.text());
@@ -167,7 +167,7 @@ pub fn parse_text(
     }
 }
 
-/// The macros of Shadertoy's [`crate::shadertoy::PREDEFINED_MACROS`] that `text` reads (in
+/// The macros of Shadertoy's [`crate::glsl::shadertoy::PREDEFINED_MACROS`] that `text` reads (in
 /// code or in a directive, not in a comment) and never `#define`s: the one decision of what is
 /// predefined, which the front end's parse and the harness's `#define`s for naga both follow.
 pub fn undefined_predefined(text: &str) -> Vec<(&'static str, i64)> {
@@ -178,7 +178,7 @@ pub fn undefined_predefined(text: &str) -> Vec<(&'static str, i64)> {
 }
 
 fn mentions_predefined(text: &str) -> bool {
-    crate::shadertoy::PREDEFINED_MACROS
+    crate::glsl::shadertoy::PREDEFINED_MACROS
         .iter()
         .any(|(name, _)| text.contains(name))
 }
@@ -189,7 +189,7 @@ pub fn undefined_predefined_in(
     toks: &[crate::source::lex::Tok],
 ) -> Vec<(&'static str, i64)> {
     use crate::source::lex::{self, TokKind};
-    const ALL: &[(&str, i64)] = crate::shadertoy::PREDEFINED_MACROS;
+    const ALL: &[(&str, i64)] = crate::glsl::shadertoy::PREDEFINED_MACROS;
     if !mentions_predefined(text) {
         return Vec::new();
     }

@@ -12,10 +12,11 @@ use glsl_lang::ast::{self, ExprData as E};
 
 use super::syntax::{is_primary, product_factors, statement_names, sum_terms, StatementNames};
 use crate::analysis::geometry::weight_poly;
-use crate::analysis::poly::{approx_eq, format_number, Atom, Atoms, Poly};
+use crate::analysis::poly::{approx_eq, Atom, Atoms, Poly};
 use crate::analysis::program::range_of;
 use crate::analysis::{Analysis, Estimator, NormalFunction};
 use crate::diagnostic::Applicability;
+use crate::glsl::float::literal as float_literal;
 use crate::parse::visit::each_expr_in_statement;
 use crate::source::identifiers;
 
@@ -640,16 +641,6 @@ fn scalar_looking(e: &ast::Expr) -> bool {
         E::Dot(_, field) => field.0.len() == 1,
         E::Bracket(..) => false,
         _ => true,
-    }
-}
-
-/// A GLSL float literal that reads back as the same `f32`: `1.0`, `0.001`, `1e-06`.
-pub(crate) fn float_literal(v: f64) -> String {
-    let s = format_number(v);
-    if s.contains(['.', 'e', 'E']) {
-        s
-    } else {
-        format!("{s}.0")
     }
 }
 

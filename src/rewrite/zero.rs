@@ -9,7 +9,7 @@ use crate::diagnostic::Applicability;
 use crate::source::{Origin, SourceFile};
 
 /// The body the tool defines `ZERO` with: 0 at run time, unknown to the compiler.
-pub const ZERO_BODY: &str = "(min(iFrame,0))";
+pub use crate::glsl::zero::BODY as ZERO_BODY;
 
 /// Names tried, in order, when `ZERO` already means something else.
 const FALLBACK_NAMES: &[&str] = &["ZEROI", "IZERO", "ZERO_", "SN_ZERO"];
@@ -25,26 +25,23 @@ pub struct ZeroChoice {
     pub constant: bool,
 }
 
-/// The body of a `ZERO` macro that is a compile-time constant.
-pub fn is_constant_body(body: &str) -> bool {
-    let b: String = body.chars().filter(|c| !c.is_whitespace()).collect();
-    let b = b.trim_start_matches('(').trim_end_matches(')');
-    let b = b
-        .strip_prefix("int(")
-        .or_else(|| b.strip_prefix("uint("))
-        .unwrap_or(b);
-    let b = b.trim_end_matches(')').trim_end_matches(['u', 'U']);
-    !b.is_empty() && b.chars().all(|c| c.is_ascii_digit())
+/// A macro body as [`crate::glsl::zero`] reads it.
+fn body_value(body: &str) -> crate::glsl::zero::Value {
+    let toks = crate::source::lex::tokenize(body);
+    let texts: Vec<&str> = toks.iter().map(|t| t.text(body)).collect();
+    crate::glsl::zero::evaluate(&texts)
 }
 
-/// `true` for a macro body that is `min(iFrame, 0)` in either order, parenthesised or not.
+/// The body of a `ZERO` macro that is a compile-time constant a loop can start at (`0`,
+/// `int(0)`, `0u`).
+pub fn is_constant_body(body: &str) -> bool {
+    let v = body_value(body);
+    v.is_constant() && v.value.is_some_and(|x| x >= 0.0)
+}
+
+/// `true` for a macro body that is the idiom, `min(iFrame, 0)` in any spelling.
 pub fn is_runtime_zero(body: &str) -> bool {
-    let b: String = body.chars().filter(|c| !c.is_whitespace()).collect();
-    let b = b
-        .strip_prefix('(')
-        .and_then(|x| x.strip_suffix(')'))
-        .unwrap_or(&b);
-    matches!(b, "min(iFrame,0)" | "min(0,iFrame)")
+    body_value(body).is_runtime_zero()
 }
 
 /// Picks the macro: an existing correct one, `ZERO` if free, or a free fallback name. A macro

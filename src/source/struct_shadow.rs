@@ -27,12 +27,6 @@ pub fn may_apply(src: &str) -> bool {
     src.contains("struct")
 }
 
-const BUILTIN_TYPES: [&str; 26] = [
-    "float", "int", "uint", "bool", "double", "vec2", "vec3", "vec4", "ivec2", "ivec3", "ivec4",
-    "uvec2", "uvec3", "uvec4", "bvec2", "bvec3", "bvec4", "mat2", "mat3", "mat4", "mat2x2",
-    "mat2x3", "mat3x2", "mat3x3", "mat4x4", "dvec3",
-];
-
 /// Token index just past the scope of a declaration at `decl`: the end of the enclosing
 /// block, or of the function body for a parameter, or of a `for` statement for its header.
 pub fn scope_end(src: &str, toks: &[Tok], decl: usize, is_param: bool) -> Option<usize> {
@@ -117,7 +111,7 @@ pub fn renames(src: &str) -> Vec<Rename> {
         }
         let prev = toks[i - 1].text(src);
         let next = toks.get(i + 1).map(|t| t.text(src));
-        let is_decl = (BUILTIN_TYPES.contains(&prev) || structs.contains(prev))
+        let is_decl = (crate::glsl::ty::is_value_type_name(prev) || structs.contains(prev))
             && matches!(next, Some("=" | ";" | "," | "[" | ")"));
         if !is_decl || renamed.last().is_some_and(|r| r.contains(&toks[i].start)) {
             continue;

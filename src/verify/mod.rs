@@ -17,12 +17,12 @@ use std::time::Instant;
 use crate::analysis::{self, Analysis};
 use crate::diagnostic::Diagnostic;
 use crate::emit;
+use crate::glsl::shadertoy::{ChannelKind, FrameInputs};
 use crate::gpu::{self, ComputeJob, Dispatch, GpuError, GpuRunner, RenderJob, StorageBuffer};
 use crate::harness::{self, Entry, HarnessOptions, FIRST_FREE_BINDING};
 use crate::image::compare::{self, Tolerance, Verdict};
 use crate::image::RgbaImage;
 use crate::parse;
-use crate::shadertoy::{ChannelKind, FrameInputs};
 use crate::source::{compose::compose, SourceFile};
 
 pub use angles::{AngleStats, NormalLimits};
@@ -537,7 +537,7 @@ fn probe_normals(
         },
     };
     let is_global = |id: &str| {
-        globals.iter().any(|g| g == id) || crate::shadertoy::Uniform::from_name(id).is_some()
+        globals.iter().any(|g| g == id) || crate::glsl::shadertoy::Uniform::from_name(id).is_some()
     };
     for (k, (_, sig, _, nf)) in usable.iter().enumerate() {
         if !points[k].is_empty() {

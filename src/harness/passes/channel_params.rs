@@ -11,13 +11,13 @@
 
 use std::collections::{HashMap, HashSet};
 
+use crate::glsl::shadertoy::CHANNELS;
 use crate::harness::lex::{self, TokKind};
 use crate::source::edit::Edits;
 use crate::source::struct_shadow::scope_end;
 
 pub const NAME: &str = "channel_params";
 
-const CHANNELS: [&str; 4] = ["iChannel0", "iChannel1", "iChannel2", "iChannel3"];
 const SAMPLERS: [&str; 6] = [
     "sampler2D",
     "samplerCube",

@@ -2,10 +2,13 @@
 //! (std140, set 0) and the deterministic values the GPU runs feed them.
 //!
 //! The harness (which declares them) and the GPU code (which binds them) both read this module,
-//! so the two can never disagree on a binding or an offset.
+//! so the two can never disagree on a binding or an offset; the analysis and the harness's
+//! typed walk type the inputs from it ([`input_type`]), so a channel is one thing everywhere.
 
 use std::collections::BTreeSet;
 use std::fmt;
+
+use super::ty::{Dim, Scalar, Ty};
 
 /// A Shadertoy uniform.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -33,6 +36,40 @@ pub const PREDEFINED_MACROS: &[(&str, i64)] = &[("HW_PERFORMANCE", 1)];
 
 /// The names of the four channels.
 pub const CHANNELS: [&str; 4] = ["iChannel0", "iChannel1", "iChannel2", "iChannel3"];
+
+/// Shadertoy has four channels, `iChannel0` to `iChannel3`.
+pub const CHANNEL_COUNT: u8 = CHANNELS.len() as u8;
+
+/// The channel a name is: `iChannel2` is 2.
+pub fn channel_index(name: &str) -> Option<u8> {
+    CHANNELS.iter().position(|c| *c == name).map(|i| i as u8)
+}
+
+/// The type of a Shadertoy input a pass reads without declaring it: a uniform's from its
+/// table, a channel's the combined sampler of its kind, which `kind` says (`None`: a 2D
+/// texture, Shadertoy's default, as [`ChannelKind::default`]).
+pub fn input_type(name: &str, kind: impl Fn(u8) -> Option<ChannelKind>) -> Option<Ty> {
+    if let Some(i) = channel_index(name) {
+        return Some(kind(i).unwrap_or_default().ty());
+    }
+    Uniform::from_name(name).map(Ty::of_uniform)
+}
+
+impl Ty {
+    /// The type of a Shadertoy uniform, from the one table here.
+    pub fn of_uniform(u: Uniform) -> Ty {
+        use UniformType as U;
+        let float = || Ty::Scalar(Scalar::Float);
+        match u.ty() {
+            U::Float => float(),
+            U::Int => Ty::Scalar(Scalar::Int),
+            U::Vec3 => Ty::Vector(Scalar::Float, 3),
+            U::Vec4 => Ty::Vector(Scalar::Float, 4),
+            U::FloatArray4 => Ty::Array(Box::new(float()), Some(4)),
+            U::Vec3Array4 => Ty::Array(Box::new(Ty::Vector(Scalar::Float, 3)), Some(4)),
+        }
+    }
+}
 
 /// GLSL type of a uniform as declared in the harness.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -135,9 +172,11 @@ impl fmt::Display for Uniform {
     }
 }
 
-/// How a channel is sampled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+/// How a channel is sampled. A pass that says nothing else reads a 2D texture, Shadertoy's
+/// most common input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
 pub enum ChannelKind {
+    #[default]
     Texture2D,
     Cube,
     Texture3D,
@@ -159,6 +198,30 @@ impl ChannelKind {
             ChannelKind::Cube => "cube",
             ChannelKind::Texture3D => "3d",
         }
+    }
+
+    /// The dimensionality of its textures.
+    pub fn dim(self) -> Dim {
+        match self {
+            ChannelKind::Texture2D => Dim::D2,
+            ChannelKind::Cube => Dim::Cube,
+            ChannelKind::Texture3D => Dim::D3,
+        }
+    }
+
+    /// The kind whose textures have this dimensionality.
+    pub fn of_dim(d: Dim) -> Option<ChannelKind> {
+        match d {
+            Dim::D2 => Some(ChannelKind::Texture2D),
+            Dim::Cube => Some(ChannelKind::Cube),
+            Dim::D3 => Some(ChannelKind::Texture3D),
+            Dim::Other => None,
+        }
+    }
+
+    /// What `iChannelN` is in a pass: the combined sampler of this kind.
+    pub fn ty(self) -> Ty {
+        Ty::Sampler(self.dim())
     }
 
     /// GLSL texture type (separate from its sampler, as naga requires).
@@ -343,6 +406,27 @@ mod tests {
         let bytes = l.uniform_bytes(&FrameInputs::at(2.0, 7, 4, 4));
         assert_eq!(&bytes[16..20], &2.0f32.to_le_bytes());
         assert_eq!(&bytes[64..68], &7i32.to_le_bytes());
+    }
+
+    #[test]
+    fn channels_are_named_and_typed_alike() {
+        assert_eq!(channel_index("iChannel3"), Some(3));
+        for not in ["iChannel4", "iChannel", "iChannel01", "xiChannel0"] {
+            assert_eq!(channel_index(not), None, "{not}");
+        }
+        assert_eq!(
+            input_type("iChannel1", |_| None),
+            Some(Ty::Sampler(Dim::D2))
+        );
+        assert_eq!(
+            input_type("iChannel1", |i| (i == 1).then_some(ChannelKind::Cube)),
+            Some(Ty::Sampler(Dim::Cube))
+        );
+        assert_eq!(
+            input_type("iGlobalTime", |_| None),
+            Some(Ty::Scalar(Scalar::Float))
+        );
+        assert_eq!(input_type("time", |_| None), None);
     }
 
     #[test]
