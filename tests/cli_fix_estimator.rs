@@ -132,7 +132,8 @@ fn the_declaration_sdf_call_and_epsilon_stay_the_users() {
         text.contains("#define ZERO (min(iFrame,0))\nvec3 getNormal"),
         "{text}"
     );
-    assert!(text.contains("for (int i = ZERO; i < 4; i++)"), "{text}");
+    // The loop in the one spelling `fix` also writes for SN201.
+    assert!(text.contains("for( int i=ZERO; i<4; i++ )"), "{text}");
     // A distance read through an accessor keeps it.
     let o = run(&[
         "fix",

@@ -1,9 +1,11 @@
-//! `fix` on the spellings of an unrolled tetrahedron found in real shaders (fixtures/fix/):
-//! named vertices (local and global), inline literals, a const array, a vec3 swizzle with the
-//! epsilon in `.z`, an SDF that writes globals, a `ZERO` defined after the function, a result
-//! transformed after `normalize`, an SDF that samples a texture, and samples written through a
-//! function-like macro. Each is rewritten by
-//! default, re-checked as `tetrahedron_loop`, idempotent, and verified on lavapipe.
+//! `fix` on the spellings of an unrolled tetrahedron found in real shaders (fixtures/fix/, one
+//! row each in its README): named vertices (local and global), inline literals, a const array,
+//! a vec3 swizzle with the epsilon in `.z`, an SDF that writes globals, a `ZERO` defined after
+//! the function, a result transformed after `normalize`, an SDF that samples a texture,
+//! samples written through a function-like macro, the samples kept in a `vec4` and combined
+//! linearly (three spellings), an SDF overload with an `out` parameter the normal does not
+//! call, and a gradient whose weights carry the epsilon. Each is rewritten by default,
+//! re-checked as `tetrahedron_loop`, idempotent, and verified on lavapipe.
 
 use std::time::Duration;
 
@@ -16,7 +18,8 @@ use sdf_normals::image::compare::Verdict;
 use sdf_normals::source::SourceFile;
 use sdf_normals::verify::{verify_fix, VerifyOptions};
 
-const SPELLINGS: [&str; 10] = [
+/// Every spelling in fixtures/fix (its README has a row for each).
+const SPELLINGS: [&str; 15] = [
     "named_vertices_local",
     "named_vertices_global",
     "inline_literals",
@@ -27,6 +30,11 @@ const SPELLINGS: [&str; 10] = [
     "renormalized",
     "texture_sdf",
     "macro_samples",
+    "vec4_sample_sum",
+    "vec4_sample_dot",
+    "vec4_sign_vec3",
+    "overload_out_param",
+    "unnormalized_param_eps",
 ];
 
 fn load(name: &str) -> SourceFile {
@@ -102,6 +110,90 @@ fn the_rest_of_the_function_and_the_users_names_are_kept() {
     // Fresh names do not shadow the file's: `n` is free here, `e` is the user's own vec2
     // that the loop replaces.
     assert!(fixed("writes_globals").contains("vec3 n = vec3(0.0);"));
+    // The samples kept in a vec4: the loop takes the place of the vec4 and the statements
+    // that only fed it, and the sum in the `return` becomes the loop's accumulator.
+    let t = fixed("vec4_sample_sum");
+    assert!(!t.contains("vec4 s"), "{t}");
+    assert!(t.contains("return normalize(n);"), "{t}");
+    let t = fixed("vec4_sample_dot");
+    assert!(!t.contains("dot(s"), "{t}");
+    assert!(t.contains("return normalize(n);"), "{t}");
+    // A gradient keeps its weights exactly: the loop's direction carries `0.5773*eps`.
+    let t = fixed("unnormalized_param_eps");
+    assert!(t.contains("0.5773*eps"), "{t}");
+}
+
+#[test]
+fn a_declined_rewrite_names_what_blocked_it() {
+    // A normal function a macro writes at file scope: nothing of it is the user's own text
+    // to rewrite, and the reason names the macro (the rewrite once produced a text that did
+    // not parse).
+    let src = "float map(vec3 p){ return length(p)-1.0; }\n\
+#define NORMAL(NAME, MAP) vec3 NAME(vec3 p) { vec2 e = vec2(1.0,-1.0)*0.001; \\\n\
+    return normalize(e.xyy*MAP(p+e.xyy) + e.yyx*MAP(p+e.yyx) + e.yxy*MAP(p+e.yxy) + e.xxx*MAP(p+e.xxx)); }\n\
+NORMAL(nrm, map)\n\
+void mainImage(out vec4 o, in vec2 u){ o = vec4(nrm(vec3(u,1.0)),1.0); }\n";
+    let out = sdf_normals::fix::fix(src, &Default::default()).unwrap();
+    assert!(!out.changed(), "{}", out.text);
+    let s = out
+        .skipped
+        .iter()
+        .find(|s| s.code == "SN201")
+        .expect("SN201 skipped");
+    assert!(
+        s.reason
+            .contains("`nrm` is written by the macro `NORMAL(nrm, map)`"),
+        "{}",
+        s.reason
+    );
+    // The samples kept in a vec4 that the function also hands out: the vec4 stays needed,
+    // and the reason names it.
+    let src = "float map(vec3 p){ return length(p)-1.0; }\n\
+vec3 nrm(vec3 p, out vec4 taps){\n    vec2 e = vec2(0.001, -0.001);\n    vec4 s = vec4(map(p + e.xxx), map(p + e.xyy), map(p + e.yxy), map(p + e.yyx));\n    taps = s;\n    return normalize(vec3(s.x - s.y - s.z - s.w) + 2.0 * s.yzw);\n}\n\
+void mainImage(out vec4 o, in vec2 u){ vec4 t; o = vec4(nrm(vec3(u,1.0), t),1.0) + t; }\n";
+    let out = sdf_normals::fix::fix(src, &Default::default()).unwrap();
+    assert!(!out.changed(), "{}", out.text);
+    let s = out
+        .skipped
+        .iter()
+        .find(|s| s.code == "SN201")
+        .expect("SN201 skipped");
+    assert!(s.reason.contains("`s`"), "{}", s.reason);
+}
+
+#[test]
+fn a_normal_in_the_common_tab_is_named_with_where_to_fix_it() {
+    let d = tempfile::tempdir().unwrap();
+    let common = "float map(vec3 p) { return length(p) - 1.0; }\n\
+vec3 calcNormal(vec3 p)\n{\n    vec2 e = vec2(1.0, -1.0)*0.5773*0.0005;\n    return normalize(e.xyy*map(p + e.xyy) + e.yyx*map(p + e.yyx) + e.yxy*map(p + e.yxy) + e.xxx*map(p + e.xxx));\n}\n";
+    let pass =
+        "void mainImage(out vec4 c, in vec2 f) { c = vec4(calcNormal(vec3(f, 1.0)), 1.0); }\n";
+    std::fs::write(d.path().join("common.glsl"), common).unwrap();
+    std::fs::write(d.path().join("image.glsl"), pass).unwrap();
+    let o = cli(
+        &[
+            "fix",
+            "--no-config",
+            "--common",
+            "common.glsl",
+            "image.glsl",
+        ],
+        d.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("`calcNormal` (SN201)"), "{err}");
+    assert!(err.contains("common.glsl:2"), "{err}");
+    assert!(err.contains("sdf-normals fix common.glsl"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("image.glsl")).unwrap(),
+        pass
+    );
+    // Fixing the Common tab itself, as the note says, rewrites it.
+    let o = cli(&["fix", "--no-config", "common.glsl"], d.path());
+    assert_eq!(o.status.code(), Some(0));
+    let fixed = std::fs::read_to_string(d.path().join("common.glsl")).unwrap();
+    assert!(fixed.contains("i<4"), "{fixed}");
 }
 
 #[test]

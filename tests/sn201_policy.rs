@@ -105,5 +105,5 @@ fn measure_prints_the_loop_and_says_which_side_of_the_threshold_the_sdf_is() {
         )),
         "{reason}"
     );
-    assert!(rec["code"].as_str().unwrap().contains("for (int i = "));
+    assert!(rec["code"].as_str().unwrap().contains("for( int i="));
 }

@@ -1,4 +1,5 @@
-//! The estimator forms as GLSL in the user's terms: the one generator behind both
+//! The estimator forms as GLSL in the user's terms: their name, parameters, step and `ZERO`
+//! macro around the statements of the one table of forms ([`crate::rewrite::forms`]), for
 //! `fix --estimator` (which puts a form in place of the user's function body) and `measure`
 //! (which prints the recommended form and builds its probes from the same statements).
 //!
@@ -6,123 +7,8 @@
 //! form (not just the math) decides the rounding and what the compiler inlines.
 
 use crate::analysis::Estimator;
-
-/// The statements of an estimator reading the SDF through `sdf(position)` with offset scale
-/// `h`, and the expressions for its (normalized) normal and, for `central_edge`, its edge
-/// value. Locals are named with the prefix `v` (`sn_` in probes keeps them clear of the
-/// user's macros; pasted code uses none unless a name is taken).
-pub struct Body {
-    pub statements: Vec<String>,
-    pub normal: String,
-    pub edge: Option<String>,
-}
-
-/// The locals a [`Body`] declares (before the prefix): what a prefix must keep clear of the
-/// names the SDF call and the parameters use.
-const LOCALS: [&str; 5] = ["d", "n", "e", "k", "i"];
-
-/// The statements of form `e` at position `p` (GLSL text, the user's parameter name in pasted
-/// code) with step `h`, loops starting at `zero`, locals prefixed with `v`.
-pub fn body(
-    e: Estimator,
-    sdf: &dyn Fn(&str) -> String,
-    p: &str,
-    h: &str,
-    zero: &str,
-    v: &str,
-) -> Body {
-    let s = |pos: &str| sdf(pos);
-    match e {
-        Estimator::Forward => Body {
-            statements: vec![
-                format!("float {v}d = {};", s(p)),
-                format!(
-                    "vec3 {v}n = vec3({}, {}, {}) - {v}d;",
-                    s(&format!("{p} + vec3({h}, 0.0, 0.0)")),
-                    s(&format!("{p} + vec3(0.0, {h}, 0.0)")),
-                    s(&format!("{p} + vec3(0.0, 0.0, {h})")),
-                ),
-            ],
-            normal: format!("normalize({v}n)"),
-            edge: None,
-        },
-        Estimator::ReverseForward => Body {
-            statements: vec![format!("vec2 {v}e = vec2({h}, 0.0);")],
-            normal: format!(
-                "normalize({} - vec3({}, {}, {}))",
-                s(p),
-                s(&format!("{p} - {v}e.xyy")),
-                s(&format!("{p} - {v}e.yxy")),
-                s(&format!("{p} - {v}e.yyx")),
-            ),
-            edge: None,
-        },
-        Estimator::Central => Body {
-            statements: vec![format!("vec2 {v}e = vec2({h}, 0.0);")],
-            normal: format!(
-                "normalize(vec3({} - {}, {} - {}, {} - {}))",
-                s(&format!("{p} + {v}e.xyy")),
-                s(&format!("{p} - {v}e.xyy")),
-                s(&format!("{p} + {v}e.yxy")),
-                s(&format!("{p} - {v}e.yxy")),
-                s(&format!("{p} + {v}e.yyx")),
-                s(&format!("{p} - {v}e.yyx")),
-            ),
-            edge: None,
-        },
-        Estimator::Tetrahedron => Body {
-            statements: vec![format!("vec2 {v}k = vec2(1.0, -1.0) * 0.5773;")],
-            normal: format!(
-                "normalize({v}k.xyy * {} + {v}k.yyx * {} + {v}k.yxy * {} + {v}k.xxx * {})",
-                s(&format!("{p} + {v}k.xyy * {h}")),
-                s(&format!("{p} + {v}k.yyx * {h}")),
-                s(&format!("{p} + {v}k.yxy * {h}")),
-                s(&format!("{p} + {v}k.xxx * {h}")),
-            ),
-            edge: None,
-        },
-        Estimator::TetrahedronLoop => Body {
-            statements: vec![
-                format!("vec3 {v}n = vec3(0.0);"),
-                format!("for (int {v}i = {zero}; {v}i < 4; {v}i++) {{"),
-                format!(
-                    "    vec3 {v}e = 0.5773 * (2.0 * vec3(((({v}i + 3) >> 1) & 1), (({v}i >> 1) & 1), ({v}i & 1)) - 1.0);"
-                ),
-                format!("    {v}n += {v}e * {};", s(&format!("{p} + {v}e * {h}"))),
-                "}".to_string(),
-            ],
-            normal: format!("normalize({v}n)"),
-            edge: None,
-        },
-        // Not measured (not in `measure`'s forms): a heightfield normal needs a heightfield
-        // scene.
-        Estimator::CentralEdge | Estimator::Unknown | Estimator::Heightfield => Body {
-            statements: vec![
-                format!("vec2 {v}e = vec2({h}, 0.0);"),
-                format!(
-                    "float {v}d1 = {}, {v}d2 = {};",
-                    s(&format!("{p} - {v}e.xyy")),
-                    s(&format!("{p} + {v}e.xyy"))
-                ),
-                format!(
-                    "float {v}d3 = {}, {v}d4 = {};",
-                    s(&format!("{p} - {v}e.yxy")),
-                    s(&format!("{p} + {v}e.yxy"))
-                ),
-                format!(
-                    "float {v}d5 = {}, {v}d6 = {};",
-                    s(&format!("{p} - {v}e.yyx")),
-                    s(&format!("{p} + {v}e.yyx"))
-                ),
-                format!("float {v}d = {};", s(p)),
-            ],
-            normal: format!("normalize(vec3({v}d2 - {v}d1, {v}d4 - {v}d3, {v}d6 - {v}d5))"),
-            edge: Some(format!(
-                "abs({v}d - 0.5 * ({v}d2 + {v}d1)) + abs({v}d - 0.5 * ({v}d4 + {v}d3)) + abs({v}d - 0.5 * ({v}d6 + {v}d5))"
-            )),
-        },
-    }
-}
+use crate::rewrite::forms::LOCALS;
+pub use crate::rewrite::forms::{body, distance_per_step, gradient_gain, Body};
 
 /// How the user's version would choose its offset.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -236,19 +122,6 @@ pub fn user_body(
     user_body_as(e, sdf, eps, target, false)
 }
 
-/// What the unnormalized sum of form `e` with step `h` is, in units of the gradient: the
-/// divisor that makes it one (`h` for the forward forms, `2h` central, `4 * 0.5773^2 * h`
-/// for the tetrahedron, whose four vertices each contribute `0.5773^2 h` per axis).
-pub fn gradient_gain(e: Estimator, h: &str) -> String {
-    match e {
-        Estimator::Central | Estimator::CentralEdge => format!("2.0 * {h}"),
-        Estimator::Tetrahedron | Estimator::TetrahedronLoop => {
-            format!("4.0 * 0.5773 * 0.5773 * {h}")
-        }
-        _ => h.to_string(),
-    }
-}
-
 /// [`user_body`]; with `unit_gradient`, a function that does not normalize returns the
 /// gradient itself (its sum divided by [`gradient_gain`]), as one written `.../(2.0*eps)`
 /// does, so callers that step along it keep their distances.
@@ -301,9 +174,8 @@ pub fn user_body_as(
             constant: false,
         } => out.push_str(&format!("    float {h} = {text};\n")),
     }
-    for s in &b.statements {
-        out.push_str("    ");
-        out.push_str(s);
+    for line in b.lines("    ", "    ") {
+        out.push_str(&line);
         out.push('\n');
     }
     if let Some(edge) = &b.edge {
@@ -354,14 +226,6 @@ pub fn code_step(e: Estimator, distance: f64) -> f64 {
         round
     } else {
         h
-    }
-}
-
-/// How far the samples of a generated form lie from the point per unit of its step `h`.
-pub fn distance_per_step(e: Estimator) -> f64 {
-    match e {
-        Estimator::Tetrahedron | Estimator::TetrahedronLoop => 0.5773 * 3f64.sqrt(),
-        _ => 1.0,
     }
 }
 

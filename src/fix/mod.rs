@@ -147,6 +147,11 @@ fn fix_on_this_thread(
         .filter(|s| findings.reported_on.contains(&(s.code, s.function.clone())))
         .collect();
     skipped.extend(unproved);
+    skipped.extend(common_tab_skips(
+        &analysis,
+        &findings.reported_in_common,
+        common,
+    ));
     let zero = plans.zero;
 
     let mut edits = Vec::new();
@@ -211,6 +216,43 @@ fn fix_on_this_thread(
         skipped,
     })
 }
+
+/// The fixes check reports on normal functions of the Common tab, which `fix` does not
+/// edit (it writes the pass only): where each function is, and how to fix it there.
+fn common_tab_skips(
+    analysis: &analysis::Analysis<'_>,
+    reported: &[(&'static str, usize)],
+    common: Option<&SourceFile>,
+) -> Vec<Skipped> {
+    let Some(common) = common else {
+        return Vec::new();
+    };
+    let composed = &analysis.program.unit.composed;
+    analysis
+        .common_normals
+        .iter()
+        .flat_map(|n| {
+            reported
+                .iter()
+                .filter(move |(code, at)| *at == n.range.start && FIXED_IN_PLACE.contains(code))
+                .map(move |(code, _)| {
+                    let (line, _) = common.line_col(composed.location(n.range.start).offset);
+                    Skipped {
+                        code,
+                        function: n.name.clone(),
+                        reason: format!(
+                            "it is defined in the Common tab, {}:{line}, and fix edits this file only; fix it there: `sdf-normals fix {}`",
+                            common.name(),
+                            common.name()
+                        ),
+                    }
+                })
+        })
+        .collect()
+}
+
+/// The codes whose fix rewrites the normal function itself.
+const FIXED_IN_PLACE: [&str; 2] = ["SN201", "SN202"];
 
 #[cfg(test)]
 mod tests;

@@ -6,31 +6,26 @@ use crate::analysis::Estimator;
 use crate::fix::estimator::{self, Body};
 pub use crate::fix::estimator::{glsl_float, user_function, EpsilonChoice, PasteTarget};
 
-/// Every form measured, in report order.
-pub const FORMS: [Estimator; 6] = [
-    Estimator::Forward,
-    Estimator::ReverseForward,
-    Estimator::Central,
-    Estimator::Tetrahedron,
-    Estimator::TetrahedronLoop,
-    Estimator::CentralEdge,
-];
-
-/// `map()` calls per normal.
-pub fn samples(e: Estimator) -> usize {
-    match e {
-        Estimator::Central => 6,
-        Estimator::CentralEdge => 7,
-        _ => 4,
+/// Every form measured, in report order: the rows of the one table of forms.
+pub const FORMS: [Estimator; crate::rewrite::forms::FORMS.len()] = {
+    let rows = &crate::rewrite::forms::FORMS;
+    let mut out = [Estimator::Unknown; crate::rewrite::forms::FORMS.len()];
+    let mut i = 0;
+    while i < out.len() {
+        out[i] = rows[i].estimator;
+        i += 1;
     }
+    out
+};
+
+/// `map()` calls per normal (its row's).
+pub fn samples(e: Estimator) -> usize {
+    crate::rewrite::forms::form(e).map_or(4, |f| f.samples)
 }
 
-/// Order of the truncation error in h (the direction error of the normal).
+/// Order of the truncation error in h (the direction error of the normal), its row's.
 pub fn order(e: Estimator) -> u32 {
-    match e {
-        Estimator::Central | Estimator::CentralEdge => 2,
-        _ => 1,
-    }
+    crate::rewrite::forms::form(e).map_or(1, |f| f.order)
 }
 
 fn body(e: Estimator, sdf: &dyn Fn(&str) -> String, h: &str, zero: &str, v: &str) -> Body {
@@ -47,9 +42,8 @@ pub fn probe_function(
 ) -> String {
     let b = body(e, sdf, "h", zero, "sn_");
     let mut out = format!("vec4 {name}(vec3 p, float h) {{\n");
-    for s in &b.statements {
-        out.push_str("    ");
-        out.push_str(s);
+    for line in b.lines("    ", "    ") {
+        out.push_str(&line);
         out.push('\n');
     }
     out.push_str(&format!(

@@ -571,12 +571,9 @@ mod tests {
             "{}",
             r.code
         );
-        assert!(
-            r.code.contains("for (int i = ZERO; i < 4; i++)"),
-            "{}",
-            r.code
-        );
-        assert!(r.code.contains("map(pos + e * h)"), "{}", r.code);
+        // The loop as `fix` writes it (the one spelling, `rewrite::forms::TetraLoop`).
+        assert!(r.code.contains("for( int i=ZERO; i<4; i++ )"), "{}", r.code);
+        assert!(r.code.contains("map(pos+e*h)"), "{}", r.code);
         assert!(r.code.contains("return n;"), "{}", r.code);
     }
 

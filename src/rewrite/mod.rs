@@ -11,6 +11,7 @@
 //! It sits below [`crate::rules`] (a rule attaches the fix planned here to its finding) and
 //! below [`crate::fix`] (which proves and applies the fixes of the findings check reports).
 
+pub mod forms;
 pub(crate) mod syntax;
 pub(crate) mod tetra_loop;
 pub(crate) mod verify;
@@ -137,18 +138,25 @@ pub(crate) fn prove(
         let mut first_error = None;
         let candidates = std::iter::once((p.edit.clone(), p.unsafe_reasons.clone()))
             .chain(std::mem::take(&mut p.alternatives));
+        // The first safe candidate that holds, else the first unsafe one: a later spelling
+        // whose terms are exactly the source's is safe where an earlier multiple is not.
         let mut chosen = None;
+        let mut unsafe_fallback = None;
         for (edit, reasons) in candidates {
             match prove_alone(analysis, file, common, &edit, zero, p.anchor) {
-                Ok(()) => {
+                Ok(()) if edit.applicability == Applicability::Safe => {
                     chosen = Some((edit, reasons));
                     break;
+                }
+                Ok(()) => {
+                    unsafe_fallback.get_or_insert((edit, reasons));
                 }
                 Err(e) => {
                     first_error.get_or_insert(e);
                 }
             }
         }
+        let chosen = chosen.or(unsafe_fallback);
         match chosen {
             Some((edit, reasons)) => {
                 p.edit = edit;
@@ -530,7 +538,7 @@ pub(crate) fn user_spelling(
 /// `true` when `function` (or anything it calls) writes a global or has out parameters: the
 /// order and number of its calls are then observable.
 pub fn has_side_effects(prog: &analysis::Program<'_>, function: &str) -> bool {
-    let e = effects(prog, function);
+    let e = effects(prog, function, None);
     !e.globals.is_empty() || !e.out_params.is_empty()
 }
 
@@ -543,9 +551,12 @@ struct Effects {
     out_params: Vec<(usize, String)>,
 }
 
-fn effects(prog: &analysis::Program<'_>, function: &str) -> Effects {
+/// What calling `function` with `arity` arguments can change: the overloads of that many
+/// parameters (every overload when `arity` is `None`, or when none has that many).
+fn effects(prog: &analysis::Program<'_>, function: &str, arity: Option<usize>) -> Effects {
     let mut e = Effects::default();
-    for f in prog.functions_named(function) {
+    let overloads = called_overloads(prog, function, arity);
+    for f in &overloads {
         for (i, p) in f.params.iter().enumerate() {
             if p.mode != analysis::program::ParamMode::In && !e.out_params.iter().any(|x| x.0 == i)
             {
@@ -554,8 +565,35 @@ fn effects(prog: &analysis::Program<'_>, function: &str) -> Effects {
         }
     }
     let mut seen = BTreeSet::new();
-    globals_written(prog, function, &mut seen, &mut e.globals);
+    seen.insert(function.to_string());
+    for f in overloads {
+        globals_written_by(prog, f, &mut seen, &mut e.globals);
+    }
     e
+}
+
+/// The overloads of `function` a call with `arity` arguments can be.
+fn called_overloads<'p, 'a>(
+    prog: &'p analysis::Program<'a>,
+    function: &str,
+    arity: Option<usize>,
+) -> Vec<&'p analysis::program::Function<'a>> {
+    let all: Vec<_> = prog
+        .functions
+        .iter()
+        .filter(|f| f.name == function)
+        .collect();
+    let Some(n) = arity else { return all };
+    let matching: Vec<_> = all
+        .iter()
+        .copied()
+        .filter(|f| f.params.len() == n)
+        .collect();
+    if matching.is_empty() {
+        all
+    } else {
+        matching
+    }
 }
 
 fn globals_written(
@@ -568,7 +606,19 @@ fn globals_written(
         return;
     }
     for f in prog.functions_named(function) {
-        let Some(def) = f.def else { continue };
+        globals_written_by(prog, f, seen, out);
+    }
+}
+
+/// [`globals_written`] for one overload.
+fn globals_written_by(
+    prog: &analysis::Program<'_>,
+    f: &analysis::program::Function<'_>,
+    seen: &mut BTreeSet<String>,
+    out: &mut BTreeSet<String>,
+) {
+    {
+        let Some(def) = f.def else { return };
         let names: Vec<_> = def
             .statement
             .statement_list
@@ -630,7 +680,7 @@ pub(crate) fn side_effect_reasons(
     extra: &[String],
     sum_text: &[&str],
 ) -> Vec<String> {
-    let e = effects(prog, callee);
+    let e = effects(prog, callee, Some(extra.len() + 1));
     let mut counts: std::collections::BTreeMap<&str, usize> = Default::default();
     for t in sum_text {
         for id in crate::source::identifiers(t) {

@@ -20,8 +20,8 @@ use crate::glsl::float::literal as float_literal;
 use crate::parse::visit::each_expr_in_statement;
 use crate::source::identifiers;
 
-/// The vertex order the canonical bit formula produces, i = 0..3.
-pub const CANONICAL_ORDER: [[i8; 3]; 4] = [[1, -1, -1], [-1, -1, 1], [-1, 1, -1], [1, 1, 1]];
+pub use super::forms::CANONICAL_ORDER;
+use super::forms::{masks, TetraLoop};
 
 /// A planned rewrite of one function.
 #[derive(Debug, Clone)]
@@ -42,6 +42,8 @@ struct Pieces {
     coef_text: Option<String>,
     coef_value: f64,
     folded: bool,
+    /// The loop's weights are the source's exactly: `coef_text` is the proven weight factor.
+    exact: bool,
 }
 
 /// Every rewrite of `n` the tool can build, best first: from the user's own pieces (their
@@ -68,9 +70,18 @@ pub fn plans(
         .find(|f| f.name == n.name && f.range == n.range)
         .ok_or("the function's definition was not found")?;
     let def = f.def.ok_or("the function has no body")?;
+    // A function a macro writes (`NORMALFUNC(calcNormal, map, 0.001)` at file scope) has no
+    // text of its own to rewrite: its name is not spelled where the tree says it is.
+    let text = prog.unit.text();
+    if text.get(f.name_range.clone()) != Some(f.name.as_str()) {
+        return Err(format!(
+            "`{}` is written by the macro `{}`; rewrite the macro's body by hand",
+            f.name,
+            one_line(text.get(f.name_range.clone()).unwrap_or("?"))
+        ));
+    }
     // A sample written through a function-like macro has no call of its own in the text:
     // the user's pieces cannot be read from it, only what the analysis proved.
-    let text = prog.unit.text();
     let mut via_macro = None;
     for &s in &n.sample_indices {
         let r = &n.interpretation.samples[s].call_range;
@@ -86,20 +97,16 @@ pub fn plans(
         Some(m) => format!("the samples are written through a macro (`{m}`) and {why}"),
         None => why,
     };
-    let target = target(n, def).map_err(macro_err)?;
+    let targets = targets(n, f, def, prog).map_err(macro_err)?;
     let mut candidates: Vec<Pieces> = Vec::new();
     if via_macro.is_none() {
         if let Ok(p) = pieces(analysis, n, def) {
             candidates.push(p);
         }
     }
-    let semantic = semantic_pieces(analysis, n, def).map(|mut list| {
-        if via_macro.is_some() {
-            // Only the exact value: the factors of a macro's expansion are not the user's text.
-            list.drain(..list.len() - 1);
-        }
-        list
-    });
+    // Through a macro, only the values: the factors of a macro's expansion are not the
+    // user's text.
+    let semantic = semantic_pieces(analysis, n, def, via_macro.is_none());
     if let Ok(list) = &semantic {
         for p in list {
             if !candidates
@@ -112,11 +119,13 @@ pub fn plans(
     }
     let mut out = Vec::new();
     let mut first_err = None;
-    for p in candidates {
-        match build(analysis, n, f, def, &target, p, zero, newline) {
-            Ok(plan) => out.push(plan),
-            Err(e) => {
-                first_err.get_or_insert(e);
+    for target in &targets {
+        for p in &candidates {
+            match build(analysis, n, f, def, target, p.clone(), zero, newline) {
+                Ok(plan) => out.push(plan),
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
             }
         }
     }
@@ -143,10 +152,18 @@ struct Target {
     reads: BTreeSet<String>,
 }
 
-/// Finds the sum: the first statement at or after the last sample whose expression (the
-/// argument of `normalize` where there is one) depends on every sample. What comes after it
-/// (a second `normalize`, a scale, a swizzle, `return nor;`) stays as the user wrote it.
-fn target(n: &NormalFunction, def: &ast::FunctionDefinition) -> Result<Target, String> {
+/// Finds the sum: the statements at or after the last sample whose expression (the argument
+/// of `normalize` where there is one) depends on every sample and is a `vec3`, as the loop's
+/// sum is, first to last (the proof of each plan decides). What comes after it (a second
+/// `normalize`, a scale, a swizzle, `return nor;`) stays as the user wrote it. A statement
+/// of another type that reads every sample (`vec4 s = vec4(map(p + e.xyy), ...)`, the
+/// samples kept in a vector and combined later) is not the sum.
+fn targets(
+    n: &NormalFunction,
+    f: &crate::analysis::program::Function<'_>,
+    def: &ast::FunctionDefinition,
+    prog: &crate::analysis::Program<'_>,
+) -> Result<Vec<Target>, String> {
     let body = &def.statement.statement_list;
     let names: Vec<StatementNames> = body.iter().map(statement_names).collect();
     let calls: Vec<Range<usize>> = n
@@ -155,15 +172,26 @@ fn target(n: &NormalFunction, def: &ast::FunctionDefinition) -> Result<Target, S
         .map(|&s| n.interpretation.samples[s].call_range.clone())
         .collect();
     let stmt_of = |r: &Range<usize>| body.iter().position(|s| contains(&range_of(s), r));
+    let text = prog.unit.text();
     let sample_stmts: Vec<usize> = calls
         .iter()
-        .map(|c| stmt_of(c).ok_or("a sample is not in a top-level statement"))
+        .map(|c| {
+            stmt_of(c).ok_or_else(|| {
+                format!(
+                    "the sample `{}` is inside a nested block (an `if` or a loop)",
+                    one_line(text.get(c.clone()).unwrap_or("?"))
+                )
+            })
+        })
         .collect::<Result<_, _>>()?;
     let last = *sample_stmts.iter().max().ok_or("no samples")?;
+    let mut found = Vec::new();
+    let mut not_vec3 = None;
     for t in last..body.len() {
         let Some(e) = statement_expr(&body[t]) else {
             continue;
         };
+        let ty = statement_type(&body[t], f, def, prog);
         let (normalized, sum) = match &e.content {
             E::FunCall(id, args)
                 if id.as_ident().is_some_and(|i| i.0.as_str() == "normalize")
@@ -185,18 +213,95 @@ fn target(n: &NormalFunction, def: &ast::FunctionDefinition) -> Result<Target, S
                 marked[s]
             }
         });
-        if covered {
-            let (_, left_chain) = sum_terms(sum);
-            return Ok(Target {
-                index: t,
-                expr: sum_range,
-                normalized,
-                left_chain,
-                reads,
-            });
+        if !covered {
+            continue;
         }
+        if ty.as_ref().is_some_and(|t| !t.is_vec3()) {
+            not_vec3.get_or_insert_with(|| {
+                format!(
+                    "`{}` reads all four samples but is a {}, not their vec3 sum",
+                    one_line(prog.text(range_of(&body[t]))),
+                    ty.as_ref().and_then(|t| t.glsl()).unwrap_or_default()
+                )
+            });
+            continue;
+        }
+        let (_, left_chain) = sum_terms(sum);
+        found.push(Target {
+            index: t,
+            expr: sum_range,
+            normalized,
+            left_chain,
+            reads,
+        });
     }
-    Err("no single expression adds up all four samples".into())
+    if found.is_empty() {
+        return Err(
+            not_vec3.unwrap_or_else(|| "no single expression adds up all four samples".into())
+        );
+    }
+    Ok(found)
+}
+
+/// The type of the value a statement computes ([`statement_expr`]): a declaration's, the
+/// variable's an assignment stores to (declared in the function, a parameter or a global),
+/// the function's for a `return`; `None` when it cannot be told.
+fn statement_type(
+    s: &ast::Statement,
+    f: &crate::analysis::program::Function<'_>,
+    def: &ast::FunctionDefinition,
+    prog: &crate::analysis::Program<'_>,
+) -> Option<crate::analysis::value::Ty> {
+    use crate::parse::ty::from_non_array;
+    match &s.content {
+        ast::StatementData::Jump(_) => Some(f.ret.clone()),
+        ast::StatementData::Declaration(d) => match &d.content {
+            ast::DeclarationData::InitDeclaratorList(list)
+                if list.head.array_specifier.is_none() =>
+            {
+                let t = &list.head.ty.ty;
+                t.array_specifier
+                    .is_none()
+                    .then(|| from_non_array(&t.ty))
+                    .flatten()
+            }
+            _ => None,
+        },
+        ast::StatementData::Expression(e) => {
+            let Some(E::Assignment(lhs, _, _)) = e.0.as_ref().map(|e| &e.content) else {
+                return None;
+            };
+            let E::Variable(v) = &lhs.content else {
+                return None;
+            };
+            let name = v.0.as_str();
+            for st in &def.statement.statement_list {
+                if let ast::StatementData::Declaration(d) = &st.content {
+                    if let ast::DeclarationData::InitDeclaratorList(list) = &d.content {
+                        let declares = list
+                            .head
+                            .name
+                            .as_ref()
+                            .is_some_and(|n| n.0.as_str() == name)
+                            || list.tail.iter().any(|t| t.ident.ident.0.as_str() == name);
+                        if declares {
+                            let t = &list.head.ty.ty;
+                            return t
+                                .array_specifier
+                                .is_none()
+                                .then(|| from_non_array(&t.ty))
+                                .flatten();
+                        }
+                    }
+                }
+            }
+            if let Some(p) = f.params.iter().find(|p| p.name == name) {
+                return Some(p.ty.clone());
+            }
+            prog.globals.get(name).map(|g| g.ty.clone())
+        }
+        _ => None,
+    }
 }
 
 /// The value a statement computes: a `return`'s expression, a single declaration's
@@ -293,7 +398,10 @@ fn build(
                 .collect();
             return Err(match used.first() {
                 Some(v) => format!("`{v}` holds part of the sum and is used after it"),
-                None => "a sample is computed outside the statements that form the sum".into(),
+                None => format!(
+                    "the sample `{}` is computed outside the statements that form the sum",
+                    one_line(text.get(call.clone()).unwrap_or("?"))
+                ),
             });
         }
     }
@@ -314,12 +422,15 @@ fn build(
             .iter()
             .flat_map(|&r| names[r].declares.iter())
             .collect();
-        if names[i]
+        if let Some(v) = names[i]
             .reads
             .iter()
-            .any(|r| declared_by_removed.contains(r))
+            .find(|r| declared_by_removed.contains(r))
         {
-            return Err("a statement that stays reads a variable of the sum".into());
+            return Err(format!(
+                "`{}` stays and reads `{v}`, which holds part of the sum",
+                one_line(&text[range_of(&body[i])])
+            ));
         }
         carried.push(text[range_of(&body[i])].to_string());
     }
@@ -329,7 +440,14 @@ fn build(
         .skip(1)
         .any(|l| l.trim_start().starts_with('#'))
     {
-        return Err("preprocessor directives sit between the statements to replace".into());
+        let directive = region_text
+            .lines()
+            .skip(1)
+            .find(|l| l.trim_start().starts_with('#'))
+            .map_or("", str::trim);
+        return Err(format!(
+            "the directive `{directive}` sits between the statements to replace"
+        ));
     }
     if unit.composed.user_range(region.clone()).is_none() {
         return Err("the normal function comes from a macro or another file".into());
@@ -342,14 +460,10 @@ fn build(
         .iter()
         .map(|t| t.corner().ok_or("a sample is not at a tetrahedron vertex"))
         .collect::<Result<_, _>>()?;
-    let bits = if order == CANONICAL_ORDER {
-        None
-    } else {
-        Some(masks(&order))
-    };
+    let bits = (order != CANONICAL_ORDER).then(|| masks(&order));
 
     // Weights: exactly the loop's, or a positive multiple of them.
-    let exact = !pieces.folded && weights_match(n, pieces.coef_value);
+    let exact = pieces.exact || (!pieces.folded && weights_match(n, pieces.coef_value));
     if !exact && !normalized {
         unsafe_reasons.push(
             "the result is not normalized and the loop's terms differ from the source's by the epsilon factor".into(),
@@ -407,36 +521,40 @@ fn build(
     } else {
         "    ".to_string()
     };
-    let inner = format!("{indent}{unit_indent}");
 
-    let offset = if pieces.eps_text == "1.0" {
-        dir.clone()
-    } else if pieces.eps_first {
-        format!("{}*{dir}", pieces.eps_text)
-    } else {
-        format!("{dir}*{}", pieces.eps_text)
+    let scale = |dir: &str| {
+        if pieces.eps_text == "1.0" {
+            dir.to_string()
+        } else if pieces.eps_first {
+            format!("{}*{dir}", pieces.eps_text)
+        } else {
+            format!("{dir}*{}", pieces.eps_text)
+        }
     };
-    let mut args: Vec<String> = extra.clone();
-    args.insert(
-        n.sdf.position_arg.min(args.len()),
-        format!("{position}+{offset}"),
-    );
     let accessor = n
         .sdf
         .accessor
         .as_ref()
         .map(|a| format!(".{a}"))
         .unwrap_or_default();
-    let call = format!("{callee}({}){accessor}", args.join(","));
-    let vertex = match &bits {
-        None => format!("(((({idx}+3)>>1)&1),(({idx}>>1)&1),({idx}&1))"),
-        Some([x, y, z]) => format!("((({x}>>{idx})&1),(({y}>>{idx})&1),(({z}>>{idx})&1))"),
+    let sample = |dir: &str| {
+        let mut args: Vec<String> = extra.clone();
+        args.insert(
+            n.sdf.position_arg.min(args.len()),
+            format!("{position}+{}", scale(dir)),
+        );
+        format!("{callee}({}){accessor}", args.join(","))
     };
-    let vertex = format!("2.0*vec3{vertex}-1.0");
-    let e_init = match &pieces.coef_text {
-        Some(c) => format!("{c}*({vertex})"),
-        None => vertex,
-    };
+    let lines = TetraLoop {
+        acc: &acc,
+        index: &idx,
+        dir: &dir,
+        zero,
+        masks: bits,
+        coef: pieces.coef_text.as_deref(),
+        sample: &sample,
+    }
+    .lines();
 
     let mut out = String::new();
     for c in &carried {
@@ -444,14 +562,15 @@ fn build(
         out.push_str(newline);
         out.push_str(&indent);
     }
-    out.push_str(&format!("vec3 {acc} = vec3(0.0);{newline}"));
-    out.push_str(&format!(
-        "{indent}for( int {idx}={zero}; {idx}<4; {idx}++ ){newline}"
-    ));
-    out.push_str(&format!("{indent}{{{newline}"));
-    out.push_str(&format!("{inner}vec3 {dir} = {e_init};{newline}"));
-    out.push_str(&format!("{inner}{acc} += {dir}*{call};{newline}"));
-    out.push_str(&format!("{indent}}}{newline}"));
+    // The first line goes where the first replaced statement started (after its indent).
+    for (i, (depth, line)) in lines.iter().enumerate() {
+        if i > 0 {
+            out.push_str(&indent);
+        }
+        out.push_str(&unit_indent.repeat(*depth));
+        out.push_str(line);
+        out.push_str(newline);
+    }
     // The statement that held the sum, as the user wrote it, with the sum replaced.
     out.push_str(&indent);
     out.push_str(&text[t_range.start..target.expr.start]);
@@ -478,6 +597,7 @@ fn semantic_pieces(
     analysis: &Analysis<'_>,
     n: &NormalFunction,
     def: &ast::FunctionDefinition,
+    user_text: bool,
 ) -> Result<Vec<Pieces>, String> {
     let interp = &n.interpretation;
     let corners: Vec<[i8; 3]> = n
@@ -526,14 +646,39 @@ fn semantic_pieces(
         Some(v) => (Some(float_literal(v)), v, false),
         None => (None, 1.0, true),
     };
+    // A numeric weight factor is the loop's `e`'s own, so its terms are the source's.
+    let exact = !folded;
     // The loop's `e` carries the weight factor, so its offset is `e * (ε / w)`.
     let exact_eps = glsl_poly(&eps.scale(1.0 / coef_value), &interp.atoms)?;
+    // A weight factor over the function's names (`0.5773*eps`) can be the loop's `e`'s too:
+    // then its offset is `e * (ε / w)` and its terms are the source's exactly, which a
+    // result that is not normalized needs. Tried after the user's own spellings.
+    let weighted = glsl_poly(&w, &interp.atoms).ok().and_then(|wt| {
+        let per = eps.div(&w)?;
+        let per_text = match per.as_const() {
+            Some(c) if approx_eq(c, 1.0) => "1.0".to_string(),
+            _ => glsl_poly(&per, &interp.atoms).ok()?,
+        };
+        Some(Pieces {
+            eps_text: per_text,
+            eps_first: false,
+            coef_text: Some(if w.terms().len() > 1 {
+                wt
+            } else {
+                format!("({wt})")
+            }),
+            coef_value: 1.0,
+            folded: false,
+            exact: true,
+        })
+    });
     let mut out = Vec::new();
     // The user's own text: a scalar-looking factor of the first offset.
     let text = analysis.program.unit.text();
     let sample = samples[0];
-    if let Some(E::FunCall(_, args)) =
-        find_expr(&def.statement, &sample.call_range).map(|c| &c.content)
+    if let Some(E::FunCall(_, args)) = find_expr(&def.statement, &sample.call_range)
+        .filter(|_| user_text)
+        .map(|c| &c.content)
     {
         if let Some(arg) = args.get(sample.arg_index) {
             if let E::Binary(op, a, b) = &arg.content {
@@ -570,6 +715,7 @@ fn semantic_pieces(
                                 coef_text: None,
                                 coef_value,
                                 folded,
+                                exact,
                             });
                         }
                         for g in scalars {
@@ -580,6 +726,7 @@ fn semantic_pieces(
                                 coef_text: coef_text.clone(),
                                 coef_value,
                                 folded,
+                                exact,
                             });
                         }
                     }
@@ -593,7 +740,11 @@ fn semantic_pieces(
         coef_text,
         coef_value,
         folded,
+        exact,
     });
+    if folded {
+        out.extend(weighted);
+    }
     Ok(out)
 }
 
@@ -820,6 +971,7 @@ fn pieces(
         coef_text,
         coef_value,
         folded,
+        exact: false,
     })
 }
 
@@ -836,9 +988,15 @@ fn classify<'e>(
         E::FloatConst(v) if ((*v as f64) - 1.0 / 3f64.sqrt()).abs() < 2e-3 && coef.is_none() => {
             *coef = Some(f);
         }
-        E::FunCall(id, args) if is_vec2_constructor(id) => {
-            let [a, b] = args.as_slice() else {
-                return Err("the vertex vector is not `vec2(a, -a)`".into());
+        // `vec3(a, -a, z)` read only through `x` and `y` swizzles is the same sign vector
+        // (the vertex vector's definition is only followed for such swizzles).
+        E::FunCall(id, args)
+            if is_vec2_constructor(id) || (in_vector && is_vec3_constructor(id)) =>
+        {
+            let (a, b) = match args.as_slice() {
+                [a, b] if is_vec2_constructor(id) => (a, b),
+                [a, b, _] if !is_vec2_constructor(id) => (a, b),
+                _ => return Err("the vertex vector is not `vec2(a, -a)`".into()),
             };
             let magnitude = sign_pair(a, b).ok_or("the vertex vector is not `vec2(a, -a)`")?;
             if let Some(m) = magnitude {
@@ -893,6 +1051,11 @@ fn sign_pair<'e>(a: &'e ast::Expr, b: &'e ast::Expr) -> Option<Option<&'e ast::E
         }
     }
     None
+}
+
+fn is_vec3_constructor(id: &ast::FunIdentifier) -> bool {
+    matches!(&id.content, ast::FunIdentifierData::TypeSpecifier(t)
+        if matches!(t.ty.content, ast::TypeSpecifierNonArrayData::Vec3) && t.array_specifier.is_none())
 }
 
 fn is_vec2_constructor(id: &ast::FunIdentifier) -> bool {
@@ -958,19 +1121,6 @@ fn weights_match(n: &NormalFunction, coef: f64) -> bool {
         }
     }
     true
-}
-
-/// Bit masks reproducing `order`: component `c` of vertex `i` is `(mask_c >> i) & 1`.
-fn masks(order: &[[i8; 3]]) -> [u32; 3] {
-    let mut m = [0u32; 3];
-    for (i, v) in order.iter().enumerate() {
-        for c in 0..3 {
-            if v[c] > 0 {
-                m[c] |= 1 << i;
-            }
-        }
-    }
-    m
 }
 
 fn fresh(taken: &BTreeSet<String>, candidates: &[&str]) -> String {

@@ -266,13 +266,18 @@ impl<'a> Linter<'a> {
     pub fn findings_by_function(&self) -> Findings {
         let mut out = Vec::new();
         let mut reported_on = HashSet::new();
+        let mut reported_in_common = Vec::new();
         let a = self.ctx.analysis;
         let normals = a.normals.iter().map(|n| (n, true));
         for (n, users) in normals.chain(a.common_normals.iter().map(|n| (n, false))) {
             for rule in ALL {
                 let found = self.reports(*rule, n);
-                if users && !found.is_empty() {
-                    reported_on.insert((rule.code(), n.name.clone()));
+                if !found.is_empty() {
+                    if users {
+                        reported_on.insert((rule.code(), n.name.clone()));
+                    } else {
+                        reported_in_common.push((rule.code(), n.range.start));
+                    }
                 }
                 out.extend(found);
             }
@@ -373,6 +378,7 @@ impl<'a> Linter<'a> {
         Findings {
             diagnostics: out,
             reported_on,
+            reported_in_common,
         }
     }
 }
@@ -385,6 +391,10 @@ pub struct Findings {
     /// selection) on a normal function of the user's file, the Common tab's aside: where
     /// `fix` reports why it left a reported finding's fix alone.
     pub reported_on: HashSet<(&'static str, String)>,
+    /// `(code, start of the function in the composed text)` for each rule with a finding on
+    /// a normal function of the Common tab: `fix` edits the pass only, and says where those
+    /// are.
+    pub reported_in_common: Vec<(&'static str, usize)>,
 }
 
 /// Every finding of the enabled rules in one file (see [`Linter`]).
