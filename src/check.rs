@@ -175,6 +175,18 @@ pub fn check_on_this_thread(
     common: Option<&SourceFile>,
     opts: &CheckOptions,
 ) -> FileReport {
+    check_then(file, common, opts, |_, _, _| ()).0
+}
+
+/// [`check_on_this_thread`], handing the analysis, the rules' run and its findings to `then`
+/// before they are dropped, so that what else needs them (the language server's fixes) comes
+/// from the same parse; `None` from `then` where the file does not parse.
+pub fn check_then<T>(
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    opts: &CheckOptions,
+    then: impl FnOnce(&analysis::Analysis<'_>, rules::Linter<'_>, &rules::Findings) -> T,
+) -> (FileReport, Option<T>) {
     let path = file.name().to_string();
     let composed = compose(file, common);
     let unit = match parse::parse(composed.clone()) {
@@ -197,7 +209,7 @@ pub fn check_on_this_thread(
             } else {
                 String::new()
             };
-            return FileReport {
+            let report = FileReport {
                 path,
                 source: Some(file.clone()),
                 normals: Vec::new(),
@@ -212,6 +224,7 @@ pub fn check_on_this_thread(
                     }),
                 }),
             };
+            return (report, None);
         }
     };
     let analysis = analysis::analyze(&unit);
@@ -221,19 +234,23 @@ pub fn check_on_this_thread(
         .chain(&analysis.common_normals)
         .map(|n| NormalSummary::new(n, file, common, &unit.composed))
         .collect();
-    let diagnostics = rules::run(&analysis, file, &opts.rules);
+    let linter = rules::Linter::new(&analysis, file, &opts.rules);
+    let findings = linter.findings_by_function();
+    let then = then(&analysis, linter, &findings);
+    let diagnostics = findings.diagnostics;
     let error = (normals.is_empty() && !opts.allow_no_normals).then(|| FileError {
         message: "no normal function found: no function returning vec3 samples an SDF at three or more offset positions"
             .into(),
         position: None,
         span: None,
     });
-    FileReport {
+    let report = FileReport {
         path,
         source: Some(file.clone()),
         normals,
         diagnostics,
         error,
         common: common.cloned(),
-    }
+    };
+    (report, Some(then))
 }

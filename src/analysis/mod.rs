@@ -430,10 +430,12 @@ fn loop_bound_of(prog: &Program<'_>, text: &str) -> LoopBound {
             }
         }
     }
-    let value = crate::glsl::zero::evaluate(&texts);
-    if value.is_runtime_zero() {
+    let zero = crate::glsl::zero::evaluate(&texts);
+    let constant = crate::glsl::zero::evaluate_integer(&texts)
+        .is_some_and(|v| v.is_constant() && v.value.is_some_and(|v| v >= 0.0));
+    if zero.is_runtime_zero() {
         LoopBound::InlineMin
-    } else if value.is_constant() && value.value.is_some_and(|v| v >= 0.0) {
+    } else if constant {
         LoopBound::Literal
     } else {
         LoopBound::Runtime

@@ -58,6 +58,19 @@ vec3 calcNormal( in vec3 pos )
 }
 
 #[test]
+fn a_file_with_one_rewrite_is_parsed_once_and_its_rewrite_proved_once() {
+    // Before, the rewrite was proved on its own and then the same text proved again.
+    let marker = "parse-count-marker-fix-once";
+    crate::parse::counted::watch(marker);
+    let src = format!(
+        "// {marker}\n{MAP}vec3 calcNormal(vec3 p) {{\n    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;\n    return normalize(e.xyy*map(p+e.xyy) + e.yyx*map(p+e.yyx) + e.yxy*map(p+e.yxy) + e.xxx*map(p+e.xxx));\n}}\n"
+    );
+    let out = fixed(&src, false);
+    assert!(out.changed());
+    assert_eq!(crate::parse::counted::parses(marker), 2);
+}
+
+#[test]
 fn folded_adaptive_epsilon_keeps_the_expression() {
     let src = format!(
         "{MAP}vec3 calcNormal( in vec3 pos, float t )
@@ -344,7 +357,7 @@ fn prove_replacement(replacement: &str) -> Result<(), FixError> {
             applicability: Applicability::Safe,
         }];
         let rewritten = apply(file.text(), &edits);
-        verify::rewritten(&analysis, &edits, &rewritten, None)
+        verify::rewritten(&verify::Original::of(&analysis), &edits, &rewritten, None)
     })
 }
 

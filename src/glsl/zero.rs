@@ -77,6 +77,22 @@ pub fn evaluate(tokens: &[&str]) -> Value {
     }
 }
 
+/// [`evaluate`] for an integer expression such as a loop counter's start: `None` where a
+/// number is no integer literal (`1.0`) or a value is made a float (`float(0)`), so a float
+/// loop's start is never taken for the integer constant a loop can start at instead.
+pub fn evaluate_integer(tokens: &[&str]) -> Option<Value> {
+    let float_literal = |t: &&str| {
+        t.starts_with(|c: char| c.is_ascii_digit() || c == '.')
+            && !t.starts_with("0x")
+            && !t.starts_with("0X")
+            && t.contains(['.', 'e', 'E', 'f', 'F'])
+    };
+    if tokens.iter().any(float_literal) || tokens.contains(&"float") {
+        return None;
+    }
+    Some(evaluate(tokens))
+}
+
 const UNKNOWN: Value = Value {
     value: None,
     constant: false,
@@ -310,6 +326,17 @@ mod tests {
         for not in [BODY, "iFrame", "N", "0.5 * x"] {
             assert!(!eval(not).is_constant(), "{not}");
         }
+    }
+
+    #[test]
+    fn integer_constants_are_integers() {
+        let int = |text: &str| {
+            let spaced = text.replace('(', " ( ").replace(')', " ) ");
+            let toks: Vec<&str> = spaced.split_whitespace().collect();
+            evaluate_integer(&toks).is_some_and(|v| v.is_constant())
+        };
+        assert!(int("0") && int("4u") && int("int ( 0 )") && int("0x1F"));
+        assert!(!int("1.0") && !int("0.") && !int("1e3") && !int("float ( 0 )"));
     }
 
     #[test]

@@ -109,11 +109,41 @@ pub fn parse(composed: Composed) -> Result<ParsedUnit, ParseFailure> {
 /// text reads as if defined before its first line (the harness defines `HW_PERFORMANCE` as
 /// Shadertoy does); each use is read as its value, in a copy of the text of equal length, so
 /// every span is still an offset into `text`.
+/// Counts the parses of texts that contain a marker, for the tests that hold the tool to
+/// how often it parses (tests running beside them parse other texts).
+#[cfg(test)]
+pub(crate) mod counted {
+    use std::sync::Mutex;
+
+    static WATCHED: Mutex<Vec<(String, usize)>> = Mutex::new(Vec::new());
+
+    /// From now on, count the parses of texts that contain `marker`.
+    pub fn watch(marker: &str) {
+        WATCHED.lock().unwrap().push((marker.to_string(), 0));
+    }
+
+    /// Parses so far of texts that contain `marker`.
+    pub fn parses(marker: &str) -> usize {
+        let w = WATCHED.lock().unwrap();
+        w.iter().find(|(m, _)| m == marker).map_or(0, |(_, n)| *n)
+    }
+
+    pub(super) fn note(text: &str) {
+        for (m, n) in WATCHED.lock().unwrap().iter_mut() {
+            if text.contains(m.as_str()) {
+                *n += 1;
+            }
+        }
+    }
+}
+
 pub fn parse_text(
     text: &str,
     dialect: Dialect,
     predefined: &[(&str, i64)],
 ) -> Result<ParsedText, ParseFailure> {
+    #[cfg(test)]
+    counted::note(text);
     check_nesting(text)?;
     let opts = ParseOptions {
         target_vulkan: dialect == Dialect::Vulkan,

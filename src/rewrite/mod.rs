@@ -14,7 +14,7 @@
 pub mod forms;
 pub(crate) mod syntax;
 pub(crate) mod tetra_loop;
-pub(crate) mod verify;
+pub mod verify;
 pub(crate) mod zero;
 
 use std::collections::BTreeSet;
@@ -119,58 +119,48 @@ impl Plans {
     }
 }
 
-/// Proves each SN201 rewrite on its own and keeps the first of its candidates that passes; a
-/// rewrite with none is returned as skipped, with the first candidate's reason.
-pub(crate) fn prove(
-    fixes: Vec<Fix>,
+/// An SN201 fix that holds: the candidate chosen and the whole text it was proved in (the
+/// file with the edit and the `#define` it needs).
+#[derive(Debug, Clone)]
+pub(crate) struct Proved {
+    pub edit: Edit,
+    pub unsafe_reasons: Vec<String>,
+    pub text: String,
+}
+
+/// Proves one SN201 fix on its own: the first of its candidates that holds and is safe, else
+/// the first that holds (a later spelling whose terms are exactly the source's is safe where
+/// an earlier multiple is not); `Err` with the first candidate's reason when none holds.
+pub(crate) fn prove_one(
+    p: &Fix,
     zero: &zero::ZeroChoice,
-    analysis: &Analysis<'_>,
+    original: &verify::Original,
     file: &SourceFile,
     common: Option<&SourceFile>,
-) -> (Vec<Fix>, Vec<Skipped>) {
-    let mut kept = Vec::with_capacity(fixes.len());
-    let mut skipped = Vec::new();
-    for mut p in fixes {
-        if p.edit.code != "SN201" {
-            kept.push(p);
-            continue;
-        }
-        let mut first_error = None;
-        let candidates = std::iter::once((p.edit.clone(), p.unsafe_reasons.clone()))
-            .chain(std::mem::take(&mut p.alternatives));
-        // The first safe candidate that holds, else the first unsafe one: a later spelling
-        // whose terms are exactly the source's is safe where an earlier multiple is not.
-        let mut chosen = None;
-        let mut unsafe_fallback = None;
-        for (edit, reasons) in candidates {
-            match prove_alone(analysis, file, common, &edit, zero, p.anchor) {
-                Ok(()) if edit.applicability == Applicability::Safe => {
-                    chosen = Some((edit, reasons));
-                    break;
+) -> Result<Proved, String> {
+    let mut first_error = None;
+    let mut unsafe_fallback = None;
+    let candidates = std::iter::once((&p.edit, &p.unsafe_reasons))
+        .chain(p.alternatives.iter().map(|(e, r)| (e, r)));
+    for (edit, reasons) in candidates {
+        match prove_alone(original, file, common, edit, zero, p.anchor) {
+            Ok(text) => {
+                let proved = Proved {
+                    edit: edit.clone(),
+                    unsafe_reasons: reasons.clone(),
+                    text,
+                };
+                if edit.applicability == Applicability::Safe {
+                    return Ok(proved);
                 }
-                Ok(()) => {
-                    unsafe_fallback.get_or_insert((edit, reasons));
-                }
-                Err(e) => {
-                    first_error.get_or_insert(e);
-                }
+                unsafe_fallback.get_or_insert(proved);
             }
-        }
-        let chosen = chosen.or(unsafe_fallback);
-        match chosen {
-            Some((edit, reasons)) => {
-                p.edit = edit;
-                p.unsafe_reasons = reasons;
-                kept.push(p);
+            Err(e) => {
+                first_error.get_or_insert(e);
             }
-            None => skipped.push(Skipped {
-                code: p.edit.code,
-                function: p.edit.function.clone(),
-                reason: first_error.unwrap_or_else(|| "no rewrite could be built".into()),
-            }),
         }
     }
-    (kept, skipped)
+    unsafe_fallback.ok_or_else(|| first_error.unwrap_or_else(|| "no rewrite could be built".into()))
 }
 
 /// Start of the first function a fix will make start a loop at `ZERO` (composed text).
@@ -188,15 +178,15 @@ pub(crate) fn first_zero_user(analysis: &Analysis<'_>) -> usize {
 }
 
 /// Proves one SN201 edit on its own (with the `#define` it needs), so that a candidate the
-/// proof rejects gives way to the next instead of failing the whole file.
+/// proof rejects gives way to the next instead of failing the whole file; the proved text.
 fn prove_alone(
-    analysis: &Analysis<'_>,
+    original: &verify::Original,
     file: &SourceFile,
     common: Option<&SourceFile>,
     edit: &Edit,
     zero: &zero::ZeroChoice,
     anchor: usize,
-) -> Result<(), String> {
+) -> Result<String, String> {
     let mut edits = vec![edit.clone()];
     if let Some(insert) = zero.insertion(file, anchor, edit.code) {
         edits.push(insert);
@@ -206,7 +196,8 @@ fn prove_alone(
         return Err("the `#define` of the loop start would land inside the rewrite".into());
     }
     let text = apply(file.text(), &edits);
-    verify::rewritten(analysis, &edits, &text, common).map_err(|e| e.to_string())
+    verify::rewritten(original, &edits, &text, common).map_err(|e| e.to_string())?;
+    Ok(text)
 }
 
 /// Plans every rewrite of the file from the analysis, unproved: the fixes the rules attach to

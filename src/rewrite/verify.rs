@@ -11,9 +11,27 @@ use crate::diagnostic::Applicability;
 use crate::parse;
 use crate::source::{compose::compose, SourceFile};
 
-/// Checks the rewritten `text` against the analysis of the original.
+/// What a rewrite is proved against: the original's normal functions and how its composed
+/// text maps to the user's file. Owned, so a proof can run after the parse and analysis of the
+/// original are gone (the language server plans fixes on another thread than it checks on).
+#[derive(Debug, Clone)]
+pub struct Original {
+    pub normals: Vec<NormalFunction>,
+    pub composed: crate::source::Composed,
+}
+
+impl Original {
+    pub fn of(analysis: &Analysis<'_>) -> Original {
+        Original {
+            normals: analysis.normals.clone(),
+            composed: analysis.program.unit.composed.clone(),
+        }
+    }
+}
+
+/// Checks the rewritten `text` against the original.
 pub fn rewritten(
-    old: &Analysis<'_>,
+    old: &Original,
     edits: &[Edit],
     text: &str,
     common: Option<&SourceFile>,
@@ -35,7 +53,7 @@ pub fn rewritten(
     // A file may define a function twice (overloads, or `#if` alternatives): the edit's
     // function is the same-named one whose text holds the edit, and its counterpart after the
     // rewrite is the one at the same place among those of that name.
-    let composed = &old.program.unit.composed;
+    let composed = &old.composed;
     let holds = |n: &NormalFunction, e: &Edit| {
         composed
             .user_range(n.range.clone())

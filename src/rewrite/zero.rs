@@ -25,23 +25,22 @@ pub struct ZeroChoice {
     pub constant: bool,
 }
 
-/// A macro body as [`crate::glsl::zero`] reads it.
-fn body_value(body: &str) -> crate::glsl::zero::Value {
+/// The texts of a macro body's tokens.
+fn body_tokens(body: &str) -> Vec<&str> {
     let toks = crate::source::lex::tokenize(body);
-    let texts: Vec<&str> = toks.iter().map(|t| t.text(body)).collect();
-    crate::glsl::zero::evaluate(&texts)
+    toks.iter().map(|t| t.text(body)).collect()
 }
 
-/// The body of a `ZERO` macro that is a compile-time constant a loop can start at (`0`,
-/// `int(0)`, `0u`).
+/// The body of a `ZERO` macro that is a compile-time integer constant a loop can start at
+/// (`0`, `int(0)`, `0u`), as [`crate::glsl::zero`] reads it.
 pub fn is_constant_body(body: &str) -> bool {
-    let v = body_value(body);
-    v.is_constant() && v.value.is_some_and(|x| x >= 0.0)
+    crate::glsl::zero::evaluate_integer(&body_tokens(body))
+        .is_some_and(|v| v.is_constant() && v.value.is_some_and(|x| x >= 0.0))
 }
 
 /// `true` for a macro body that is the idiom, `min(iFrame, 0)` in any spelling.
 pub fn is_runtime_zero(body: &str) -> bool {
-    body_value(body).is_runtime_zero()
+    crate::glsl::zero::evaluate(&body_tokens(body)).is_runtime_zero()
 }
 
 /// Picks the macro: an existing correct one, `ZERO` if free, or a free fallback name. A macro

@@ -651,3 +651,43 @@ fn each_document_is_checked_with_its_own_common_tab() {
     assert!(diags[0].message.contains("gone.glsl"), "{:?}", diags[0]);
     c.shutdown();
 }
+
+#[test]
+fn each_change_is_parsed_once_and_each_fix_proved_once() {
+    // Before: one parse for the check, then `fix` run per fixable code and once more for "fix
+    // all", each parsing the text and proving its rewrite twice: 7 parses per change. Now the
+    // check's parse plans the fixes, and the one SN201 rewrite is proved once for both its
+    // quick fix and "fix all": two parses, the text and the rewritten text.
+    let marker = "parse-count-marker-each-change";
+    crate::parse::counted::watch(marker);
+    let mut c = Client::start();
+    let u = uri("counted.glsl");
+    let text = format!("// {marker}\n{}", fixture("tetrahedron.glsl"));
+    c.open(&u, &text);
+    let (diags, _) = c.diagnostics(&u, 1);
+    let sn201 = diags
+        .iter()
+        .find(|d| code(d) == "SN201")
+        .expect("SN201")
+        .clone();
+    // Asking for the actions waits for the proved fixes.
+    let actions = c.code_actions(&u, &sn201, None);
+    assert!(actions
+        .iter()
+        .any(|a| a["title"] == "Fix SN201 in `calcNormal`"));
+    assert!(actions
+        .iter()
+        .any(|a| a["title"].as_str().unwrap().starts_with("Fix all safe")));
+    assert_eq!(crate::parse::counted::parses(marker), 2);
+    // A keystroke: the same again.
+    c.replace(&u, 2, &text.replacen("//", "// x", 1));
+    let (diags, _) = c.diagnostics(&u, 2);
+    let sn201 = diags
+        .iter()
+        .find(|d| code(d) == "SN201")
+        .expect("SN201")
+        .clone();
+    c.code_actions(&u, &sn201, None);
+    assert_eq!(crate::parse::counted::parses(marker), 4);
+    c.shutdown();
+}

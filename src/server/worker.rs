@@ -1,6 +1,7 @@
 //! The checks, off the protocol loop: one thread runs `check` for each document version it is
-//! handed and a second plans the fixes of what it checked, so typing never waits on a parse
-//! and a fix never delays the next check.
+//! handed, planning the fixes of its findings from the same parse, and a second proves those
+//! fixes, so typing never waits on a parse and a proof never delays the next check. Each
+//! change is parsed once; the proofs parse the rewritten texts, each once.
 //!
 //! Stale work is dropped at three points: work queued for the same document is collapsed to
 //! the newest, a check or plan whose document changed (or closed) before it started is
@@ -14,7 +15,7 @@ use std::sync::{Arc, Mutex};
 use crossbeam_channel::{Receiver, Sender};
 use lsp_types::Url;
 
-use crate::check::{self, CheckOptions, FileError, FileReport};
+use crate::check::{CheckOptions, FileError, FileReport};
 use crate::config::{Config, ConfigError, Resolver};
 use crate::diagnostic::Applicability;
 use crate::fix::{self, FixOutcome};
@@ -65,13 +66,13 @@ pub struct Fixes {
     pub all_safe: Option<FixOutcome>,
 }
 
-/// Fix planning for one checked text, handed from the check thread to the planner.
+/// Fix planning for one checked text, handed from the check thread to the planner: the
+/// report's fixes, planned from the check's parse.
 struct Plan {
     uri: Url,
     generation: u64,
     report: FileReport,
-    file: SourceFile,
-    config: Arc<Config>,
+    planned: Option<fix::Planned>,
 }
 
 trait Versioned {
@@ -135,12 +136,7 @@ pub fn spawn(
                         if !current(&latest, plan.key()) {
                             continue;
                         }
-                        let fixes = plan_fixes(
-                            &plan.report,
-                            &plan.file,
-                            plan.report.common.as_ref(),
-                            &plan.config,
-                        );
+                        let fixes = plan_fixes(&plan.report, plan.planned);
                         let outcome = Outcome {
                             uri: plan.uri,
                             generation: plan.generation,
@@ -193,7 +189,7 @@ pub fn spawn(
                             continue;
                         }
                     };
-                    let (file, report) = check(&job, &config, tab.as_deref());
+                    let (report, planned) = check(&job, &config, tab.as_deref());
                     if !send(Checked::Report(Box::new(report.clone()))) {
                         return;
                     }
@@ -201,8 +197,7 @@ pub fn spawn(
                         uri: job.uri,
                         generation: job.generation,
                         report,
-                        file,
-                        config,
+                        planned,
                     };
                     if plans.send(plan).is_err() {
                         return;
@@ -258,8 +253,13 @@ fn common_for(
         .map(Arc::new))
 }
 
-/// Checks one job's text as `check` would the file.
-pub fn check(job: &Job, config: &Config, common: Option<&SourceFile>) -> (SourceFile, FileReport) {
+/// Checks one job's text as `check` would the file, and plans the fixes of its findings from
+/// the same parse.
+pub fn check(
+    job: &Job,
+    config: &Config,
+    common: Option<&SourceFile>,
+) -> (FileReport, Option<fix::Planned>) {
     let name = uri_path(&job.uri).map_or_else(|| job.uri.to_string(), |p| display(&p));
     let file = SourceFile::new(name.clone(), job.text.as_str());
     let opts = CheckOptions {
@@ -269,34 +269,37 @@ pub fn check(job: &Job, config: &Config, common: Option<&SourceFile>) -> (Source
     };
     // An internal error in one document must not take the server down.
     let checked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        check::check_file(&file, common, &opts)
+        fix::check_and_plan(&file, common, &opts)
     }));
-    let report = checked.unwrap_or_else(|_| FileReport {
-        common: None,
-        path: name,
-        source: Some(file.clone()),
-        normals: Vec::new(),
-        diagnostics: Vec::new(),
-        error: Some(FileError {
-            message: "internal error while checking this file (please report it with the file)"
-                .into(),
-            position: None,
-            span: None,
-        }),
-    });
-    (file, report)
+    checked.unwrap_or_else(|_| {
+        let report = FileReport {
+            common: None,
+            path: name,
+            source: Some(file.clone()),
+            normals: Vec::new(),
+            diagnostics: Vec::new(),
+            error: Some(FileError {
+                message: "internal error while checking this file (please report it with the file)"
+                    .into(),
+                position: None,
+                span: None,
+            }),
+        };
+        (report, None)
+    })
 }
 
 fn display(p: &Path) -> String {
     p.display().to_string()
 }
 
-fn plan_fixes(
-    report: &FileReport,
-    file: &SourceFile,
-    common: Option<&SourceFile>,
-    config: &Config,
-) -> Fixes {
+/// The fixes a report's code actions offer, from the fixes its findings carry: per fixable
+/// code that code's alone (unsafe ones included), and every safe one. Each is proved once
+/// ([`fix::Planned`]): the quick fix and "fix all" of a file with one rewrite share one proof.
+fn plan_fixes(report: &FileReport, planned: Option<fix::Planned>) -> Fixes {
+    let Some(mut planned) = planned else {
+        return Fixes::default();
+    };
     if report.diagnostics.iter().all(|d| d.fix.is_none()) {
         return Fixes::default();
     }
@@ -308,28 +311,31 @@ fn plan_fixes(
         .collect();
     codes.sort_unstable();
     codes.dedup();
-    let fix_with = |rules: &crate::rules::RuleSettings, unsafe_fixes: bool| {
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            fix::fix_file_with(file, common, unsafe_fixes, rules)
-        }))
-        .ok()
-        .and_then(Result::ok)
-        .filter(FixOutcome::changed)
-    };
-    let by_code = codes
-        .iter()
-        .filter_map(|&code| {
-            let mut rules = config.rules.clone();
-            rules.select = vec![code.to_string()];
-            fix_with(&rules, true).map(|f| (code, f))
+    // An internal error in a proof must not take the server down. The proofs parse and
+    // analyse the rewritten text: a large stack, as for every parse.
+    let outcome = move |mut planned: fix::Planned, code: Option<&'static str>, unsafe_fixes| {
+        crate::parse::with_large_stack(move || {
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                planned.outcome(&|c| code.is_none_or(|code| c == code), unsafe_fixes)
+            }))
+            .ok()
+            .and_then(Result::ok)
+            .filter(FixOutcome::changed);
+            (planned, r)
         })
-        .collect();
+    };
+    let mut by_code = Vec::new();
+    for code in codes {
+        let (p, r) = outcome(planned, Some(code), true);
+        planned = p;
+        by_code.extend(r.map(|f| (code, f)));
+    }
     let any_safe = report
         .diagnostics
         .iter()
         .any(|d| d.applicability() == Some(Applicability::Safe));
     Fixes {
         by_code,
-        all_safe: any_safe.then(|| fix_with(&config.rules, false)).flatten(),
+        all_safe: any_safe.then(|| outcome(planned, None, false).1).flatten(),
     }
 }
