@@ -109,7 +109,11 @@ fn sign_flipped_order_gets_its_own_bits() {
 }
 
 #[test]
-fn not_normalized_folded_is_unsafe() {
+fn not_normalized_folded_keeps_the_exact_weights() {
+    // The result is not normalized, so the loop must keep each term exactly: its direction
+    // carries the weight factor (`0.5773*0.0005`, as the one f32 literal the GPU computes) and
+    // samples at `p+e`. Before, the loop's terms were the bare vertex, a multiple of the
+    // source's, and the fix was unsafe.
     let src = format!(
         "{MAP}vec3 calcNormal(vec3 p)
 {{
@@ -120,20 +124,29 @@ vec3 shade(vec3 p) {{ return normalize(calcNormal(p)); }}
 "
     );
     let out = fixed(&src, false);
-    assert!(!out.changed());
-    assert!(
-        out.skipped[0].reason.contains("unsafe"),
-        "{:?}",
-        out.skipped
-    );
-    let out = fixed(&src, true);
-    assert!(out.changed());
     let rewrite = out
         .edits
         .iter()
         .find(|e| e.function == "calcNormal")
-        .unwrap();
-    assert_eq!(rewrite.applicability, Applicability::Unsafe);
+        .unwrap_or_else(|| panic!("{:?}", out.skipped));
+    assert_eq!(rewrite.applicability, Applicability::Safe);
+    assert!(
+        rewrite
+            .replacement
+            .contains("vec3 e = 2.8865002e-4*(2.0*vec3("),
+        "{}",
+        rewrite.replacement
+    );
+    assert!(
+        rewrite.replacement.contains("n += e*map(p+e);"),
+        "{}",
+        rewrite.replacement
+    );
+    assert!(
+        rewrite.replacement.ends_with("return n"),
+        "{}",
+        rewrite.replacement
+    );
 }
 
 #[test]

@@ -177,7 +177,11 @@ pub fn same_estimator(before: &NormalFunction, after: &NormalFunction) -> Result
     if ratio.iter().any(|(_, c)| *c <= 0.0) {
         return Err("the terms change sign".into());
     }
-    Ok(ratio.len() == 1 && ratio[0].0.is_empty() && approx_eq(ratio[0].1, 1.0))
+    // The same terms to `f32` precision, the precision the GPU computes them in: a weight
+    // factor the loop writes as the one literal `2.8865002e-4` is what the source's
+    // `0.5773*0.0005` rounds to in `f32`, not its exact `f64` product.
+    let one = |r: f64| approx_eq(r, 1.0) || (r - 1.0).abs() <= 2.0 * f64::from(f32::EPSILON);
+    Ok(ratio.len() == 1 && ratio[0].0.is_empty() && one(ratio[0].1))
 }
 
 /// The same SDF, accessor, extra arguments and offsets, in the same order.
