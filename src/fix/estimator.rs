@@ -1,4 +1,5 @@
-//! The estimator forms as GLSL in the user's terms: the one generator behind both
+//! The estimator forms as GLSL in the user's terms: their name, parameters, step and `ZERO`
+//! macro around the statements of the one table of forms ([`crate::rewrite::forms`]), for
 //! `fix --estimator` (which puts a form in place of the user's function body) and `measure`
 //! (which prints the recommended form and builds its probes from the same statements).
 //!
@@ -6,123 +7,8 @@
 //! form (not just the math) decides the rounding and what the compiler inlines.
 
 use crate::analysis::Estimator;
-
-/// The statements of an estimator reading the SDF through `sdf(position)` with offset scale
-/// `h`, and the expressions for its (normalized) normal and, for `central_edge`, its edge
-/// value. Locals are named with the prefix `v` (`sn_` in probes keeps them clear of the
-/// user's macros; pasted code uses none unless a name is taken).
-pub struct Body {
-    pub statements: Vec<String>,
-    pub normal: String,
-    pub edge: Option<String>,
-}
-
-/// The locals a [`Body`] declares (before the prefix): what a prefix must keep clear of the
-/// names the SDF call and the parameters use.
-const LOCALS: [&str; 5] = ["d", "n", "e", "k", "i"];
-
-/// The statements of form `e` at position `p` (GLSL text, the user's parameter name in pasted
-/// code) with step `h`, loops starting at `zero`, locals prefixed with `v`.
-pub fn body(
-    e: Estimator,
-    sdf: &dyn Fn(&str) -> String,
-    p: &str,
-    h: &str,
-    zero: &str,
-    v: &str,
-) -> Body {
-    let s = |pos: &str| sdf(pos);
-    match e {
-        Estimator::Forward => Body {
-            statements: vec![
-                format!("float {v}d = {};", s(p)),
-                format!(
-                    "vec3 {v}n = vec3({}, {}, {}) - {v}d;",
-                    s(&format!("{p} + vec3({h}, 0.0, 0.0)")),
-                    s(&format!("{p} + vec3(0.0, {h}, 0.0)")),
-                    s(&format!("{p} + vec3(0.0, 0.0, {h})")),
-                ),
-            ],
-            normal: format!("normalize({v}n)"),
-            edge: None,
-        },
-        Estimator::ReverseForward => Body {
-            statements: vec![format!("vec2 {v}e = vec2({h}, 0.0);")],
-            normal: format!(
-                "normalize({} - vec3({}, {}, {}))",
-                s(p),
-                s(&format!("{p} - {v}e.xyy")),
-                s(&format!("{p} - {v}e.yxy")),
-                s(&format!("{p} - {v}e.yyx")),
-            ),
-            edge: None,
-        },
-        Estimator::Central => Body {
-            statements: vec![format!("vec2 {v}e = vec2({h}, 0.0);")],
-            normal: format!(
-                "normalize(vec3({} - {}, {} - {}, {} - {}))",
-                s(&format!("{p} + {v}e.xyy")),
-                s(&format!("{p} - {v}e.xyy")),
-                s(&format!("{p} + {v}e.yxy")),
-                s(&format!("{p} - {v}e.yxy")),
-                s(&format!("{p} + {v}e.yyx")),
-                s(&format!("{p} - {v}e.yyx")),
-            ),
-            edge: None,
-        },
-        Estimator::Tetrahedron => Body {
-            statements: vec![format!("vec2 {v}k = vec2(1.0, -1.0) * 0.5773;")],
-            normal: format!(
-                "normalize({v}k.xyy * {} + {v}k.yyx * {} + {v}k.yxy * {} + {v}k.xxx * {})",
-                s(&format!("{p} + {v}k.xyy * {h}")),
-                s(&format!("{p} + {v}k.yyx * {h}")),
-                s(&format!("{p} + {v}k.yxy * {h}")),
-                s(&format!("{p} + {v}k.xxx * {h}")),
-            ),
-            edge: None,
-        },
-        Estimator::TetrahedronLoop => Body {
-            statements: vec![
-                format!("vec3 {v}n = vec3(0.0);"),
-                format!("for (int {v}i = {zero}; {v}i < 4; {v}i++) {{"),
-                format!(
-                    "    vec3 {v}e = 0.5773 * (2.0 * vec3(((({v}i + 3) >> 1) & 1), (({v}i >> 1) & 1), ({v}i & 1)) - 1.0);"
-                ),
-                format!("    {v}n += {v}e * {};", s(&format!("{p} + {v}e * {h}"))),
-                "}".to_string(),
-            ],
-            normal: format!("normalize({v}n)"),
-            edge: None,
-        },
-        // Not measured (not in `measure`'s forms): a heightfield normal needs a heightfield
-        // scene.
-        Estimator::CentralEdge | Estimator::Unknown | Estimator::Heightfield => Body {
-            statements: vec![
-                format!("vec2 {v}e = vec2({h}, 0.0);"),
-                format!(
-                    "float {v}d1 = {}, {v}d2 = {};",
-                    s(&format!("{p} - {v}e.xyy")),
-                    s(&format!("{p} + {v}e.xyy"))
-                ),
-                format!(
-                    "float {v}d3 = {}, {v}d4 = {};",
-                    s(&format!("{p} - {v}e.yxy")),
-                    s(&format!("{p} + {v}e.yxy"))
-                ),
-                format!(
-                    "float {v}d5 = {}, {v}d6 = {};",
-                    s(&format!("{p} - {v}e.yyx")),
-                    s(&format!("{p} + {v}e.yyx"))
-                ),
-                format!("float {v}d = {};", s(p)),
-            ],
-            normal: format!("normalize(vec3({v}d2 - {v}d1, {v}d4 - {v}d3, {v}d6 - {v}d5))"),
-            edge: Some(format!(
-                "abs({v}d - 0.5 * ({v}d2 + {v}d1)) + abs({v}d - 0.5 * ({v}d4 + {v}d3)) + abs({v}d - 0.5 * ({v}d6 + {v}d5))"
-            )),
-        },
-    }
-}
+use crate::rewrite::forms::LOCALS;
+pub use crate::rewrite::forms::{body, distance_per_step, gradient_gain, Body};
 
 /// How the user's version would choose its offset.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -204,8 +90,9 @@ pub fn user_function(
     let mut out = String::new();
     if e == Estimator::TetrahedronLoop && target.define_zero {
         out.push_str(&format!(
-            "#define {} (min(iFrame, 0)) // a runtime 0: keeps map() from being inlined 4 times\n",
-            target.zero
+            "#define {} {} // a runtime 0: keeps map() from being inlined 4 times\n",
+            target.zero,
+            crate::glsl::zero::BODY
         ));
     }
     if e == Estimator::CentralEdge {
@@ -233,19 +120,6 @@ pub fn user_body(
     target: &PasteTarget,
 ) -> String {
     user_body_as(e, sdf, eps, target, false)
-}
-
-/// What the unnormalized sum of form `e` with step `h` is, in units of the gradient: the
-/// divisor that makes it one (`h` for the forward forms, `2h` central, `4 * 0.5773^2 * h`
-/// for the tetrahedron, whose four vertices each contribute `0.5773^2 h` per axis).
-pub fn gradient_gain(e: Estimator, h: &str) -> String {
-    match e {
-        Estimator::Central | Estimator::CentralEdge => format!("2.0 * {h}"),
-        Estimator::Tetrahedron | Estimator::TetrahedronLoop => {
-            format!("4.0 * 0.5773 * 0.5773 * {h}")
-        }
-        _ => h.to_string(),
-    }
 }
 
 /// [`user_body`]; with `unit_gradient`, a function that does not normalize returns the
@@ -300,9 +174,8 @@ pub fn user_body_as(
             constant: false,
         } => out.push_str(&format!("    float {h} = {text};\n")),
     }
-    for s in &b.statements {
-        out.push_str("    ");
-        out.push_str(s);
+    for line in b.lines("    ", "    ") {
+        out.push_str(&line);
         out.push('\n');
     }
     if let Some(edge) = &b.edge {
@@ -356,14 +229,6 @@ pub fn code_step(e: Estimator, distance: f64) -> f64 {
     }
 }
 
-/// How far the samples of a generated form lie from the point per unit of its step `h`.
-pub fn distance_per_step(e: Estimator) -> f64 {
-    match e {
-        Estimator::Tetrahedron | Estimator::TetrahedronLoop => 0.5773 * 3f64.sqrt(),
-        _ => 1.0,
-    }
-}
-
 /// A name, or one call whose parentheses close at the end (`vec3(a - b, ...)`): an operand
 /// that needs no parentheses of its own.
 fn is_primary(expr: &str) -> bool {
@@ -395,29 +260,12 @@ fn is_primary(expr: &str) -> bool {
     false
 }
 
-/// A float literal GLSL reads back as the same f32.
-pub fn glsl_float(x: f64) -> String {
-    let x = x as f32;
-    let s = format!("{x:e}");
-    // `1e-4` is valid GLSL; make sure the mantissa has a decimal point for old compilers.
-    match s.split_once('e') {
-        Some((m, e)) if !m.contains('.') => format!("{m}.0e{e}"),
-        _ => s,
-    }
-}
+/// A float literal GLSL reads back as the same f32 (the one writer, [`crate::glsl::float`]).
+pub use crate::glsl::float::literal as glsl_float;
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn literals_round_trip_through_f32() {
-        for x in [1e-7, 3.1622776e-4, 0.5, 1.0, 2.5e-3] {
-            let s = glsl_float(x);
-            assert_eq!(s.parse::<f32>().unwrap(), x as f32, "{s}");
-            assert!(s.contains('.'), "{s}");
-        }
-    }
 
     #[test]
     fn locals_never_hide_a_name_the_sdf_call_or_the_parameters_use() {

@@ -92,7 +92,7 @@ pub struct ParsedText {
 /// expression is as deep as the expression is long.
 ///
 /// The pass is read as Shadertoy compiles it on desktop: a macro of
-/// [`crate::shadertoy::PREDEFINED_MACROS`] the text reads without defining (`#if HW_PERFORMANCE`)
+/// [`crate::glsl::shadertoy::PREDEFINED_MACROS`] the text reads without defining (`#if HW_PERFORMANCE`)
 /// has Shadertoy's value, so the branch analysed is the branch the harness compiles.
 pub fn parse(composed: Composed) -> Result<ParsedUnit, ParseFailure> {
     let predefined = undefined_predefined(composed.text());
@@ -109,11 +109,41 @@ pub fn parse(composed: Composed) -> Result<ParsedUnit, ParseFailure> {
 /// text reads as if defined before its first line (the harness defines `HW_PERFORMANCE` as
 /// Shadertoy does); each use is read as its value, in a copy of the text of equal length, so
 /// every span is still an offset into `text`.
+/// Counts the parses of texts that contain a marker, for the tests that hold the tool to
+/// how often it parses (tests running beside them parse other texts).
+#[cfg(test)]
+pub(crate) mod counted {
+    use std::sync::Mutex;
+
+    static WATCHED: Mutex<Vec<(String, usize)>> = Mutex::new(Vec::new());
+
+    /// From now on, count the parses of texts that contain `marker`.
+    pub fn watch(marker: &str) {
+        WATCHED.lock().unwrap().push((marker.to_string(), 0));
+    }
+
+    /// Parses so far of texts that contain `marker`.
+    pub fn parses(marker: &str) -> usize {
+        let w = WATCHED.lock().unwrap();
+        w.iter().find(|(m, _)| m == marker).map_or(0, |(_, n)| *n)
+    }
+
+    pub(super) fn note(text: &str) {
+        for (m, n) in WATCHED.lock().unwrap().iter_mut() {
+            if text.contains(m.as_str()) {
+                *n += 1;
+            }
+        }
+    }
+}
+
 pub fn parse_text(
     text: &str,
     dialect: Dialect,
     predefined: &[(&str, i64)],
 ) -> Result<ParsedText, ParseFailure> {
+    #[cfg(test)]
+    counted::note(text);
     check_nesting(text)?;
     let opts = ParseOptions {
         target_vulkan: dialect == Dialect::Vulkan,
@@ -167,7 +197,7 @@ pub fn parse_text(
     }
 }
 
-/// The macros of Shadertoy's [`crate::shadertoy::PREDEFINED_MACROS`] that `text` reads (in
+/// The macros of Shadertoy's [`crate::glsl::shadertoy::PREDEFINED_MACROS`] that `text` reads (in
 /// code or in a directive, not in a comment) and never `#define`s: the one decision of what is
 /// predefined, which the front end's parse and the harness's `#define`s for naga both follow.
 pub fn undefined_predefined(text: &str) -> Vec<(&'static str, i64)> {
@@ -178,7 +208,7 @@ pub fn undefined_predefined(text: &str) -> Vec<(&'static str, i64)> {
 }
 
 fn mentions_predefined(text: &str) -> bool {
-    crate::shadertoy::PREDEFINED_MACROS
+    crate::glsl::shadertoy::PREDEFINED_MACROS
         .iter()
         .any(|(name, _)| text.contains(name))
 }
@@ -189,7 +219,7 @@ pub fn undefined_predefined_in(
     toks: &[crate::source::lex::Tok],
 ) -> Vec<(&'static str, i64)> {
     use crate::source::lex::{self, TokKind};
-    const ALL: &[(&str, i64)] = crate::shadertoy::PREDEFINED_MACROS;
+    const ALL: &[(&str, i64)] = crate::glsl::shadertoy::PREDEFINED_MACROS;
     if !mentions_predefined(text) {
         return Vec::new();
     }

@@ -11,9 +11,10 @@
 //! It sits below [`crate::rules`] (a rule attaches the fix planned here to its finding) and
 //! below [`crate::fix`] (which proves and applies the fixes of the findings check reports).
 
+pub mod forms;
 pub(crate) mod syntax;
 pub(crate) mod tetra_loop;
-pub(crate) mod verify;
+pub mod verify;
 pub(crate) mod zero;
 
 use std::collections::BTreeSet;
@@ -118,51 +119,48 @@ impl Plans {
     }
 }
 
-/// Proves each SN201 rewrite on its own and keeps the first of its candidates that passes; a
-/// rewrite with none is returned as skipped, with the first candidate's reason.
-pub(crate) fn prove(
-    fixes: Vec<Fix>,
+/// An SN201 fix that holds: the candidate chosen and the whole text it was proved in (the
+/// file with the edit and the `#define` it needs).
+#[derive(Debug, Clone)]
+pub(crate) struct Proved {
+    pub edit: Edit,
+    pub unsafe_reasons: Vec<String>,
+    pub text: String,
+}
+
+/// Proves one SN201 fix on its own: the first of its candidates that holds and is safe, else
+/// the first that holds (a later spelling whose terms are exactly the source's is safe where
+/// an earlier multiple is not); `Err` with the first candidate's reason when none holds.
+pub(crate) fn prove_one(
+    p: &Fix,
     zero: &zero::ZeroChoice,
-    analysis: &Analysis<'_>,
+    original: &verify::Original,
     file: &SourceFile,
     common: Option<&SourceFile>,
-) -> (Vec<Fix>, Vec<Skipped>) {
-    let mut kept = Vec::with_capacity(fixes.len());
-    let mut skipped = Vec::new();
-    for mut p in fixes {
-        if p.edit.code != "SN201" {
-            kept.push(p);
-            continue;
-        }
-        let mut first_error = None;
-        let candidates = std::iter::once((p.edit.clone(), p.unsafe_reasons.clone()))
-            .chain(std::mem::take(&mut p.alternatives));
-        let mut chosen = None;
-        for (edit, reasons) in candidates {
-            match prove_alone(analysis, file, common, &edit, zero, p.anchor) {
-                Ok(()) => {
-                    chosen = Some((edit, reasons));
-                    break;
+) -> Result<Proved, String> {
+    let mut first_error = None;
+    let mut unsafe_fallback = None;
+    let candidates = std::iter::once((&p.edit, &p.unsafe_reasons))
+        .chain(p.alternatives.iter().map(|(e, r)| (e, r)));
+    for (edit, reasons) in candidates {
+        match prove_alone(original, file, common, edit, zero, p.anchor) {
+            Ok(text) => {
+                let proved = Proved {
+                    edit: edit.clone(),
+                    unsafe_reasons: reasons.clone(),
+                    text,
+                };
+                if edit.applicability == Applicability::Safe {
+                    return Ok(proved);
                 }
-                Err(e) => {
-                    first_error.get_or_insert(e);
-                }
+                unsafe_fallback.get_or_insert(proved);
             }
-        }
-        match chosen {
-            Some((edit, reasons)) => {
-                p.edit = edit;
-                p.unsafe_reasons = reasons;
-                kept.push(p);
+            Err(e) => {
+                first_error.get_or_insert(e);
             }
-            None => skipped.push(Skipped {
-                code: p.edit.code,
-                function: p.edit.function.clone(),
-                reason: first_error.unwrap_or_else(|| "no rewrite could be built".into()),
-            }),
         }
     }
-    (kept, skipped)
+    unsafe_fallback.ok_or_else(|| first_error.unwrap_or_else(|| "no rewrite could be built".into()))
 }
 
 /// Start of the first function a fix will make start a loop at `ZERO` (composed text).
@@ -180,15 +178,15 @@ pub(crate) fn first_zero_user(analysis: &Analysis<'_>) -> usize {
 }
 
 /// Proves one SN201 edit on its own (with the `#define` it needs), so that a candidate the
-/// proof rejects gives way to the next instead of failing the whole file.
+/// proof rejects gives way to the next instead of failing the whole file; the proved text.
 fn prove_alone(
-    analysis: &Analysis<'_>,
+    original: &verify::Original,
     file: &SourceFile,
     common: Option<&SourceFile>,
     edit: &Edit,
     zero: &zero::ZeroChoice,
     anchor: usize,
-) -> Result<(), String> {
+) -> Result<String, String> {
     let mut edits = vec![edit.clone()];
     if let Some(insert) = zero.insertion(file, anchor, edit.code) {
         edits.push(insert);
@@ -198,7 +196,8 @@ fn prove_alone(
         return Err("the `#define` of the loop start would land inside the rewrite".into());
     }
     let text = apply(file.text(), &edits);
-    verify::rewritten(analysis, &edits, &text, common).map_err(|e| e.to_string())
+    verify::rewritten(original, &edits, &text, common).map_err(|e| e.to_string())?;
+    Ok(text)
 }
 
 /// Plans every rewrite of the file from the analysis, unproved: the fixes the rules attach to
@@ -530,7 +529,7 @@ pub(crate) fn user_spelling(
 /// `true` when `function` (or anything it calls) writes a global or has out parameters: the
 /// order and number of its calls are then observable.
 pub fn has_side_effects(prog: &analysis::Program<'_>, function: &str) -> bool {
-    let e = effects(prog, function);
+    let e = effects(prog, function, None);
     !e.globals.is_empty() || !e.out_params.is_empty()
 }
 
@@ -543,9 +542,12 @@ struct Effects {
     out_params: Vec<(usize, String)>,
 }
 
-fn effects(prog: &analysis::Program<'_>, function: &str) -> Effects {
+/// What calling `function` with `arity` arguments can change: the overloads of that many
+/// parameters (every overload when `arity` is `None`, or when none has that many).
+fn effects(prog: &analysis::Program<'_>, function: &str, arity: Option<usize>) -> Effects {
     let mut e = Effects::default();
-    for f in prog.functions_named(function) {
+    let overloads = called_overloads(prog, function, arity);
+    for f in &overloads {
         for (i, p) in f.params.iter().enumerate() {
             if p.mode != analysis::program::ParamMode::In && !e.out_params.iter().any(|x| x.0 == i)
             {
@@ -554,8 +556,35 @@ fn effects(prog: &analysis::Program<'_>, function: &str) -> Effects {
         }
     }
     let mut seen = BTreeSet::new();
-    globals_written(prog, function, &mut seen, &mut e.globals);
+    seen.insert(function.to_string());
+    for f in overloads {
+        globals_written_by(prog, f, &mut seen, &mut e.globals);
+    }
     e
+}
+
+/// The overloads of `function` a call with `arity` arguments can be.
+fn called_overloads<'p, 'a>(
+    prog: &'p analysis::Program<'a>,
+    function: &str,
+    arity: Option<usize>,
+) -> Vec<&'p analysis::program::Function<'a>> {
+    let all: Vec<_> = prog
+        .functions
+        .iter()
+        .filter(|f| f.name == function)
+        .collect();
+    let Some(n) = arity else { return all };
+    let matching: Vec<_> = all
+        .iter()
+        .copied()
+        .filter(|f| f.params.len() == n)
+        .collect();
+    if matching.is_empty() {
+        all
+    } else {
+        matching
+    }
 }
 
 fn globals_written(
@@ -568,7 +597,19 @@ fn globals_written(
         return;
     }
     for f in prog.functions_named(function) {
-        let Some(def) = f.def else { continue };
+        globals_written_by(prog, f, seen, out);
+    }
+}
+
+/// [`globals_written`] for one overload.
+fn globals_written_by(
+    prog: &analysis::Program<'_>,
+    f: &analysis::program::Function<'_>,
+    seen: &mut BTreeSet<String>,
+    out: &mut BTreeSet<String>,
+) {
+    {
+        let Some(def) = f.def else { return };
         let names: Vec<_> = def
             .statement
             .statement_list
@@ -630,7 +671,7 @@ pub(crate) fn side_effect_reasons(
     extra: &[String],
     sum_text: &[&str],
 ) -> Vec<String> {
-    let e = effects(prog, callee);
+    let e = effects(prog, callee, Some(extra.len() + 1));
     let mut counts: std::collections::BTreeMap<&str, usize> = Default::default();
     for t in sum_text {
         for id in crate::source::identifiers(t) {
