@@ -26,10 +26,12 @@ pub enum Uniform {
 /// declares the uniform under its own name and `#define`s the alias a pass reads.
 pub const ALIASES: &[(&str, Uniform)] = &[("iGlobalTime", Uniform::Time)];
 
-/// Object macros Shadertoy defines before a pass: `HW_PERFORMANCE` is 1 on desktop (0 on
-/// mobile). Every command reads a pass that does not define it as Shadertoy's desktop does: the
-/// front end parses the branch it selects, and the harness `#define`s it for naga.
-pub const PREDEFINED_MACROS: &[(&str, i64)] = &[("HW_PERFORMANCE", 1)];
+/// Object macros defined before a pass: `HW_PERFORMANCE`, Shadertoy's, is 1 on desktop (0 on
+/// mobile); `GL_ES`, which every GLSL ES compiler (WebGL2's included) defines as 1, so that
+/// `#ifdef GL_ES` branches are what Shadertoy compiles. Every command reads a pass that does not
+/// define them as Shadertoy's desktop does: the front end parses the branch they select, and
+/// the harness `#define`s them for naga.
+pub const PREDEFINED_MACROS: &[(&str, i64)] = &[("HW_PERFORMANCE", 1), ("GL_ES", 1)];
 
 /// The names of the four channels.
 pub const CHANNELS: [&str; 4] = ["iChannel0", "iChannel1", "iChannel2", "iChannel3"];

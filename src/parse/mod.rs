@@ -158,6 +158,21 @@ pub fn parse_text(
                         }
                     }
                 }
+                // A word GLSL ES 3.00 reserves (`sample`): WebGL2 rejects the pass too.
+                let word = text.get(range.start..).map(|rest| {
+                    let n = rest
+                        .bytes()
+                        .take_while(|b| b.is_ascii_alphanumeric() || *b == b'_');
+                    &rest[..n.count()]
+                });
+                if let Some(message) = word.and_then(crate::source::keyword_names::reserved_message)
+                {
+                    let end = range.start + word.map_or(0, str::len);
+                    return Err(ParseFailure {
+                        range: range.start..end,
+                        message,
+                    });
+                }
                 return Err(ParseFailure {
                     range,
                     message: describe(err.inner()),

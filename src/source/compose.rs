@@ -10,7 +10,7 @@
 
 use std::ops::Range;
 
-use super::{struct_shadow, SourceFile};
+use super::{int_literals, keyword_names, macro_alias, macro_nesting, struct_shadow, SourceFile};
 
 /// Which file a byte came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -68,9 +68,25 @@ pub enum Repair {
     /// The extra stars of a block comment's closing run (`/* x **/`, `/***/`), which glsl-lang
     /// 0.8 does not take as the end of the comment, become spaces.
     CommentStarRun,
-    /// A local or parameter named like a struct is renamed within its scope (see
-    /// [`struct_shadow`]); naga needs it as much as glsl-lang.
+    /// A local or parameter named like a struct is renamed within its scope, a struct member
+    /// or global so named everywhere it is read (see [`struct_shadow`]); naga needs it as much
+    /// as glsl-lang.
     StructShadow,
+    /// `buffer`, `shared` or `precise` used as a name, which WebGL2's GLSL ES 3.00 allows and
+    /// glsl-lang reads as a qualifier, is renamed (see [`keyword_names`]).
+    KeywordName,
+    /// An int literal from 2^31 to 2^32 - 1 without `u` (`0xCAFEF00D`), which GLSL ES 3.00
+    /// reads as its 32-bit pattern and glsl-lang rejects, is respelled as that negative int
+    /// (see [`int_literals`]).
+    IntLiteral,
+    /// A function-like macro called inside its own argument (`S(1.0 - S(x))`), which
+    /// glsl-lang's preprocessor leaves unexpanded, gets one copy per nesting depth (see
+    /// [`macro_nesting`]).
+    MacroNesting,
+    /// An object-like macro naming a function-like one (`#define SQR SQ`), which glsl-lang's
+    /// preprocessor cannot expand with the `(...)` that follows, becomes function-like itself
+    /// (see [`macro_alias`]).
+    MacroAlias,
 }
 
 impl Repair {
@@ -82,6 +98,10 @@ impl Repair {
             Repair::ExponentSign => "exponent_sign",
             Repair::CommentStarRun => "comment_star_run",
             Repair::StructShadow => "struct_shadow",
+            Repair::KeywordName => "keyword_name",
+            Repair::IntLiteral => "int_literal",
+            Repair::MacroNesting => "macro_nesting",
+            Repair::MacroAlias => "macro_alias",
         }
     }
 }
@@ -376,40 +396,61 @@ pub fn compose_with(
     if opts.verbatim {
         return text;
     }
-    repair_struct_shadows(text)
+    // The token repairs, each over the text the one before it made: a macro is made readable
+    // before the names in its expansion are looked at.
+    let text = apply(text, Repair::MacroAlias, macro_alias::edits);
+    let text = apply(text, Repair::MacroNesting, macro_nesting::edits);
+    let text = apply(text, Repair::IntLiteral, int_literals::edits);
+    let text = apply(text, Repair::KeywordName, keyword_names::edits);
+    apply(text, Repair::StructShadow, struct_shadow::edits)
 }
 
-/// The `struct_shadow` repair: each local or parameter named like a struct is renamed (see
-/// [`struct_shadow`]), recorded as a renamed piece so positions and quotes stay the user's.
-fn repair_struct_shadows(text: MappedText) -> MappedText {
-    if !struct_shadow::may_apply(text.text()) {
-        return text;
-    }
-    let renames = struct_shadow::renames(text.text());
-    if renames.is_empty() {
+/// One change a token repair makes to a text: the bytes of `range` become `text`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TokenEdit {
+    pub range: Range<usize>,
+    pub text: String,
+    /// `true` for a fresh name the repair made up for the identifier at `range` (quotes of
+    /// the parsed text give it back in the user's spelling); `false` for any other respelling
+    /// of a token (a number), or for generated text inserted at an empty `range`.
+    pub fresh_name: bool,
+}
+
+/// Makes `repair`'s edits of `text` (sorted, disjoint) and records it. A replaced token maps,
+/// as a whole, onto the bytes it replaces ([`TextBuilder::push_renamed`]); inserted text is
+/// generated, so no byte the user wrote moves out of its place in the map.
+fn apply(text: MappedText, repair: Repair, edits: fn(&str) -> Vec<TokenEdit>) -> MappedText {
+    let edits = edits(text.text());
+    if edits.is_empty() {
         return text;
     }
     let mut b = TextBuilder::new();
-    let mut respellings: Vec<(String, String)> = Vec::new();
+    let mut respellings = text.respellings.clone();
     let mut copied = 0;
-    for r in renames {
-        if !respellings.iter().any(|(f, _)| *f == r.fresh) {
-            respellings.push((r.fresh.clone(), text.text()[r.range.clone()].to_string()));
+    for e in edits {
+        debug_assert!(e.range.start >= copied, "token edits overlap");
+        b.push_mapped(&text, copied..e.range.start);
+        if e.range.is_empty() {
+            b.push_generated(&e.text);
+            copied = e.range.start;
+            continue;
         }
-        b.push_mapped(&text, copied..r.range.start);
-        let (start, end) = (text.location(r.range.start), text.end_location(r.range.end));
+        if e.fresh_name && !respellings.iter().any(|(f, _)| *f == e.text) {
+            respellings.push((e.text.clone(), text.text()[e.range.clone()].to_string()));
+        }
+        let (start, end) = (text.location(e.range.start), text.end_location(e.range.end));
         if start.origin == end.origin && start.origin != Origin::Generated {
-            b.push_renamed(&r.fresh, start.origin, start.offset..end.offset);
+            b.push_renamed(&e.text, start.origin, start.offset..end.offset);
         } else {
-            b.push_generated(&r.fresh);
+            b.push_generated(&e.text);
         }
-        copied = r.range.end;
+        copied = e.range.end;
     }
     b.push_mapped(&text, copied..text.text().len());
     let mut out = b.finish();
     out.respellings = respellings;
     out.repairs = text.repairs;
-    out.record(Repair::StructShadow);
+    out.record(repair);
     out
 }
 

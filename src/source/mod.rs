@@ -8,7 +8,11 @@
 
 pub mod compose;
 pub mod edit;
+pub mod int_literals;
+pub mod keyword_names;
 pub mod lex;
+pub mod macro_alias;
+pub mod macro_nesting;
 pub mod struct_shadow;
 
 use std::fmt;

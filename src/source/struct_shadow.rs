@@ -27,6 +27,22 @@ pub fn may_apply(src: &str) -> bool {
     src.contains("struct")
 }
 
+/// The repair as the front end makes it ([`super::compose`]): every rename, each a fresh name
+/// that quotes give back in the user's spelling.
+pub fn edits(src: &str) -> Vec<super::compose::TokenEdit> {
+    if !may_apply(src) {
+        return Vec::new();
+    }
+    renames(src)
+        .into_iter()
+        .map(|r| super::compose::TokenEdit {
+            range: r.range,
+            text: r.fresh,
+            fresh_name: true,
+        })
+        .collect()
+}
+
 const BUILTIN_TYPES: [&str; 26] = [
     "float", "int", "uint", "bool", "double", "vec2", "vec3", "vec4", "ivec2", "ivec3", "ivec4",
     "uvec2", "uvec3", "uvec4", "bvec2", "bvec3", "bvec4", "mat2", "mat3", "mat4", "mat2x2",
@@ -86,7 +102,7 @@ fn in_parens(src: &str, toks: &[Tok], i: usize) -> Option<(bool, usize)> {
     None
 }
 
-pub fn renames(src: &str) -> Vec<Rename> {
+pub fn renames<'a>(src: &'a str) -> Vec<Rename> {
     let toks = lex::tokenize(src);
     let structs: HashSet<&str> = toks
         .windows(3)
@@ -102,14 +118,19 @@ pub fn renames(src: &str) -> Vec<Rename> {
         .filter(|t| t.kind == TokKind::Ident)
         .map(|t| t.text(src))
         .collect();
-    // Scopes renamed so far. Each starts at a declaration outside all earlier ones, so they are
-    // disjoint and in order: a later name lies in one only if it lies in the last.
-    let mut renamed: Vec<Range<usize>> = Vec::new();
+    // Scopes renamed so far, per name. Those of one name each start at a declaration outside
+    // all earlier ones, so they are disjoint and in order: a later declaration of the name lies
+    // in one only if it lies in the last. (Another name's scope says nothing: `camera camera`
+    // and `ray ray` in one function are two renames.)
+    let mut renamed: HashMap<&str, Range<usize>> = HashMap::new();
     // One fresh name per struct name: the scopes are disjoint, so every hiding of `d` can be
     // `d_v` (choosing a new one per scope made a file of many such scopes quadratic).
     let mut fresh_for: HashMap<&str, String> = HashMap::new();
     let mut taken: HashSet<String> = HashSet::new();
     let mut braces: Option<Vec<Option<usize>>> = None;
+    // Struct members named like a struct (`material material;` in `struct hit`), and globals.
+    let mut members: HashSet<&str> = HashSet::new();
+    let mut globals: Vec<usize> = Vec::new();
     for i in 1..toks.len() {
         let name = toks[i].text(src);
         if toks[i].kind != TokKind::Ident || !structs.contains(name) {
@@ -119,7 +140,11 @@ pub fn renames(src: &str) -> Vec<Rename> {
         let next = toks.get(i + 1).map(|t| t.text(src));
         let is_decl = (BUILTIN_TYPES.contains(&prev) || structs.contains(prev))
             && matches!(next, Some("=" | ";" | "," | "[" | ")"));
-        if !is_decl || renamed.last().is_some_and(|r| r.contains(&toks[i].start)) {
+        if !is_decl
+            || renamed
+                .get(name)
+                .is_some_and(|r| r.contains(&toks[i].start))
+        {
             continue;
         }
         let (scope_from, scope_to) = match in_parens(src, &toks, i) {
@@ -139,8 +164,7 @@ pub fn renames(src: &str) -> Vec<Rename> {
                 });
                 (i, end)
             }
-            // At global scope a variable cannot share a struct's name, and a struct or block
-            // member of that name is no declaration in scope: nothing to fix.
+            // A struct member or a global: see below.
             None if !in_code_block(
                 src,
                 &toks,
@@ -148,7 +172,13 @@ pub fn renames(src: &str) -> Vec<Rename> {
                 i,
             ) =>
             {
-                continue
+                let braces = braces.as_deref().unwrap_or_default();
+                if braces[i].is_some() {
+                    members.insert(name);
+                } else {
+                    globals.push(i);
+                }
+                continue;
             }
             None => (i, scope_end(src, &toks, i, false)),
         };
@@ -176,7 +206,73 @@ pub fn renames(src: &str) -> Vec<Rename> {
                 });
             }
         }
-        renamed.push(toks[scope_from].start..toks.get(scope_to).map_or(src.len(), |t| t.start));
+        renamed.insert(
+            name,
+            toks[scope_from].start..toks.get(scope_to).map_or(src.len(), |t| t.start),
+        );
+    }
+    let mut fresh = |name: &'a str| -> String {
+        fresh_for
+            .entry(name)
+            .or_insert_with(|| {
+                let mut fresh = format!("{name}_v");
+                let mut n = 1;
+                while idents.contains(fresh.as_str()) || taken.contains(&fresh) {
+                    n += 1;
+                    fresh = format!("{name}_v{n}");
+                }
+                taken.insert(fresh.clone());
+                fresh
+            })
+            .clone()
+    };
+    // A member named like a struct is read only after a `.`: every such member, of any struct,
+    // gets the same fresh name, its declarations and every `.name` with it. (The fresh name
+    // serves a local of that name too: members and locals do not meet.)
+    for (k, t) in toks.iter().enumerate() {
+        let name = t.text(src);
+        if t.kind != TokKind::Ident || !members.contains(name) {
+            continue;
+        }
+        let after_dot = k > 0 && toks[k - 1].is(src, ".");
+        let declared = braces
+            .as_ref()
+            .is_some_and(|b| b[k].is_some() && !in_code_block(src, &toks, b, k))
+            && k > 0
+            && !toks[k - 1].is(src, "struct")
+            && matches!(toks.get(k + 1).map(|n| n.text(src)), Some(";" | "," | "["));
+        if after_dot || declared {
+            out.push(Rename {
+                range: t.range(),
+                fresh: fresh(name),
+            });
+        }
+    }
+    // A global named like a struct (`material material;`): from its declaration on, the name
+    // is the variable wherever it is not a type (a type is followed by a name) or a member.
+    let mut done: HashSet<usize> = out.iter().map(|r| r.range.start).collect();
+    for &g in &globals {
+        let name = toks[g].text(src);
+        if done.contains(&toks[g].start) {
+            continue;
+        }
+        let f = fresh(name);
+        for k in g..toks.len() {
+            let t = &toks[k];
+            let follows_name = toks.get(k + 1).is_some_and(|n| n.kind == TokKind::Ident);
+            if t.kind == TokKind::Ident
+                && t.text(src) == name
+                && !toks[k - 1].is(src, ".")
+                && !toks[k - 1].is(src, "struct")
+                && (k == g || !follows_name)
+                && done.insert(t.start)
+            {
+                out.push(Rename {
+                    range: t.range(),
+                    fresh: f.clone(),
+                });
+            }
+        }
     }
     out.sort_by_key(|r| r.range.start);
     out
@@ -247,11 +343,28 @@ mod tests {
     }
 
     #[test]
-    fn members_and_globals_are_not_declarations_in_scope() {
-        assert!(renames(
-            "struct d { float v; }; struct S { float d; }; float f(S s) { return s.d; }"
-        )
-        .is_empty());
+    fn members_and_globals_named_like_a_struct_are_renamed_where_read() {
+        // A member: its declaration and every `.d`, of whatever struct.
+        assert_eq!(
+            renamed("struct d { float v; }; struct S { float d; }; float f(S s) { return s.d; }"),
+            [("d", "d_v".to_string()), ("d", "d_v".to_string())]
+        );
+        let src = "struct material { vec3 a; };\nstruct hit { float t; material material; };\nvec3 f(hit h) { return h.material.a; }";
+        let r = renames(src);
+        assert_eq!(r.len(), 2, "{r:?}");
+        assert_eq!(r[0].range.start, src.find("material;").unwrap());
+        assert_eq!(r[1].range.start, src.find("material.a").unwrap());
+        // A global: the declaration and the later reads, not the type where it declares.
+        let src = "struct light { vec3 c; };\nlight light;\nvec3 f() { light l = light; return light.c + l.c; }";
+        let at: Vec<usize> = renames(src).iter().map(|r| r.range.start).collect();
+        assert_eq!(
+            at,
+            [
+                src.find("light;").unwrap(),
+                src.find("light; return").unwrap(),
+                src.find("light.c").unwrap()
+            ]
+        );
         assert!(renames("float f() { float d = 1.0; return d; }").is_empty());
     }
 
@@ -270,6 +383,14 @@ mod tests {
         assert_eq!(r.len(), 40_000);
         assert!(r.iter().all(|r| r.fresh == "d_v"));
         assert!(started.elapsed().as_secs() < 10, "{:?}", started.elapsed());
+    }
+
+    #[test]
+    fn two_names_hidden_in_one_function_are_both_renamed() {
+        let src = "struct ray { vec3 o; };\nstruct camera { vec3 o; };\nray f(camera camera) { ray ray; ray.o = camera.o; return ray; }";
+        let r = renamed(src);
+        assert_eq!(r.iter().filter(|(n, _)| *n == "camera").count(), 2, "{r:?}");
+        assert_eq!(r.iter().filter(|(n, _)| *n == "ray").count(), 3, "{r:?}");
     }
 
     #[test]
