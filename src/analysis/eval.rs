@@ -37,6 +37,10 @@ pub struct Sample {
     pub read_range: Option<Range<usize>>,
     /// Innermost recorded loop the call ran in.
     pub loop_index: Option<usize>,
+    /// The position is passed inside another value (`m4(vec4(p + e, 0.0))`, a struct field:
+    /// `sceneR(Ray(p + e, rd))`), not as the argument itself: the rewrites, which write the
+    /// argument as `p + offset`, leave such a function alone.
+    pub wrapped: bool,
 }
 
 /// A loop the interpreter unrolled.
@@ -94,6 +98,9 @@ struct Interp<'p, 'a> {
     vec3_params: Vec<usize>,
     evaluating_globals: Vec<String>,
     undefined: Vec<(String, Range<usize>)>,
+    /// How many atoms existed when the first sample away from the position was taken: atoms
+    /// before it depend on centre samples only.
+    centre_atoms: Option<usize>,
 }
 
 /// Interprets `f`'s body with its parameters as atoms.
@@ -116,6 +123,7 @@ fn new_interp<'p, 'a>(prog: &'p Program<'a>) -> Interp<'p, 'a> {
         vec3_params: Vec::new(),
         evaluating_globals: Vec::new(),
         undefined: Vec::new(),
+        centre_atoms: None,
     }
 }
 
@@ -278,7 +286,7 @@ impl Interp<'_, '_> {
                 }
             }
             Value::Sdf { .. } => *samples = true,
-            Value::Array(items) => {
+            Value::Array(items) | Value::Struct { fields: items, .. } => {
                 for i in items {
                     self.dependencies(i, pos, samples);
                 }
@@ -412,8 +420,11 @@ impl Interp<'_, '_> {
         match (&flow_a, &flow_b) {
             (Flow::Next, Flow::Next) => {}
             // A guard (`if (p.y < 0.001) return vec3(0, 1, 0);`): the estimator is what the
-            // function computes when the guard does not fire, so follow the other branch.
+            // function computes when the guard does not fire, so follow the other branch. So
+            // is a `break` on a runtime condition in a loop (`if (n.x > 1e4) break;`, which
+            // keeps the compiler from unrolling a normal loop and never fires).
             (Flow::Return(_), Flow::Next) => return Ok(Flow::Next),
+            (Flow::Break, Flow::Next) if !self.loop_stack.is_empty() => return Ok(Flow::Next),
             (Flow::Next, Flow::Return(_)) => {
                 self.scopes = after_a.0;
                 self.globals_written = after_a.1;
@@ -625,6 +636,9 @@ impl Interp<'_, '_> {
             E::Binary(op, a, b) => {
                 let (va, vb) = (self.expr(a)?, self.expr(b)?);
                 let op = bin_op(&op.content);
+                if let Some(v) = self.normalization(op, &va, b)? {
+                    return Ok(v);
+                }
                 match value::binary(op, &va, &vb) {
                     Some(v) => v,
                     None => {
@@ -665,9 +679,12 @@ impl Interp<'_, '_> {
                     None => v,
                     Some(bop) => {
                         let old = self.expr(lhs)?;
-                        match value::binary(bop, &old, &v) {
-                            Some(r) => coerce(r, &old.ty()),
-                            None => self.opaque(e, old.ty(), &[&old, &v]),
+                        match self.normalization(bop, &old, rhs)? {
+                            Some(n) => n,
+                            None => match value::binary(bop, &old, &v) {
+                                Some(r) => coerce(r, &old.ty()),
+                                None => self.opaque(e, old.ty(), &[&old, &v]),
+                            },
                         }
                     }
                 };
@@ -680,6 +697,17 @@ impl Interp<'_, '_> {
                 match (&vb, i) {
                     (Value::Array(items), Some(i)) if i >= 0 && (i as usize) < items.len() => {
                         items[i as usize].clone()
+                    }
+                    // `map(p + e)[0]` reads the distance as `.x` does.
+                    (
+                        Value::Sdf {
+                            ty: Ty::Vector(_, n),
+                            ..
+                        },
+                        Some(i),
+                    ) if i >= 0 && (i as u8) < *n => {
+                        let letter = ["x", "y", "z", "w"][i as usize];
+                        self.dot(e, vb.clone(), letter)?
                     }
                     (
                         Value::Num {
@@ -711,6 +739,58 @@ impl Interp<'_, '_> {
                 self.expr(a)?;
                 self.expr(b)?
             }
+        })
+    }
+
+    /// `v / length(v)` and `v * inversesqrt(dot(v, v))` (also as `/=`, `*=`): `v` normalized,
+    /// like `normalize(v)`. `None` for any other operation.
+    fn normalization(
+        &mut self,
+        op: BinOp,
+        v: &Value,
+        by: &ast::Expr,
+    ) -> Result<Option<Value>, Bail> {
+        let Value::Num {
+            comps, normalized, ..
+        } = v
+        else {
+            return Ok(None);
+        };
+        if comps.len() < 2 {
+            return Ok(None);
+        }
+        let E::FunCall(id, args) = &by.content else {
+            return Ok(None);
+        };
+        let name = id.as_ident().map(|i| i.0.as_str());
+        let of = match (op, name, args.as_slice()) {
+            (BinOp::Div, Some("length"), [x]) => x,
+            (BinOp::Mul, Some("inversesqrt"), [d]) => match &d.content {
+                E::FunCall(id, xs)
+                    if id.as_ident().is_some_and(|i| i.0.as_str() == "dot")
+                        && xs.len() == 2
+                        && self.prog.text(range_of(&xs[0])).trim()
+                            == self.prog.text(range_of(&xs[1])).trim() =>
+                {
+                    &xs[0]
+                }
+                _ => return Ok(None),
+            },
+            _ => return Ok(None),
+        };
+        // The argument is evaluated again (it was, as part of `by`): pure expressions only,
+        // which a plain variable or swizzle is.
+        if !matches!(of.content, E::Variable(_) | E::Dot(..)) {
+            return Ok(None);
+        }
+        let w = self.expr(of)?;
+        Ok(match w {
+            Value::Num { comps: c2, .. } if c2 == *comps => Some(Value::Num {
+                scalar: Scalar::Float,
+                comps: comps.clone(),
+                normalized: normalized.saturating_add(1),
+            }),
+            _ => None,
         })
     }
 
@@ -807,10 +887,14 @@ impl Interp<'_, '_> {
                 normalized,
             } => match value::swizzle_indices(field, comps.len()) {
                 Some(ix) => {
-                    let identity = *normalized > 0
-                        && ix.len() == comps.len()
-                        && ix.iter().enumerate().all(|(i, &j)| i == j);
-                    if *normalized > 0 && !identity {
+                    // A permutation of a normalized vector (`normalize(v).xzy`, a heightfield
+                    // written in another frame) is the normalization of the permuted vector.
+                    let permutation = ix.len() == comps.len() && {
+                        let mut seen = ix.clone();
+                        seen.sort_unstable();
+                        seen.iter().enumerate().all(|(i, &j)| i == j)
+                    };
+                    if *normalized > 0 && !permutation {
                         self.opaque(e, Ty::numeric(*scalar, ix.len()), &[&base])
                     } else {
                         Value::Num {
@@ -822,6 +906,17 @@ impl Interp<'_, '_> {
                 }
                 None => self.opaque(e, Ty::Other(format!(".{field}")), &[&base]),
             },
+            Value::Struct { name, fields } => {
+                let at = self
+                    .prog
+                    .structs
+                    .get(name)
+                    .and_then(|fs| fs.iter().position(|(n, _)| n == field));
+                match at.and_then(|i| fields.get(i)) {
+                    Some(v) => v.clone(),
+                    None => self.opaque(e, Ty::Other(field.to_string()), &[&base]),
+                }
+            }
             Value::Opaque(Ty::Struct(s)) => {
                 let ty = self
                     .prog
@@ -866,6 +961,9 @@ impl Interp<'_, '_> {
                         return Ok(m);
                     }
                 }
+                if let Ty::Struct(name) = &ty {
+                    return Ok(self.construct_struct(name, vals));
+                }
                 return Ok(Value::Opaque(ty));
             }
             ast::FunIdentifierData::Expr(x) => match &x.content {
@@ -875,7 +973,7 @@ impl Interp<'_, '_> {
             },
         };
         if self.prog.structs.contains_key(&name) {
-            return Ok(Value::Opaque(Ty::Struct(name)));
+            return Ok(self.construct_struct(&name, vals));
         }
         if self.prog.is_user_function(&name) {
             return self.user_call(e, &name, args, vals);
@@ -890,6 +988,21 @@ impl Interp<'_, '_> {
         let ty = builtins::result_type(&name, &tys);
         let refs: Vec<&Value> = vals.iter().collect();
         Ok(self.opaque(e, ty, &refs))
+    }
+
+    /// A struct constructor with one argument per field: the struct, field by field.
+    fn construct_struct(&self, name: &str, vals: Vec<Value>) -> Value {
+        match self.prog.structs.get(name) {
+            Some(fields) if fields.len() == vals.len() && !fields.is_empty() => Value::Struct {
+                name: name.to_string(),
+                fields: fields
+                    .iter()
+                    .zip(vals)
+                    .map(|((_, ty), v)| coerce(v, ty))
+                    .collect(),
+            },
+            _ => Value::Opaque(Ty::Struct(name.to_string())),
+        }
     }
 
     fn user_call(
@@ -912,12 +1025,19 @@ impl Interp<'_, '_> {
                 }
             }
         }
-        let sample = vals
-            .iter()
-            .enumerate()
-            .find_map(|(j, v)| self.position_offset(v).map(|(param, off)| (j, param, off)));
-        if let Some((arg_index, position_param, offset)) = sample {
+        let sample = vals.iter().enumerate().find_map(|(j, v)| {
+            self.position_offset(v)
+                .map(|(param, off)| (j, param, off, false))
+                .or_else(|| {
+                    self.wrapped_position(v)
+                        .map(|(param, off)| (j, param, off, true))
+                })
+        });
+        if let Some((arg_index, position_param, offset, wrapped)) = sample {
             let index = self.samples.len();
+            if self.centre_atoms.is_none() && !offset.iter().all(Poly::is_zero) {
+                self.centre_atoms = Some(self.atoms.len());
+            }
             self.samples.push(Sample {
                 callee: name.to_string(),
                 position_param,
@@ -928,6 +1048,7 @@ impl Interp<'_, '_> {
                 accessor: None,
                 read_range: None,
                 loop_index: self.loop_stack.last().copied(),
+                wrapped,
             });
             return Ok(match &ret {
                 Ty::Scalar(Scalar::Float) => {
@@ -965,12 +1086,18 @@ impl Interp<'_, '_> {
         if comps.len() != 3 {
             return None;
         }
+        // A step computed from the centre sample (`vec2(epsOf(d), 0)` after `d = map(p)`) is
+        // still a step: a value made before the first sample away from the point can depend
+        // on centre samples only.
+        let from_centre = |a: AtomId| (a.0 as usize) < self.centre_atoms.unwrap_or(usize::MAX);
         'params: for &param in &self.vec3_params {
             let mut off: [Poly; 3] = Default::default();
             for (c, comp) in comps.iter().enumerate() {
                 let pos = Poly::atom(self.atoms_lookup(param, c)?);
                 let d = comp.sub(&pos)?;
-                if d.any_atom(|a| self.atoms.uses_position(a) || self.atoms.uses_samples(a)) {
+                if d.any_atom(|a| {
+                    self.atoms.uses_position(a) || (self.atoms.uses_samples(a) && !from_centre(a))
+                }) {
                     continue 'params;
                 }
                 off[c] = d;
@@ -978,6 +1105,45 @@ impl Interp<'_, '_> {
             return Some((param, off));
         }
         None
+    }
+
+    /// A position passed inside another value: the first three components of a `vec4`
+    /// (`vec4(p + e, 0.0)`, the fourth free of the position), or one field of a struct built
+    /// by its constructor (`Ray(p + e, rd)`, the other fields free of it).
+    fn wrapped_position(&self, v: &Value) -> Option<(usize, [Poly; 3])> {
+        let free = |v: &Value| {
+            let (mut pos, mut samples) = (false, false);
+            self.dependencies(v, &mut pos, &mut samples);
+            !pos && !samples
+        };
+        match v {
+            Value::Num {
+                scalar: Scalar::Float,
+                comps,
+                normalized: 0,
+            } if comps.len() == 4 => {
+                let w = Value::num(Scalar::Float, vec![comps[3].clone()]);
+                if !free(&w) {
+                    return None;
+                }
+                self.position_offset(&Value::num(Scalar::Float, comps[..3].to_vec()))
+            }
+            Value::Struct { fields, .. } => {
+                let mut found = None;
+                for f in fields {
+                    match self.position_offset(f) {
+                        Some(p) if found.is_none() => found = Some(p),
+                        _ if free(f) => {}
+                        // A direction beside the position (`Ray(p + e, rd)` with `rd` a
+                        // parameter) is fine when it is not offset itself.
+                        _ if matches!(f, Value::Num { comps, .. } if comps.len() == 3) => {}
+                        _ => return None,
+                    }
+                }
+                found
+            }
+            _ => None,
+        }
     }
 
     /// A `vec2` argument made of two components of a vector parameter plus an offset

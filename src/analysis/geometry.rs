@@ -93,6 +93,13 @@ pub struct Geometry {
     pub s: [f64; 3],
     /// The axis a heightfield normal does not sample (its y component is set, not measured).
     pub up: Option<usize>,
+    /// A scalar parameter that stands in for the centre sample: it enters each component with
+    /// minus the weight of that component's samples (`len - map(p - e.xyy)`, `vec3(...) - d`),
+    /// so the estimator is balanced when the caller passes `f(p)`, which it does (the march's
+    /// last distance, a `map(p)` of its own).
+    pub centre_param: Option<String>,
+    /// Result components that are zero (`vec3(fx, fy, 0.0)`).
+    pub zero_comps: [bool; 3],
 }
 
 impl Geometry {
@@ -171,6 +178,30 @@ impl Geometry {
         rank(rows)
     }
 
+    /// `true` for the curl of a field rather than its gradient: each component differences
+    /// the samples of another axis, with opposite signs across the diagonal
+    /// (`vec3(fy, -fx, 0)`, curl noise).
+    pub fn is_curl(&self) -> bool {
+        let scale = self.m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+        if !self.linear || scale == 0.0 {
+            return false;
+        }
+        let small = |x: f64| x.abs() <= 1e-6 * scale;
+        (0..3).all(|i| small(self.m[i][i]))
+            && (0..3).all(|i| (0..3).all(|j| small(self.m[i][j] + self.m[j][i])))
+    }
+
+    /// `true` for the gradient of a function of two coordinates, with the third component
+    /// zero: no sample is offset along that axis and the result has nothing there
+    /// (`vec3(fx, fy, 0.0)`, the 2D bump of a screen-space texture). A heightfield normal sets
+    /// that component instead, to the step.
+    pub fn is_planar_gradient(&self) -> bool {
+        self.linear
+            && self.up.is_none()
+            && !self.taps.is_empty()
+            && (0..3).any(|a| self.zero_comps[a] && self.taps.iter().all(|t| t.k[a] == 0.0))
+    }
+
     /// `true` when some component of the result combines samples with opposite signs: a
     /// difference. Vector helpers (`vec3(hash(p), hash(p + 1.5), hash(p + 2.5))`) never do.
     pub fn differences(&self) -> bool {
@@ -183,13 +214,23 @@ impl Geometry {
 
     /// `true` when each result component is exactly one sample, taken along that component's
     /// axis: the forward difference that skips the centre (`vec3(f(p + e.xyy), f(p + e.yxy),
-    /// f(p + e.yyx))`).
+    /// f(p + e.yyx))`), or its reverse.
     pub fn skips_centre(&self) -> bool {
+        // All on one side, all of one sign: `f(p + e)` (the usual shortcut) or `f(p - e)` (its
+        // mirror, an inward normal too).
+        let side = self.taps.first().and_then(Tap::axis).map_or(1, |a| a.1);
+        let sign = self
+            .taps
+            .first()
+            .map_or(1.0, |t| t.weight.iter().sum::<f64>().signum());
         self.linear
+            && self.centre_param.is_none()
             && self.taps.len() == 3
             && self.taps.iter().all(|t| {
-                t.axis().is_some_and(|(a, sign)| {
-                    sign > 0 && t.weight[a] > 0.0 && (0..3).all(|c| c == a || t.weight[c] == 0.0)
+                t.axis().is_some_and(|(a, s)| {
+                    s == side
+                        && t.weight[a] * sign > 0.0
+                        && (0..3).all(|c| c == a || t.weight[c] == 0.0)
                 })
             })
             && (0..3).all(|a| {
@@ -253,6 +294,8 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         m: [[0.0; 3]; 3],
         s: [0.0; 3],
         up: None,
+        centre_param: None,
+        zero_comps: [false; 3],
     };
     let offsets: Vec<&[Poly; 3]> = samples.iter().map(|&i| &interp.samples[i].offset).collect();
     let Some(scale) = offsets
@@ -289,6 +332,9 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         _ => None,
     };
     let mut linear = comps.is_some();
+    // Terms that are one scalar parameter, per parameter and component: a centre sample
+    // passed in (see `Geometry::centre_param`).
+    let mut params: Vec<(super::poly::AtomId, [f64; 3])> = Vec::new();
     if let Some(comps) = comps {
         for (c, comp) in comps.iter().enumerate() {
             for (mono, coef) in comp.terms() {
@@ -298,7 +344,20 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
                     .filter(|(a, _)| interp.atoms.uses_samples(*a))
                     .collect();
                 match sample_atoms.as_slice() {
-                    [] => {}
+                    [] => {
+                        if let [(a, 1)] = mono.0.as_slice() {
+                            if matches!(interp.atoms.get(*a), Atom::Param(_)) {
+                                match params.iter_mut().find(|(b, _)| b == a) {
+                                    Some((_, w)) => w[c] += coef,
+                                    None => {
+                                        let mut w = [0.0; 3];
+                                        w[c] = *coef;
+                                        params.push((*a, w));
+                                    }
+                                }
+                            }
+                        }
+                    }
                     [(a, 1)] => match interp.atoms.get(*a) {
                         Atom::Sample(i) => {
                             let rest = mono.0.iter().filter(|(b, _)| b != a);
@@ -323,6 +382,24 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         }
     }
 
+    // The same offset sampled twice into the same components (a macro that repeats the
+    // sample, `tex(p) + tex(p)*k`) is one tap of the summed weight. Repeats into other
+    // components are kept apart: a swizzle typo the rules must see.
+    let mut merged: Vec<Tap> = Vec::with_capacity(taps.len());
+    for t in taps {
+        let parallel = |a: &[f64; 3], b: &[f64; 3]| {
+            let dot: f64 = (0..3).map(|i| a[i] * b[i]).sum();
+            dot > 0.0 && (dot * dot - norm(a).powi(2) * norm(b).powi(2)).abs() <= 1e-9 * dot * dot
+        };
+        match merged
+            .iter_mut()
+            .find(|m| m.k == t.k && parallel(&m.weight, &t.weight))
+        {
+            Some(m) => (0..3).for_each(|c| m.weight[c] += t.weight[c]),
+            None => merged.push(t),
+        }
+    }
+    let taps = merged;
     let mut m = [[0.0; 3]; 3];
     let mut s = [0.0; 3];
     for t in &taps {
@@ -334,6 +411,27 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         }
     }
 
+    // A parameter that balances every component the samples leave unbalanced stands for the
+    // centre sample.
+    let mut centre_param = None;
+    if linear {
+        let balances = |w: &[f64; 3]| {
+            let total: f64 = taps.iter().map(|t| norm(&t.weight)).sum();
+            total > 0.0
+                && s.iter().any(|x| x.abs() > 1e-6 * total)
+                && (0..3).all(|c| (s[c] + w[c]).abs() <= 1e-6 * total)
+        };
+        if let Some((a, w)) = params.iter().find(|(_, w)| balances(w)) {
+            centre_param = Some(interp.atoms.name(*a));
+            for c in 0..3 {
+                s[c] += w[c];
+            }
+        }
+    }
+    let zero_comps = match comps {
+        Some(comps) => [0, 1, 2].map(|c| comps[c].is_zero()),
+        None => [false; 3],
+    };
     let lengths: Vec<f64> = taps.iter().map(Tap::length).filter(|l| *l > 0.0).collect();
     let radius = lengths
         .first()
@@ -369,6 +467,8 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         m,
         s,
         up,
+        centre_param,
+        zero_comps,
     }
 }
 

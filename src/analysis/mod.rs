@@ -89,14 +89,13 @@ pub fn analyze(unit: &ParsedUnit) -> Analysis<'_> {
         let unknown_names = interp.undefined.clone();
         let stopped = interp.bail.is_some();
         let mut found = normal_function(&program, f, interp);
-        if found
-            .as_ref()
-            .is_none_or(|n| n.estimator == Estimator::Unknown)
-        {
-            // An epsilon passed in as a vector (`vec3 norm(vec3 p, vec2 d)`, called with
-            // `vec2(0.001, 0)`): when every call site passes the same constant, use it.
-            // When the calls pass different constants, the function is analysed once per
-            // call and reported with the epsilon of each.
+        if found.as_ref().is_none_or(|n| {
+            n.estimator == Estimator::Unknown || (n.epsilon.adaptive && n.epsilon.value.is_none())
+        }) {
+            // An epsilon passed in (`vec3 norm(vec3 p, vec2 d)` called with `vec2(0.001, 0)`,
+            // `grad(p, 0.001)`), or a loop start (`N(p, 0)`): when every call site passes the
+            // same constant, use it. When the calls pass different constants, the function
+            // is analysed once per call and reported with the epsilon of each.
             let sites = call_site_constants(&program, f);
             let distinct = sites.windows(2).any(|w| w[0].1 != w[1].1);
             let mut per_site = Vec::new();
@@ -202,9 +201,9 @@ fn undefined_functions(prog: &Program<'_>, unit: &ParsedUnit) -> Vec<Undefined> 
     out
 }
 
-/// Per call site, the constant each passes for the vector parameters (other than 3D
-/// positions) that every call passes as a constant: `vec2(0.001, 0)` for `norm(p, vec2(0.001,
-/// 0))`. Empty when there is no such parameter.
+/// Per call site, the constant each passes for the parameters (other than 3D positions) that
+/// every call passes as a constant: `vec2(0.001, 0)` for `norm(p, vec2(0.001, 0))`, `0.001`
+/// for `grad(p, 0.001)`. Empty when there is no such parameter.
 fn call_site_constants(
     prog: &Program<'_>,
     f: &program::Function<'_>,
@@ -225,8 +224,14 @@ fn call_site_constants(
         .collect();
     let mut any = false;
     for (i, p) in f.params.iter().enumerate() {
-        let vector = matches!(p.ty, value::Ty::Vector(value::Scalar::Float, 2..=4));
-        if !vector || p.mode != program::ParamMode::In {
+        // Not a `vec3`: that is a position or a normal the caller computes (a test that
+        // passes a constant one is not what the function is written for).
+        let bindable = matches!(
+            p.ty,
+            value::Ty::Vector(value::Scalar::Float, 2 | 4)
+                | value::Ty::Scalar(value::Scalar::Float | value::Scalar::Int)
+        );
+        if !bindable || p.mode != program::ParamMode::In {
             continue;
         }
         let values: Option<Vec<value::Value>> = sites
@@ -266,6 +271,7 @@ fn normal_function(
         .filter(|(_, v)| v.len() >= MIN_SAMPLES)?;
     let callee = callee.to_string();
     let total = indices.len();
+    let sdf_samples = indices.clone();
     // The estimator is what the function returns: samples that never reach the result (an
     // edge or curvature estimate at another epsilon, a centre sample for a Laplacian kept in
     // a global) are counted but not judged as part of the normal.
@@ -291,6 +297,14 @@ fn normal_function(
         return None;
     }
     let bailed = interp.bail.is_some();
+    // A normal returns the gradient the samples estimate, and nothing else: a value that
+    // depends on them otherwise (a colour lit with it, the nearest of three primitives, a
+    // supersampled average) or that adds the position or another vector to them (a bump that
+    // perturbs the caller's normal, a point) is some other function, which the rules about
+    // estimators would misjudge.
+    if !bailed && result_shape(&interp, &sdf_samples) != Shape::Estimate {
+        return None;
+    }
     let geometry = geometry::analyse(&interp, &samples, interp.result.as_ref());
     if !bailed && !estimates_a_gradient(&geometry) {
         return None;
@@ -321,6 +335,7 @@ fn normal_function(
         accessor: first.accessor.clone(),
         extra_args,
         position_arg: first.arg_index,
+        wrapped: samples.iter().any(|&i| interp.samples[i].wrapped),
     };
 
     let (loop_bound, loop_range, loop_init) = match (from_loop, loop_index) {
@@ -394,6 +409,52 @@ fn returned_samples(interp: &eval::Interpretation) -> Option<BTreeSet<usize>> {
     Some(used)
 }
 
+/// What a candidate returns, as a function of its samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shape {
+    /// A (normalized) sum of the SDF's samples with weights made of constants, epsilons and
+    /// scalar parameters, plus terms of the same (a heightfield's `eps`, a centre sample passed
+    /// in): an estimate of the gradient.
+    Estimate,
+    /// Something the samples feed in a way the interpreter does not keep linear.
+    NotLinear,
+    /// The samples plus, or weighted by, the position, another vector parameter or another
+    /// function's samples: a perturbed normal (`normalize(n + k*grad)`) or a point.
+    Perturbs,
+}
+
+fn result_shape(interp: &eval::Interpretation, sdf_samples: &[usize]) -> Shape {
+    let Some(value::Value::Num { comps, .. }) = interp.result.as_ref() else {
+        return Shape::NotLinear;
+    };
+    let atoms = &interp.atoms;
+    let mut shape = Shape::Estimate;
+    for comp in comps {
+        for (mono, _) in comp.terms() {
+            let with_samples: Vec<&(poly::AtomId, i32)> = mono
+                .0
+                .iter()
+                .filter(|(a, _)| atoms.uses_samples(*a))
+                .collect();
+            let positional = mono
+                .0
+                .iter()
+                .any(|(a, _)| !atoms.uses_samples(*a) && atoms.uses_position(*a));
+            match with_samples.as_slice() {
+                [] if positional => shape = Shape::Perturbs,
+                [] => {}
+                [(a, 1)] => match atoms.get(*a) {
+                    poly::Atom::Sample(i) if sdf_samples.contains(i) && !positional => {}
+                    poly::Atom::Sample(_) => shape = Shape::Perturbs,
+                    _ => return Shape::NotLinear,
+                },
+                _ => return Shape::NotLinear,
+            }
+        }
+    }
+    shape
+}
+
 /// Whether the samples can estimate a gradient at all. A normal estimator differences
 /// samples taken at different points: samples along one line that are never subtracted
 /// (`vec3(hash(p), hash(p + 1.5), hash(p + 2.5))`) are a vector helper, and so is any linear
@@ -404,6 +465,9 @@ fn estimates_a_gradient(g: &geometry::Geometry) -> bool {
         // Offsets that are not one epsilon times constant vectors: nothing to judge.
         return true;
     }
+    if g.is_curl() || g.is_planar_gradient() {
+        return false;
+    }
     match g.offset_rank() {
         // Every sample at one and the same (non-zero: see the caller) offset: no helper does
         // that on purpose, a normal whose epsilon vector is `vec2(1, 1)` does.
@@ -411,7 +475,7 @@ fn estimates_a_gradient(g: &geometry::Geometry) -> bool {
         // Differences along one line are a broken normal (`vec3 e = vec3(0.001)` puts every
         // sample on the diagonal), which the rules must still see.
         1 => g.linear && g.differences(),
-        _ => !g.linear || g.differences() || g.skips_centre(),
+        _ => !g.linear || g.differences() || g.skips_centre() || g.centre_param.is_some(),
     }
 }
 

@@ -109,6 +109,11 @@ pub struct SdfAccess {
     pub extra_args: Vec<String>,
     /// Position of the position argument among the call's arguments.
     pub position_arg: usize,
+    /// The position is passed inside another value (`m4(vec4(p + e, 0.0))`, a struct built
+    /// around it): a call written `callee(p + offset)` would not be this one, so the rewrites
+    /// and the probes, which write it that way, leave the function alone.
+    #[serde(skip)]
+    pub wrapped: bool,
 }
 
 /// One recognised normal function.

@@ -46,6 +46,15 @@ impl Atoms {
         AtomId(self.atoms.len() as u32 - 1)
     }
 
+    /// How many atoms there are: every atom interned later has an id at least this.
+    pub fn len(&self) -> usize {
+        self.atoms.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.atoms.is_empty()
+    }
+
     pub fn find(&self, atom: &Atom) -> Option<AtomId> {
         self.atoms
             .iter()

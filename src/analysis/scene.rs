@@ -22,6 +22,11 @@ pub struct NormalCall {
     pub ray_distance: Option<String>,
     /// The caller uses the normal only in ways its sign does not change (`abs(n)`, `n*n`).
     pub sign_insensitive: bool,
+    /// The caller negates the result before using it (`-nrm(p)`, `n = nrm(p); n = -n;`).
+    pub negated: bool,
+    /// The caller moves a point along the result by a positive constant (`p + n*0.01`, the
+    /// start of a shadow, AO or reflection ray): with an inward normal the point lands inside.
+    pub offsets_along: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -61,14 +66,19 @@ impl SceneInfo {
                         assigned_ray_scalar(caller.def?, name, spelling)
                     })
                 });
-                let sign_insensitive = prog
+                let caller_def = prog
                     .functions
                     .iter()
                     .find(|f| f.name == site.caller && f.def.is_some())
-                    .and_then(|f| f.def)
-                    .is_some_and(|def| sign_insensitive_use(def, &site.range));
+                    .and_then(|f| f.def);
+                let sign_insensitive =
+                    caller_def.is_some_and(|def| sign_insensitive_use(def, &site.range));
+                let negated = caller_def.is_some_and(|def| negated_use(def, &site.range));
+                let offsets_along = caller_def.is_some_and(|def| offsets_along(def, &site.range));
                 calls.entry(n.name.clone()).or_default().push(NormalCall {
                     sign_insensitive,
+                    negated,
+                    offsets_along,
                     caller: site.caller.clone(),
                     range: site.range.clone(),
                     normalized_by_caller: site.normalized_by_caller,
@@ -373,6 +383,144 @@ pub(crate) fn sign_insensitive_use(def: &ast::FunctionDefinition, call: &Range<u
         check_uses(top, &var, call, None, &mut ok, &mut uses);
     }
     ok && uses > 0
+}
+
+/// Whether the caller negates the value of the call at `call` before anything else reads it:
+/// `-nrm(p)` (through `normalize(...)` wrappers), `nrm(p) * -1.0`, or a local it initialises
+/// (`vec3 n = nrm(p);`) that a later statement negates in place (`n = -n;`, `n *= -1.0;`).
+pub(crate) fn negated_use(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    let Some((at, chain, declares)) = tops.iter().enumerate().find_map(|(k, (top, declares))| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then(|| (k, chain, declares.clone()))
+    }) else {
+        return false;
+    };
+    let mut i = chain.len() - 1;
+    while i > 0 && is_call_of(chain[i - 1], "normalize") {
+        i -= 1;
+    }
+    let negative = |e: &ast::Expr| match &e.content {
+        E::FloatConst(c) => *c < 0.0,
+        E::IntConst(c) => *c < 0,
+        E::Unary(op, x) => {
+            matches!(op.content, ast::UnaryOpData::Minus)
+                && matches!(x.content, E::FloatConst(_) | E::IntConst(_))
+        }
+        _ => false,
+    };
+    let var = match i.checked_sub(1).map(|j| chain[j]) {
+        Some(parent) => match &parent.content {
+            E::Unary(op, _) if matches!(op.content, ast::UnaryOpData::Minus) => return true,
+            E::Binary(op, a, b) if matches!(op.content, ast::BinaryOpData::Mult) => {
+                let other = if std::ptr::eq(&**a, chain[i]) { b } else { a };
+                return negative(other);
+            }
+            E::Assignment(lhs, op, _)
+                if i == 1 && matches!(op.content, ast::AssignmentOpData::Equal) =>
+            {
+                match &lhs.content {
+                    E::Variable(v) => v.0.to_string(),
+                    _ => return false,
+                }
+            }
+            _ => return false,
+        },
+        None => match declares {
+            Some(v) => v,
+            None => return false,
+        },
+    };
+    let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
+    // The next statement that writes the local decides.
+    for (top, _) in &tops[at + 1..] {
+        if let E::Assignment(lhs, op, rhs) = &top.content {
+            if !is_var(lhs) {
+                continue;
+            }
+            return match op.content {
+                ast::AssignmentOpData::Equal => matches!(&rhs.content,
+                    E::Unary(m, x) if matches!(m.content, ast::UnaryOpData::Minus) && is_var(x)),
+                ast::AssignmentOpData::Mult => negative(rhs),
+                _ => false,
+            };
+        }
+    }
+    false
+}
+
+/// Whether the caller moves a point along the value of the call at `call` by a positive
+/// constant: `pos + nrm(pos)*0.01`, or `pos + n*0.01` (`0.01*n`) with `n` a local the call
+/// initialises (through `normalize(...)`) and nothing else assigns.
+pub(crate) fn offsets_along(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    let Some((chain, declares)) = tops.iter().find_map(|(top, declares)| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then(|| (chain, declares.clone()))
+    }) else {
+        return false;
+    };
+    let mut i = chain.len() - 1;
+    while i > 0 && is_call_of(chain[i - 1], "normalize") {
+        i -= 1;
+    }
+    let positive = |e: &ast::Expr| matches!(e.content, E::FloatConst(c) if c > 0.0);
+    // `x + v*c`, `x + c*v`, with `is_v` telling `v`.
+    let offset = |e: &ast::Expr, is_v: &dyn Fn(&ast::Expr) -> bool| {
+        let E::Binary(op, a, b) = &e.content else {
+            return false;
+        };
+        if !matches!(op.content, ast::BinaryOpData::Add) {
+            return false;
+        }
+        [a, b].into_iter().any(|side| match &side.content {
+            E::Binary(m, x, y) if matches!(m.content, ast::BinaryOpData::Mult) => {
+                (is_v(x) && positive(y)) || (positive(x) && is_v(y))
+            }
+            _ => false,
+        })
+    };
+    if i >= 2 && offset(chain[i - 2], &|x| std::ptr::eq(x, chain[i])) {
+        return true;
+    }
+    let var = match i.checked_sub(1).map(|j| chain[j]) {
+        Some(parent) => match &parent.content {
+            E::Assignment(lhs, op, _)
+                if i == 1 && matches!(op.content, ast::AssignmentOpData::Equal) =>
+            {
+                match &lhs.content {
+                    E::Variable(v) => v.0.to_string(),
+                    _ => return false,
+                }
+            }
+            _ => return false,
+        },
+        None => match declares {
+            Some(v) => v,
+            None => return false,
+        },
+    };
+    let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
+    // Defined once: a second value would be another normal.
+    let writes = tops
+        .iter()
+        .filter(|(top, declares)| {
+            declares.as_deref() == Some(var.as_str())
+                || matches!(&top.content, E::Assignment(lhs, _, _) if is_var(lhs))
+        })
+        .count();
+    if writes != 1 {
+        return false;
+    }
+    let mut found = false;
+    for (top, _) in &tops {
+        crate::parse::visit::each_expr(top, |e| found |= offset(e, &is_var));
+    }
+    found
 }
 
 fn is_call_of(e: &ast::Expr, name: &str) -> bool {

@@ -100,6 +100,11 @@ fn shadow_march(
         }
     });
     let (origin, t) = found.filter(|_| !ambiguous)?;
+    // The function moves its own start (`ro += n*0.0015`, `ro = ro + l*0.01`): the caller's
+    // point is not where it marches from, and where it does is not read here.
+    if !definitions(prog, def, &f.params[origin].name).is_empty() {
+        return None;
+    }
     if f.params.iter().any(|p| p.name == t) {
         // The distance is a parameter itself: its first value is the argument.
         let i = f.params.iter().position(|p| p.name == t)?;

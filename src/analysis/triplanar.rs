@@ -132,6 +132,15 @@ fn blend_weights(e: &ast::Expr) -> Option<String> {
         let [(v, axis)] = comps.as_slice() else {
             return None;
         };
+        // A blend weights something by each component (a texture sample, a colour): a sum of
+        // the bare components, or of them times numbers, is a length or an SDF
+        // (`q.x + q.y + q.z` of `q = abs(p)`, an octahedron), not a blend.
+        let weighs_something = factors
+            .iter()
+            .any(|f| !matches!(f.content, E::FloatConst(_) | E::IntConst(_) | E::Dot(..)));
+        if !weighs_something {
+            return None;
+        }
         match &var {
             Some(w) if w != v => return None,
             _ => var = Some(v.clone()),

@@ -25,6 +25,12 @@ pub enum Value {
         ty: Ty,
     },
     Array(Vec<Value>),
+    /// A struct built by its constructor (`Ray(p + e.xyy, rd)`), field by field in declaration
+    /// order.
+    Struct {
+        name: String,
+        fields: Vec<Value>,
+    },
     /// A value the analysis does not follow (a matrix, a struct, a sampler).
     Opaque(Ty),
 }
@@ -70,6 +76,7 @@ impl Value {
                 Box::new(items.first().map(Value::ty).unwrap_or(Ty::Void)),
                 Some(items.len()),
             ),
+            Value::Struct { name, .. } => Ty::Struct(name.clone()),
             Value::Opaque(ty) => ty.clone(),
         }
     }

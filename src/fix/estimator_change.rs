@@ -366,6 +366,9 @@ fn plan(
         }
         _ => {}
     }
+    if n.sdf.wrapped {
+        return Err(crate::rewrite::tetra_loop::WRAPPED.into());
+    }
     if !n.geometry.is_consistent() {
         return Err(format!(
             "its samples are not a consistent {} (see `check`); fix that first",

@@ -28,6 +28,13 @@ pub struct ProbeLocal {
 /// The locals of `n`'s SDF call the probes must declare, or why the call cannot be made
 /// outside `n` (a one-line reason naming the argument).
 pub fn probe_locals(prog: &Program<'_>, n: &NormalFunction) -> Result<Vec<ProbeLocal>, String> {
+    // A probe calls the SDF at a point of its own, written as the position argument.
+    if n.sdf.wrapped {
+        return Err(
+            "the position reaches the SDF inside another value (a `vec4`, a struct), which a probe cannot call it with"
+                .into(),
+        );
+    }
     let Some(f) = prog
         .functions
         .iter()

@@ -43,6 +43,10 @@ struct Pieces {
     folded: bool,
 }
 
+/// Why a normal whose position reaches the SDF inside another value is not rewritten.
+pub const WRAPPED: &str =
+    "the position reaches the SDF inside another value (a `vec4`, a struct), which the loop form does not rebuild";
+
 /// Every rewrite of `n` the tool can build, best first: from the user's own pieces (their
 /// `vec2` vertex vector, epsilon text and coefficient) when the function is spelled that way,
 /// then from what the analysis proved about the samples (offsets, order, weights), with the
@@ -59,6 +63,9 @@ pub fn plans(
     }
     if n.samples != 4 || n.bail.is_some() {
         return Err("the tool could not follow every step of the function".into());
+    }
+    if n.sdf.wrapped {
+        return Err(WRAPPED.into());
     }
     let prog = &analysis.program;
     let f = prog

@@ -52,7 +52,10 @@ impl Rule for CentralAsymmetric {
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
         let g = &n.geometry;
-        if g.family != Family::Central {
+        // A consistent estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it,
+        // whatever its vertices: eight cube corners, or a forward difference taken from a
+        // point shifted off the position.
+        if g.family != Family::Central || g.is_consistent() {
             return Vec::new();
         }
         // Help text speaks of the user's own function and position.

@@ -6,6 +6,9 @@ use crate::diagnostic::{Diagnostic, Severity};
 
 pub struct ForwardSkipsCentre;
 
+/// The tilt at the hit threshold from which the finding is a warning.
+const VISIBLE_TILT_DEGREES: f64 = 5.0;
+
 const EXPLANATION: &str = "\
 ## What it does
 Finds the forward-difference shortcut that returns `normalize(vec3(f(p + e.xyy),
@@ -19,7 +22,10 @@ why it is widely copied; but the march stops at `f(p) < threshold`, not at zero,
 normal leans towards `(1,1,1)` by up to `asin(√3·threshold/h)`. With a threshold close to the
 step the tilt is tens of degrees, and it changes from pixel to pixel with where the march
 stopped, which shows as noise in the shading. It is not an error: it is a known bias whose
-size depends on numbers the scene chooses.
+size depends on numbers the scene chooses. So it is a warning where that tilt is 5° or more,
+and a hint where it is smaller or the scene's numbers do not tell it. It stays quiet where the
+centre sample is passed in instead (`vec3 nrm(vec3 p, float d)` returning `... - d`, the
+caller's `map(p)` or the march's last distance).
 
 ## Example
 ```glsl
@@ -42,7 +48,7 @@ impl Rule for ForwardSkipsCentre {
         "forward-skips-centre"
     }
     fn severity(&self) -> Severity {
-        Severity::Warning
+        Severity::Hint
     }
     fn summary(&self) -> &'static str {
         "forward difference without f(p): biased by f(p)/eps, reported at the hit threshold"
@@ -77,8 +83,14 @@ impl Rule for ForwardSkipsCentre {
                 n.name
             ),
         };
+        // A tilt the eye sees is a warning; one of a degree or two, or one the scene's numbers
+        // do not tell, is a hint.
+        let severity = match &tilt {
+            Some((_, degrees)) if *degrees >= VISIBLE_TILT_DEGREES => Severity::Warning,
+            _ => Severity::Hint,
+        };
         vec![
-            Diagnostic::new(self.code(), self.severity(), message, ctx.name_span(n))
+            Diagnostic::new(self.code(), severity, message, ctx.name_span(n))
                 .with_label("forward difference without the centre sample")
                 .with_help(format!(
                     "subtract {f}({p}) from each component, or keep the hit threshold well below {step}"

@@ -13,12 +13,17 @@ Finds normal functions whose samples are combined with the wrong sign, so that t
 
 ## Why is this bad?
 Every lighting term (`dot(n, l)`, reflections, the `pos + n*eps` offset that starts shadow and
-AO rays) then works on the back side. Shaders sometimes do this on purpose and negate at the
-call site; then say so with `// sdf-normals: allow(SN004)` above the function. It stays quiet
-when every caller uses the normal only as `abs(n)`, `n*n` or `dot(n, n)` (a normal shown as a
-colour), directly or through a local: there the sign changes nothing on screen. Heightfield
-normals are not judged: differencing a height and a distance give opposite, equally right
-signs.
+AO rays) then works on the back side. Lit by a constant direction, an inward normal looks like
+an outward one lit from the other side, and shaders often compensate where they call it (a
+light vector that points away, `dot(-n, l)`), so the finding is a hint. It is a warning where a
+caller steps a point along the normal by a positive amount (`pos + nor*0.01`, the start of a
+shadow, AO or reflection ray), which certainly lands inside the surface.
+
+It stays quiet when nothing calls the function, when every caller negates the result
+(`-nrm(p)`, or `n = nrm(p); n = -n;`), and when every caller uses it only as `abs(n)`, `n*n` or
+`dot(n, n)` (a normal shown as a colour), directly or through a local: there the sign changes
+nothing on screen. Heightfield normals are not judged: differencing a height and a distance
+give opposite, equally right signs.
 
 ## Example
 ```glsl
@@ -39,7 +44,7 @@ impl Rule for InwardNormal {
         "inward-normal"
     }
     fn severity(&self) -> Severity {
-        Severity::Warning
+        Severity::Hint
     }
     fn summary(&self) -> &'static str {
         "normal estimator returns the negative gradient (points into the surface)"
@@ -55,14 +60,30 @@ impl Rule for InwardNormal {
         if g.up.is_some() || !g.linear || g.lambda() >= 0.0 || g.anisotropy() > 1e-3 {
             return Vec::new();
         }
-        // Every caller shows `abs(n)` or squares it: the sign changes nothing on screen.
+        // Follow the callers: a function nothing calls shows nothing, and one whose every
+        // caller negates the result (`-nrm(p)`) or uses it only as `abs(n)` or squared shows
+        // an outward normal, or none whose sign matters.
         let calls = ctx.analysis.scene.calls.get(&n.name);
-        if calls.is_some_and(|c| !c.is_empty() && c.iter().all(|c| c.sign_insensitive)) {
+        let Some(calls) = calls.filter(|c| c.iter().any(|c| !c.sign_insensitive && !c.negated))
+        else {
             return Vec::new();
-        }
-        vec![Diagnostic::new(
+        };
+        // Shading with an inward normal against a constant light looks like an outward one
+        // lit from the other side, and callers compensate in ways that are not certain to
+        // read (a light vector pointing away, `dot(-n, l)`): a hint. A caller that steps a
+        // point along it (`p + n*0.01`, a shadow or AO ray's start) certainly lands inside
+        // the surface: a warning there.
+        let stepped = calls
+            .iter()
+            .find(|c| c.offsets_along && !c.negated && !c.sign_insensitive);
+        let severity = if stepped.is_some() {
+            Severity::Warning
+        } else {
+            Severity::Hint
+        };
+        let mut d = Diagnostic::new(
             self.code(),
-            self.severity(),
+            severity,
             format!(
                 "`{}` returns the negative gradient: normals point into the surface",
                 n.name
@@ -72,6 +93,13 @@ impl Rule for InwardNormal {
         .with_label("inward normal")
         .with_help(
             "swap the operands of each difference (f(p + h) - f(p - h)), or negate the result",
-        )]
+        );
+        if let Some(c) = stepped {
+            d = d.with_secondary(
+                ctx.span(c.range.clone(), &n.name_range),
+                "a point is moved along it here, into the surface",
+            );
+        }
+        vec![d]
     }
 }

@@ -53,7 +53,10 @@ impl Rule for TetrahedronVertices {
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
         let g = &n.geometry;
-        if g.family != Family::Tetrahedron {
+        // A consistent estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it,
+        // whatever its vertices: eight cube corners, or a forward difference taken from a
+        // point shifted off the position.
+        if g.family != Family::Tetrahedron || g.is_consistent() {
             return Vec::new();
         }
         let diag = |message: String, span, label: &str, help: String| {

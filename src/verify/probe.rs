@@ -116,6 +116,12 @@ pub fn trace_entry(
             ));
         }
     }
+    if n.sdf.wrapped {
+        return Err(
+            "the position reaches the SDF inside another value (a `vec4`, a struct), which a probe cannot call it with"
+                .into(),
+        );
+    }
     let mut call_args: Vec<String> = n.sdf.extra_args.clone();
     call_args.insert(n.sdf.position_arg.min(call_args.len()), "sn_q".into());
     let accessor = n
