@@ -100,6 +100,9 @@ pub struct Geometry {
     pub centre_param: Option<String>,
     /// Result components that are zero (`vec3(fx, fy, 0.0)`).
     pub zero_comps: [bool; 3],
+    /// The one sample (index into the interpretation) of an axis form that is offset along
+    /// two axes by the step (`p - e.yxx` beside `e.xyy` and `e.yyx`): a swizzle typo.
+    pub stray: Option<usize>,
 }
 
 impl Geometry {
@@ -296,6 +299,7 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         up: None,
         centre_param: None,
         zero_comps: [false; 3],
+        stray: None,
     };
     let offsets: Vec<&[Poly; 3]> = samples.iter().map(|&i| &interp.samples[i].offset).collect();
     let Some(scale) = offsets
@@ -440,16 +444,39 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
 
     let off_centre: Vec<&Tap> = taps.iter().filter(|t| !t.is_centre()).collect();
     let up = comps.and_then(|comps| heightfield_up(interp, &off_centre, comps));
+    // One sample offset along two axes by the others' step, where every other sample is on one
+    // axis: the swizzle typo `p - e.yxx` for `e.yxy`. The estimator is still an axis form,
+    // with that sample the rules name.
+    let on_axis = off_centre.iter().filter(|t| t.axis().is_some()).count();
+    let stray = (on_axis >= 2 && on_axis + 1 == off_centre.len())
+        .then(|| off_centre.iter().find(|t| t.axis().is_none()))
+        .flatten()
+        .filter(|t| {
+            let step = off_centre
+                .iter()
+                .find(|o| o.axis().is_some())
+                .map_or(0.0, |o| o.length());
+            let nonzero: Vec<f64> = t.k.iter().copied().filter(|x| *x != 0.0).collect();
+            nonzero.len() == 2
+                && nonzero
+                    .iter()
+                    .all(|x| (x.abs() - step).abs() <= 1e-6 * step)
+        })
+        .map(|t| t.sample);
     let family = if up.is_some() {
         Family::Heightfield
     } else if !off_centre.is_empty() && off_centre.iter().all(|t| t.corner().is_some()) {
         Family::Tetrahedron
-    } else if !off_centre.is_empty() && off_centre.iter().all(|t| t.axis().is_some()) {
+    } else if !off_centre.is_empty()
+        && off_centre
+            .iter()
+            .all(|t| t.axis().is_some() || Some(t.sample) == stray)
+    {
         let positive = off_centre
             .iter()
             .filter(|t| t.axis().is_some_and(|a| a.1 > 0))
             .count();
-        let negative = off_centre.len() - positive;
+        let negative = on_axis - positive;
         if positive >= 2 && negative >= 2 {
             Family::Central
         } else {
@@ -469,6 +496,7 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         up,
         centre_param,
         zero_comps,
+        stray,
     }
 }
 

@@ -78,6 +78,57 @@ impl Rule for CentralAsymmetric {
             .copied()
             .filter(|&(a, s)| at(a, s).is_empty())
             .collect();
+        let step = g
+            .taps
+            .iter()
+            .find(|t| t.axis().is_some())
+            .map_or(1.0, |t| t.length());
+        let toward = |(axis, sign): (usize, i8)| {
+            let mut want = [0.0; 3];
+            want[axis] = sign as f64 * step;
+            want
+        };
+        // A sample offset along two axes (`p + e.yxx` for `e.yxy`): it should be at the side no
+        // other sample covers.
+        if let (Some(stray), [only]) = (g.stray, missing.as_slice()) {
+            let tap = g.taps.iter().find(|t| t.sample == stray).expect("a tap");
+            let axes: Vec<&str> = (0..3)
+                .filter(|&c| tap.k[c] != 0.0)
+                .map(|c| ["x", "y", "z"][c])
+                .collect();
+            let (message, help) = match super::respell::respelled(ctx, n, stray, toward(*only)) {
+                Some(r) => (
+                    format!(
+                        "the sample `{}` is offset along {} at once; the {} sample should be `{}`",
+                        r.written,
+                        axes.join(" and "),
+                        axis_name(only.0, only.1),
+                        r.meant
+                    ),
+                    format!(
+                        "`{}`: a central difference moves one axis per sample",
+                        r.meant
+                    ),
+                ),
+                None => (
+                    format!(
+                        "a sample is offset along {} at once; it should be at {}",
+                        axes.join(" and "),
+                        axis_name(only.0, only.1)
+                    ),
+                    format!(
+                        "offset it along {} only: a central difference moves one axis per sample",
+                        axis_name(only.0, only.1)
+                    ),
+                ),
+            };
+            return diag(
+                message,
+                ctx.sample_span(n, stray),
+                "offset on two axes",
+                &help,
+            );
+        }
         if let Some(&(axis, sign)) = sides.iter().find(|&&(a, s)| at(a, s).len() > 1) {
             let dup = at(axis, sign)[1];
             let (message, help) = match missing.first() {
@@ -87,10 +138,18 @@ impl Rule for CentralAsymmetric {
                         axis_name(axis, sign),
                         axis_name(ma, ms)
                     ),
-                    format!(
-                        "this sample was probably meant to be at {}",
-                        axis_name(ma, ms)
-                    ),
+                    match super::respell::respelled(ctx, n, dup.sample, toward((ma, ms))) {
+                        Some(r) => format!(
+                            "`{}` repeats the {} sample; it should be `{}`",
+                            r.written,
+                            axis_name(axis, sign),
+                            r.meant
+                        ),
+                        None => format!(
+                            "this sample was probably meant to be at {}",
+                            axis_name(ma, ms)
+                        ),
+                    },
                 ),
                 None => (
                     format!("central difference samples {} twice", axis_name(axis, sign)),
@@ -164,12 +223,13 @@ impl Rule for CentralAsymmetric {
                 );
             }
         }
-        // Component k must difference the samples of axis k.
+        // Component k must difference the samples of axis k: first any component that reads
+        // another axis, then one whose difference is reversed or unbalanced against the others.
         if g.linear && g.lambda().abs() > 0.0 {
+            let scale = (0..3).map(|r| g.m[r][r].abs()).fold(0.0f64, f64::max);
             for (row, m) in g.m.iter().enumerate() {
-                let lambda = g.lambda().abs();
                 for (col, v) in m.iter().enumerate() {
-                    if col != row && v.abs() > 1e-3 * lambda {
+                    if col != row && v.abs() > 1e-3 * scale {
                         return diag(
                             format!(
                                 "the {} component differences the samples along {}",
@@ -184,7 +244,43 @@ impl Rule for CentralAsymmetric {
                         );
                     }
                 }
-                if (m[row].abs() - lambda).abs() > 1e-3 * lambda || g.imbalance() > 1e-3 {
+            }
+            // The sign most components take; the odd one out is reversed.
+            let positive = (0..3).filter(|&r| g.m[r][r] > 0.0).count();
+            let majority = if positive >= 2 { 1.0 } else { -1.0 };
+            if let Some(row) = (0..3).find(|&r| g.m[r][r] * majority < 0.0) {
+                let others: Vec<&str> = (0..3)
+                    .filter(|&r| r != row)
+                    .map(|r| ["x", "y", "z"][r])
+                    .collect();
+                return diag(
+                    format!(
+                        "the {} component subtracts its two samples the other way round from {}",
+                        ["x", "y", "z"][row],
+                        others.join(" and ")
+                    ),
+                    ctx.name_span(n),
+                    "reversed difference",
+                    &format!(
+                        "swap the two samples of the {} component",
+                        ["x", "y", "z"][row]
+                    ),
+                );
+            }
+            let typical = {
+                let mut d: Vec<f64> = (0..3).map(|r| g.m[r][r].abs()).collect();
+                d.sort_by(f64::total_cmp);
+                d[1]
+            };
+            for row in 0..3 {
+                if (g.m[row][row].abs() - typical).abs() > 1e-3 * typical || g.imbalance() > 1e-3 {
+                    let row = if g.imbalance() > 1e-3 {
+                        (0..3)
+                            .find(|&r| g.s[r].abs() > 1e-3 * typical)
+                            .unwrap_or(row)
+                    } else {
+                        row
+                    };
                     return diag(
                         format!(
                             "the {} component is not the difference of its two samples",

@@ -69,6 +69,63 @@ impl Rule for ForwardMismatch {
         } else {
             1
         };
+        // The axis no sample lies along, if one.
+        let unsampled =
+            (0..3).find(|&a| !g.taps.iter().any(|t| t.axis().is_some_and(|x| x.0 == a)));
+        let step = g
+            .taps
+            .iter()
+            .find(|t| t.axis().is_some())
+            .map_or(1.0, |t| t.length());
+        // A sample offset along two axes (`p - e.yxx` for `e.yxy`): it should move along the
+        // axis no other sample covers.
+        if let (Some(stray), Some(axis)) = (g.stray, unsampled) {
+            let tap = g.taps.iter().find(|t| t.sample == stray).expect("a tap");
+            let mut want = [0.0; 3];
+            want[axis] = if tap.k[axis] != 0.0 {
+                tap.k[axis]
+            } else {
+                side as f64 * step
+            };
+            let axes: Vec<&str> = (0..3)
+                .filter(|&c| tap.k[c] != 0.0)
+                .map(|c| ["x", "y", "z"][c])
+                .collect();
+            let sign = if want[axis] > 0.0 { 1 } else { -1 };
+            let (message, help) = match super::respell::respelled(ctx, n, stray, want) {
+                Some(r) => (
+                    format!(
+                        "the sample `{}` is offset along {} at once; the {} sample should be `{}`",
+                        r.written,
+                        axes.join(" and "),
+                        ["x", "y", "z"][axis],
+                        r.meant
+                    ),
+                    format!(
+                        "`{}`: a forward difference moves one axis per sample",
+                        r.meant
+                    ),
+                ),
+                None => (
+                    format!(
+                        "a sample is offset along {} at once; the {} sample should be at {}",
+                        axes.join(" and "),
+                        ["x", "y", "z"][axis],
+                        axis_name(axis, sign)
+                    ),
+                    format!(
+                        "offset it along {} only: a forward difference moves one axis per sample",
+                        axis_name(axis, sign)
+                    ),
+                ),
+            };
+            return diag(
+                message,
+                ctx.sample_span(n, stray),
+                "offset on two axes",
+                &help,
+            );
+        }
         for axis in 0..3 {
             let at: Vec<_> = g
                 .taps
@@ -87,6 +144,22 @@ impl Rule for ForwardMismatch {
                 );
             }
             if at.len() > 1 {
+                // The repeat was most likely meant for the axis nothing samples.
+                let meant = unsampled.and_then(|m| {
+                    let mut want = [0.0; 3];
+                    want[m] = at[1].k[axis];
+                    super::respell::respelled(ctx, n, at[1].sample, want).map(|r| (m, r))
+                });
+                let help = match &meant {
+                    Some((m, r)) => format!(
+                        "`{}` repeats the {} offset; the {} sample should be `{}`",
+                        r.written,
+                        ["x", "y", "z"][axis],
+                        ["x", "y", "z"][*m],
+                        r.meant
+                    ),
+                    None => "each axis needs its own offset (e.xyy, e.yxy, e.yyx)".to_string(),
+                };
                 return diag(
                     format!(
                         "forward difference samples the {} axis {} times",
@@ -95,11 +168,23 @@ impl Rule for ForwardMismatch {
                     ),
                     ctx.sample_span(n, at[1].sample),
                     "repeated axis",
-                    "each axis needs its own offset (e.xyy, e.yxy, e.yyx)",
+                    &help,
                 );
             }
             if let Some((_, sign)) = at[0].axis() {
                 if sign != side {
+                    let k = at[0].k;
+                    let help = match super::respell::respelled(ctx, n, at[0].sample, k.map(|x| -x))
+                    {
+                        Some(r) => format!(
+                            "it should be `{}`, on the side of the other samples",
+                            r.meant
+                        ),
+                        None => {
+                            "offset every axis in the same direction (or use a central difference)"
+                                .to_string()
+                        }
+                    };
                     return diag(
                         format!(
                             "the {} sample is on the other side ({})",
@@ -108,7 +193,7 @@ impl Rule for ForwardMismatch {
                         ),
                         ctx.sample_span(n, at[0].sample),
                         "offset on the wrong side",
-                        "offset every axis in the same direction (or use a central difference)",
+                        &help,
                     );
                 }
             }

@@ -19,6 +19,7 @@ mod inward_normal;
 mod normalized_twice;
 mod not_normalized;
 mod redundant_sampling;
+mod respell;
 pub mod settings;
 mod shadow_ray_start;
 pub mod suppression;

@@ -87,14 +87,28 @@ impl Rule for TetrahedronVertices {
             .collect::<Vec<_>>()
             .join(" and ");
 
+        // The sample respelled at vertex `v`, in the author's text (`map(p + e.xxx*EPS)`).
+        let at_vertex = |sample: usize, v: [i8; 3]| {
+            let k = g.taps.iter().find(|t| t.sample == sample)?.k;
+            let want = [0, 1, 2].map(|c| k[c].abs() * v[c] as f64);
+            super::respell::respelled(ctx, n, sample, want)
+        };
         // A vertex of the other tetrahedron.
         if let Some((sample, c)) = corners.iter().find(|(_, c)| parity(c) != majority) {
+            let target = match missing.as_slice() {
+                [only] => *only,
+                _ => c.map(|x| -x),
+            };
+            let meant = match at_vertex(*sample, target) {
+                Some(r) => format!(" (`{}`, weighted by that vertex)", r.meant),
+                None => String::new(),
+            };
             return vec![diag(
                 format!("tetrahedron vertex {} is from the mirrored vertex set", signs(*c)),
                 ctx.sample_span(n, *sample),
                 "sign-flipped vertex",
                 format!(
-                    "the other vertices are one regular tetrahedron; this sample should be at {} so the offsets sum to zero",
+                    "the other vertices are one regular tetrahedron; this sample should be at {}{meant} so the offsets sum to zero",
                     if missing.is_empty() { signs(c.map(|x| -x)) } else { missing_text.clone() }
                 ),
             )];
@@ -102,11 +116,59 @@ impl Rule for TetrahedronVertices {
         // The same vertex twice.
         for (i, (sample, c)) in corners.iter().enumerate() {
             if corners[..i].iter().any(|(_, d)| d == c) {
+                let help = match missing.as_slice() {
+                    [only] => match at_vertex(*sample, *only) {
+                        Some(r) => format!(
+                            "`{}` repeats vertex {}; it should be `{}`, weighted by {}",
+                            r.written,
+                            signs(*c),
+                            r.meant,
+                            signs(*only)
+                        ),
+                        None => format!("sample {missing_text} instead"),
+                    },
+                    _ => format!("sample {missing_text} instead"),
+                };
                 return vec![diag(
                     format!("tetrahedron vertex {} is sampled twice", signs(*c)),
                     ctx.sample_span(n, *sample),
                     "duplicated vertex",
-                    format!("sample {missing_text} instead"),
+                    help,
+                )];
+            }
+        }
+        // One term weighted by the missing vertex but reading another vertex's sample
+        // (`e.xxx*yxy` for `e.xxx*xxx`).
+        if let ([m], true) = (missing.as_slice(), g.linear) {
+            let mf = m.map(|x| x as f64);
+            // The weight as `a·k + b·m` (its own vertex and the missing one), by least squares;
+            // an exact fit with some `b` is a term weighted by `m` that reads this sample.
+            let reads_for = g.taps.iter().filter(|t| !t.is_centre()).find(|t| {
+                let (kk, km, mm) = (dot(&t.k, &t.k), dot(&t.k, &mf), dot(&mf, &mf));
+                let (wk, wm) = (dot(&t.weight, &t.k), dot(&t.weight, &mf));
+                let det = kk * mm - km * km;
+                if det.abs() < 1e-12 {
+                    return false;
+                }
+                let a = (wk * mm - wm * km) / det;
+                let b = (kk * wm - km * wk) / det;
+                let fits = (0..3).all(|c| {
+                    (t.weight[c] - a * t.k[c] - b * mf[c]).abs() <= 1e-6 * (a.abs() + b.abs())
+                });
+                fits && b.abs() > 1e-6 * a.abs().max(1e-12)
+            });
+            if let Some(t) = reads_for {
+                let v = t.corner().unwrap_or([1, 1, 1]);
+                return vec![diag(
+                    format!(
+                        "the term weighted by vertex {} reads the sample at {}, which another term reads too; {} is never sampled",
+                        signs(*m),
+                        signs(v),
+                        signs(*m)
+                    ),
+                    ctx.sample_span(n, t.sample),
+                    "read by two terms",
+                    format!("the term weighted by {} should read a sample at {}", signs(*m), signs(*m)),
                 )];
             }
         }
@@ -139,15 +201,30 @@ impl Rule for TetrahedronVertices {
                     .any(|(w, e)| (w - e).abs() > 1e-6 * m.abs().max(1e-12));
                 if off {
                     let wsigns = t.weight.map(|x| if x >= 0.0 { 1 } else { -1 });
+                    let vertex = t.corner().unwrap_or([1, 1, 1]);
+                    // The term subtracted where the others are added (`- e.yxy*map(...)`).
+                    let reversed = t
+                        .weight
+                        .iter()
+                        .zip(&expected)
+                        .all(|(w, e)| (w + e).abs() <= 1e-6 * m.abs().max(1e-12));
+                    let help = if reversed {
+                        format!(
+                            "the term for vertex {} is subtracted where the other three are added; add it",
+                            signs(vertex)
+                        )
+                    } else {
+                        format!("weight each sample by the vertex it is offset along (`k*{}({} + k*h)`)", n.sdf.callee, n.position_param)
+                    };
                     return vec![diag(
                         format!(
                             "the sample at vertex {} is weighted by {}",
-                            signs(t.corner().unwrap_or([1, 1, 1])),
+                            signs(vertex),
                             signs(wsigns)
                         ),
                         ctx.sample_span(n, t.sample),
                         "weight does not match the offset",
-                        format!("weight each sample by the vertex it is offset along (`k*{}({} + k*h)`)", n.sdf.callee, n.position_param),
+                        help,
                     )];
                 }
             }

@@ -248,8 +248,9 @@ pub fn renames<'a>(src: &'a str) -> Vec<Rename> {
             });
         }
     }
-    // A global named like a struct (`material material;`): from its declaration on, the name
-    // is the variable wherever it is not a type (a type is followed by a name) or a member.
+    // A global named like a struct (`material material;`): from the end of its declarator on
+    // (its initializer still calls the constructor), the name is the variable wherever it is
+    // not a type (a type is followed by a name) or a member.
     let mut done: HashSet<usize> = out.iter().map(|r| r.range.start).collect();
     for &g in &globals {
         let name = toks[g].text(src);
@@ -257,14 +258,31 @@ pub fn renames<'a>(src: &'a str) -> Vec<Rename> {
             continue;
         }
         let f = fresh(name);
-        for k in g..toks.len() {
+        if done.insert(toks[g].start) {
+            out.push(Rename {
+                range: toks[g].range(),
+                fresh: f.clone(),
+            });
+        }
+        let mut depth = 0i32;
+        let mut end = g + 1;
+        while end < toks.len() {
+            match toks[end].text(src) {
+                "(" | "[" | "{" => depth += 1,
+                ")" | "]" | "}" => depth -= 1,
+                ";" | "," if depth == 0 => break,
+                _ => {}
+            }
+            end += 1;
+        }
+        for k in end..toks.len() {
             let t = &toks[k];
             let follows_name = toks.get(k + 1).is_some_and(|n| n.kind == TokKind::Ident);
             if t.kind == TokKind::Ident
                 && t.text(src) == name
                 && !toks[k - 1].is(src, ".")
                 && !toks[k - 1].is(src, "struct")
-                && (k == g || !follows_name)
+                && !follows_name
                 && done.insert(t.start)
             {
                 out.push(Rename {
@@ -355,12 +373,12 @@ mod tests {
         assert_eq!(r[0].range.start, src.find("material;").unwrap());
         assert_eq!(r[1].range.start, src.find("material.a").unwrap());
         // A global: the declaration and the later reads, not the type where it declares.
-        let src = "struct light { vec3 c; };\nlight light;\nvec3 f() { light l = light; return light.c + l.c; }";
+        let src = "struct light { vec3 c; };\nlight light = light(vec3(1.0));\nvec3 f() { light l = light; return light.c + l.c; }";
         let at: Vec<usize> = renames(src).iter().map(|r| r.range.start).collect();
         assert_eq!(
             at,
             [
-                src.find("light;").unwrap(),
+                src.find("light = ").unwrap(),
                 src.find("light; return").unwrap(),
                 src.find("light.c").unwrap()
             ]
