@@ -75,6 +75,9 @@ pub struct Interpretation {
     /// Variables and functions the function uses that nothing in the pass defines, with the
     /// first use of each (a `ZERO` or a `map` from a Common tab the pass was checked without).
     pub undefined: Vec<(String, Range<usize>)>,
+    /// A normalized vector had its components reordered (`normalize(n).zyx`): the result may
+    /// be a normal written in another frame on purpose.
+    pub permuted: bool,
 }
 
 enum Flow {
@@ -101,6 +104,7 @@ struct Interp<'p, 'a> {
     /// How many atoms existed when the first sample away from the position was taken: atoms
     /// before it depend on centre samples only.
     centre_atoms: Option<usize>,
+    permuted: bool,
 }
 
 /// Interprets `f`'s body with its parameters as atoms.
@@ -124,6 +128,7 @@ fn new_interp<'p, 'a>(prog: &'p Program<'a>) -> Interp<'p, 'a> {
         evaluating_globals: Vec::new(),
         undefined: Vec::new(),
         centre_atoms: None,
+        permuted: false,
     }
 }
 
@@ -186,6 +191,7 @@ pub fn interpret_with(
         writes_globals: it.writes_globals,
         params,
         undefined: it.undefined,
+        permuted: it.permuted,
     }
 }
 
@@ -897,6 +903,9 @@ impl Interp<'_, '_> {
                     if *normalized > 0 && !permutation {
                         self.opaque(e, Ty::numeric(*scalar, ix.len()), &[&base])
                     } else {
+                        if *normalized > 0 && ix.iter().enumerate().any(|(i, &j)| i != j) {
+                            self.permuted = true;
+                        }
                         Value::Num {
                             scalar: *scalar,
                             comps: ix.iter().map(|&i| comps[i].clone()).collect(),

@@ -161,6 +161,32 @@ impl Geometry {
         self.linear && self.imbalance() < 1e-3 && self.anisotropy() < 1e-3 && sign_ok
     }
 
+    /// Whether the estimator is consistent once its result components are taken in the order
+    /// `rows` (component `r` of the normal used is component `rows[r]` of this result).
+    pub fn consistent_with_rows(&self, rows: [usize; 3]) -> bool {
+        let mut g = self.clone();
+        for r in 0..3 {
+            g.m[r] = self.m[rows[r]];
+            g.s[r] = self.s[rows[r]];
+        }
+        g.up = self.up.and_then(|u| rows.iter().position(|&r| r == u));
+        g.is_consistent()
+    }
+
+    /// Whether some reordering of the result components is consistent: a normal written in
+    /// another frame (`normalize(n).zyx`).
+    pub fn consistent_reordered(&self) -> bool {
+        const ORDERS: [[usize; 3]; 6] = [
+            [0, 1, 2],
+            [0, 2, 1],
+            [1, 0, 2],
+            [1, 2, 0],
+            [2, 0, 1],
+            [2, 1, 0],
+        ];
+        ORDERS.iter().any(|&o| self.consistent_with_rows(o))
+    }
+
     /// The rank (0 to 3) of the differences between the sample offsets: 0 when every sample
     /// is at the same point, 1 when they lie on one line. A gradient estimator needs offsets
     /// that span the space it measures (2 for a heightfield, 3 otherwise).
@@ -181,17 +207,16 @@ impl Geometry {
         rank(rows)
     }
 
-    /// `true` for the curl of a field rather than its gradient: each component differences
-    /// the samples of another axis, with opposite signs across the diagonal
-    /// (`vec3(fy, -fx, 0)`, curl noise).
+    /// `true` for the curl of a field (or another mix of its partial derivatives) rather than
+    /// its gradient: no component measures its own axis, each differences the samples of
+    /// others (`vec3(fy, -fx, 0)`, curl noise). A typo in a normal leaves the other
+    /// components measuring their own axes.
     pub fn is_curl(&self) -> bool {
         let scale = self.m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
         if !self.linear || scale == 0.0 {
             return false;
         }
-        let small = |x: f64| x.abs() <= 1e-6 * scale;
-        (0..3).all(|i| small(self.m[i][i]))
-            && (0..3).all(|i| (0..3).all(|j| small(self.m[i][j] + self.m[j][i])))
+        (0..3).all(|i| self.m[i][i].abs() <= 1e-6 * scale)
     }
 
     /// `true` for the gradient of a function of two coordinates, with the third component

@@ -27,6 +27,9 @@ pub struct NormalCall {
     /// The caller moves a point along the result by a positive constant (`p + n*0.01`, the
     /// start of a shadow, AO or reflection ray): with an inward normal the point lands inside.
     pub offsets_along: bool,
+    /// The caller reorders the result's components at once (`nor(p).zyx`): component `r` of
+    /// what it uses is component `reordered[r]` of the result.
+    pub reordered: Option<[usize; 3]>,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -75,10 +78,12 @@ impl SceneInfo {
                     caller_def.is_some_and(|def| sign_insensitive_use(def, &site.range));
                 let negated = caller_def.is_some_and(|def| negated_use(def, &site.range));
                 let offsets_along = caller_def.is_some_and(|def| offsets_along(def, &site.range));
+                let reordered = caller_def.and_then(|def| reordered_use(def, &site.range));
                 calls.entry(n.name.clone()).or_default().push(NormalCall {
                     sign_insensitive,
                     negated,
                     offsets_along,
+                    reordered,
                     caller: site.caller.clone(),
                     range: site.range.clone(),
                     normalized_by_caller: site.normalized_by_caller,
@@ -521,6 +526,29 @@ pub(crate) fn offsets_along(def: &ast::FunctionDefinition, call: &Range<usize>) 
         crate::parse::visit::each_expr(top, |e| found |= offset(e, &is_var));
     }
     found
+}
+
+/// The component order of a swizzle the caller applies to the call at `call` at once
+/// (`nor(p).bgr`), when it is a reordering of all three.
+pub(crate) fn reordered_use(
+    def: &ast::FunctionDefinition,
+    call: &Range<usize>,
+) -> Option<[usize; 3]> {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    let chain = tops.iter().find_map(|(top, _)| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then_some(chain)
+    })?;
+    let parent = chain.len().checked_sub(2).map(|i| chain[i])?;
+    let E::Dot(_, field) = &parent.content else {
+        return None;
+    };
+    let ix = super::value::swizzle_indices(field.0.as_str(), 3)?;
+    let mut sorted = ix.clone();
+    sorted.sort_unstable();
+    (sorted == [0, 1, 2]).then(|| [ix[0], ix[1], ix[2]])
 }
 
 fn is_call_of(e: &ast::Expr, name: &str) -> bool {

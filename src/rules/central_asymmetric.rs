@@ -54,8 +54,13 @@ impl Rule for CentralAsymmetric {
         let g = &n.geometry;
         // A consistent estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it,
         // whatever its vertices: eight cube corners, or a forward difference taken from a
-        // point shifted off the position.
-        if g.family != Family::Central || g.is_consistent() {
+        // point shifted off the position. Nor is one reordered on purpose, or one the
+        // interpreter could not follow to its end (its samples are not all there).
+        if g.family != Family::Central
+            || n.bail.is_some()
+            || g.is_consistent()
+            || super::deliberately_reordered(ctx, n)
+        {
             return Vec::new();
         }
         // Help text speaks of the user's own function and position.
@@ -163,7 +168,62 @@ impl Rule for CentralAsymmetric {
                 &help,
             );
         }
+        // An axis sampled on neither side whose component differences another axis's samples
+        // (a heightfield's components swapped by a swizzle): name the mix-up, not the gap.
+        if let Some(&(axis, _)) = missing.first() {
+            let unsampled = missing.iter().filter(|m| m.0 == axis).count() == 2;
+            let scale = g.m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+            let other = (0..3).find(|&c| c != axis && g.m[axis][c].abs() > 1e-3 * scale);
+            if let (true, Some(col), true) = (unsampled, other, g.linear) {
+                return diag(
+                    format!(
+                        "the {} component differences the samples along {}, and nothing samples along {}",
+                        ["x", "y", "z"][axis],
+                        ["x", "y", "z"][col],
+                        ["x", "y", "z"][axis]
+                    ),
+                    ctx.name_span(n),
+                    "mismatched axes",
+                    "the components are swapped: check the swizzle of the result",
+                );
+            }
+        }
         if let Some(&(axis, sign)) = missing.first() {
+            // The sample is there but nothing reads it (`distY1 - distX2` for `- distY2`).
+            let unused = n.extra_samples.iter().copied().find(|&i| {
+                let off = &n.interpretation.samples[i].offset;
+                let k: Option<Vec<f64>> = off.iter().map(|c| c.ratio_to(&g.scale)).collect();
+                k.is_some_and(|k| {
+                    (0..3).all(|c| {
+                        if c == axis {
+                            k[c] * sign as f64 > 0.0
+                        } else {
+                            k[c] == 0.0
+                        }
+                    })
+                })
+            });
+            if let Some(i) = unused {
+                let s = &n.interpretation.samples[i];
+                let text = ctx
+                    .analysis
+                    .program
+                    .text(s.read_range.clone().unwrap_or(s.call_range.clone()));
+                let text = text.split_whitespace().collect::<Vec<_>>().join(" ");
+                return diag(
+                    format!(
+                        "the {} sample `{text}` is computed but never used: the {} component differences another sample",
+                        axis_name(axis, sign),
+                        ["x", "y", "z"][axis]
+                    ),
+                    ctx.sample_span(n, i),
+                    "never used",
+                    &format!(
+                        "the {} component should subtract this sample",
+                        ["x", "y", "z"][axis]
+                    ),
+                );
+            }
             return diag(
                 format!(
                     "central difference has no sample at {}",

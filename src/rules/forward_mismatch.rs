@@ -53,8 +53,13 @@ impl Rule for ForwardMismatch {
         let g = &n.geometry;
         // A consistent estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it,
         // whatever its vertices: eight cube corners, or a forward difference taken from a
-        // point shifted off the position.
-        if g.family != Family::Forward || g.is_consistent() {
+        // point shifted off the position. Nor is one reordered on purpose, or one the
+        // interpreter could not follow to its end (its samples are not all there).
+        if g.family != Family::Forward
+            || n.bail.is_some()
+            || g.is_consistent()
+            || super::deliberately_reordered(ctx, n)
+        {
             return Vec::new();
         }
         // Help text speaks of the user's own function and position.
@@ -228,11 +233,12 @@ impl Rule for ForwardMismatch {
             });
             let message = if has_centre {
                 "the centre sample is not subtracted from every component".to_string()
+            } else if g.skips_centre() {
+                // The shortcut without `f(p)`, on purpose or with `f(p)` computed and left
+                // unused: the same bias, which SN005 reports by its size.
+                return Vec::new();
             } else if centre_unused {
                 format!("the centre sample {f}({p}) is computed but never subtracted")
-            } else if g.skips_centre() {
-                // The shortcut that leaves `f(p)` out on purpose: SN005 reports its bias.
-                return Vec::new();
             } else {
                 format!("the centre sample {f}({p}) is never subtracted")
             };

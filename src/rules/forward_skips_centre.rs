@@ -66,20 +66,26 @@ impl Rule for ForwardSkipsCentre {
                 .iter()
                 .all(|c| c.is_zero())
         });
-        if !forward || !g.skips_centre() || centre_computed {
+        if !forward || !g.skips_centre() {
             return Vec::new();
         }
         let f = &n.sdf.callee;
         let p = &n.position_param;
         let step = &n.epsilon.written_expr;
         let tilt = tilt(ctx, n);
+        // `f(p)` computed and never subtracted is the same shortcut, most likely not meant.
+        let leaves = if centre_computed {
+            format!("computes {f}({p}) but never subtracts it")
+        } else {
+            format!("leaves out {f}({p})")
+        };
         let message = match &tilt {
             Some((threshold, degrees)) => format!(
-                "`{}` leaves out {f}({p}): at the hit threshold {threshold} the normal can tilt by up to {degrees:.0}° (step {step})",
+                "`{}` {leaves}: at the hit threshold {threshold} the normal can tilt by up to {degrees:.0}° (step {step})",
                 n.name
             ),
             None => format!(
-                "`{}` leaves out {f}({p}): each component is off by {f}({p})/{step}, small only where {f}({p}) is well below {step}",
+                "`{}` {leaves}: each component is off by {f}({p})/{step}, small only where {f}({p}) is well below {step}",
                 n.name
             ),
         };

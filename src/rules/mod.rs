@@ -393,6 +393,22 @@ pub fn run(analysis: &Analysis<'_>, file: &SourceFile, settings: &RuleSettings) 
     Linter::new(analysis, file, settings).run()
 }
 
+/// Whether `n`'s components are reordered on purpose: the function swizzles its normalized
+/// result (`normalize(n).zyx`), or every caller does (`nor(p).bgr`), and the normal used is then
+/// a consistent estimator. Samples that only look mismatched before that are no error.
+pub(crate) fn deliberately_reordered(ctx: &Context<'_>, n: &NormalFunction) -> bool {
+    let g = &n.geometry;
+    if n.interpretation.permuted && g.consistent_reordered() {
+        return true;
+    }
+    let calls = ctx.analysis.scene.calls.get(&n.name);
+    calls.is_some_and(|c| {
+        !c.is_empty()
+            && c.iter()
+                .all(|c| c.reordered.is_some_and(|rows| g.consistent_with_rows(rows)))
+    })
+}
+
 /// `(+,-,-)` for a sign triple.
 pub(crate) fn signs(v: [i8; 3]) -> String {
     let s: Vec<&str> = v.iter().map(|&x| if x > 0 { "+" } else { "-" }).collect();

@@ -55,8 +55,13 @@ impl Rule for TetrahedronVertices {
         let g = &n.geometry;
         // A consistent estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it,
         // whatever its vertices: eight cube corners, or a forward difference taken from a
-        // point shifted off the position.
-        if g.family != Family::Tetrahedron || g.is_consistent() {
+        // point shifted off the position. Nor is one reordered on purpose, or one the
+        // interpreter could not follow to its end (its samples are not all there).
+        if g.family != Family::Tetrahedron
+            || n.bail.is_some()
+            || g.is_consistent()
+            || super::deliberately_reordered(ctx, n)
+        {
             return Vec::new();
         }
         let diag = |message: String, span, label: &str, help: String| {
@@ -172,6 +177,11 @@ impl Rule for TetrahedronVertices {
                 )];
             }
         }
+        // The missing term left in a comment beside the sum (`// + e.xxx*map(p + e.xxx)`,
+        // "comment to get white aura"): left out on purpose.
+        if !missing.is_empty() && commented_sample(ctx, n) {
+            return Vec::new();
+        }
         if !missing.is_empty() {
             return vec![diag(
                 format!(
@@ -231,6 +241,18 @@ impl Rule for TetrahedronVertices {
         }
         Vec::new()
     }
+}
+
+/// Whether a comment inside `n` holds a call of its SDF.
+fn commented_sample(ctx: &Context<'_>, n: &NormalFunction) -> bool {
+    let text = ctx.analysis.program.text(n.range.clone());
+    let call = format!("{}(", n.sdf.callee);
+    text.lines()
+        .any(|l| l.find("//").is_some_and(|at| l[at..].contains(&call)))
+        || text
+            .split("/*")
+            .skip(1)
+            .any(|c| c.split("*/").next().is_some_and(|c| c.contains(&call)))
 }
 
 fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
