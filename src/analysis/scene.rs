@@ -30,6 +30,9 @@ pub struct NormalCall {
     /// The caller reorders the result's components at once (`nor(p).zyx`): component `r` of
     /// what it uses is component `reordered[r]` of the result.
     pub reordered: Option<[usize; 3]>,
+    /// The call initialises a local that the caller only ever reads normalized
+    /// (`normalize(g)`, `g / length(g)`), which `normalized_by_caller` does not see.
+    pub normalized_later: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -79,11 +82,14 @@ impl SceneInfo {
                 let negated = caller_def.is_some_and(|def| negated_use(def, &site.range));
                 let offsets_along = caller_def.is_some_and(|def| offsets_along(def, &site.range));
                 let reordered = caller_def.and_then(|def| reordered_use(def, &site.range));
+                let normalized_later =
+                    caller_def.is_some_and(|def| normalized_later(def, &site.range));
                 calls.entry(n.name.clone()).or_default().push(NormalCall {
                     sign_insensitive,
                     negated,
                     offsets_along,
                     reordered,
+                    normalized_later,
                     caller: site.caller.clone(),
                     range: site.range.clone(),
                     normalized_by_caller: site.normalized_by_caller,
@@ -549,6 +555,86 @@ pub(crate) fn reordered_use(
     let mut sorted = ix.clone();
     sorted.sort_unstable();
     (sorted == [0, 1, 2]).then(|| [ix[0], ix[1], ix[2]])
+}
+
+/// Whether the call at `call` initialises a local (defined once) that every read normalizes:
+/// `normalize(g)`, `length(g)` as a divisor, `g / length(g)`.
+pub(crate) fn normalized_later(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    if unmodelled {
+        return false;
+    }
+    let Some((chain, declares)) = tops.iter().find_map(|(top, declares)| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then(|| (chain, declares.clone()))
+    }) else {
+        return false;
+    };
+    let var = match (chain.len(), declares) {
+        (1, Some(v)) => v,
+        (2, _) => match &chain[0].content {
+            E::Assignment(lhs, op, _) if matches!(op.content, ast::AssignmentOpData::Equal) => {
+                match &lhs.content {
+                    E::Variable(v) => v.0.to_string(),
+                    _ => return false,
+                }
+            }
+            _ => return false,
+        },
+        _ => return false,
+    };
+    let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
+    let mut ok = true;
+    let mut reads = 0;
+    for (top, declares) in &tops {
+        if declares.as_deref() == Some(var.as_str()) && !contains(top, call) {
+            return false;
+        }
+        normalized_reads(top, &is_var, None, &mut ok, &mut reads);
+    }
+    ok && reads > 0
+}
+
+/// Walks `e` for reads of the local `is_var` tells; `ok` turns false at one that is not
+/// normalized. A write other than the call's own makes it another value.
+fn normalized_reads(
+    e: &ast::Expr,
+    is_var: &dyn Fn(&ast::Expr) -> bool,
+    parent: Option<&ast::Expr>,
+    ok: &mut bool,
+    reads: &mut usize,
+) {
+    if is_var(e) {
+        *reads += 1;
+        let fine = match parent.map(|p| &p.content) {
+            Some(E::FunCall(id, args)) => {
+                let name = id.as_ident().map(|i| i.0.as_str());
+                args.len() == 1 && matches!(name, Some("normalize" | "length"))
+            }
+            Some(E::Binary(op, a, b)) => {
+                matches!(op.content, ast::BinaryOpData::Div)
+                    && is_var(a)
+                    && matches!(&b.content, E::FunCall(id, xs)
+                        if id.as_ident().is_some_and(|i| i.0.as_str() == "length")
+                            && xs.len() == 1 && is_var(&xs[0]))
+            }
+            _ => false,
+        };
+        *ok &= fine;
+        return;
+    }
+    if let E::Assignment(lhs, _, rhs) = &e.content {
+        if is_var(lhs) {
+            *ok = false;
+        }
+        normalized_reads(rhs, is_var, Some(e), ok, reads);
+        return;
+    }
+    for c in children(e) {
+        normalized_reads(c, is_var, Some(e), ok, reads);
+    }
 }
 
 fn is_call_of(e: &ast::Expr, name: &str) -> bool {

@@ -87,7 +87,19 @@ fn shadow_march(
             return;
         };
         for a in args {
-            let Some((base, t)) = ray_parts(a, &prog.unit.composed) else {
+            // `map(ro + rd*t)`, or `map(q)` with `vec3 q = ro + rd*t;` defined once.
+            let through_local = || {
+                let E::Variable(v) = &a.content else {
+                    return None;
+                };
+                match definitions(prog, def, v.0.as_str()).as_slice() {
+                    [Def::Init(Some(init)) | Def::Assign(init)] => {
+                        ray_parts(init, &prog.unit.composed)
+                    }
+                    _ => None,
+                }
+            };
+            let Some((base, t)) = ray_parts(a, &prog.unit.composed).or_else(through_local) else {
                 continue;
             };
             let Some(i) = f.params.iter().position(|p| p.name == base) else {
@@ -151,6 +163,10 @@ fn read_call(
 ) -> Option<ShadowCall> {
     let caller = prog.functions.iter().find(|f| f.name == site.caller)?;
     let def = caller.def?;
+    // A shadow nothing reads (`float s = softShadow(...); // col *= s;`) shows nothing.
+    if unread_result(def, &site.range) {
+        return None;
+    }
     let arg = *site.args.get(march.origin)?;
     let first_step = match march.first {
         First::Constant(c) => c,
@@ -202,6 +218,26 @@ fn start_point(
         let (nor, offset) = normal_offset(off, &t)?;
         unit_normal(prog, normals, def, &nor).then_some((t, Some(offset), Some(nor)))
     })
+}
+
+/// Whether the call at `call` only initialises a local that nothing in `def` reads.
+fn unread_result(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut local = None;
+    for_each_declaration(def, &mut |name, init| {
+        if init.is_some_and(|e| range_of(e) == *call) {
+            local = Some(name.to_string());
+        }
+    });
+    let Some(local) = local else {
+        return false;
+    };
+    let mut reads = 0;
+    for_each_expr(def, &mut |e| {
+        if matches!(&e.content, E::Variable(v) if v.0.as_str() == local) {
+            reads += 1;
+        }
+    });
+    reads == 0
 }
 
 /// `t` when `e` is the hit point `ro + rd*t`, directly or as a local defined only that way.

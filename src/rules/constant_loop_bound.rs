@@ -16,6 +16,9 @@ A loop with a constant trip count of 4 is unrolled by every shader compiler, and
 inlined four times exactly as in the unrolled form: the loop then costs readability and saves
 nothing. Starting at `ZERO`, defined as `min(iFrame,0)`, hides the trip count.
 
+What that costs is compile time, and it shows only when the SDF is large: as for SN201, the
+finding is a warning from 200 calls in the inlined SDF, and a hint below.
+
 ## Example
 ```glsl
 for (int i = 0; i < 4; i++) { ... }
@@ -35,7 +38,7 @@ impl Rule for ConstantLoopBound {
         "constant-loop-bound"
     }
     fn severity(&self) -> Severity {
-        Severity::Warning
+        Severity::Hint
     }
     fn summary(&self) -> &'static str {
         "normal loop with a compile-time constant bound (the compiler unrolls it anyway)"
@@ -51,9 +54,16 @@ impl Rule for ConstantLoopBound {
         let Some((text, range)) = &n.loop_init else {
             return Vec::new();
         };
+        let size =
+            crate::analysis::inline_size::InlineSizes::new(&ctx.analysis.program).of(&n.sdf.callee);
+        let severity = if super::loop_form_pays(size) {
+            Severity::Warning
+        } else {
+            Severity::Hint
+        };
         let mut d = Diagnostic::new(
             self.code(),
-            self.severity(),
+            severity,
             format!(
                 "the normal loop in `{}` starts at the constant `{text}`: the compiler unrolls it",
                 n.name

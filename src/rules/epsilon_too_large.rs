@@ -15,7 +15,10 @@ way a small bevel would, and this rule leaves them alone.
 ## Why is this bad?
 The estimator averages the field's slope over a ball of radius epsilon. Beyond a few hundredths
 of the scene's unit, that ball spans real features: edges turn into wide gradients, thin parts
-take the normal of what is behind them, and bump detail disappears.
+take the normal of what is behind them, and bump detail disappears. How large is too large
+depends on the scene's scale, which the tool does not know (a terrain in hundreds of units, a
+soft look on purpose), so the finding is a hint; raise it to a warning with `[severity]` in
+`sdf-normals.toml` for a repository of unit-scale scenes.
 
 ## Example
 ```glsl
@@ -39,7 +42,7 @@ impl Rule for EpsilonTooLarge {
         "epsilon-too-large"
     }
     fn severity(&self) -> Severity {
-        Severity::Warning
+        Severity::Hint
     }
     fn summary(&self) -> &'static str {
         "epsilon above 0.05 smooths away detail (0.01-0.05 rounding is allowed)"

@@ -23,6 +23,10 @@ A float has 24 significant bits: at distance `D` from the origin, positions are 
 rounds away entirely, every sample is equal, the sum is zero and `normalize(vec3(0))` is NaN,
 which shows as black or flickering pixels.
 
+Below the absolute bound (`[epsilon] min`, 1e-5) this is a warning. Against the march's far
+limit (the largest distance a loop compares the ray distance with) it is a hint: that limit
+bounds the march, and most scenes hit nothing near it.
+
 ## Example
 ```glsl
 const float EPS = 1e-7;
@@ -79,9 +83,12 @@ impl Rule for EpsilonTooSmall {
             if let Some(far) = ctx.analysis.scene.far_distance {
                 let ulp = float_spacing(far);
                 if v < MIN_ULPS * ulp {
+                    // The march's far limit bounds the distance, it is not where the surfaces
+                    // are: most scenes never hit anything near it (a background sentinel such
+                    // as `t > 1e5`), so this one is a hint.
                     return vec![Diagnostic::new(
                         self.code(),
-                        self.severity(),
+                        Severity::Hint,
                         format!(
                             "{} {:.1} float steps at distance {} (spacing {})",
                             super::step_is(n),

@@ -17,6 +17,11 @@ The raw vector's length is `|∇f|` times the estimator's scale (`2h` for centra
 it gives a nearly black image, or, where the SDF is not a true distance (after domain warping,
 smooth unions), brightness that follows the field's slope instead of the surface.
 
+A vector about as long as the epsilon used by a caller as it is is a warning. A gradient
+divided by its step (about as long as the field's slope: 1 for an exact distance), a function
+nothing calls, and a length the tool cannot read are hints: callers use gradients unnormalized
+on purpose.
+
 ## Example
 ```glsl
 return vec3(map(p + e.xyy) - map(p - e.xyy), ...);
@@ -35,7 +40,7 @@ impl Rule for NotNormalized {
         "not-normalized"
     }
     fn severity(&self) -> Severity {
-        Severity::Warning
+        Severity::Hint
     }
     fn summary(&self) -> &'static str {
         "normal never normalized (neither in the function nor by its callers)"
@@ -55,17 +60,40 @@ impl Rule for NotNormalized {
             .get(&n.name)
             .map(Vec::as_slice)
             .unwrap_or(&[]);
-        let raw = calls.iter().find(|c| !c.normalized_by_caller);
+        let raw = calls
+            .iter()
+            .find(|c| !c.normalized_by_caller && !c.normalized_later);
         if !calls.is_empty() && raw.is_none() {
             return Vec::new();
         }
+        // How long the raw vector is, against the gradient it estimates: `λ·h` for offsets `h`
+        // weighted by `λ` (`2h` for a central difference, `1` once divided by its step).
+        let gain = match (n.geometry.scale.as_const(), n.geometry.linear) {
+            (Some(h), true) => Some((n.geometry.lambda() * h).abs()),
+            _ => None,
+        };
+        // Certainly wrong only where a caller uses a vector about as long as the epsilon: a
+        // gradient divided by its step is about as long as the distance field's slope (1 for
+        // an exact SDF), which callers use on purpose (a length for the distance bound, a
+        // velocity), and a function nothing calls shows nothing.
+        let tiny = gain.is_some_and(|g| g < 0.1);
+        let severity = if raw.is_some() && tiny {
+            Severity::Warning
+        } else {
+            Severity::Hint
+        };
+        let label = match gain {
+            Some(g) if g < 0.1 => format!("its length is about {}, not 1", super::eps(g)),
+            Some(_) => "a gradient, of the length of the field's slope".to_string(),
+            None => "not normalized".to_string(),
+        };
         let mut d = Diagnostic::new(
             self.code(),
-            self.severity(),
+            severity,
             format!("`{}` returns an unnormalized gradient", n.name),
             ctx.name_span(n),
         )
-        .with_label("length is about the epsilon, not 1")
+        .with_label(label)
         .with_help("wrap the returned vector in normalize(...)");
         if let Some(call) = raw {
             d = d.with_secondary(

@@ -17,6 +17,11 @@ The macro exists to hide the loop's trip count from the compiler. Defined as `0`
 nothing: the loop is unrolled and the SDF inlined as if the loop were not there. Define it from
 a uniform the compiler cannot know, which is 0 at run time.
 
+What that costs is compile time, and it shows only when the SDF is large: as for SN201, the
+finding is a warning from 200 calls in the inlined SDF, and a hint below. It is a hint too
+where the file keeps `min(iFrame,0)` as the macro's other definition in a branch it switches
+off (`#if 0 ... #else #define ZERO 0`): the constant is chosen on purpose.
+
 ## Example
 ```glsl
 #define ZERO 0
@@ -35,7 +40,7 @@ impl Rule for ZeroMacroConstant {
         "zero-macro-constant"
     }
     fn severity(&self) -> Severity {
-        Severity::Warning
+        Severity::Hint
     }
     fn summary(&self) -> &'static str {
         "ZERO macro defined as a plain constant (#define ZERO 0)"
@@ -67,9 +72,17 @@ impl Rule for ZeroMacroConstant {
             }
             _ => ctx.span(use_range.clone(), &n.name_range),
         };
+        let size =
+            crate::analysis::inline_size::InlineSizes::new(&ctx.analysis.program).of(&n.sdf.callee);
+        let chosen = has_runtime_alternative(ctx.file.text(), name.trim());
+        let severity = if super::loop_form_pays(size) && !chosen {
+            Severity::Warning
+        } else {
+            Severity::Hint
+        };
         let mut d = Diagnostic::new(
             self.code(),
-            self.severity(),
+            severity,
             format!(
                 "`{name}` is defined as the constant `{}`, so the loop in `{}` is unrolled",
                 m.body, n.name
@@ -92,4 +105,15 @@ impl Rule for ZeroMacroConstant {
         }
         vec![d]
     }
+}
+
+/// Whether `text` also defines `name` as `min(iFrame, 0)` (in a branch the preprocessor
+/// drops: the active definition is the constant).
+fn has_runtime_alternative(text: &str, name: &str) -> bool {
+    use crate::source::lex::{self, TokKind};
+    lex::tokenize(text)
+        .iter()
+        .filter(|t| t.kind == TokKind::Directive)
+        .filter_map(|t| lex::parse_define(text, t))
+        .any(|d| d.name == name && text[d.body].contains("iFrame"))
 }

@@ -1,79 +1,186 @@
-//! The `macro_nesting` repair: a function-like macro called inside its own argument
-//! (`#define S(x) sign(x)` and `S(1.0 - S(u.x))`) gets one copy per depth of nesting, and each
-//! nested call is renamed to the copy of its depth (`S(1.0 - S_n1(u.x))`).
+//! The `macro_nesting` repair: a macro used inside the argument of a macro whose expansion
+//! needs it again (`S(1.0 - S(u.x))`; `min2(min4(a, b, c, d), ...)` with `min4` made of
+//! `min2`; `saw(t + time)` with `time` made of `saw`) is read from a copy of the macros under
+//! other names, one set of copies per depth of such nesting.
 //!
-//! The C preprocessor, and GLSL's, expands a macro's arguments before substituting them, so the
-//! inner call expands like any other. glsl-lang's preprocessor substitutes the argument as
-//! written and expands it on the rescan, where the macro being expanded is switched off: the
-//! inner `S` stays a call of a function `S` that nothing defines (a false SN902 on 274 public
-//! shaders). A copy under another name is not switched off, and expands to the same text.
-//! Each renamed call maps onto the user's name, and quotes give it back in the user's spelling.
+//! The C preprocessor, and GLSL's, expands a macro's arguments before substituting them, so an
+//! inner use expands like any other. glsl-lang's preprocessor substitutes the argument as
+//! written and expands it on the rescan, where the macro being expanded (and every macro its
+//! body expands into) is switched off: the inner use stays a call of a function nothing defines
+//! (a false SN902 on 274 public shaders). A copy under another name is not switched off, and
+//! expands to the same text. So every macro gets, per depth `d` it is needed at, a copy
+//! `NAME_nd` whose body reads the depth-`d` copies of the macros it uses; a use inside the
+//! arguments of `k` enclosing macro calls whose expansions share a macro with it reads the
+//! depth `base + k` copy. A copy nothing needed is not made, and a use renamed that did not
+//! need it still expands to the same text. Each renamed use maps onto the user's name, and
+//! quotes give it back in the user's spelling.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeSet, HashMap, HashSet};
 
 use super::compose::TokenEdit;
 use super::lex::{self, Tok, TokKind};
 
-/// A function-like macro defined once.
+/// Deeper nesting than this is not a hand-written shader; the repair gives up.
+const MAX_DEPTH: usize = 8;
+
+/// A macro defined once.
 struct Macro<'a> {
+    /// `(a, b)` for a function-like macro, empty for an object-like one.
     params: String,
+    function_like: bool,
+    /// The body as written, and where it starts in the text.
     body: &'a str,
-    /// End of its `#define` line (before the line end): where the copies go.
+    body_start: usize,
+    /// End of its `#define` line (before the line end): where its copies go.
     end: usize,
+}
+
+struct Macros<'a> {
+    defs: HashMap<&'a str, Macro<'a>>,
+    /// Every macro each one's expansion can reach, itself included.
+    closure: HashMap<&'a str, HashSet<&'a str>>,
+}
+
+impl<'a> Macros<'a> {
+    fn read(src: &'a str, toks: &[Tok]) -> Macros<'a> {
+        let mut defs: HashMap<&str, Macro<'_>> = HashMap::new();
+        let mut twice: HashSet<&str> = HashSet::new();
+        for t in toks.iter().filter(|t| t.kind == TokKind::Directive) {
+            let d = lex::directive(src, t);
+            if d.keyword == "undef" {
+                if let Some(name) = lex::tokenize(d.rest).first() {
+                    twice.insert(&src[d.rest_start + name.start..d.rest_start + name.end]);
+                }
+                continue;
+            }
+            let Some(def) = lex::parse_define(src, t) else {
+                continue;
+            };
+            let m = Macro {
+                params: def
+                    .params
+                    .as_ref()
+                    .map(|p| format!("({})", p.join(", ")))
+                    .unwrap_or_default(),
+                function_like: def.params.is_some(),
+                body: &src[def.body.clone()],
+                body_start: def.body.start,
+                end: t.end,
+            };
+            if defs.insert(def.name, m).is_some() {
+                twice.insert(def.name);
+            }
+        }
+        // A macro defined twice (or undefined) may mean different things at different uses;
+        // copies of it could not follow.
+        defs.retain(|name, _| !twice.contains(name));
+        let uses: HashMap<&str, HashSet<&str>> = defs
+            .iter()
+            .map(|(&name, m)| {
+                let used = lex::tokenize(m.body)
+                    .iter()
+                    .filter(|t| t.kind == TokKind::Ident)
+                    .map(|t| t.text(m.body))
+                    .filter_map(|n| defs.get_key_value(n).map(|(k, _)| *k))
+                    .collect();
+                (name, used)
+            })
+            .collect();
+        let mut closure = HashMap::new();
+        for &name in defs.keys() {
+            let mut seen: HashSet<&str> = HashSet::new();
+            let mut todo = vec![name];
+            while let Some(n) = todo.pop() {
+                if seen.insert(n) {
+                    todo.extend(uses.get(n).into_iter().flatten().copied());
+                }
+            }
+            closure.insert(name, seen);
+        }
+        Macros { defs, closure }
+    }
+
+    /// Whether a use of `inner` in an argument of a call of `outer` can need a macro that the
+    /// rescan of `outer`'s expansion has switched off: a function-like macro `outer` expands
+    /// into (the ones an argument can end up inside) that `inner`'s expansion reaches.
+    fn shares(&self, outer: &str, inner: &str) -> bool {
+        match (self.closure.get(outer), self.closure.get(inner)) {
+            (Some(x), Some(y)) => x
+                .iter()
+                .any(|m| self.defs.get(m).is_some_and(|d| d.function_like) && y.contains(m)),
+            _ => false,
+        }
+    }
+}
+
+/// The uses of macros in `toks` (of `text`, offsets shifted by `base_offset`) that read from
+/// depth `base_depth` or deeper, each with its depth; `None` beyond [`MAX_DEPTH`].
+fn depths(
+    text: &str,
+    toks: &[Tok],
+    base_offset: usize,
+    base_depth: usize,
+    macros: &Macros<'_>,
+) -> Option<Vec<(std::ops::Range<usize>, String, usize)>> {
+    let mut out = Vec::new();
+    // Open calls: (macro, index of the closing parenthesis).
+    let mut open: Vec<(&str, usize)> = Vec::new();
+    for (i, t) in toks.iter().enumerate() {
+        open.retain(|(_, close)| *close > i);
+        if t.kind != TokKind::Ident {
+            continue;
+        }
+        let name = t.text(text);
+        let Some(m) = macros.defs.get(name) else {
+            continue;
+        };
+        let call = toks.get(i + 1).is_some_and(|n| n.is(text, "("));
+        if m.function_like && !call {
+            continue;
+        }
+        let depth = base_depth + open.iter().filter(|(e, _)| macros.shares(e, name)).count();
+        if depth > MAX_DEPTH {
+            return None;
+        }
+        if depth > 0 {
+            out.push((
+                base_offset + t.start..base_offset + t.end,
+                name.to_string(),
+                depth,
+            ));
+        }
+        if m.function_like {
+            if let Some(close) = lex::matching_close(text, toks, i + 1) {
+                let name = macros.defs.get_key_value(name).map(|(k, _)| *k)?;
+                open.push((name, close));
+            }
+        }
+    }
+    Some(out)
 }
 
 /// The repair's edits.
 pub fn edits(src: &str) -> Vec<TokenEdit> {
-    if !src.contains("#") || !src.contains("define") {
+    if !src.contains("define") {
         return Vec::new();
     }
     let toks = lex::tokenize(src);
-    let mut macros: HashMap<&str, Macro<'_>> = HashMap::new();
-    let mut defined_twice: HashSet<&str> = HashSet::new();
-    for t in toks.iter().filter(|t| t.kind == TokKind::Directive) {
-        let Some(d) = lex::parse_define(src, t) else {
-            continue;
-        };
-        if let Some(params) = d.params {
-            if macros
-                .insert(
-                    d.name,
-                    Macro {
-                        params: params.join(", "),
-                        body: &src[d.body.clone()],
-                        end: t.end,
-                    },
-                )
-                .is_some()
-            {
-                defined_twice.insert(d.name);
-            }
-        } else {
-            defined_twice.insert(d.name);
-        }
-    }
-    // A macro defined twice (or also as an object) may mean different things at different
-    // calls; its copies could not follow.
-    macros.retain(|name, _| !defined_twice.contains(name));
-    if macros.is_empty() {
+    let macros = Macros::read(src, &toks);
+    if macros.defs.is_empty() {
         return Vec::new();
     }
-    // Nested calls, in the code and in macro bodies: (range, macro, depth).
-    let mut nested: Vec<(std::ops::Range<usize>, &str, usize)> = Vec::new();
-    nested_calls(src, &toks, 0, &macros, &mut nested);
-    for t in toks.iter().filter(|t| t.kind == TokKind::Directive) {
-        if lex::parse_define(src, t).is_some() {
-            let d = lex::directive(src, t);
-            nested_calls(
-                d.rest,
-                &lex::tokenize(d.rest),
-                d.rest_start,
-                &macros,
-                &mut nested,
-            );
+    // Uses in the code and in the bodies of the macros as defined (depth 0).
+    let mut uses = match depths(src, &toks, 0, 0, &macros) {
+        Some(u) => u,
+        None => return Vec::new(),
+    };
+    for m in macros.defs.values() {
+        match depths(m.body, &lex::tokenize(m.body), m.body_start, 0, &macros) {
+            Some(u) => uses.extend(u),
+            None => return Vec::new(),
         }
     }
-    if nested.is_empty() {
+    if uses.is_empty() {
         return Vec::new();
     }
     let idents: HashSet<&str> = toks
@@ -81,89 +188,72 @@ pub fn edits(src: &str) -> Vec<TokenEdit> {
         .filter(|t| t.kind == TokKind::Ident)
         .map(|t| t.text(src))
         .collect();
-    let mut names: HashMap<(&str, usize), String> = HashMap::new();
-    let mut out = Vec::new();
-    let mut deepest: HashMap<&str, usize> = HashMap::new();
-    for (range, m, depth) in &nested {
-        if !names.contains_key(&(*m, *depth)) {
-            let mut fresh = format!("{m}_n{depth}");
-            let mut k = 1;
-            while idents.contains(fresh.as_str()) || names.values().any(|v| *v == fresh) {
-                k += 1;
-                fresh = format!("{m}_n{depth}_{k}");
-            }
-            names.insert((*m, *depth), fresh);
-        }
-        let d = deepest.entry(*m).or_default();
-        *d = (*d).max(*depth);
-        out.push(TokenEdit {
+    let mut names: HashMap<(String, usize), String> = HashMap::new();
+    let mut name_of = |m: &str, depth: usize| -> String {
+        names
+            .entry((m.to_string(), depth))
+            .or_insert_with(|| {
+                let mut fresh = format!("{m}_n{depth}");
+                let mut k = 1;
+                while idents.contains(fresh.as_str()) {
+                    k += 1;
+                    fresh = format!("{m}_n{depth}_{k}");
+                }
+                fresh
+            })
+            .clone()
+    };
+    let mut out: Vec<TokenEdit> = uses
+        .iter()
+        .map(|(range, m, depth)| TokenEdit {
             range: range.clone(),
-            text: names[&(*m, *depth)].clone(),
+            text: name_of(m, *depth),
             fresh_name: true,
-        });
+        })
+        .collect();
+    // The copies each depth needs, and the copies their bodies need in turn.
+    let mut needed: BTreeSet<(String, usize)> =
+        uses.iter().map(|(_, m, d)| (m.clone(), *d)).collect();
+    let mut made: BTreeSet<(String, usize)> = BTreeSet::new();
+    let mut copies: HashMap<&str, String> = HashMap::new();
+    while let Some(next) = needed.iter().find(|n| !made.contains(*n)).cloned() {
+        made.insert(next.clone());
+        let (name, depth) = next;
+        let Some((&key, m)) = macros.defs.get_key_value(name.as_str()) else {
+            continue;
+        };
+        // The body at this depth: every macro it uses read from this depth's copies (or a
+        // deeper one where it nests).
+        let body_toks = lex::tokenize(m.body);
+        let mut inner: Vec<(std::ops::Range<usize>, String, usize)> =
+            match depths(m.body, &body_toks, 0, depth, &macros) {
+                Some(u) => u,
+                None => return Vec::new(),
+            };
+        inner.sort_by_key(|(r, _, _)| std::cmp::Reverse(r.start));
+        let mut body = m.body.to_string();
+        for (r, n, d) in &inner {
+            body.replace_range(r.clone(), &name_of(n, *d));
+            needed.insert((n.clone(), *d));
+        }
+        let line = format!(
+            "\n#define {}{} {}",
+            name_of(&name, depth),
+            m.params,
+            body.replace("\\\r\n", " ").replace("\\\n", " ").trim()
+        );
+        copies.entry(key).or_default().push_str(&line);
     }
-    // The copies, right after each macro's own line. A body holding nested calls of another
-    // macro gets the same renames as the original line, so copy it from the edited text.
-    for (m, depth) in deepest {
-        let mac = &macros[m];
-        let body_start = mac.end - mac.body.len();
-        let mut body = mac.body.to_string();
-        for e in out.iter().rev() {
-            if e.range.start >= body_start && e.range.end <= mac.end {
-                body.replace_range(
-                    e.range.start - body_start..e.range.end - body_start,
-                    &e.text,
-                );
-            }
-        }
-        let mut copies = String::new();
-        for d in 1..=depth {
-            copies.push_str(&format!(
-                "\n#define {}({}) {}",
-                names[&(m, d)],
-                mac.params,
-                body.trim()
-            ));
-        }
+    for (name, text) in copies {
+        let at = macros.defs[name].end;
         out.push(TokenEdit {
-            range: mac.end..mac.end,
-            text: copies,
+            range: at..at,
+            text,
             fresh_name: false,
         });
     }
     out.sort_by_key(|e| (e.range.start, !e.range.is_empty()));
     out
-}
-
-/// The calls of `macros` inside an argument of a call of the same macro in `toks` (of `src`,
-/// offsets shifted by `base`), each with its depth: 1 for a call in an argument of an outer
-/// one, 2 inside that, and so on.
-fn nested_calls<'m>(
-    src: &str,
-    toks: &[Tok],
-    base: usize,
-    macros: &HashMap<&'m str, Macro<'_>>,
-    out: &mut Vec<(std::ops::Range<usize>, &'m str, usize)>,
-) {
-    // Open calls: (macro, index of the closing parenthesis).
-    let mut open: Vec<(&str, usize)> = Vec::new();
-    for (i, t) in toks.iter().enumerate() {
-        open.retain(|(_, close)| *close > i);
-        if t.kind != TokKind::Ident || !toks.get(i + 1).is_some_and(|n| n.is(src, "(")) {
-            continue;
-        }
-        let Some((&name, _)) = macros.get_key_value(t.text(src)) else {
-            continue;
-        };
-        let Some(close) = lex::matching_close(src, toks, i + 1) else {
-            continue;
-        };
-        let depth = open.iter().filter(|(m, _)| *m == name).count();
-        if depth > 0 {
-            out.push((base + t.start..base + t.end, name, depth));
-        }
-        open.push((name, close));
-    }
 }
 
 #[cfg(test)]
@@ -188,16 +278,33 @@ mod tests {
             applied("#define S(x) (x)\nfloat a = S(S(S(1.0)) + S(2.0));"),
             "#define S(x) (x)\n#define S_n1(x) (x)\n#define S_n2(x) (x)\nfloat a = S(S_n1(S_n2(1.0)) + S_n1(2.0));"
         );
-        // A nested call inside another macro's body is renamed there too.
-        assert_eq!(
-            applied("#define S(x) (x)\n#define T(y) S(S(y))\nfloat a = T(1.0);"),
-            "#define S(x) (x)\n#define S_n1(x) (x)\n#define T(y) S(S_n1(y))\nfloat a = T(1.0);"
+    }
+
+    #[test]
+    fn nesting_through_other_macros_uses_copies_of_them_too() {
+        // `min4` is made of `min2`, and sits in `min2`'s argument inside `min8`.
+        let src = "#define min2(a,b) min(a,b)\n#define min4(a,b,c,d) min2(min2(a,b),min2(c,d))\nfloat x = min4(1.,2.,3.,4.);";
+        let out = applied(src);
+        assert!(
+            out.contains("#define min4(a,b,c,d) min2(min2_n1(a,b),min2_n1(c,d))"),
+            "{out}"
         );
+        assert!(out.contains("#define min2_n1(a, b) min(a,b)"), "{out}");
+        // An object-like macro whose expansion uses the macro it is an argument of.
+        let src = "#define saw(x) abs(x)\n#define time (saw(1.0) + iTime)\nfloat y = saw(time);";
+        let out = applied(src);
+        assert!(out.ends_with("float y = saw(time_n1);"), "{out}");
+        assert!(
+            out.contains("#define time_n1 (saw_n1(1.0) + iTime)"),
+            "{out}"
+        );
+        assert!(out.contains("#define saw_n1(x) abs(x)"), "{out}");
     }
 
     #[test]
     fn calls_side_by_side_and_macros_defined_twice_are_left() {
         assert!(edits("#define S(x) (x)\nfloat a = S(1.0) + S(2.0);").is_empty());
         assert!(edits("#define S(x) (x)\n#define S(x) (x)\nfloat a = S(S(1.0));").is_empty());
+        assert!(edits("#define S(x) (x)\n#undef S\nfloat a = S(S(1.0));").is_empty());
     }
 }
