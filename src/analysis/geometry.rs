@@ -411,9 +411,10 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         }
     }
 
-    // The same offset sampled twice into the same components (a macro that repeats the
+    // The same axis offset sampled twice into the same components (a macro that repeats the
     // sample, `tex(p) + tex(p)*k`) is one tap of the summed weight. Repeats into other
-    // components are kept apart: a swizzle typo the rules must see.
+    // components, and a tetrahedron vertex written twice, are kept apart: typos the rules
+    // must see.
     let mut merged: Vec<Tap> = Vec::with_capacity(taps.len());
     for t in taps {
         let parallel = |a: &[f64; 3], b: &[f64; 3]| {
@@ -422,7 +423,7 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         };
         match merged
             .iter_mut()
-            .find(|m| m.k == t.k && parallel(&m.weight, &t.weight))
+            .find(|m| m.k == t.k && t.corner().is_none() && parallel(&m.weight, &t.weight))
         {
             Some(m) => (0..3).for_each(|c| m.weight[c] += t.weight[c]),
             None => merged.push(t),

@@ -3,8 +3,12 @@
 //! the centre, combined into a Laplacian) in the same function, 13 SDF calls where one
 //! function returning both needs 7.
 //!
+//! A tetrahedron normal (four samples) beside such a term is the same waste: the term's six
+//! axis samples give a central normal as well, so one function needs 7 where the two take 11.
+//!
 //! Recorded only when it is certain that the samples are shared: the normal function is a
-//! plain central difference (no edge term of its own); the other function returns a `float`
+//! plain central difference or tetrahedron (no edge term of its own); the other function
+//! returns a `float`
 //! built from samples of the same SDF (same callee, same extra arguments) at exactly the six
 //! axis offsets `±e` of the normal's epsilon, with at most one centre sample, and nothing else
 //! of that SDF; both are called in one function with the same variable as the point, a
@@ -40,6 +44,9 @@ pub struct RedundantSampling {
     pub sdf: String,
     /// The point both are called at.
     pub point: String,
+    /// The normal is a tetrahedron: one function would take a central normal from the term's
+    /// axis samples (at the term's step).
+    pub from_tetrahedron: bool,
 }
 
 /// A float function sampling the SDF on a central stencil: samples, centre included, and
@@ -56,11 +63,20 @@ pub fn redundant_sampling(
 ) -> Vec<RedundantSampling> {
     let mut out = Vec::new();
     for n in normals {
-        if n.estimator != Estimator::Central || !n.extra_samples.is_empty() || n.samples != 6 {
+        let tetrahedron = matches!(
+            n.estimator,
+            Estimator::Tetrahedron | Estimator::TetrahedronLoop
+        ) && n.samples == 4;
+        let central = n.estimator == Estimator::Central && n.samples == 6;
+        if !(central || tetrahedron) || !n.extra_samples.is_empty() {
             continue;
         }
-        let Some(eps) = n.epsilon.value.filter(|_| !n.epsilon.adaptive) else {
-            continue;
+        // A central normal shares the term's samples only at its own step; a tetrahedron
+        // shares none, and the combined function takes the term's step.
+        let eps = match n.epsilon.value.filter(|_| !n.epsilon.adaptive) {
+            Some(e) => (!tetrahedron).then_some(e),
+            None if tetrahedron => None,
+            None => continue,
         };
         let Some(nf) = prog.functions.iter().find(|f| f.name == n.name) else {
             continue;
@@ -112,6 +128,7 @@ pub fn redundant_sampling(
                     shared_samples: 6 + usize::from(st.centre),
                     sdf: n.sdf.callee.clone(),
                     point,
+                    from_tetrahedron: tetrahedron,
                 });
             }
         }
@@ -183,9 +200,14 @@ fn holds_one_value(
     }
 }
 
-/// `f` samples `n`'s SDF only on the six axis offsets of `n`'s epsilon (and at most once at
-/// the point itself), and returns a float built from those samples.
-fn stencil(prog: &Program<'_>, f: &Function<'_>, n: &NormalFunction, eps: f64) -> Option<Stencil> {
+/// `f` samples `n`'s SDF only on the six axis offsets of `eps` (any one constant step when
+/// `None`), and at most once at the point itself, and returns a float built from those samples.
+fn stencil(
+    prog: &Program<'_>,
+    f: &Function<'_>,
+    n: &NormalFunction,
+    eps: Option<f64>,
+) -> Option<Stencil> {
     let interp = eval::interpret(prog, f);
     if interp.bail.is_some() || interp.samples.is_empty() {
         return None;
@@ -215,10 +237,8 @@ fn stencil(prog: &Program<'_>, f: &Function<'_>, n: &NormalFunction, eps: f64) -
         return None;
     }
     let e = normal::epsilon_of(&g, &interp);
-    if e.adaptive
-        || e.value
-            .is_none_or(|v| (v - eps).abs() > 1e-9 * eps.abs().max(1e-12))
-    {
+    let differs = |v: f64| eps.is_some_and(|eps| (v - eps).abs() > 1e-9 * eps.abs().max(1e-12));
+    if e.adaptive || e.value.is_none_or(differs) {
         return None;
     }
     // The value returned reads the samples (an edge or curvature term, not a side effect).
@@ -282,6 +302,14 @@ mod tests {
         assert_eq!(
             read("fixtures/check/sn506_redundant_sampling.glsl"),
             ["mainImage: calcNormal 6 + curvature 7 at pos -> 7"]
+        );
+    }
+
+    #[test]
+    fn a_laplacian_beside_a_tetrahedron_normal_is_read_with_its_counts() {
+        assert_eq!(
+            read("fixtures/check/sn506_tetrahedron_edge.glsl"),
+            ["mainImage: calcNormal 4 + edgeTerm 7 at pos -> 7"]
         );
     }
 

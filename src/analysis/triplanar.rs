@@ -135,9 +135,14 @@ fn blend_weights(e: &ast::Expr) -> Option<String> {
         // A blend weights something by each component (a texture sample, a colour): a sum of
         // the bare components, or of them times numbers, is a length or an SDF
         // (`q.x + q.y + q.z` of `q = abs(p)`, an octahedron), not a blend.
+        let is_weight = |f: &ast::Expr| {
+            matches!(&f.content, E::Dot(x, field)
+                if matches!(&x.content, E::Variable(w) if w.0.as_str() == v.as_str())
+                    && field.0.as_str() == axis.as_str())
+        };
         let weighs_something = factors
             .iter()
-            .any(|f| !matches!(f.content, E::FloatConst(_) | E::IntConst(_) | E::Dot(..)));
+            .any(|f| !is_weight(f) && !matches!(f.content, E::FloatConst(_) | E::IntConst(_)));
         if !weighs_something {
             return None;
         }

@@ -17,7 +17,9 @@ It reports only when the samples are provably the same: the same SDF with the sa
 arguments, the six offsets `±e` along the axes with the normal's own constant epsilon, at
 most one centre sample, and the same variable as the point in both calls. A term taken at
 another epsilon (a wider edge, on purpose), or at a point that changes between the calls,
-is not reported.
+is not reported. A tetrahedron normal (four samples) beside such a term is reported too: the
+term's six axis samples give a central normal as well, so one function needs 7 calls where the
+two take 4 + 7.
 
 ## Why is this bad?
 It is not wrong, only slow: the SDF is usually the most expensive function of the shader,
@@ -82,9 +84,17 @@ pub fn finding(ctx: &Context<'_>, p: &Pair) -> Diagnostic {
         ctx.span(p.normal_call.clone(), &p.term_call),
         "the same axis samples, taken here".to_string(),
     )
-    .with_help(format!(
-        "compute the term in `{}` from its six samples{} and hand it out through an `out float` parameter",
-        p.normal,
-        if p.shared_samples == 7 { " plus one at the centre" } else { "" }
-    ))
+    .with_help(if p.from_tetrahedron {
+        format!(
+            "take the normal as a central difference from `{}`'s six axis samples, and the term from them{}, in one function",
+            p.term,
+            if p.shared_samples == 7 { " plus the centre" } else { "" }
+        )
+    } else {
+        format!(
+            "compute the term in `{}` from its six samples{} and hand it out through an `out float` parameter",
+            p.normal,
+            if p.shared_samples == 7 { " plus one at the centre" } else { "" }
+        )
+    })
 }
