@@ -101,14 +101,24 @@ const EXPECTED: &[Expected] = &[
         &["SN003"],
     ),
     (
-        "sn003_no_centre.glsl",
+        "sn005_unused_centre.glsl",
         &[("getNormal", Forward, 4, "0.001*t", false)],
-        &["SN003"],
+        &["SN005"],
     ),
     (
         "sn004_inward.glsl",
         &[("getNormal", Central, 6, "0.0005*t", false)],
         &["SN004"],
+    ),
+    (
+        "inward_callers.glsl",
+        &[
+            ("innerNormal", Central, 6, "0.001", false),
+            ("spareNormal", Central, 6, "0.001", false),
+            ("backNormal", ReverseForward, 4, "0.001", false),
+            ("rayNormal", Forward, 4, "0.001", false),
+        ],
+        &["SN103", "SN004", "SN103", "SN004", "SN103"],
     ),
     (
         "sn101_far_scene.glsl",
@@ -234,6 +244,11 @@ const EXPECTED: &[Expected] = &[
         &["SN103", "SN401", "SN506"],
     ),
     (
+        "sn506_tetrahedron_edge.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.00121", true)],
+        &["SN103", "SN201", "SN506"],
+    ),
+    (
         "sn901_unused_suppression.glsl",
         &[("calcNormal", TetrahedronLoop, 4, "0.001", true)],
         &["SN901", "SN901"],
@@ -261,6 +276,49 @@ const EXPECTED: &[Expected] = &[
         ],
         &["SN201"],
     ),
+    // The shapes that drew false findings over the whole population (issue 26): the centre
+    // passed in, functions that sample around a point and are no normals, bumps, uses of the
+    // normal that look like SN501/SN504 findings; and the forms normals are written in that
+    // were missed.
+    (
+        "centre_passed_in.glsl",
+        &[
+            ("rimNormal", ReverseForward, 3, "0.002", true),
+            ("facetNormal", Forward, 3, "0.002", true),
+        ],
+        &["SN103", "SN103"],
+    ),
+    (
+        "not_normals.glsl",
+        &[("calcNormal", Central, 6, "0.0007", true)],
+        &["SN103", "SN401"],
+    ),
+    (
+        "bumps_not_normals.glsl",
+        &[("surfaceNormal", Tetrahedron, 4, "0.000866", true)],
+        &["SN103", "SN201"],
+    ),
+    (
+        "usage_not_bugs.glsl",
+        &[("calcNormal", Tetrahedron, 4, "0.000866", true)],
+        &["SN103", "SN201"],
+    ),
+    (
+        "recall_forms.glsl",
+        &[
+            ("structNormal", Central, 6, "0.001", true),
+            ("breakNormal", TetrahedronLoop, 4, "0.0005", true),
+            ("startNormal", TetrahedronLoop, 4, "0.0005", true),
+            ("indexNormal", TetrahedronLoop, 4, "0.0005", true),
+            ("wrapNormal", Tetrahedron, 4, "0.000866", true),
+            ("stepNormal", Forward, 4, "(stepFor(d))", true),
+            ("mirrorNormal", ReverseForward, 3, "0.004", false),
+        ],
+        &[
+            "SN103", "SN401", "SN103", "SN202", "SN103", "SN103", "SN202", "SN103", "SN201",
+            "SN005", "SN103",
+        ],
+    ),
     // The shapes that drew false errors at scale (issue 14), and normals that were missed.
     (
         "two_epsilons_edge.glsl",
@@ -269,7 +327,7 @@ const EXPECTED: &[Expected] = &[
     ),
     (
         "heightfield_central.glsl",
-        &[("terrainNormal", Heightfield, 4, "0.002*t", true)],
+        &[("terrainNormal", Heightfield, 4, "0.002", true)],
         &[],
     ),
     (
@@ -279,7 +337,7 @@ const EXPECTED: &[Expected] = &[
     ),
     (
         "heightfield_ocean.glsl",
-        &[("seaNormal", Heightfield, 3, "eps", true)],
+        &[("seaNormal", Heightfield, 3, "0.001", true)],
         &[],
     ),
     (
@@ -323,7 +381,7 @@ const EXPECTED: &[Expected] = &[
     ),
     (
         "loop_early_return.glsl",
-        &[("calcNormal", TetrahedronLoop, 4, "0.0005*t", true)],
+        &[("calcNormal", TetrahedronLoop, 4, "0.0005", true)],
         &[],
     ),
     (
