@@ -126,3 +126,78 @@ fn no_scene_gets_a_usage_finding_it_does_not_have() {
         unexpected.join("\n")
     );
 }
+
+/// A finding of a row's fixture that blocks a commit (an error or a warning), as `code: message`.
+fn blocking(path: &str) -> Option<Vec<(String, String)>> {
+    let file = SourceFile::load(std::path::Path::new(path)).expect("fixture loads");
+    let common_path = path.replace(".glsl", ".common.glsl");
+    let common = std::path::Path::new(&common_path)
+        .exists()
+        .then(|| SourceFile::load(std::path::Path::new(&common_path)).expect("common loads"));
+    let r = check_file(&file, common.as_ref(), &CheckOptions::default());
+    if r.error.is_some() {
+        return None;
+    }
+    Some(
+        r.diagnostics
+            .iter()
+            .filter(|d| d.severity >= Severity::Warning)
+            .map(|d| (d.code.to_string(), d.message.clone()))
+            .collect(),
+    )
+}
+
+/// The row of `readme` for `name` (the file name, or its stem as the scenes' README writes it).
+fn row<'r>(readme: &'r str, name: &str) -> Option<&'r str> {
+    let stem = name.trim_end_matches(".glsl");
+    readme
+        .lines()
+        .find(|l| l.starts_with(&format!("| `{name}` ")) || l.starts_with(&format!("| `{stem}` ")))
+}
+
+/// The pre-commit hook blocks on errors and warnings, so none may appear on a fixture unless
+/// its README row names the code: a rule that starts firing on a fixture written to be clean
+/// (or written for another rule) fails here, whatever its severity.
+#[test]
+fn every_blocking_finding_on_a_fixture_is_listed_in_its_readme_row() {
+    let mut checked = 0;
+    let mut unlisted = Vec::new();
+    for dir in ["fixtures/check", "fixtures/scenes", "fixtures/parse"] {
+        let readme = std::fs::read_to_string(format!("{dir}/README.md")).expect("README");
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".glsl") && !n.ends_with(".common.glsl"))
+            .collect();
+        names.sort();
+        for name in names {
+            let Some(row) = row(&readme, &name) else {
+                unlisted.push(format!("{dir}/{name}: no row in {dir}/README.md"));
+                continue;
+            };
+            let Some(found) = blocking(&format!("{dir}/{name}")) else {
+                continue;
+            };
+            checked += 1;
+            for (code, message) in found {
+                if !row.contains(&code) {
+                    unlisted.push(format!("{dir}/{name}: {code} {message}"));
+                }
+            }
+        }
+    }
+    assert!(checked >= 90, "only {checked} fixtures checked");
+    assert!(
+        unlisted.is_empty(),
+        "errors and warnings the README rows do not list:\n{}",
+        unlisted.join("\n")
+    );
+}
+
+#[test]
+fn a_readme_row_is_found_by_file_name_or_stem() {
+    let readme = "| `a.glsl` | x | SN004 |\n| `b` | y |\n";
+    assert_eq!(row(readme, "a.glsl"), Some("| `a.glsl` | x | SN004 |"));
+    assert_eq!(row(readme, "b.glsl"), Some("| `b` | y |"));
+    assert_eq!(row(readme, "c.glsl"), None);
+}
