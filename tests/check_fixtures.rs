@@ -306,8 +306,8 @@ const EXPECTED: &[Expected] = &[
     (
         "recall_forms.glsl",
         &[
-            ("structNormal", Central, 6, "0.001", true),
             ("breakNormal", TetrahedronLoop, 4, "0.0005", true),
+            ("structNormal", Central, 6, "0.001", true),
             ("startNormal", TetrahedronLoop, 4, "0.0005", true),
             ("indexNormal", TetrahedronLoop, 4, "0.0005", true),
             ("wrapNormal", Tetrahedron, 4, "0.000866", true),
@@ -315,7 +315,7 @@ const EXPECTED: &[Expected] = &[
             ("mirrorNormal", ReverseForward, 3, "0.004", false),
         ],
         &[
-            "SN103", "SN401", "SN103", "SN202", "SN103", "SN103", "SN202", "SN103", "SN201",
+            "SN103", "SN202", "SN103", "SN401", "SN103", "SN103", "SN202", "SN103", "SN201",
             "SN005", "SN103",
         ],
     ),

@@ -16,6 +16,11 @@ const SHADOW: &str = "fixtures/parse/struct_shadow.glsl";
 const SHADOW_DISTANCE: &str = "fixtures/parse/struct_shadow_distance.glsl";
 const EXPONENT: &str = "fixtures/parse/exponent_sign.glsl";
 const HW_PERFORMANCE: &str = "fixtures/parse/hw_performance.glsl";
+const INT_LITERALS: &str = "fixtures/parse/int_literals.glsl";
+const KEYWORD_NAMES: &str = "fixtures/parse/keyword_names.glsl";
+const MEMBER_SHADOW: &str = "fixtures/parse/struct_member_shadow.glsl";
+const MACROS: &str = "fixtures/parse/macro_expansion.glsl";
+const GL_ES: &str = "fixtures/parse/gl_es.glsl";
 
 /// Line and column (1-based) of the first occurrence of `needle` in `text`.
 fn position(text: &str, needle: &str) -> (u64, u64) {
@@ -159,6 +164,54 @@ fn hw_performance_selects_the_same_branch_for_check_fix_and_emit() {
     // The mobile branch is left as it is.
     assert!(out.contains("map(p + e.yyx)) - map(p));"), "{out}");
     assert_emits(HW_PERFORMANCE);
+}
+
+/// Valid WebGL2 GLSL that glsl-lang rejects as written: each is read through the one front end,
+/// so check finds its normal at the user's position, fix rewrites it keeping the user's
+/// spelling, and emit compiles it.
+#[test]
+fn webgl2_constructs_are_read_by_check_fix_and_emit() {
+    for (fixture, kept) in [
+        (INT_LITERALS, "* 2246822519;"),
+        (
+            KEYWORD_NAMES,
+            "vec4 readBack(sampler2D buffer, vec2 uv) { return texture(buffer, uv); }",
+        ),
+        (MEMBER_SHADOW, "h.surface.tint = vec3(0.8, 0.6, 0.4);"),
+        (MACROS, "vec3(CL(CL(n.y) * 2.0 - 0.5) * SAT(n.z + 0.5))"),
+        (GL_ES, "float drop(ARG(vec3) p)"),
+    ] {
+        assert_one_normal_at_users_position(fixture, "tetrahedron");
+        let out = fix_stdout(fixture);
+        assert!(
+            out.contains("for( int i=ZERO; i<4; i++ )"),
+            "{fixture}: {out}"
+        );
+        // The repaired spellings stay out of the user's file.
+        assert!(out.contains(kept), "{fixture}: {out}");
+        for made_up in ["_n1", "buffer_n", "surface_v", "(-1640531527)", "(x) CL(x)"] {
+            assert!(!out.contains(made_up), "{fixture}: {made_up} in {out}");
+        }
+        assert_emits(fixture);
+    }
+}
+
+/// A word GLSL ES 3.00 reserves is an error WebGL2 gives too, at the word, saying so.
+#[test]
+fn a_reserved_word_as_a_name_is_an_error_that_says_webgl2_rejects_it() {
+    let path = "fixtures/errors/reserved_name.glsl";
+    let o = run(&["check", "--format", "json", path]);
+    assert_eq!(o.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let error = v["files"][0]["error"].as_str().unwrap();
+    assert!(
+        error.contains("`sample` is a reserved word in GLSL ES 3.00"),
+        "{error}"
+    );
+    assert!(error.contains("WebGL2"), "{error}");
+    let text = std::fs::read_to_string(path).unwrap();
+    let (line, col) = position(&text, "sample =");
+    assert!(error.starts_with(&format!("{line}:{col}:")), "{error}");
 }
 
 #[test]
