@@ -801,15 +801,18 @@ mod tests {
     }
 
     #[test]
-    fn struct_shadow_renames_parameters_but_not_members() {
+    fn struct_shadow_renames_parameters_and_members() {
         let src = "#version 450\nlayout(location=0) out vec4 o;\nstruct d { float v; };\nstruct S { float d; };\nfloat f(vec2 d){ S s; s.d = d.x; return s.d; }\nd g() { d r; r.v = 1.0; return r; }\nvoid main() { o = vec4(f(gl_FragCoord.xy) + g().v); }\n";
         assert!(passes::testing::naga(src).is_err());
         let out = compose::compose(&SourceFile::new("p.frag", src), None);
         let out = out.text();
+        // The member named like a struct gets the same fresh name, at its declaration and
+        // every read after a `.` (glsl-lang reads `float d;` as a type there too).
         assert!(
-            out.contains("float f(vec2 d_v){ S s; s.d = d_v.x; return s.d; }"),
+            out.contains("float f(vec2 d_v){ S s; s.d_v = d_v.x; return s.d_v; }"),
             "{out}"
         );
+        assert!(out.contains("struct S { float d_v; };"), "{out}");
         assert!(out.contains("d g() { d r;"), "{out}");
         passes::testing::naga(out).unwrap();
     }

@@ -613,7 +613,8 @@ fn each_document_is_checked_with_its_own_common_tab() {
     )
     .unwrap();
     // An inward tetrahedron loop from the Common tab's ZERO over its map.
-    let pass = "vec3 calcNormal(vec3 p) {\n    vec3 n = vec3(0.0);\n    for (int i = ZERO; i < 4; i++) {\n        vec3 e = 0.5773 * (2.0 * vec3((((i + 3) >> 1) & 1), ((i >> 1) & 1), (i & 1)) - 1.0);\n        n -= e * map(p + 0.0005 * e);\n    }\n    return normalize(n);\n}\n";
+    // Lit as it is, so SN004 (a hint) reports it.
+    let pass = "vec3 calcNormal(vec3 p) {\n    vec3 n = vec3(0.0);\n    for (int i = ZERO; i < 4; i++) {\n        vec3 e = 0.5773 * (2.0 * vec3((((i + 3) >> 1) & 1), ((i >> 1) & 1), (i & 1)) - 1.0);\n        n -= e * map(p + 0.0005 * e);\n    }\n    return normalize(n);\n}\nvoid mainImage(out vec4 c, in vec2 u) { c = vec4(dot(calcNormal(vec3(u, 1.0)), vec3(0.0, 1.0, 0.0))); }\n";
     let resolver_root = root.clone();
     let mut c = Client::start_with(
         Box::new(move || Ok(Resolver::discover(&resolver_root))),

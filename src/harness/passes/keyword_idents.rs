@@ -92,9 +92,11 @@ mod tests {
     use super::*;
     use crate::source::{compose::compose, SourceFile};
 
+    /// The pass over the front end's composition, as the harness runs it: the front end has
+    /// already renamed the names WebGL2 allows (`buffer`), the pass renames `sample`.
     fn apply(src: &str) -> String {
         let text = compose(&SourceFile::new("t.frag", src), None);
-        run(src).apply(&text).text().to_string()
+        run(text.text()).apply(&text).text().to_string()
     }
 
     #[test]
@@ -105,7 +107,7 @@ mod tests {
         naga(&out).unwrap_or_else(|e| panic!("{e}\n{out}"));
         assert!(out.contains("vec3 sdfn_sample(vec2 uv)"), "{out}");
         assert!(out.contains("#define TAP(p) sdfn_sample(p)"), "{out}");
-        assert!(out.contains("float sdfn_buffer = 0.5;"), "{out}");
+        assert!(out.contains("float buffer_n = 0.5;"), "{out}");
         assert!(!out.contains(" sample("), "{out}");
     }
 
