@@ -61,7 +61,7 @@ fn findings() -> Vec<FileReport> {
     [
         "fixtures/check/sn001_flipped_vertex.glsl",
         "fixtures/check/crlf_bom.glsl",
-        "fixtures/check/sn101_far_scene.glsl",
+        "fixtures/check/sn101_tiny_epsilon.glsl",
     ]
     .iter()
     .map(|p| check(p, None))
