@@ -33,6 +33,9 @@ pub struct NormalCall {
     /// The call initialises a local that the caller only ever reads normalized
     /// (`normalize(g)`, `g / length(g)`), which `normalized_by_caller` does not see.
     pub normalized_later: bool,
+    /// The raw value reaches a use that needs a unit vector: an argument of `dot`, `reflect`,
+    /// `refract` or `faceforward`, directly or through a local defined once from the call.
+    pub needs_unit: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -84,12 +87,14 @@ impl SceneInfo {
                 let reordered = caller_def.and_then(|def| reordered_use(def, &site.range));
                 let normalized_later =
                     caller_def.is_some_and(|def| normalized_later(def, &site.range));
+                let needs_unit = caller_def.is_some_and(|def| needs_unit(def, &site.range));
                 calls.entry(n.name.clone()).or_default().push(NormalCall {
                     sign_insensitive,
                     negated,
                     offsets_along,
                     reordered,
                     normalized_later,
+                    needs_unit,
                     caller: site.caller.clone(),
                     range: site.range.clone(),
                     normalized_by_caller: site.normalized_by_caller,
@@ -595,6 +600,89 @@ pub(crate) fn normalized_later(def: &ast::FunctionDefinition, call: &Range<usize
         normalized_reads(top, &is_var, None, &mut ok, &mut reads);
     }
     ok && reads > 0
+}
+
+/// Whether the value of the call at `call` reaches an argument of `dot`, `reflect`, `refract`
+/// or `faceforward` as it is: the call itself, or a local defined once from it (by its
+/// declaration or one `=`) read there. Negating keeps it raw; a normalize, a division or any
+/// other arithmetic on the way does not count.
+pub(crate) fn needs_unit(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    let Some((chain, declares)) = tops.iter().find_map(|(top, declares)| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then(|| (chain, declares.clone()))
+    }) else {
+        return false;
+    };
+    let unit_arg = |parent: &ast::Expr| {
+        matches!(&parent.content, E::FunCall(id, _)
+            if id.as_ident().is_some_and(|i| matches!(i.0.as_str(), "dot" | "reflect" | "refract" | "faceforward")))
+    };
+    // Climb past negations.
+    let mut i = chain.len() - 1;
+    while i > 0
+        && matches!(&chain[i - 1].content, E::Unary(op, _) if matches!(op.content, ast::UnaryOpData::Minus))
+    {
+        i -= 1;
+    }
+    if i > 0 && unit_arg(chain[i - 1]) {
+        return true;
+    }
+    let var = match (i, declares) {
+        (0, Some(v)) => v,
+        (1, _) => match &chain[0].content {
+            E::Assignment(lhs, op, _) if matches!(op.content, ast::AssignmentOpData::Equal) => {
+                match &lhs.content {
+                    E::Variable(v) => v.0.to_string(),
+                    _ => return false,
+                }
+            }
+            _ => return false,
+        },
+        _ => return false,
+    };
+    let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
+    let writes = tops
+        .iter()
+        .filter(|(top, declares)| {
+            (declares.as_deref() == Some(var.as_str()) && contains(top, call))
+                || matches!(&top.content, E::Assignment(lhs, _, _) if is_var(lhs))
+        })
+        .count();
+    let redeclared = tops
+        .iter()
+        .any(|(top, declares)| declares.as_deref() == Some(var.as_str()) && !contains(top, call));
+    if writes != 1 || redeclared {
+        return false;
+    }
+    let mut found = false;
+    for (top, _) in &tops {
+        fn walk(
+            e: &ast::Expr,
+            is_var: &dyn Fn(&ast::Expr) -> bool,
+            found: &mut bool,
+            unit: &dyn Fn(&ast::Expr) -> bool,
+        ) {
+            if unit(e) {
+                if let E::FunCall(_, args) = &e.content {
+                    let raw = |a: &ast::Expr| {
+                        is_var(a)
+                            || matches!(&a.content, E::Unary(op, x) if matches!(op.content, ast::UnaryOpData::Minus) && is_var(x))
+                    };
+                    if args.iter().any(raw) {
+                        *found = true;
+                    }
+                }
+            }
+            for c in children(e) {
+                walk(c, is_var, found, unit);
+            }
+        }
+        walk(top, &is_var, &mut found, &unit_arg);
+    }
+    found
 }
 
 /// Walks `e` for reads of the local `is_var` tells; `ok` turns false at one that is not

@@ -73,7 +73,8 @@ impl Rule for EpsilonTooSmall {
                 ));
             }
             let min = ctx.settings.epsilon.min;
-            if v < min {
+            // `1e-5` as written is 9.99999975e-6 in single precision: at the bound, not below.
+            if v < min * (1.0 - 1e-6) {
                 return make(format!(
                     "{} below {}: single-precision noise dominates the normal",
                     super::step_is(n),

@@ -90,9 +90,14 @@ impl Rule for ForwardSkipsCentre {
             ),
         };
         // A tilt the eye sees is a warning; one of a degree or two, or one the scene's numbers
-        // do not tell, is a hint.
+        // do not tell, is a hint. So is the shortcut taken on purpose: the subtracting form
+        // left in a comment beside it, or `f(p)` written into the sum only to cancel
+        // (`d - vec3(d - map(p - e.xyy), ...)`).
+        let deliberate = super::commented_sample(ctx, n) || centre_cancels(ctx, n);
         let severity = match &tilt {
-            Some((_, degrees)) if *degrees >= VISIBLE_TILT_DEGREES => Severity::Warning,
+            Some((_, degrees)) if *degrees >= VISIBLE_TILT_DEGREES && !deliberate => {
+                Severity::Warning
+            }
             _ => Severity::Hint,
         };
         vec![
@@ -103,6 +108,38 @@ impl Rule for ForwardSkipsCentre {
                 )),
         ]
     }
+}
+
+/// Whether the local a computed centre sample initialises (`float d = map(p);`) is read again
+/// in the function: then the sum mentions `f(p)` and it cancels, which is written on purpose.
+/// One never read again was forgotten.
+fn centre_cancels(ctx: &Context<'_>, n: &NormalFunction) -> bool {
+    use crate::source::lex::{self, TokKind};
+    let prog = &ctx.analysis.program;
+    let Some(centre) = n.extra_samples.iter().copied().find(|&i| {
+        n.interpretation.samples[i]
+            .offset
+            .iter()
+            .all(|c| c.is_zero())
+    }) else {
+        return false;
+    };
+    let call = n.interpretation.samples[centre].call_range.start;
+    let body = prog.text(n.range.clone());
+    let toks = lex::tokenize(body);
+    let Some(at) = toks.iter().position(|t| n.range.start + t.start == call) else {
+        return false;
+    };
+    let name = match (
+        at.checked_sub(2).map(|k| toks[k]),
+        at.checked_sub(1).map(|k| toks[k]),
+    ) {
+        (Some(v), Some(eq)) if v.kind == TokKind::Ident && eq.is(body, "=") => v.text(body),
+        _ => return false,
+    };
+    toks[at..]
+        .iter()
+        .any(|t| t.kind == TokKind::Ident && t.is(body, name))
 }
 
 /// The hit threshold as written and the largest tilt (degrees) a distance that large causes:

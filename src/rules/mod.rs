@@ -409,6 +409,19 @@ pub(crate) fn deliberately_reordered(ctx: &Context<'_>, n: &NormalFunction) -> b
     })
 }
 
+/// Whether a comment inside `n` holds a call of its SDF: a sample the author took out (or the
+/// form they replaced) on purpose, left beside the code.
+pub(crate) fn commented_sample(ctx: &Context<'_>, n: &NormalFunction) -> bool {
+    let text = ctx.analysis.program.text(n.range.clone());
+    let call = format!("{}(", n.sdf.callee);
+    text.lines()
+        .any(|l| l.find("//").is_some_and(|at| l[at..].contains(&call)))
+        || text
+            .split("/*")
+            .skip(1)
+            .any(|c| c.split("*/").next().is_some_and(|c| c.contains(&call)))
+}
+
 /// `(+,-,-)` for a sign triple.
 pub(crate) fn signs(v: [i8; 3]) -> String {
     let s: Vec<&str> = v.iter().map(|&x| if x > 0 { "+" } else { "-" }).collect();

@@ -17,7 +17,8 @@ The raw vector's length is `|∇f|` times the estimator's scale (`2h` for centra
 it gives a nearly black image, or, where the SDF is not a true distance (after domain warping,
 smooth unions), brightness that follows the field's slope instead of the surface.
 
-A vector about as long as the epsilon used by a caller as it is is a warning. A gradient
+A vector about as long as the epsilon that a caller lights with (`dot`) or reflects or
+refracts about as it is, is a warning. A gradient
 divided by its step (about as long as the field's slope: 1 for an exact distance), a function
 nothing calls, and a length the tool cannot read are hints: callers use gradients unnormalized
 on purpose.
@@ -77,11 +78,17 @@ impl Rule for NotNormalized {
         // an exact SDF), which callers use on purpose (a length for the distance bound, a
         // velocity), and a function nothing calls shows nothing.
         let tiny = gain.is_some_and(|g| g < 0.1);
-        let severity = if raw.is_some() && tiny {
+        // Certain only where that short vector is used as a unit normal: lit (`dot`), or
+        // reflected or refracted about.
+        let lit = calls
+            .iter()
+            .find(|c| !c.normalized_by_caller && !c.normalized_later && c.needs_unit);
+        let severity = if lit.is_some() && tiny {
             Severity::Warning
         } else {
             Severity::Hint
         };
+        let raw = lit.or(raw);
         let label = match gain {
             Some(g) if g < 0.1 => format!("its length is about {}, not 1", super::eps(g)),
             Some(_) => "a gradient, of the length of the field's slope".to_string(),

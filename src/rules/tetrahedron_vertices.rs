@@ -179,7 +179,7 @@ impl Rule for TetrahedronVertices {
         }
         // The missing term left in a comment beside the sum (`// + e.xxx*map(p + e.xxx)`,
         // "comment to get white aura"): left out on purpose.
-        if !missing.is_empty() && commented_sample(ctx, n) {
+        if !missing.is_empty() && super::commented_sample(ctx, n) {
             return Vec::new();
         }
         if !missing.is_empty() {
@@ -241,18 +241,6 @@ impl Rule for TetrahedronVertices {
         }
         Vec::new()
     }
-}
-
-/// Whether a comment inside `n` holds a call of its SDF.
-fn commented_sample(ctx: &Context<'_>, n: &NormalFunction) -> bool {
-    let text = ctx.analysis.program.text(n.range.clone());
-    let call = format!("{}(", n.sdf.callee);
-    text.lines()
-        .any(|l| l.find("//").is_some_and(|at| l[at..].contains(&call)))
-        || text
-            .split("/*")
-            .skip(1)
-            .any(|c| c.split("*/").next().is_some_and(|c| c.contains(&call)))
 }
 
 fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {

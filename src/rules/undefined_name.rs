@@ -14,6 +14,10 @@ why a normal function could not be checked: a function that samples something th
 more and uses `ZERO` or `map` from elsewhere, or a pass with no normal function at all that
 calls a function it does not define (a `calcNormal` in the Common tab).
 
+A name the pass does define, where the tool could not follow the definition (a macro whose
+expansion it does not read, a function inside an `#if` branch it drops), is a hint saying so
+instead: no Common tab is missing.
+
 ## Why is this bad?
 Shadertoy prepends the Common tab to every pass, so such a pass compiles there; checked on its
 own, its normal function cannot be followed, and a directory walk or the pre-commit hook
@@ -60,6 +64,24 @@ impl Rule for UndefinedName {
 
 /// The finding for one undefined name.
 pub fn finding(ctx: &Context<'_>, u: &Undefined) -> Diagnostic {
+    // The pass does define the name, where the front end could not read it: a macro whose
+    // expansion glsl-lang's preprocessor does not follow, or a function in an `#if` branch
+    // it drops (`#if __VERSION__ > 120`). No Common tab is missing; a hint says what is.
+    if defined_in_text(ctx.analysis.program.unit.composed.text(), &u.name) {
+        return Diagnostic::new(
+            UndefinedName.code(),
+            Severity::Hint,
+            format!(
+                "`{}` is defined in this pass, but the tool could not follow that definition here",
+                u.name
+            ),
+            ctx.span(u.range.clone(), &u.range),
+        )
+        .with_label("definition not followed")
+        .with_help(
+            "a macro expanded inside its own argument through other macros, or a definition in an `#if` branch the tool does not read; the functions that use it are not checked",
+        );
+    }
     let help = match &u.function {
         // Where a repository can say it once, for every pass: `common.glsl` or `[common]`.
         Some(f) => format!(
@@ -79,4 +101,39 @@ pub fn finding(ctx: &Context<'_>, u: &Undefined) -> Diagnostic {
     )
     .with_label("not defined in this pass")
     .with_help(help)
+}
+
+/// Whether `text` defines `name`: a `#define NAME`, or a function `TYPE NAME(` (in any branch).
+fn defined_in_text(text: &str, name: &str) -> bool {
+    use crate::source::lex::{self, TokKind};
+    if !text.contains(name) {
+        return false;
+    }
+    let toks = lex::tokenize(text);
+    toks.iter().enumerate().any(|(i, t)| match t.kind {
+        TokKind::Directive => lex::parse_define(text, t).is_some_and(|d| d.name == name),
+        TokKind::Ident => {
+            t.is(text, name)
+                && i > 0
+                && toks[i - 1].kind == TokKind::Ident
+                && !toks[i - 1].is(text, "return")
+                && toks.get(i + 1).is_some_and(|n| n.is(text, "("))
+        }
+        _ => false,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_name_defined_anywhere_in_the_text_is_defined() {
+        let text = "#if 0\n#define SAT(x) clamp(x, 0.0, 1.0)\n#endif\n#if __VERSION__ > 120\nvec3 tint(float t) { return vec3(t); }\n#endif\nvoid f() { return tint(1.0); }";
+        assert!(super::defined_in_text(text, "SAT"));
+        assert!(super::defined_in_text(text, "tint"));
+        assert!(!super::defined_in_text(text, "map"));
+        assert!(!super::defined_in_text(
+            "float f() { return map(1.0); }",
+            "map"
+        ));
+    }
 }

@@ -21,7 +21,7 @@ use super::compose::TokenEdit;
 use super::lex::{self, Tok, TokKind};
 
 /// Deeper nesting than this is not a hand-written shader; the repair gives up.
-const MAX_DEPTH: usize = 8;
+const MAX_DEPTH: usize = 16;
 
 /// A macro defined once.
 struct Macro<'a> {
@@ -36,27 +36,21 @@ struct Macro<'a> {
 }
 
 struct Macros<'a> {
-    defs: HashMap<&'a str, Macro<'a>>,
+    /// Every definition of each macro, in order: one set of copies follows each, so that the
+    /// copies of whichever definition is active (`#if` / `#else`, or after an `#undef`) are.
+    defs: HashMap<&'a str, Vec<Macro<'a>>>,
     /// Every macro each one's expansion can reach, itself included.
     closure: HashMap<&'a str, HashSet<&'a str>>,
 }
 
 impl<'a> Macros<'a> {
     fn read(src: &'a str, toks: &[Tok]) -> Macros<'a> {
-        let mut defs: HashMap<&str, Macro<'_>> = HashMap::new();
-        let mut twice: HashSet<&str> = HashSet::new();
+        let mut defs: HashMap<&str, Vec<Macro<'_>>> = HashMap::new();
         for t in toks.iter().filter(|t| t.kind == TokKind::Directive) {
-            let d = lex::directive(src, t);
-            if d.keyword == "undef" {
-                if let Some(name) = lex::tokenize(d.rest).first() {
-                    twice.insert(&src[d.rest_start + name.start..d.rest_start + name.end]);
-                }
-                continue;
-            }
             let Some(def) = lex::parse_define(src, t) else {
                 continue;
             };
-            let m = Macro {
+            defs.entry(def.name).or_default().push(Macro {
                 params: def
                     .params
                     .as_ref()
@@ -66,21 +60,23 @@ impl<'a> Macros<'a> {
                 body: &src[def.body.clone()],
                 body_start: def.body.start,
                 end: t.end,
-            };
-            if defs.insert(def.name, m).is_some() {
-                twice.insert(def.name);
-            }
+            });
         }
-        // A macro defined twice (or undefined) may mean different things at different uses;
-        // copies of it could not follow.
-        defs.retain(|name, _| !twice.contains(name));
+        // A name defined both as a function and as an object is two macros a token scan
+        // cannot tell apart.
+        defs.retain(|_, ds| ds.iter().all(|d| d.function_like == ds[0].function_like));
         let uses: HashMap<&str, HashSet<&str>> = defs
             .iter()
-            .map(|(&name, m)| {
-                let used = lex::tokenize(m.body)
+            .map(|(&name, ds)| {
+                let used = ds
                     .iter()
-                    .filter(|t| t.kind == TokKind::Ident)
-                    .map(|t| t.text(m.body))
+                    .flat_map(|m| {
+                        lex::tokenize(m.body)
+                            .into_iter()
+                            .filter(|t| t.kind == TokKind::Ident)
+                            .map(|t| t.text(m.body))
+                            .collect::<Vec<_>>()
+                    })
                     .filter_map(|n| defs.get_key_value(n).map(|(k, _)| *k))
                     .collect();
                 (name, used)
@@ -100,14 +96,16 @@ impl<'a> Macros<'a> {
         Macros { defs, closure }
     }
 
+    fn function_like(&self, name: &str) -> bool {
+        self.defs.get(name).is_some_and(|d| d[0].function_like)
+    }
+
     /// Whether a use of `inner` in an argument of a call of `outer` can need a macro that the
     /// rescan of `outer`'s expansion has switched off: a function-like macro `outer` expands
     /// into (the ones an argument can end up inside) that `inner`'s expansion reaches.
     fn shares(&self, outer: &str, inner: &str) -> bool {
         match (self.closure.get(outer), self.closure.get(inner)) {
-            (Some(x), Some(y)) => x
-                .iter()
-                .any(|m| self.defs.get(m).is_some_and(|d| d.function_like) && y.contains(m)),
+            (Some(x), Some(y)) => x.iter().any(|m| self.function_like(m) && y.contains(m)),
             _ => false,
         }
     }
@@ -131,11 +129,12 @@ fn depths(
             continue;
         }
         let name = t.text(text);
-        let Some(m) = macros.defs.get(name) else {
+        if !macros.defs.contains_key(name) {
             continue;
-        };
+        }
+        let function_like = macros.function_like(name);
         let call = toks.get(i + 1).is_some_and(|n| n.is(text, "("));
-        if m.function_like && !call {
+        if function_like && !call {
             continue;
         }
         let depth = base_depth + open.iter().filter(|(e, _)| macros.shares(e, name)).count();
@@ -149,7 +148,7 @@ fn depths(
                 depth,
             ));
         }
-        if m.function_like {
+        if function_like {
             if let Some(close) = lex::matching_close(text, toks, i + 1) {
                 let name = macros.defs.get_key_value(name).map(|(k, _)| *k)?;
                 open.push((name, close));
@@ -174,7 +173,7 @@ pub fn edits(src: &str) -> Vec<TokenEdit> {
         Some(u) => u,
         None => return Vec::new(),
     };
-    for m in macros.defs.values() {
+    for m in macros.defs.values().flatten() {
         match depths(m.body, &lex::tokenize(m.body), m.body_start, 0, &macros) {
             Some(u) => uses.extend(u),
             None => return Vec::new(),
@@ -215,37 +214,43 @@ pub fn edits(src: &str) -> Vec<TokenEdit> {
     let mut needed: BTreeSet<(String, usize)> =
         uses.iter().map(|(_, m, d)| (m.clone(), *d)).collect();
     let mut made: BTreeSet<(String, usize)> = BTreeSet::new();
-    let mut copies: HashMap<&str, String> = HashMap::new();
+    // Per definition (by the end of its line), the copies that follow it.
+    let mut copies: HashMap<usize, String> = HashMap::new();
     while let Some(next) = needed.iter().find(|n| !made.contains(*n)).cloned() {
         made.insert(next.clone());
         let (name, depth) = next;
-        let Some((&key, m)) = macros.defs.get_key_value(name.as_str()) else {
+        let Some(defs) = macros.defs.get(name.as_str()) else {
             continue;
         };
-        // The body at this depth: every macro it uses read from this depth's copies (or a
-        // deeper one where it nests).
-        let body_toks = lex::tokenize(m.body);
-        let mut inner: Vec<(std::ops::Range<usize>, String, usize)> =
-            match depths(m.body, &body_toks, 0, depth, &macros) {
-                Some(u) => u,
-                None => return Vec::new(),
-            };
-        inner.sort_by_key(|(r, _, _)| std::cmp::Reverse(r.start));
-        let mut body = m.body.to_string();
-        for (r, n, d) in &inner {
-            body.replace_range(r.clone(), &name_of(n, *d));
-            needed.insert((n.clone(), *d));
+        let copy = name_of(&name, depth);
+        for m in defs {
+            // The body at this depth: every macro it uses read from this depth's copies (or
+            // a deeper one where it nests).
+            let body_toks = lex::tokenize(m.body);
+            let mut inner: Vec<(std::ops::Range<usize>, String, usize)> =
+                match depths(m.body, &body_toks, 0, depth, &macros) {
+                    Some(u) => u,
+                    None => return Vec::new(),
+                };
+            inner.sort_by_key(|(r, _, _)| std::cmp::Reverse(r.start));
+            let mut body = m.body.to_string();
+            for (r, n, d) in &inner {
+                body.replace_range(r.clone(), &name_of(n, *d));
+                needed.insert((n.clone(), *d));
+            }
+            let text = copies.entry(m.end).or_default();
+            // A macro defined more than once gets its copies redefined with it.
+            if defs.len() > 1 {
+                text.push_str(&format!("\n#undef {copy}"));
+            }
+            text.push_str(&format!(
+                "\n#define {copy}{} {}",
+                m.params,
+                body.replace("\\\r\n", " ").replace("\\\n", " ").trim()
+            ));
         }
-        let line = format!(
-            "\n#define {}{} {}",
-            name_of(&name, depth),
-            m.params,
-            body.replace("\\\r\n", " ").replace("\\\n", " ").trim()
-        );
-        copies.entry(key).or_default().push_str(&line);
     }
-    for (name, text) in copies {
-        let at = macros.defs[name].end;
+    for (at, text) in copies {
         out.push(TokenEdit {
             range: at..at,
             text,
@@ -302,9 +307,26 @@ mod tests {
     }
 
     #[test]
-    fn calls_side_by_side_and_macros_defined_twice_are_left() {
+    fn a_macro_defined_in_each_branch_gets_its_copies_in_each() {
+        let src = "#if 1\n#define M(a, b) max(a, b)\n#else\n#define M(a, b) min(a, b)\n#endif\nfloat a = M(M(1.0, 2.0), 3.0);";
+        let out = applied(src);
+        assert!(
+            out.contains(
+                "#define M(a, b) max(a, b)\n#undef M_n1\n#define M_n1(a, b) max(a, b)\n#else"
+            ),
+            "{out}"
+        );
+        assert!(
+            out.contains(
+                "#define M(a, b) min(a, b)\n#undef M_n1\n#define M_n1(a, b) min(a, b)\n#endif"
+            ),
+            "{out}"
+        );
+        assert!(out.ends_with("float a = M(M_n1(1.0, 2.0), 3.0);"), "{out}");
+    }
+
+    #[test]
+    fn calls_side_by_side_are_left() {
         assert!(edits("#define S(x) (x)\nfloat a = S(1.0) + S(2.0);").is_empty());
-        assert!(edits("#define S(x) (x)\n#define S(x) (x)\nfloat a = S(S(1.0));").is_empty());
-        assert!(edits("#define S(x) (x)\n#undef S\nfloat a = S(S(1.0));").is_empty());
     }
 }
