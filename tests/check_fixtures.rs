@@ -313,10 +313,11 @@ const EXPECTED: &[Expected] = &[
             ("wrapNormal", Tetrahedron, 4, "0.000866", true),
             ("stepNormal", Forward, 4, "(stepFor(d))", true),
             ("mirrorNormal", ReverseForward, 3, "0.004", false),
+            ("grainNormal", Central, 6, "0.001", true),
         ],
         &[
             "SN103", "SN202", "SN103", "SN401", "SN103", "SN103", "SN202", "SN103", "SN201",
-            "SN005", "SN103",
+            "SN005", "SN103", "SN103", "SN401",
         ],
     ),
     // The shapes that drew false errors at scale (issue 14), and normals that were missed.

@@ -302,7 +302,8 @@ fn normal_function(
     // supersampled average) or that adds the position or another vector to them (a bump that
     // perturbs the caller's normal, a point) is some other function, which the rules about
     // estimators would misjudge.
-    if !bailed && result_shape(&interp, &sdf_samples) != Shape::Estimate {
+    let single_vector = f.params.iter().filter(|p| p.ty.is_vec3()).count() == 1;
+    if !bailed && result_shape(&interp, &sdf_samples, param, single_vector) != Shape::Estimate {
         return None;
     }
     let geometry = geometry::analyse(&interp, &samples, interp.result.as_ref());
@@ -418,12 +419,21 @@ enum Shape {
     Estimate,
     /// Something the samples feed in a way the interpreter does not keep linear.
     NotLinear,
-    /// The samples plus, or weighted by, the position, another vector parameter or another
-    /// function's samples: a perturbed normal (`normalize(n + k*grad)`) or a point.
+    /// The samples plus, or weighted by, another vector parameter (a perturbed normal,
+    /// `normalize(n + k*grad)`), or weighted by the position.
     Perturbs,
 }
 
-fn result_shape(interp: &eval::Interpretation, sdf_samples: &[usize]) -> Shape {
+/// `position` is the parameter the SDF is sampled around; `single_vector`, that it is the
+/// only `vec3` parameter (so a term of the position the interpreter keeps opaque, `rand(p.yz)`,
+/// is of that one). Detail added to the estimate (`+ fbm(p)*0.1`, `p*1e-5` against a zero
+/// length) leaves it an estimate, judged on its SDF samples.
+fn result_shape(
+    interp: &eval::Interpretation,
+    sdf_samples: &[usize],
+    position: usize,
+    single_vector: bool,
+) -> Shape {
     let Some(value::Value::Num { comps, .. }) = interp.result.as_ref() else {
         return Shape::NotLinear;
     };
@@ -440,12 +450,30 @@ fn result_shape(interp: &eval::Interpretation, sdf_samples: &[usize]) -> Shape {
                 .0
                 .iter()
                 .any(|(a, _)| !atoms.uses_samples(*a) && atoms.uses_position(*a));
+            // A term of another vector parameter (the normal a bump is given).
+            let other_vector = mono.0.iter().any(|(a, _)| match atoms.get(*a) {
+                poly::Atom::Position { param, .. } => *param != position,
+                poly::Atom::Opaque {
+                    uses_position: true,
+                    uses_samples: false,
+                    ..
+                } => !single_vector,
+                _ => false,
+            });
             match with_samples.as_slice() {
-                [] if positional => shape = Shape::Perturbs,
+                [] if other_vector => shape = Shape::Perturbs,
                 [] => {}
                 [(a, 1)] => match atoms.get(*a) {
                     poly::Atom::Sample(i) if sdf_samples.contains(i) && !positional => {}
-                    poly::Atom::Sample(_) => shape = Shape::Perturbs,
+                    // Weighted by the position: not a gradient estimate.
+                    poly::Atom::Sample(i) if sdf_samples.contains(i) => shape = Shape::Perturbs,
+                    // Another function's samples added as detail (`fbm(p + e)`), or the
+                    // samples a bump takes around the normal it is given.
+                    poly::Atom::Sample(i) => {
+                        if interp.samples[*i].position_param != position {
+                            shape = Shape::Perturbs
+                        }
+                    }
                     _ => return Shape::NotLinear,
                 },
                 _ => return Shape::NotLinear,
