@@ -22,6 +22,20 @@ pub struct NormalCall {
     pub ray_distance: Option<String>,
     /// The caller uses the normal only in ways its sign does not change (`abs(n)`, `n*n`).
     pub sign_insensitive: bool,
+    /// The caller negates the result before using it (`-nrm(p)`, `n = nrm(p); n = -n;`).
+    pub negated: bool,
+    /// The caller moves a point along the result by a positive constant (`p + n*0.01`, the
+    /// start of a shadow, AO or reflection ray): with an inward normal the point lands inside.
+    pub offsets_along: bool,
+    /// The caller reorders the result's components at once (`nor(p).zyx`): component `r` of
+    /// what it uses is component `reordered[r]` of the result.
+    pub reordered: Option<[usize; 3]>,
+    /// The call initialises a local that the caller only ever reads normalized
+    /// (`normalize(g)`, `g / length(g)`), which `normalized_by_caller` does not see.
+    pub normalized_later: bool,
+    /// The raw value reaches a use that needs a unit vector: an argument of `dot`, `reflect`,
+    /// `refract` or `faceforward`, directly or through a local defined once from the call.
+    pub needs_unit: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -61,14 +75,26 @@ impl SceneInfo {
                         assigned_ray_scalar(caller.def?, name, spelling)
                     })
                 });
-                let sign_insensitive = prog
+                let caller_def = prog
                     .functions
                     .iter()
                     .find(|f| f.name == site.caller && f.def.is_some())
-                    .and_then(|f| f.def)
-                    .is_some_and(|def| sign_insensitive_use(def, &site.range));
+                    .and_then(|f| f.def);
+                let sign_insensitive =
+                    caller_def.is_some_and(|def| sign_insensitive_use(def, &site.range));
+                let negated = caller_def.is_some_and(|def| negated_use(def, &site.range));
+                let offsets_along = caller_def.is_some_and(|def| offsets_along(def, &site.range));
+                let reordered = caller_def.and_then(|def| reordered_use(def, &site.range));
+                let normalized_later =
+                    caller_def.is_some_and(|def| normalized_later(def, &site.range));
+                let needs_unit = caller_def.is_some_and(|def| needs_unit(def, &site.range));
                 calls.entry(n.name.clone()).or_default().push(NormalCall {
                     sign_insensitive,
+                    negated,
+                    offsets_along,
+                    reordered,
+                    normalized_later,
+                    needs_unit,
                     caller: site.caller.clone(),
                     range: site.range.clone(),
                     normalized_by_caller: site.normalized_by_caller,
@@ -373,6 +399,330 @@ pub(crate) fn sign_insensitive_use(def: &ast::FunctionDefinition, call: &Range<u
         check_uses(top, &var, call, None, &mut ok, &mut uses);
     }
     ok && uses > 0
+}
+
+/// Whether the caller negates the value of the call at `call` before anything else reads it:
+/// `-nrm(p)` (through `normalize(...)` wrappers), `nrm(p) * -1.0`, or a local it initialises
+/// (`vec3 n = nrm(p);`) that a later statement negates in place (`n = -n;`, `n *= -1.0;`).
+pub(crate) fn negated_use(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    let Some((at, chain, declares)) = tops.iter().enumerate().find_map(|(k, (top, declares))| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then(|| (k, chain, declares.clone()))
+    }) else {
+        return false;
+    };
+    let mut i = chain.len() - 1;
+    while i > 0 && is_call_of(chain[i - 1], "normalize") {
+        i -= 1;
+    }
+    let negative = |e: &ast::Expr| match &e.content {
+        E::FloatConst(c) => *c < 0.0,
+        E::IntConst(c) => *c < 0,
+        E::Unary(op, x) => {
+            matches!(op.content, ast::UnaryOpData::Minus)
+                && matches!(x.content, E::FloatConst(_) | E::IntConst(_))
+        }
+        _ => false,
+    };
+    let var = match i.checked_sub(1).map(|j| chain[j]) {
+        Some(parent) => match &parent.content {
+            E::Unary(op, _) if matches!(op.content, ast::UnaryOpData::Minus) => return true,
+            E::Binary(op, a, b) if matches!(op.content, ast::BinaryOpData::Mult) => {
+                let other = if std::ptr::eq(&**a, chain[i]) { b } else { a };
+                return negative(other);
+            }
+            E::Assignment(lhs, op, _)
+                if i == 1 && matches!(op.content, ast::AssignmentOpData::Equal) =>
+            {
+                match &lhs.content {
+                    E::Variable(v) => v.0.to_string(),
+                    _ => return false,
+                }
+            }
+            _ => return false,
+        },
+        None => match declares {
+            Some(v) => v,
+            None => return false,
+        },
+    };
+    let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
+    // The next statement that writes the local decides.
+    for (top, _) in &tops[at + 1..] {
+        if let E::Assignment(lhs, op, rhs) = &top.content {
+            if !is_var(lhs) {
+                continue;
+            }
+            return match op.content {
+                ast::AssignmentOpData::Equal => matches!(&rhs.content,
+                    E::Unary(m, x) if matches!(m.content, ast::UnaryOpData::Minus) && is_var(x)),
+                ast::AssignmentOpData::Mult => negative(rhs),
+                _ => false,
+            };
+        }
+    }
+    false
+}
+
+/// Whether the caller moves a point along the value of the call at `call` by a positive
+/// constant: `pos + nrm(pos)*0.01`, or `pos + n*0.01` (`0.01*n`) with `n` a local the call
+/// initialises (through `normalize(...)`) and nothing else assigns.
+pub(crate) fn offsets_along(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    let Some((chain, declares)) = tops.iter().find_map(|(top, declares)| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then(|| (chain, declares.clone()))
+    }) else {
+        return false;
+    };
+    let mut i = chain.len() - 1;
+    while i > 0 && is_call_of(chain[i - 1], "normalize") {
+        i -= 1;
+    }
+    let positive = |e: &ast::Expr| matches!(e.content, E::FloatConst(c) if c > 0.0);
+    // `x + v*c`, `x + c*v`, with `is_v` telling `v`.
+    let offset = |e: &ast::Expr, is_v: &dyn Fn(&ast::Expr) -> bool| {
+        let E::Binary(op, a, b) = &e.content else {
+            return false;
+        };
+        if !matches!(op.content, ast::BinaryOpData::Add) {
+            return false;
+        }
+        [a, b].into_iter().any(|side| match &side.content {
+            E::Binary(m, x, y) if matches!(m.content, ast::BinaryOpData::Mult) => {
+                (is_v(x) && positive(y)) || (positive(x) && is_v(y))
+            }
+            _ => false,
+        })
+    };
+    if i >= 2 && offset(chain[i - 2], &|x| std::ptr::eq(x, chain[i])) {
+        return true;
+    }
+    let var = match i.checked_sub(1).map(|j| chain[j]) {
+        Some(parent) => match &parent.content {
+            E::Assignment(lhs, op, _)
+                if i == 1 && matches!(op.content, ast::AssignmentOpData::Equal) =>
+            {
+                match &lhs.content {
+                    E::Variable(v) => v.0.to_string(),
+                    _ => return false,
+                }
+            }
+            _ => return false,
+        },
+        None => match declares {
+            Some(v) => v,
+            None => return false,
+        },
+    };
+    let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
+    // Defined once: a second value would be another normal.
+    let writes = tops
+        .iter()
+        .filter(|(top, declares)| {
+            declares.as_deref() == Some(var.as_str())
+                || matches!(&top.content, E::Assignment(lhs, _, _) if is_var(lhs))
+        })
+        .count();
+    if writes != 1 {
+        return false;
+    }
+    let mut found = false;
+    for (top, _) in &tops {
+        crate::parse::visit::each_expr(top, |e| found |= offset(e, &is_var));
+    }
+    found
+}
+
+/// The component order of a swizzle the caller applies to the call at `call` at once
+/// (`nor(p).bgr`), when it is a reordering of all three.
+pub(crate) fn reordered_use(
+    def: &ast::FunctionDefinition,
+    call: &Range<usize>,
+) -> Option<[usize; 3]> {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    let chain = tops.iter().find_map(|(top, _)| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then_some(chain)
+    })?;
+    let parent = chain.len().checked_sub(2).map(|i| chain[i])?;
+    let E::Dot(_, field) = &parent.content else {
+        return None;
+    };
+    let ix = super::value::swizzle_indices(field.0.as_str(), 3)?;
+    let mut sorted = ix.clone();
+    sorted.sort_unstable();
+    (sorted == [0, 1, 2]).then(|| [ix[0], ix[1], ix[2]])
+}
+
+/// Whether the call at `call` initialises a local (defined once) that every read normalizes:
+/// `normalize(g)`, `length(g)` as a divisor, `g / length(g)`.
+pub(crate) fn normalized_later(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    if unmodelled {
+        return false;
+    }
+    let Some((chain, declares)) = tops.iter().find_map(|(top, declares)| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then(|| (chain, declares.clone()))
+    }) else {
+        return false;
+    };
+    let var = match (chain.len(), declares) {
+        (1, Some(v)) => v,
+        (2, _) => match &chain[0].content {
+            E::Assignment(lhs, op, _) if matches!(op.content, ast::AssignmentOpData::Equal) => {
+                match &lhs.content {
+                    E::Variable(v) => v.0.to_string(),
+                    _ => return false,
+                }
+            }
+            _ => return false,
+        },
+        _ => return false,
+    };
+    let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
+    let mut ok = true;
+    let mut reads = 0;
+    for (top, declares) in &tops {
+        if declares.as_deref() == Some(var.as_str()) && !contains(top, call) {
+            return false;
+        }
+        normalized_reads(top, &is_var, None, &mut ok, &mut reads);
+    }
+    ok && reads > 0
+}
+
+/// Whether the value of the call at `call` reaches an argument of `dot`, `reflect`, `refract`
+/// or `faceforward` as it is: the call itself, or a local defined once from it (by its
+/// declaration or one `=`) read there. Negating keeps it raw; a normalize, a division or any
+/// other arithmetic on the way does not count.
+pub(crate) fn needs_unit(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+    let mut unmodelled = false;
+    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+    let Some((chain, declares)) = tops.iter().find_map(|(top, declares)| {
+        let mut chain = Vec::new();
+        find_chain(top, call, &mut chain).then(|| (chain, declares.clone()))
+    }) else {
+        return false;
+    };
+    let unit_arg = |parent: &ast::Expr| {
+        matches!(&parent.content, E::FunCall(id, _)
+            if id.as_ident().is_some_and(|i| matches!(i.0.as_str(), "dot" | "reflect" | "refract" | "faceforward")))
+    };
+    // Climb past negations.
+    let mut i = chain.len() - 1;
+    while i > 0
+        && matches!(&chain[i - 1].content, E::Unary(op, _) if matches!(op.content, ast::UnaryOpData::Minus))
+    {
+        i -= 1;
+    }
+    if i > 0 && unit_arg(chain[i - 1]) {
+        return true;
+    }
+    let var = match (i, declares) {
+        (0, Some(v)) => v,
+        (1, _) => match &chain[0].content {
+            E::Assignment(lhs, op, _) if matches!(op.content, ast::AssignmentOpData::Equal) => {
+                match &lhs.content {
+                    E::Variable(v) => v.0.to_string(),
+                    _ => return false,
+                }
+            }
+            _ => return false,
+        },
+        _ => return false,
+    };
+    let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
+    let writes = tops
+        .iter()
+        .filter(|(top, declares)| {
+            (declares.as_deref() == Some(var.as_str()) && contains(top, call))
+                || matches!(&top.content, E::Assignment(lhs, _, _) if is_var(lhs))
+        })
+        .count();
+    let redeclared = tops
+        .iter()
+        .any(|(top, declares)| declares.as_deref() == Some(var.as_str()) && !contains(top, call));
+    if writes != 1 || redeclared {
+        return false;
+    }
+    let mut found = false;
+    for (top, _) in &tops {
+        fn walk(
+            e: &ast::Expr,
+            is_var: &dyn Fn(&ast::Expr) -> bool,
+            found: &mut bool,
+            unit: &dyn Fn(&ast::Expr) -> bool,
+        ) {
+            if unit(e) {
+                if let E::FunCall(_, args) = &e.content {
+                    let raw = |a: &ast::Expr| {
+                        is_var(a)
+                            || matches!(&a.content, E::Unary(op, x) if matches!(op.content, ast::UnaryOpData::Minus) && is_var(x))
+                    };
+                    if args.iter().any(raw) {
+                        *found = true;
+                    }
+                }
+            }
+            for c in children(e) {
+                walk(c, is_var, found, unit);
+            }
+        }
+        walk(top, &is_var, &mut found, &unit_arg);
+    }
+    found
+}
+
+/// Walks `e` for reads of the local `is_var` tells; `ok` turns false at one that is not
+/// normalized. A write other than the call's own makes it another value.
+fn normalized_reads(
+    e: &ast::Expr,
+    is_var: &dyn Fn(&ast::Expr) -> bool,
+    parent: Option<&ast::Expr>,
+    ok: &mut bool,
+    reads: &mut usize,
+) {
+    if is_var(e) {
+        *reads += 1;
+        let fine = match parent.map(|p| &p.content) {
+            Some(E::FunCall(id, args)) => {
+                let name = id.as_ident().map(|i| i.0.as_str());
+                args.len() == 1 && matches!(name, Some("normalize" | "length"))
+            }
+            Some(E::Binary(op, a, b)) => {
+                matches!(op.content, ast::BinaryOpData::Div)
+                    && is_var(a)
+                    && matches!(&b.content, E::FunCall(id, xs)
+                        if id.as_ident().is_some_and(|i| i.0.as_str() == "length")
+                            && xs.len() == 1 && is_var(&xs[0]))
+            }
+            _ => false,
+        };
+        *ok &= fine;
+        return;
+    }
+    if let E::Assignment(lhs, _, rhs) = &e.content {
+        if is_var(lhs) {
+            *ok = false;
+        }
+        normalized_reads(rhs, is_var, Some(e), ok, reads);
+        return;
+    }
+    for c in children(e) {
+        normalized_reads(c, is_var, Some(e), ok, reads);
+    }
 }
 
 fn is_call_of(e: &ast::Expr, name: &str) -> bool {

@@ -52,7 +52,15 @@ impl Rule for CentralAsymmetric {
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
         let g = &n.geometry;
-        if g.family != Family::Central {
+        // A consistent estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it,
+        // whatever its vertices: eight cube corners, or a forward difference taken from a
+        // point shifted off the position. Nor is one reordered on purpose, or one the
+        // interpreter could not follow to its end (its samples are not all there).
+        if g.family != Family::Central
+            || n.bail.is_some()
+            || g.is_consistent()
+            || super::deliberately_reordered(ctx, n)
+        {
             return Vec::new();
         }
         // Help text speaks of the user's own function and position.
@@ -75,6 +83,57 @@ impl Rule for CentralAsymmetric {
             .copied()
             .filter(|&(a, s)| at(a, s).is_empty())
             .collect();
+        let step = g
+            .taps
+            .iter()
+            .find(|t| t.axis().is_some())
+            .map_or(1.0, |t| t.length());
+        let toward = |(axis, sign): (usize, i8)| {
+            let mut want = [0.0; 3];
+            want[axis] = sign as f64 * step;
+            want
+        };
+        // A sample offset along two axes (`p + e.yxx` for `e.yxy`): it should be at the side no
+        // other sample covers.
+        if let (Some(stray), [only]) = (g.stray, missing.as_slice()) {
+            let tap = g.taps.iter().find(|t| t.sample == stray).expect("a tap");
+            let axes: Vec<&str> = (0..3)
+                .filter(|&c| tap.k[c] != 0.0)
+                .map(|c| ["x", "y", "z"][c])
+                .collect();
+            let (message, help) = match super::respell::respelled(ctx, n, stray, toward(*only)) {
+                Some(r) => (
+                    format!(
+                        "the sample `{}` is offset along {} at once; the {} sample should be `{}`",
+                        r.written,
+                        axes.join(" and "),
+                        axis_name(only.0, only.1),
+                        r.meant
+                    ),
+                    format!(
+                        "`{}`: a central difference moves one axis per sample",
+                        r.meant
+                    ),
+                ),
+                None => (
+                    format!(
+                        "a sample is offset along {} at once; it should be at {}",
+                        axes.join(" and "),
+                        axis_name(only.0, only.1)
+                    ),
+                    format!(
+                        "offset it along {} only: a central difference moves one axis per sample",
+                        axis_name(only.0, only.1)
+                    ),
+                ),
+            };
+            return diag(
+                message,
+                ctx.sample_span(n, stray),
+                "offset on two axes",
+                &help,
+            );
+        }
         if let Some(&(axis, sign)) = sides.iter().find(|&&(a, s)| at(a, s).len() > 1) {
             let dup = at(axis, sign)[1];
             let (message, help) = match missing.first() {
@@ -84,10 +143,18 @@ impl Rule for CentralAsymmetric {
                         axis_name(axis, sign),
                         axis_name(ma, ms)
                     ),
-                    format!(
-                        "this sample was probably meant to be at {}",
-                        axis_name(ma, ms)
-                    ),
+                    match super::respell::respelled(ctx, n, dup.sample, toward((ma, ms))) {
+                        Some(r) => format!(
+                            "`{}` repeats the {} sample; it should be `{}`",
+                            r.written,
+                            axis_name(axis, sign),
+                            r.meant
+                        ),
+                        None => format!(
+                            "this sample was probably meant to be at {}",
+                            axis_name(ma, ms)
+                        ),
+                    },
                 ),
                 None => (
                     format!("central difference samples {} twice", axis_name(axis, sign)),
@@ -101,7 +168,62 @@ impl Rule for CentralAsymmetric {
                 &help,
             );
         }
+        // An axis sampled on neither side whose component differences another axis's samples
+        // (a heightfield's components swapped by a swizzle): name the mix-up, not the gap.
+        if let Some(&(axis, _)) = missing.first() {
+            let unsampled = missing.iter().filter(|m| m.0 == axis).count() == 2;
+            let scale = g.m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+            let other = (0..3).find(|&c| c != axis && g.m[axis][c].abs() > 1e-3 * scale);
+            if let (true, Some(col), true) = (unsampled, other, g.linear) {
+                return diag(
+                    format!(
+                        "the {} component differences the samples along {}, and nothing samples along {}",
+                        ["x", "y", "z"][axis],
+                        ["x", "y", "z"][col],
+                        ["x", "y", "z"][axis]
+                    ),
+                    ctx.name_span(n),
+                    "mismatched axes",
+                    "the components are swapped: check the swizzle of the result",
+                );
+            }
+        }
         if let Some(&(axis, sign)) = missing.first() {
+            // The sample is there but nothing reads it (`distY1 - distX2` for `- distY2`).
+            let unused = n.extra_samples.iter().copied().find(|&i| {
+                let off = &n.interpretation.samples[i].offset;
+                let k: Option<Vec<f64>> = off.iter().map(|c| c.ratio_to(&g.scale)).collect();
+                k.is_some_and(|k| {
+                    (0..3).all(|c| {
+                        if c == axis {
+                            k[c] * sign as f64 > 0.0
+                        } else {
+                            k[c] == 0.0
+                        }
+                    })
+                })
+            });
+            if let Some(i) = unused {
+                let s = &n.interpretation.samples[i];
+                let text = ctx
+                    .analysis
+                    .program
+                    .text(s.read_range.clone().unwrap_or(s.call_range.clone()));
+                let text = text.split_whitespace().collect::<Vec<_>>().join(" ");
+                return diag(
+                    format!(
+                        "the {} sample `{text}` is computed but never used: the {} component differences another sample",
+                        axis_name(axis, sign),
+                        ["x", "y", "z"][axis]
+                    ),
+                    ctx.sample_span(n, i),
+                    "never used",
+                    &format!(
+                        "the {} component should subtract this sample",
+                        ["x", "y", "z"][axis]
+                    ),
+                );
+            }
             return diag(
                 format!(
                     "central difference has no sample at {}",
@@ -161,12 +283,13 @@ impl Rule for CentralAsymmetric {
                 );
             }
         }
-        // Component k must difference the samples of axis k.
+        // Component k must difference the samples of axis k: first any component that reads
+        // another axis, then one whose difference is reversed or unbalanced against the others.
         if g.linear && g.lambda().abs() > 0.0 {
+            let scale = (0..3).map(|r| g.m[r][r].abs()).fold(0.0f64, f64::max);
             for (row, m) in g.m.iter().enumerate() {
-                let lambda = g.lambda().abs();
                 for (col, v) in m.iter().enumerate() {
-                    if col != row && v.abs() > 1e-3 * lambda {
+                    if col != row && v.abs() > 1e-3 * scale {
                         return diag(
                             format!(
                                 "the {} component differences the samples along {}",
@@ -181,7 +304,43 @@ impl Rule for CentralAsymmetric {
                         );
                     }
                 }
-                if (m[row].abs() - lambda).abs() > 1e-3 * lambda || g.imbalance() > 1e-3 {
+            }
+            // The sign most components take; the odd one out is reversed.
+            let positive = (0..3).filter(|&r| g.m[r][r] > 0.0).count();
+            let majority = if positive >= 2 { 1.0 } else { -1.0 };
+            if let Some(row) = (0..3).find(|&r| g.m[r][r] * majority < 0.0) {
+                let others: Vec<&str> = (0..3)
+                    .filter(|&r| r != row)
+                    .map(|r| ["x", "y", "z"][r])
+                    .collect();
+                return diag(
+                    format!(
+                        "the {} component subtracts its two samples the other way round from {}",
+                        ["x", "y", "z"][row],
+                        others.join(" and ")
+                    ),
+                    ctx.name_span(n),
+                    "reversed difference",
+                    &format!(
+                        "swap the two samples of the {} component",
+                        ["x", "y", "z"][row]
+                    ),
+                );
+            }
+            let typical = {
+                let mut d: Vec<f64> = (0..3).map(|r| g.m[r][r].abs()).collect();
+                d.sort_by(f64::total_cmp);
+                d[1]
+            };
+            for row in 0..3 {
+                if (g.m[row][row].abs() - typical).abs() > 1e-3 * typical || g.imbalance() > 1e-3 {
+                    let row = if g.imbalance() > 1e-3 {
+                        (0..3)
+                            .find(|&r| g.s[r].abs() > 1e-3 * typical)
+                            .unwrap_or(row)
+                    } else {
+                        row
+                    };
                     return diag(
                         format!(
                             "the {} component is not the difference of its two samples",

@@ -6,6 +6,9 @@ use crate::diagnostic::{Diagnostic, Severity};
 
 pub struct ForwardSkipsCentre;
 
+/// The tilt at the hit threshold from which the finding is a warning.
+const VISIBLE_TILT_DEGREES: f64 = 5.0;
+
 const EXPLANATION: &str = "\
 ## What it does
 Finds the forward-difference shortcut that returns `normalize(vec3(f(p + e.xyy),
@@ -19,7 +22,10 @@ why it is widely copied; but the march stops at `f(p) < threshold`, not at zero,
 normal leans towards `(1,1,1)` by up to `asin(√3·threshold/h)`. With a threshold close to the
 step the tilt is tens of degrees, and it changes from pixel to pixel with where the march
 stopped, which shows as noise in the shading. It is not an error: it is a known bias whose
-size depends on numbers the scene chooses.
+size depends on numbers the scene chooses. So it is a warning where that tilt is 5° or more,
+and a hint where it is smaller or the scene's numbers do not tell it. It stays quiet where the
+centre sample is passed in instead (`vec3 nrm(vec3 p, float d)` returning `... - d`, the
+caller's `map(p)` or the march's last distance).
 
 ## Example
 ```glsl
@@ -42,7 +48,7 @@ impl Rule for ForwardSkipsCentre {
         "forward-skips-centre"
     }
     fn severity(&self) -> Severity {
-        Severity::Warning
+        Severity::Hint
     }
     fn summary(&self) -> &'static str {
         "forward difference without f(p): biased by f(p)/eps, reported at the hit threshold"
@@ -60,31 +66,80 @@ impl Rule for ForwardSkipsCentre {
                 .iter()
                 .all(|c| c.is_zero())
         });
-        if !forward || !g.skips_centre() || centre_computed {
+        if !forward || !g.skips_centre() {
             return Vec::new();
         }
         let f = &n.sdf.callee;
         let p = &n.position_param;
         let step = &n.epsilon.written_expr;
         let tilt = tilt(ctx, n);
+        // `f(p)` computed and never subtracted is the same shortcut, most likely not meant.
+        let leaves = if centre_computed {
+            format!("computes {f}({p}) but never subtracts it")
+        } else {
+            format!("leaves out {f}({p})")
+        };
         let message = match &tilt {
             Some((threshold, degrees)) => format!(
-                "`{}` leaves out {f}({p}): at the hit threshold {threshold} the normal can tilt by up to {degrees:.0}° (step {step})",
+                "`{}` {leaves}: at the hit threshold {threshold} the normal can tilt by up to {degrees:.0}° (step {step})",
                 n.name
             ),
             None => format!(
-                "`{}` leaves out {f}({p}): each component is off by {f}({p})/{step}, small only where {f}({p}) is well below {step}",
+                "`{}` {leaves}: each component is off by {f}({p})/{step}, small only where {f}({p}) is well below {step}",
                 n.name
             ),
         };
+        // A tilt the eye sees is a warning; one of a degree or two, or one the scene's numbers
+        // do not tell, is a hint. So is the shortcut taken on purpose: the subtracting form
+        // left in a comment beside it, or `f(p)` written into the sum only to cancel
+        // (`d - vec3(d - map(p - e.xyy), ...)`).
+        let deliberate = super::commented_sample(ctx, n) || centre_cancels(ctx, n);
+        let severity = match &tilt {
+            Some((_, degrees)) if *degrees >= VISIBLE_TILT_DEGREES && !deliberate => {
+                Severity::Warning
+            }
+            _ => Severity::Hint,
+        };
         vec![
-            Diagnostic::new(self.code(), self.severity(), message, ctx.name_span(n))
+            Diagnostic::new(self.code(), severity, message, ctx.name_span(n))
                 .with_label("forward difference without the centre sample")
                 .with_help(format!(
                     "subtract {f}({p}) from each component, or keep the hit threshold well below {step}"
                 )),
         ]
     }
+}
+
+/// Whether the local a computed centre sample initialises (`float d = map(p);`) is read again
+/// in the function: then the sum mentions `f(p)` and it cancels, which is written on purpose.
+/// One never read again was forgotten.
+fn centre_cancels(ctx: &Context<'_>, n: &NormalFunction) -> bool {
+    use crate::source::lex::{self, TokKind};
+    let prog = &ctx.analysis.program;
+    let Some(centre) = n.extra_samples.iter().copied().find(|&i| {
+        n.interpretation.samples[i]
+            .offset
+            .iter()
+            .all(|c| c.is_zero())
+    }) else {
+        return false;
+    };
+    let call = n.interpretation.samples[centre].call_range.start;
+    let body = prog.text(n.range.clone());
+    let toks = lex::tokenize(body);
+    let Some(at) = toks.iter().position(|t| n.range.start + t.start == call) else {
+        return false;
+    };
+    let name = match (
+        at.checked_sub(2).map(|k| toks[k]),
+        at.checked_sub(1).map(|k| toks[k]),
+    ) {
+        (Some(v), Some(eq)) if v.kind == TokKind::Ident && eq.is(body, "=") => v.text(body),
+        _ => return false,
+    };
+    toks[at..]
+        .iter()
+        .any(|t| t.kind == TokKind::Ident && t.is(body, name))
 }
 
 /// The hit threshold as written and the largest tilt (degrees) a distance that large causes:

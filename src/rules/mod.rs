@@ -19,6 +19,7 @@ mod inward_normal;
 mod normalized_twice;
 mod not_normalized;
 mod redundant_sampling;
+mod respell;
 pub mod settings;
 mod shadow_ray_start;
 pub mod suppression;
@@ -400,6 +401,35 @@ pub struct Findings {
 /// Every finding of the enabled rules in one file (see [`Linter`]).
 pub fn run(analysis: &Analysis<'_>, file: &SourceFile, settings: &RuleSettings) -> Vec<Diagnostic> {
     Linter::new(analysis, file, settings).run()
+}
+
+/// Whether `n`'s components are reordered on purpose: the function swizzles its normalized
+/// result (`normalize(n).zyx`), or every caller does (`nor(p).bgr`), and the normal used is then
+/// a consistent estimator. Samples that only look mismatched before that are no error.
+pub(crate) fn deliberately_reordered(ctx: &Context<'_>, n: &NormalFunction) -> bool {
+    let g = &n.geometry;
+    if n.interpretation.permuted && g.consistent_reordered() {
+        return true;
+    }
+    let calls = ctx.analysis.scene.calls.get(&n.name);
+    calls.is_some_and(|c| {
+        !c.is_empty()
+            && c.iter()
+                .all(|c| c.reordered.is_some_and(|rows| g.consistent_with_rows(rows)))
+    })
+}
+
+/// Whether a comment inside `n` holds a call of its SDF: a sample the author took out (or the
+/// form they replaced) on purpose, left beside the code.
+pub(crate) fn commented_sample(ctx: &Context<'_>, n: &NormalFunction) -> bool {
+    let text = ctx.analysis.program.text(n.range.clone());
+    let call = format!("{}(", n.sdf.callee);
+    text.lines()
+        .any(|l| l.find("//").is_some_and(|at| l[at..].contains(&call)))
+        || text
+            .split("/*")
+            .skip(1)
+            .any(|c| c.split("*/").next().is_some_and(|c| c.contains(&call)))
 }
 
 /// `(+,-,-)` for a sign triple.
