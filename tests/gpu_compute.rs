@@ -27,6 +27,7 @@ fn squares_beyond_65535_workgroups_use_a_2d_grid() {
         channels: vec![],
         storage: vec![StorageBuffer::zeroed(9, n * 4)],
         dispatch: Dispatch::Invocations(n as u64),
+        count_loops: false,
     };
     let out = gpu().compute(&job).unwrap();
     assert_eq!(out.workgroups[1], 2, "{:?}", out.workgroups);
@@ -66,6 +67,7 @@ fn compute_sees_uniforms_and_channel_textures() {
         channels: vec![(0, ChannelTexture::noise_2d())],
         storage: vec![StorageBuffer::zeroed(12, 4 * 16 + 16)],
         dispatch: Dispatch::Workgroups([1, 1, 1]),
+        count_loops: false,
     };
     let out = gpu().compute(&job).unwrap();
     let floats: &[f32] = bytemuck::cast_slice(&out.storage[0]);
@@ -104,6 +106,7 @@ fn storage_buffers_start_with_their_data() {
             data: init,
         }],
         dispatch: Dispatch::Invocations(8),
+        count_loops: false,
     };
     let out = gpu().compute(&job).unwrap();
     let v: &[u32] = bytemuck::cast_slice(&out.storage[0]);
@@ -125,6 +128,7 @@ fn bad_compute_jobs_are_input_errors() {
         channels: vec![],
         storage: vec![StorageBuffer::zeroed(0, 6)],
         dispatch: Dispatch::Workgroups([1, 1, 1]),
+        count_loops: false,
     };
     let e = gpu().compute(&job).unwrap_err().to_string();
     assert!(e.contains("nonzero multiple of 4"), "{e}");

@@ -2,8 +2,10 @@
 
 mod gpu_support;
 
-use gpu_support::{channel_decls, fragment, gpu, uniform_block};
-use sdf_normals::gpu::{ChannelTexture, GpuError, ImageReadback, RenderJob, StorageBuffer};
+use gpu_support::{channel_decls, fragment, gpu, uniform_block, worker};
+use sdf_normals::gpu::{
+    ChannelTexture, GpuError, GpuRunner, ImageReadback, RenderJob, StorageBuffer,
+};
 use sdf_normals::shadertoy::{ChannelKind, FrameInputs, InputLayout, Uniform};
 use std::collections::BTreeSet;
 
@@ -205,6 +207,49 @@ fn fragment_shader_can_capture_into_a_storage_buffer() {
     for y in 0..h {
         for x in 0..w {
             assert_eq!(words[(y * w + x) as usize], x | (y << 16));
+        }
+    }
+}
+
+#[test]
+fn storage_per_frame_starts_each_frame_afresh_and_reads_each_back() {
+    // Each pixel adds iFrame to its slot: kept across frames the slots would sum the frames;
+    // per frame each holds its own frame's value over the buffer's initial contents.
+    let l = layout(&[Uniform::Resolution, Uniform::Frame], vec![]);
+    let m = shader(
+        &l,
+        "layout(std430, set = 0, binding = 9) buffer Capture { uint data[]; };
+        void main() {
+            uvec2 p = uvec2(gl_FragCoord.xy);
+            data[p.y * uint(iResolution.x) + p.x] += uint(iFrame);
+            fragColor = vec4(1.0);
+        }",
+    );
+    let (w, h) = (8u32, 4u32);
+    let mut job = RenderJob::new(m, l, w, h);
+    job.frames = [3, 40, 500]
+        .iter()
+        .map(|&f| FrameInputs::at(0.0, f, w, h))
+        .collect();
+    let start: Vec<u8> = (0..w * h).flat_map(|_| 7u32.to_le_bytes()).collect();
+    job.storage = vec![StorageBuffer {
+        binding: 9,
+        data: start.clone(),
+    }];
+    job.readback = ImageReadback::None;
+    for per_frame in [true, false] {
+        job.storage_per_frame = per_frame;
+        for out in [gpu().render(&job).unwrap(), worker().render(&job).unwrap()] {
+            let sums: Vec<u32> = out
+                .storage
+                .iter()
+                .map(|b| bytemuck::cast_slice::<u8, u32>(b)[5])
+                .collect();
+            if per_frame {
+                assert_eq!(sums, [10, 47, 507]);
+            } else {
+                assert_eq!(sums, [7 + 3 + 40 + 500]);
+            }
         }
     }
 }

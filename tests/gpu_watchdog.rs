@@ -80,6 +80,7 @@ fn endless_fragment_and_compute_shaders_time_out_and_the_child_is_gone() {
         channels: vec![],
         storage: vec![StorageBuffer::zeroed(5, 4)],
         dispatch: Dispatch::Invocations(1 << 21),
+        count_loops: false,
     };
     let t = Instant::now();
     let e = w.compute(&job).unwrap_err();

@@ -100,6 +100,7 @@ fn worker_runs_compute_with_a_fresh_shader_cache() {
         channels: vec![],
         storage: vec![StorageBuffer::zeroed(1, 64 * 4)],
         dispatch: Dispatch::Invocations(64),
+        count_loops: false,
     };
     let w = worker().with_options(GpuOptions {
         adapter: Some("LLVMPIPE".to_string()),

@@ -1,6 +1,6 @@
 //! `verify` on lavapipe for real: a correct rewrite passes with its few 1/255 differences, a
 //! wrong one (one flipped tetrahedron vertex) is caught by both the images and the normals,
-//! and the failure modes (timeouts, no device) are one clear line.
+//! and the failure modes (no device) are one clear line; timeouts are in `verify_limit.rs`.
 
 use std::process::{Command, Output};
 use std::time::Duration;
@@ -156,46 +156,6 @@ fn nothing_to_verify_when_fix_changes_nothing() {
 }
 
 #[test]
-fn a_shader_that_takes_too_long_is_a_timeout() {
-    let d = tempfile::tempdir().unwrap();
-    let p = d.path().join("slow.glsl");
-    // Far more work per pixel than 2 seconds allow on a CPU rasteriser.
-    std::fs::write(
-        &p,
-        "void mainImage(out vec4 c, in vec2 f) {\n    float x = f.x;\n    for (int i = 0; i < 60000; i++) { x = sin(x*1.0001 + iTime) + cos(x*0.9999); x = sqrt(abs(x) + 1.0); }\n    c = vec4(x);\n}\n",
-    )
-    .unwrap();
-    let start = std::time::Instant::now();
-    let o = run(&[
-        "verify",
-        "--timeout",
-        "2",
-        "--probe",
-        "off",
-        p.to_str().unwrap(),
-        p.to_str().unwrap(),
-    ]);
-    assert!(
-        start.elapsed() < Duration::from_secs(30),
-        "{:?}",
-        start.elapsed()
-    );
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    // Which job, the limit, how long it ran, and what to do about a heavy shader.
-    assert!(
-        err.contains("rendering ")
-            && err.contains("slow.glsl (3 frames) did not finish within --timeout 2 s"),
-        "{err}"
-    );
-    assert!(
-        err.contains("killed after 2.") && err.contains("s into verify"),
-        "{err}"
-    );
-    assert!(err.contains("larger --timeout (default 60 s)"), "{err}");
-}
-
-#[test]
 fn timeout_is_documented_with_its_default() {
     let o = run(&["verify", "--help"]);
     let help = String::from_utf8_lossy(&o.stdout);
@@ -233,7 +193,7 @@ fn a_directory_verifies_each_file_and_ends_with_one_summary() {
     assert!(out.contains("a.glsl (fixed) against"), "{out}");
     assert!(out.contains("loop.glsl: nothing was compared"), "{out}");
     assert!(
-        out.ends_with("verified 2 files: 0 identical, 1 within tolerance, 0 different, 1 with nothing compared, 0 not verified (errors)\n"),
+        out.ends_with("verified 2 files: 0 identical, 1 within tolerance, 0 different, 0 unverified, 1 with nothing compared, 0 not verified (errors)\n"),
         "{out}"
     );
     // A file that does not parse: reported, the others still verified, exit 2.

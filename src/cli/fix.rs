@@ -443,8 +443,17 @@ fn verified(
     worker: &sdf_normals::gpu::Worker,
 ) -> Result<(), String> {
     let report = super::fix_grade::verify_rewrite(file, common, outcome, "fixed", worker)?;
-    if report.verdict != sdf_normals::image::compare::Verdict::Different {
-        return Ok(());
+    use sdf_normals::image::compare::Verdict;
+    match report.verdict {
+        Verdict::Identical | Verdict::WithinTolerance => return Ok(()),
+        // Not shown equivalent: held back, with what could not be compared.
+        Verdict::Unverified => {
+            return Err(format!(
+                "verify says unverified: {}",
+                report.unverified.as_deref().unwrap_or("not compared")
+            ))
+        }
+        Verdict::Different => {}
     }
     let mut why = vec![format!("verify says {}", report.verdict)];
     for f in &report.frames {

@@ -1,11 +1,10 @@
 //! `sdf-normals measure`.
 
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
 
 use clap::{Args, ValueEnum};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::paths;
 use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
@@ -130,22 +129,6 @@ fn points_of(args: &[PointsArg]) -> (usize, PointsSource) {
     (count, source)
 }
 
-/// The stderr progress bar (hidden when stderr is not a terminal).
-struct Bar(ProgressBar);
-
-impl Progress for Bar {
-    fn stage(&self, name: &str, total: u64) {
-        // Position first: the ticker thread may draw between the calls, and 0 fits any length.
-        self.0.set_position(0);
-        self.0.set_length(total);
-        self.0.set_message(name.to_string());
-    }
-
-    fn advance(&self, n: u64) {
-        self.0.inc(n);
-    }
-}
-
 fn load(path: &std::path::Path) -> Result<SourceFile, String> {
     if path.as_os_str() == "-" {
         return SourceFile::read_stdin().map_err(|e| e.to_string());
@@ -260,16 +243,7 @@ pub fn run(args: MeasureArgs) -> i32 {
         epsilon_bounds,
         ..defaults
     };
-    let bar = ProgressBar::new(1);
-    if args.quiet || !std::io::stderr().is_terminal() {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
-    } else if let Ok(style) =
-        ProgressStyle::with_template("{spinner} {msg:<28} [{bar:30}] {pos}/{len} {elapsed}")
-    {
-        bar.set_style(style.progress_chars("=> "));
-        bar.enable_steady_tick(Duration::from_millis(120));
-    }
-    let progress = Bar(bar);
+    let progress = super::progress::Reporter::new("measure", args.quiet);
     let result = measure::measure(
         &scene,
         &opts,
@@ -279,7 +253,7 @@ pub fn run(args: MeasureArgs) -> i32 {
         },
         &progress,
     );
-    progress.0.finish_and_clear();
+    progress.finish();
     let report = match result {
         Ok(r) => r,
         Err(MeasureError::Gpu(GpuError::NoDevice)) => {

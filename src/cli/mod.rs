@@ -12,6 +12,7 @@ mod measure;
 mod noqa;
 mod output;
 mod paths;
+mod progress;
 mod server;
 mod verify;
 
@@ -23,6 +24,10 @@ pub const EXIT_OK: i32 = 0;
 pub const EXIT_FINDINGS: i32 = 1;
 /// Exit code for usage, I/O and parse errors.
 pub const EXIT_ERROR: i32 = 2;
+/// `verify`'s exit code when the comparison could not be made (lavapipe's loop limit cut the
+/// renders short where they differ, or a job did not finish within `--timeout`): neither
+/// equivalent nor different.
+pub const EXIT_UNVERIFIED: i32 = 3;
 
 #[derive(Debug, Parser)]
 #[command(

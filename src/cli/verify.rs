@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use clap::{Args, ValueEnum};
 
-use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK, EXIT_UNVERIFIED};
 use sdf_normals::diagnostic::SourceSet;
 use sdf_normals::gpu::{GpuOptions, ShaderCache, Worker};
 use sdf_normals::image::compare::Verdict;
@@ -82,7 +82,8 @@ pub struct VerifyArgs {
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
     /// Seconds each GPU job (one shader's frames, or one step of the normal probe) may take
-    /// before it is killed; the error names the job and how long it and verify ran.
+    /// before it is killed; the verdict is then `unverified` (exit 3), naming the job and what
+    /// was compared before.
     #[arg(long, default_value_t = 60, value_name = "SECS")]
     pub timeout: u64,
     /// Use the Vulkan adapter whose name contains this (default: the CPU adapter, lavapipe).
@@ -168,8 +169,9 @@ fn verify_file(
 }
 
 /// `verify DIR...` (or more than two files): each file on its own, then one summary. Exit 2
-/// when any file could not be verified, else 1 when any is different, else 0 (files with
-/// nothing to compare do not fail the run, as with one file).
+/// when any file could not be verified (an error), else 1 when any is different, else 3 when
+/// any is unverified, else 0 (files with nothing to compare do not fail the run, as with one
+/// file).
 fn run_batch(
     args: &VerifyArgs,
     opts: &VerifyOptions,
@@ -188,6 +190,7 @@ fn run_batch(
     let json = args.format == Format::Json;
     let mut entries = Vec::new();
     let (mut identical, mut within, mut different, mut nothing, mut errors) = (0, 0, 0, 0, 0);
+    let mut unverified = 0;
     let mut human = String::new();
     for e in &path_errors {
         let message = format!("{}: {}", e.path.display(), e.message);
@@ -215,6 +218,7 @@ fn run_batch(
                     Verdict::Identical => identical += 1,
                     Verdict::WithinTolerance => within += 1,
                     Verdict::Different => different += 1,
+                    Verdict::Unverified => unverified += 1,
                 }
                 human.push_str(&report.human());
                 serde_json::json!({
@@ -237,9 +241,10 @@ fn run_batch(
         };
         entries.push(entry);
     }
+    opts.progress.0.finish();
     let files = entries.len();
     let summary = format!(
-        "verified {files} file{}: {identical} identical, {within} within tolerance, {different} different, {nothing} with nothing compared, {errors} not verified (errors)",
+        "verified {files} file{}: {identical} identical, {within} within tolerance, {different} different, {unverified} unverified, {nothing} with nothing compared, {errors} not verified (errors)",
         if files == 1 { "" } else { "s" }
     );
     if json {
@@ -247,7 +252,8 @@ fn run_batch(
             "files": entries,
             "summary": {
                 "files": files, "identical": identical, "within_tolerance": within,
-                "different": different, "nothing_compared": nothing, "errors": errors,
+                "different": different, "unverified": unverified,
+                "nothing_compared": nothing, "errors": errors,
             },
         });
         super::output::print(&format!(
@@ -261,6 +267,8 @@ fn run_batch(
         EXIT_ERROR
     } else if different > 0 {
         EXIT_FINDINGS
+    } else if unverified > 0 {
+        EXIT_UNVERIFIED
     } else {
         EXIT_OK
     }
@@ -334,13 +342,22 @@ fn options(args: &VerifyArgs) -> Result<VerifyOptions, String> {
 }
 
 pub fn run(args: VerifyArgs) -> i32 {
-    let opts = match options(&args) {
+    let mut opts = match options(&args) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: {e}");
             return EXIT_ERROR;
         }
     };
+    opts.progress = verify::ProgressSink(std::sync::Arc::new(super::progress::Reporter::new(
+        "verify", false,
+    )));
+    let code = run_with(&args, &opts);
+    opts.progress.0.finish();
+    code
+}
+
+fn run_with(args: &VerifyArgs, opts: &VerifyOptions) -> i32 {
     let load = |p: &PathBuf| SourceFile::load(p).map_err(|e| e.to_string());
     let common = match args.common.as_ref().map(load).transpose() {
         Ok(c) => c,
@@ -366,7 +383,7 @@ pub fn run(args: VerifyArgs) -> i32 {
         || args.files.iter().any(|p| p.is_dir())
         || (args.files.len() == 2 && args.against.is_some());
     if batch {
-        return run_batch(&args, &opts, common.as_ref(), &worker);
+        return run_batch(args, opts, common.as_ref(), &worker);
     }
     let files: Result<Vec<SourceFile>, String> = args.files.iter().map(load).collect();
     let files = match files {
@@ -377,7 +394,7 @@ pub fn run(args: VerifyArgs) -> i32 {
         }
     };
     let result = match files.as_slice() {
-        [one] => verify_file(&args.files[0], one, common.as_ref(), &args, &opts, &worker),
+        [one] => verify_file(&args.files[0], one, common.as_ref(), args, opts, &worker),
         [a, b] => verify::verify_pair(
             &Shader {
                 file: a.clone(),
@@ -388,11 +405,12 @@ pub fn run(args: VerifyArgs) -> i32 {
                 common: common.clone(),
             },
             None,
-            &opts,
+            opts,
             &worker,
         ),
         _ => unreachable!("clap takes one or two files"),
     };
+    opts.progress.0.finish();
     match result {
         Ok(report) => {
             match args.format {
@@ -402,10 +420,10 @@ pub fn run(args: VerifyArgs) -> i32 {
                     serde_json::to_string_pretty(&report).expect("json")
                 )),
             }
-            if report.verdict == Verdict::Different {
-                EXIT_FINDINGS
-            } else {
-                EXIT_OK
+            match report.verdict {
+                Verdict::Different => EXIT_FINDINGS,
+                Verdict::Unverified => EXIT_UNVERIFIED,
+                Verdict::Identical | Verdict::WithinTolerance => EXIT_OK,
             }
         }
         Err(VerifyError::NothingToVerify(m)) => {

@@ -3,8 +3,9 @@
 use super::bindings;
 use super::device::Gpu;
 use super::error::GpuError;
-use super::job::{ComputeJob, ComputeOutput, ComputeTimings, Dispatch};
-use super::render::{ms_since, require_entry_point};
+use super::job::{ComputeJob, ComputeOutput, ComputeTimings, Dispatch, StorageBuffer};
+use super::loops::{self, LoopSummary};
+use super::render::{counting_build, ms_since, require_entry_point};
 use std::time::Instant;
 
 /// The workgroup grid for a dispatch. Counts beyond `max` workgroups per dimension become
@@ -59,15 +60,26 @@ pub(crate) fn compute(gpu: &Gpu, job: &ComputeJob) -> Result<ComputeOutput, GpuE
         entry.workgroup_size,
         gpu.limits().max_compute_workgroups_per_dimension,
     )?;
+    let counting = job
+        .count_loops
+        .then(|| counting_build(&job.module, &job.storage, naga::ShaderStage::Compute, 0));
+    let module = match &counting {
+        Some(Ok((m, _))) => m,
+        _ => &job.module,
+    };
+    let mut storage = job.storage.clone();
+    if let Some(Ok((_, binding))) = &counting {
+        storage.push(StorageBuffer::zeroed(*binding, loops::COMPUTE_WORDS * 4));
+    }
     let bindings = bindings::build(
         gpu,
         &job.layout,
         &job.channels,
-        &job.storage,
+        &storage,
         wgpu::ShaderStages::COMPUTE,
     )?;
 
-    let (shader, shader_module_ms) = gpu.naga_shader("compute", &job.module)?;
+    let (shader, shader_module_ms) = gpu.naga_shader("compute", module)?;
     let pipeline_layout = gpu.pipeline_layout("compute", &bindings.layout);
     let t = Instant::now();
     let (pipeline, err) = gpu.scoped(|| {
@@ -111,10 +123,12 @@ pub(crate) fn compute(gpu: &Gpu, job: &ComputeJob) -> Result<ComputeOutput, GpuE
         gpu.wait()?;
         dispatch_ms.push(ms_since(t));
     }
-    let storage = bindings::read_buffers(gpu, &bindings.storage)?;
+    let mut storage = bindings::read_buffers(gpu, &bindings.storage)?;
     if let Some(e) = gpu.take_stray_errors() {
         return Err(GpuError::Execution(e));
     }
+    let loops =
+        counting.map(|c| c.map(|_| LoopSummary::from_bytes(&storage.pop().unwrap_or_default())));
     Ok(ComputeOutput {
         adapter: gpu.adapter().clone(),
         timings: ComputeTimings {
@@ -125,6 +139,7 @@ pub(crate) fn compute(gpu: &Gpu, job: &ComputeJob) -> Result<ComputeOutput, GpuE
         },
         workgroups: grid,
         storage,
+        loops,
     })
 }
 

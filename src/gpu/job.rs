@@ -3,6 +3,7 @@
 
 use super::device::AdapterSummary;
 use super::error::GpuError;
+use super::loops::{LoopCounts, LoopSummary};
 use super::textures::{set_channel_resolutions, ChannelTexture};
 use crate::image::RgbaImage;
 use crate::shadertoy::{FrameInputs, InputLayout};
@@ -51,7 +52,14 @@ pub struct RenderJob {
     pub channels: Vec<(u8, ChannelTexture)>,
     /// Storage buffers visible to the fragment shader, for capturing per-pixel values.
     pub storage: Vec<StorageBuffer>,
+    /// Every frame starts its storage buffers from their `data` and reads them back after it
+    /// (so one job captures several frames); otherwise they keep their contents across frames
+    /// and are read back once, after the last.
+    pub storage_per_frame: bool,
     pub readback: ImageReadback,
+    /// Count every invocation's loop iterations and whether the driver's loop limit cut them
+    /// short, per pixel and frame (see [`LoopCounts`]).
+    pub count_loops: bool,
 }
 
 impl RenderJob {
@@ -73,7 +81,9 @@ impl RenderJob {
             frames,
             channels,
             storage: Vec::new(),
+            storage_per_frame: false,
             readback: ImageReadback::All,
+            count_loops: false,
         }
     }
 }
@@ -101,8 +111,12 @@ pub struct RenderOutput {
     /// down), so framebuffer row 0 already is the top and is returned as is. One image per
     /// frame for `ImageReadback::All`, the last frame's only for `Last`, none for `None`.
     pub images: Vec<RgbaImage>,
-    /// Final contents of `RenderJob::storage`, in the same order.
+    /// Final contents of `RenderJob::storage`, in the same order; with
+    /// `RenderJob::storage_per_frame`, every frame's, frame after frame.
     pub storage: Vec<Vec<u8>>,
+    /// With `RenderJob::count_loops`: one per frame, or why the counting build could not be
+    /// made (the frames were rendered without it). `None` when not asked.
+    pub loops: Option<Result<Vec<LoopCounts>, String>>,
 }
 
 /// How many compute invocations to launch.
@@ -129,6 +143,9 @@ pub struct ComputeJob {
     pub channels: Vec<(u8, ChannelTexture)>,
     pub storage: Vec<StorageBuffer>,
     pub dispatch: Dispatch,
+    /// Count every invocation's loop iterations and whether the driver's loop limit cut them
+    /// short, over all dispatches (see [`LoopSummary`]).
+    pub count_loops: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -148,11 +165,15 @@ pub struct ComputeOutput {
     pub workgroups: [u32; 3],
     /// Final contents of `ComputeJob::storage`, in the same order.
     pub storage: Vec<Vec<u8>>,
+    /// With `ComputeJob::count_loops`: the loop counts, or why the counting build could not be
+    /// made. `None` when not asked.
+    pub loops: Option<Result<LoopSummary, String>>,
 }
 
 /// Anything that runs jobs: the in-process [`Gpu`](super::Gpu) or the watchdog
-/// [`Worker`](super::Worker).
-pub trait GpuRunner {
+/// [`Worker`](super::Worker). `Sync`, so that independent jobs (the original's and the
+/// rewrite's renders) can run at once, each on a thread of its own.
+pub trait GpuRunner: Sync {
     fn render(&self, job: &RenderJob) -> Result<RenderOutput, GpuError>;
     fn compute(&self, job: &ComputeJob) -> Result<ComputeOutput, GpuError>;
 }

@@ -21,6 +21,8 @@ mod compute;
 mod device;
 mod error;
 mod job;
+mod loops;
+mod progress;
 mod render;
 mod textures;
 mod wire;
@@ -33,6 +35,8 @@ pub use job::{
     ComputeJob, ComputeOutput, ComputeTimings, Dispatch, GpuRunner, ImageReadback, RenderJob,
     RenderOutput, RenderTimings, StorageBuffer,
 };
+pub use loops::{LoopCounts, LoopSummary, LOOP_LIMIT};
+pub use progress::{NoProgress, Progress};
 pub use textures::{channel_textures, parse_channel_arg, set_channel_resolutions, ChannelTexture};
 pub use wire::WireFormat;
 pub use worker::{serve_worker, Worker, WORKER_ARG};

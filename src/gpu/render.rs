@@ -3,7 +3,8 @@
 use super::bindings::{self, map_read};
 use super::device::Gpu;
 use super::error::GpuError;
-use super::job::{ImageReadback, RenderJob, RenderOutput, RenderTimings};
+use super::job::{ImageReadback, RenderJob, RenderOutput, RenderTimings, StorageBuffer};
+use super::loops::{self, LoopCounts};
 use crate::image::RgbaImage;
 use std::borrow::Cow;
 use std::time::Instant;
@@ -55,13 +56,41 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
         ));
     }
     require_entry_point(&job.module, naga::ShaderStage::Fragment)?;
+    let counting = if job.count_loops {
+        Some(counting_build(
+            &job.module,
+            &job.storage,
+            naga::ShaderStage::Fragment,
+            job.width,
+        ))
+    } else {
+        None
+    };
+    let module = match &counting {
+        Some(Ok((m, _))) => m,
+        _ => &job.module,
+    };
+    let mut storage = job.storage.clone();
+    let record_bytes = job.width as usize * job.height as usize * loops::PIXEL_BYTES;
+    if let Some(Ok((_, binding))) = &counting {
+        storage.push(StorageBuffer::zeroed(*binding, record_bytes));
+    }
+    let record = matches!(counting, Some(Ok(_)));
     let bindings = bindings::build(
         gpu,
         &job.layout,
         &job.channels,
-        &job.storage,
+        &storage,
         wgpu::ShaderStages::FRAGMENT,
     )?;
+    let record_readback = record.then(|| {
+        gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("loop record readback"),
+            size: record_bytes as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    });
 
     let (vertex, err) = gpu.scoped(|| {
         gpu.device
@@ -74,7 +103,7 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
         return Err(GpuError::Shader(format!("fullscreen vertex shader: {e}")));
     }
 
-    let (fragment, shader_module_ms) = gpu.naga_shader("shadertoy fragment", &job.module)?;
+    let (fragment, shader_module_ms) = gpu.naga_shader("shadertoy fragment", module)?;
     let pipeline_layout = gpu.pipeline_layout("shadertoy", &bindings.layout);
     let t = Instant::now();
     let (pipeline, err) = gpu.scoped(|| {
@@ -136,6 +165,8 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
 
     let mut frame_ms = Vec::with_capacity(job.frames.len());
     let mut images = Vec::new();
+    let mut counts = Vec::new();
+    let mut storage_out = Vec::new();
     let last = job.frames.len() - 1;
     for (k, frame) in job.frames.iter().enumerate() {
         let want_image = match job.readback {
@@ -145,10 +176,19 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
         };
         let t = Instant::now();
         let ((), err) = gpu.scoped(|| {
+            if job.storage_per_frame && k > 0 {
+                for (s, b) in job.storage.iter().zip(&bindings.storage) {
+                    gpu.queue.write_buffer(b, 0, &s.data);
+                }
+            }
             bindings.write_uniforms(gpu, &job.layout, frame);
             let mut enc = gpu
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            if record {
+                // Each frame's record starts from zero (a pixel nothing writes counts nothing).
+                enc.clear_buffer(&bindings.storage[storage.len() - 1], 0, None);
+            }
             {
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("shadertoy"),
@@ -190,6 +230,15 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
                     },
                 );
             }
+            if let Some(readback) = &record_readback {
+                enc.copy_buffer_to_buffer(
+                    &bindings.storage[storage.len() - 1],
+                    0,
+                    readback,
+                    0,
+                    record_bytes as u64,
+                );
+            }
             gpu.queue.submit([enc.finish()]);
         });
         if let Some(e) = err {
@@ -197,6 +246,16 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
         }
         gpu.wait()?;
         frame_ms.push(ms_since(t));
+        if let Some(readback) = &record_readback {
+            let bytes = map_read(gpu, readback, None)?;
+            counts.push(LoopCounts::from_bytes(job.width, job.height, &bytes));
+        }
+        if job.storage_per_frame {
+            storage_out.extend(bindings::read_buffers(
+                gpu,
+                &bindings.storage[..job.storage.len()],
+            )?);
+        }
         if want_image {
             let pixels = map_read(
                 gpu,
@@ -209,10 +268,13 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
             );
         }
     }
-    let storage = bindings::read_buffers(gpu, &bindings.storage)?;
+    if !job.storage_per_frame {
+        storage_out = bindings::read_buffers(gpu, &bindings.storage[..job.storage.len()])?;
+    }
     if let Some(e) = gpu.take_stray_errors() {
         return Err(GpuError::Execution(e));
     }
+    let loops = counting.map(|c| c.map(|_| counts));
     Ok(RenderOutput {
         adapter: gpu.adapter().clone(),
         timings: RenderTimings {
@@ -222,6 +284,24 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
             later_frames_ms: frame_ms[1..].to_vec(),
         },
         images,
-        storage,
+        storage: storage_out,
+        loops,
     })
+}
+
+/// `module` with loop counting added and the binding of its record (after every binding the
+/// module and the job's `storage` use), or why not (the job then runs as it is, without counts).
+pub(crate) fn counting_build(
+    module: &naga::Module,
+    storage: &[StorageBuffer],
+    stage: naga::ShaderStage,
+    width: u32,
+) -> Result<(naga::Module, u32), String> {
+    let binding = storage
+        .iter()
+        .map(|s| s.binding + 1)
+        .chain([loops::free_binding(module)])
+        .max()
+        .unwrap_or(0);
+    loops::instrument(module, stage, binding, width).map(|m| (m, binding))
 }

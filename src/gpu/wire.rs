@@ -8,6 +8,7 @@
 use super::device::{AdapterSummary, GpuOptions};
 use super::error::GpuError;
 use super::job::{ComputeTimings, Dispatch, ImageReadback, RenderTimings};
+use super::loops::LoopSummary;
 use super::textures::ChannelTexture;
 use crate::shadertoy::{ChannelKind, FrameInputs, InputLayout, Uniform};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -85,7 +86,9 @@ pub(crate) enum JobHeader {
         frames: Vec<FrameWire>,
         channels: Vec<TextureWire>,
         storage: Vec<u32>,
+        storage_per_frame: bool,
         readback: ImageReadback,
+        count_loops: bool,
     },
     Compute {
         layout: LayoutWire,
@@ -93,21 +96,26 @@ pub(crate) enum JobHeader {
         channels: Vec<TextureWire>,
         storage: Vec<u32>,
         dispatch: Dispatch,
+        count_loops: bool,
     },
 }
 
-/// Blobs: images (for a render) then storage buffers.
+/// Blobs: images (for a render) then storage buffers, then (for a render that counted its
+/// loops) one loop record per frame.
 #[derive(Debug, Serialize, Deserialize)]
 pub(crate) enum Response {
     Render {
         adapter: AdapterSummary,
         timings: RenderTimings,
         images: Vec<(u32, u32)>,
+        /// Frames with a loop record, or why the counting build failed; `None`: not asked.
+        loops: Option<Result<usize, String>>,
     },
     Compute {
         adapter: AdapterSummary,
         timings: ComputeTimings,
         workgroups: [u32; 3],
+        loops: Option<Result<LoopSummary, String>>,
     },
     Failed(GpuError),
 }

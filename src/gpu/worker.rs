@@ -8,6 +8,7 @@
 use super::device::{private_runtime_dir, Gpu, GpuOptions, ShaderCache, TempDir};
 use super::error::{one_line, GpuError};
 use super::job::{ComputeJob, ComputeOutput, GpuRunner, RenderJob, RenderOutput, StorageBuffer};
+use super::loops::LoopCounts;
 use super::wire::{
     read_message, write_message, FrameWire, JobHeader, LayoutWire, Request, Response, TextureWire,
     WireFormat,
@@ -298,13 +299,16 @@ impl GpuRunner for Worker {
             frames: job.frames.iter().map(FrameWire::from).collect(),
             channels,
             storage: job.storage.iter().map(|s| s.binding).collect(),
+            storage_per_frame: job.storage_per_frame,
             readback: job.readback,
+            count_loops: job.count_loops,
         };
         let (answer, blobs) = self.exchange(shader, header, blobs)?;
         let Response::Render {
             adapter,
             timings,
             images,
+            loops,
         } = answer
         else {
             return Err(GpuError::Worker(
@@ -319,12 +323,28 @@ impl GpuRunner for Worker {
                 RgbaImage::new(w, h, px).map_err(|e| GpuError::Worker(e.to_string()))
             })
             .collect::<Result<_, _>>()?;
-        let storage = storage_back(job.storage.len(), &mut blobs)?;
+        let buffers = if job.storage_per_frame {
+            job.storage.len() * job.frames.len()
+        } else {
+            job.storage.len()
+        };
+        let storage = storage_back(buffers, &mut blobs)?;
+        let loops = loops.map(|l| {
+            l.map(|frames| {
+                (0..frames)
+                    .map(|_| {
+                        let bytes = blobs.next().unwrap_or_default();
+                        LoopCounts::from_bytes(job.width, job.height, &bytes)
+                    })
+                    .collect()
+            })
+        });
         Ok(RenderOutput {
             adapter,
             timings,
             images,
             storage,
+            loops,
         })
     }
 
@@ -338,12 +358,14 @@ impl GpuRunner for Worker {
             channels,
             storage: job.storage.iter().map(|s| s.binding).collect(),
             dispatch: job.dispatch,
+            count_loops: job.count_loops,
         };
         let (answer, blobs) = self.exchange(shader, header, blobs)?;
         let Response::Compute {
             adapter,
             timings,
             workgroups,
+            loops,
         } = answer
         else {
             return Err(GpuError::Worker(
@@ -356,6 +378,7 @@ impl GpuRunner for Worker {
             timings,
             workgroups,
             storage,
+            loops,
         })
     }
 }
@@ -408,7 +431,9 @@ fn run_request(bytes: &[u8]) -> Result<(Response, Vec<Vec<u8>>), GpuError> {
             frames,
             channels,
             storage,
+            storage_per_frame,
             readback,
+            count_loops,
         } => {
             let channels = channels
                 .iter()
@@ -423,16 +448,26 @@ fn run_request(bytes: &[u8]) -> Result<(Response, Vec<Vec<u8>>), GpuError> {
                 frames: frames.iter().map(Into::into).collect(),
                 channels,
                 storage: take_storage(&storage, &mut blobs)?,
+                storage_per_frame,
                 readback,
+                count_loops,
             };
             let out = gpu.render(&job)?;
             let images = out.images.iter().map(|i| (i.width, i.height)).collect();
             let mut data: Vec<Vec<u8>> = out.images.into_iter().map(|i| i.pixels).collect();
             data.extend(out.storage);
+            let loops = out.loops.map(|l| {
+                l.map(|frames| {
+                    let n = frames.len();
+                    data.extend(frames.iter().map(LoopCounts::to_bytes));
+                    n
+                })
+            });
             let answer = Response::Render {
                 adapter: out.adapter,
                 timings: out.timings,
                 images,
+                loops,
             };
             Ok((answer, data))
         }
@@ -442,6 +477,7 @@ fn run_request(bytes: &[u8]) -> Result<(Response, Vec<Vec<u8>>), GpuError> {
             channels,
             storage,
             dispatch,
+            count_loops,
         } => {
             let channels = channels
                 .iter()
@@ -455,12 +491,14 @@ fn run_request(bytes: &[u8]) -> Result<(Response, Vec<Vec<u8>>), GpuError> {
                 channels,
                 storage: take_storage(&storage, &mut blobs)?,
                 dispatch,
+                count_loops,
             };
             let out = gpu.compute(&job)?;
             let answer = Response::Compute {
                 adapter: out.adapter,
                 timings: out.timings,
                 workgroups: out.workgroups,
+                loops: out.loops,
             };
             Ok((answer, out.storage))
         }

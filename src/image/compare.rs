@@ -74,6 +74,23 @@ pub enum Verdict {
     /// Some pixels differ, but no more than `allowed_bad` are bad in either direction.
     WithinTolerance,
     Different,
+    /// Not a comparison's outcome but verify's: the images differ where the driver cut the
+    /// renders short (lavapipe's loop limit), or a render did not finish, so they say nothing
+    /// either way.
+    Unverified,
+}
+
+impl Verdict {
+    /// Worse verdicts rank higher: a frame proven different outweighs one that could not be
+    /// compared, which outweighs agreement.
+    pub fn rank(self) -> u8 {
+        match self {
+            Verdict::Identical => 0,
+            Verdict::WithinTolerance => 1,
+            Verdict::Unverified => 2,
+            Verdict::Different => 3,
+        }
+    }
 }
 
 impl fmt::Display for Verdict {
@@ -82,6 +99,7 @@ impl fmt::Display for Verdict {
             Verdict::Identical => "identical",
             Verdict::WithinTolerance => "within tolerance",
             Verdict::Different => "different",
+            Verdict::Unverified => "unverified",
         })
     }
 }
@@ -253,6 +271,39 @@ pub fn classify(a: &RgbaImage, b: &RgbaImage, bad: &[bool], channel: u8) -> (usi
     (flips, shading)
 }
 
+/// The bad pixels of each image against the other, one flag per pixel (row-major): what
+/// [`compare`] counts in `bad_a_vs_b` and `bad_b_vs_a`.
+pub fn bad_masks(
+    a: &RgbaImage,
+    b: &RgbaImage,
+    tol: &Tolerance,
+) -> Result<(Vec<bool>, Vec<bool>), CompareError> {
+    check_sizes(a, b)?;
+    Ok((bad_mask(a, b, tol), bad_mask(b, a, tol)))
+}
+
+/// `mask` grown by `radius` pixels in every direction (a square neighbourhood, as the bad-pixel
+/// search uses): the pixels whose match could have been changed by a flagged one.
+pub fn dilate(mask: &[bool], width: u32, height: u32, radius: u32) -> Vec<bool> {
+    let (w, h, r) = (width as usize, height as usize, radius as usize);
+    // Rows first, then columns: two passes of a running window instead of (2r+1)^2 lookups.
+    let mut rows = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let (x0, x1) = (x.saturating_sub(r), (x + r).min(w - 1));
+            rows[y * w + x] = (x0..=x1).any(|q| mask[y * w + q]);
+        }
+    }
+    let mut out = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let (y0, y1) = (y.saturating_sub(r), (y + r).min(h - 1));
+            out[y * w + x] = (y0..=y1).any(|q| rows[q * w + x]);
+        }
+    }
+    out
+}
+
 /// One flag per pixel of `a`: no pixel of `b` within the neighbourhood matches it.
 fn bad_mask(a: &RgbaImage, b: &RgbaImage, tol: &Tolerance) -> Vec<bool> {
     let (w, h) = (a.width as usize, a.height as usize);
@@ -331,6 +382,26 @@ mod tests {
             }
         }
         img
+    }
+
+    #[test]
+    fn dilation_grows_a_mask_by_the_radius_and_stops_at_the_borders() {
+        let (w, h) = (9, 5);
+        let mut m = vec![false; w * h];
+        m[2 * w + 4] = true; // (4, 2)
+        m[8] = true; // (8, 0), a corner
+        let d = dilate(&m, w as u32, h as u32, 1);
+        let set: Vec<(usize, usize)> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| d[y * w + x])
+            .collect();
+        let mut want: Vec<(usize, usize)> = (1..=3)
+            .flat_map(|y| (3..=5).map(move |x| (x, y)))
+            .chain([(7, 0), (8, 0), (7, 1), (8, 1)])
+            .collect();
+        want.sort_by_key(|&(x, y)| (y, x));
+        assert_eq!(set, want);
+        assert_eq!(dilate(&m, w as u32, h as u32, 0), m);
     }
 
     #[test]

@@ -28,6 +28,8 @@ pub struct Capture {
     pub has_ray_distance: bool,
     /// The adapter that rendered it.
     pub adapter: String,
+    /// Set when lavapipe's loop limit cut the capture render short somewhere.
+    pub loop_warning: Option<String>,
 }
 
 /// Captures up to `opts.points` points of the render at `opts.time`, evenly spread over the
@@ -59,12 +61,28 @@ pub fn capture(
     job.frames = vec![FrameInputs::at(opts.time, 0, WIDTH, HEIGHT)];
     gpu::set_channel_resolutions(&mut job.frames, &job.channels);
     job.readback = ImageReadback::None;
+    job.count_loops = true;
     job.storage = vec![StorageBuffer::zeroed(
         probe::capture_binding(FIRST_FREE_BINDING, 0),
         WIDTH as usize * HEIGHT as usize * 32,
     )];
     let out = runner.render(&job)?;
     let adapter = format!("{} ({})", out.adapter.name, out.adapter.driver_info);
+    let loop_warning = match &out.loops {
+        Some(Ok(frames)) => frames
+            .iter()
+            .map(gpu::LoopCounts::limited_pixels)
+            .max()
+            .filter(|&n| n > 0)
+            .map(|n| {
+                format!(
+                    "lavapipe cut the loops of the camera capture short at {n} of {} pixels ({} loop iterations per group of invocations, all loops together): the points there may not be where your scene shades its normals on a GPU",
+                    WIDTH * HEIGHT,
+                    gpu::LOOP_LIMIT
+                )
+            }),
+        _ => None,
+    };
     let captured = out
         .storage
         .first()
@@ -114,6 +132,7 @@ pub fn capture(
         hits,
         has_ray_distance: t_slot.is_some(),
         adapter,
+        loop_warning,
     }))
 }
 

@@ -86,6 +86,8 @@ pub struct FormCost {
 pub struct Costs {
     pub forms: Vec<FormCost>,
     pub as_written: Option<FormCost>,
+    /// What makes the numbers less than they seem (lavapipe's loop limit cut renders short).
+    pub warnings: Vec<String>,
 }
 
 /// The cost probe: the estimator reading the user's SDF directly (as their shader would), run
@@ -118,6 +120,8 @@ struct Sample {
     pipeline: f64,
     first: f64,
     steady: f64,
+    /// Pixels of the worst frame lavapipe's loop limit cut short (0 when not counted).
+    limited_pixels: usize,
 }
 
 /// One form's samples over the rounds, as a [`FormCost`].
@@ -191,6 +195,7 @@ pub fn measure_costs(
                 pipeline: out.timings.pipeline_ms,
                 first: out.timings.first_dispatch_ms,
                 steady: median(&mut steady),
+                limited_pixels: 0,
             });
             progress.advance(1);
         }
@@ -242,12 +247,22 @@ fn render_once(probe: &Probe, cold: &dyn GpuRunner, time: f32) -> Result<Sample,
         .collect();
     gpu::set_channel_resolutions(&mut job.frames, &job.channels);
     job.readback = ImageReadback::None;
+    job.count_loops = true;
     let out = cold.render(&job)?;
     let mut later = out.timings.later_frames_ms.clone();
+    let limited_pixels = match &out.loops {
+        Some(Ok(frames)) => frames
+            .iter()
+            .map(gpu::LoopCounts::limited_pixels)
+            .max()
+            .unwrap_or(0),
+        _ => 0,
+    };
     Ok(Sample {
         pipeline: out.timings.pipeline_ms,
         first: out.timings.first_frame_ms,
         steady: median(&mut later),
+        limited_pixels,
     })
 }
 
@@ -326,9 +341,32 @@ pub fn measure_pass_costs(
             c
         })
         .collect();
+    let cut: Vec<String> = variants
+        .iter()
+        .zip(&samples)
+        .filter_map(|((form, _), s)| {
+            let most = s.iter().map(|x| x.limited_pixels).max().unwrap_or(0);
+            (most > 0).then(|| {
+                format!(
+                    "{} at {most} pixels",
+                    form.map_or("your pass as written", |f| f.as_str())
+                )
+            })
+        })
+        .collect();
+    let warnings = if cut.is_empty() {
+        Vec::new()
+    } else {
+        vec![format!(
+            "lavapipe cut the loops of the cost renders short ({}; {} loop iterations per group of invocations, all loops together): their frame times are of shortened renders, not of your scene as a GPU runs it",
+            cut.join(", "),
+            gpu::LOOP_LIMIT
+        )]
+    };
     Ok(Ok(Costs {
         forms,
         as_written: Some(as_written),
+        warnings,
     }))
 }
 

@@ -67,6 +67,73 @@ pub fn run(
         channels,
         storage,
         dispatch: Dispatch::Invocations(invocations.max(1)),
+        count_loops: false,
     };
     Ok(runner.compute(&job)?)
+}
+
+/// How many device jobs run at once: one per core (lavapipe compiles a shader on one core).
+pub fn parallel_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// `f` over `items` on up to `threads` threads, the results in the items' order; the first
+/// error (in that order) if any. Device jobs are independent processes, so running them at
+/// once changes no result, only how long they take.
+pub fn in_parallel<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    f: impl Fn(&T) -> Result<R, MeasureError> + Sync,
+) -> Result<Vec<R>, MeasureError> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<R, MeasureError>>>> =
+        items.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..threads.clamp(1, items.len().max(1)) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(item) = items.get(i) else { break };
+                let r = f(item);
+                if let Ok(mut slot) = slots[i].lock() {
+                    *slot = Some(r);
+                }
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .ok()
+                .flatten()
+                .unwrap_or_else(|| Err(MeasureError::Internal("a parallel job was lost".into())))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_results_keep_their_order_and_the_first_error_wins() {
+        let items: Vec<u32> = (0..20).collect();
+        let out = in_parallel(&items, 3, |&i| Ok(i * 2)).unwrap();
+        assert_eq!(out, items.iter().map(|i| i * 2).collect::<Vec<_>>());
+        let e = in_parallel(&items, 4, |&i| {
+            if i % 7 == 5 {
+                Err(MeasureError::Internal(format!("item {i}")))
+            } else {
+                Ok(i)
+            }
+        })
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            MeasureError::Internal("item 5".into()).to_string()
+        );
+        assert!(in_parallel(&Vec::<u32>::new(), 2, |&i| Ok(i))
+            .unwrap()
+            .is_empty());
+    }
 }

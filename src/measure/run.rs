@@ -72,7 +72,10 @@ pub fn measure(
     let mut camera = None;
     if opts.points_source == PointsSource::Camera {
         match camera::capture(scene, runners.eval, opts)? {
-            Ok(c) => camera = Some(c),
+            Ok(c) => {
+                warnings.extend(c.loop_warning.clone());
+                camera = Some(c)
+            }
             Err(why) => warnings.push(format!(
                 "measured on probe rays from a sphere of viewpoints, not the scene's camera: {why}"
             )),
@@ -195,7 +198,10 @@ pub fn measure(
             opts.time,
             progress,
         )? {
-            Ok(c) => c,
+            Ok(c) => {
+                warnings.extend(c.warnings.iter().cloned());
+                c
+            }
             Err(why) => {
                 warnings.push(format!(
                     "costs are of the normal alone (a compute dispatch), not of your whole pass: {why}"
@@ -222,6 +228,7 @@ pub fn measure(
                         progress,
                     )?,
                     as_written: None,
+                    warnings: Vec::new(),
                 }
             }
         }

@@ -7,6 +7,7 @@ use super::estimators::{self, EpsilonChoice, FORMS};
 use super::evaluate::{evaluate, Task};
 use super::extremes;
 use super::geometry::{angle_deg, f64s};
+use super::jobs;
 use super::options::MeasureOptions;
 use super::progress::Progress;
 use super::reference::RefNormal;
@@ -40,33 +41,17 @@ pub fn sweep(
     let mut rows: Vec<EstimatorRow> = Vec::new();
     let mut extreme_rows: Vec<ExtremeRow> = Vec::new();
     let sharp: Vec<usize> = (0..valid.len()).filter(|&i| valid[i].1.sharp).collect();
-    for form in FORMS {
+    // One job per form, independent of each other: run them on every core, then read the
+    // results in the forms' order, as before.
+    let outputs = jobs::in_parallel(&FORMS, jobs::parallel_jobs(), |&form| {
+        let tasks = form_tasks(form, valid, translated, current, opts);
+        let out = evaluate(scene, runner, form, &tasks, opts.time);
+        progress.advance(1);
+        out
+    })?;
+    for (form, out) in FORMS.into_iter().zip(outputs) {
         let cands = candidates::for_form(form, &opts.epsilons, &opts.adaptive_k, current);
-        let mut tasks: Vec<Task> = Vec::new();
-        for c in &cands {
-            for (h, _) in valid {
-                tasks.push(Task {
-                    p: h.p,
-                    h: c.h(h.t),
-                    offset: [0.0; 3],
-                    case: 0.0,
-                });
-            }
-        }
-        let main_len = tasks.len();
-        for tr in translated {
-            for &eps in &opts.epsilons {
-                for w in &tr.world {
-                    tasks.push(Task {
-                        p: *w,
-                        h: eps as f32,
-                        offset: tr.offset,
-                        case: 0.0,
-                    });
-                }
-            }
-        }
-        let out = evaluate(scene, runner, form, &tasks, opts.time)?;
+        let main_len = cands.len() * valid.len();
         let (main, far) = out.split_at(main_len.min(out.len()));
         for (k, c) in cands.iter().enumerate() {
             let block = &main[k * valid.len()..(k + 1) * valid.len()];
@@ -120,12 +105,47 @@ pub fn sweep(
                 ));
             }
         }
-        progress.advance(1);
     }
     Ok(Swept {
         rows,
         extremes: extreme_rows,
     })
+}
+
+/// The tasks of `form`: every candidate at every valid point, then every fixed epsilon at every
+/// translated copy's points.
+fn form_tasks(
+    form: Estimator,
+    valid: &[(Hit, RefNormal)],
+    translated: &[Translated],
+    current: Option<(Estimator, EpsilonChoice)>,
+    opts: &MeasureOptions,
+) -> Vec<Task> {
+    let cands = candidates::for_form(form, &opts.epsilons, &opts.adaptive_k, current);
+    let mut tasks: Vec<Task> = Vec::new();
+    for c in &cands {
+        for (h, _) in valid {
+            tasks.push(Task {
+                p: h.p,
+                h: c.h(h.t),
+                offset: [0.0; 3],
+                case: 0.0,
+            });
+        }
+    }
+    for tr in translated {
+        for &eps in &opts.epsilons {
+            for w in &tr.world {
+                tasks.push(Task {
+                    p: *w,
+                    h: eps as f32,
+                    offset: tr.offset,
+                    case: 0.0,
+                });
+            }
+        }
+    }
+    tasks
 }
 
 pub fn row_of(c: &Candidate, errors: &[Option<f64>], bound: f64) -> EstimatorRow {

@@ -7,6 +7,8 @@
 
 mod angles;
 pub mod grade;
+mod limit;
+mod normals;
 pub mod probe;
 mod report;
 pub mod signature;
@@ -17,8 +19,8 @@ use std::time::Instant;
 use crate::analysis::{self, Analysis};
 use crate::diagnostic::Diagnostic;
 use crate::emit;
-use crate::gpu::{self, ComputeJob, Dispatch, GpuError, GpuRunner, RenderJob, StorageBuffer};
-use crate::harness::{self, Entry, HarnessOptions, FIRST_FREE_BINDING};
+use crate::gpu::{self, GpuError, GpuRunner, RenderJob, RenderOutput};
+use crate::harness::{self, Entry, HarnessOptions};
 use crate::image::compare::{self, Tolerance, Verdict};
 use crate::image::RgbaImage;
 use crate::parse;
@@ -27,8 +29,10 @@ use crate::source::{compose::compose, SourceFile};
 
 pub use angles::{AngleStats, NormalLimits};
 pub use probe::Sphere;
-pub use report::{FrameResult, ProbeResult, Timings, VerifyReport};
-use signature::Signature;
+pub use report::{FrameLoops, FrameResult, ProbeLoops, ProbeResult, Timings, VerifyReport};
+
+/// A shader through the harness and naga.
+type Compiled = (harness::Harness, emit::Compiled);
 
 /// Where the normal probe's points come from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,6 +63,24 @@ pub struct VerifyOptions {
     /// Where to write original, rewritten and difference PNGs; `None` writes them only when a
     /// frame differs, to a directory under the system's temporary directory.
     pub out_dir: Option<PathBuf>,
+    /// Where the stages of a long verification are reported (default: nowhere).
+    pub progress: ProgressSink,
+}
+
+/// A [`gpu::Progress`] to report to, shareable between the threads a verification runs on.
+#[derive(Clone)]
+pub struct ProgressSink(pub std::sync::Arc<dyn gpu::Progress + Send + Sync>);
+
+impl Default for ProgressSink {
+    fn default() -> Self {
+        ProgressSink(std::sync::Arc::new(gpu::NoProgress))
+    }
+}
+
+impl std::fmt::Debug for ProgressSink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ProgressSink")
+    }
 }
 
 impl Default for VerifyOptions {
@@ -74,6 +96,7 @@ impl Default for VerifyOptions {
             limits: NormalLimits::default(),
             max_points: 250_000,
             out_dir: None,
+            progress: ProgressSink::default(),
         }
     }
 }
@@ -100,18 +123,6 @@ pub enum VerifyError {
     Io(String),
     /// `verify FILE`: `fix` would not change the file.
     NothingToVerify(String),
-    /// A GPU job ran past the worker's limit and was killed.
-    Timeout {
-        /// What was running, in the user's terms.
-        stage: String,
-        /// The limit (`--timeout`), in seconds.
-        limit_s: f64,
-        /// How long the killed job ran, and the whole verification until then.
-        job_s: f64,
-        total_s: f64,
-        /// What finished before, with its time.
-        done: String,
-    },
 }
 
 impl std::fmt::Display for VerifyError {
@@ -127,44 +138,11 @@ impl std::fmt::Display for VerifyError {
             VerifyError::Harness(m) | VerifyError::Parse(m) | VerifyError::Io(m) => f.write_str(m),
             VerifyError::Gpu(e) => write!(f, "{e}"),
             VerifyError::NothingToVerify(m) => f.write_str(m),
-            VerifyError::Timeout {
-                stage,
-                limit_s,
-                job_s,
-                total_s,
-                done,
-            } => write!(
-                f,
-                "{stage} did not finish within --timeout {limit_s} s: killed after {job_s:.1} s, {total_s:.1} s into verify{done}; \
-                 a shader that terminates but is heavy needs a larger --timeout (default 60 s), one that never terminates needs fixing"
-            ),
         }
     }
 }
 
 impl std::error::Error for VerifyError {}
-
-/// Runs one GPU job; a timeout becomes [`VerifyError::Timeout`] naming `stage`, how long the
-/// job and the whole verification ran, and what finished before (`done`, e.g. "; the original
-/// rendered in 2.3 s"), so a heavy shader can be told from a hung one.
-fn gpu_job<T>(
-    stage: impl FnOnce() -> String,
-    started: Instant,
-    done: &str,
-    job: impl FnOnce() -> Result<T, GpuError>,
-) -> Result<T, VerifyError> {
-    let t = Instant::now();
-    job().map_err(|e| match e {
-        GpuError::Timeout { seconds } => VerifyError::Timeout {
-            stage: stage(),
-            limit_s: seconds,
-            job_s: t.elapsed().as_secs_f64(),
-            total_s: started.elapsed().as_secs_f64(),
-            done: done.to_string(),
-        },
-        e => VerifyError::Gpu(e),
-    })
-}
 
 impl From<GpuError> for VerifyError {
     fn from(e: GpuError) -> Self {
@@ -237,6 +215,11 @@ pub fn verify_fix(
 
 /// Compares two shaders. `functions` limits the normal probe to these names (default: the
 /// normal functions both shaders have, or the only one of each).
+///
+/// The original's render, the rewrite's and the probe's capture render are independent, so
+/// they run at once (each in its own worker process: lavapipe compiles a shader on one core),
+/// and so do the two evaluations of each probed function. A job that runs past the runner's
+/// limit makes the report `unverified`, with what was compared before; it is not an error.
 pub fn verify_pair(
     a: &Shader,
     b: &Shader,
@@ -254,80 +237,222 @@ pub fn verify_pair(
     };
     let ca = compile(&a.file, a.common.as_ref(), &frag)?;
     let cb = compile(&b.file, b.common.as_ref(), &frag)?;
+    // Everything the probe compiles, before the device work, so its capture runs beside the
+    // renders.
+    let plan = match opts.probe {
+        ProbeMode::Off => None,
+        mode => Some(normals::Plan::new(a, b, functions, mode, opts)?),
+    };
     timings.emit_ms = ms(t);
 
     let frames_n = opts.frames.len();
     let plural = if frames_n == 1 { "" } else { "s" };
     let job_a = render_job(&ca, opts)?;
-    let ra = gpu_job(
-        || format!("rendering {} ({frames_n} frame{plural})", a.file.name()),
-        start,
-        "",
-        || runner.render(&job_a),
-    )?;
-    let done = format!("; the original rendered in {:.1} s", ms(start) / 1e3);
     let job_b = render_job(&cb, opts)?;
-    let rb = gpu_job(
-        || format!("rendering {} ({frames_n} frame{plural})", b.file.name()),
-        start,
-        &done,
-        || runner.render(&job_b),
+    let capture_job = match &plan {
+        Some(p) => p.capture_job(opts)?,
+        None => None,
+    };
+    let progress = &*opts.progress.0;
+    progress.stage(
+        if capture_job.is_some() {
+            "rendering both shaders and the probe's capture"
+        } else {
+            "rendering both shaders"
+        },
+        2 + u64::from(capture_job.is_some()),
+    );
+    let render = |job: &RenderJob| {
+        let r = Timed::run(|| runner.render(job));
+        progress.advance(1);
+        r
+    };
+    let ((ra, rb), rc) = both(
+        || both(|| render(&job_a), || render(&job_b)),
+        || capture_job.as_ref().map(render),
+    );
+
+    // What finished, and what ran out of time, for the report.
+    let mut done = Vec::new();
+    let mut unfinished_jobs = Vec::new();
+    let mut settle = |r: Timed<RenderOutput>,
+                      what: String,
+                      done_as: &str|
+     -> Result<Option<RenderOutput>, VerifyError> {
+        match r.result {
+            Ok(out) => {
+                done.push(format!("{done_as} in {:.1} s", r.seconds));
+                Ok(Some(out))
+            }
+            Err(GpuError::Timeout { seconds }) => {
+                unfinished_jobs.push(unfinished(&what, seconds));
+                Ok(None)
+            }
+            Err(e) => Err(e.into()),
+        }
+    };
+    let ra = settle(
+        ra,
+        format!("rendering {} ({frames_n} frame{plural})", a.file.name()),
+        "the original rendered",
     )?;
-    timings.original = ra.timings.clone().into();
-    timings.rewritten = rb.timings.clone().into();
+    let rb = settle(
+        rb,
+        format!("rendering {} ({frames_n} frame{plural})", b.file.name()),
+        "the rewrite rendered",
+    )?;
+    timings.capture_ms = rc.as_ref().map_or(0.0, |r| r.seconds * 1e3);
+    let rc = match rc {
+        Some(r) => Some(settle(
+            r,
+            format!(
+                "the normal probe's capture render of {} ({frames_n} frame{plural})",
+                a.file.name()
+            ),
+            "the probe's capture rendered",
+        )?),
+        None => None,
+    };
+    if let Some(r) = &ra {
+        timings.original = r.timings.clone().into();
+    }
+    if let Some(r) = &rb {
+        timings.rewritten = r.timings.clone().into();
+    }
 
     let mut frames = Vec::new();
-    for (i, &(time, frame)) in opts.frames.iter().enumerate() {
-        let (ia, ib) = (&ra.images[i], &rb.images[i]);
-        let c = compare::compare(ia, ib, &opts.tolerance)
-            .map_err(|e| VerifyError::Io(e.to_string()))?;
-        frames
-            .push(FrameResult::new(time, frame, &c).with_colour(grade::colour_difference(ia, ib)));
+    let mut images = None;
+    if let (Some(ra), Some(rb)) = (&ra, &rb) {
+        let (la, lb) = (loop_counts(ra), loop_counts(rb));
+        for (i, &(time, frame)) in opts.frames.iter().enumerate() {
+            let (ia, ib) = (&ra.images[i], &rb.images[i]);
+            let c = compare::compare(ia, ib, &opts.tolerance)
+                .map_err(|e| VerifyError::Io(e.to_string()))?;
+            let mut f =
+                FrameResult::new(time, frame, &c).with_colour(grade::colour_difference(ia, ib));
+            if let (Some(la), Some(lb)) = (la.get(i), lb.get(i)) {
+                f = limit::judge(f, ia, ib, [la, lb], &opts.tolerance)
+                    .map_err(|e| VerifyError::Io(e.to_string()))?;
+            }
+            frames.push(f);
+        }
+        let differs = frames
+            .iter()
+            .any(|f| f.verdict != Verdict::Identical && f.verdict != Verdict::WithinTolerance);
+        if opts.out_dir.is_some() || differs {
+            let dir = opts
+                .out_dir
+                .clone()
+                .unwrap_or_else(|| default_out_dir(&a.file));
+            images = Some(write_images(&dir, &ra.images, &rb.images)?);
+        }
     }
-    let differs = frames.iter().any(|f| f.verdict == Verdict::Different);
-    let images = if opts.out_dir.is_some() || differs {
-        let dir = opts
-            .out_dir
-            .clone()
-            .unwrap_or_else(|| default_out_dir(&a.file));
-        Some(write_images(&dir, &ra.images, &rb.images)?)
-    } else {
-        None
-    };
 
     let t = Instant::now();
-    let probes = match opts.probe {
-        ProbeMode::Off => Vec::new(),
-        mode => {
-            let done = format!("; both shaders rendered in {:.1} s", ms(start) / 1e3);
-            probe_normals(a, b, functions, mode, opts, runner).map_err(|e| match e {
-                VerifyError::Gpu(GpuError::Timeout { seconds }) => VerifyError::Timeout {
-                    stage: "the normal probe".into(),
-                    limit_s: seconds,
-                    job_s: seconds,
-                    total_s: ms(start) / 1e3,
-                    done,
-                },
-                e => e,
-            })?
+    let probes = match plan {
+        None => Vec::new(),
+        Some(plan) => {
+            let capture = rc.as_ref().map(|r| {
+                r.as_ref().ok_or_else(|| {
+                    unfinished_jobs
+                        .iter()
+                        .find(|m| m.contains("capture render"))
+                        .cloned()
+                        .unwrap_or_default()
+                })
+            });
+            plan.finish(a, opts, capture, runner)?
         }
     };
     timings.probe_ms = ms(t);
     timings.total_ms = ms(start);
     let estimator_changes = grade::estimator_changes(a, b, functions);
+    let adapter = [&ra, &rb, rc.as_ref().unwrap_or(&None)]
+        .into_iter()
+        .flatten()
+        .map(|r| r.adapter.clone())
+        .next()
+        .unwrap_or_else(|| gpu::AdapterSummary {
+            name: "(no job finished)".into(),
+            device_type: "unknown".into(),
+            driver: String::new(),
+            driver_info: String::new(),
+        });
+    let unfinished_note = (!unfinished_jobs.is_empty()).then(|| {
+        let mut m = unfinished_jobs.join("; ");
+        if done.is_empty() {
+            m.push_str("; nothing finished before");
+        } else {
+            m.push_str(&format!("; {} before", done.join(", ")));
+        }
+        if frames.is_empty() {
+            m.push_str("; the images were not compared");
+        }
+        m.push_str(&format!(
+            " ({:.1} s into verify). A shader that terminates but is heavy needs a larger --timeout (default 60 s), a smaller --size or fewer frames (--time), or a GPU (--adapter NAME); one that never terminates needs fixing",
+            ms(start) / 1e3
+        ));
+        m
+    });
     let mut report = VerifyReport::new(
         a.file.name(),
         b.file.name(),
-        &ra.adapter,
+        &adapter,
         (opts.width, opts.height),
         frames,
         probes,
         images,
         timings,
         opts,
+        unfinished_note,
     );
     report.grade.estimator_changes = estimator_changes;
     Ok(report)
+}
+
+/// A job's outcome and how long it took.
+struct Timed<T> {
+    result: Result<T, GpuError>,
+    seconds: f64,
+}
+
+impl<T> Timed<T> {
+    fn run(job: impl FnOnce() -> Result<T, GpuError>) -> Timed<T> {
+        let t = Instant::now();
+        let result = job();
+        Timed {
+            result,
+            seconds: t.elapsed().as_secs_f64(),
+        }
+    }
+}
+
+/// Runs `fa` here and `fb` on a thread of its own, and returns both results.
+pub(crate) fn both<A: Send, B: Send>(
+    fa: impl FnOnce() -> A + Send,
+    fb: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    std::thread::scope(|s| {
+        let hb = s.spawn(fb);
+        let a = fa();
+        let b = hb
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (a, b)
+    })
+}
+
+/// What a job killed at the limit is called in the report.
+fn unfinished(what: &str, limit_s: f64) -> String {
+    format!("{what} did not finish within --timeout {limit_s} s")
+}
+
+/// The loop counts of each frame of a render, when it kept them.
+fn loop_counts(out: &RenderOutput) -> Vec<gpu::LoopCounts> {
+    match &out.loops {
+        Some(Ok(frames)) => frames.clone(),
+        _ => Vec::new(),
+    }
 }
 
 fn ms(t: Instant) -> f64 {
@@ -338,7 +463,7 @@ fn compile(
     file: &SourceFile,
     common: Option<&SourceFile>,
     opts: &HarnessOptions,
-) -> Result<(harness::Harness, emit::Compiled), VerifyError> {
+) -> Result<Compiled, VerifyError> {
     let mut h =
         harness::build(file, common, opts).map_err(|e| VerifyError::Harness(e.to_string()))?;
     let c = emit::compile(&mut h).map_err(|e| VerifyError::Emit {
@@ -355,15 +480,14 @@ fn frame_inputs(opts: &VerifyOptions) -> Vec<FrameInputs> {
         .collect()
 }
 
-fn render_job(
-    compiled: &(harness::Harness, emit::Compiled),
-    opts: &VerifyOptions,
-) -> Result<RenderJob, VerifyError> {
+/// A render of every compared frame, counting its loops (see [`gpu::LoopCounts`]).
+fn render_job(compiled: &Compiled, opts: &VerifyOptions) -> Result<RenderJob, VerifyError> {
     let (h, c) = compiled;
     let mut job = RenderJob::new(c.module.clone(), h.layout.clone(), opts.width, opts.height);
     job.channels = gpu::channel_textures(&h.layout, &opts.channel_files)?;
     job.frames = frame_inputs(opts);
     gpu::set_channel_resolutions(&mut job.frames, &job.channels);
+    job.count_loops = true;
     Ok(job)
 }
 
@@ -407,273 +531,4 @@ fn analyse<T: Send + 'static>(
             .map_err(|e| VerifyError::Parse(format!("{}: {}", file.name(), e.message)))?;
         Ok(f(&analysis::analyze(&unit)))
     })
-}
-
-/// The normal functions to probe: `(name in a, signature in a, signature in b)`, or why not.
-type Pairs = Vec<(
-    String,
-    Result<(Signature, Signature, crate::analysis::NormalFunction), String>,
-)>;
-
-/// The pairs to probe, and the names `a` declares at file scope (globals and macros, which a
-/// traced probe ray may use in an SDF call), from one analysis of each shader.
-fn pairs(
-    a: &Shader,
-    b: &Shader,
-    functions: Option<&[String]>,
-) -> Result<(Pairs, Vec<String>), VerifyError> {
-    let (na, globals) = analyse(a, |an| {
-        let normals: Vec<_> = an
-            .normals
-            .iter()
-            .map(|n| (n.clone(), Signature::of(an, n)))
-            .collect();
-        let mut globals: Vec<String> = an.program.globals.keys().cloned().collect();
-        globals.extend(an.program.unit.macros.iter().map(|m| m.name.clone()));
-        (normals, globals)
-    })?;
-    let nb = analyse(b, |an| {
-        an.normals
-            .iter()
-            .map(|n| (n.name.clone(), Signature::of(an, n)))
-            .collect::<Vec<_>>()
-    })?;
-    let mut names: Vec<(String, String)> = match functions {
-        Some(f) => f.iter().map(|n| (n.clone(), n.clone())).collect(),
-        None => na
-            .iter()
-            .filter(|(n, _)| nb.iter().any(|(m, _)| *m == n.name))
-            .map(|(n, _)| (n.name.clone(), n.name.clone()))
-            .collect(),
-    };
-    if names.is_empty() && na.len() == 1 && nb.len() == 1 {
-        names.push((na[0].0.name.clone(), nb[0].0.clone()));
-    }
-    names.dedup();
-    let pairs = names
-        .into_iter()
-        .map(|(an, bn)| {
-            let sa = na.iter().find(|(n, _)| n.name == an);
-            let sb = nb.iter().find(|(n, _)| *n == bn);
-            let r = match (sa, sb) {
-                (Some((n, Ok(x))), Some((_, Ok(y)))) => Ok((x.clone(), y.clone(), n.clone())),
-                (Some((_, Err(e))), _) | (_, Some((_, Err(e)))) => Err(e.clone()),
-                _ => Err(format!("`{an}` is not a normal function in both shaders")),
-            };
-            (an, r)
-        })
-        .collect();
-    Ok((pairs, globals))
-}
-
-fn probe_normals(
-    a: &Shader,
-    b: &Shader,
-    functions: Option<&[String]>,
-    mode: ProbeMode,
-    opts: &VerifyOptions,
-    runner: &dyn GpuRunner,
-) -> Result<Vec<ProbeResult>, VerifyError> {
-    let (pairs, globals) = pairs(a, b, functions)?;
-    let usable: Vec<(
-        String,
-        Signature,
-        Signature,
-        crate::analysis::NormalFunction,
-    )> = pairs
-        .iter()
-        .filter_map(|(n, r)| {
-            r.as_ref()
-                .ok()
-                .map(|(x, y, nf)| (n.clone(), x.clone(), y.clone(), nf.clone()))
-        })
-        .collect();
-    let mut results: Vec<ProbeResult> = pairs
-        .iter()
-        .filter_map(|(n, r)| r.as_ref().err().map(|e| ProbeResult::skipped(n, e)))
-        .collect();
-    if usable.is_empty() {
-        return Ok(results);
-    }
-
-    // Points for each function.
-    let sigs_a: Vec<Signature> = usable.iter().map(|u| u.1.clone()).collect();
-    let mut points: Vec<Vec<[f32; 8]>> = vec![Vec::new(); usable.len()];
-    let mut source: Vec<&'static str> = vec!["camera"; usable.len()];
-    let mut no_points: Vec<Option<String>> = vec![None; usable.len()];
-    if mode == ProbeMode::Camera {
-        let text = probe::instrument(a.file.text(), &sigs_a, opts.width, FIRST_FREE_BINDING);
-        let instrumented = SourceFile::new(a.file.name(), text);
-        let frag = HarnessOptions {
-            channels: opts.channel_kinds.clone(),
-            entry: Entry::Fragment,
-        };
-        let compiled = compile(&instrumented, a.common.as_ref(), &frag)?;
-        let pixel_bytes = opts.width as usize * opts.height as usize * 32;
-        for &(time, frame) in &opts.frames {
-            let mut job = render_job(&compiled, opts)?;
-            job.frames = vec![FrameInputs::at(time, frame, opts.width, opts.height)];
-            gpu::set_channel_resolutions(&mut job.frames, &job.channels);
-            job.readback = gpu::ImageReadback::None;
-            job.storage = (0..usable.len())
-                .map(|k| {
-                    StorageBuffer::zeroed(
-                        probe::capture_binding(FIRST_FREE_BINDING, k),
-                        pixel_bytes,
-                    )
-                })
-                .collect();
-            let out = runner.render(&job)?;
-            for (k, buf) in out.storage.iter().enumerate() {
-                points[k].extend(probe::hits(buf));
-            }
-        }
-    }
-    let sphere = match mode {
-        ProbeMode::Sphere(s) => s,
-        _ => Sphere {
-            radius: 4.0,
-            rays: 65_536,
-        },
-    };
-    let is_global = |id: &str| {
-        globals.iter().any(|g| g == id) || crate::shadertoy::Uniform::from_name(id).is_some()
-    };
-    for (k, (_, sig, _, nf)) in usable.iter().enumerate() {
-        if !points[k].is_empty() {
-            continue;
-        }
-        // Not called by the render (or sphere mode asked for): trace rays instead.
-        source[k] = "sphere";
-        match probe::trace_entry(nf, sig, sphere, FIRST_FREE_BINDING, is_global) {
-            Ok((declarations, main_body)) => {
-                let opts_c = HarnessOptions {
-                    channels: opts.channel_kinds.clone(),
-                    entry: Entry::Compute {
-                        declarations,
-                        main_body,
-                        local_size: probe::LOCAL_SIZE,
-                    },
-                };
-                let (h, c) = match compile(&a.file, a.common.as_ref(), &opts_c) {
-                    Ok(x) => x,
-                    Err(VerifyError::Emit { diagnostics, .. }) => {
-                        no_points[k] = Some(format!(
-                            "the render never calls it and the ray tracer does not compile as a compute shader ({}); compared the images only",
-                            diagnostics.first().map_or("unknown error", |d| d.message.as_str())
-                        ));
-                        continue;
-                    }
-                    Err(e) => return Err(e),
-                };
-                let (bind, _) = probe::eval_bindings(FIRST_FREE_BINDING);
-                let out = runner.compute(&compute_job(
-                    &h,
-                    &c,
-                    opts,
-                    vec![StorageBuffer::zeroed(bind, sphere.rays as usize * 32)],
-                    sphere.rays as u64,
-                )?)?;
-                points[k] = probe::hits(&out.storage[0]);
-            }
-            Err(why) => no_points[k] = Some(format!("the render never calls it and {why}")),
-        }
-    }
-
-    for (k, (name, sig_a, sig_b, _)) in usable.iter().enumerate() {
-        let pts = thin(&points[k], opts.max_points);
-        if pts.is_empty() {
-            let why = no_points[k]
-                .clone()
-                .unwrap_or_else(|| "no ray hit the surface".into());
-            results.push(ProbeResult::skipped(name, &why));
-            continue;
-        }
-        let (na, nb) = match (
-            evaluate(a, sig_a, &pts, opts, runner),
-            evaluate(b, sig_b, &pts, opts, runner),
-        ) {
-            (Ok(na), Ok(nb)) => (na, nb),
-            // The probe's compute entry point cannot hold what a fragment shader can (an
-            // implicit-LOD `texture()` in the SDF): the images still compare the two.
-            (Err(VerifyError::Emit { diagnostics, .. }), _)
-            | (_, Err(VerifyError::Emit { diagnostics, .. })) => {
-                let why = diagnostics
-                    .first()
-                    .map_or("unknown error".to_string(), |d| d.message.clone());
-                results.push(ProbeResult::skipped(
-                    name,
-                    &format!(
-                        "`{name}` does not compile as a compute shader ({why}); an SDF that calls `texture()` needs the implicit LOD of a fragment shader; compared the images only"
-                    ),
-                ));
-                continue;
-            }
-            (Err(e), _) | (_, Err(e)) => return Err(e),
-        };
-        let stats = angles::compare(&na, &nb);
-        results.push(ProbeResult::new(name, source[k], stats, &opts.limits));
-    }
-    results.sort_by(|x, y| x.function.cmp(&y.function));
-    Ok(results)
-}
-
-/// Every `step`-th point, so that at most `max` remain, spread over the whole set.
-fn thin(points: &[[f32; 8]], max: usize) -> Vec<[f32; 8]> {
-    if points.len() <= max || max == 0 {
-        return points.to_vec();
-    }
-    let step = points.len().div_ceil(max);
-    points.iter().step_by(step).copied().collect()
-}
-
-fn compute_job(
-    h: &harness::Harness,
-    c: &emit::Compiled,
-    opts: &VerifyOptions,
-    storage: Vec<StorageBuffer>,
-    n: u64,
-) -> Result<ComputeJob, VerifyError> {
-    let channels = gpu::channel_textures(&h.layout, &opts.channel_files)?;
-    let (t, f) = opts.frames.first().copied().unwrap_or((0.0, 0));
-    let mut frames = vec![FrameInputs::at(t, f, opts.width, opts.height)];
-    gpu::set_channel_resolutions(&mut frames, &channels);
-    Ok(ComputeJob {
-        module: c.module.clone(),
-        layout: h.layout.clone(),
-        frames,
-        channels,
-        storage,
-        dispatch: Dispatch::Invocations(n),
-    })
-}
-
-/// Evaluates `sig`'s function of `shader` at `points`.
-fn evaluate(
-    shader: &Shader,
-    sig: &Signature,
-    points: &[[f32; 8]],
-    opts: &VerifyOptions,
-    runner: &dyn GpuRunner,
-) -> Result<Vec<[f32; 3]>, VerifyError> {
-    let (declarations, main_body) = probe::eval_entry(sig, &sig.name, FIRST_FREE_BINDING);
-    let hopts = HarnessOptions {
-        channels: opts.channel_kinds.clone(),
-        entry: Entry::Compute {
-            declarations,
-            main_body,
-            local_size: probe::LOCAL_SIZE,
-        },
-    };
-    let (h, c) = compile(&shader.file, shader.common.as_ref(), &hopts)?;
-    let (pb, nb) = probe::eval_bindings(FIRST_FREE_BINDING);
-    let storage = vec![
-        StorageBuffer {
-            binding: pb,
-            data: probe::points_bytes(points),
-        },
-        StorageBuffer::zeroed(nb, points.len() * 16),
-    ];
-    let out = runner.compute(&compute_job(&h, &c, opts, storage, points.len() as u64)?)?;
-    Ok(probe::normals(&out.storage[1]))
 }

@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::angles::{AngleStats, NormalLimits};
 use super::grade::Grade;
 use super::VerifyOptions;
-use crate::gpu::{AdapterSummary, RenderTimings};
+use crate::gpu::{AdapterSummary, LoopSummary, RenderTimings, LOOP_LIMIT};
 use crate::image::compare::ColourDifference;
 use crate::image::compare::{Comparison, Tolerance, Verdict};
 
@@ -32,6 +32,20 @@ pub struct FrameResult {
     pub mean_channel_diff: f64,
     /// PSNR of the RGB difference in dB; `null` when the frames are identical.
     pub psnr_db: Option<f64>,
+    /// The two renders' loop iterations; `null` when they were not counted.
+    pub loops: Option<FrameLoops>,
+}
+
+/// Loop iterations of one frame's two renders (original, rewrite), and where lavapipe's limit
+/// cut them short (see [`crate::gpu::LoopCounts`]).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct FrameLoops {
+    /// The most iterations one pixel's invocation ran, counted in the shader's own loops.
+    pub max_iterations: [u32; 2],
+    /// Pixels whose group of invocations spent the driver's budget of 65,535.
+    pub limited_pixels: [usize; 2],
+    /// Bad pixels (either direction, counted once) within the tolerance radius of such a pixel.
+    pub bad_near_limit: usize,
 }
 
 /// Flips excused in one frame: at most this share of its pixels (the grazing-ray flips seen on
@@ -52,6 +66,7 @@ impl FrameResult {
             verdict: c.verdict,
             mean_channel_diff: 0.0,
             psnr_db: None,
+            loops: None,
         }
     }
 
@@ -77,9 +92,31 @@ pub struct ProbeResult {
     /// `camera` (points the render evaluates) or `sphere` (traced from viewpoints).
     pub source: Option<&'static str>,
     pub stats: Option<AngleStats>,
-    /// `same`, `different`, or `skipped` with the reason.
+    /// `same`, `different`, `skipped` with the reason, or `unverified` with the reason (the
+    /// evaluation did not finish, or lavapipe's loop limit cut it short where the normals
+    /// differ).
     pub verdict: &'static str,
     pub reason: Option<String>,
+    /// The two evaluations' loop iterations; `null` when they were not counted.
+    pub loops: Option<ProbeLoops>,
+}
+
+/// Loop iterations of the original's and the rewrite's evaluation of a probed function.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ProbeLoops {
+    /// The most iterations one point's evaluation ran.
+    pub max_iterations: [u32; 2],
+    /// Points whose group of invocations spent the driver's budget of 65,535.
+    pub limited_points: [u32; 2],
+}
+
+impl ProbeLoops {
+    pub fn new(a: LoopSummary, b: LoopSummary) -> ProbeLoops {
+        ProbeLoops {
+            max_iterations: [a.max_iterations, b.max_iterations],
+            limited_points: [a.limited_invocations, b.limited_invocations],
+        }
+    }
 }
 
 impl ProbeResult {
@@ -107,6 +144,7 @@ impl ProbeResult {
                 verdict: "skipped",
                 reason: Some(reason),
                 stats: Some(stats),
+                loops: None,
             };
         }
         let same = stats.within(limits);
@@ -116,6 +154,35 @@ impl ProbeResult {
             verdict: if same { "same" } else { "different" },
             reason: None,
             stats: Some(stats),
+            loops: None,
+        }
+    }
+
+    /// With the evaluations' loop counts: normals that differ where lavapipe cut an evaluation
+    /// short are `unverified`, not `different` (the two forms are cut at different points).
+    pub fn with_loops(mut self, loops: Option<ProbeLoops>) -> ProbeResult {
+        if let Some(l) = loops {
+            if self.verdict == "different" && l.limited_points.iter().any(|&n| n > 0) {
+                self.verdict = "unverified";
+                self.reason = Some(format!(
+                    "the normals differ, but lavapipe cut the loops short at {} of the original's evaluations and {} of the rewrite's ({LOOP_LIMIT} loop iterations per invocation, all loops together), so they are not comparable",
+                    l.limited_points[0], l.limited_points[1]
+                ));
+            }
+        }
+        self.loops = loops;
+        self
+    }
+
+    /// A probe that could not be completed (`reason`: what did not finish).
+    pub fn unverified(function: &str, reason: &str) -> ProbeResult {
+        ProbeResult {
+            function: function.to_string(),
+            source: None,
+            stats: None,
+            verdict: "unverified",
+            reason: Some(reason.to_string()),
+            loops: None,
         }
     }
 
@@ -126,6 +193,7 @@ impl ProbeResult {
             stats: None,
             verdict: "skipped",
             reason: Some(reason.to_string()),
+            loops: None,
         }
     }
 }
@@ -156,8 +224,10 @@ pub struct Timings {
     pub emit_ms: f64,
     pub original: ShaderTimings,
     pub rewritten: ShaderTimings,
-    /// Capture render, tracing and both evaluations.
+    /// The normal probe after the renders: tracing (when needed) and both evaluations.
     pub probe_ms: f64,
+    /// The probe's capture render, which runs beside the two renders.
+    pub capture_ms: f64,
     pub total_ms: f64,
 }
 
@@ -179,10 +249,41 @@ pub struct VerifyReport {
     pub images: Option<Vec<String>>,
     /// Why a frame with bad pixels still counts as within tolerance, if one does.
     pub note: Option<String>,
+    /// Why the verdict is `unverified` (what could not be compared, and why), and the way out.
+    pub unverified: Option<String>,
+    /// The renders' loop iterations over every frame; `null` when they were not counted.
+    pub loops: Option<LoopReport>,
     pub timings: Timings,
     /// How much the images and normals changed; with `estimator_changes`, a deliberate
     /// estimator change graded rather than judged.
     pub grade: Grade,
+}
+
+/// The renders' loop iterations over every compared frame (original, rewrite).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct LoopReport {
+    /// lavapipe's budget per group of invocations, all loops together.
+    pub limit: u32,
+    /// The most iterations one pixel's invocation ran in any frame.
+    pub max_iterations: [u32; 2],
+    /// The most pixels one frame had cut short.
+    pub limited_pixels: [usize; 2],
+}
+
+impl LoopReport {
+    fn of(frames: &[FrameResult]) -> Option<LoopReport> {
+        let loops: Vec<&FrameLoops> = frames.iter().filter_map(|f| f.loops.as_ref()).collect();
+        if loops.is_empty() {
+            return None;
+        }
+        Some(LoopReport {
+            limit: LOOP_LIMIT,
+            max_iterations: [0, 1]
+                .map(|k| loops.iter().map(|l| l.max_iterations[k]).max().unwrap_or(0)),
+            limited_pixels: [0, 1]
+                .map(|k| loops.iter().map(|l| l.limited_pixels[k]).max().unwrap_or(0)),
+        })
+    }
 }
 
 fn verdict_str<S: serde::Serializer>(v: &Verdict, s: S) -> Result<S::Ok, S::Error> {
@@ -201,6 +302,7 @@ impl VerifyReport {
         images: Option<Vec<String>>,
         timings: Timings,
         opts: &VerifyOptions,
+        unfinished: Option<String>,
     ) -> VerifyReport {
         // Hit/miss flips on a silhouette are excused only with evidence that the normals agree
         // everywhere the probe looked: every probed function `same`, none skipped.
@@ -229,11 +331,28 @@ impl VerifyReport {
             .map(|f| f.verdict)
             .fold(Verdict::Identical, worst);
         let normals_differ = normals.iter().any(|p| p.verdict == "different");
-        let verdict = if normals_differ {
+        // What was proven different stays different; anything not compared makes the rest
+        // unverified, never a pass.
+        let mut reasons: Vec<String> = unfinished.into_iter().collect();
+        if let Some(why) = limit_reason(&frames) {
+            reasons.push(why);
+        }
+        for p in normals.iter().filter(|p| p.verdict == "unverified") {
+            reasons.push(format!(
+                "normals of `{}`: {}",
+                p.function,
+                p.reason.as_deref().unwrap_or("not compared")
+            ));
+        }
+        let verdict = if normals_differ || image_verdict == Verdict::Different {
             Verdict::Different
+        } else if !reasons.is_empty() {
+            Verdict::Unverified
         } else {
             image_verdict
         };
+        let unverified = (verdict == Verdict::Unverified).then(|| reasons.join("; "));
+        let loops = LoopReport::of(&frames);
         let grade = Grade::new(&frames, &normals, pixels, Vec::new());
         VerifyReport {
             original: original.to_string(),
@@ -248,6 +367,8 @@ impl VerifyReport {
             verdict,
             images,
             note,
+            unverified,
+            loops,
             timings,
             grade,
         }
@@ -312,11 +433,26 @@ impl VerifyReport {
                     st.inf_rewritten
                 )),
                 None => s.push_str(&format!(
-                    "  normals of `{}`: skipped ({})\n",
+                    "  normals of `{}`: {} ({})\n",
                     p.function,
+                    p.verdict,
                     p.reason.as_deref().unwrap_or("")
                 )),
             }
+        }
+        if let Some(l) = &self.loops {
+            let cut = if l.limited_pixels == [0, 0] {
+                format!("none reached lavapipe's limit of {}", l.limit)
+            } else {
+                format!(
+                    "lavapipe's limit of {} cut them short at up to {} / {} pixels per frame",
+                    l.limit, l.limited_pixels[0], l.limited_pixels[1]
+                )
+            };
+            s.push_str(&format!(
+                "  loops: at most {} / {} iterations per pixel (original / rewrite); {cut}\n",
+                l.max_iterations[0], l.max_iterations[1]
+            ));
         }
         if self.grade.is_estimator_change() {
             s.push_str(&self.grade.human(false));
@@ -328,7 +464,7 @@ impl VerifyReport {
             v.get(v.len() / 2).copied().unwrap_or(0.0)
         };
         s.push_str(&format!(
-            "  time: {:.0} ms total; emit {:.0} ms; original pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; normal probe {:.0} ms\n",
+            "  time: {:.0} ms total; emit {:.0} ms; original pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; probe capture {:.0} ms (beside the renders), then normal probe {:.0} ms\n",
             t.total_ms,
             t.emit_ms,
             t.original.pipeline_ms,
@@ -337,6 +473,7 @@ impl VerifyReport {
             t.rewritten.pipeline_ms,
             t.rewritten.first_frame_ms,
             later(&t.rewritten.later_frames_ms),
+            t.capture_ms,
             t.probe_ms
         ));
         if let Some(images) = &self.images {
@@ -351,6 +488,9 @@ impl VerifyReport {
         if let Some(n) = &self.note {
             s.push_str(&format!("  note: {n}\n"));
         }
+        if let Some(u) = &self.unverified {
+            s.push_str(&format!("  unverified: {u}\n"));
+        }
         if self.grade.is_estimator_change() {
             s.push_str(&format!(
                 "verdict: {} (an intended estimator change: see the graded change above)\n",
@@ -364,16 +504,34 @@ impl VerifyReport {
 }
 
 fn worst(a: Verdict, b: Verdict) -> Verdict {
-    let rank = |v: Verdict| match v {
-        Verdict::Identical => 0,
-        Verdict::WithinTolerance => 1,
-        Verdict::Different => 2,
-    };
-    if rank(b) > rank(a) {
+    if b.rank() > a.rank() {
         b
     } else {
         a
     }
+}
+
+/// Why the frames the loop limit explains are unverified, with the way out; `None` when none
+/// is.
+fn limit_reason(frames: &[FrameResult]) -> Option<String> {
+    let cut: Vec<&FrameResult> = frames
+        .iter()
+        .filter(|f| f.verdict == Verdict::Unverified)
+        .collect();
+    let loops: Vec<&FrameLoops> = cut.iter().filter_map(|f| f.loops.as_ref()).collect();
+    if loops.is_empty() {
+        return None;
+    }
+    let most = |k: usize| loops.iter().map(|l| l.limited_pixels[k]).max().unwrap_or(0);
+    let names: Vec<String> = cut.iter().map(|f| f.frame.to_string()).collect();
+    Some(format!(
+        "frame{} {}: the images differ only where lavapipe cut the loops short, at up to {} pixels of the original and {} of the rewrite (it allows {LOOP_LIMIT} loop iterations for all loops of a group of invocations together, and the loop form spends iterations of its own, so the two are cut at different points): they are not comparable there. \
+         The normal probe compares the functions on its own; to compare the images, render on a driver without this limit (`--adapter NAME`, a GPU) or shorten the scene's loops for the check",
+        if names.len() == 1 { "" } else { "s" },
+        names.join(", "),
+        most(0),
+        most(1)
+    ))
 }
 
 #[cfg(test)]
@@ -424,6 +582,7 @@ mod tests {
             verdict: Verdict::Different,
             mean_channel_diff: 0.0,
             psnr_db: None,
+            loops: None,
         }
     }
 
@@ -434,6 +593,7 @@ mod tests {
             stats: None,
             verdict: probe,
             reason: None,
+            loops: None,
         }];
         let adapter = AdapterSummary {
             name: "test".into(),
@@ -451,6 +611,7 @@ mod tests {
             None,
             Timings::default(),
             &VerifyOptions::default(),
+            None,
         )
     }
 
