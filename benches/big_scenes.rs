@@ -21,9 +21,9 @@ use std::time::Instant;
 use sdf_normals::measure::{load_scene, SdfChoice};
 use sdf_normals::source::SourceFile;
 
-/// Primitives of the generated scene: about 14 calls each once inlined, so 48 give over 600
-/// calls per inlined `map()`.
-const GENERATED_TERMS: usize = 48;
+/// Primitives of the generated scene: about 11 calls each once inlined, so 56 give over 600
+/// calls per inlined `map()` (SN201 counts 635).
+const GENERATED_TERMS: usize = 56;
 
 /// A scene of `terms` primitives in a repeated courtyard, with an unrolled tetrahedron normal
 /// that `fix` rewrites: deterministic (a fixed linear congruential sequence picks each

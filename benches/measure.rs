@@ -125,12 +125,19 @@ fn main() {
             continue;
         }
         let forms = [Estimator::Tetrahedron, Estimator::TetrahedronLoop];
+        // One render at a time, each compiling cold: the first-frame samples are the point.
+        let plan = cost::CostPlan {
+            rounds: a.runs,
+            parallel: 1,
+            cold_every_round: true,
+            steady_frames: 5,
+        };
         let measured = cost::measure_pass_costs(
             &scene,
             &cold(),
             &forms,
             EpsilonChoice::Fixed(5e-4),
-            a.runs,
+            plan,
             0.0,
             &NoProgress,
         );

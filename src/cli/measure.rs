@@ -211,10 +211,14 @@ pub fn run(args: MeasureArgs) -> i32 {
         adapter: args.adapter.clone(),
         shader_cache: ShaderCache::Default,
     });
-    let cold = worker.with_options(GpuOptions {
-        adapter: args.adapter.clone(),
-        shader_cache: ShaderCache::Fresh,
-    });
+    // Cost renders run one per core at once (MeasureOptions::cost_parallel): one rasterizer
+    // thread each, so that two renders do not share a core and time each other's frames.
+    let cold = worker
+        .with_options(GpuOptions {
+            adapter: args.adapter.clone(),
+            shader_cache: ShaderCache::Fresh,
+        })
+        .with_env("LP_NUM_THREADS", "1");
     let defaults = MeasureOptions::default();
     let opts = MeasureOptions {
         points: points_of(&args.points).0,

@@ -290,6 +290,21 @@ pub(crate) fn private_runtime_dir() -> Result<PathBuf, GpuError> {
     Ok(dir)
 }
 
+/// An empty Mesa shader cache directory, removed on drop: for jobs that share one cache of
+/// their own (see [`RenderJob::shader_cache`](super::RenderJob::shader_cache)).
+#[derive(Debug)]
+pub struct TempCacheDir(TempDir);
+
+impl TempCacheDir {
+    pub fn new() -> Result<TempCacheDir, GpuError> {
+        Ok(TempCacheDir(TempDir::new("shader-cache")?))
+    }
+
+    pub fn path(&self) -> &Path {
+        self.0.path()
+    }
+}
+
 /// A uniquely named 0700 directory under the temp directory, removed on drop.
 #[derive(Debug)]
 pub(crate) struct TempDir {

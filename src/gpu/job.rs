@@ -1,7 +1,7 @@
 //! What a caller asks the GPU to do and what comes back. The same types serve the in-process
 //! [`Gpu`](super::Gpu) and the watchdog [`Worker`](super::Worker).
 
-use super::device::AdapterSummary;
+use super::device::{AdapterSummary, ShaderCache};
 use super::error::GpuError;
 use super::loops::{LoopCounts, LoopSummary};
 use super::textures::{set_channel_resolutions, ChannelTexture};
@@ -60,6 +60,10 @@ pub struct RenderJob {
     /// Count every invocation's loop iterations and whether the driver's loop limit cut them
     /// short, per pixel and frame (see [`LoopCounts`]).
     pub count_loops: bool,
+    /// Mesa's shader cache for this job instead of the runner's: the watchdog
+    /// [`Worker`](super::Worker) gives it to the child process; the in-process
+    /// [`Gpu`](super::Gpu), whose cache is its process's, refuses anything but `Default`.
+    pub shader_cache: Option<ShaderCache>,
 }
 
 impl RenderJob {
@@ -84,6 +88,7 @@ impl RenderJob {
             storage_per_frame: false,
             readback: ImageReadback::All,
             count_loops: false,
+            shader_cache: None,
         }
     }
 }

@@ -29,7 +29,7 @@ mod wire;
 mod worker;
 
 pub use compute::workgroup_grid;
-pub use device::{AdapterSummary, Gpu, GpuOptions, ShaderCache};
+pub use device::{AdapterSummary, Gpu, GpuOptions, ShaderCache, TempCacheDir};
 pub use error::{GpuError, NO_DEVICE_MESSAGE};
 pub use job::{
     ComputeJob, ComputeOutput, ComputeTimings, Dispatch, GpuRunner, ImageReadback, RenderJob,

@@ -56,6 +56,16 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
         ));
     }
     require_entry_point(&job.module, naga::ShaderStage::Fragment)?;
+    if job
+        .shader_cache
+        .as_ref()
+        .is_some_and(|c| *c != super::device::ShaderCache::Default)
+    {
+        return Err(GpuError::Input(
+            "a shader cache of its own for one job needs the worker: in this process the cache is the process's"
+                .to_string(),
+        ));
+    }
     let counting = if job.count_loops {
         Some(counting_build(
             &job.module,

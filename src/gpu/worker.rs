@@ -79,6 +79,7 @@ impl Worker {
         shader: (WireFormat, Vec<u8>),
         job: JobHeader,
         blobs: Vec<&[u8]>,
+        cache: Option<&ShaderCache>,
     ) -> Result<(Response, Vec<Vec<u8>>), GpuError> {
         let mut cmd = Command::new(&self.exe);
         cmd.arg(WORKER_ARG)
@@ -92,7 +93,7 @@ impl Worker {
         // Only the child's environment changes; the parent's stays as it was.
         let mut child_options = self.options.clone();
         child_options.shader_cache = ShaderCache::Default;
-        let _fresh = match &self.options.shader_cache {
+        let _fresh = match cache.unwrap_or(&self.options.shader_cache) {
             ShaderCache::Default => None,
             ShaderCache::Dir(d) => {
                 cmd.env("MESA_SHADER_CACHE_DIR", d);
@@ -303,7 +304,7 @@ impl GpuRunner for Worker {
             readback: job.readback,
             count_loops: job.count_loops,
         };
-        let (answer, blobs) = self.exchange(shader, header, blobs)?;
+        let (answer, blobs) = self.exchange(shader, header, blobs, job.shader_cache.as_ref())?;
         let Response::Render {
             adapter,
             timings,
@@ -360,7 +361,7 @@ impl GpuRunner for Worker {
             dispatch: job.dispatch,
             count_loops: job.count_loops,
         };
-        let (answer, blobs) = self.exchange(shader, header, blobs)?;
+        let (answer, blobs) = self.exchange(shader, header, blobs, None)?;
         let Response::Compute {
             adapter,
             timings,
@@ -451,6 +452,8 @@ fn run_request(bytes: &[u8]) -> Result<(Response, Vec<Vec<u8>>), GpuError> {
                 storage_per_frame,
                 readback,
                 count_loops,
+                // The parent set this process's cache already.
+                shader_cache: None,
             };
             let out = gpu.render(&job)?;
             let images = out.images.iter().map(|i| (i.width, i.height)).collect();

@@ -22,16 +22,35 @@ use super::probe_shader::{self, index_prelude, Probe};
 use super::progress::Progress;
 use super::target::Scene;
 use crate::analysis::Estimator;
-use crate::gpu::{self, GpuRunner, ImageReadback, RenderJob, StorageBuffer};
+use crate::gpu::{self, GpuRunner, ImageReadback, RenderJob, ShaderCache, StorageBuffer};
 use crate::shadertoy::FrameInputs;
 use crate::source::SourceFile;
 
 /// Dispatches (or frames) after the first (the steady-state sample).
 pub const STEADY_DISPATCHES: usize = 9;
 
-/// Frames after the first in a whole-pass measurement: fewer than dispatches, since a frame of
-/// a real scene takes tens of milliseconds on lavapipe.
-pub const STEADY_FRAMES: usize = 5;
+/// Frames after the first in a whole-pass measurement by `measure`: fewer than dispatches,
+/// since a frame of a big scene takes hundreds of milliseconds on lavapipe (each round gives
+/// its median, and the rounds give the spread).
+pub const STEADY_FRAMES: usize = 3;
+
+/// How the whole-pass costs are measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CostPlan {
+    /// Rounds, each rendering every variant once (the order rotated each round).
+    pub rounds: usize,
+    /// Renders at once (each its own worker process). One per core is what the CLI uses, with
+    /// one rasterizer thread per worker, so that two renders do not share a core.
+    pub parallel: usize,
+    /// Compile every variant cold in every round (each with its own empty shader cache: the
+    /// benchmark's way, a first-frame sample per round). Otherwise only the first round
+    /// compiles; later rounds find the variant's shader in the cache the first round filled
+    /// and measure pipeline creation and steady frames again (`measure`'s way: the compile is
+    /// most of a render on a big scene).
+    pub cold_every_round: bool,
+    /// Frames after the first in each render ([`STEADY_FRAMES`] for `measure`).
+    pub steady_frames: usize,
+}
 
 /// Size of a whole-pass measurement frame (the capture render's, so the same pixels).
 pub const PASS_WIDTH: u32 = super::camera::WIDTH;
@@ -122,6 +141,9 @@ struct Sample {
     steady: f64,
     /// Pixels of the worst frame lavapipe's loop limit cut short (0 when not counted).
     limited_pixels: usize,
+    /// The first frame held the driver's compile (an empty cache); a warm one did not, and
+    /// says nothing about compile time.
+    cold: bool,
 }
 
 /// One form's samples over the rounds, as a [`FormCost`].
@@ -132,20 +154,27 @@ fn summarize(
     basis: CostBasis,
 ) -> FormCost {
     let col = |f: fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
-    let first = median(&mut col(|s| s.first));
+    let cold_col = |f: fn(&Sample) -> f64| {
+        samples
+            .iter()
+            .filter(|s| s.cold)
+            .map(f)
+            .collect::<Vec<f64>>()
+    };
+    let first = median(&mut cold_col(|s| s.first));
     FormCost {
         estimator,
         samples: estimators::samples(estimator),
         spirv_words,
         pipeline_ms: median(&mut col(|s| s.pipeline)),
-        compile_ms: median(&mut col(|s| (s.first - s.steady).max(0.0))),
+        compile_ms: median(&mut cold_col(|s| (s.first - s.steady).max(0.0))),
         first_dispatch_ms: first,
         frame_ms: median(&mut col(|s| s.steady)),
         frame_ms_range: range(&col(|s| s.steady)),
         rounds: samples.len(),
         basis,
         first_frame_ms: first,
-        first_frame_ms_range: range(&col(|s| s.first)),
+        first_frame_ms_range: range(&cold_col(|s| s.first)),
         pipeline_vs_current: None,
         first_frame_vs_current: None,
         frame_vs_current: None,
@@ -196,6 +225,7 @@ pub fn measure_costs(
                 first: out.timings.first_dispatch_ms,
                 steady: median(&mut steady),
                 limited_pixels: 0,
+                cold: true,
             });
             progress.advance(1);
         }
@@ -234,20 +264,28 @@ pub fn pass_with(scene: &Scene, form: Estimator, eps: EpsilonChoice) -> Result<S
     Ok(SourceFile::new(scene.file.name(), out))
 }
 
-/// One cold render of `probe`: pipeline creation, the first frame and the median later one.
-fn render_once(probe: &Probe, cold: &dyn GpuRunner, time: f32) -> Result<Sample, MeasureError> {
+/// One render of `probe` in a fresh process: pipeline creation, the first frame and the median
+/// later one. `cache`: the shader cache to use instead of the runner's (fresh) one.
+fn render_once(
+    probe: &Probe,
+    cold: &dyn GpuRunner,
+    time: f32,
+    cache: Option<&ShaderCache>,
+    steady_frames: usize,
+) -> Result<Sample, MeasureError> {
     let mut job = RenderJob::new(
         probe.module.clone(),
         probe.layout.clone(),
         PASS_WIDTH,
         PASS_HEIGHT,
     );
-    job.frames = (0..1 + STEADY_FRAMES)
+    job.frames = (0..1 + steady_frames.max(1))
         .map(|k| FrameInputs::at(time, k as i32, PASS_WIDTH, PASS_HEIGHT))
         .collect();
     gpu::set_channel_resolutions(&mut job.frames, &job.channels);
     job.readback = ImageReadback::None;
     job.count_loops = true;
+    job.shader_cache = cache.cloned();
     let out = cold.render(&job)?;
     let mut later = out.timings.later_frames_ms.clone();
     let limited_pixels = match &out.loops {
@@ -263,19 +301,21 @@ fn render_once(probe: &Probe, cold: &dyn GpuRunner, time: f32) -> Result<Sample,
         first: out.timings.first_frame_ms,
         steady: median(&mut later),
         limited_pixels,
+        cold: true,
     })
 }
 
 /// Measures the user's pass as written and with each of `forms` in its normal function's
-/// place, side by side: `rounds` rounds, each rendering every variant once in turn in a fresh
-/// process with an empty shader cache. `Ok(Err(why))` when the pass cannot take a substitute
-/// (the caller measures the normal alone instead and says why).
+/// place, side by side, as `plan` says: rounds of every variant once, each render in a fresh
+/// process (`cold` gives each an empty shader cache unless the plan reuses the first round's).
+/// `Ok(Err(why))` when the pass cannot take a substitute (the caller measures the normal alone
+/// instead and says why).
 pub fn measure_pass_costs(
     scene: &Scene,
     cold: &dyn GpuRunner,
     forms: &[Estimator],
     eps: EpsilonChoice,
-    rounds: usize,
+    plan: CostPlan,
     time: f32,
     progress: &dyn Progress,
 ) -> Result<Result<Costs, String>, MeasureError> {
@@ -308,13 +348,57 @@ pub fn measure_pass_costs(
     let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); variants.len()];
     let n = variants.len();
     // The first cold process of a measurement ran 20-50% slower than the rest (the worker's
-    // files not yet in the page cache): one render, not counted, takes that. Each round then
-    // starts at the next variant, so what drift remains does not always fall on one variant.
-    render_once(&variants[0].1, cold, time)?;
-    for round in 0..rounds.max(1) {
-        for k in (0..n).map(|i| (i + round) % n) {
-            samples[k].push(render_once(&variants[k].1, cold, time)?);
+    // files not yet in the page cache): one render, not counted, takes that. Rendering the
+    // pass itself, as the benchmark does, costs a whole compile; a trivial pass pages in the
+    // same files (the worker, the driver, LLVM).
+    if plan.cold_every_round {
+        render_once(&variants[0].1, cold, time, None, plan.steady_frames)?;
+    } else {
+        let trivial = SourceFile::new(
+            "warm-up",
+            "void mainImage(out vec4 c, in vec2 f) { c = vec4(f, 0.0, 1.0); }\n",
+        );
+        render_once(
+            &probe_shader::build_fragment_of(scene, &trivial)?,
+            cold,
+            time,
+            None,
+            1,
+        )?;
+    }
+    // When the first round's compiles are reused, each variant gets a cache of its own: one
+    // shared by all would let a variant that compiles to the same code as another (the
+    // tetrahedron as the user wrote it and as `measure` writes it) skip its compile.
+    let dirs: Vec<crate::gpu::TempCacheDir> = if plan.cold_every_round {
+        Vec::new()
+    } else {
+        (0..n)
+            .map(|_| crate::gpu::TempCacheDir::new())
+            .collect::<Result<_, _>>()
+            .map_err(|e| MeasureError::Internal(format!("a shader cache directory: {e}")))?
+    };
+    let caches: Vec<ShaderCache> = dirs
+        .iter()
+        .map(|d| ShaderCache::Dir(d.path().to_path_buf()))
+        .collect();
+    for round in 0..plan.rounds.max(1) {
+        // Each round starts at the next variant, so what drift remains does not always fall
+        // on one variant.
+        let order: Vec<usize> = (0..n).map(|i| (i + round) % n).collect();
+        let measured = super::jobs::in_parallel(&order, plan.parallel, |&k| {
+            let mut s = render_once(
+                &variants[k].1,
+                cold,
+                time,
+                caches.get(k),
+                plan.steady_frames,
+            )?;
+            s.cold = plan.cold_every_round || round == 0;
             progress.advance(1);
+            Ok((k, s))
+        })?;
+        for (k, s) in measured {
+            samples[k].push(s);
         }
     }
     let estimator_of_current = scene

@@ -50,6 +50,8 @@ pub struct MeasureOptions {
     /// Measure compile and run time (cold, one worker per measurement).
     pub cost: bool,
     pub cost_rounds: usize,
+    /// Cost renders at once (each its own worker process; see [`super::cost::CostPlan`]).
+    pub cost_parallel: usize,
     pub reference: ReferenceChoice,
     /// The epsilons `check` accepts; the recommendation stays inside them.
     pub epsilon_bounds: crate::rules::EpsilonBounds,
@@ -70,6 +72,7 @@ impl Default for MeasureOptions {
             extreme_points: 64,
             cost: true,
             cost_rounds: 3,
+            cost_parallel: std::thread::available_parallelism().map_or(1, |n| n.get()),
             reference: ReferenceChoice::Auto,
             epsilon_bounds: crate::rules::EpsilonBounds::default(),
         }

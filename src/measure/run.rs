@@ -189,15 +189,14 @@ pub fn measure(
             Some((_, EpsilonChoice::Fixed(h))) => EpsilonChoice::Fixed(h),
             _ => EpsilonChoice::Fixed(1e-3),
         };
-        match cost::measure_pass_costs(
-            scene,
-            runners.cold,
-            &FORMS,
-            eps,
+        let plan = cost::CostPlan {
             rounds,
-            opts.time,
-            progress,
-        )? {
+            parallel: opts.cost_parallel.max(1),
+            cold_every_round: false,
+            steady_frames: cost::STEADY_FRAMES,
+        };
+        match cost::measure_pass_costs(scene, runners.cold, &FORMS, eps, plan, opts.time, progress)?
+        {
             Ok(c) => {
                 warnings.extend(c.warnings.iter().cloned());
                 c
