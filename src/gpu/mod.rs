@@ -21,18 +21,22 @@ mod compute;
 mod device;
 mod error;
 mod job;
+mod loops;
+mod progress;
 mod render;
 mod textures;
 mod wire;
 mod worker;
 
 pub use compute::workgroup_grid;
-pub use device::{AdapterSummary, Gpu, GpuOptions, ShaderCache};
+pub use device::{AdapterSummary, Gpu, GpuOptions, ShaderCache, TempCacheDir};
 pub use error::{GpuError, NO_DEVICE_MESSAGE};
 pub use job::{
     ComputeJob, ComputeOutput, ComputeTimings, Dispatch, GpuRunner, ImageReadback, RenderJob,
     RenderOutput, RenderTimings, StorageBuffer,
 };
+pub use loops::{LoopCounts, LoopSummary, LOOP_LIMIT};
+pub use progress::{NoProgress, Progress};
 pub use textures::{channel_textures, parse_channel_arg, set_channel_resolutions, ChannelTexture};
 pub use wire::WireFormat;
 pub use worker::{serve_worker, Worker, WORKER_ARG};

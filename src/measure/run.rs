@@ -72,7 +72,10 @@ pub fn measure(
     let mut camera = None;
     if opts.points_source == PointsSource::Camera {
         match camera::capture(scene, runners.eval, opts)? {
-            Ok(c) => camera = Some(c),
+            Ok(c) => {
+                warnings.extend(c.loop_warning.clone());
+                camera = Some(c)
+            }
             Err(why) => warnings.push(format!(
                 "measured on probe rays from a sphere of viewpoints, not the scene's camera: {why}"
             )),
@@ -186,16 +189,18 @@ pub fn measure(
             Some((_, EpsilonChoice::Fixed(h))) => EpsilonChoice::Fixed(h),
             _ => EpsilonChoice::Fixed(1e-3),
         };
-        match cost::measure_pass_costs(
-            scene,
-            runners.cold,
-            &FORMS,
-            eps,
+        let plan = cost::CostPlan {
             rounds,
-            opts.time,
-            progress,
-        )? {
-            Ok(c) => c,
+            parallel: opts.cost_parallel.max(1),
+            cold_every_round: false,
+            steady_frames: cost::STEADY_FRAMES,
+        };
+        match cost::measure_pass_costs(scene, runners.cold, &FORMS, eps, plan, opts.time, progress)?
+        {
+            Ok(c) => {
+                warnings.extend(c.warnings.iter().cloned());
+                c
+            }
             Err(why) => {
                 warnings.push(format!(
                     "costs are of the normal alone (a compute dispatch), not of your whole pass: {why}"
@@ -222,6 +227,7 @@ pub fn measure(
                         progress,
                     )?,
                     as_written: None,
+                    warnings: Vec::new(),
                 }
             }
         }
