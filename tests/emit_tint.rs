@@ -5,6 +5,7 @@
 //! ignored when `tint` is missing.
 
 mod support;
+#[path = "support/tint_gaps.rs"]
 mod tint_gaps;
 
 use std::path::Path;

@@ -19,12 +19,12 @@ use std::time::Instant;
 use crate::analysis::{self, Analysis};
 use crate::diagnostic::Diagnostic;
 use crate::emit;
+use crate::glsl::shadertoy::{ChannelKind, FrameInputs};
 use crate::gpu::{self, GpuError, GpuRunner, RenderJob, RenderOutput};
 use crate::harness::{self, Entry, HarnessOptions};
 use crate::image::compare::{self, Tolerance, Verdict};
 use crate::image::RgbaImage;
 use crate::parse;
-use crate::glsl::shadertoy::{ChannelKind, FrameInputs};
 use crate::source::{compose::compose, SourceFile};
 
 pub use angles::{AngleStats, NormalLimits};

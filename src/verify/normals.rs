@@ -8,12 +8,12 @@
 //! rest.
 
 use crate::analysis::NormalFunction;
+use crate::glsl::shadertoy::FrameInputs;
 use crate::gpu::{
     self, ComputeJob, Dispatch, GpuError, GpuRunner, LoopSummary, RenderJob, RenderOutput,
     StorageBuffer,
 };
 use crate::harness::{Entry, HarnessOptions, FIRST_FREE_BINDING};
-use crate::glsl::shadertoy::FrameInputs;
 use crate::source::SourceFile;
 
 use super::report::{ProbeLoops, ProbeResult};
@@ -262,7 +262,8 @@ impl Plan {
         };
         let globals = &self.globals;
         let is_global = |id: &str| {
-            globals.iter().any(|g| g == id) || crate::glsl::shadertoy::Uniform::from_name(id).is_some()
+            globals.iter().any(|g| g == id)
+                || crate::glsl::shadertoy::Uniform::from_name(id).is_some()
         };
         for (k, p) in self.probed.iter().enumerate() {
             if !points[k].is_empty() {

@@ -57,4 +57,3 @@ pub const TINT_GAPS: &[(&str, &[Repair], bool)] = &[
 pub fn tint_gaps() -> PathBuf {
     Path::new(FIXTURES).join("gaps/tint")
 }
-

@@ -145,9 +145,7 @@ pub fn the_uniformity_opt_out_is_written_exactly_where_tint_needs_it(tint: &Path
             without += 1;
         }
     }
-    eprintln!(
-        "tint: {with} modules carry the uniformity opt-out, {without} do not"
-    );
+    eprintln!("tint: {with} modules carry the uniformity opt-out, {without} do not");
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
     assert!(with >= 2 && without >= 10, "{with} with, {without} without");
 }
