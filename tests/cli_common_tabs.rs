@@ -15,7 +15,9 @@ float map(vec3 p) { return length(p) - 1.0; }
 ";
 
 /// A pass whose normal function loops from the Common tab's `ZERO` over its `map`, with the
-/// differences the wrong way round: the inward normal (SN004) the hook must catch.
+/// differences the wrong way round: the inward normal (SN004) the hook must catch. The caller
+/// steps a point along it (an ambient-occlusion tap), where an inward normal certainly shows,
+/// so SN004 is a warning.
 const INWARD: &str = "\
 // Image pass: a tetrahedron loop from ZERO, sampled with the wrong sign.
 vec3 calcNormal(vec3 p) {
@@ -27,7 +29,9 @@ vec3 calcNormal(vec3 p) {
     return normalize(n);
 }
 void mainImage(out vec4 o, in vec2 u) {
-    o = vec4(calcNormal(vec3(u, 0.0)), 1.0);
+    vec3 p = vec3(u, 0.0);
+    vec3 n = calcNormal(p);
+    o = vec4(vec3(map(p + n * 0.05)), 1.0);
 }
 ";
 

@@ -114,12 +114,11 @@ fn unsafe_fixes_need_the_flag() {
         .unwrap()
         .replace(
             "return normalize(e.xyy*map(pos + e.xyy).x +",
-            "return (e.xyy*map(pos + e.xyy).x +",
+            "return normalize((e.xyy*map(pos + e.xyy).x +",
         )
-        .replace(
-            "vec3 nor = calcNormal(pos, t);",
-            "vec3 nor = normalize(calcNormal(pos, t));",
-        );
+        .replace("e.yyx*map(pos + e.yyx).x +", "e.yyx*map(pos + e.yyx).x) +")
+        .replace("e.yxy*map(pos + e.yxy).x +", "(e.yxy*map(pos + e.yxy).x +")
+        .replace("e.xxx*map(pos + e.xxx).x);", "e.xxx*map(pos + e.xxx).x));");
     std::fs::write(&p, &src).unwrap();
     let o = run(&["fix", p.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0));

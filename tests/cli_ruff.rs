@@ -790,17 +790,17 @@ fn fix_stdin_filename_applies_that_files_configuration() {
 
 #[test]
 fn check_fix_applies_unsafe_fixes_only_when_asked() {
-    // The unsafe case `fix` documents: the epsilon folded into the weights, not normalized.
+    // The unsafe case `fix` documents: a sum grouped in pairs, which the loop adds in another
+    // order (the rounding may differ).
     let src = std::fs::read_to_string(fixture("adaptive_vec2.glsl"))
         .unwrap()
         .replace(
             "return normalize(e.xyy*map(pos + e.xyy).x +",
-            "return (e.xyy*map(pos + e.xyy).x +",
+            "return normalize((e.xyy*map(pos + e.xyy).x +",
         )
-        .replace(
-            "vec3 nor = calcNormal(pos, t);",
-            "vec3 nor = normalize(calcNormal(pos, t));",
-        );
+        .replace("e.yyx*map(pos + e.yyx).x +", "e.yyx*map(pos + e.yyx).x) +")
+        .replace("e.yxy*map(pos + e.yxy).x +", "(e.yxy*map(pos + e.yxy).x +")
+        .replace("e.xxx*map(pos + e.xxx).x);", "e.xxx*map(pos + e.xxx).x));");
     let d = project(None, &[]);
     let p = d.path().join("raw.glsl");
     std::fs::write(&p, &src).unwrap();

@@ -144,12 +144,14 @@ proptest! {
             prop_assert!(!again.changed(), "second run changed {:?}", again.edits);
             let rewrite = out.edits.iter().find(|e| e.function == "calcNormal");
             if !unsafe_fixes {
-                // Grouped sums and unnormalized folded sums may change the result: never safe.
-                let may_change = v.grouped || (!v.normalized && v.eps_form == 0);
+                // Grouped sums are added in another order by the loop: never safe. An
+                // unnormalized folded sum keeps its exact terms (the weight factor as the one
+                // f32 literal the GPU computes), so it is safe.
+                let may_change = v.grouped;
                 prop_assert_eq!(rewrite.is_some(), !may_change, "{}", src);
             }
             if let Some(r) = rewrite {
-                let expect_safe = !v.grouped && (v.normalized || v.eps_form != 0);
+                let expect_safe = !v.grouped;
                 prop_assert_eq!(r.applicability == Applicability::Safe, expect_safe);
                 let report = check_file(&SourceFile::new("out.glsl", out.text.clone()), None, &CheckOptions::default());
                 let n = report.normals.iter().find(|n| n.function == "calcNormal").unwrap();

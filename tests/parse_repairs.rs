@@ -200,7 +200,8 @@ fn webgl2_constructs_are_read_by_check_fix_and_emit() {
 #[test]
 fn a_reserved_word_as_a_name_is_an_error_that_says_webgl2_rejects_it() {
     let path = "fixtures/errors/reserved_name.glsl";
-    let o = run(&["check", "--format", "json", path]);
+    // The repository's sdf-normals.toml excludes this file from a walk of the repository.
+    let o = run(&["check", "--no-config", "--format", "json", path]);
     assert_eq!(o.status.code(), Some(2));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let error = v["files"][0]["error"].as_str().unwrap();

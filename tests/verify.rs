@@ -276,7 +276,8 @@ fn every_check_fixture_and_its_fix_compile() {
     let mut names: Vec<_> = std::fs::read_dir("fixtures/check")
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file())
+        // The shaders, not the README that lists them.
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "glsl"))
         // SN902's fixtures lack their Common tab on purpose: they do not compile alone.
         .filter(|p| {
             !p.file_name()
