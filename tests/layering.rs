@@ -145,6 +145,12 @@ fn the_scan_sees_a_name_in_code_and_not_in_comments() {
 /// The names a file's code reaches through `super::`: `super::noqa::run` gives `noqa`,
 /// `use super::{paths::{self, Input}, EXIT_OK}` gives `paths` and `EXIT_OK`.
 fn super_names(text: &str) -> BTreeSet<String> {
+    names_after(text, "super::")
+}
+
+/// The first names of the paths that follow `prefix` in the code of `text` (comments
+/// dropped), reading a `{...}` group as its items.
+fn names_after(text: &str, prefix: &str) -> BTreeSet<String> {
     let code: String = text
         .lines()
         .map(|l| l.split("//").next().unwrap_or(""))
@@ -157,8 +163,14 @@ fn super_names(text: &str) -> BTreeSet<String> {
             .collect()
     };
     let mut names = BTreeSet::new();
-    for (at, _) in code.match_indices("super::") {
-        let rest = &code[at + "super::".len()..];
+    for (at, _) in code.match_indices(prefix) {
+        // `super::` inside `super::super::`, or `crate::a::` inside `crate::ab::`, is not this
+        // prefix.
+        if at > 0 && code[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':')
+        {
+            continue;
+        }
+        let rest = &code[at + prefix.len()..];
         let Some(group) = rest.strip_prefix('{') else {
             names.insert(ident(rest));
             continue;
@@ -182,30 +194,72 @@ fn super_names(text: &str) -> BTreeSet<String> {
         }
     }
     names.remove("");
+    names.remove("super");
+    names.remove("self");
     names
 }
 
-/// Which CLI modules each one names (`mod.rs`, the parent that dispatches to all, aside).
-fn cli_graph() -> BTreeMap<String, BTreeSet<String>> {
-    let dir = Path::new(ROOT).join("src/cli");
-    let mut files = Vec::new();
-    rust_files(&dir, &mut files);
-    let module = |f: &PathBuf| f.file_stem().unwrap().to_string_lossy().into_owned();
-    let modules: BTreeSet<String> = files.iter().map(module).filter(|m| m != "mod").collect();
-    assert!(modules.len() >= 5, "src/cli went missing: {modules:?}");
-    files
-        .iter()
-        .filter(|f| module(f) != "mod")
-        .map(|f| {
-            let text =
-                std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-            let named = super_names(&text)
+/// Which sibling modules of `dir` (a directory of the library with a `mod.rs`) each one
+/// names: a file `X.rs` is the module `X`, a folder `D/` the module `D` with all its files.
+/// A file names a sibling through as many `super::` as it lies below `dir`'s module, or
+/// through `crate::` and `dir`'s path. `mod.rs`, the parent that names its children, aside;
+/// a child naming an item of the parent is not an edge either.
+fn sibling_graph(dir: &Path) -> BTreeMap<String, BTreeSet<String>> {
+    let src = Path::new(ROOT).join("src");
+    let module_path: Vec<String> = dir
+        .strip_prefix(&src)
+        .unwrap()
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    let absolute = format!("crate::{}::", module_path.join("::"));
+    // Each sibling module: its name and its files, each with its depth below `dir`'s module.
+    let mut nodes: BTreeMap<String, Vec<(PathBuf, usize)>> = BTreeMap::new();
+    for e in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+        let path = e.unwrap().path();
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        if path.is_dir() && path.join("mod.rs").is_file() {
+            let mut files = Vec::new();
+            rust_files(&path, &mut files);
+            let files = files
                 .into_iter()
-                .filter(|n| modules.contains(n) && *n != module(f))
+                .map(|f| {
+                    let below = f.strip_prefix(&path).unwrap().components().count();
+                    let depth = if f.file_name().is_some_and(|n| n == "mod.rs") {
+                        below
+                    } else {
+                        below + 1
+                    };
+                    (f, depth)
+                })
                 .collect();
-            (module(f), named)
+            nodes.insert(name, files);
+        } else if path.extension().is_some_and(|x| x == "rs") && name != "mod" {
+            nodes.insert(name, vec![(path, 1)]);
+        }
+    }
+    let names: BTreeSet<String> = nodes.keys().cloned().collect();
+    nodes
+        .iter()
+        .map(|(name, files)| {
+            let mut named = BTreeSet::new();
+            for (f, depth) in files {
+                let text =
+                    std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+                named.extend(names_after(&text, &"super::".repeat(*depth)));
+                named.extend(names_after(&text, &absolute));
+            }
+            named.retain(|n| names.contains(n) && n != name);
+            (name.clone(), named)
         })
         .collect()
+}
+
+/// Which CLI modules each one names.
+fn cli_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let graph = sibling_graph(&Path::new(ROOT).join("src/cli"));
+    assert!(graph.len() >= 5, "src/cli went missing: {graph:?}");
+    graph
 }
 
 /// A cycle in `graph`, as the path that closes it (`a -> b -> a`).
@@ -272,4 +326,50 @@ fn the_cli_scan_reads_paths_and_groups_and_finds_cycles() {
         cycle(&edges(&[("a", "b"), ("b", "c"), ("c", "b")])),
         Some(vec!["b".into(), "c".into(), "b".into()])
     );
+}
+
+/// No two files (or folders) of one module name each other, directly or round a longer cycle:
+/// `harness/syntax.rs` and `harness/types.rs` once did, as `verify/grade.rs` and
+/// `verify/report.rs` did. The module graph above sees only the library's top modules.
+#[test]
+fn no_files_of_a_module_name_each_other_in_a_cycle() {
+    let mut dirs = Vec::new();
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                if p.join("mod.rs").is_file() {
+                    out.push(p.clone());
+                }
+                walk(&p, out);
+            }
+        }
+    }
+    walk(&Path::new(ROOT).join("src"), &mut dirs);
+    assert!(dirs.len() >= 15, "{dirs:?}");
+    let mut cycles = Vec::new();
+    for d in &dirs {
+        if let Some(c) = cycle(&sibling_graph(d)) {
+            let at = d.strip_prefix(ROOT).unwrap().display();
+            cycles.push(format!("{at}: {}", c.join(" -> ")));
+        }
+    }
+    // The scan sees the edges that are there: the verify report holds the grade.
+    assert!(
+        sibling_graph(&Path::new(ROOT).join("src/verify"))["report"].contains("grade"),
+        "the scan lost the verify report's import of the grade"
+    );
+    assert!(cycles.is_empty(), "files name each other in a cycle:\n{}", cycles.join("\n"));
+}
+
+#[test]
+fn the_file_scan_reads_nested_super_and_crate_paths() {
+    let text = "use super::super::lex::Tok;\nuse crate::harness::types::{self, Ty};\n\
+                use crate::harnessx::y;\nuse super::z;\n";
+    let two: Vec<String> = names_after(text, "super::super::").into_iter().collect();
+    assert_eq!(two, ["lex"]);
+    let one: Vec<String> = names_after(text, "super::").into_iter().collect();
+    assert_eq!(one, ["z"]);
+    let abs: Vec<String> = names_after(text, "crate::harness::").into_iter().collect();
+    assert_eq!(abs, ["types"]);
 }

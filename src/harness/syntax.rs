@@ -14,7 +14,7 @@ use std::ops::Range;
 use glsl_lang::ast;
 
 use super::lex::{self, TokKind};
-use super::types::Ty;
+use crate::glsl::ty::Ty;
 use crate::parse::{Dialect, ParseFailure};
 use crate::source::edit::{Edit, Edits, Piece};
 

@@ -11,6 +11,7 @@
 use std::ops::Range;
 
 use super::{int_literals, keyword_names, macro_alias, macro_nesting, struct_shadow, SourceFile};
+pub use super::token_edit::TokenEdit;
 
 /// Which file a byte came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -403,17 +404,6 @@ pub fn compose_with(
     let text = apply(text, Repair::IntLiteral, int_literals::edits);
     let text = apply(text, Repair::KeywordName, keyword_names::edits);
     apply(text, Repair::StructShadow, struct_shadow::edits)
-}
-
-/// One change a token repair makes to a text: the bytes of `range` become `text`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct TokenEdit {
-    pub range: Range<usize>,
-    pub text: String,
-    /// `true` for a fresh name the repair made up for the identifier at `range` (quotes of
-    /// the parsed text give it back in the user's spelling); `false` for any other respelling
-    /// of a token (a number), or for generated text inserted at an empty `range`.
-    pub fresh_name: bool,
 }
 
 /// Makes `repair`'s edits of `text` (sorted, disjoint) and records it. A replaced token maps,

@@ -16,7 +16,7 @@
 
 use std::collections::HashSet;
 
-use super::compose::TokenEdit;
+use super::token_edit::TokenEdit;
 use super::lex::{self, Tok, TokKind};
 
 /// Names GLSL ES 3.00 allows and glsl-lang reads as keywords.

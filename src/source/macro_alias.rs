@@ -10,7 +10,7 @@
 
 use std::collections::{HashMap, HashSet};
 
-use super::compose::TokenEdit;
+use super::token_edit::TokenEdit;
 use super::lex::{self, TokKind};
 
 /// The repair's edits.

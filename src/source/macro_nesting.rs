@@ -17,7 +17,7 @@
 
 use std::collections::{BTreeSet, HashMap, HashSet};
 
-use super::compose::TokenEdit;
+use super::token_edit::TokenEdit;
 use super::lex::{self, Tok, TokKind};
 
 /// Deeper nesting than this is not a hand-written shader; the repair gives up.

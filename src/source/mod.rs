@@ -14,6 +14,7 @@ pub mod lex;
 pub mod macro_alias;
 pub mod macro_nesting;
 pub mod struct_shadow;
+pub mod token_edit;
 
 use std::fmt;
 use std::path::{Path, PathBuf};

@@ -29,13 +29,13 @@ pub fn may_apply(src: &str) -> bool {
 
 /// The repair as the front end makes it ([`super::compose`]): every rename, each a fresh name
 /// that quotes give back in the user's spelling.
-pub fn edits(src: &str) -> Vec<super::compose::TokenEdit> {
+pub fn edits(src: &str) -> Vec<super::token_edit::TokenEdit> {
     if !may_apply(src) {
         return Vec::new();
     }
     renames(src)
         .into_iter()
-        .map(|r| super::compose::TokenEdit {
+        .map(|r| super::token_edit::TokenEdit {
             range: r.range,
             text: r.fresh,
             fresh_name: true,

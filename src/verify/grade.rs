@@ -12,7 +12,6 @@ use serde::Serialize;
 
 pub use crate::image::compare::{colour_difference, ColourDifference};
 
-use super::report::{FrameResult, ProbeResult};
 use super::Shader;
 use crate::analysis::{Estimator, NormalFunction};
 
@@ -59,7 +58,8 @@ pub struct NormalGrade {
     pub max_deg: f64,
 }
 
-/// How much the rewrite changed the picture and the normals.
+/// How much the rewrite changed the picture and the normals (built from the report's frames
+/// and probes, [`Grade::new`] in [`super::report`], which holds their types).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Grade {
     /// Normal functions that are another form or step in the rewrite: non-empty for a
@@ -71,53 +71,6 @@ pub struct Grade {
 }
 
 impl Grade {
-    pub fn new(
-        frames: &[FrameResult],
-        probes: &[ProbeResult],
-        pixels_per_frame: usize,
-        estimator_changes: Vec<EstimatorDelta>,
-    ) -> Grade {
-        let pixels = pixels_per_frame * frames.len();
-        let pixels_changed = frames.iter().map(|f| f.differing_pixels).sum();
-        let image = ImageGrade {
-            pixels_changed,
-            pixels,
-            changed_share: if pixels == 0 {
-                0.0
-            } else {
-                pixels_changed as f64 / pixels as f64
-            },
-            max_channel_diff: frames.iter().map(|f| f.max_channel_diff).max().unwrap_or(0),
-            mean_channel_diff: if frames.is_empty() {
-                0.0
-            } else {
-                frames.iter().map(|f| f.mean_channel_diff).sum::<f64>() / frames.len() as f64
-            },
-            psnr_db: frames
-                .iter()
-                .filter_map(|f| f.psnr_db)
-                .min_by(f64::total_cmp),
-        };
-        let normals = probes
-            .iter()
-            .filter_map(|p| {
-                let s = p.stats.as_ref().filter(|s| s.compared > 0)?;
-                Some(NormalGrade {
-                    function: p.function.clone(),
-                    points: s.compared,
-                    mean_deg: s.mean_deg,
-                    p99_deg: s.p99_deg,
-                    max_deg: s.max_deg,
-                })
-            })
-            .collect();
-        Grade {
-            estimator_changes,
-            image,
-            normals,
-        }
-    }
-
     /// Whether the two shaders compare different forms or steps on purpose.
     pub fn is_estimator_change(&self) -> bool {
         !self.estimator_changes.is_empty()

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use super::angles::{AngleStats, NormalLimits};
-use super::grade::Grade;
+use super::grade::{EstimatorDelta, Grade, ImageGrade, NormalGrade};
 use super::VerifyOptions;
 use crate::gpu::{AdapterSummary, LoopSummary, RenderTimings, LOOP_LIMIT};
 use crate::image::compare::ColourDifference;
@@ -532,6 +532,57 @@ fn limit_reason(frames: &[FrameResult]) -> Option<String> {
         most(0),
         most(1)
     ))
+}
+
+/// A grade reads the frames and probes this report holds: it is built here, so that the
+/// grade's module does not name the report's (a file-level import loop, `tests/layering.rs`).
+impl Grade {
+    pub fn new(
+        frames: &[FrameResult],
+        probes: &[ProbeResult],
+        pixels_per_frame: usize,
+        estimator_changes: Vec<EstimatorDelta>,
+    ) -> Grade {
+        let pixels = pixels_per_frame * frames.len();
+        let pixels_changed = frames.iter().map(|f| f.differing_pixels).sum();
+        let image = ImageGrade {
+            pixels_changed,
+            pixels,
+            changed_share: if pixels == 0 {
+                0.0
+            } else {
+                pixels_changed as f64 / pixels as f64
+            },
+            max_channel_diff: frames.iter().map(|f| f.max_channel_diff).max().unwrap_or(0),
+            mean_channel_diff: if frames.is_empty() {
+                0.0
+            } else {
+                frames.iter().map(|f| f.mean_channel_diff).sum::<f64>() / frames.len() as f64
+            },
+            psnr_db: frames
+                .iter()
+                .filter_map(|f| f.psnr_db)
+                .min_by(f64::total_cmp),
+        };
+        let normals = probes
+            .iter()
+            .filter_map(|p| {
+                let s = p.stats.as_ref().filter(|s| s.compared > 0)?;
+                Some(NormalGrade {
+                    function: p.function.clone(),
+                    points: s.compared,
+                    mean_deg: s.mean_deg,
+                    p99_deg: s.p99_deg,
+                    max_deg: s.max_deg,
+                })
+            })
+            .collect();
+        Grade {
+            estimator_changes,
+            image,
+            normals,
+        }
+    }
 }
 
 #[cfg(test)]
