@@ -166,8 +166,7 @@ fn names_after(text: &str, prefix: &str) -> BTreeSet<String> {
     for (at, _) in code.match_indices(prefix) {
         // `super::` inside `super::super::`, or `crate::a::` inside `crate::ab::`, is not this
         // prefix.
-        if at > 0 && code[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':')
-        {
+        if at > 0 && code[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':') {
             continue;
         }
         let rest = &code[at + prefix.len()..];
@@ -359,7 +358,11 @@ fn no_files_of_a_module_name_each_other_in_a_cycle() {
         sibling_graph(&Path::new(ROOT).join("src/verify"))["report"].contains("grade"),
         "the scan lost the verify report's import of the grade"
     );
-    assert!(cycles.is_empty(), "files name each other in a cycle:\n{}", cycles.join("\n"));
+    assert!(
+        cycles.is_empty(),
+        "files name each other in a cycle:\n{}",
+        cycles.join("\n")
+    );
 }
 
 #[test]

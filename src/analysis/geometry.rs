@@ -165,9 +165,9 @@ impl Geometry {
     /// `rows` (component `r` of the normal used is component `rows[r]` of this result).
     pub fn consistent_with_rows(&self, rows: [usize; 3]) -> bool {
         let mut g = self.clone();
-        for r in 0..3 {
-            g.m[r] = self.m[rows[r]];
-            g.s[r] = self.s[rows[r]];
+        for (r, &from) in rows.iter().enumerate() {
+            g.m[r] = self.m[from];
+            g.s[r] = self.s[from];
         }
         g.up = self.up.and_then(|u| rows.iter().position(|&r| r == u));
         g.is_consistent()

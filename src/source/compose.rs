@@ -10,8 +10,8 @@
 
 use std::ops::Range;
 
-use super::{int_literals, keyword_names, macro_alias, macro_nesting, struct_shadow, SourceFile};
 pub use super::token_edit::TokenEdit;
+use super::{int_literals, keyword_names, macro_alias, macro_nesting, struct_shadow, SourceFile};
 
 /// Which file a byte came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -7,8 +7,8 @@
 //! literal"). The respelling has the value GLSL gives the literal, in parentheses so that a
 //! unary operator or a `.` after it binds as before, and maps onto the user's literal as a whole.
 
-use super::token_edit::TokenEdit;
 use super::lex::{self, TokKind};
+use super::token_edit::TokenEdit;
 
 /// The repair's edits.
 pub fn edits(src: &str) -> Vec<TokenEdit> {

@@ -16,8 +16,8 @@
 
 use std::collections::HashSet;
 
-use super::token_edit::TokenEdit;
 use super::lex::{self, Tok, TokKind};
+use super::token_edit::TokenEdit;
 
 /// Names GLSL ES 3.00 allows and glsl-lang reads as keywords.
 pub const WEBGL2_NAMES: [&str; 3] = ["buffer", "shared", "precise"];
@@ -137,11 +137,7 @@ mod tests {
     use super::*;
 
     fn applied(src: &str) -> String {
-        let mut out = src.to_string();
-        for e in edits(src).iter().rev() {
-            out.replace_range(e.range.clone(), &e.text);
-        }
-        out
+        crate::source::token_edit::applied(src, &edits(src))
     }
 
     #[test]

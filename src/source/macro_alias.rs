@@ -10,8 +10,8 @@
 
 use std::collections::{HashMap, HashSet};
 
-use super::token_edit::TokenEdit;
 use super::lex::{self, TokKind};
+use super::token_edit::TokenEdit;
 
 /// The repair's edits.
 pub fn edits(src: &str) -> Vec<TokenEdit> {
@@ -120,11 +120,7 @@ mod tests {
     use super::*;
 
     fn applied(src: &str) -> String {
-        let mut out = src.to_string();
-        for e in edits(src).iter().rev() {
-            out.replace_range(e.range.clone(), &e.text);
-        }
-        out
+        crate::source::token_edit::applied(src, &edits(src))
     }
 
     #[test]

@@ -17,8 +17,8 @@
 
 use std::collections::{BTreeSet, HashMap, HashSet};
 
-use super::token_edit::TokenEdit;
 use super::lex::{self, Tok, TokKind};
+use super::token_edit::TokenEdit;
 
 /// Deeper nesting than this is not a hand-written shader; the repair gives up.
 const MAX_DEPTH: usize = 16;
@@ -266,11 +266,7 @@ mod tests {
     use super::*;
 
     fn applied(src: &str) -> String {
-        let mut out = src.to_string();
-        for e in edits(src).iter().rev() {
-            out.replace_range(e.range.clone(), &e.text);
-        }
-        out
+        crate::source::token_edit::applied(src, &edits(src))
     }
 
     #[test]

@@ -13,3 +13,13 @@ pub struct TokenEdit {
     /// of a token (a number), or for generated text inserted at an empty `range`.
     pub fresh_name: bool,
 }
+
+/// `src` with `edits` (sorted, disjoint) made: what a repair's tests compare.
+#[cfg(test)]
+pub(crate) fn applied(src: &str, edits: &[TokenEdit]) -> String {
+    let mut out = src.to_string();
+    for e in edits.iter().rev() {
+        out.replace_range(e.range.clone(), &e.text);
+    }
+    out
+}

@@ -59,7 +59,7 @@ pub struct NormalGrade {
 }
 
 /// How much the rewrite changed the picture and the normals (built from the report's frames
-/// and probes, [`Grade::new`] in [`super::report`], which holds their types).
+/// and probes, [`Grade::new`], defined beside the report that holds their types).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Grade {
     /// Normal functions that are another form or step in the rewrite: non-empty for a
