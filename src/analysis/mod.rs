@@ -182,6 +182,7 @@ fn undefined_functions(prog: &Program<'_>, unit: &ParsedUnit) -> Vec<Undefined> 
         if prog.is_user_function(name)
             || prog.structs.contains_key(name)
             || builtins::is_glsl_function(name)
+            || crate::glsl::shadertoy::is_function(name)
         {
             continue;
         }

@@ -36,6 +36,16 @@ pub const ALIASES: &[(&str, Uniform)] = &[("iGlobalTime", Uniform::Time)];
 /// the harness `#define`s them for naga.
 pub const PREDEFINED_MACROS: &[(&str, i64)] = &[("HW_PERFORMANCE", 1), ("GL_ES", 1)];
 
+/// Functions Shadertoy defines for every pass: `st_assert(cond)` and `st_assert(cond, n)`, its
+/// debugging aid, which marks the pixels where `cond` is false. A pass calling one lacks no
+/// definition.
+pub const FUNCTIONS: &[&str] = &["st_assert"];
+
+/// Whether Shadertoy defines the function `name` for every pass ([`FUNCTIONS`]).
+pub fn is_function(name: &str) -> bool {
+    FUNCTIONS.contains(&name)
+}
+
 /// The names of the four channels.
 pub const CHANNELS: [&str; 4] = ["iChannel0", "iChannel1", "iChannel2", "iChannel3"];
 

@@ -73,8 +73,9 @@ impl Rule for EpsilonTooSmall {
                 ));
             }
             let min = ctx.settings.epsilon.min;
-            // `1e-5` as written is 9.99999975e-6 in single precision: at the bound, not below.
-            if v < min * (1.0 - 1e-6) {
+            // `1e-5` as written is 9.99999975e-6 in single precision, and a tetrahedron step
+            // `0.5773*1e-5` is 0.99993e-5 along each vertex: at the bound, not below.
+            if v < min * (1.0 - 1e-3) {
                 return make(format!(
                     "{} below {}: single-precision noise dominates the normal",
                     super::step_is(n),

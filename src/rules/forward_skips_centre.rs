@@ -6,8 +6,6 @@ use crate::diagnostic::{Diagnostic, Severity};
 
 pub struct ForwardSkipsCentre;
 
-/// The tilt at the hit threshold from which the finding is a warning.
-const VISIBLE_TILT_DEGREES: f64 = 5.0;
 
 const EXPLANATION: &str = "\
 ## What it does
@@ -22,10 +20,10 @@ why it is widely copied; but the march stops at `f(p) < threshold`, not at zero,
 normal leans towards `(1,1,1)` by up to `asin(√3·threshold/h)`. With a threshold close to the
 step the tilt is tens of degrees, and it changes from pixel to pixel with where the march
 stopped, which shows as noise in the shading. It is not an error: it is a known bias whose
-size depends on numbers the scene chooses. So it is a warning where that tilt is 5° or more,
-and a hint where it is smaller or the scene's numbers do not tell it. It stays quiet where the
-centre sample is passed in instead (`vec3 nrm(vec3 p, float d)` returning `... - d`, the
-caller's `map(p)` or the march's last distance).
+size depends on numbers the scene chooses, and the threshold the tool reads from the march is
+not always the one the shading sees: so it is a hint, with the tilt where the scene's numbers
+tell it. It stays quiet where the centre sample is passed in instead (`vec3 nrm(vec3 p,
+float d)` returning `... - d`, the caller's `map(p)` or the march's last distance).
 
 ## Example
 ```glsl
@@ -89,17 +87,12 @@ impl Rule for ForwardSkipsCentre {
                 n.name
             ),
         };
-        // A tilt the eye sees is a warning; one of a degree or two, or one the scene's numbers
-        // do not tell, is a hint. So is the shortcut taken on purpose: the subtracting form
-        // left in a comment beside it, or `f(p)` written into the sum only to cancel
-        // (`d - vec3(d - map(p - e.xyy), ...)`).
-        let deliberate = super::commented_sample(ctx, n) || centre_cancels(ctx, n);
-        let severity = match &tilt {
-            Some((_, degrees)) if *degrees >= VISIBLE_TILT_DEGREES && !deliberate => {
-                Severity::Warning
-            }
-            _ => Severity::Hint,
-        };
+        // A hint, however large the tilt: the hit threshold read from the march is not
+        // always the one the shading sees (a shadow loop's, a march that steps once more after
+        // the test, a normal used only as a colour), and on the public shaders 3 of 5 findings
+        // that were warnings from a 5° tilt were not problems (the other 2 quoted the wrong
+        // threshold).
+        let severity = Severity::Hint;
         vec![
             Diagnostic::new(self.code(), severity, message, ctx.name_span(n))
                 .with_label("forward difference without the centre sample")
@@ -108,38 +101,6 @@ impl Rule for ForwardSkipsCentre {
                 )),
         ]
     }
-}
-
-/// Whether the local a computed centre sample initialises (`float d = map(p);`) is read again
-/// in the function: then the sum mentions `f(p)` and it cancels, which is written on purpose.
-/// One never read again was forgotten.
-fn centre_cancels(ctx: &Context<'_>, n: &NormalFunction) -> bool {
-    use crate::source::lex::{self, TokKind};
-    let prog = &ctx.analysis.program;
-    let Some(centre) = n.extra_samples.iter().copied().find(|&i| {
-        n.interpretation.samples[i]
-            .offset
-            .iter()
-            .all(|c| c.is_zero())
-    }) else {
-        return false;
-    };
-    let call = n.interpretation.samples[centre].call_range.start;
-    let body = prog.text(n.range.clone());
-    let toks = lex::tokenize(body);
-    let Some(at) = toks.iter().position(|t| n.range.start + t.start == call) else {
-        return false;
-    };
-    let name = match (
-        at.checked_sub(2).map(|k| toks[k]),
-        at.checked_sub(1).map(|k| toks[k]),
-    ) {
-        (Some(v), Some(eq)) if v.kind == TokKind::Ident && eq.is(body, "=") => v.text(body),
-        _ => return false,
-    };
-    toks[at..]
-        .iter()
-        .any(|t| t.kind == TokKind::Ident && t.is(body, name))
 }
 
 /// The hit threshold as written and the largest tilt (degrees) a distance that large causes:
