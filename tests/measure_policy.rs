@@ -1,8 +1,9 @@
 //! One policy for `check`, `fix` and `measure`: the code `measure` recommends, put in place of
 //! the user's normal function, passes `check` with no finding (no SN201 for an unrolled
 //! tetrahedron, no SN103 for a fixed epsilon where the ray distance is passed, no SN302 where
-//! the callers normalize), and it declares the function as the user did. (SN103 for a caller
-//! that has `t` but does not pass it stays, as it was: see the test.)
+//! the callers normalize), and it declares the function as the user did; where the caller has
+//! the ray distance but does not pass it, the recommendation takes it, with the caller edits.
+//! Pasted in, it compiles (`emit`).
 
 use std::process::Command;
 
@@ -61,9 +62,48 @@ fn definition(text: &str, name: &str, line: usize) -> std::ops::Range<usize> {
     panic!("unbalanced braces in {name}");
 }
 
+/// `text` with the recommendation of `m` (a measure JSON report) in place of the function
+/// `name` defined on `line`, and its caller edits made.
+fn paste(text: &str, m: &serde_json::Value, name: &str, line: usize) -> String {
+    // The caller edits first: their lines are the original's, and every call follows the
+    // definition (GLSL declares before use), whose range therefore does not move.
+    let mut lines: Vec<String> = text.split_inclusive('\n').map(String::from).collect();
+    for e in m["recommendation"]["caller_edits"].as_array().unwrap() {
+        let l = e["line"].as_u64().unwrap() as usize - 1;
+        let (before, after) = (e["before"].as_str().unwrap(), e["after"].as_str().unwrap());
+        assert!(lines[l].contains(before), "line {}: {before}", l + 1);
+        lines[l] = lines[l].replacen(before, after, 1);
+    }
+    let text: String = lines.concat();
+    let code = m["recommendation"]["code"].as_str().unwrap();
+    let range = definition(&text, name, line);
+    format!("{}{code}{}", &text[..range.start], &text[range.end..])
+}
+
+fn emit_compiles(name: &str, text: &str) {
+    let dir = std::env::temp_dir().join(format!("sn-policy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(std::path::Path::new(name).file_name().unwrap());
+    std::fs::write(&path, text).unwrap();
+    let out = bin()
+        .arg("emit")
+        .arg(&path)
+        .args(["-o", "-"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{name}: the pasted recommendation does not compile: {}\n{text}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[test]
 fn recommended_code_in_place_of_the_users_function_passes_check() {
     for fixture in [
+        // Issue 27's scene: an unrolled tetrahedron at 5e-4 called where the caller has `t`;
+        // measure advised keeping it, check hinted SN201 and SN103.
+        "fixtures/measure/sphere_tetra.glsl",
         "fixtures/check/tetrahedron.glsl",
         "fixtures/check/adaptive_vec2.glsl",
         "fixtures/check/forward.glsl",
@@ -94,8 +134,7 @@ fn recommended_code_in_place_of_the_users_function_passes_check() {
             code.contains(&format!("vec3 {name}(")),
             "{fixture}: the recommendation keeps the name `{name}`:\n{code}"
         );
-        let range = definition(&text, name, line);
-        let pasted = format!("{}{code}{}", &text[..range.start], &text[range.end..]);
+        let pasted = paste(&text, &m, name, line);
         let after = json(
             &[
                 "check",
@@ -114,21 +153,9 @@ fn recommended_code_in_place_of_the_users_function_passes_check() {
             "{fixture}: {}\n{pasted}",
             file["error"]
         );
-        // One exception, outside the function: SN103 says the *caller* has the ray distance.
-        // A function that is not passed it cannot be given an adaptive epsilon in its place
-        // (the call would change too), and the camera capture has no `t` to measure one at;
-        // measure says so in a warning. It must then have been reported before as well.
-        let had_sn103 = before["files"][0]["diagnostics"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|d| d["code"] == "SN103");
-        let findings: Vec<&serde_json::Value> = file["diagnostics"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|d| !(d["code"] == "SN103" && had_sn103 && !code.contains("float t")))
-            .collect();
+        // No exception: where the caller has `t` and the function is not passed it (SN103),
+        // the recommendation takes it and lists the calls to change.
+        let findings = file["diagnostics"].as_array().unwrap();
         assert!(
             findings.is_empty(),
             "{fixture}: measure recommended\n{code}\nand check reports {findings:#?}"
@@ -137,5 +164,48 @@ fn recommended_code_in_place_of_the_users_function_passes_check() {
             file["normals"][0]["estimator"], m["recommendation"]["estimator"],
             "{fixture}: check classifies the pasted code as measure named it"
         );
+        emit_compiles(fixture, &pasted);
+    }
+}
+
+/// Issue 27: on the unit sphere with the unrolled tetrahedron at 5e-4, measure recommended
+/// keeping exactly that, because the loop had no row at 5e-4 when the tie was broken. The
+/// loop row now exists, and what is recommended is never the unrolled form.
+#[test]
+fn the_users_epsilon_is_measured_in_the_loop_form_too() {
+    let m = json(
+        &[
+            "measure",
+            "fixtures/measure/sphere_tetra.glsl",
+            "--format",
+            "json",
+            "--points",
+            "64",
+            "--no-cost",
+            "--no-extremes",
+            "--quiet",
+        ],
+        None,
+    );
+    let rows = m["estimators"].as_array().unwrap();
+    let at = |form: &str| {
+        rows.iter().find(|r| {
+            r["estimator"] == form
+                && r["epsilon"]
+                    .as_f64()
+                    .is_some_and(|e| (e - 5e-4).abs() < 1e-9)
+        })
+    };
+    let unrolled = at("tetrahedron").expect("the user's row");
+    let looped = at("tetrahedron_loop").expect("the loop at the user's epsilon");
+    assert_eq!(unrolled["current"], true);
+    assert_eq!(looped["current"], false);
+    assert_ne!(m["recommendation"]["estimator"], "tetrahedron", "{m:#}");
+    // The function takes no `t`; its caller has one: k*t is measured at the scene's t and,
+    // where recommended, comes with the caller edit.
+    if m["recommendation"]["epsilon"] == "adaptive" {
+        let edits = m["recommendation"]["caller_edits"].as_array().unwrap();
+        assert_eq!(edits.len(), 1, "{m:#}");
+        assert_eq!(edits[0]["after"], "calcNormal(pos, t)");
     }
 }

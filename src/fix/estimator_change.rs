@@ -186,6 +186,9 @@ fn on_this_thread(
             && request.function.as_ref().is_none_or(|f| &n.name == f)
     };
     let chosen: Vec<&NormalFunction> = analysis.normals.iter().filter(in_file).collect();
+    if let Some(out) = with_ray_distance(&analysis, file, common, request, rules, &chosen)? {
+        return Ok(out);
+    }
     if let (Some(name), true) = (&request.function, chosen.is_empty()) {
         let found: Vec<&str> = analysis.normals.iter().map(|n| n.name.as_str()).collect();
         return Err(FixError::Rewrite {
@@ -261,6 +264,88 @@ fn on_this_thread(
         changes: planned.into_iter().map(|p| p.change).collect(),
         findings,
     })
+}
+
+/// `--epsilon 'k*t'` for the one function chosen where `t` is not its parameter but the ray
+/// distance every caller has (what SN103 reports): the function is passed it first
+/// ([`ray_distance`](super::ray_distance)), the change is made on that text, and its edits are
+/// returned as edits of the user's file, the parameter and the calls among them. `None` where
+/// this does not apply (the usual path then explains why `t` is refused).
+fn with_ray_distance(
+    analysis: &Analysis<'_>,
+    file: &SourceFile,
+    common: Option<&SourceFile>,
+    request: &EstimatorRequest,
+    rules: &RuleSettings,
+    chosen: &[&NormalFunction],
+) -> Result<Option<EstimatorOutcome>, FixError> {
+    let (Some(EpsilonRequest::Adaptive { param, .. }), [n]) = (&request.epsilon, chosen) else {
+        return Ok(None);
+    };
+    let has_param = analysis
+        .program
+        .functions
+        .iter()
+        .any(|f| f.name == n.name && f.params.iter().any(|p| &p.name == param));
+    if has_param {
+        return Ok(None);
+    }
+    let Ok(t) = super::ray_distance::plan(analysis, file, n) else {
+        return Ok(None);
+    };
+    if &t.param != param {
+        return Ok(None);
+    }
+    let threaded = SourceFile::new(file.name(), t.apply(file.text()));
+    let request = EstimatorRequest {
+        function: Some(n.name.clone()),
+        ..request.clone()
+    };
+    let mut out = on_this_thread(&threaded, common, &request, rules)?;
+    if out.changes.is_empty() {
+        // Nothing was rewritten: the user's file stays as it is, with the reasons.
+        out.fix.text = file.text().to_string();
+        return Ok(Some(out));
+    }
+    let mut edits: Vec<Edit> = out
+        .fix
+        .edits
+        .drain(..)
+        .map(|mut e| {
+            e.range = t.to_original(e.range.start)..t.to_original(e.range.end);
+            e
+        })
+        .collect();
+    // The new parameter joins the body's edit (one edit per rewritten function, as `fix`
+    // counts them); the calls' new argument is, like the `#define ZERO` line, an insertion
+    // that belongs to no one function's rewrite.
+    for (at, s) in &t.insertions {
+        if *at == t.param_at {
+            let body = edits
+                .iter_mut()
+                .find(|e| e.function == n.name && e.range.start >= *at)
+                .ok_or_else(|| FixError::Rewrite {
+                    message: format!("the rewrite of `{}` was not found", n.name),
+                })?;
+            body.replacement = format!(
+                "{s}{}{}",
+                &file.text()[*at..body.range.start],
+                body.replacement
+            );
+            body.range.start = *at;
+        } else {
+            edits.push(Edit {
+                code: CODE,
+                function: String::new(),
+                range: *at..*at,
+                replacement: s.clone(),
+                applicability: Applicability::Unsafe,
+            });
+        }
+    }
+    edits.sort_by_key(|e| (e.range.start, e.range.end));
+    out.fix.edits = edits;
+    Ok(Some(out))
 }
 
 /// The sample distance of `n`: its offsets' common factor times their distance in it.

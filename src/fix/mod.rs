@@ -9,6 +9,7 @@
 
 pub mod estimator;
 pub mod estimator_change;
+pub mod ray_distance;
 pub mod write;
 
 use crate::analysis;

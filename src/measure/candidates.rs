@@ -52,8 +52,20 @@ pub fn current_epsilon(e: &Epsilon, ray_distance: Option<&str>) -> Option<Epsilo
     (is_distance && k > 0.0 && k.is_finite()).then_some(EpsilonChoice::Adaptive(k))
 }
 
+/// The other spelling of the same sum: the unrolled tetrahedron and its loop.
+fn twin(e: Estimator) -> Option<Estimator> {
+    match e {
+        Estimator::Tetrahedron => Some(Estimator::TetrahedronLoop),
+        Estimator::TetrahedronLoop => Some(Estimator::Tetrahedron),
+        _ => None,
+    }
+}
+
 /// Every candidate of one form: the sweep, the adaptive coefficients and, when it is this
-/// form, the user's current epsilon (unless already in the sweep).
+/// form or its other spelling (the tetrahedron's loop), the user's current epsilon (unless
+/// already in the sweep). The twin needs the row: `check` asks for the loop (SN201), so where
+/// the user's unrolled tetrahedron at their epsilon wins, the loop at that epsilon must be
+/// there to be recommended instead (it was not, and measure advised keeping the unrolled one).
 pub fn for_form(
     form: Estimator,
     sweep: &[f64],
@@ -74,7 +86,7 @@ pub fn for_form(
         }))
         .collect();
     if let Some((e, eps)) = current {
-        if e == form {
+        if e == form || twin(e) == Some(form) {
             let same = |c: &Candidate| match (c.epsilon, eps) {
                 (EpsilonChoice::Fixed(a), EpsilonChoice::Fixed(b))
                 | (EpsilonChoice::Adaptive(a), EpsilonChoice::Adaptive(b)) => {
@@ -82,12 +94,13 @@ pub fn for_form(
                 }
                 _ => false,
             };
+            let current = e == form;
             match out.iter_mut().find(|c| same(c)) {
-                Some(c) => c.current = true,
+                Some(c) => c.current = current,
                 None => out.push(Candidate {
                     estimator: form,
                     epsilon: eps,
-                    current: true,
+                    current,
                 }),
             }
         }
@@ -151,5 +164,15 @@ mod tests {
         );
         assert_eq!(c.len(), 1);
         assert!(c[0].current);
+        // The loop gets the user's unrolled epsilon too, as a candidate, not as theirs.
+        let c = for_form(
+            Estimator::TetrahedronLoop,
+            &[1e-3],
+            &[],
+            Some((Estimator::Tetrahedron, EpsilonChoice::Fixed(5e-4))),
+        );
+        assert_eq!(c.len(), 2);
+        assert_eq!(c[1].epsilon, EpsilonChoice::Fixed(5e-4));
+        assert!(!c[1].current);
     }
 }

@@ -71,6 +71,123 @@ pub enum CostBasis {
     NormalAlone,
 }
 
+/// A cost ratio with its spread: the ratio of the medians, the lowest and highest ratio the
+/// rounds allow (`lo_a/hi_b .. hi_a/lo_b`), widened by the noise the self-check measured (the
+/// pass as written against itself), and whether that range leaves out 1. Identical code measured
+/// twice came out at 1.33x first frame on a loaded machine: a ratio is stated only as far as
+/// its spread allows.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Ratio {
+    pub ratio: f64,
+    pub range: [f64; 2],
+    pub significant: bool,
+}
+
+impl Ratio {
+    /// `a` over `b` from their medians and ranges, the range widened by the factor `noise`
+    /// (>= 1) on both sides. `None` when a number is missing.
+    pub fn between(a: f64, a_range: [f64; 2], b: f64, b_range: [f64; 2], noise: f64) -> Option<Ratio> {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
+        if !(ok(a) && ok(b) && a_range.iter().chain(&b_range).all(|&x| ok(x))) {
+            return None;
+        }
+        let noise = if noise.is_finite() { noise.max(1.0) } else { 1.0 };
+        let range = [
+            a_range[0] / b_range[1] / noise,
+            a_range[1] / b_range[0] * noise,
+        ];
+        Some(Ratio {
+            ratio: a / b,
+            range,
+            significant: range[0] > 1.0 || range[1] < 1.0,
+        })
+    }
+
+    /// `0.61x (0.55-0.66x)`, or `no measurable difference (0.93-1.08x)` when the range holds 1.
+    pub fn text(&self) -> String {
+        let range = format!("{:.2}-{:.2}x", self.range[0], self.range[1]);
+        if self.significant {
+            format!("{:.2}x ({range})", self.ratio)
+        } else {
+            format!("no measurable difference ({range})")
+        }
+    }
+
+    /// The factor by which this ratio strays from 1 at most (>= 1): the noise a self-check
+    /// shows.
+    pub fn deviation(&self) -> f64 {
+        let d = |x: f64| if x >= 1.0 { x } else { 1.0 / x };
+        d(self.range[0]).max(d(self.range[1]))
+    }
+}
+
+/// The three ratios of one form to another (or to the pass as written).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Ratios {
+    pub pipeline: Option<Ratio>,
+    pub first_frame: Option<Ratio>,
+    pub frame: Option<Ratio>,
+}
+
+/// The noise factors of the self-check: pipeline, first frame, frame (1 without one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    pub pipeline: f64,
+    pub first_frame: f64,
+    pub frame: f64,
+}
+
+impl Default for Noise {
+    fn default() -> Noise {
+        Noise {
+            pipeline: 1.0,
+            first_frame: 1.0,
+            frame: 1.0,
+        }
+    }
+}
+
+impl Noise {
+    /// From the self-check's ratios (none: no widening).
+    pub fn of(check: Option<&Ratios>) -> Noise {
+        let d = |r: Option<Ratio>| r.map_or(1.0, |r| r.deviation());
+        check.map_or_else(Noise::default, |c| Noise {
+            pipeline: d(c.pipeline),
+            first_frame: d(c.first_frame),
+            frame: d(c.frame),
+        })
+    }
+}
+
+impl FormCost {
+    /// This form's costs over `other`'s, each with its spread widened by `noise`.
+    pub fn ratios(&self, other: &FormCost, noise: Noise) -> Ratios {
+        Ratios {
+            pipeline: Ratio::between(
+                self.pipeline_ms,
+                self.pipeline_ms_range,
+                other.pipeline_ms,
+                other.pipeline_ms_range,
+                noise.pipeline,
+            ),
+            first_frame: Ratio::between(
+                self.first_frame_ms,
+                self.first_frame_ms_range,
+                other.first_frame_ms,
+                other.first_frame_ms_range,
+                noise.first_frame,
+            ),
+            frame: Ratio::between(
+                self.frame_ms,
+                self.frame_ms_range,
+                other.frame_ms,
+                other.frame_ms_range,
+                noise.frame,
+            ),
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FormCost {
     pub estimator: Estimator,
@@ -99,6 +216,11 @@ pub struct FormCost {
     pub pipeline_vs_current: Option<f64>,
     pub first_frame_vs_current: Option<f64>,
     pub frame_vs_current: Option<f64>,
+    /// Lowest and highest pipeline creation over the rounds.
+    pub pipeline_ms_range: [f64; 2],
+    /// The three ratios to the pass as written with their spread (widened by the self-check's
+    /// noise) and whether each is a measurable difference (`basis` `pass` only).
+    pub vs_current: Option<Ratios>,
 }
 
 /// The costs measured: per form, and the user's pass as written (`basis` `pass`).
@@ -108,6 +230,10 @@ pub struct Costs {
     pub as_written: Option<FormCost>,
     /// What makes the numbers less than they seem (lavapipe's loop limit cut renders short).
     pub warnings: Vec<String>,
+    /// The pass as written measured a second time in the same rounds, over the first: the
+    /// noise, which every other ratio's range is widened by. Identical code, so a measurable
+    /// difference here means the numbers are noise (`basis` `pass` only).
+    pub self_check: Option<Ratios>,
 }
 
 /// The cost probe: the estimator reading the user's SDF directly (as their shader would), run
@@ -179,6 +305,8 @@ fn summarize(
         pipeline_vs_current: None,
         first_frame_vs_current: None,
         frame_vs_current: None,
+        pipeline_ms_range: range(&col(|s| s.pipeline)),
+        vs_current: None,
     }
 }
 
@@ -322,7 +450,11 @@ pub fn measure_pass_costs(
 ) -> Result<Result<Costs, String>, MeasureError> {
     let mut variants: Vec<(Option<Estimator>, Probe)> = Vec::new();
     match probe_shader::build_fragment(scene) {
-        Ok(p) => variants.push((None, p)),
+        // Twice: the second copy is the self-check (identical code, its own cache).
+        Ok(p) => {
+            variants.push((None, p.clone()));
+            variants.push((None, p));
+        }
         Err(MeasureError::Shader(m)) => return Ok(Err(format!("the pass does not compile: {m}"))),
         Err(e) => return Err(e),
     }
@@ -407,12 +539,15 @@ pub fn measure_pass_costs(
         .as_ref()
         .map_or(Estimator::Unknown, |c| c.estimator);
     let as_written = summarize(estimator_of_current, words[0], &samples[0], CostBasis::Pass);
+    let again = summarize(estimator_of_current, words[1], &samples[1], CostBasis::Pass);
+    let self_check = again.ratios(&as_written, Noise::default());
+    let noise = Noise::of(Some(&self_check));
     let ratio = |a: f64, b: f64| (a.is_finite() && b.is_finite() && b > 0.0).then(|| a / b);
     let forms = variants
         .iter()
         .zip(&samples)
         .zip(&words)
-        .skip(1)
+        .skip(2)
         .map(|(((form, _), s), &w)| {
             let mut c = summarize(
                 form.expect("forms follow the pass as written"),
@@ -423,13 +558,17 @@ pub fn measure_pass_costs(
             c.pipeline_vs_current = ratio(c.pipeline_ms, as_written.pipeline_ms);
             c.first_frame_vs_current = ratio(c.first_frame_ms, as_written.first_frame_ms);
             c.frame_vs_current = ratio(c.frame_ms, as_written.frame_ms);
+            c.vs_current = Some(c.ratios(&as_written, noise));
             c
         })
         .collect();
     let cut: Vec<String> = variants
         .iter()
         .zip(&samples)
-        .filter_map(|((form, _), s)| {
+        .enumerate()
+        // The self-check's copy is the pass as written again.
+        .filter(|(k, _)| *k != 1)
+        .filter_map(|(_, ((form, _), s))| {
             let most = s.iter().map(|x| x.limited_pixels).max().unwrap_or(0);
             (most > 0).then(|| {
                 format!(
@@ -452,6 +591,7 @@ pub fn measure_pass_costs(
         forms,
         as_written: Some(as_written),
         warnings,
+        self_check: Some(self_check),
     }))
 }
 

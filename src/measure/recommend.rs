@@ -11,6 +11,7 @@ use super::report::{short, CurrentReport, EstimatorRow, Recommendation};
 use super::target::SdfCall;
 use crate::analysis::normal::MIN_RELATIVE_EPSILON;
 use crate::analysis::Estimator;
+use crate::fix::ray_distance::Threading;
 use crate::rules::EpsilonBounds;
 
 /// Frame times within this factor of the fastest count as the same cost.
@@ -88,14 +89,31 @@ fn fixed(r: &EstimatorRow) -> f64 {
     }
 }
 
+/// The function as the user wrote it, where `paste` is it passed the ray distance: the
+/// declaration a fixed epsilon is printed with, and the caller edits an adaptive one needs.
+#[derive(Clone, Copy)]
+pub struct AsWritten<'a> {
+    pub paste: &'a PasteTarget,
+    pub threading: &'a Threading,
+}
+
 pub fn recommend(
     rows: &[EstimatorRow],
     bound: f64,
     epsilon: EpsilonBounds,
     sdf: &SdfCall,
     paste: &PasteTarget,
+    as_written: Option<AsWritten<'_>>,
     current: Option<&CurrentReport>,
 ) -> Recommendation {
+    // A `k*t` epsilon in a function that is not passed `t` would need a new parameter and
+    // every caller changed: never recommended without those edits (`as_written`), which exist
+    // only where the callers have the ray distance. Pasted alone it did not compile.
+    let adaptive_ok = paste.ray_distance.is_some();
+    let eligible =
+        |r: &EstimatorRow| adaptive_ok || !matches!(r.epsilon.0, EpsilonChoice::Adaptive(_));
+    let rows_owned: Vec<EstimatorRow> = rows.iter().filter(|r| eligible(r)).cloned().collect();
+    let rows = &rows_owned[..];
     let passing: Vec<&EstimatorRow> = rows
         .iter()
         .filter(|r| r.meets_bound && recommendable(r, rows, epsilon))
@@ -126,6 +144,18 @@ pub fn recommend(
         {
             cheap.retain(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)));
         }
+        // `check` reports every unrolled tetrahedron (SN201) and `fix` rewrites it into the
+        // loop, which computes the same sum: where both spellings pass, only the loop is
+        // weighed, so that rounding or timing noise between the two cannot pick the one
+        // `check` flags.
+        let twin_of = |r: &EstimatorRow| {
+            cheap.iter().any(|l| {
+                l.estimator == Estimator::TetrahedronLoop
+                    && r.estimator == Estimator::Tetrahedron
+                    && l.epsilon == r.epsilon
+            })
+        };
+        let cheap: Vec<&EstimatorRow> = cheap.iter().copied().filter(|r| !twin_of(r)).collect();
         let fastest = cheap
             .iter()
             .copied()
@@ -168,7 +198,15 @@ pub fn recommend(
             frame_ms: None,
             code: String::new(),
             apply: None,
+            caller_edits: Vec::new(),
         };
+    };
+    // A fixed epsilon keeps the declaration as written; `k*t` takes the ray distance, with the
+    // caller edits where the function was not passed it.
+    let (paste, caller_edits) = match (r.epsilon.0, as_written) {
+        (EpsilonChoice::Fixed(_), Some(w)) => (w.paste, Vec::new()),
+        (EpsilonChoice::Adaptive(_), Some(w)) => (paste, w.threading.calls.clone()),
+        _ => (paste, Vec::new()),
     };
     let mut reason = if meets {
         let same: Vec<&str> = rows
@@ -259,6 +297,17 @@ pub fn recommend(
             )),
         }
     }
+    if !caller_edits.is_empty() {
+        let t = paste.ray_distance.as_deref().unwrap_or("t");
+        reason.push_str(&format!(
+            "; it takes the ray distance `{t}` your callers have (SN103), so each call passes it: {}",
+            caller_edits
+                .iter()
+                .map(|e| format!("line {}: `{}` -> `{}`", e.line, e.before, e.after))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
     let code = with_call_locals(
         estimators::user_function(r.estimator, &|q| sdf.call(q), r.epsilon.0, paste),
         &sdf.declarations(),
@@ -278,6 +327,7 @@ pub fn recommend(
         frame_ms: r.frame_ms,
         code,
         apply,
+        caller_edits,
     }
 }
 
@@ -374,6 +424,7 @@ mod tests {
             &sdf(),
             &PasteTarget::default(),
             None,
+            None,
         )
     }
 
@@ -447,7 +498,15 @@ mod tests {
             min: 5e-4,
             max: 0.05,
         };
-        let r = recommend(&rows, 0.5, bounds, &sdf(), &PasteTarget::default(), None);
+        let r = recommend(
+            &rows,
+            0.5,
+            bounds,
+            &sdf(),
+            &PasteTarget::default(),
+            None,
+            None,
+        );
         assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(1e-3));
         let r = rec(&rows);
         assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(3e-4));
@@ -527,6 +586,7 @@ mod tests {
                 &sdf,
                 &PasteTarget::default(),
                 None,
+                None,
             )
         };
         let small = with_size(crate::rules::LOOP_PAYS_FROM_CALLS - 1);
@@ -562,7 +622,15 @@ mod tests {
             zero: "ZERO".into(),
             define_zero: false,
         };
-        let r = recommend(&rows, 0.5, EpsilonBounds::default(), &sdf(), &paste, None);
+        let r = recommend(
+            &rows,
+            0.5,
+            EpsilonBounds::default(),
+            &sdf(),
+            &paste,
+            None,
+            None,
+        );
         assert_eq!(r.estimator, Estimator::TetrahedronLoop, "{}", r.reason);
         // In the user's terms: their name, parameters and ZERO, and no normalize where their
         // callers do it.
@@ -588,7 +656,15 @@ mod tests {
             ray_distance: Some("t".into()),
             ..PasteTarget::default()
         };
-        let with_t = recommend(&rows, 0.5, EpsilonBounds::default(), &sdf(), &paste, None);
+        let with_t = recommend(
+            &rows,
+            0.5,
+            EpsilonBounds::default(),
+            &sdf(),
+            &paste,
+            None,
+            None,
+        );
         assert_eq!(
             with_t.epsilon.0,
             EpsilonChoice::Adaptive(1e-3),

@@ -153,6 +153,10 @@ pub struct Recommendation {
     /// The `sdf-normals fix` arguments that put it in place of the current normal function
     /// (the file goes last), when `fix --estimator` can write it.
     pub apply: Option<String>,
+    /// The calls to change with it: set when the code takes the ray distance the function
+    /// was not passed (`calcNormal(ro + rd*t)` -> `calcNormal(ro + rd*t, t)`); `apply` makes
+    /// them too. Empty otherwise.
+    pub caller_edits: Vec<crate::fix::ray_distance::CallerEdit>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -66,6 +66,12 @@ pub fn measure(
 ) -> Result<Report, MeasureError> {
     check_options(opts)?;
     let mut warnings = Vec::new();
+    if let Some(t) = &scene.threaded {
+        warnings.push(format!(
+            "measured with `{}` passed the ray distance `{}` its callers have (SN103), so that k*t epsilons are measured at the scene's own t; a k*t recommendation lists the calls to change",
+            t.function, t.param
+        ));
+    }
 
     progress.stage("surface points", 1);
     let mut points_source = PointsSource::Sphere;
@@ -179,7 +185,8 @@ pub fn measure(
         let rounds = opts.cost_rounds.max(1);
         progress.stage(
             "cost (cold compiles of your pass)",
-            ((FORMS.len() + 1) * rounds) as u64,
+            // The forms, the pass as written and its self-check copy.
+            ((FORMS.len() + 2) * rounds) as u64,
         );
         // The epsilon changes no cost; the user's own keeps the pass as close to theirs as can be.
         let eps = match current_choice {
@@ -228,6 +235,7 @@ pub fn measure(
                     )?,
                     as_written: None,
                     warnings: Vec::new(),
+                    self_check: None,
                 }
             }
         }
@@ -251,6 +259,10 @@ pub fn measure(
         opts.epsilon_bounds,
         &scene.sdf,
         &scene.paste,
+        scene.threaded.as_ref().map(|t| recommend::AsWritten {
+            paste: &scene.paste_as_written,
+            threading: t,
+        }),
         current.as_ref(),
     );
     let bounds: Vec<Option<f64>> = valid.iter().map(|(_, r)| Some(r.error_bound_deg)).collect();

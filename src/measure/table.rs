@@ -224,6 +224,12 @@ pub fn render(r: &Report, sweep: bool) -> String {
     for line in rec.code.lines() {
         let _ = writeln!(o, "    {line}");
     }
+    if !rec.caller_edits.is_empty() {
+        let _ = writeln!(o, "  and pass it the ray distance at each call:");
+        for e in &rec.caller_edits {
+            let _ = writeln!(o, "    line {}: {} -> {}", e.line, e.before, e.after);
+        }
+    }
     if let Some(apply) = &rec.apply {
         let _ = writeln!(
             o,

@@ -122,6 +122,13 @@ pub struct Scene {
     pub paste: PasteTarget,
     /// Calls in the whole pass once inlined (`mainImage` and all it reaches).
     pub pass_inlined_calls: usize,
+    /// Set when the normal function takes no ray distance but every caller has one (SN103):
+    /// `file` is then the pass with the function passed it ([`crate::fix::ray_distance`]), so
+    /// that `k*t` epsilons are measured at the scene's own `t`, and these are the edits.
+    pub threaded: Option<crate::fix::ray_distance::Threading>,
+    /// How code is declared to take the function's place as the user wrote it (`paste` with
+    /// the ray distance added when `threaded`): what a fixed epsilon is printed with.
+    pub paste_as_written: PasteTarget,
 }
 
 /// Finds the SDF of a pass. Parses on a large-stack thread.
@@ -131,13 +138,14 @@ pub fn load_scene(
     choice: &SdfChoice,
 ) -> Result<Scene, MeasureError> {
     let (file, common, choice) = (file.clone(), common.cloned(), choice.clone());
-    parse::with_large_stack(move || load_on_this_thread(&file, common.as_ref(), &choice))
+    parse::with_large_stack(move || load_on_this_thread(&file, common.as_ref(), &choice, true))
 }
 
 fn load_on_this_thread(
     file: &SourceFile,
     common: Option<&SourceFile>,
     choice: &SdfChoice,
+    may_thread: bool,
 ) -> Result<Scene, MeasureError> {
     let composed = compose(file, common);
     let position = |offset: usize| -> String {
@@ -237,6 +245,31 @@ fn load_on_this_thread(
         None => Err("the file has no normal function".to_string()),
     };
     let paste = paste_target(&unit, normal, signature.as_ref().ok(), current.as_ref());
+    // SN103 asks for `k*t` where the callers have `t`; to measure one at the scene's `t`, and
+    // to print it with the caller edits it needs, measure the pass with `t` passed.
+    if let (true, None, Some(n), Some(_)) = (
+        may_thread,
+        &paste.ray_distance,
+        normal,
+        current.as_ref().and_then(|c| c.call.as_ref()),
+    ) {
+        if choice.sdf.is_none() {
+            if let Ok(t) = crate::fix::ray_distance::plan(&analysis, file, n) {
+                let threaded = SourceFile::new(file.name(), t.apply(file.text()));
+                let choice = SdfChoice {
+                    normal_function: Some(n.name.clone()),
+                    sdf: None,
+                };
+                if let Ok(mut scene) = load_on_this_thread(&threaded, common, &choice, false) {
+                    if scene.paste.ray_distance.as_deref() == Some(t.param.as_str()) {
+                        scene.paste_as_written = paste;
+                        scene.threaded = Some(t);
+                        return Ok(scene);
+                    }
+                }
+            }
+        }
+    }
     let (uniforms, channels) = inputs_named(composed.text());
     let sizes = analysis::inline_size::InlineSizes::new(prog);
     let mut sdf = sdf;
@@ -251,8 +284,10 @@ fn load_on_this_thread(
         uniforms,
         channels,
         signature,
+        paste_as_written: paste.clone(),
         paste,
         pass_inlined_calls,
+        threaded: None,
     })
 }
 
