@@ -8,6 +8,9 @@
 //! inlined copy of `map()`, what SN201's policy reads) for the table in
 //! `src/rules/unrolled_tetrahedron_measured.txt`.
 //!
+//! Each scene also gets a self-check line: the pass as written against itself, which must show
+//! no measurable difference (issue 27).
+//!
 //! `cargo bench --bench measure [-- --runs 5 --sizes SCENE...]` (`--sizes`: the sizes only,
 //! nothing rendered)
 
@@ -143,6 +146,27 @@ fn main() {
         );
         match measured {
             Ok(Ok(c)) => {
+                // The self-check: the pass as written measured again beside itself. Identical
+                // code must come out as no measurable difference; where it does not, the
+                // machine is too noisy for the other columns to mean anything.
+                if let Some(s) = &c.self_check {
+                    let t = |r: Option<cost::Ratio>| r.map_or("-".to_string(), |r| r.text());
+                    let apart = [s.pipeline, s.first_frame, s.frame]
+                        .iter()
+                        .any(|r| r.is_some_and(|r| r.significant));
+                    println!(
+                        "{:<44} self-check (as written vs itself): pipeline {}, first frame {}, frame {}{}",
+                        "",
+                        t(s.pipeline),
+                        t(s.first_frame),
+                        t(s.frame),
+                        if apart {
+                            "  FAILED: identical code measured apart, the numbers are noise"
+                        } else {
+                            ""
+                        }
+                    );
+                }
                 let (u, l) = (&c.forms[0], &c.forms[1]);
                 println!(
                     "{head} | {:>8.0} ({:>5}) {:>8.0} ({:>5}) {:>10.2}x {:>10.2}x {:>10.2}x",

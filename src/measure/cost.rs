@@ -86,12 +86,22 @@ pub struct Ratio {
 impl Ratio {
     /// `a` over `b` from their medians and ranges, the range widened by the factor `noise`
     /// (>= 1) on both sides. `None` when a number is missing.
-    pub fn between(a: f64, a_range: [f64; 2], b: f64, b_range: [f64; 2], noise: f64) -> Option<Ratio> {
+    pub fn between(
+        a: f64,
+        a_range: [f64; 2],
+        b: f64,
+        b_range: [f64; 2],
+        noise: f64,
+    ) -> Option<Ratio> {
         let ok = |x: f64| x.is_finite() && x > 0.0;
         if !(ok(a) && ok(b) && a_range.iter().chain(&b_range).all(|&x| ok(x))) {
             return None;
         }
-        let noise = if noise.is_finite() { noise.max(1.0) } else { 1.0 };
+        let noise = if noise.is_finite() {
+            noise.max(1.0)
+        } else {
+            1.0
+        };
         let range = [
             a_range[0] / b_range[1] / noise,
             a_range[1] / b_range[0] * noise,
@@ -621,7 +631,23 @@ fn range(v: &[f64]) -> [f64; 2] {
 
 #[cfg(test)]
 mod tests {
-    use super::median;
+    use super::{median, Ratio};
+
+    #[test]
+    fn overlapping_ranges_are_no_measurable_difference() {
+        // Identical code, measured 1.33x apart by medians, but its rounds overlap.
+        let r = Ratio::between(1.33, [0.9, 1.5], 1.0, [0.95, 1.4], 1.0).unwrap();
+        assert!(!r.significant);
+        assert_eq!(r.text(), "no measurable difference (0.64-1.58x)");
+        // Apart in every round: a difference, with its range.
+        let r = Ratio::between(0.6, [0.55, 0.65], 1.0, [0.95, 1.05], 1.0).unwrap();
+        assert!(r.significant);
+        assert_eq!(r.text(), "0.60x (0.52-0.68x)");
+        // The same, widened by a self-check that put identical code 1.6x apart: noise.
+        let r = Ratio::between(0.6, [0.55, 0.65], 1.0, [0.95, 1.05], 1.6).unwrap();
+        assert!(!r.significant, "{}", r.text());
+        assert!((r.deviation() - 1.05 / 0.55 * 1.6).abs() < 1e-9);
+    }
 
     #[test]
     fn medians() {

@@ -6,6 +6,7 @@
 //! one slower than every round of the other by [`SAME_COST`]); among equally cheap candidates the most accurate wins, which
 //! is what makes the choice the same on every run.
 
+use super::cost::{Costs, Noise, Ratios};
 use super::estimators::{self, EpsilonChoice, PasteTarget};
 use super::report::{short, CurrentReport, EstimatorRow, Recommendation};
 use super::target::SdfCall;
@@ -246,7 +247,8 @@ pub fn recommend(
         reason.push_str(&format!(
             "; printed in the loop form `check` asks for (SN201): the same sum as the unrolled \
              tetrahedron with one copy of {} in the compiled shader; at {} calls per inlined \
-             copy it is {} SN201's {} from which the loop compiles measurably faster{}",
+             copy it is {} SN201's {} from which the benchmark measured the loop compiling \
+             faster{}",
             sdf.callee,
             sdf.inlined_calls,
             if pays { "at least" } else { "below" },
@@ -257,17 +259,6 @@ pub fn recommend(
                 " (below it the two forms cost the same within noise)"
             }
         ));
-        if let Some(u) = rows
-            .iter()
-            .find(|o| o.estimator == Estimator::Tetrahedron && o.epsilon == r.epsilon)
-        {
-            if let (Some(a), Some(b)) = (u.compile_ms, r.compile_ms) {
-                reason.push_str(&format!(
-                    " (here it compiles in {:.2}x the unrolled form's time)",
-                    b / a
-                ));
-            }
-        }
     }
     if let Some(c) = current {
         match (&c.error_deg, c.measured.as_str()) {
@@ -280,15 +271,6 @@ pub fn recommend(
                     e.p99.map_or("n/a (all NaN)".into(), short),
                     c.samples
                 ));
-                if let (Some(a), Some(b)) = (c.frame_ms, r.frame_ms) {
-                    reason.push_str(&format!(", frame time {:.2}x", a / b));
-                }
-                if let (Some(a), Some(b)) = (c.compile_ms, r.compile_ms) {
-                    reason.push_str(&format!(
-                        " and compile time {:.2}x the recommendation's",
-                        a / b
-                    ));
-                }
             }
             _ => reason.push_str(&format!(
                 "; your {} ({}) could not be measured",
@@ -329,6 +311,49 @@ pub fn recommend(
         apply,
         caller_edits,
     }
+}
+
+/// What the costs say about the recommended form `chosen`, each ratio with its spread (see
+/// [`Ratio`]): its pass against the pass as written and, for the loop form, its first frame
+/// (which holds the compile) against the unrolled tetrahedron's. Empty without costs.
+pub fn cost_clauses(costs: &Costs, chosen: Estimator) -> String {
+    let mut out = String::new();
+    let Some(c) = costs.forms.iter().find(|c| c.estimator == chosen) else {
+        return out;
+    };
+    let parts = |r: &Ratios| {
+        [
+            ("pipeline", r.pipeline),
+            ("first frame", r.first_frame),
+            ("frame", r.frame),
+        ]
+        .iter()
+        .filter_map(|(name, r)| r.map(|r| format!("{name} {}", r.text())))
+        .collect::<Vec<_>>()
+        .join(", ")
+    };
+    if let Some(v) = &c.vs_current {
+        out.push_str(&format!(
+            "; its pass over yours as written (ranges over the rounds, widened by the self-check): {}",
+            parts(v)
+        ));
+    }
+    if chosen == Estimator::TetrahedronLoop {
+        if let Some(u) = costs
+            .forms
+            .iter()
+            .find(|u| u.estimator == Estimator::Tetrahedron)
+        {
+            let noise = Noise::of(costs.self_check.as_ref());
+            if let Some(r) = c.ratios(u, noise).first_frame {
+                out.push_str(&format!(
+                    "; its first frame (which holds the compile) over the unrolled form's: {}",
+                    r.text()
+                ));
+            }
+        }
+    }
+    out
 }
 
 /// `fix --estimator NAME --epsilon EPS --function NAME`: what writes `e` at `eps` in place of

@@ -191,6 +191,9 @@ pub struct Report {
     /// Your pass as written, measured beside the forms (`null` when the costs are of the
     /// normal alone, or not measured).
     pub cost_as_written: Option<FormCost>,
+    /// The pass as written measured again beside itself, over the first: the noise the
+    /// costs' ranges are widened by (`null` without whole-pass costs).
+    pub cost_self_check: Option<super::cost::Ratios>,
     pub extremes: Vec<ExtremeRow>,
     pub recommendation: Recommendation,
     pub warnings: Vec<String>,

@@ -199,7 +199,10 @@ pub fn measure(
         let plan = cost::CostPlan {
             rounds,
             parallel: opts.cost_parallel.max(1),
-            cold_every_round: false,
+            // Every round compiles cold: a first frame measured once has no spread, and one
+            // cold sample per variant put identical code 1.33x apart (issue 27). The rounds
+            // give each ratio its range, which the text states (see `cost::Ratio`).
+            cold_every_round: true,
             steady_frames: cost::STEADY_FRAMES,
         };
         match cost::measure_pass_costs(scene, runners.cold, &FORMS, eps, plan, opts.time, progress)?
@@ -253,7 +256,7 @@ pub fn measure(
         opts,
         &mut warnings,
     );
-    let recommendation = recommend::recommend(
+    let mut recommendation = recommend::recommend(
         &rows,
         opts.max_error_deg,
         opts.epsilon_bounds,
@@ -265,6 +268,8 @@ pub fn measure(
         }),
         current.as_ref(),
     );
+    let clauses = recommend::cost_clauses(&costs, recommendation.estimator);
+    recommendation.reason.push_str(&clauses);
     let bounds: Vec<Option<f64>> = valid.iter().map(|(_, r)| Some(r.error_bound_deg)).collect();
     Ok(Report {
         scene: scene.file.name().to_string(),
@@ -282,6 +287,7 @@ pub fn measure(
         estimators: rows,
         costs: costs.forms,
         cost_as_written: costs.as_written,
+        cost_self_check: costs.self_check,
         extremes: extreme_rows,
         recommendation,
         warnings,

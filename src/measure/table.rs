@@ -2,6 +2,7 @@
 
 use std::fmt::Write;
 
+use super::cost::{FormCost, Noise, Ratio};
 use super::estimators::{EpsilonChoice, FORMS};
 use super::report::{short, EstimatorRow, ExtremeRow, Report};
 use crate::analysis::Estimator;
@@ -10,8 +11,39 @@ fn opt(x: Option<f64>) -> String {
     x.map_or("-".to_string(), short)
 }
 
-fn ratio(x: Option<f64>) -> String {
-    x.map_or("-".to_string(), |r| format!("{r:.2}x"))
+/// A ratio to the lowest as a table cell: `1.46x` where it is a measurable difference, `~`
+/// where the ranges overlap (the lowest itself included).
+fn cost_cell(r: Option<Ratio>) -> String {
+    match r {
+        Some(r) if r.significant => format!("{:.2}x", r.ratio),
+        Some(_) => "~".into(),
+        None => "-".into(),
+    }
+}
+
+/// Each form's pipeline (0), first frame (1) and frame (2) over the form lowest in it, with
+/// the spread of both widened by the self-check's noise.
+fn lowest_ratios(r: &Report) -> impl Fn(Estimator, usize) -> Option<Ratio> + '_ {
+    let noise = Noise::of(r.cost_self_check.as_ref());
+    let median = |c: &FormCost, k: usize| match k {
+        0 => c.pipeline_ms,
+        1 => c.first_frame_ms,
+        _ => c.frame_ms,
+    };
+    move |e, k| {
+        let c = r.costs.iter().find(|c| c.estimator == e)?;
+        let lowest = r
+            .costs
+            .iter()
+            .filter(|c| median(c, k).is_finite())
+            .min_by(|a, b| median(a, k).total_cmp(&median(b, k)))?;
+        let rs = c.ratios(lowest, noise);
+        match k {
+            0 => rs.pipeline,
+            1 => rs.first_frame,
+            _ => rs.frame,
+        }
+    }
 }
 
 /// The row of a form with the lowest p99 among fixed and adaptive epsilons without NaN.
@@ -90,7 +122,7 @@ pub fn render(r: &Report, sweep: bool) -> String {
     let in_pass = r.cost_as_written.is_some();
     let _ = writeln!(
         o,
-        "Best epsilon per estimator (angular error in degrees; cost: {}, cold compile, ratio to the lowest)",
+        "Best epsilon per estimator (angular error in degrees; cost: {}, cold compile, ratio to the lowest, `~` where the rounds' ranges overlap: no measurable difference)",
         if in_pass {
             "your whole pass with the form in place of your normal function"
         } else {
@@ -109,9 +141,10 @@ pub fn render(r: &Report, sweep: bool) -> String {
         "NaN",
         "SPIR-V",
         "pipeline",
-        "compile",
+        "1stframe",
         "frame"
     );
+    let to_lowest = lowest_ratios(r);
     let mut lines: Vec<&EstimatorRow> = FORMS
         .iter()
         .filter_map(|&f| best_of(&r.estimators, f))
@@ -133,9 +166,9 @@ pub fn render(r: &Report, sweep: bool) -> String {
             opt(e.error_deg.max),
             e.nan,
             e.spirv_words.map_or("-".into(), |w| w.to_string()),
-            ratio(e.pipeline_ratio),
-            ratio(e.compile_ratio),
-            ratio(e.frame_ratio),
+            cost_cell(to_lowest(e.estimator, 0)),
+            cost_cell(to_lowest(e.estimator, 1)),
+            cost_cell(to_lowest(e.estimator, 2)),
             if e.current { "  <- current" } else { "" }
         );
     }
@@ -158,16 +191,30 @@ pub fn render(r: &Report, sweep: bool) -> String {
             short(w.compile_ms),
             short(w.frame_ms)
         );
-        let x = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}x"));
+        let x = |v: Option<Ratio>| v.map_or("-".to_string(), |v| v.text());
+        if let Some(s) = &r.cost_self_check {
+            // Identical code: what it shows is the noise, which widens every range below.
+            let n =
+                |v: Option<Ratio>| v.map_or("-".to_string(), |v| format!("{:.2}x", v.deviation()));
+            let _ = writeln!(
+                o,
+                "  {:<17} your pass again, identical code, apart by up to: pipeline {}, first frame {}, frame {} (the noise: every range below is widened by it)",
+                "self-check",
+                n(s.pipeline),
+                n(s.first_frame),
+                n(s.frame)
+            );
+        }
         for c in &r.costs {
+            let v = c.vs_current;
             let _ = writeln!(
                 o,
                 "  {:<17} {} SPIR-V words, pipeline {}, first frame {}, frame {}",
                 c.estimator.as_str(),
                 c.spirv_words,
-                x(c.pipeline_vs_current),
-                x(c.first_frame_vs_current),
-                x(c.frame_vs_current)
+                x(v.and_then(|v| v.pipeline)),
+                x(v.and_then(|v| v.first_frame)),
+                x(v.and_then(|v| v.frame))
             );
         }
     } else if !r.costs.is_empty() {
