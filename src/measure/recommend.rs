@@ -119,6 +119,12 @@ pub fn recommend(
         .iter()
         .filter(|r| r.meets_bound && recommendable(r, rows, epsilon))
         .collect();
+    // What the reason must say about how the pick was made: the best fixed epsilon left out
+    // because only `k*t` ones were weighed (SN103), the forms left out as slower, and how many
+    // candidates accuracy then decided between.
+    let mut fixed_left_out: Option<&EstimatorRow> = None;
+    let mut slower: Vec<&str> = Vec::new();
+    let mut weighed = 0;
     let (chosen, meets) = if passing.is_empty() {
         let best_of = |eligible: bool| {
             rows.iter()
@@ -143,6 +149,11 @@ pub fn recommend(
                 .iter()
                 .any(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)))
         {
+            fixed_left_out = cheap
+                .iter()
+                .copied()
+                .filter(|r| matches!(r.epsilon.0, EpsilonChoice::Fixed(_)))
+                .min_by(|a, b| accuracy_order(a, b));
             cheap.retain(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)));
         }
         // `check` reports every unrolled tetrahedron (SN201) and `fix` rewrites it into the
@@ -162,11 +173,19 @@ pub fn recommend(
             .copied()
             .filter(|r| r.frame_ms.is_some_and(f64::is_finite))
             .min_by(|a, b| a.frame_ms.unwrap().total_cmp(&b.frame_ms.unwrap()));
-        let pick = cheap
+        let (kept, dropped): (Vec<&EstimatorRow>, Vec<&EstimatorRow>) = cheap
             .iter()
             .copied()
-            .filter(|r| !fastest.is_some_and(|f| slower_beyond_noise(r, f)))
-            .min_by(|a, b| accuracy_order(a, b));
+            .partition(|r| !fastest.is_some_and(|f| slower_beyond_noise(r, f)));
+        slower = dropped
+            .iter()
+            .map(|r| r.estimator.as_str())
+            .filter(|e| !kept.iter().any(|k| k.estimator.as_str() == *e))
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        weighed = kept.len();
+        let pick = kept.into_iter().min_by(|a, b| accuracy_order(a, b));
         (pick, true)
     };
     // `check` reports every unrolled tetrahedron (SN201: a warning where the SDF is big enough
@@ -226,10 +245,27 @@ pub fn recommend(
             r.samples
         );
         if !same.is_empty() {
+            s.push_str(&format!("; {} also do", same.join(", ")));
+        }
+        if let Some(f) = fixed_left_out {
             s.push_str(&format!(
-                "; {} also do, and it is the most accurate of those not measurably slower (every round's frame time more than {}% above the fastest form's slowest)",
-                same.join(", "),
+                "; only k*t epsilons were weighed, as SN103 asks where the callers have the ray distance (the most accurate fixed one, {} at {}, has p99 {} deg)",
+                f.estimator.as_str(),
+                f.epsilon.label(),
+                short(p99(f))
+            ));
+        }
+        if !slower.is_empty() {
+            s.push_str(&format!(
+                "; {} left out as measurably slower (every round's frame time more than {}% above the fastest form's slowest)",
+                slower.join(", "),
                 ((SAME_COST - 1.0) * 100.0).round()
+            ));
+        }
+        if weighed > 1 {
+            s.push_str(&format!(
+                "; it is the most accurate of the {weighed} candidates left (p99 within {}% counts as equal)",
+                (SAME_ERROR * 100.0).round()
             ));
         }
         s

@@ -338,32 +338,43 @@ fn cell(rows: &[&ExtremeRow], bound: f64) -> String {
                 format!("NaN {nan_rows}/{}", rows.len())
             }
         }
-        "union_inside" => {
-            let best = rows
-                .iter()
-                .filter_map(|r| r.error_deg.p99)
-                .fold(f64::INFINITY, f64::min);
-            let nan = rows.iter().map(|r| r.nan).max().unwrap_or(0);
-            format!(
-                "{}deg {nan}NaN",
-                if best.is_finite() {
-                    short(best)
-                } else {
-                    "-".into()
-                }
-            )
+        // One epsilon's numbers: the one with the best p99, its NaN count and the epsilon
+        // itself (the NaN count was the largest over all epsilons, beside another's p99).
+        "union_inside" => match union_best(rows) {
+            Some(r) => format!(
+                "{}deg {}NaN @{}",
+                r.error_deg.p99.map_or("-".into(), short),
+                r.nan,
+                short(r.epsilon)
+            ),
+            None => "-".into(),
+        },
+        _ => {
+            let runs = passing_runs(rows, bound);
+            if runs.is_empty() {
+                return "none".into();
+            }
+            runs.iter()
+                .map(PassingRun::label)
+                .collect::<Vec<_>>()
+                .join(", ")
         }
-        "sharp_edges" => match passing_run(rows, bound) {
-            None => "none".into(),
-            Some(run) if run.from_bottom => format!("<= {}", short(run.hi)),
-            Some(run) => format!("{}..{}", short(run.lo), short(run.hi)),
-        },
-        _ => match passing_run(rows, bound) {
-            None => "none".into(),
-            Some(run) if run.to_top => format!(">= {}", short(run.lo)),
-            Some(run) => format!("{}..{}", short(run.lo), short(run.hi)),
-        },
     }
+}
+
+/// The seam row a cell reports: the lowest p99 (the smaller epsilon on a tie), else the first.
+fn union_best<'a>(rows: &[&'a ExtremeRow]) -> Option<&'a ExtremeRow> {
+    rows.iter()
+        .copied()
+        .filter(|r| r.error_deg.p99.is_some())
+        .min_by(|a, b| {
+            a.error_deg
+                .p99
+                .unwrap()
+                .total_cmp(&b.error_deg.p99.unwrap())
+                .then(a.epsilon.total_cmp(&b.epsilon))
+        })
+        .or_else(|| rows.first().copied())
 }
 
 /// A run of consecutive steps of the epsilon sweep that all meet the bound without NaN.
@@ -375,41 +386,71 @@ struct PassingRun {
     from_bottom: bool,
     /// The run ends at the largest epsilon measured.
     to_top: bool,
+    /// One step passing alone between two failing neighbours at an offset within
+    /// [`LUCK_SPACINGS`] f32 spacings of the coordinates: it passes because the offset happens
+    /// to round well, not because the epsilon suits the scene.
+    luck: bool,
 }
 
-/// The longest run of consecutive passing epsilons (the lower one on a tie). Passing steps are
-/// not always a range: far from the origin an epsilon that happens to equal the coordinate
-/// spacing passes while its neighbours fail, and quoting it as the start of a range would
-/// promise the failing steps above it.
-fn passing_run(rows: &[&ExtremeRow], bound: f64) -> Option<PassingRun> {
-    let mut steps: Vec<(f64, bool)> = rows
-        .iter()
-        .map(|r| {
-            let pass = r.nan == 0 && r.error_deg.p99.is_some_and(|p| p <= bound);
-            (r.epsilon, pass)
-        })
-        .collect();
+/// Offsets up to this many f32 spacings of the largest coordinate round by up to an eighth of
+/// themselves: a lone pass there is rounding luck (1e-3 at 1e4 is 2 spacings of 4.9e-4). A lone
+/// pass further up is a narrow window between rounding and truncation, printed without a mark.
+pub const LUCK_SPACINGS: f64 = 4.0;
+
+impl PassingRun {
+    /// `a..b`; `>= a` up to the largest epsilon measured, `<= b` from the smallest; `a` for one
+    /// step alone, `a*` when that is rounding luck (see `luck`).
+    fn label(&self) -> String {
+        match (self.from_bottom, self.to_top) {
+            (true, true) => "all".into(),
+            (false, true) => format!(">= {}", short(self.lo)),
+            (true, false) => format!("<= {}", short(self.hi)),
+            _ if self.lo == self.hi && self.luck => format!("{}*", short(self.lo)),
+            _ if self.lo == self.hi => short(self.lo),
+            _ => format!("{}..{}", short(self.lo), short(self.hi)),
+        }
+    }
+}
+
+/// Every run of consecutive passing epsilons, smallest first. Passing steps are not always a
+/// range: far from the origin an epsilon that happens to fit the coordinate spacing passes while
+/// its neighbours fail, and a cell must say so rather than quote the longest run alone (which
+/// hid `1e-3` beside `>= 0.0316` at 1e4, and `1e-5` below `1e-4..1e-3` on a box).
+fn passing_runs(rows: &[&ExtremeRow], bound: f64) -> Vec<PassingRun> {
+    let mut steps: Vec<(f64, bool)> = rows.iter().map(|r| (r.epsilon, passes(r, bound))).collect();
     steps.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut best: Option<(usize, usize)> = None;
+    steps.dedup_by(|a, b| a.0 == b.0);
+    let spacing = rows.first().map_or(0.0, |r| {
+        r.coordinate_spacing.iter().copied().fold(0.0, f64::max)
+    });
+    let mut runs = Vec::new();
     let mut start = None;
     for i in 0..=steps.len() {
         match (steps.get(i).is_some_and(|s| s.1), start) {
             (true, None) => start = Some(i),
             (false, Some(a)) => {
-                if best.is_none_or(|(b0, b1)| i - a > b1 - b0) {
-                    best = Some((a, i));
-                }
+                let (from_bottom, to_top) = (a == 0, i == steps.len());
+                runs.push(PassingRun {
+                    lo: steps[a].0,
+                    hi: steps[i - 1].0,
+                    from_bottom,
+                    to_top,
+                    luck: a + 1 == i
+                        && !from_bottom
+                        && !to_top
+                        && steps[a].0 <= LUCK_SPACINGS * spacing,
+                });
                 start = None;
             }
             _ => {}
         }
     }
-    best.map(|(a, b)| PassingRun {
-        lo: steps[a].0,
-        hi: steps[b - 1].0,
-        from_bottom: a == 0,
-        to_top: b == steps.len(),
-    })
+    runs
+}
+
+/// Whether an extremes row meets the bound: p99 within it and no NaN.
+pub fn passes(r: &ExtremeRow, bound: f64) -> bool {
+    r.nan == 0 && r.error_deg.p99.is_some_and(|p| p <= bound)
 }
 
 /// The largest epsilon at and below which every estimator returns NaN at every point (the
@@ -430,20 +471,37 @@ fn all_nan_bound(rows: &[&ExtremeRow]) -> Option<f64> {
 fn render_extremes(o: &mut String, r: &Report) {
     let _ = writeln!(
         o,
-        "Extremes: epsilons that still meet p99 <= {} deg without NaN (distance: the smallest; sharp edges: the largest)",
-        short(r.max_error_deg)
+        "Extremes: every epsilon of the sweep that meets p99 <= {} deg without NaN, as runs of consecutive steps (`a..b`; `>= a` to the largest measured, `<= b` from the smallest; `a*` passes alone between failing neighbours within {} f32 spacings of the coordinates: rounding luck). Seam: the best p99 over the epsilons, with the NaN count at that epsilon",
+        short(r.max_error_deg),
+        LUCK_SPACINGS
     );
-    let _ = write!(o, "{:<26}", "case");
-    for f in FORMS {
-        let _ = write!(o, " {:>16}", f.as_str());
-    }
-    let _ = writeln!(o);
     let mut keys: Vec<(String, f64)> = Vec::new();
     for x in &r.extremes {
         if !keys.iter().any(|(c, d)| *c == x.case && *d == x.distance) {
             keys.push((x.case.clone(), x.distance));
         }
     }
+    // Cells list every passing run, so they are as wide as the widest one.
+    let w = keys
+        .iter()
+        .flat_map(|(case, distance)| {
+            FORMS.iter().map(move |&f| {
+                let rows: Vec<&ExtremeRow> = r
+                    .extremes
+                    .iter()
+                    .filter(|x| &x.case == case && x.distance == *distance && x.estimator == f)
+                    .collect();
+                cell(&rows, r.max_error_deg).len()
+            })
+        })
+        .max()
+        .unwrap_or(0)
+        .max(16);
+    let _ = write!(o, "{:<26}", "case");
+    for f in FORMS {
+        let _ = write!(o, " {:>w$}", f.as_str());
+    }
+    let _ = writeln!(o);
     for (case, distance) in keys {
         let of_case: Vec<&ExtremeRow> = r
             .extremes
@@ -465,7 +523,7 @@ fn render_extremes(o: &mut String, r: &Report) {
                 .copied()
                 .filter(|x| x.estimator == f)
                 .collect();
-            let _ = write!(o, " {:>16}", cell(&rows, r.max_error_deg));
+            let _ = write!(o, " {:>w$}", cell(&rows, r.max_error_deg));
         }
         let _ = writeln!(o);
         if case == "distance" {
@@ -523,7 +581,7 @@ mod tests {
             row(Estimator::Central, 3.16e-2, Some(0.3)),
         ];
         let refs: Vec<&ExtremeRow> = rows.iter().collect();
-        assert_eq!(cell(&refs, 0.5), ">= 0.01");
+        assert_eq!(cell(&refs, 0.5), "1e-3*, >= 0.01");
         // A window that stops short of the largest epsilon is printed as a window.
         let rows = [
             row(Estimator::Central, 1e-5, Some(0.1)),
@@ -531,7 +589,38 @@ mod tests {
             row(Estimator::Central, 1e-1, Some(5.0)),
         ];
         let refs: Vec<&ExtremeRow> = rows.iter().collect();
-        assert_eq!(cell(&refs, 0.5), "1e-5..1e-4");
+        assert_eq!(cell(&refs, 0.5), "<= 1e-4");
+        let rows = [
+            row(Estimator::Central, 1e-6, Some(5.0)),
+            row(Estimator::Central, 1e-5, Some(0.1)),
+            row(Estimator::Central, 3.16e-5, Some(0.9)),
+            row(Estimator::Central, 1e-4, Some(0.1)),
+            row(Estimator::Central, 1e-3, Some(0.1)),
+            row(Estimator::Central, 1e-1, Some(5.0)),
+        ];
+        // Issue 27's box at distance 1: `1e-4..1e-3` printed alone, though 1e-5 passes too;
+        // there 1e-5 is 170 f32 spacings, a lone pass but not rounding luck.
+        let near = rows.clone().map(|mut r| {
+            r.coordinate_spacing = [5.96e-8, 2.98e-8, 2.98e-8];
+            r
+        });
+        let refs: Vec<&ExtremeRow> = near.iter().collect();
+        assert_eq!(cell(&refs, 0.5), "1e-5, 1e-4..1e-3");
+        // The same lone pass at 1e4, where 1e-5 is below the spacing: luck, marked.
+        let refs: Vec<&ExtremeRow> = rows.iter().collect();
+        assert_eq!(cell(&refs, 0.5), "1e-5*, 1e-4..1e-3");
+    }
+
+    #[test]
+    fn a_seam_cell_is_one_epsilons_numbers() {
+        let mut a = row(Estimator::Central, 1e-3, Some(81.5));
+        a.case = "union_inside".into();
+        a.nan = 0;
+        let mut b = row(Estimator::Central, 1e-2, Some(85.7));
+        b.case = "union_inside".into();
+        b.nan = 13;
+        // Before: "81.5deg 13NaN", the NaN count of 1e-2 beside the p99 of 1e-3.
+        assert_eq!(cell(&[&a, &b], 0.5), "81.5deg 0NaN @1e-3");
     }
 
     #[test]
