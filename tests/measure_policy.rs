@@ -100,14 +100,17 @@ fn emit_compiles(name: &str, text: &str) {
 
 #[test]
 fn recommended_code_in_place_of_the_users_function_passes_check() {
-    for fixture in [
+    for (fixture, bound) in [
         // Issue 27's scene: an unrolled tetrahedron at 5e-4 called where the caller has `t`;
         // measure advised keeping it, check hinted SN201 and SN103.
-        "fixtures/measure/sphere_tetra.glsl",
-        "fixtures/check/tetrahedron.glsl",
-        "fixtures/check/adaptive_vec2.glsl",
-        "fixtures/check/forward.glsl",
-        "fixtures/check/central.glsl",
+        ("fixtures/measure/sphere_tetra.glsl", "0.5"),
+        // A bound only central meets: SN401 hints at every central difference, and the
+        // printed code carries the allow its explanation advises, with the measurement.
+        ("fixtures/measure/sphere_tetra.glsl", "0.003"),
+        ("fixtures/check/tetrahedron.glsl", "0.5"),
+        ("fixtures/check/adaptive_vec2.glsl", "0.5"),
+        ("fixtures/check/forward.glsl", "0.5"),
+        ("fixtures/check/central.glsl", "0.5"),
     ] {
         let text = std::fs::read_to_string(fixture).unwrap();
         let before = json(&["check", "--format", "json", "--no-config", fixture], None);
@@ -126,10 +129,15 @@ fn recommended_code_in_place_of_the_users_function_passes_check() {
                 "--no-cost",
                 "--no-extremes",
                 "--quiet",
+                "--max-error",
+                bound,
             ],
             None,
         );
         let code = m["recommendation"]["code"].as_str().unwrap();
+        if bound == "0.003" {
+            assert_eq!(m["recommendation"]["estimator"], "central", "{m:#}");
+        }
         assert!(
             code.contains(&format!("vec3 {name}(")),
             "{fixture}: the recommendation keeps the name `{name}`:\n{code}"

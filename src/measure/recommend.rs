@@ -330,6 +330,23 @@ pub fn recommend(
         estimators::user_function(r.estimator, &|q| sdf.call(q), r.epsilon.0, paste),
         &sdf.declarations(),
     );
+    // SN401 hints at every central difference, and its own advice is to keep central and
+    // allow the hint where the scene needs the accuracy: measure has just measured that it
+    // does, so the printed function carries the allow with the measurement (one policy: the
+    // code measure prints gets no finding from `check`).
+    let code = if r.estimator == Estimator::Central {
+        let why = if meets {
+            format!("no 4-call form meets p99 <= {} deg here", short(bound))
+        } else {
+            format!(
+                "no form meets p99 <= {} deg here; central is the most accurate",
+                short(bound)
+            )
+        };
+        with_allow(code, &paste.name, &format!("allow(SN401) measured: {why}"))
+    } else {
+        code
+    };
     let apply = current.and_then(|c| fix_arguments(r.estimator, r.epsilon.0, paste, &c.function));
     Recommendation {
         estimator: r.estimator,
@@ -428,6 +445,19 @@ fn slower_beyond_noise(r: &EstimatorRow, fastest: &EstimatorRow) -> bool {
         (Some([r_lo, _]), Some([_, f_hi])) => r_lo > f_hi * SAME_COST,
         _ => false,
     }
+}
+
+/// `code` with `// sdf-normals: ALLOW` on the line above the declaration of `name`, where a
+/// suppression covers the whole function.
+fn with_allow(code: String, name: &str, allow: &str) -> String {
+    let decl = format!(" {name}(");
+    let Some(at) = code.find(&decl) else {
+        return code;
+    };
+    let line = code[..at].rfind('\n').map_or(0, |i| i + 1);
+    let mut out = code;
+    out.insert_str(line, &format!("// sdf-normals: {allow}\n"));
+    out
 }
 
 /// `code` with the locals its SDF call writes through `out` parameters (`float kk;`) declared
@@ -737,6 +767,28 @@ mod tests {
             "{}",
             with_t.code
         );
+    }
+
+    #[test]
+    fn a_measured_central_carries_the_sn401_allow() {
+        // Only central meets the bound: SN401 would hint at the printed code, and its advice
+        // for a scene that needs the accuracy is to allow it, which measure has measured.
+        let rows = vec![
+            row(Estimator::Tetrahedron, 1e-3, 0.9, false),
+            row(Estimator::Central, 1e-3, 0.2, true),
+        ];
+        let r = rec(&rows);
+        assert_eq!(r.estimator, Estimator::Central);
+        assert!(
+            r.code.starts_with(
+                "// sdf-normals: allow(SN401) measured: no 4-call form meets p99 <= 0.5 deg here\nvec3 calcNormal("
+            ),
+            "{}",
+            r.code
+        );
+        // A tetrahedron gets none.
+        let rows = vec![row(Estimator::Tetrahedron, 1e-3, 0.1, true)];
+        assert!(!rec(&rows).code.contains("allow("));
     }
 
     #[test]
