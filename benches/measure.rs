@@ -168,15 +168,19 @@ fn main() {
                     );
                 }
                 let (u, l) = (&c.forms[0], &c.forms[1]);
+                // Unrolled over loop, each ratio with its spread over the processes (widened by
+                // the self-check): `no measurable difference (lo-hi x)` where it holds 1.
+                let r = u.ratios(l, cost::Noise::of(c.self_check.as_ref()));
+                let t = |r: Option<cost::Ratio>| r.map_or("-".to_string(), |r| r.text());
                 println!(
-                    "{head} | {:>8.0} ({:>5}) {:>8.0} ({:>5}) {:>10.2}x {:>10.2}x {:>10.2}x",
+                    "{head} | {:>8.0} ({:>5}) {:>8.0} ({:>5}) | first {} | pipeline {} | frame {}",
                     u.first_frame_ms,
                     range(u),
                     l.first_frame_ms,
                     range(l),
-                    u.first_frame_ms / l.first_frame_ms,
-                    u.pipeline_ms / l.pipeline_ms,
-                    u.frame_ms / l.frame_ms
+                    t(r.first_frame),
+                    t(r.pipeline),
+                    t(r.frame)
                 );
             }
             Ok(Err(why)) => println!("{head} | not measured: {why}"),
