@@ -141,8 +141,9 @@ fn every_recommendation_pasted_in_compiles_and_passes_the_trade_rules() {
         if let Some(c) = &common {
             check.arg("--common").arg(c);
         }
-        let (Some(c), err) = run_json(&mut check) else {
-            panic!("{name}: check gave no JSON: {err}");
+        let c = match run_json(&mut check) {
+            (Some(c), _) => c,
+            (None, err) => panic!("{name}: check gave no JSON: {err}"),
         };
         let samples = rec["samples"].as_u64();
         let adaptive_met = m["estimators"].as_array().unwrap().iter().any(|r| {
