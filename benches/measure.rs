@@ -86,16 +86,14 @@ fn main() {
         );
     }
     println!(
-        "{:<44} {:>9} {:>9} {:>6} | {:>14} {:>14} {:>11} {:>11} {:>11}",
+        "{:<44} {:>9} {:>9} {:>6} | {:>14} {:>14} | {}",
         "scene",
         "map calls",
         "pass",
         "SN201",
         "first unrolled",
         "first loop",
-        "first u/l",
-        "pipe u/l",
-        "frame u/l"
+        "unrolled over loop, with the spread"
     );
     for path in &a.scenes {
         let text = match std::fs::read_to_string(path) {
