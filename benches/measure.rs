@@ -86,14 +86,8 @@ fn main() {
         );
     }
     println!(
-        "{:<44} {:>9} {:>9} {:>6} | {:>14} {:>14} | {}",
-        "scene",
-        "map calls",
-        "pass",
-        "SN201",
-        "first unrolled",
-        "first loop",
-        "unrolled over loop, with the spread"
+        "{:<44} {:>9} {:>9} {:>6} | {:>14} {:>14} | unrolled over loop, with the spread",
+        "scene", "map calls", "pass", "SN201", "first unrolled", "first loop",
     );
     for path in &a.scenes {
         let text = match std::fs::read_to_string(path) {
