@@ -859,4 +859,45 @@ mod tests {
             o.fix.skipped
         );
     }
+
+    #[test]
+    fn a_function_not_passed_t_gets_it_where_every_caller_has_it() {
+        // SN103's case: `calcNormal(ro + rd*t)` with a fixed epsilon. `--epsilon 1e-3*t` adds
+        // the parameter and passes `t` at the call, as `measure` lists the edit.
+        let text = format!(
+            "{SCENE}vec3 calcNormal(vec3 p)\n{{\n    vec2 e = vec2(0.001, 0.0);\n    return normalize(vec3(map(p + e.xyy) - map(p - e.xyy), map(p + e.yxy) - map(p - e.yxy), map(p + e.yyx) - map(p - e.yyx)));\n}}\nvoid mainImage(out vec4 c, in vec2 f)\n{{\n    vec3 ro = vec3(0.0, 0.0, 3.0), rd = vec3(0.0, 0.0, -1.0);\n    float t = 2.0;\n    c = vec4(calcNormal(ro + rd*t), 1.0);\n}}\n"
+        );
+        let request = EstimatorRequest {
+            estimator: Estimator::Forward,
+            epsilon: Some(EpsilonRequest::parse("1e-3*t").unwrap()),
+            function: Some("calcNormal".into()),
+        };
+        let o = change_estimator(
+            &SourceFile::new("t.glsl", text.clone()),
+            None,
+            &request,
+            &RuleSettings::default(),
+        )
+        .unwrap();
+        assert!(o.fix.changed(), "{:?}", o.fix.skipped);
+        assert!(
+            o.fix.text.contains("vec3 calcNormal(vec3 p, float t)"),
+            "{}",
+            o.fix.text
+        );
+        assert!(
+            o.fix.text.contains("calcNormal(ro + rd*t, t)"),
+            "{}",
+            o.fix.text
+        );
+        assert!(o.fix.text.contains("0.001*t"), "{}", o.fix.text);
+        // The edits are of the user's text: applied to it, they give the same file.
+        let mut applied = text.clone();
+        for e in o.fix.edits.iter().rev() {
+            applied.replace_range(e.range.clone(), &e.replacement);
+        }
+        assert_eq!(applied, o.fix.text);
+        // One rewrite of one function, as `fix` counts them.
+        assert_eq!(o.changes.len(), 1);
+    }
 }
