@@ -8,6 +8,9 @@
 //! inlined copy of `map()`, what SN201's policy reads) for the table in
 //! `src/rules/unrolled_tetrahedron_measured.txt`.
 //!
+//! Each scene also gets a self-check line: the pass as written against itself, which must show
+//! no measurable difference (issue 27).
+//!
 //! `cargo bench --bench measure [-- --runs 5 --sizes SCENE...]` (`--sizes`: the sizes only,
 //! nothing rendered)
 
@@ -83,16 +86,8 @@ fn main() {
         );
     }
     println!(
-        "{:<44} {:>9} {:>9} {:>6} | {:>14} {:>14} {:>11} {:>11} {:>11}",
-        "scene",
-        "map calls",
-        "pass",
-        "SN201",
-        "first unrolled",
-        "first loop",
-        "first u/l",
-        "pipe u/l",
-        "frame u/l"
+        "{:<44} {:>9} {:>9} {:>6} | {:>14} {:>14} | unrolled over loop, with the spread",
+        "scene", "map calls", "pass", "SN201", "first unrolled", "first loop",
     );
     for path in &a.scenes {
         let text = match std::fs::read_to_string(path) {
@@ -143,16 +138,41 @@ fn main() {
         );
         match measured {
             Ok(Ok(c)) => {
+                // The self-check: the pass as written measured again beside itself. Identical
+                // code must come out as no measurable difference; where it does not, the
+                // machine is too noisy for the other columns to mean anything.
+                if let Some(s) = &c.self_check {
+                    let t = |r: Option<cost::Ratio>| r.map_or("-".to_string(), |r| r.text());
+                    let apart = [s.pipeline, s.first_frame, s.frame]
+                        .iter()
+                        .any(|r| r.is_some_and(|r| r.significant));
+                    println!(
+                        "{:<44} self-check (as written vs itself): pipeline {}, first frame {}, frame {}{}",
+                        "",
+                        t(s.pipeline),
+                        t(s.first_frame),
+                        t(s.frame),
+                        if apart {
+                            "  FAILED: identical code measured apart, the numbers are noise"
+                        } else {
+                            ""
+                        }
+                    );
+                }
                 let (u, l) = (&c.forms[0], &c.forms[1]);
+                // Unrolled over loop, each ratio with its spread over the processes (widened by
+                // the self-check): `no measurable difference (lo-hi x)` where it holds 1.
+                let r = u.ratios(l, cost::Noise::of(c.self_check.as_ref()));
+                let t = |r: Option<cost::Ratio>| r.map_or("-".to_string(), |r| r.text());
                 println!(
-                    "{head} | {:>8.0} ({:>5}) {:>8.0} ({:>5}) {:>10.2}x {:>10.2}x {:>10.2}x",
+                    "{head} | {:>8.0} ({:>5}) {:>8.0} ({:>5}) | first {} | pipeline {} | frame {}",
                     u.first_frame_ms,
                     range(u),
                     l.first_frame_ms,
                     range(l),
-                    u.first_frame_ms / l.first_frame_ms,
-                    u.pipeline_ms / l.pipeline_ms,
-                    u.frame_ms / l.frame_ms
+                    t(r.first_frame),
+                    t(r.pipeline),
+                    t(r.frame)
                 );
             }
             Ok(Err(why)) => println!("{head} | not measured: {why}"),

@@ -6,11 +6,13 @@
 //! one slower than every round of the other by [`SAME_COST`]); among equally cheap candidates the most accurate wins, which
 //! is what makes the choice the same on every run.
 
+use super::cost::{Costs, Noise, Ratios};
 use super::estimators::{self, EpsilonChoice, PasteTarget};
 use super::report::{short, CurrentReport, EstimatorRow, Recommendation};
 use super::target::SdfCall;
 use crate::analysis::normal::MIN_RELATIVE_EPSILON;
 use crate::analysis::Estimator;
+use crate::fix::ray_distance::Threading;
 use crate::rules::EpsilonBounds;
 
 /// Frame times within this factor of the fastest count as the same cost.
@@ -88,18 +90,41 @@ fn fixed(r: &EstimatorRow) -> f64 {
     }
 }
 
+/// The function as the user wrote it, where `paste` is it passed the ray distance: the
+/// declaration a fixed epsilon is printed with, and the caller edits an adaptive one needs.
+#[derive(Clone, Copy)]
+pub struct AsWritten<'a> {
+    pub paste: &'a PasteTarget,
+    pub threading: &'a Threading,
+}
+
 pub fn recommend(
     rows: &[EstimatorRow],
     bound: f64,
     epsilon: EpsilonBounds,
     sdf: &SdfCall,
     paste: &PasteTarget,
+    as_written: Option<AsWritten<'_>>,
     current: Option<&CurrentReport>,
 ) -> Recommendation {
+    // A `k*t` epsilon in a function that is not passed `t` would need a new parameter and
+    // every caller changed: never recommended without those edits (`as_written`), which exist
+    // only where the callers have the ray distance. Pasted alone it did not compile.
+    let adaptive_ok = paste.ray_distance.is_some();
+    let eligible =
+        |r: &EstimatorRow| adaptive_ok || !matches!(r.epsilon.0, EpsilonChoice::Adaptive(_));
+    let rows_owned: Vec<EstimatorRow> = rows.iter().filter(|r| eligible(r)).cloned().collect();
+    let rows = &rows_owned[..];
     let passing: Vec<&EstimatorRow> = rows
         .iter()
         .filter(|r| r.meets_bound && recommendable(r, rows, epsilon))
         .collect();
+    // What the reason must say about how the pick was made: the best fixed epsilon left out
+    // because only `k*t` ones were weighed (SN103), the forms left out as slower, and how many
+    // candidates accuracy then decided between.
+    let mut fixed_left_out: Option<&EstimatorRow> = None;
+    let mut slower: Vec<&str> = Vec::new();
+    let mut weighed = 0;
     let (chosen, meets) = if passing.is_empty() {
         let best_of = |eligible: bool| {
             rows.iter()
@@ -124,18 +149,43 @@ pub fn recommend(
                 .iter()
                 .any(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)))
         {
+            fixed_left_out = cheap
+                .iter()
+                .copied()
+                .filter(|r| matches!(r.epsilon.0, EpsilonChoice::Fixed(_)))
+                .min_by(|a, b| accuracy_order(a, b));
             cheap.retain(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)));
         }
+        // `check` reports every unrolled tetrahedron (SN201) and `fix` rewrites it into the
+        // loop, which computes the same sum: where both spellings pass, only the loop is
+        // weighed, so that rounding or timing noise between the two cannot pick the one
+        // `check` flags.
+        let twin_of = |r: &EstimatorRow| {
+            cheap.iter().any(|l| {
+                l.estimator == Estimator::TetrahedronLoop
+                    && r.estimator == Estimator::Tetrahedron
+                    && l.epsilon == r.epsilon
+            })
+        };
+        let cheap: Vec<&EstimatorRow> = cheap.iter().copied().filter(|r| !twin_of(r)).collect();
         let fastest = cheap
             .iter()
             .copied()
             .filter(|r| r.frame_ms.is_some_and(f64::is_finite))
             .min_by(|a, b| a.frame_ms.unwrap().total_cmp(&b.frame_ms.unwrap()));
-        let pick = cheap
+        let (kept, dropped): (Vec<&EstimatorRow>, Vec<&EstimatorRow>) = cheap
             .iter()
             .copied()
-            .filter(|r| !fastest.is_some_and(|f| slower_beyond_noise(r, f)))
-            .min_by(|a, b| accuracy_order(a, b));
+            .partition(|r| !fastest.is_some_and(|f| slower_beyond_noise(r, f)));
+        slower = dropped
+            .iter()
+            .map(|r| r.estimator.as_str())
+            .filter(|e| !kept.iter().any(|k| k.estimator.as_str() == *e))
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        weighed = kept.len();
+        let pick = kept.into_iter().min_by(|a, b| accuracy_order(a, b));
         (pick, true)
     };
     // `check` reports every unrolled tetrahedron (SN201: a warning where the SDF is big enough
@@ -168,7 +218,15 @@ pub fn recommend(
             frame_ms: None,
             code: String::new(),
             apply: None,
+            caller_edits: Vec::new(),
         };
+    };
+    // A fixed epsilon keeps the declaration as written; `k*t` takes the ray distance, with the
+    // caller edits where the function was not passed it.
+    let (paste, caller_edits) = match (r.epsilon.0, as_written) {
+        (EpsilonChoice::Fixed(_), Some(w)) => (w.paste, Vec::new()),
+        (EpsilonChoice::Adaptive(_), Some(w)) => (paste, w.threading.calls.clone()),
+        _ => (paste, Vec::new()),
     };
     let mut reason = if meets {
         let same: Vec<&str> = rows
@@ -187,10 +245,27 @@ pub fn recommend(
             r.samples
         );
         if !same.is_empty() {
+            s.push_str(&format!("; {} also do", same.join(", ")));
+        }
+        if let Some(f) = fixed_left_out {
             s.push_str(&format!(
-                "; {} also do, and it is the most accurate of those not measurably slower (every round's frame time more than {}% above the fastest form's slowest)",
-                same.join(", "),
+                "; only k*t epsilons were weighed, as SN103 asks where the callers have the ray distance (the most accurate fixed one, {} at {}, has p99 {} deg)",
+                f.estimator.as_str(),
+                f.epsilon.label(),
+                short(p99(f))
+            ));
+        }
+        if !slower.is_empty() {
+            s.push_str(&format!(
+                "; {} left out as measurably slower (every round's frame time more than {}% above the fastest form's slowest)",
+                slower.join(", "),
                 ((SAME_COST - 1.0) * 100.0).round()
+            ));
+        }
+        if weighed > 1 {
+            s.push_str(&format!(
+                "; it is the most accurate of the {weighed} candidates left (p99 within {}% counts as equal)",
+                (SAME_ERROR * 100.0).round()
             ));
         }
         s
@@ -208,7 +283,8 @@ pub fn recommend(
         reason.push_str(&format!(
             "; printed in the loop form `check` asks for (SN201): the same sum as the unrolled \
              tetrahedron with one copy of {} in the compiled shader; at {} calls per inlined \
-             copy it is {} SN201's {} from which the loop compiles measurably faster{}",
+             copy it is {} SN201's {} from which the benchmark measured the loop compiling \
+             faster{}",
             sdf.callee,
             sdf.inlined_calls,
             if pays { "at least" } else { "below" },
@@ -219,17 +295,6 @@ pub fn recommend(
                 " (below it the two forms cost the same within noise)"
             }
         ));
-        if let Some(u) = rows
-            .iter()
-            .find(|o| o.estimator == Estimator::Tetrahedron && o.epsilon == r.epsilon)
-        {
-            if let (Some(a), Some(b)) = (u.compile_ms, r.compile_ms) {
-                reason.push_str(&format!(
-                    " (here it compiles in {:.2}x the unrolled form's time)",
-                    b / a
-                ));
-            }
-        }
     }
     if let Some(c) = current {
         match (&c.error_deg, c.measured.as_str()) {
@@ -242,15 +307,6 @@ pub fn recommend(
                     e.p99.map_or("n/a (all NaN)".into(), short),
                     c.samples
                 ));
-                if let (Some(a), Some(b)) = (c.frame_ms, r.frame_ms) {
-                    reason.push_str(&format!(", frame time {:.2}x", a / b));
-                }
-                if let (Some(a), Some(b)) = (c.compile_ms, r.compile_ms) {
-                    reason.push_str(&format!(
-                        " and compile time {:.2}x the recommendation's",
-                        a / b
-                    ));
-                }
             }
             _ => reason.push_str(&format!(
                 "; your {} ({}) could not be measured",
@@ -259,10 +315,38 @@ pub fn recommend(
             )),
         }
     }
+    if !caller_edits.is_empty() {
+        let t = paste.ray_distance.as_deref().unwrap_or("t");
+        reason.push_str(&format!(
+            "; it takes the ray distance `{t}` your callers have (SN103), so each call passes it: {}",
+            caller_edits
+                .iter()
+                .map(|e| format!("line {}: `{}` -> `{}`", e.line, e.before, e.after))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
     let code = with_call_locals(
         estimators::user_function(r.estimator, &|q| sdf.call(q), r.epsilon.0, paste),
         &sdf.declarations(),
     );
+    // SN401 hints at every central difference, and its own advice is to keep central and
+    // allow the hint where the scene needs the accuracy: measure has just measured that it
+    // does, so the printed function carries the allow with the measurement (one policy: the
+    // code measure prints gets no finding from `check`).
+    let code = if r.estimator == Estimator::Central {
+        let why = if meets {
+            format!("no 4-call form meets p99 <= {} deg here", short(bound))
+        } else {
+            format!(
+                "no form meets p99 <= {} deg here; central is the most accurate",
+                short(bound)
+            )
+        };
+        with_allow(code, &paste.name, &format!("allow(SN401) measured: {why}"))
+    } else {
+        code
+    };
     let apply = current.and_then(|c| fix_arguments(r.estimator, r.epsilon.0, paste, &c.function));
     Recommendation {
         estimator: r.estimator,
@@ -278,7 +362,51 @@ pub fn recommend(
         frame_ms: r.frame_ms,
         code,
         apply,
+        caller_edits,
     }
+}
+
+/// What the costs say about the recommended form `chosen`, each ratio with its spread (see
+/// [`Ratio`]): its pass against the pass as written and, for the loop form, its first frame
+/// (which holds the compile) against the unrolled tetrahedron's. Empty without costs.
+pub fn cost_clauses(costs: &Costs, chosen: Estimator) -> String {
+    let mut out = String::new();
+    let Some(c) = costs.forms.iter().find(|c| c.estimator == chosen) else {
+        return out;
+    };
+    let parts = |r: &Ratios| {
+        [
+            ("pipeline", r.pipeline),
+            ("first frame", r.first_frame),
+            ("frame", r.frame),
+        ]
+        .iter()
+        .filter_map(|(name, r)| r.map(|r| format!("{name} {}", r.text())))
+        .collect::<Vec<_>>()
+        .join(", ")
+    };
+    if let Some(v) = &c.vs_current {
+        out.push_str(&format!(
+            "; its pass over yours as written (ranges over the rounds, widened by the self-check): {}",
+            parts(v)
+        ));
+    }
+    if chosen == Estimator::TetrahedronLoop {
+        if let Some(u) = costs
+            .forms
+            .iter()
+            .find(|u| u.estimator == Estimator::Tetrahedron)
+        {
+            let noise = Noise::of(costs.self_check.as_ref());
+            if let Some(r) = c.ratios(u, noise).first_frame {
+                out.push_str(&format!(
+                    "; its first frame (which holds the compile) over the unrolled form's: {}",
+                    r.text()
+                ));
+            }
+        }
+    }
+    out
 }
 
 /// `fix --estimator NAME --epsilon EPS --function NAME`: what writes `e` at `eps` in place of
@@ -317,6 +445,19 @@ fn slower_beyond_noise(r: &EstimatorRow, fastest: &EstimatorRow) -> bool {
         (Some([r_lo, _]), Some([_, f_hi])) => r_lo > f_hi * SAME_COST,
         _ => false,
     }
+}
+
+/// `code` with `// sdf-normals: ALLOW` on the line above the declaration of `name`, where a
+/// suppression covers the whole function.
+fn with_allow(code: String, name: &str, allow: &str) -> String {
+    let decl = format!(" {name}(");
+    let Some(at) = code.find(&decl) else {
+        return code;
+    };
+    let line = code[..at].rfind('\n').map_or(0, |i| i + 1);
+    let mut out = code;
+    out.insert_str(line, &format!("// sdf-normals: {allow}\n"));
+    out
 }
 
 /// `code` with the locals its SDF call writes through `out` parameters (`float kk;`) declared
@@ -373,6 +514,7 @@ mod tests {
             EpsilonBounds::default(),
             &sdf(),
             &PasteTarget::default(),
+            None,
             None,
         )
     }
@@ -447,7 +589,15 @@ mod tests {
             min: 5e-4,
             max: 0.05,
         };
-        let r = recommend(&rows, 0.5, bounds, &sdf(), &PasteTarget::default(), None);
+        let r = recommend(
+            &rows,
+            0.5,
+            bounds,
+            &sdf(),
+            &PasteTarget::default(),
+            None,
+            None,
+        );
         assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(1e-3));
         let r = rec(&rows);
         assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(3e-4));
@@ -527,6 +677,7 @@ mod tests {
                 &sdf,
                 &PasteTarget::default(),
                 None,
+                None,
             )
         };
         let small = with_size(crate::rules::LOOP_PAYS_FROM_CALLS - 1);
@@ -562,7 +713,15 @@ mod tests {
             zero: "ZERO".into(),
             define_zero: false,
         };
-        let r = recommend(&rows, 0.5, EpsilonBounds::default(), &sdf(), &paste, None);
+        let r = recommend(
+            &rows,
+            0.5,
+            EpsilonBounds::default(),
+            &sdf(),
+            &paste,
+            None,
+            None,
+        );
         assert_eq!(r.estimator, Estimator::TetrahedronLoop, "{}", r.reason);
         // In the user's terms: their name, parameters and ZERO, and no normalize where their
         // callers do it.
@@ -588,7 +747,15 @@ mod tests {
             ray_distance: Some("t".into()),
             ..PasteTarget::default()
         };
-        let with_t = recommend(&rows, 0.5, EpsilonBounds::default(), &sdf(), &paste, None);
+        let with_t = recommend(
+            &rows,
+            0.5,
+            EpsilonBounds::default(),
+            &sdf(),
+            &paste,
+            None,
+            None,
+        );
         assert_eq!(
             with_t.epsilon.0,
             EpsilonChoice::Adaptive(1e-3),
@@ -600,6 +767,28 @@ mod tests {
             "{}",
             with_t.code
         );
+    }
+
+    #[test]
+    fn a_measured_central_carries_the_sn401_allow() {
+        // Only central meets the bound: SN401 would hint at the printed code, and its advice
+        // for a scene that needs the accuracy is to allow it, which measure has measured.
+        let rows = vec![
+            row(Estimator::Tetrahedron, 1e-3, 0.9, false),
+            row(Estimator::Central, 1e-3, 0.2, true),
+        ];
+        let r = rec(&rows);
+        assert_eq!(r.estimator, Estimator::Central);
+        assert!(
+            r.code.starts_with(
+                "// sdf-normals: allow(SN401) measured: no 4-call form meets p99 <= 0.5 deg here\nvec3 calcNormal("
+            ),
+            "{}",
+            r.code
+        );
+        // A tetrahedron gets none.
+        let rows = vec![row(Estimator::Tetrahedron, 1e-3, 0.1, true)];
+        assert!(!rec(&rows).code.contains("allow("));
     }
 
     #[test]

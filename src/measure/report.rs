@@ -153,6 +153,10 @@ pub struct Recommendation {
     /// The `sdf-normals fix` arguments that put it in place of the current normal function
     /// (the file goes last), when `fix --estimator` can write it.
     pub apply: Option<String>,
+    /// The calls to change with it: set when the code takes the ray distance the function
+    /// was not passed (`calcNormal(ro + rd*t)` -> `calcNormal(ro + rd*t, t)`); `apply` makes
+    /// them too. Empty otherwise.
+    pub caller_edits: Vec<crate::fix::ray_distance::CallerEdit>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -187,6 +191,9 @@ pub struct Report {
     /// Your pass as written, measured beside the forms (`null` when the costs are of the
     /// normal alone, or not measured).
     pub cost_as_written: Option<FormCost>,
+    /// The pass as written measured again beside itself, over the first: the noise the
+    /// costs' ranges are widened by (`null` without whole-pass costs).
+    pub cost_self_check: Option<super::cost::Ratios>,
     pub extremes: Vec<ExtremeRow>,
     pub recommendation: Recommendation,
     pub warnings: Vec<String>,

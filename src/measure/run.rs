@@ -66,6 +66,12 @@ pub fn measure(
 ) -> Result<Report, MeasureError> {
     check_options(opts)?;
     let mut warnings = Vec::new();
+    if let Some(t) = &scene.threaded {
+        warnings.push(format!(
+            "measured with `{}` passed the ray distance `{}` its callers have (SN103), so that k*t epsilons are measured at the scene's own t; a k*t recommendation lists the calls to change",
+            t.function, t.param
+        ));
+    }
 
     progress.stage("surface points", 1);
     let mut points_source = PointsSource::Sphere;
@@ -179,7 +185,8 @@ pub fn measure(
         let rounds = opts.cost_rounds.max(1);
         progress.stage(
             "cost (cold compiles of your pass)",
-            ((FORMS.len() + 1) * rounds) as u64,
+            // The forms, the pass as written and its self-check copy.
+            ((FORMS.len() + 2) * rounds) as u64,
         );
         // The epsilon changes no cost; the user's own keeps the pass as close to theirs as can be.
         let eps = match current_choice {
@@ -192,7 +199,10 @@ pub fn measure(
         let plan = cost::CostPlan {
             rounds,
             parallel: opts.cost_parallel.max(1),
-            cold_every_round: false,
+            // Every round compiles cold: a first frame measured once has no spread, and one
+            // cold sample per variant put identical code 1.33x apart (issue 27). The rounds
+            // give each ratio its range, which the text states (see `cost::Ratio`).
+            cold_every_round: true,
             steady_frames: cost::STEADY_FRAMES,
         };
         match cost::measure_pass_costs(scene, runners.cold, &FORMS, eps, plan, opts.time, progress)?
@@ -228,6 +238,7 @@ pub fn measure(
                     )?,
                     as_written: None,
                     warnings: Vec::new(),
+                    self_check: None,
                 }
             }
         }
@@ -245,14 +256,20 @@ pub fn measure(
         opts,
         &mut warnings,
     );
-    let recommendation = recommend::recommend(
+    let mut recommendation = recommend::recommend(
         &rows,
         opts.max_error_deg,
         opts.epsilon_bounds,
         &scene.sdf,
         &scene.paste,
+        scene.threaded.as_ref().map(|t| recommend::AsWritten {
+            paste: &scene.paste_as_written,
+            threading: t,
+        }),
         current.as_ref(),
     );
+    let clauses = recommend::cost_clauses(&costs, recommendation.estimator);
+    recommendation.reason.push_str(&clauses);
     let bounds: Vec<Option<f64>> = valid.iter().map(|(_, r)| Some(r.error_bound_deg)).collect();
     Ok(Report {
         scene: scene.file.name().to_string(),
@@ -270,6 +287,7 @@ pub fn measure(
         estimators: rows,
         costs: costs.forms,
         cost_as_written: costs.as_written,
+        cost_self_check: costs.self_check,
         extremes: extreme_rows,
         recommendation,
         warnings,
