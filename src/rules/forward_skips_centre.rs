@@ -6,7 +6,6 @@ use crate::diagnostic::{Diagnostic, Severity};
 
 pub struct ForwardSkipsCentre;
 
-
 const EXPLANATION: &str = "\
 ## What it does
 Finds the forward-difference shortcut that returns `normalize(vec3(f(p + e.xyy),
