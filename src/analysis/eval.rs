@@ -38,9 +38,21 @@ pub struct Sample {
     /// Innermost recorded loop the call ran in.
     pub loop_index: Option<usize>,
     /// The position is passed inside another value (`m4(vec4(p + e, 0.0))`, a struct field:
-    /// `sceneR(Ray(p + e, rd))`), not as the argument itself: the rewrites, which write the
-    /// argument as `p + offset`, leave such a function alone.
-    pub wrapped: bool,
+    /// `sceneR(Ray(p + e, rd))`), not as the argument itself: what else that value holds.
+    pub wrapper: Option<Wrapper>,
+}
+
+/// What surrounds a position passed inside another value. The loop rewrite rebuilds it, and
+/// its proof compares this with the original's, so a rebuild that changed the rest (another
+/// fourth component, another field) is refused.
+#[derive(Debug, Clone)]
+pub struct Wrapper {
+    /// `vec4`, or the struct's name.
+    pub ty: String,
+    /// The struct field that holds the position (0 for a `vec4`'s first three components).
+    pub slot: usize,
+    /// Everything else, in order: the `vec4`'s fourth component, or the struct's other fields.
+    pub rest: Vec<Value>,
 }
 
 /// A loop the interpreter unrolled.
@@ -1036,13 +1048,13 @@ impl Interp<'_, '_> {
         }
         let sample = vals.iter().enumerate().find_map(|(j, v)| {
             self.position_offset(v)
-                .map(|(param, off)| (j, param, off, false))
+                .map(|(param, off)| (j, param, off, None))
                 .or_else(|| {
                     self.wrapped_position(v)
-                        .map(|(param, off)| (j, param, off, true))
+                        .map(|(param, off, w)| (j, param, off, Some(w)))
                 })
         });
-        if let Some((arg_index, position_param, offset, wrapped)) = sample {
+        if let Some((arg_index, position_param, offset, wrapper)) = sample {
             let index = self.samples.len();
             if self.centre_atoms.is_none() && !offset.iter().all(Poly::is_zero) {
                 self.centre_atoms = Some(self.atoms.len());
@@ -1057,7 +1069,7 @@ impl Interp<'_, '_> {
                 accessor: None,
                 read_range: None,
                 loop_index: self.loop_stack.last().copied(),
-                wrapped,
+                wrapper,
             });
             return Ok(match &ret {
                 Ty::Scalar(Scalar::Float) => {
@@ -1119,7 +1131,7 @@ impl Interp<'_, '_> {
     /// A position passed inside another value: the first three components of a `vec4`
     /// (`vec4(p + e, 0.0)`, the fourth free of the position), or one field of a struct built
     /// by its constructor (`Ray(p + e, rd)`, the other fields free of it).
-    fn wrapped_position(&self, v: &Value) -> Option<(usize, [Poly; 3])> {
+    fn wrapped_position(&self, v: &Value) -> Option<(usize, [Poly; 3], Wrapper)> {
         let free = |v: &Value| {
             let (mut pos, mut samples) = (false, false);
             self.dependencies(v, &mut pos, &mut samples);
@@ -1135,21 +1147,37 @@ impl Interp<'_, '_> {
                 if !free(&w) {
                     return None;
                 }
-                self.position_offset(&Value::num(Scalar::Float, comps[..3].to_vec()))
+                let (param, off) =
+                    self.position_offset(&Value::num(Scalar::Float, comps[..3].to_vec()))?;
+                let wrapper = Wrapper {
+                    ty: "vec4".into(),
+                    slot: 0,
+                    rest: vec![w],
+                };
+                Some((param, off, wrapper))
             }
-            Value::Struct { fields, .. } => {
+            Value::Struct { name, fields } => {
                 let mut found = None;
-                for f in fields {
+                let mut rest = Vec::new();
+                for (i, f) in fields.iter().enumerate() {
                     match self.position_offset(f) {
-                        Some(p) if found.is_none() => found = Some(p),
-                        _ if free(f) => {}
+                        Some((param, off)) if found.is_none() => found = Some((param, off, i)),
+                        _ if free(f) => rest.push(f.clone()),
                         // A direction beside the position (`Ray(p + e, rd)` with `rd` a
                         // parameter) is fine when it is not offset itself.
-                        _ if matches!(f, Value::Num { comps, .. } if comps.len() == 3) => {}
+                        _ if matches!(f, Value::Num { comps, .. } if comps.len() == 3) => {
+                            rest.push(f.clone())
+                        }
                         _ => return None,
                     }
                 }
-                found
+                let (param, off, slot) = found?;
+                let wrapper = Wrapper {
+                    ty: name.clone(),
+                    slot,
+                    rest,
+                };
+                Some((param, off, wrapper))
             }
             _ => None,
         }

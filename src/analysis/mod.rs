@@ -336,7 +336,7 @@ fn normal_function(
         accessor: first.accessor.clone(),
         extra_args,
         position_arg: first.arg_index,
-        wrapped: samples.iter().any(|&i| interp.samples[i].wrapped),
+        wrapped: samples.iter().any(|&i| interp.samples[i].wrapper.is_some()),
     };
 
     let (loop_bound, loop_range, loop_init) = match (from_loop, loop_index) {

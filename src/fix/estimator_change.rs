@@ -367,7 +367,11 @@ fn plan(
         _ => {}
     }
     if n.sdf.wrapped {
-        return Err(crate::rewrite::tetra_loop::WRAPPED.into());
+        // Only the loop rewrite (SN201) rebuilds the wrapper around its position so far.
+        return Err(
+            "the position reaches the SDF inside another value (a `vec4`, a struct), which `fix --estimator` does not rebuild"
+                .into(),
+        );
     }
     if !n.geometry.is_consistent() {
         return Err(format!(

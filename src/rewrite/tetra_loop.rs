@@ -46,10 +46,6 @@ struct Pieces {
     exact: bool,
 }
 
-/// Why a normal whose position reaches the SDF inside another value is not rewritten.
-pub const WRAPPED: &str =
-    "the position reaches the SDF inside another value (a `vec4`, a struct), which the loop form does not rebuild";
-
 /// Every rewrite of `n` the tool can build, best first: from the user's own pieces (their
 /// `vec2` vertex vector, epsilon text and coefficient) when the function is spelled that way,
 /// then from what the analysis proved about the samples (offsets, order, weights), with the
@@ -66,9 +62,6 @@ pub fn plans(
     }
     if n.samples != 4 || n.bail.is_some() {
         return Err("the tool could not follow every step of the function".into());
-    }
-    if n.sdf.wrapped {
-        return Err(WRAPPED.into());
     }
     let prog = &analysis.program;
     let f = prog
@@ -104,6 +97,15 @@ pub fn plans(
         Some(m) => format!("the samples are written through a macro (`{m}`) and {why}"),
         None => why,
     };
+    let wrap = match &via_macro {
+        Some(_) if n.sdf.wrapped => {
+            return Err(macro_err(
+                "the position reaches the SDF inside another value, which cannot be read from the macro's text".into(),
+            ))
+        }
+        Some(_) => None,
+        None => wrapper(n, def, text)?,
+    };
     let targets = targets(n, f, def, prog).map_err(macro_err)?;
     let mut candidates: Vec<Pieces> = Vec::new();
     if via_macro.is_none() {
@@ -128,7 +130,17 @@ pub fn plans(
     let mut first_err = None;
     for target in &targets {
         for p in &candidates {
-            match build(analysis, n, f, def, target, p.clone(), zero, newline) {
+            match build(
+                analysis,
+                n,
+                f,
+                def,
+                target,
+                p.clone(),
+                wrap.as_ref(),
+                zero,
+                newline,
+            ) {
                 Ok(plan) => out.push(plan),
                 Err(e) => {
                     first_err.get_or_insert(e);
@@ -144,6 +156,83 @@ pub fn plans(
         ));
     }
     Ok(out)
+}
+
+/// The text around the position inside the value that carries it to the SDF (`vec4(` and
+/// `,iTime)` of `vec4(pos + e.xyy,iTime)`), which the loop writes around its own position.
+#[derive(Debug, Clone)]
+struct Wrap {
+    before: String,
+    after: String,
+}
+
+/// For a normal whose position reaches the SDF inside another value, that value's text around
+/// the position, read from the four calls: they must build it alike, as one loop body does.
+/// The proof ([`super::verify`]) compares what the rebuilt value holds with the original's.
+fn wrapper(
+    n: &NormalFunction,
+    def: &ast::FunctionDefinition,
+    text: &str,
+) -> Result<Option<Wrap>, String> {
+    if !n.sdf.wrapped {
+        return Ok(None);
+    }
+    let mut first: Option<(Wrap, String)> = None;
+    for &s in &n.sample_indices {
+        let sample = &n.interpretation.samples[s];
+        let arg = find_expr(&def.statement, &sample.call_range).and_then(|c| match &c.content {
+            E::FunCall(_, args) => args.get(sample.arg_index),
+            _ => None,
+        });
+        let Some(arg) = arg else {
+            return Err("the sample call was not found".into());
+        };
+        let whole = one_line(&text[range_of(arg)]);
+        let inner = written_position(arg, n).filter(|p| !std::ptr::eq(*p, arg));
+        let Some(inner) = inner else {
+            return Err(format!(
+                "the position reaches `{}` inside `{whole}`, which is not built in the call from `{} + offset`; the loop form rebuilds only a constructor written there",
+                n.sdf.callee, n.position_param
+            ));
+        };
+        let (a, i) = (range_of(arg), range_of(inner));
+        let wrap = Wrap {
+            before: one_line(&text[a.start..i.start]),
+            after: one_line(&text[i.end..a.end]),
+        };
+        match &first {
+            None => first = Some((wrap, whole)),
+            Some((w, first_text)) if w.before != wrap.before || w.after != wrap.after => {
+                return Err(format!(
+                    "the samples pass the position inside values built differently (`{first_text}` and `{whole}`); the loop builds one value for all four"
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    Ok(first.map(|(w, _)| w))
+}
+
+/// The expression a sample's argument writes the position as: the argument itself, or, where
+/// the position reaches the SDF inside another value (`vec4(p + e.xyy, iTime)`,
+/// `Ray(p + e.xyy, rd)`), the constructor's argument that is the position plus an offset.
+fn written_position<'e>(arg: &'e ast::Expr, n: &NormalFunction) -> Option<&'e ast::Expr> {
+    if !n.sdf.wrapped {
+        return Some(arg);
+    }
+    let E::FunCall(_, inner) = &arg.content else {
+        return None;
+    };
+    let is_pos =
+        |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == n.position_param);
+    inner.iter().find(|e| match &e.content {
+        E::Binary(op, a, b) => match op.content {
+            ast::BinaryOpData::Add => is_pos(a) || is_pos(b),
+            ast::BinaryOpData::Sub => is_pos(a),
+            _ => false,
+        },
+        _ => false,
+    })
 }
 
 /// The statement that completes the sum, and the expression in it that is the sum.
@@ -348,6 +437,7 @@ fn build(
     def: &ast::FunctionDefinition,
     target: &Target,
     pieces: Pieces,
+    wrap: Option<&Wrap>,
     zero: &str,
     newline: &str,
 ) -> Result<TetraPlan, String> {
@@ -375,6 +465,10 @@ fn build(
     }
     for a in &extra {
         borrowed.extend(identifiers(a).map(str::to_string));
+    }
+    if let Some(w) = wrap {
+        borrowed.extend(identifiers(&w.before).map(str::to_string));
+        borrowed.extend(identifiers(&w.after).map(str::to_string));
     }
     let t_range = range_of(&body[t]);
     let mut rest = BTreeSet::new();
@@ -546,10 +640,12 @@ fn build(
         .unwrap_or_default();
     let sample = |dir: &str| {
         let mut args: Vec<String> = extra.clone();
-        args.insert(
-            n.sdf.position_arg.min(args.len()),
-            format!("{position}+{}", scale(dir)),
-        );
+        let at = format!("{position}+{}", scale(dir));
+        let at = match wrap {
+            Some(w) => format!("{}{at}{}", w.before, w.after),
+            None => at,
+        };
+        args.insert(n.sdf.position_arg.min(args.len()), at);
         format!("{callee}({}){accessor}", args.join(","))
     };
     let lines = TetraLoop {
@@ -687,7 +783,10 @@ fn semantic_pieces(
         .filter(|_| user_text)
         .map(|c| &c.content)
     {
-        if let Some(arg) = args.get(sample.arg_index) {
+        if let Some(arg) = args
+            .get(sample.arg_index)
+            .and_then(|a| written_position(a, n))
+        {
             if let E::Binary(op, a, b) = &arg.content {
                 let is_pos = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == n.position_param);
                 let off = match op.content {
@@ -901,6 +1000,7 @@ fn pieces(
     };
     let arg = args
         .get(sample.arg_index)
+        .and_then(|a| written_position(a, n))
         .ok_or("the sample's argument was not found")?;
     let offset = match &arg.content {
         E::Binary(op, a, b)

@@ -3,9 +3,10 @@
 //! weights equal to the source's or a positive multiple of them when the result is normalized.
 
 use super::{Edit, FixError};
-use crate::analysis::eval::Interpretation;
+use crate::analysis::eval::{Interpretation, Wrapper};
 use crate::analysis::geometry::weight_poly;
 use crate::analysis::poly::{approx_eq, Atom, Poly};
+use crate::analysis::value::Value;
 use crate::analysis::{self, Analysis, Estimator, LoopBound, NormalFunction};
 use crate::diagnostic::Applicability;
 use crate::parse;
@@ -214,8 +215,77 @@ fn same_samples(before: &NormalFunction, after: &NormalFunction) -> Result<(), S
                 return Err(format!("sample {} is at a different offset", i + 1));
             }
         }
+        same_wrapper(
+            before.interpretation.samples[sb].wrapper.as_ref(),
+            &before.interpretation,
+            after.interpretation.samples[sa].wrapper.as_ref(),
+            &after.interpretation,
+        )
+        .map_err(|why| format!("sample {} {why}", i + 1))?;
     }
     Ok(())
+}
+
+/// The value around a wrapped position is rebuilt as it was: the same type, the position in
+/// the same field, and every other component or field the same value.
+fn same_wrapper(
+    b: Option<&Wrapper>,
+    bi: &Interpretation,
+    a: Option<&Wrapper>,
+    ai: &Interpretation,
+) -> Result<(), String> {
+    let (b, a) = match (b, a) {
+        (None, None) => return Ok(()),
+        (Some(b), Some(a)) => (b, a),
+        (Some(b), None) => {
+            return Err(format!("no longer passes the position inside a `{}`", b.ty))
+        }
+        (None, Some(a)) => return Err(format!("now passes the position inside a `{}`", a.ty)),
+    };
+    if b.ty != a.ty || b.slot != a.slot || b.rest.len() != a.rest.len() {
+        return Err(format!(
+            "passes the position inside another value (`{}` became `{}`)",
+            b.ty, a.ty
+        ));
+    }
+    for (vb, va) in b.rest.iter().zip(&a.rest) {
+        let (Some(kb), Some(ka)) = (value_keys(vb, bi), value_keys(va, ai)) else {
+            return Err(format!(
+                "passes a `{}` beside the position that cannot be compared",
+                b.ty
+            ));
+        };
+        if kb.len() != ka.len() || !kb.iter().zip(&ka).all(|(x, y)| same_key_f32(x, y)) {
+            return Err(format!(
+                "passes a different value beside the position in its `{}`",
+                b.ty
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A value as keys, component by component and field by field (a struct's name as one more
+/// key); `None` for a value the analysis does not follow, which cannot be compared.
+fn value_keys(v: &Value, interp: &Interpretation) -> Option<Vec<Key>> {
+    match v {
+        Value::Num { comps, .. } => Some(comps.iter().map(|c| key(c, interp)).collect()),
+        Value::Struct { name, fields } => {
+            let mut out = vec![vec![(vec![(format!("struct:{name}"), 0)], 0.0)]];
+            for f in fields {
+                out.extend(value_keys(f, interp)?);
+            }
+            Some(out)
+        }
+        Value::Array(items) => {
+            let mut out = vec![vec![(vec![("array".to_string(), 0)], items.len() as f64)]];
+            for f in items {
+                out.extend(value_keys(f, interp)?);
+            }
+            Some(out)
+        }
+        Value::Sdf { .. } | Value::Opaque(_) => None,
+    }
 }
 
 /// A polynomial with its atoms named, comparable across two interpretations.
