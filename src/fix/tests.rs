@@ -355,7 +355,13 @@ fn prove_replacement(replacement: &str) -> Result<(), FixError> {
 }}
 "
     );
-    let file = SourceFile::new("t.glsl", src.as_str());
+    prove_in(&src, replacement)
+}
+
+/// Runs the proof on `calcNormal` of `src`, whose body starts with `    vec2 e` and ends at the
+/// file's last `}`, with that body replaced by `replacement`.
+fn prove_in(src: &str, replacement: &str) -> Result<(), FixError> {
+    let file = SourceFile::new("t.glsl", src);
     let replacement = replacement.to_string();
     crate::parse::with_large_stack(move || {
         let unit = crate::parse::parse(compose(&file, None)).unwrap();
@@ -466,4 +472,118 @@ fn one_run_of_the_rules_says_which_normal_a_comment_keeps_from_the_fix() {
     let functions: Vec<&str> = out.edits.iter().map(|e| e.function.as_str()).collect();
     assert_eq!(functions, ["", "nA"], "{:?}", out.edits);
     assert!(out.text.contains(&tetra("nB")), "{}", out.text);
+}
+
+/// A scene that takes a time beside the point, `vec4(p, t)`.
+const MAP4: &str = "float map4(vec4 q){ return length(q.xyz)-1.0+0.05*sin(q.w); }\n";
+
+#[test]
+fn a_position_inside_a_vec4_is_rebuilt_in_the_loop() {
+    let src = format!(
+        "{MAP4}vec3 calcNormal(vec3 p)
+{{
+    vec2 e = vec2(1.0,-1.0)*0.0005;
+    return normalize(e.xyy*map4(vec4(p + e.xyy, iTime)) + e.yyx*map4(vec4(p + e.yyx, iTime)) +
+                     e.yxy*map4(vec4(p + e.yxy, iTime)) + e.xxx*map4(vec4(p + e.xxx, iTime)));
+}}
+"
+    );
+    let out = fixed(&src, false);
+    let expected = format!(
+        "{MAP4}#define ZERO (min(iFrame,0))
+vec3 calcNormal(vec3 p)
+{{
+    vec3 n = vec3(0.0);
+    for( int i=ZERO; i<4; i++ )
+    {{
+        vec3 e = 2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0;
+        n += e*map4(vec4(p+0.0005*e, iTime));
+    }}
+    return normalize(n);
+}}
+"
+    );
+    // The wrapper's other argument (`iTime`) is the user's text, as all four samples wrote it.
+    assert_eq!(out.text, expected);
+    assert!(out.skipped.is_empty(), "{:?}", out.skipped);
+    assert!(!fixed(&out.text, false).changed(), "fix is idempotent");
+}
+
+#[test]
+fn a_position_inside_a_struct_is_rebuilt_in_the_loop() {
+    let src = "struct Ray { vec3 o; vec3 d; };
+float sceneR(Ray r){ return length(r.o)-1.0+0.01*dot(r.d, r.o); }
+vec3 calcNormal(vec3 p, vec3 rd)
+{
+    vec2 e = vec2(1.0,-1.0)*0.001;
+    return normalize(e.xyy*sceneR(Ray(p + e.xyy, rd)) + e.yyx*sceneR(Ray(p + e.yyx, rd)) +
+                     e.yxy*sceneR(Ray(p + e.yxy, rd)) + e.xxx*sceneR(Ray(p + e.xxx, rd)));
+}
+";
+    let out = fixed(src, false);
+    assert!(
+        out.text
+            .contains("        n += e*sceneR(Ray(p+0.001*e, rd));\n"),
+        "{}",
+        out.text
+    );
+    assert!(out.skipped.is_empty(), "{:?}", out.skipped);
+}
+
+#[test]
+fn wrappers_built_differently_are_declined_with_a_note_naming_both() {
+    // One sample passes another time: no single loop body builds all four values.
+    let src = format!(
+        "{MAP4}vec3 calcNormal(vec3 p)
+{{
+    vec2 e = vec2(1.0,-1.0)*0.0005;
+    return normalize(e.xyy*map4(vec4(p + e.xyy, iTime)) + e.yyx*map4(vec4(p + e.yyx, iTime)) +
+                     e.yxy*map4(vec4(p + e.yxy, iTime)) + e.xxx*map4(vec4(p + e.xxx, 0.0)));
+}}
+"
+    );
+    let out = fixed(&src, true);
+    assert!(!out.changed(), "{}", out.text);
+    let why = out
+        .skipped
+        .iter()
+        .find(|s| s.code == "SN201")
+        .map(|s| s.reason.as_str())
+        .unwrap_or_else(|| panic!("no SN201 note: {:?}", out.skipped));
+    assert!(
+        why.contains("`vec4(p + e.xyy, iTime)` and `vec4(p + e.xxx, 0.0)`"),
+        "{why}"
+    );
+}
+
+#[test]
+fn a_loop_that_rebuilds_the_wrapper_wrongly_is_refused() {
+    let src = format!(
+        "{MAP4}vec3 calcNormal(vec3 p)
+{{
+    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;
+    return normalize(e.xyy*map4(vec4(p + e.xyy, iTime)) + e.yyx*map4(vec4(p + e.yyx, iTime)) + e.yxy*map4(vec4(p + e.yxy, iTime)) + e.xxx*map4(vec4(p + e.xxx, iTime)));
+}}
+"
+    );
+    let body = |w: &str| {
+        format!("    vec3 n = vec3(0.0);\n    for( int i=min(iFrame,0); i<4; i++ ) {{\n        vec3 e = 0.5773*(2.0*vec3((((i+3)>>1)&1),((i>>1)&1),(i&1))-1.0);\n        n += e*map4({w});\n    }}\n    return normalize(n);\n")
+    };
+    // Another fourth component, a constant or shifted: each is another scene.
+    for wrong in ["vec4(p+0.0005*e, 0.0)", "vec4(p+0.0005*e, iTime+1.0)"] {
+        match prove_in(&src, &body(wrong)) {
+            Err(FixError::Rewrite { message }) => {
+                assert!(
+                    message.contains("different value beside the position"),
+                    "{message}"
+                )
+            }
+            other => panic!("expected a refusal of {wrong}, got {other:?}"),
+        }
+    }
+    assert_eq!(
+        prove_in(&src, &body("vec4(p+0.0005*e, iTime)")),
+        Ok(()),
+        "the right rebuild passes the same proof"
+    );
 }
