@@ -4,7 +4,8 @@
 //! the function, a result transformed after `normalize`, an SDF that samples a texture,
 //! samples written through a function-like macro, the samples kept in a `vec4` and combined
 //! linearly (three spellings), an SDF overload with an `out` parameter the normal does not
-//! call, and a gradient whose weights carry the epsilon. Each is rewritten by default,
+//! call, a gradient whose weights carry the epsilon, and the position passed inside a `vec4`
+//! or a struct built around it. Each is rewritten by default,
 //! re-checked as `tetrahedron_loop`, idempotent, and verified on lavapipe.
 
 use std::time::Duration;
@@ -19,7 +20,7 @@ use sdf_normals::source::SourceFile;
 use sdf_normals::verify::{verify_fix, VerifyOptions};
 
 /// Every spelling in fixtures/fix (its README has a row for each).
-const SPELLINGS: [&str; 15] = [
+const SPELLINGS: [&str; 17] = [
     "named_vertices_local",
     "named_vertices_global",
     "inline_literals",
@@ -35,6 +36,8 @@ const SPELLINGS: [&str; 15] = [
     "vec4_sign_vec3",
     "overload_out_param",
     "unnormalized_param_eps",
+    "vec4_wrapped_time",
+    "struct_wrapped_probe",
 ];
 
 fn load(name: &str) -> SourceFile {
@@ -118,6 +121,14 @@ fn the_rest_of_the_function_and_the_users_names_are_kept() {
     let t = fixed("vec4_sample_dot");
     assert!(!t.contains("dot(s"), "{t}");
     assert!(t.contains("return normalize(n);"), "{t}");
+    // The value around the position is rebuilt in the loop with the user's other arguments.
+    let t = fixed("vec4_wrapped_time");
+    assert!(
+        t.contains("n += e*scene(vec4(q+0.0008*e, iTime)).x;"),
+        "{t}"
+    );
+    let t = fixed("struct_wrapped_probe");
+    assert!(t.contains("n += e*field(Probe(0.25, q+0.0006*e));"), "{t}");
     // A gradient keeps its weights exactly: the loop's direction carries `0.5773*eps`.
     let t = fixed("unnormalized_param_eps");
     assert!(t.contains("0.5773*eps"), "{t}");

@@ -196,9 +196,20 @@ fn wrapper(
             ));
         };
         let (a, i) = (range_of(arg), range_of(inner));
+        // The user's spacing (`Probe(0.25, q`), on one line as the loop's body is.
+        let squash = |t: &str| {
+            let mut out = String::with_capacity(t.len());
+            for (k, part) in t.split(char::is_whitespace).enumerate() {
+                if k > 0 && !out.ends_with(' ') {
+                    out.push(' ');
+                }
+                out.push_str(part);
+            }
+            out
+        };
         let wrap = Wrap {
-            before: one_line(&text[a.start..i.start]),
-            after: one_line(&text[i.end..a.end]),
+            before: squash(&text[a.start..i.start]),
+            after: squash(&text[i.end..a.end]),
         };
         match &first {
             None => first = Some((wrap, whole)),
