@@ -16,6 +16,7 @@ use glsl_lang::ast;
 use crate::analysis::program::{range_of, ParamMode, Program};
 use crate::analysis::NormalFunction;
 use crate::parse::visit::{DeclKind, Declared, Visitor};
+use crate::rewrite::tetra_loop::Wrap;
 
 /// A variable the probes declare so that the SDF call compiles outside the normal function.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -27,14 +28,13 @@ pub struct ProbeLocal {
 
 /// The locals of `n`'s SDF call the probes must declare, or why the call cannot be made
 /// outside `n` (a one-line reason naming the argument).
-pub fn probe_locals(prog: &Program<'_>, n: &NormalFunction) -> Result<Vec<ProbeLocal>, String> {
-    // A probe calls the SDF at a point of its own, written as the position argument.
-    if n.sdf.wrapped {
-        return Err(
-            "the position reaches the SDF inside another value (a `vec4`, a struct), which a probe cannot call it with"
-                .into(),
-        );
-    }
+/// `wrap` is the value the position reaches the SDF inside, which the probes rebuild around
+/// their own point: what it reads beside the position must have a value outside `n` too.
+pub fn probe_locals(
+    prog: &Program<'_>,
+    n: &NormalFunction,
+    wrap: Option<&Wrap>,
+) -> Result<Vec<ProbeLocal>, String> {
     let Some(f) = prog
         .functions
         .iter()
@@ -51,6 +51,22 @@ pub fn probe_locals(prog: &Program<'_>, n: &NormalFunction) -> Result<Vec<ProbeL
     let locals = v.out;
     let params: Vec<&str> = f.params.iter().map(|p| p.name.as_str()).collect();
 
+    let is_own = |id: &str| locals.contains_key(id) || params.contains(&id);
+    if let Some(w) = wrap {
+        let own = crate::source::identifiers(&w.before)
+            .chain(crate::source::identifiers(&w.after))
+            .find(|id| is_own(id));
+        if let Some(id) = own {
+            return Err(format!(
+                "`{}` passes its position to `{}` inside `{}`, and `{id}` has no value outside `{}`, \
+                 where measure calls the SDF (measure a `map(vec3)` with --sdf)",
+                n.name,
+                n.sdf.callee,
+                w.around(&n.position_param),
+                n.name
+            ));
+        }
+    }
     let arity = n.sdf.extra_args.len() + 1;
     let callee = prog.function(&n.sdf.callee, arity);
     let mut out: Vec<ProbeLocal> = Vec::new();
@@ -60,7 +76,6 @@ pub fn probe_locals(prog: &Program<'_>, n: &NormalFunction) -> Result<Vec<ProbeL
         let mode = callee
             .and_then(|c| c.params.get(index))
             .map_or(ParamMode::In, |p| p.mode);
-        let is_own = |id: &str| locals.contains_key(id) || params.contains(&id);
         if mode != ParamMode::In {
             if let Some(ty) = locals.get(arg.as_str()) {
                 let ty = ty.clone().ok_or_else(|| {
@@ -113,4 +128,51 @@ impl<'v> Visitor<'v> for Locals<'_, '_> {
             .insert(d.name.0.to_string(), (!array).then_some(ty));
     }
     fn visit_expr(&mut self, _e: &'v ast::Expr) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::measure::{load_scene, SdfChoice};
+    use crate::source::SourceFile;
+
+    /// How measure's probes call the SDF of `src` at the point `q`, or why they cannot.
+    fn probe_call(src: &str) -> Result<String, String> {
+        let file = SourceFile::new("t.glsl", src);
+        load_scene(&file, None, &SdfChoice::default())
+            .map(|s| s.sdf.call("q"))
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn a_wrapped_position_is_rebuilt_around_the_probe_point_or_the_reason_named() {
+        let tetra = |sdf: &str, params: &str, wrap: &str| {
+            let at = |v: &str| wrap.replace('@', &format!("p + e.{v}"));
+            format!(
+                "{sdf}\nvec3 nrm(vec3 p{params}) {{\n    vec2 e = vec2(1.0, -1.0) * 0.001;\n    return normalize(e.xyy*{} + e.yyx*{} + e.yxy*{} + e.xxx*{});\n}}\nvoid mainImage(out vec4 o, in vec2 u) {{ o = vec4(nrm(vec3(u, 1.0){}), 1.0); }}\n",
+                at("xyy"),
+                at("yyx"),
+                at("yxy"),
+                at("xxx"),
+                if params.is_empty() { "" } else { ", vec3(0.0, 0.0, 1.0)" }
+            )
+        };
+        // A uniform beside the point has a value in every probe: the call keeps it.
+        let vec4 = tetra(
+            "vec2 scene(vec4 t) { return vec2(length(t.xyz) - 1.0 + 0.1*sin(t.w), 1.0); }",
+            "",
+            "scene(vec4(@, iTime)).x",
+        );
+        assert_eq!(probe_call(&vec4).as_deref(), Ok("scene(vec4(q, iTime)).x"));
+        // The normal's own parameter beside the point has none: measure says which.
+        let ray = tetra(
+            "struct Ray { vec3 o; vec3 d; };\nfloat sceneR(Ray r) { return length(r.o) - 1.0 + 0.01*r.d.x; }",
+            ", vec3 rd",
+            "sceneR(Ray(@, rd))",
+        );
+        let why = probe_call(&ray).unwrap_err();
+        assert!(
+            why.contains("inside `Ray(p, rd)`, and `rd` has no value outside `nrm`"),
+            "{why}"
+        );
+    }
 }

@@ -384,6 +384,7 @@ mod tests {
             extra_args: Vec::new(),
             position_arg: 0,
             locals: Vec::new(),
+            wrap: None,
             // A scene big enough for the loop form to pay (SN201 fires).
             inlined_calls: 100,
         }

@@ -14,6 +14,7 @@ use crate::verify::signature::Signature;
 
 use super::call_locals::{self, ProbeLocal};
 use super::estimators::PasteTarget;
+use crate::rewrite::tetra_loop::{wrapper_of, Wrap};
 
 /// How the estimators read the distance: `callee(<pos>, extra...)<.accessor>`.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -25,6 +26,9 @@ pub struct SdfCall {
     /// Locals of the normal function the call passes to `out`/`inout` parameters, which every
     /// probe declares at file scope (see [`call_locals`]).
     pub locals: Vec<ProbeLocal>,
+    /// The value the position reaches the SDF inside (`vec4(<pos>, iTime)`), rebuilt around
+    /// each probe's point as the normal function builds it around its own.
+    pub wrap: Option<Wrap>,
     /// Calls in one inlined copy of the SDF (see [`analysis::inline_size`]): what decides
     /// whether the tetrahedron's loop form pays (SN201's policy, which `measure` follows).
     pub inlined_calls: usize,
@@ -33,6 +37,8 @@ pub struct SdfCall {
 impl SdfCall {
     /// A call with `pos` (GLSL text) as the position.
     pub fn call(&self, pos: &str) -> String {
+        let wrapped = self.wrap.as_ref().map(|w| w.around(pos));
+        let pos = wrapped.as_deref().unwrap_or(pos);
         let mut args: Vec<&str> = self.extra_args.iter().map(String::as_str).collect();
         args.insert(self.position_arg.min(args.len()), pos);
         let mut s = format!("{}({})", self.callee, args.join(", "));
@@ -207,16 +213,21 @@ fn load_on_this_thread(
             })?;
             sdf_from_return(name, &f.ret)?
         }
-        (None, Some(n)) => SdfCall {
-            callee: n.sdf.callee.clone(),
-            accessor: n.sdf.accessor.clone(),
-            extra_args: n.sdf.extra_args.clone(),
-            position_arg: n.sdf.position_arg,
-            locals: call_locals::probe_locals(prog, n).map_err(|why| {
+        (None, Some(n)) => {
+            let at = |why: String| {
                 MeasureError::NoSdf(format!("{}: {why}", position(n.name_range.start)))
-            })?,
-            inlined_calls: 0,
-        },
+            };
+            let wrap = wrapper_of(prog, n).map_err(at)?;
+            SdfCall {
+                callee: n.sdf.callee.clone(),
+                accessor: n.sdf.accessor.clone(),
+                extra_args: n.sdf.extra_args.clone(),
+                position_arg: n.sdf.position_arg,
+                locals: call_locals::probe_locals(prog, n, wrap.as_ref()).map_err(at)?,
+                wrap,
+                inlined_calls: 0,
+            }
+        }
         (None, None) => {
             let f = ["map", "sdf", "scene", "de"]
                 .iter()
@@ -340,6 +351,7 @@ fn sdf_from_return(name: &str, ret: &analysis::value::Ty) -> Result<SdfCall, Mea
         extra_args: Vec::new(),
         position_arg: 0,
         locals: Vec::new(),
+        wrap: None,
         inlined_calls: 0,
     })
 }

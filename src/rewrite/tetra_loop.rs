@@ -159,11 +159,37 @@ pub fn plans(
 }
 
 /// The text around the position inside the value that carries it to the SDF (`vec4(` and
-/// `,iTime)` of `vec4(pos + e.xyy,iTime)`), which the loop writes around its own position.
-#[derive(Debug, Clone)]
-struct Wrap {
-    before: String,
-    after: String,
+/// `,iTime)` of `vec4(pos + e.xyy,iTime)`), which the loop (and measure's probes) write
+/// around their own position.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct Wrap {
+    pub before: String,
+    pub after: String,
+}
+
+impl Wrap {
+    /// `pos` (GLSL text) inside the value.
+    pub fn around(&self, pos: &str) -> String {
+        format!("{}{pos}{}", self.before, self.after)
+    }
+}
+
+/// The text around `n`'s position where it reaches the SDF inside another value, read from
+/// its definition in `prog` ([`wrapper`]): `Ok(None)` where the position is the argument itself.
+pub fn wrapper_of(
+    prog: &crate::analysis::Program<'_>,
+    n: &NormalFunction,
+) -> Result<Option<Wrap>, String> {
+    if !n.sdf.wrapped {
+        return Ok(None);
+    }
+    let def = prog
+        .functions
+        .iter()
+        .find(|f| f.name == n.name && f.range == n.range)
+        .and_then(|f| f.def)
+        .ok_or("the function's definition was not found")?;
+    wrapper(n, def, prog.unit.text())
 }
 
 /// For a normal whose position reaches the SDF inside another value, that value's text around
@@ -653,7 +679,7 @@ fn build(
         let mut args: Vec<String> = extra.clone();
         let at = format!("{position}+{}", scale(dir));
         let at = match wrap {
-            Some(w) => format!("{}{at}{}", w.before, w.after),
+            Some(w) => w.around(&at),
             None => at,
         };
         args.insert(n.sdf.position_arg.min(args.len()), at);
