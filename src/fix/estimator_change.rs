@@ -26,6 +26,7 @@ use crate::analysis::value::{Scalar, Ty};
 use crate::analysis::{self, Analysis, Estimator, NormalFunction};
 use crate::diagnostic::Applicability;
 use crate::parse;
+use crate::rewrite::verify::same_wrapper;
 use crate::rewrite::{syntax, tetra_loop, user_spelling, zero};
 use crate::rules::RuleSettings;
 use crate::source::{compose::compose, Origin, SourceFile};
@@ -366,13 +367,9 @@ fn plan(
         }
         _ => {}
     }
-    if n.sdf.wrapped {
-        // Only the loop rewrite (SN201) rebuilds the wrapper around its position so far.
-        return Err(
-            "the position reaches the SDF inside another value (a `vec4`, a struct), which `fix --estimator` does not rebuild"
-                .into(),
-        );
-    }
+    // The value the position reaches the SDF inside (`vec4(p + e, iTime)`), rebuilt around
+    // each of the new form's points; `prove` compares what it holds.
+    let wrap = tetra_loop::wrapper_of(&analysis.program, n)?;
     if !n.geometry.is_consistent() {
         return Err(format!(
             "its samples are not a consistent {} (see `check`); fix that first",
@@ -396,8 +393,11 @@ fn plan(
     for st in &def.statement.statement_list {
         locals.extend(syntax::statement_names(st).declares);
     }
-    for arg in &n.sdf.extra_args {
-        if let Some(l) = crate::source::identifiers(arg).find(|id| locals.contains(*id)) {
+    let wrap_text = wrap
+        .iter()
+        .flat_map(|w| [w.before.clone(), w.after.clone()]);
+    for arg in n.sdf.extra_args.iter().cloned().chain(wrap_text) {
+        if let Some(l) = crate::source::identifiers(&arg).find(|id| locals.contains(*id)) {
             return Err(format!(
                 "its SDF call passes `{l}`, a local of the function the new body would not declare"
             ));
@@ -494,6 +494,8 @@ fn plan(
         }
     };
     let sdf = |pos: &str| {
+        let wrapped = wrap.as_ref().map(|w| w.around(pos));
+        let pos = wrapped.as_deref().unwrap_or(pos);
         let mut args: Vec<&str> = n.sdf.extra_args.iter().map(String::as_str).collect();
         args.insert(n.sdf.position_arg.min(args.len()), pos);
         let mut s = format!("{}({})", n.sdf.callee, args.join(", "));
@@ -613,6 +615,20 @@ fn prove(
         if n.sdf.callee != p.callee {
             return fail(format!("samples `{}`, not `{}`", n.sdf.callee, p.callee));
         }
+        // Every new sample passes its point inside the value the original's did, holding the
+        // same beside it (the original's four build it alike, or it was not planned).
+        if let Some(b) = old.normals.iter().filter(|n| &n.name == name).nth(index) {
+            let bw = b
+                .sample_indices
+                .first()
+                .and_then(|&i| b.interpretation.samples[i].wrapper.as_ref());
+            for (k, &i) in n.sample_indices.iter().enumerate() {
+                let aw = n.interpretation.samples[i].wrapper.as_ref();
+                if let Err(why) = same_wrapper(bw, &b.interpretation, aw, &n.interpretation) {
+                    return fail(format!("sample {} {why}", k + 1));
+                }
+            }
+        }
         if (n.normalize_count > 0) != p.normalizes {
             return fail("changed whether it normalizes".into());
         }
@@ -701,6 +717,32 @@ mod tests {
         assert!(EpsilonRequest::parse("-1e-3").is_err());
         assert!(EpsilonRequest::parse("0").is_err());
         assert!(EpsilonRequest::parse("1e-3*t*t").is_err());
+    }
+
+    #[test]
+    fn a_position_inside_a_vec4_is_rebuilt_at_every_new_sample() {
+        let tetra = |last: &str| {
+            format!(
+                "float map4(vec4 q){{ return length(q.xyz) - 1.0 + 0.05*sin(q.w); }}\nvec3 calcNormal(in vec3 pos)\n{{\n    vec2 e = vec2(1.0,-1.0)*0.5773*0.0005;\n    return normalize(e.xyy*map4(vec4(pos + e.xyy, iTime)) + e.yyx*map4(vec4(pos + e.yyx, iTime)) + e.yxy*map4(vec4(pos + e.yxy, iTime)) + e.xxx*map4(vec4(pos + e.xxx, {last})));\n}}\n"
+            )
+        };
+        let o = change(&tetra("iTime"), Estimator::Central, None);
+        assert_eq!(o.changes.len(), 1, "{:?}", o.fix.skipped);
+        assert!(
+            o.fix
+                .text
+                .contains("map4(vec4(pos + e.xyy, iTime)) - map4(vec4(pos - e.xyy, iTime))"),
+            "{}",
+            o.fix.text
+        );
+        // Built differently in one sample: no one value to rebuild, and the note quotes both.
+        let o = change(&tetra("0.0"), Estimator::Central, None);
+        assert!(o.changes.is_empty(), "{}", o.fix.text);
+        let why = &o.fix.skipped[0].reason;
+        assert!(
+            why.contains("`vec4(pos + e.xyy, iTime)` and `vec4(pos + e.xxx, 0.0)`"),
+            "{why}"
+        );
     }
 
     #[test]

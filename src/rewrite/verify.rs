@@ -227,8 +227,9 @@ fn same_samples(before: &NormalFunction, after: &NormalFunction) -> Result<(), S
 }
 
 /// The value around a wrapped position is rebuilt as it was: the same type, the position in
-/// the same field, and every other component or field the same value.
-fn same_wrapper(
+/// the same field, and every other component or field the same value. `fix --estimator`'s
+/// proof asks it too.
+pub fn same_wrapper(
     b: Option<&Wrapper>,
     bi: &Interpretation,
     a: Option<&Wrapper>,
