@@ -425,3 +425,32 @@ void mainImage(out vec4 c, in vec2 f) { c = vec4(calcNormal(vec3(f, 1.0)) + calc
     let again = sdf_normals::fix::fix(&out.text, &Default::default()).unwrap();
     assert!(!again.changed(), "{:?}", again.edits);
 }
+
+#[test]
+fn a_wrapped_position_is_probed_along_traced_rays_too() {
+    // The sphere probe calls the SDF itself: it rebuilds the `vec4` and the struct around each
+    // ray's point as the normal does, so the normals are compared there, not skipped.
+    let worker =
+        Worker::new(env!("CARGO_BIN_EXE_sdf-normals")).with_timeout(Duration::from_secs(120));
+    let opts = VerifyOptions {
+        width: 160,
+        height: 90,
+        probe: sdf_normals::verify::ProbeMode::Sphere(sdf_normals::verify::Sphere {
+            radius: 4.0,
+            rays: 4096,
+        }),
+        ..VerifyOptions::default()
+    };
+    for name in ["vec4_wrapped_time", "struct_wrapped_probe"] {
+        let report = verify_fix(&load(name), None, false, &opts, &worker)
+            .unwrap_or_else(|e| panic!("{name}: verify failed to run: {e}"));
+        let p = &report.normals[0];
+        assert_eq!(p.source, Some("sphere"), "{name}: {}", report.human());
+        assert_eq!(p.verdict, "same", "{name}: {}", report.human());
+        assert!(
+            p.stats.as_ref().is_some_and(|s| s.compared > 100),
+            "{name}: {}",
+            report.human()
+        );
+    }
+}

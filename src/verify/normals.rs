@@ -22,6 +22,7 @@ use super::{
     analyse, angles, both, compile, probe, render_job, unfinished, Compiled, ProbeMode, Shader,
     Sphere, VerifyError, VerifyOptions,
 };
+use crate::rewrite::tetra_loop::{wrapper_of, Wrap};
 
 /// One function both shaders have, probed.
 struct Probed {
@@ -29,6 +30,9 @@ struct Probed {
     sig_a: Signature,
     sig_b: Signature,
     function: NormalFunction,
+    /// The value its position reaches the SDF inside, which a traced ray rebuilds around its
+    /// own point, or why the four samples build no one value.
+    wrap: Result<Option<Wrap>, String>,
 }
 
 /// A compute evaluation of one side's function, compiled, or why it cannot be.
@@ -43,7 +47,8 @@ pub(super) struct Plan {
     skipped: Vec<ProbeResult>,
     /// The capture render (camera mode with something to probe).
     capture: Option<Compiled>,
-    /// Names the original declares at file scope (a traced ray's SDF call may use them).
+    /// Names the original declares at file scope, its structs' included (a traced ray's SDF
+    /// call may use them).
     globals: Vec<String>,
     mode: ProbeMode,
 }
@@ -51,7 +56,15 @@ pub(super) struct Plan {
 /// The normal functions to probe: `(name in a, signature in a, signature in b)`, or why not.
 type Pairs = Vec<(
     String,
-    Result<(Signature, Signature, NormalFunction), String>,
+    Result<
+        (
+            Signature,
+            Signature,
+            NormalFunction,
+            Result<Option<Wrap>, String>,
+        ),
+        String,
+    >,
 )>;
 
 /// The pairs to probe, and the names `a` declares at file scope (globals and macros, which a
@@ -65,10 +78,15 @@ fn pairs(
         let normals: Vec<_> = an
             .normals
             .iter()
-            .map(|n| (n.clone(), Signature::of(an, n)))
+            .map(|n| {
+                let sig = Signature::of(an, n).map(|s| (s, wrapper_of(&an.program, n)));
+                (n.clone(), sig)
+            })
             .collect();
         let mut globals: Vec<String> = an.program.globals.keys().cloned().collect();
         globals.extend(an.program.unit.macros.iter().map(|m| m.name.clone()));
+        // A struct's name constructs the value a traced ray's SDF call may wrap its point in.
+        globals.extend(an.program.structs.keys().cloned());
         (normals, globals)
     })?;
     let nb = analyse(b, |an| {
@@ -95,7 +113,9 @@ fn pairs(
             let sa = na.iter().find(|(n, _)| n.name == an);
             let sb = nb.iter().find(|(n, _)| *n == bn);
             let r = match (sa, sb) {
-                (Some((n, Ok(x))), Some((_, Ok(y)))) => Ok((x.clone(), y.clone(), n.clone())),
+                (Some((n, Ok((x, w)))), Some((_, Ok(y)))) => {
+                    Ok((x.clone(), y.clone(), n.clone(), w.clone()))
+                }
                 (Some((_, Err(e))), _) | (_, Some((_, Err(e)))) => Err(e.clone()),
                 _ => Err(format!("`{an}` is not a normal function in both shaders")),
             };
@@ -162,11 +182,12 @@ impl Plan {
         let mut skipped = Vec::new();
         for (name, r) in pairs {
             match r {
-                Ok((sig_a, sig_b, function)) => probed.push(Probed {
+                Ok((sig_a, sig_b, function, wrap)) => probed.push(Probed {
                     name,
                     sig_a,
                     sig_b,
                     function,
+                    wrap,
                 }),
                 Err(e) => skipped.push(ProbeResult::skipped(&name, &e)),
             }
@@ -271,7 +292,17 @@ impl Plan {
             }
             // Not called by the render (or sphere mode asked for): trace rays instead.
             source[k] = "sphere";
-            match probe::trace_entry(&p.function, &p.sig_a, sphere, FIRST_FREE_BINDING, is_global) {
+            let traced = p.wrap.as_ref().map_err(Clone::clone).and_then(|w| {
+                probe::trace_entry(
+                    &p.function,
+                    &p.sig_a,
+                    w.as_ref(),
+                    sphere,
+                    FIRST_FREE_BINDING,
+                    is_global,
+                )
+            });
+            match traced {
                 Ok((declarations, main_body)) => {
                     let opts_c = HarnessOptions {
                         channels: opts.channel_kinds.clone(),

@@ -9,6 +9,7 @@
 
 use super::signature::Signature;
 use crate::analysis::NormalFunction;
+use crate::rewrite::tetra_loop::Wrap;
 
 /// Suffix given to the renamed original in a capture render.
 const IMPL_SUFFIX: &str = "__sn_probe";
@@ -93,6 +94,7 @@ pub struct Sphere {
 pub fn trace_entry(
     n: &NormalFunction,
     sig: &Signature,
+    wrap: Option<&Wrap>,
     sphere: Sphere,
     first_free: u32,
     is_global: impl Fn(&str) -> bool,
@@ -102,6 +104,24 @@ pub fn trace_entry(
         if let Some(id) = local {
             return Err(format!(
                 "the SDF call takes `{a}`, and `{id}` has no value on a probe ray"
+            ));
+        }
+    }
+    // What a wrapper holds beside the point (`vec4(<pos>, iTime)`) needs a value on the ray
+    // as the extra arguments do.
+    if let Some(w) = wrap {
+        // A constructor (`vec4`, the struct's name) and a builtin (`sin(iTime)`) are not values.
+        let local = crate::source::identifiers(&w.before)
+            .chain(crate::source::identifiers(&w.after))
+            .find(|id| {
+                !is_global(id)
+                    && !crate::glsl::ty::is_value_type_name(id)
+                    && !crate::glsl::builtins::is_builtin(id)
+            });
+        if let Some(id) = local {
+            return Err(format!(
+                "the SDF call takes its point inside `{}`, and `{id}` has no value on a probe ray",
+                w.around(&n.position_param)
             ));
         }
     }
@@ -116,14 +136,9 @@ pub fn trace_entry(
             ));
         }
     }
-    if n.sdf.wrapped {
-        return Err(
-            "the position reaches the SDF inside another value (a `vec4`, a struct), which a probe cannot call it with"
-                .into(),
-        );
-    }
     let mut call_args: Vec<String> = n.sdf.extra_args.clone();
-    call_args.insert(n.sdf.position_arg.min(call_args.len()), "sn_q".into());
+    let point = wrap.map_or_else(|| "sn_q".to_string(), |w| w.around("sn_q"));
+    call_args.insert(n.sdf.position_arg.min(call_args.len()), point);
     let accessor = n
         .sdf
         .accessor
