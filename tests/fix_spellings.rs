@@ -4,7 +4,8 @@
 //! the function, a result transformed after `normalize`, an SDF that samples a texture,
 //! samples written through a function-like macro, the samples kept in a `vec4` and combined
 //! linearly (three spellings), an SDF overload with an `out` parameter the normal does not
-//! call, and a gradient whose weights carry the epsilon. Each is rewritten by default,
+//! call, a gradient whose weights carry the epsilon, and the position passed inside a `vec4`
+//! or a struct built around it. Each is rewritten by default,
 //! re-checked as `tetrahedron_loop`, idempotent, and verified on lavapipe.
 
 use std::time::Duration;
@@ -19,7 +20,7 @@ use sdf_normals::source::SourceFile;
 use sdf_normals::verify::{verify_fix, VerifyOptions};
 
 /// Every spelling in fixtures/fix (its README has a row for each).
-const SPELLINGS: [&str; 15] = [
+const SPELLINGS: [&str; 17] = [
     "named_vertices_local",
     "named_vertices_global",
     "inline_literals",
@@ -35,6 +36,8 @@ const SPELLINGS: [&str; 15] = [
     "vec4_sign_vec3",
     "overload_out_param",
     "unnormalized_param_eps",
+    "vec4_wrapped_time",
+    "struct_wrapped_probe",
 ];
 
 fn load(name: &str) -> SourceFile {
@@ -118,6 +121,14 @@ fn the_rest_of_the_function_and_the_users_names_are_kept() {
     let t = fixed("vec4_sample_dot");
     assert!(!t.contains("dot(s"), "{t}");
     assert!(t.contains("return normalize(n);"), "{t}");
+    // The value around the position is rebuilt in the loop with the user's other arguments.
+    let t = fixed("vec4_wrapped_time");
+    assert!(
+        t.contains("n += e*scene(vec4(q+0.0008*e, iTime)).x;"),
+        "{t}"
+    );
+    let t = fixed("struct_wrapped_probe");
+    assert!(t.contains("n += e*field(Probe(0.25, q+0.0006*e));"), "{t}");
     // A gradient keeps its weights exactly: the loop's direction carries `0.5773*eps`.
     let t = fixed("unnormalized_param_eps");
     assert!(t.contains("0.5773*eps"), "{t}");
@@ -413,4 +424,33 @@ void mainImage(out vec4 c, in vec2 f) { c = vec4(calcNormal(vec3(f, 1.0)) + calc
     assert_eq!(rewritten, 2, "{:?}\n{}", out.skipped, out.text);
     let again = sdf_normals::fix::fix(&out.text, &Default::default()).unwrap();
     assert!(!again.changed(), "{:?}", again.edits);
+}
+
+#[test]
+fn a_wrapped_position_is_probed_along_traced_rays_too() {
+    // The sphere probe calls the SDF itself: it rebuilds the `vec4` and the struct around each
+    // ray's point as the normal does, so the normals are compared there, not skipped.
+    let worker =
+        Worker::new(env!("CARGO_BIN_EXE_sdf-normals")).with_timeout(Duration::from_secs(120));
+    let opts = VerifyOptions {
+        width: 160,
+        height: 90,
+        probe: sdf_normals::verify::ProbeMode::Sphere(sdf_normals::verify::Sphere {
+            radius: 4.0,
+            rays: 4096,
+        }),
+        ..VerifyOptions::default()
+    };
+    for name in ["vec4_wrapped_time", "struct_wrapped_probe"] {
+        let report = verify_fix(&load(name), None, false, &opts, &worker)
+            .unwrap_or_else(|e| panic!("{name}: verify failed to run: {e}"));
+        let p = &report.normals[0];
+        assert_eq!(p.source, Some("sphere"), "{name}: {}", report.human());
+        assert_eq!(p.verdict, "same", "{name}: {}", report.human());
+        assert!(
+            p.stats.as_ref().is_some_and(|s| s.compared > 100),
+            "{name}: {}",
+            report.human()
+        );
+    }
 }
