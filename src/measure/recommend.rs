@@ -367,7 +367,7 @@ pub fn recommend(
 }
 
 /// What the costs say about the recommended form `chosen`, each ratio with its spread (see
-/// [`Ratio`]): its pass against the pass as written and, for the loop form, its first frame
+/// [`Ratio`](super::cost::Ratio)): its pass against the pass as written and, for the loop form, its first frame
 /// (which holds the compile) against the unrolled tetrahedron's. Empty without costs.
 pub fn cost_clauses(costs: &Costs, chosen: Estimator) -> String {
     let mut out = String::new();
