@@ -69,6 +69,16 @@ const CENTRAL: [Tap; 6] = [
 /// The vertex order the canonical bit formula of the loop visits, `i` = 0..3.
 pub const CANONICAL_ORDER: [[i8; 3]; 4] = [[1, -1, -1], [-1, -1, 1], [-1, 1, -1], [1, 1, 1]];
 
+/// The tetrahedron's vertices in the order the loop visits them ([`CANONICAL_ORDER`]): the
+/// unrolled and the loop spelling of the form sum the same stencil.
+const TETRAHEDRON: [Tap; 4] = {
+    const fn vertex(i: usize) -> Tap {
+        let v = CANONICAL_ORDER[i];
+        tetra([v[0] as f64, v[1] as f64, v[2] as f64])
+    }
+    [vertex(0), vertex(1), vertex(2), vertex(3)]
+};
+
 /// Every form `measure` runs and `fix --estimator` writes, in report order.
 pub const FORMS: [Form; 6] = [
     Form {
@@ -96,24 +106,14 @@ pub const FORMS: [Form; 6] = [
         estimator: Estimator::Tetrahedron,
         samples: 4,
         order: 1,
-        stencil: &[
-            tetra([1.0, -1.0, -1.0]),
-            tetra([-1.0, -1.0, 1.0]),
-            tetra([-1.0, 1.0, -1.0]),
-            tetra([1.0, 1.0, 1.0]),
-        ],
+        stencil: &TETRAHEDRON,
         gain: Some("4.0 * 0.5773 * 0.5773"),
     },
     Form {
         estimator: Estimator::TetrahedronLoop,
         samples: 4,
         order: 1,
-        stencil: &[
-            tetra([1.0, -1.0, -1.0]),
-            tetra([-1.0, -1.0, 1.0]),
-            tetra([-1.0, 1.0, -1.0]),
-            tetra([1.0, 1.0, 1.0]),
-        ],
+        stencil: &TETRAHEDRON,
         gain: Some("4.0 * 0.5773 * 0.5773"),
     },
     Form {
