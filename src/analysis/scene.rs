@@ -401,23 +401,66 @@ pub(crate) fn sign_insensitive_use(def: &ast::FunctionDefinition, call: &Range<u
     ok && uses > 0
 }
 
+/// Where a call sits in its caller: the caller's top-level expressions (each with the local it
+/// declares), the one holding the call, and the chain of expressions from it down to the call.
+/// What the callers' rules (negated, stepped along, reordered) read the call's use from.
+struct CallSite<'e> {
+    tops: Vec<(&'e ast::Expr, Option<String>)>,
+    at: usize,
+    chain: Vec<&'e ast::Expr>,
+}
+
+impl<'e> CallSite<'e> {
+    fn find(def: &'e ast::FunctionDefinition, call: &Range<usize>) -> Option<CallSite<'e>> {
+        let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
+        let mut unmodelled = false;
+        top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
+        let (at, chain) = tops.iter().enumerate().find_map(|(k, (top, _))| {
+            let mut chain = Vec::new();
+            find_chain(top, call, &mut chain).then_some((k, chain))
+        })?;
+        Some(CallSite { tops, at, chain })
+    }
+
+    /// The index in the chain of the value the caller uses: the call, or the outermost
+    /// `normalize(...)` around it.
+    fn used(&self) -> usize {
+        let mut i = self.chain.len() - 1;
+        while i > 0 && is_call_of(self.chain[i - 1], "normalize") {
+            i -= 1;
+        }
+        i
+    }
+
+    /// The local the value at chain index `i` initialises: the statement's own `n = value`, or
+    /// the declaration `vec3 n = value;`.
+    fn stored_local(&self, i: usize) -> Option<String> {
+        match i.checked_sub(1).map(|j| self.chain[j]) {
+            Some(parent) => match &parent.content {
+                E::Assignment(lhs, op, _)
+                    if i == 1 && matches!(op.content, ast::AssignmentOpData::Equal) =>
+                {
+                    match &lhs.content {
+                        E::Variable(v) => Some(v.0.to_string()),
+                        _ => None,
+                    }
+                }
+                _ => None,
+            },
+            None => self.tops[self.at].1.clone(),
+        }
+    }
+}
+
 /// Whether the caller negates the value of the call at `call` before anything else reads it:
 /// `-nrm(p)` (through `normalize(...)` wrappers), `nrm(p) * -1.0`, or a local it initialises
 /// (`vec3 n = nrm(p);`) that a later statement negates in place (`n = -n;`, `n *= -1.0;`).
 pub(crate) fn negated_use(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
-    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
-    let mut unmodelled = false;
-    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
-    let Some((at, chain, declares)) = tops.iter().enumerate().find_map(|(k, (top, declares))| {
-        let mut chain = Vec::new();
-        find_chain(top, call, &mut chain).then(|| (k, chain, declares.clone()))
-    }) else {
+    let Some(site) = CallSite::find(def, call) else {
         return false;
     };
-    let mut i = chain.len() - 1;
-    while i > 0 && is_call_of(chain[i - 1], "normalize") {
-        i -= 1;
-    }
+    let (tops, at, chain) = (&site.tops, site.at, &site.chain);
+    let i = site.used();
     let negative = |e: &ast::Expr| match &e.content {
         E::FloatConst(c) => *c < 0.0,
         E::IntConst(c) => *c < 0,
@@ -427,27 +470,18 @@ pub(crate) fn negated_use(def: &ast::FunctionDefinition, call: &Range<usize>) ->
         }
         _ => false,
     };
-    let var = match i.checked_sub(1).map(|j| chain[j]) {
-        Some(parent) => match &parent.content {
+    if let Some(parent) = i.checked_sub(1).map(|j| chain[j]) {
+        match &parent.content {
             E::Unary(op, _) if matches!(op.content, ast::UnaryOpData::Minus) => return true,
             E::Binary(op, a, b) if matches!(op.content, ast::BinaryOpData::Mult) => {
                 let other = if std::ptr::eq(&**a, chain[i]) { b } else { a };
                 return negative(other);
             }
-            E::Assignment(lhs, op, _)
-                if i == 1 && matches!(op.content, ast::AssignmentOpData::Equal) =>
-            {
-                match &lhs.content {
-                    E::Variable(v) => v.0.to_string(),
-                    _ => return false,
-                }
-            }
-            _ => return false,
-        },
-        None => match declares {
-            Some(v) => v,
-            None => return false,
-        },
+            _ => {}
+        }
+    }
+    let Some(var) = site.stored_local(i) else {
+        return false;
     };
     let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
     // The next statement that writes the local decides.
@@ -471,19 +505,11 @@ pub(crate) fn negated_use(def: &ast::FunctionDefinition, call: &Range<usize>) ->
 /// constant: `pos + nrm(pos)*0.01`, or `pos + n*0.01` (`0.01*n`) with `n` a local the call
 /// initialises (through `normalize(...)`) and nothing else assigns.
 pub(crate) fn offsets_along(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
-    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
-    let mut unmodelled = false;
-    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
-    let Some((chain, declares)) = tops.iter().find_map(|(top, declares)| {
-        let mut chain = Vec::new();
-        find_chain(top, call, &mut chain).then(|| (chain, declares.clone()))
-    }) else {
+    let Some(site) = CallSite::find(def, call) else {
         return false;
     };
-    let mut i = chain.len() - 1;
-    while i > 0 && is_call_of(chain[i - 1], "normalize") {
-        i -= 1;
-    }
+    let (tops, chain) = (&site.tops, &site.chain);
+    let i = site.used();
     let positive = |e: &ast::Expr| matches!(e.content, E::FloatConst(c) if c > 0.0);
     // `x + v*c`, `x + c*v`, with `is_v` telling `v`.
     let offset = |e: &ast::Expr, is_v: &dyn Fn(&ast::Expr) -> bool| {
@@ -503,22 +529,8 @@ pub(crate) fn offsets_along(def: &ast::FunctionDefinition, call: &Range<usize>) 
     if i >= 2 && offset(chain[i - 2], &|x| std::ptr::eq(x, chain[i])) {
         return true;
     }
-    let var = match i.checked_sub(1).map(|j| chain[j]) {
-        Some(parent) => match &parent.content {
-            E::Assignment(lhs, op, _)
-                if i == 1 && matches!(op.content, ast::AssignmentOpData::Equal) =>
-            {
-                match &lhs.content {
-                    E::Variable(v) => v.0.to_string(),
-                    _ => return false,
-                }
-            }
-            _ => return false,
-        },
-        None => match declares {
-            Some(v) => v,
-            None => return false,
-        },
+    let Some(var) = site.stored_local(i) else {
+        return false;
     };
     let is_var = |x: &ast::Expr| matches!(&x.content, E::Variable(v) if v.0.as_str() == var);
     // Defined once: a second value would be another normal.
@@ -533,7 +545,7 @@ pub(crate) fn offsets_along(def: &ast::FunctionDefinition, call: &Range<usize>) 
         return false;
     }
     let mut found = false;
-    for (top, _) in &tops {
+    for (top, _) in tops {
         crate::parse::visit::each_expr(top, |e| found |= offset(e, &is_var));
     }
     found
@@ -545,13 +557,7 @@ pub(crate) fn reordered_use(
     def: &ast::FunctionDefinition,
     call: &Range<usize>,
 ) -> Option<[usize; 3]> {
-    let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
-    let mut unmodelled = false;
-    top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
-    let chain = tops.iter().find_map(|(top, _)| {
-        let mut chain = Vec::new();
-        find_chain(top, call, &mut chain).then_some(chain)
-    })?;
+    let chain = CallSite::find(def, call)?.chain;
     let parent = chain.len().checked_sub(2).map(|i| chain[i])?;
     let E::Dot(_, field) = &parent.content else {
         return None;
