@@ -49,13 +49,19 @@ fn used_as_name(toks: &[Tok], i: usize) -> bool {
         .is_none_or(|n| !matches!(n.kind, TokKind::Ident | TokKind::Number))
 }
 
-/// The uses of [`WEBGL2_NAMES`] as names in one token list, with offsets shifted by `base`.
-fn uses(src: &str, toks: &[Tok], base: usize, out: &mut Vec<(usize, usize, &'static str)>) {
+/// The uses of `words` as names in one token list, with offsets shifted by `base`.
+fn uses(
+    src: &str,
+    toks: &[Tok],
+    base: usize,
+    words: &[&'static str],
+    out: &mut Vec<(usize, usize, &'static str)>,
+) {
     for (i, t) in toks.iter().enumerate() {
         if t.kind != TokKind::Ident {
             continue;
         }
-        let Some(word) = WEBGL2_NAMES.iter().find(|w| t.is(src, w)) else {
+        let Some(word) = words.iter().find(|w| t.is(src, w)) else {
             continue;
         };
         if used_as_name(toks, i) {
@@ -66,12 +72,25 @@ fn uses(src: &str, toks: &[Tok], base: usize, out: &mut Vec<(usize, usize, &'sta
 
 /// The repair's edits (see the module documentation).
 pub fn edits(src: &str) -> Vec<TokenEdit> {
-    if !WEBGL2_NAMES.iter().any(|w| src.contains(w)) {
+    rename_uses_as_names(src, &WEBGL2_NAMES, |word| format!("{word}_n"))
+}
+
+/// Every use of one of `words` as a name (not followed by a word or a number, so not as a
+/// qualifier), macro bodies included, renamed to one fresh name per word: `fresh(word)`, or
+/// with a number after it (2, 3, ...) where that is taken. The front end's repair and the
+/// harness's `keyword_idents` pass (for the words Vulkan GLSL makes qualifiers) both rename
+/// this way.
+pub fn rename_uses_as_names(
+    src: &str,
+    words: &[&'static str],
+    fresh: impl Fn(&str) -> String,
+) -> Vec<TokenEdit> {
+    if !words.iter().any(|w| src.contains(w)) {
         return Vec::new();
     }
     let toks = lex::tokenize(src);
     let mut found = Vec::new();
-    uses(src, &toks, 0, &mut found);
+    uses(src, &toks, 0, words, &mut found);
     let mut idents: HashSet<&str> = HashSet::new();
     for t in &toks {
         match t.kind {
@@ -85,27 +104,28 @@ pub fn edits(src: &str) -> Vec<TokenEdit> {
                     idents.insert(it.text(d.rest));
                 }
                 if d.keyword == "define" {
-                    uses(d.rest, &inner, d.rest_start, &mut found);
+                    uses(d.rest, &inner, d.rest_start, words, &mut found);
                 }
             }
             _ => {}
         }
     }
     let mut out = Vec::new();
-    for word in WEBGL2_NAMES {
+    for &word in words {
         if !found.iter().any(|f| f.2 == word) {
             continue;
         }
-        let mut fresh = format!("{word}_n");
+        let base = fresh(word);
+        let mut name = base.clone();
         let mut n = 1;
-        while idents.contains(fresh.as_str()) {
+        while idents.contains(name.as_str()) {
             n += 1;
-            fresh = format!("{word}_n{n}");
+            name = format!("{base}{n}");
         }
         for &(start, end, _) in found.iter().filter(|f| f.2 == word) {
             out.push(TokenEdit {
                 range: start..end,
-                text: fresh.clone(),
+                text: name.clone(),
                 fresh_name: true,
             });
         }

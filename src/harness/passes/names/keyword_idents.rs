@@ -9,79 +9,17 @@
 //! `[` or an operator follows). Only the second kind is renamed, all of them to one fresh
 //! name, macro lines included, so every reference still points where it did.
 
-use std::collections::HashSet;
-
-use crate::harness::lex::{self, Tok, TokKind};
 use crate::source::edit::Edits;
+use crate::source::keyword_names::rename_uses_as_names;
 
 pub const NAME: &str = "keyword_idents";
 
 const WORDS: [&str; 3] = ["sample", "buffer", "shared"];
 
-/// Offsets (into `src`, shifted by `base`) of the uses as a name in one token list.
-fn uses(src: &str, toks: &[Tok], base: usize, out: &mut Vec<(usize, usize, &'static str)>) {
-    for (i, t) in toks.iter().enumerate() {
-        if t.kind != TokKind::Ident {
-            continue;
-        }
-        let Some(word) = WORDS.iter().find(|w| t.is(src, w)) else {
-            continue;
-        };
-        let as_name = toks
-            .get(i + 1)
-            .is_none_or(|n| !matches!(n.kind, TokKind::Ident | TokKind::Number));
-        if as_name {
-            out.push((base + t.start, base + t.end, word));
-        }
-    }
-}
-
 pub fn run(src: &str) -> Edits {
     let mut edits = Edits::new();
-    // Cheap exit for the common case.
-    if !WORDS.iter().any(|w| src.contains(w)) {
-        return edits;
-    }
-    let toks = lex::tokenize(src);
-    let mut found = Vec::new();
-    uses(src, &toks, 0, &mut found);
-    let mut idents: HashSet<&str> = HashSet::new();
-    for t in &toks {
-        match t.kind {
-            TokKind::Ident => {
-                idents.insert(t.text(src));
-            }
-            TokKind::Directive => {
-                let d = lex::directive(src, t);
-                let rest = d.rest;
-                let inner = lex::tokenize(rest);
-                for it in &inner {
-                    if it.kind == TokKind::Ident {
-                        idents.insert(it.text(rest));
-                    }
-                }
-                if d.keyword == "define" {
-                    uses(rest, &inner, d.rest_start, &mut found);
-                }
-            }
-            _ => {}
-        }
-    }
-    for word in WORDS {
-        let at: Vec<_> = found.iter().filter(|f| f.2 == word).collect();
-        if at.is_empty() {
-            continue;
-        }
-        let base = format!("sdfn_{word}");
-        let mut name = base.clone();
-        let mut n = 1;
-        while idents.contains(name.as_str()) {
-            n += 1;
-            name = format!("{base}{n}");
-        }
-        for (s, e, _) in at {
-            edits.replace(*s..*e, name.clone());
-        }
+    for e in rename_uses_as_names(src, &WORDS, |word| format!("sdfn_{word}")) {
+        edits.replace(e.range, e.text);
     }
     edits
 }
