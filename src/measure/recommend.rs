@@ -98,6 +98,9 @@ pub struct AsWritten<'a> {
     pub threading: &'a Threading,
 }
 
+// Each input is one the choice reads and they have no common owner: the rows, the two bounds,
+// where the result is pasted (and as written), the current function and the timing noise.
+#[allow(clippy::too_many_arguments)]
 pub fn recommend(
     rows: &[EstimatorRow],
     bound: f64,
@@ -106,6 +109,7 @@ pub fn recommend(
     paste: &PasteTarget,
     as_written: Option<AsWritten<'_>>,
     current: Option<&CurrentReport>,
+    noise: Noise,
 ) -> Recommendation {
     // A `k*t` epsilon in a function that is not passed `t` would need a new parameter and
     // every caller changed: never recommended without those edits (`as_written`), which exist
@@ -176,7 +180,7 @@ pub fn recommend(
         let (kept, dropped): (Vec<&EstimatorRow>, Vec<&EstimatorRow>) = cheap
             .iter()
             .copied()
-            .partition(|r| !fastest.is_some_and(|f| slower_beyond_noise(r, f)));
+            .partition(|r| !fastest.is_some_and(|f| slower_beyond_noise(r, f, noise.frame)));
         slower = dropped
             .iter()
             .map(|r| r.estimator.as_str())
@@ -257,9 +261,14 @@ pub fn recommend(
         }
         if !slower.is_empty() {
             s.push_str(&format!(
-                "; {} left out as measurably slower (every round's frame time more than {}% above the fastest form's slowest)",
+                "; {} left out as measurably slower (every round's frame time more than {}% above the fastest form's slowest{})",
                 slower.join(", "),
-                ((SAME_COST - 1.0) * 100.0).round()
+                ((SAME_COST - 1.0) * 100.0).round(),
+                if noise.frame > 1.0 {
+                    format!(", and beyond the {}x the self-check put identical code apart", short(noise.frame))
+                } else {
+                    String::new()
+                }
             ));
         }
         if weighed > 1 {
@@ -439,10 +448,18 @@ fn fix_arguments(
 /// to 3x between rounds on a loaded machine (seen: 3.1-8.8 ms for one form in one run), so a
 /// choice resting on medians, or on ranges that merely do not overlap, changed from run to run
 /// between forms that do the same work; such forms count as equally fast, and accuracy, which
-/// is deterministic, decides. Without a range (no cost rounds) nothing is beyond noise.
-fn slower_beyond_noise(r: &EstimatorRow, fastest: &EstimatorRow) -> bool {
+/// is deterministic, decides. Identical code measured against itself (the self-check) can land
+/// further apart than that: `frame_noise`, its factor, widens the margin the same way it
+/// widens every printed ratio. Without a range (no cost rounds) nothing is beyond noise.
+fn slower_beyond_noise(r: &EstimatorRow, fastest: &EstimatorRow, frame_noise: f64) -> bool {
+    let margin = SAME_COST
+        * if frame_noise.is_finite() {
+            frame_noise.max(1.0)
+        } else {
+            1.0
+        };
     match (r.frame_ms_range, fastest.frame_ms_range) {
-        (Some([r_lo, _]), Some([_, f_hi])) => r_lo > f_hi * SAME_COST,
+        (Some([r_lo, _]), Some([_, f_hi])) => r_lo > f_hi * margin,
         _ => false,
     }
 }
@@ -516,6 +533,7 @@ mod tests {
             &PasteTarget::default(),
             None,
             None,
+            Noise::default(),
         )
     }
 
@@ -598,6 +616,7 @@ mod tests {
             &PasteTarget::default(),
             None,
             None,
+            Noise::default(),
         );
         assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(1e-3));
         let r = rec(&rows);
@@ -679,6 +698,7 @@ mod tests {
                 &PasteTarget::default(),
                 None,
                 None,
+                Noise::default(),
             )
         };
         let small = with_size(crate::rules::LOOP_PAYS_FROM_CALLS - 1);
@@ -722,6 +742,7 @@ mod tests {
             &paste,
             None,
             None,
+            Noise::default(),
         );
         assert_eq!(r.estimator, Estimator::TetrahedronLoop, "{}", r.reason);
         // In the user's terms: their name, parameters and ZERO, and no normalize where their
@@ -756,6 +777,7 @@ mod tests {
             &paste,
             None,
             None,
+            Noise::default(),
         );
         assert_eq!(
             with_t.epsilon.0,

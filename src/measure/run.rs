@@ -267,6 +267,7 @@ pub fn measure(
             threading: t,
         }),
         current.as_ref(),
+        super::cost::Noise::of(costs.self_check.as_ref()),
     );
     let clauses = recommend::cost_clauses(&costs, recommendation.estimator);
     recommendation.reason.push_str(&clauses);
