@@ -90,6 +90,99 @@ pub struct Interpretation {
     /// A normalized vector had its components reordered (`normalize(n).zyx`): the result may
     /// be a normal written in another frame on purpose.
     pub permuted: bool,
+    /// Opaque components that stand for a step which keeps a vector's direction: the
+    /// fallback of a guard (`dot(n, n) < 1e-7 ? vec3(0, 1, 0) : normalize(n)`), a sign
+    /// (`(inside ? -1. : 1.) * n`), a clamp to constants, a user's normalizer
+    /// (`safeNormalize(n)`). See [`Interpretation::estimate`].
+    pub directions: HashMap<AtomId, Direction>,
+    /// What the first guard returned (`if (which == 0) return ...;`), for a function whose
+    /// every path returns from a guard, so that it never reaches a last `return`.
+    pub guard_return: Option<Value>,
+    /// Sampled vectors whose components a swizzle reordered before any normalize
+    /// (`cross(along, across).xzy`): the order, and the components before it.
+    pub reframings: Vec<(Vec<usize>, Vec<Poly>)>,
+}
+
+/// One component of a vector-valued step that keeps the direction of its input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Direction {
+    /// The vector the step was applied to.
+    pub of: Value,
+    /// Which component of the step's result this atom is.
+    pub comp: usize,
+    /// The step normalizes its input (a user's `safeNormalize`).
+    pub normalizes: bool,
+}
+
+impl Interpretation {
+    /// The value the function returns, seen through the steps that keep a vector's direction
+    /// ([`Interpretation::directions`]): a normal guarded against a zero gradient, flipped for
+    /// the inside, or normalized by a helper of the user's is judged on the estimate inside.
+    /// A function whose every path returns from a guard is judged on the first guard's value.
+    pub fn estimate(&self) -> Option<Value> {
+        let mut v = self.result.clone().or_else(|| self.guard_return.clone())?;
+        // Each step peels one wrapper; wrappers nest only a few deep in real code.
+        for _ in 0..4 {
+            let Some((inner, normalizes)) = self.peel(&v) else {
+                break;
+            };
+            v = match (inner, normalizes) {
+                (
+                    Value::Num {
+                        scalar,
+                        comps,
+                        normalized,
+                    },
+                    true,
+                ) => Value::Num {
+                    scalar,
+                    comps,
+                    normalized: normalized.max(1),
+                },
+                (inner, _) => inner,
+            };
+        }
+        // A whole estimate reordered into another frame (a heightfield made z-up) is judged
+        // in the frame it was estimated in; `permuted` records the reordering.
+        if let Value::Num {
+            scalar,
+            comps,
+            normalized,
+        } = &v
+        {
+            let before = self
+                .reframings
+                .iter()
+                .find(|(ix, base)| comps.len() == 3 && (0..3).all(|i| comps[i] == base[ix[i]]));
+            if let Some((_, base)) = before {
+                v = Value::Num {
+                    scalar: *scalar,
+                    comps: base.clone(),
+                    normalized: *normalized,
+                };
+            }
+        }
+        Some(v)
+    }
+
+    fn peel(&self, v: &Value) -> Option<(Value, bool)> {
+        let Value::Num { comps, .. } = v else {
+            return None;
+        };
+        if comps.len() != 3 {
+            return None;
+        }
+        let mut found: Option<&Direction> = None;
+        for (c, poly) in comps.iter().enumerate() {
+            let atom = poly.single_atom()?;
+            let d = self.directions.get(&atom)?;
+            if d.comp != c || found.is_some_and(|f| f.of != d.of || f.normalizes != d.normalizes) {
+                return None;
+            }
+            found = Some(d);
+        }
+        found.map(|d| (d.of.clone(), d.normalizes))
+    }
 }
 
 enum Flow {
@@ -113,6 +206,12 @@ struct Interp<'p, 'a> {
     vec3_params: Vec<usize>,
     evaluating_globals: Vec<String>,
     undefined: Vec<(String, Range<usize>)>,
+    directions: HashMap<AtomId, Direction>,
+    guard_return: Option<Value>,
+    /// Opaque scalars that are the length of a vector (`float l = length(n)`), so that
+    /// `n / l` normalizes `n`.
+    lengths: HashMap<AtomId, Value>,
+    reframings: Vec<(Vec<usize>, Vec<Poly>)>,
     /// How many atoms existed when the first sample away from the position was taken: atoms
     /// before it depend on centre samples only.
     centre_atoms: Option<usize>,
@@ -141,6 +240,10 @@ fn new_interp<'p, 'a>(prog: &'p Program<'a>) -> Interp<'p, 'a> {
         undefined: Vec::new(),
         centre_atoms: None,
         permuted: false,
+        directions: HashMap::new(),
+        guard_return: None,
+        lengths: HashMap::new(),
+        reframings: Vec::new(),
     }
 }
 
@@ -204,6 +307,9 @@ pub fn interpret_with(
         params,
         undefined: it.undefined,
         permuted: it.permuted,
+        directions: it.directions,
+        guard_return: it.guard_return,
+        reframings: it.reframings,
     }
 }
 
@@ -284,6 +390,55 @@ impl Interp<'_, '_> {
                 Value::num(scalar, comps)
             }
             None => Value::Opaque(ty),
+        }
+    }
+
+    /// Whether `v` depends on samples.
+    fn uses_samples(&self, v: &Value) -> bool {
+        let (mut pos, mut samples) = (false, false);
+        self.dependencies(v, &mut pos, &mut samples);
+        samples
+    }
+
+    /// Whether `v` is a vector of constants (a guard's fallback, `vec3(0, 1, 0)`).
+    fn is_constant_vector(v: &Value) -> bool {
+        matches!(v, Value::Num { comps, .. } if comps.len() == 3 && comps.iter().all(|c| c.as_const().is_some()))
+    }
+
+    /// `v` is a vec3 sample estimate (3 components that use samples).
+    fn is_sampled_vector(&self, v: &Value) -> bool {
+        matches!(v, Value::Num { comps, .. } if comps.len() == 3) && self.uses_samples(v)
+    }
+
+    /// Records that the opaque vector `step` keeps the direction of `of`.
+    fn record_direction(&mut self, step: &Value, of: &Value, normalizes: bool) {
+        let Value::Num { comps, .. } = step else {
+            return;
+        };
+        if comps.len() != 3 {
+            return;
+        }
+        for (comp, poly) in comps.iter().enumerate() {
+            if let Some(atom) = poly.single_atom() {
+                self.directions.insert(
+                    atom,
+                    Direction {
+                        of: of.clone(),
+                        comp,
+                        normalizes,
+                    },
+                );
+            }
+        }
+    }
+
+    /// Of two values a runtime choice picks between, the sampled vector when the other is a
+    /// constant fallback (a guard against a zero gradient).
+    fn guarded<'v>(&self, a: &'v Value, b: &'v Value) -> Option<&'v Value> {
+        match (Self::is_constant_vector(a), Self::is_constant_vector(b)) {
+            (true, false) if self.is_sampled_vector(b) => Some(b),
+            (false, true) if self.is_sampled_vector(a) => Some(a),
+            _ => None,
         }
     }
 
@@ -441,7 +596,12 @@ impl Interp<'_, '_> {
             // function computes when the guard does not fire, so follow the other branch. So
             // is a `break` on a runtime condition in a loop (`if (n.x > 1e4) break;`, which
             // keeps the compiler from unrolling a normal loop and never fires).
-            (Flow::Return(_), Flow::Next) => return Ok(Flow::Next),
+            (Flow::Return(v), Flow::Next) => {
+                if self.guard_return.is_none() {
+                    self.guard_return = v.clone();
+                }
+                return Ok(Flow::Next);
+            }
             (Flow::Break, Flow::Next) if !self.loop_stack.is_empty() => return Ok(Flow::Next),
             (Flow::Next, Flow::Return(_)) => {
                 self.scopes = after_a.0;
@@ -455,12 +615,23 @@ impl Interp<'_, '_> {
                 )
             }
         }
+        let mut kept = Vec::new();
         for (scope_a, scope_b) in after_a.0.iter().zip(self.scopes.iter_mut()) {
             for (name, vb) in scope_b.iter_mut() {
                 if scope_a.get(name) != Some(vb) {
                     let ty = vb.ty();
-                    *vb = merge_unknown(&mut self.atoms, name, ty);
+                    let old = std::mem::replace(vb, merge_unknown(&mut self.atoms, name, ty));
+                    if let Some(va) = scope_a.get(name) {
+                        kept.push((vb.clone(), va.clone(), old));
+                    }
                 }
+            }
+        }
+        // `if (dot(n, n) < 1e-7) n = vec3(0, 1, 0); else n = normalize(n);`: the merged
+        // value keeps the direction of the estimate the fallback stands in for.
+        for (merged, va, vb) in kept {
+            if let Some(k) = self.guarded(&va, &vb).cloned() {
+                self.record_direction(&merged, &k, false);
             }
         }
         for (name, va) in after_a.1 {
@@ -672,7 +843,20 @@ impl Interp<'_, '_> {
                             | BinOp::Xor => Ty::Scalar(Scalar::Bool),
                             _ => binary_type(&va.ty(), &vb.ty()),
                         };
-                        self.opaque(e, ty, &[&va, &vb])
+                        let v = self.opaque(e, ty, &[&va, &vb]);
+                        // A factor that depends on no sample (`(inside ? -1. : 1.) * n`)
+                        // scales the estimate and keeps its direction (or flips it, which
+                        // SN004 judges from the callers).
+                        if op == BinOp::Mul {
+                            for (s, x) in [(&va, &vb), (&vb, &va)] {
+                                let scalar =
+                                    matches!(s, Value::Num { comps, .. } if comps.len() == 1);
+                                if scalar && !self.uses_samples(s) && self.is_sampled_vector(x) {
+                                    self.record_direction(&v, x, false);
+                                }
+                            }
+                        }
+                        v
                     }
                 }
             }
@@ -686,7 +870,11 @@ impl Interp<'_, '_> {
                         if va == vb {
                             va
                         } else {
-                            self.opaque(e, va.ty(), &[&vc, &va, &vb])
+                            let v = self.opaque(e, va.ty(), &[&vc, &va, &vb]);
+                            if let Some(kept) = self.guarded(&va, &vb).cloned() {
+                                self.record_direction(&v, &kept, false);
+                            }
+                            v
                         }
                     }
                 }
@@ -750,6 +938,31 @@ impl Interp<'_, '_> {
             }
             E::FunCall(id, args) => self.call(e, id, args)?,
             E::Dot(base, field) => {
+                // `(map(p + e) - map(p - e)).x` reads the distance of each sample: the same
+                // as `map(p + e).x - map(p - e).x`.
+                if let E::Binary(op, a, b) = &base.content {
+                    let op = bin_op(&op.content);
+                    if matches!(op, BinOp::Add | BinOp::Sub) {
+                        let (va, vb) = (self.expr(a)?, self.expr(b)?);
+                        let f = field.0.as_str();
+                        if matches!(va, Value::Sdf { .. }) && matches!(vb, Value::Sdf { .. }) {
+                            let (xa, xb) = (self.dot(a, va, f)?, self.dot(b, vb, f)?);
+                            return Ok(match value::binary(op, &xa, &xb) {
+                                Some(v) => v,
+                                None => {
+                                    self.opaque(e, binary_type(&xa.ty(), &xb.ty()), &[&xa, &xb])
+                                }
+                            });
+                        }
+                        // Otherwise what `E::Binary` does for `+` and `-` (each operand is
+                        // evaluated once: a second evaluation would take its samples again).
+                        let sum = match value::binary(op, &va, &vb) {
+                            Some(v) => v,
+                            None => self.opaque(base, binary_type(&va.ty(), &vb.ty()), &[&va, &vb]),
+                        };
+                        return self.dot(e, sum, f);
+                    }
+                }
                 let vb = self.expr(base)?;
                 self.dot(e, vb, field.0.as_str())?
             }
@@ -776,6 +989,24 @@ impl Interp<'_, '_> {
         };
         if comps.len() < 2 {
             return Ok(None);
+        }
+        // `float len = length(n); ... n / len`: the length kept in a local.
+        if let (BinOp::Div, E::Variable(_)) = (op, &by.content) {
+            let d = self.expr(by)?;
+            let of = match &d {
+                Value::Num { comps: c, .. } if c.len() == 1 => {
+                    c[0].single_atom().and_then(|a| self.lengths.get(&a))
+                }
+                _ => None,
+            };
+            return Ok(match of {
+                Some(Value::Num { comps: c2, .. }) if c2 == comps => Some(Value::Num {
+                    scalar: Scalar::Float,
+                    comps: comps.clone(),
+                    normalized: normalized.saturating_add(1),
+                }),
+                _ => None,
+            });
         }
         let E::FunCall(id, args) = &by.content else {
             return Ok(None);
@@ -915,8 +1146,15 @@ impl Interp<'_, '_> {
                     if *normalized > 0 && !permutation {
                         self.opaque(e, Ty::numeric(*scalar, ix.len()), &[&base])
                     } else {
-                        if *normalized > 0 && ix.iter().enumerate().any(|(i, &j)| i != j) {
+                        // So is reordering the whole sampled vector before normalizing it
+                        // (`normalize(cross(v, h).xzy)`, a heightfield made z-up).
+                        let reorders = ix.iter().enumerate().any(|(i, &j)| i != j);
+                        let sampled = permutation && comps.len() == 3 && self.uses_samples(&base);
+                        if reorders && (*normalized > 0 || sampled) {
                             self.permuted = true;
+                        }
+                        if reorders && sampled && *normalized == 0 {
+                            self.reframings.push((ix.clone(), comps.clone()));
                         }
                         Value::Num {
                             scalar: *scalar,
@@ -1008,7 +1246,17 @@ impl Interp<'_, '_> {
         let tys: Vec<Ty> = vals.iter().map(Value::ty).collect();
         let ty = builtins::result_type(&name, &tys);
         let refs: Vec<&Value> = vals.iter().collect();
-        Ok(self.opaque(e, ty, &refs))
+        let v = self.opaque(e, ty, &refs);
+        if let (Some(atom), "length", [of]) = (single_atom(&v), name.as_str(), vals.as_slice()) {
+            self.lengths.insert(atom, of.clone());
+        }
+        // `clamp(normalize(n), -1.0, 1.0)` guards the range and keeps the direction.
+        if name == "clamp" && vals[1..].iter().all(|b| b.as_const_scalar().is_some()) {
+            if let Some(of) = self.only_sampled_vector(&vals[..1]) {
+                self.record_direction(&v, &of, false);
+            }
+        }
+        Ok(v)
     }
 
     /// A struct constructor with one argument per field: the struct, field by field.
@@ -1087,7 +1335,24 @@ impl Interp<'_, '_> {
             });
         }
         let refs: Vec<&Value> = vals.iter().collect();
-        Ok(self.opaque(e, ret, &refs))
+        let v = self.opaque(e, ret, &refs);
+        // A helper of the user's that normalizes its one sampled argument
+        // (`safeNormalize(n)`, `nr(n)`) keeps its direction and normalizes it.
+        if let (Some(f), Some(of)) = (f, self.only_sampled_vector(&vals)) {
+            if f.ret.is_vec3() && normalizes_text(self.prog.text(f.range.clone())) {
+                self.record_direction(&v, &of, true);
+            }
+        }
+        Ok(v)
+    }
+
+    /// The one argument that is a sampled vector, when no other argument uses samples.
+    fn only_sampled_vector(&self, vals: &[Value]) -> Option<Value> {
+        let mut sampled = vals.iter().filter(|v| self.uses_samples(v));
+        match (sampled.next(), sampled.next()) {
+            (Some(v), None) if self.is_sampled_vector(v) => Some(v.clone()),
+            _ => None,
+        }
     }
 
     /// When `v` is a vector parameter plus an offset that depends on neither the position nor
@@ -1345,6 +1610,21 @@ fn write_path(slot: &mut Value, steps: &mut Vec<&PathStep>, v: Value) -> bool {
         }
         _ => false,
     }
+}
+
+/// The atom a scalar value is, when it is exactly one.
+fn single_atom(v: &Value) -> Option<AtomId> {
+    match v {
+        Value::Num { comps, .. } if comps.len() == 1 => comps[0].single_atom(),
+        _ => None,
+    }
+}
+
+/// Whether a function's text normalizes a vector: it names `normalize`, `length` or
+/// `inversesqrt` as a word.
+fn normalizes_text(text: &str) -> bool {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .any(|w| matches!(w, "normalize" | "length" | "inversesqrt"))
 }
 
 fn merge_unknown(atoms: &mut Atoms, name: &str, ty: Ty) -> Value {

@@ -232,12 +232,18 @@ fn call_site_constants(
             value::Ty::Vector(value::Scalar::Float, 2 | 4)
                 | value::Ty::Scalar(value::Scalar::Float | value::Scalar::Int)
         );
-        if !bindable || p.mode != program::ParamMode::In {
+        // A later `vec3` may be an epsilon vector (`nor(p, e)` called with
+        // `vec3(0.001, 0, 0)`): bound only when every call passes a small axis-aligned
+        // constant, which no position or direction argument is.
+        let first_vec3 = f.params.iter().position(|q| q.ty.is_vec3());
+        let epsilon_vec3 = p.ty.is_vec3() && first_vec3 != Some(i);
+        if !(bindable || epsilon_vec3) || p.mode != program::ParamMode::In {
             continue;
         }
         let values: Option<Vec<value::Value>> = sites
             .iter()
             .map(|s| eval::constant(prog, s.args[i]))
+            .map(|v| v.filter(|v| !epsilon_vec3 || is_epsilon_vector(v)))
             .collect();
         if let Some(values) = values {
             any = true;
@@ -253,11 +259,29 @@ fn call_site_constants(
     }
 }
 
+/// A constant `vec3` that reads as an epsilon vector: a zero component, and every other
+/// component small (at most 0.1) and non-zero somewhere.
+fn is_epsilon_vector(v: &value::Value) -> bool {
+    let value::Value::Num { comps, .. } = v else {
+        return false;
+    };
+    let cs: Option<Vec<f64>> = comps.iter().map(|c| c.as_const()).collect();
+    cs.is_some_and(|cs| {
+        cs.len() == 3
+            && cs.contains(&0.0)
+            && cs.iter().any(|c| *c != 0.0)
+            && cs.iter().all(|c| c.abs() <= 0.1)
+    })
+}
+
 fn normal_function(
     prog: &Program<'_>,
     f: &program::Function<'_>,
-    interp: eval::Interpretation,
+    mut interp: eval::Interpretation,
 ) -> Option<NormalFunction> {
+    // Judge the estimate inside a guard, a sign or a normalizing helper (see
+    // `Interpretation::estimate`).
+    interp.result = interp.estimate();
     // The SDF is the function sampled most often around one parameter.
     let mut by_callee: BTreeMap<(&str, usize), Vec<usize>> = BTreeMap::new();
     for (i, s) in interp.samples.iter().enumerate() {
@@ -441,6 +465,12 @@ fn result_shape(
     let atoms = &interp.atoms;
     let mut shape = Shape::Estimate;
     for comp in comps {
+        // Terms of the SDF's samples themselves, which a correction needs beside it.
+        let direct = comp.terms().iter().any(|(mono, _)| {
+            mono.0.iter().any(|(a, e)| {
+                *e == 1 && matches!(atoms.get(*a), poly::Atom::Sample(i) if sdf_samples.contains(i))
+            })
+        });
         for (mono, _) in comp.terms() {
             let with_samples: Vec<&(poly::AtomId, i32)> = mono
                 .0
@@ -461,7 +491,17 @@ fn result_shape(
                 } => !single_vector,
                 _ => false,
             });
+            // A correction along another vector by an amount the samples decide
+            // (`grad - max(0.0, dot(grad, rd)) * rd`, which turns a normal that faces away
+            // from the camera): the estimate beside it is still the normal's.
+            let correction = other_vector
+                && direct
+                && !with_samples.is_empty()
+                && with_samples
+                    .iter()
+                    .all(|(a, _)| !matches!(atoms.get(*a), poly::Atom::Sample(_)));
             match with_samples.as_slice() {
+                _ if correction => {}
                 [] if other_vector => shape = Shape::Perturbs,
                 [] => {}
                 [(a, 1)] => match atoms.get(*a) {

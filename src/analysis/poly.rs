@@ -203,6 +203,17 @@ impl Poly {
         }
     }
 
+    /// The atom when the polynomial is exactly one atom (coefficient 1, power 1).
+    pub fn single_atom(&self) -> Option<AtomId> {
+        match self.terms.as_slice() {
+            [(m, c)] if *c == 1.0 => match m.0.as_slice() {
+                [(a, 1)] => Some(*a),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
     pub fn single_term(&self) -> Option<(&Monomial, f64)> {
         match self.terms.as_slice() {
             [(m, c)] => Some((m, *c)),
