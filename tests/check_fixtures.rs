@@ -320,6 +320,25 @@ const EXPECTED: &[Expected] = &[
             "SN005", "SN103", "SN103", "SN401",
         ],
     ),
+    (
+        "recall_wrapped.glsl",
+        &[
+            ("flipNormal", Central, 6, "0.001", true),
+            ("guardNormal", Forward, 4, "0.002", true),
+            ("fallbackNormal", Forward, 4, "0.002", true),
+            ("helperNormal", Central, 6, "0.0015", true),
+            ("clampNormal", Central, 6, "0.001", true),
+            ("pickNormal", Central, 6, "0.001", true),
+            ("axisNormal", Central, 6, "0.001", true),
+            ("lengthNormal", Central, 6, "0.001", true),
+            ("facingNormal", Tetrahedron, 4, "0.00346", false),
+            ("pairNormal", Central, 6, "0.001", true),
+        ],
+        &[
+            "SN103", "SN401", "SN103", "SN103", "SN103", "SN401", "SN103", "SN401", "SN103",
+            "SN401", "SN103", "SN401", "SN103", "SN401", "SN103", "SN103", "SN401",
+        ],
+    ),
     // The shapes that drew false errors at scale (issue 14), and normals that were missed.
     (
         "two_epsilons_edge.glsl",
@@ -345,6 +364,19 @@ const EXPECTED: &[Expected] = &[
         "heightfield_vec2.glsl",
         &[("groundNormal", Heightfield, 4, "0.01", true)],
         &[],
+    ),
+    (
+        "heightfield_zup.glsl",
+        &[("terrainNormal", Heightfield, 4, "0.01", true)],
+        &[],
+    ),
+    (
+        "sn002_other_frame.glsl",
+        &[
+            ("flippedNormal", Central, 6, "0.001", false),
+            ("turnedNormal", Central, 6, "0.01", false),
+        ],
+        &["SN002", "SN002"],
     ),
     (
         "helpers_not_normals.glsl",

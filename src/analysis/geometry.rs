@@ -161,6 +161,35 @@ impl Geometry {
         self.linear && self.imbalance() < 1e-3 && self.anisotropy() < 1e-3 && sign_ok
     }
 
+    /// Whether the estimator is the gradient with its axes swapped or flipped: balanced
+    /// (`S = 0`), linear, and `M` a signed permutation times one magnitude (every component a
+    /// full difference along one axis, no two along the same). Such a result is a normal in
+    /// another frame (`-(n.z, n.y, n.x)`, a z flipped by `-vec3(0, 0, -eps)`): wrong for the
+    /// lighting unless that frame is the author's, which nothing in the function can show.
+    pub fn is_signed_permutation(&self) -> bool {
+        if !self.linear || self.up.is_some() || self.imbalance() >= 1e-3 {
+            return false;
+        }
+        let magnitude = self.m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+        if magnitude == 0.0 {
+            return false;
+        }
+        let mut used = [false; 3];
+        for row in &self.m {
+            let big: Vec<usize> = (0..3)
+                .filter(|&c| row[c].abs() > 1e-3 * magnitude)
+                .collect();
+            let [c] = big.as_slice() else {
+                return false;
+            };
+            if used[*c] || (row[*c].abs() - magnitude).abs() > 1e-3 * magnitude {
+                return false;
+            }
+            used[*c] = true;
+        }
+        true
+    }
+
     /// Whether the estimator is consistent once its result components are taken in the order
     /// `rows` (component `r` of the normal used is component `rows[r]` of this result).
     pub fn consistent_with_rows(&self, rows: [usize; 3]) -> bool {
