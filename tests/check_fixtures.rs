@@ -367,7 +367,10 @@ const EXPECTED: &[Expected] = &[
     ),
     (
         "heightfield_zup.glsl",
-        &[("terrainNormal", Heightfield, 4, "0.01", true)],
+        &[
+            ("terrainNormal", Heightfield, 4, "0.01", true),
+            ("slopeNormal", Heightfield, 3, "0.02", true),
+        ],
         &[],
     ),
     (

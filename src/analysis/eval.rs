@@ -142,27 +142,29 @@ impl Interpretation {
                 (inner, _) => inner,
             };
         }
-        // A whole estimate reordered into another frame (a heightfield made z-up) is judged
-        // in the frame it was estimated in; `permuted` records the reordering.
-        if let Value::Num {
+        Some(v)
+    }
+
+    /// `v` as it was before a swizzle reordered the whole sampled estimate into another frame
+    /// (`normalize(cross(along, across).xzy)`, a heightfield made z-up), when one did.
+    pub fn before_reframing(&self, v: &Value) -> Option<Value> {
+        let Value::Num {
             scalar,
             comps,
             normalized,
-        } = &v
-        {
-            let before = self
-                .reframings
-                .iter()
-                .find(|(ix, base)| comps.len() == 3 && (0..3).all(|i| comps[i] == base[ix[i]]));
-            if let Some((_, base)) = before {
-                v = Value::Num {
-                    scalar: *scalar,
-                    comps: base.clone(),
-                    normalized: *normalized,
-                };
-            }
-        }
-        Some(v)
+        } = v
+        else {
+            return None;
+        };
+        let (_, base) = self
+            .reframings
+            .iter()
+            .find(|(ix, base)| comps.len() == 3 && (0..3).all(|i| comps[i] == base[ix[i]]))?;
+        Some(Value::Num {
+            scalar: *scalar,
+            comps: base.clone(),
+            normalized: *normalized,
+        })
     }
 
     fn peel(&self, v: &Value) -> Option<(Value, bool)> {

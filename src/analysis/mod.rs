@@ -331,7 +331,23 @@ fn normal_function(
     if !bailed && result_shape(&interp, &sdf_samples, param, single_vector) != Shape::Estimate {
         return None;
     }
-    let geometry = geometry::analyse(&interp, &samples, interp.result.as_ref());
+    let mut geometry = geometry::analyse(&interp, &samples, interp.result.as_ref());
+    // An estimate reordered as a whole before it is normalized is judged in the frame it was
+    // estimated in, where that one is consistent and the written one is not (a heightfield
+    // made z-up with `.xzy`; dr2's `vec3(h - vec2(hx, hz), e).xzy` is consistent as written).
+    if !geometry.is_consistent() {
+        if let Some(before) = interp
+            .result
+            .as_ref()
+            .and_then(|v| interp.before_reframing(v))
+        {
+            let g = geometry::analyse(&interp, &samples, Some(&before));
+            if g.is_consistent() {
+                interp.result = Some(before);
+                geometry = g;
+            }
+        }
+    }
     if !bailed && !estimates_a_gradient(&geometry) {
         return None;
     }
