@@ -68,6 +68,7 @@ use super::{channel_kinds, Built, KindSource, Mode, Plan};
 use crate::diagnostic::FileSpan;
 use crate::glsl::shadertoy::ChannelKind;
 use crate::naga_front::errors;
+use crate::parse::visit::DeclKind;
 use crate::parse::Dialect;
 use crate::source::compose::MappedText;
 use crate::source::edit::Edits;
@@ -115,6 +116,8 @@ pub enum Start {
     /// Its own hooks; `None` when a cheap look at the text (a word it needs is absent, or the
     /// top-level items show nothing to do) says it has nothing to do.
     Hooks(for<'a> fn(&'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>>),
+    /// Hooks that keep nothing but the pass's edits ([`Each`]), as plain functions.
+    Each(Each),
     /// No hooks: the pass reads the top-level items (prototypes, globals, a function's last
     /// statements) and gives its edits at once.
     Top(fn(&Ctx) -> Edits),
@@ -140,6 +143,7 @@ pub trait Gap: Visit {
 fn start<'a>(pass: &Pass, ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
     match pass.start {
         Start::Hooks(f) => f(ctx),
+        Start::Each(each) => each.start(ctx),
         Start::Top(run) => Some(Box::new(Top { ctx, run })),
         Start::Polyfill(p) => polyfills::start(p, ctx),
     }
@@ -166,12 +170,7 @@ impl<V: Visit> Visit for Walked<V> {
     fn statement(&mut self, s: &glsl_lang::ast::Statement, env: &Env) {
         self.v.statement(s, env);
     }
-    fn declaration(
-        &mut self,
-        d: &glsl_lang::ast::Declaration,
-        kind: crate::parse::visit::DeclKind,
-        env: &Env,
-    ) {
+    fn declaration(&mut self, d: &glsl_lang::ast::Declaration, kind: DeclKind, env: &Env) {
         self.v.declaration(d, kind, env);
     }
     fn declare(&mut self, d: &crate::parse::visit::Declared<'_>, env: &Env) {
@@ -185,6 +184,127 @@ impl<V: Visit> Visit for Walked<V> {
 impl<V: Visit> Gap for Walked<V> {
     fn finish(self: Box<Self>) -> Edits {
         (self.finish)(self.v)
+    }
+}
+
+/// The hooks of a pass whose only state is its edits: each a plain function of what the walk
+/// reached and the pass's [`Found`], `None` where the pass has no use for the hook. One
+/// traversal serves them all, so a pass says what it looks at, not how to visit.
+#[derive(Clone, Copy)]
+pub struct Each {
+    /// The pass starts only on a text holding one of these words (a cheap look before the
+    /// walk); none: on every text.
+    words: &'static [&'static str],
+    expr: Option<fn(&mut Found, &glsl_lang::ast::Expr, &Env)>,
+    statement: Option<fn(&mut Found, &glsl_lang::ast::Statement)>,
+    declaration: Option<fn(&mut Found, &glsl_lang::ast::Declaration, DeclKind)>,
+    function: Option<fn(&mut Found, &glsl_lang::ast::FunctionDefinition)>,
+}
+
+impl Each {
+    /// A pass that starts on a text holding one of `words` (any text, for none), with no hooks
+    /// yet: the methods below add them.
+    pub const fn on(words: &'static [&'static str]) -> Each {
+        Each {
+            words,
+            expr: None,
+            statement: None,
+            declaration: None,
+            function: None,
+        }
+    }
+
+    pub const fn expr(self, f: fn(&mut Found, &glsl_lang::ast::Expr, &Env)) -> Each {
+        Each {
+            expr: Some(f),
+            ..self
+        }
+    }
+
+    pub const fn statement(self, f: fn(&mut Found, &glsl_lang::ast::Statement)) -> Each {
+        Each {
+            statement: Some(f),
+            ..self
+        }
+    }
+
+    pub const fn declaration(
+        self,
+        f: fn(&mut Found, &glsl_lang::ast::Declaration, DeclKind),
+    ) -> Each {
+        Each {
+            declaration: Some(f),
+            ..self
+        }
+    }
+
+    pub const fn function(self, f: fn(&mut Found, &glsl_lang::ast::FunctionDefinition)) -> Each {
+        Each {
+            function: Some(f),
+            ..self
+        }
+    }
+
+    fn start<'a>(self, ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
+        if !self.words.is_empty() && !self.words.iter().any(|w| ctx.text.contains(w)) {
+            return None;
+        }
+        let found = Found {
+            ctx,
+            edits: Edits::new(),
+            seen: Vec::new(),
+        };
+        walked(EachGap { each: self, found }, |g| g.found.edits)
+    }
+}
+
+/// What a pass of [`Each`] holds during the walk: the round's text and its edits so far.
+pub struct Found<'a> {
+    pub ctx: &'a Ctx<'a>,
+    pub edits: Edits,
+    /// The spans it has claimed: the walk reaches a macro body's text once per expansion,
+    /// and one edit of it is all the text can take.
+    seen: Vec<std::ops::Range<usize>>,
+}
+
+impl Found<'_> {
+    /// Whether the pass may edit `r`: it is editable and the pass has not claimed it before
+    /// (from now on it has).
+    pub fn claim(&mut self, r: &std::ops::Range<usize>) -> bool {
+        if !self.ctx.ast.editable(r) || self.seen.contains(r) {
+            return false;
+        }
+        self.seen.push(r.clone());
+        true
+    }
+}
+
+/// An [`Each`] in the walk.
+struct EachGap<'a> {
+    each: Each,
+    found: Found<'a>,
+}
+
+impl Visit for EachGap<'_> {
+    fn expr(&mut self, e: &glsl_lang::ast::Expr, env: &Env) {
+        if let Some(f) = self.each.expr {
+            f(&mut self.found, e, env);
+        }
+    }
+    fn function(&mut self, d: &glsl_lang::ast::FunctionDefinition, _env: &Env) {
+        if let Some(f) = self.each.function {
+            f(&mut self.found, d);
+        }
+    }
+    fn statement(&mut self, s: &glsl_lang::ast::Statement, _env: &Env) {
+        if let Some(f) = self.each.statement {
+            f(&mut self.found, s);
+        }
+    }
+    fn declaration(&mut self, d: &glsl_lang::ast::Declaration, kind: DeclKind, _env: &Env) {
+        if let Some(f) = self.each.declaration {
+            f(&mut self.found, d, kind);
+        }
     }
 }
 
@@ -231,12 +351,7 @@ impl Visit for Round<'_, '_> {
     fn statement(&mut self, s: &glsl_lang::ast::Statement, env: &Env) {
         self.each(|g| g.statement(s, env));
     }
-    fn declaration(
-        &mut self,
-        d: &glsl_lang::ast::Declaration,
-        kind: crate::parse::visit::DeclKind,
-        env: &Env,
-    ) {
+    fn declaration(&mut self, d: &glsl_lang::ast::Declaration, kind: DeclKind, env: &Env) {
         self.each(|g| g.declaration(d, kind, env));
     }
     fn declare(&mut self, d: &crate::parse::visit::Declared<'_>, env: &Env) {

@@ -8,9 +8,8 @@
 
 use glsl_lang::ast;
 
-use crate::harness::passes::{walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{Ctx, Each, Family, Found, Pass, Start};
 use crate::harness::syntax::span;
-use crate::harness::types::{Env, Visit};
 use crate::parse::visit::DeclKind;
 use crate::source::edit::Edits;
 
@@ -18,7 +17,8 @@ pub const PASS: Pass = Pass {
     name: "split_array_declarators",
     family: Family::Arrays,
     gap: "array size leaking to later declarators in a list",
-    start: Start::Hooks(start),
+    // A list of declarators has a comma, and an array size a bracket.
+    start: Start::Each(Each::on(&["["]).statement(statement).declaration(global)),
 };
 
 fn declaration(ctx: &Ctx, d: &ast::Declaration, edits: &mut Edits) {
@@ -60,39 +60,19 @@ fn declaration(ctx: &Ctx, d: &ast::Declaration, edits: &mut Edits) {
     }
 }
 
-/// Global declarations and declaration statements anywhere; not a `for` header, which holds a
-/// single declaration (splitting it is not GLSL).
-struct Declarations<'a> {
-    ctx: &'a Ctx<'a>,
-    edits: Edits,
-}
+// Global declarations and declaration statements anywhere; not a `for` header, which holds a
+// single declaration (splitting it is not GLSL).
 
-impl Visit for Declarations<'_> {
-    fn statement(&mut self, s: &ast::Statement, _env: &Env) {
-        if let ast::StatementData::Declaration(d) = &s.content {
-            declaration(self.ctx, d, &mut self.edits);
-        }
-    }
-
-    fn declaration(&mut self, d: &ast::Declaration, kind: DeclKind, _env: &Env) {
-        if kind == DeclKind::Global {
-            declaration(self.ctx, d, &mut self.edits);
-        }
+fn statement(f: &mut Found, s: &ast::Statement) {
+    if let ast::StatementData::Declaration(d) = &s.content {
+        declaration(f.ctx, d, &mut f.edits);
     }
 }
 
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    // A list of declarators has a comma, and an array size a bracket.
-    if !ctx.text.contains('[') {
-        return None;
+fn global(f: &mut Found, d: &ast::Declaration, kind: DeclKind) {
+    if kind == DeclKind::Global {
+        declaration(f.ctx, d, &mut f.edits);
     }
-    walked(
-        Declarations {
-            ctx,
-            edits: Edits::new(),
-        },
-        |v| v.edits,
-    )
 }
 
 #[cfg(test)]

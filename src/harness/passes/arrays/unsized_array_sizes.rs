@@ -8,9 +8,8 @@
 
 use glsl_lang::ast::{self, ArraySpecifierDimensionData as Dim};
 
-use crate::harness::passes::{walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{Ctx, Each, Family, Found, Pass, Start};
 use crate::harness::syntax::{self, span};
-use crate::harness::types::{Env, Visit};
 use crate::parse::visit::DeclKind;
 use crate::source::edit::Edits;
 
@@ -18,7 +17,7 @@ pub const PASS: Pass = Pass {
     name: "unsized_array_sizes",
     family: Family::Arrays,
     gap: "unsized array declarations (`vec2[] a = vec2[](...)`)",
-    start: Start::Hooks(start),
+    start: Start::Each(Each::on(&["[]"]).declaration(any_declaration)),
 };
 
 /// Number of elements an initializer provides.
@@ -98,28 +97,8 @@ fn declaration(ctx: &Ctx, d: &ast::Declaration, edits: &mut Edits) {
 }
 
 /// Every declaration, global or local (in `for` initialisers and switch bodies too).
-struct Declarations<'a> {
-    ctx: &'a Ctx<'a>,
-    edits: Edits,
-}
-
-impl Visit for Declarations<'_> {
-    fn declaration(&mut self, d: &ast::Declaration, _kind: DeclKind, _env: &Env) {
-        declaration(self.ctx, d, &mut self.edits);
-    }
-}
-
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    if !ctx.text.contains("[]") {
-        return None;
-    }
-    walked(
-        Declarations {
-            ctx,
-            edits: Edits::new(),
-        },
-        |v| v.edits,
-    )
+fn any_declaration(f: &mut Found, d: &ast::Declaration, _kind: DeclKind) {
+    declaration(f.ctx, d, &mut f.edits);
 }
 
 #[cfg(test)]

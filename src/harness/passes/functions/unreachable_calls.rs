@@ -9,17 +9,21 @@
 use glsl_lang::ast::{self, ExprData, StatementData as S};
 
 use crate::harness::passes::tree::{self, naga_terminates};
-use crate::harness::passes::{walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{Ctx, Each, Family, Found, Pass, Start};
 use crate::harness::syntax::{self, span};
 use crate::harness::template::blank_like;
-use crate::harness::types::{Env, Visit};
 use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "unreachable_calls",
     family: Family::Functions,
     gap: "user function calls after `return` (\"Expression not visited\")",
-    start: Start::Hooks(start),
+    // Dead code only follows a jump.
+    start: Start::Each(
+        Each::on(&["return", "break", "continue", "discard"])
+            .statement(statement)
+            .function(function),
+    ),
 };
 
 fn calls_user(ctx: &Ctx, s: &ast::Statement) -> bool {
@@ -72,46 +76,18 @@ fn list(ctx: &Ctx, stmts: &[ast::Statement], is_switch: bool, edits: &mut Edits)
     }
 }
 
-/// Each statement list of the walk: function bodies, blocks, switch bodies.
-struct Lists<'a> {
-    ctx: &'a Ctx<'a>,
-    edits: Edits,
+// Each statement list of the walk: function bodies, blocks, switch bodies.
+
+fn function(f: &mut Found, d: &ast::FunctionDefinition) {
+    list(f.ctx, &d.statement.statement_list, false, &mut f.edits);
 }
 
-impl Visit for Lists<'_> {
-    fn function(&mut self, f: &ast::FunctionDefinition, _env: &Env) {
-        list(
-            self.ctx,
-            &f.statement.statement_list,
-            false,
-            &mut self.edits,
-        );
+fn statement(f: &mut Found, s: &ast::Statement) {
+    match &s.content {
+        S::Compound(c) => list(f.ctx, &c.statement_list, false, &mut f.edits),
+        S::Switch(sw) => list(f.ctx, &sw.body, true, &mut f.edits),
+        _ => {}
     }
-
-    fn statement(&mut self, s: &ast::Statement, _env: &Env) {
-        match &s.content {
-            S::Compound(c) => list(self.ctx, &c.statement_list, false, &mut self.edits),
-            S::Switch(sw) => list(self.ctx, &sw.body, true, &mut self.edits),
-            _ => {}
-        }
-    }
-}
-
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    // Dead code only follows a jump.
-    if !["return", "break", "continue", "discard"]
-        .iter()
-        .any(|j| ctx.text.contains(j))
-    {
-        return None;
-    }
-    walked(
-        Lists {
-            ctx,
-            edits: Edits::new(),
-        },
-        |v| v.edits,
-    )
 }
 
 #[cfg(test)]

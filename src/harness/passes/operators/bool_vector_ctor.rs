@@ -14,16 +14,15 @@
 
 use glsl_lang::ast::{self, ExprData, TypeSpecifierNonArrayData as T};
 
-use crate::harness::passes::{walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{Each, Family, Found, Pass, Start};
 use crate::harness::syntax::{self, span};
-use crate::harness::types::{Env, Scalar, Ty, Visit};
-use crate::source::edit::Edits;
+use crate::harness::types::{Env, Scalar, Ty};
 
 pub const PASS: Pass = Pass {
     name: "bool_vector_ctor",
     family: Family::Operators,
     gap: "`vecN(bool)` replicates the bool instead of converting it",
-    start: Start::Hooks(start),
+    start: Start::Each(Each::on(&[]).expr(expr)),
 };
 
 /// The scalar of a vector constructor's type, its size, and the prefix of its vector types.
@@ -45,47 +44,31 @@ fn scalar_of(t: &T) -> Option<(&'static str, u8, &'static str)> {
     })
 }
 
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    struct Find<'a> {
-        ctx: &'a Ctx<'a>,
-        edits: Edits,
-        seen: Vec<std::ops::Range<usize>>,
-    }
-    impl Visit for Find<'_> {
-        fn expr(&mut self, e: &ast::Expr, env: &Env) {
-            let ExprData::FunCall(f, args) = &e.content else {
-                return;
-            };
-            let Some(t) = syntax::constructor_type(f) else {
-                return;
-            };
-            let Some((scalar, size, prefix)) = scalar_of(&t.ty.content) else {
-                return;
-            };
-            let [arg] = args.as_slice() else { return };
-            if t.array_specifier.is_some() {
-                return;
-            }
-            let convert = match env.type_of(arg) {
-                Some(Ty::Scalar(Scalar::Bool)) => scalar.to_string(),
-                Some(Ty::Vector(Scalar::Bool, n)) if n > size => format!("{prefix}vec{n}"),
-                _ => return,
-            };
-            let Some(r) = span(arg) else { return };
-            if !self.ctx.ast.editable(&r) || self.seen.contains(&r) {
-                return;
-            }
-            self.seen.push(r.clone());
-            self.edits.insert(r.start, format!("{convert}("));
-            self.edits.insert(r.end, ")");
-        }
-    }
-    let v = Find {
-        ctx,
-        edits: Edits::new(),
-        seen: Vec::new(),
+fn expr(found: &mut Found, e: &ast::Expr, env: &Env) {
+    let ExprData::FunCall(f, args) = &e.content else {
+        return;
     };
-    walked(v, |v| v.edits)
+    let Some(t) = syntax::constructor_type(f) else {
+        return;
+    };
+    let Some((scalar, size, prefix)) = scalar_of(&t.ty.content) else {
+        return;
+    };
+    let [arg] = args.as_slice() else { return };
+    if t.array_specifier.is_some() {
+        return;
+    }
+    let convert = match env.type_of(arg) {
+        Some(Ty::Scalar(Scalar::Bool)) => scalar.to_string(),
+        Some(Ty::Vector(Scalar::Bool, n)) if n > size => format!("{prefix}vec{n}"),
+        _ => return,
+    };
+    let Some(r) = span(arg) else { return };
+    if !found.claim(&r) {
+        return;
+    }
+    found.edits.insert(r.start, format!("{convert}("));
+    found.edits.insert(r.end, ")");
 }
 
 #[cfg(test)]

@@ -9,16 +9,15 @@
 use glsl_lang::ast;
 
 use crate::harness::lex;
-use crate::harness::passes::{walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{Ctx, Each, Family, Found, Pass, Start};
 use crate::harness::syntax::span;
-use crate::harness::types::{Env, Visit};
 use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "for_condition_parens",
     family: Family::Operators,
     gap: "a `for` condition starting with a constructor (`float(i) < N`)",
-    start: Start::Hooks(start),
+    start: Start::Each(Each::on(&["for"]).statement(statement)),
 };
 
 /// Whether `word` names a built-in type (so `word(` is a constructor).
@@ -34,20 +33,11 @@ fn is_type_name(word: &str) -> bool {
 }
 
 /// Every `for` condition, in loops nested anywhere (switch bodies included).
-struct ForConditions<'a> {
-    ctx: &'a Ctx<'a>,
-    edits: Edits,
-}
-
-impl Visit for ForConditions<'_> {
-    fn statement(&mut self, s: &ast::Statement, _env: &Env) {
-        if let ast::StatementData::Iteration(it) = &s.content {
-            if let ast::IterationStatementData::For(_, rest, _) = &it.content {
-                if let Some(ast::ConditionData::Expr(e)) =
-                    rest.condition.as_ref().map(|c| &c.content)
-                {
-                    wrap(self.ctx, e, &mut self.edits);
-                }
+fn statement(f: &mut Found, s: &ast::Statement) {
+    if let ast::StatementData::Iteration(it) = &s.content {
+        if let ast::IterationStatementData::For(_, rest, _) = &it.content {
+            if let Some(ast::ConditionData::Expr(e)) = rest.condition.as_ref().map(|c| &c.content) {
+                wrap(f.ctx, e, &mut f.edits);
             }
         }
     }
@@ -74,19 +64,6 @@ fn wrap(ctx: &Ctx, e: &ast::Expr, edits: &mut Edits) {
         edits.insert(r.start, "(");
         edits.insert(r.end, ")");
     }
-}
-
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    if !ctx.text.contains("for") {
-        return None;
-    }
-    walked(
-        ForConditions {
-            ctx,
-            edits: Edits::new(),
-        },
-        |v| v.edits,
-    )
 }
 
 #[cfg(test)]

@@ -8,16 +8,16 @@
 
 use glsl_lang::ast::{self, ExprData};
 
-use crate::harness::passes::{walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{Each, Family, Found, Pass, Start};
 use crate::harness::syntax::span;
-use crate::harness::types::{Env, Scalar, Ty, Visit};
-use crate::source::edit::Edits;
+use crate::harness::types::{Env, Scalar, Ty};
 
 pub const PASS: Pass = Pass {
     name: "int_vector_mod",
     family: Family::Operators,
     gap: "`%` between an integer vector and a scalar",
-    start: Start::Hooks(start),
+    // No `%` in the text, nothing to type.
+    start: Start::Each(Each::on(&["%"]).expr(expr)),
 };
 
 /// The constructor that repeats `scalar` to the shape of `vector`, when the pair is one naga
@@ -30,53 +30,32 @@ fn widen(vector: Option<Ty>, scalar: Option<Ty>) -> Option<String> {
     }
 }
 
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    // No `%` in the text, nothing to type.
-    if !ctx.text.contains('%') {
-        return None;
+fn wrap(found: &mut Found, ctor: String, operand: &ast::Expr) {
+    let Some(r) = span(operand) else { return };
+    if r.is_empty() || !found.claim(&r) {
+        return;
     }
-    struct Find<'a> {
-        ctx: &'a Ctx<'a>,
-        edits: Edits,
-        seen: Vec<std::ops::Range<usize>>,
-    }
-    impl Find<'_> {
-        fn wrap(&mut self, ctor: String, operand: &ast::Expr) {
-            let Some(r) = span(operand) else { return };
-            if !self.ctx.ast.editable(&r) || r.is_empty() || self.seen.contains(&r) {
-                return;
-            }
-            self.seen.push(r.clone());
-            self.edits.insert(r.start, format!("{ctor}("));
-            self.edits.insert(r.end, ")");
-        }
-    }
-    impl Visit for Find<'_> {
-        fn expr(&mut self, e: &ast::Expr, env: &Env) {
-            match &e.content {
-                ExprData::Binary(op, a, b) if op.content == ast::BinaryOpData::Mod => {
-                    let (ta, tb) = (env.type_of(a), env.type_of(b));
-                    if let Some(c) = widen(ta.clone(), tb.clone()) {
-                        self.wrap(c, b);
-                    } else if let Some(c) = widen(tb, ta) {
-                        self.wrap(c, a);
-                    }
-                }
-                ExprData::Assignment(a, op, b) if op.content == ast::AssignmentOpData::Mod => {
-                    if let Some(c) = widen(env.type_of(a), env.type_of(b)) {
-                        self.wrap(c, b);
-                    }
-                }
-                _ => {}
+    found.edits.insert(r.start, format!("{ctor}("));
+    found.edits.insert(r.end, ")");
+}
+
+fn expr(found: &mut Found, e: &ast::Expr, env: &Env) {
+    match &e.content {
+        ExprData::Binary(op, a, b) if op.content == ast::BinaryOpData::Mod => {
+            let (ta, tb) = (env.type_of(a), env.type_of(b));
+            if let Some(c) = widen(ta.clone(), tb.clone()) {
+                wrap(found, c, b);
+            } else if let Some(c) = widen(tb, ta) {
+                wrap(found, c, a);
             }
         }
+        ExprData::Assignment(a, op, b) if op.content == ast::AssignmentOpData::Mod => {
+            if let Some(c) = widen(env.type_of(a), env.type_of(b)) {
+                wrap(found, c, b);
+            }
+        }
+        _ => {}
     }
-    let v = Find {
-        ctx,
-        edits: Edits::new(),
-        seen: Vec::new(),
-    };
-    walked(v, |v| v.edits)
 }
 
 #[cfg(test)]

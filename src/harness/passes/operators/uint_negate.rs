@@ -6,57 +6,37 @@
 
 use glsl_lang::ast::{self, ExprData};
 
-use crate::harness::passes::{walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{Each, Family, Found, Pass, Start};
 use crate::harness::syntax::span;
-use crate::harness::types::{Env, Scalar, Ty, Visit};
-use crate::source::edit::Edits;
+use crate::harness::types::{Env, Scalar, Ty};
 
 pub const PASS: Pass = Pass {
     name: "uint_negate",
     family: Family::Operators,
     gap: "unary minus on `uint`",
-    start: Start::Hooks(start),
+    start: Start::Each(Each::on(&[]).expr(expr)),
 };
 
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    struct Find<'a> {
-        ctx: &'a Ctx<'a>,
-        edits: Edits,
-        seen: Vec<std::ops::Range<usize>>,
-    }
-    impl Visit for Find<'_> {
-        fn expr(&mut self, e: &ast::Expr, env: &Env) {
-            let ExprData::Unary(op, x) = &e.content else {
-                return;
-            };
-            if op.content != ast::UnaryOpData::Minus {
-                return;
-            }
-            let zero = match env.type_of(x) {
-                Some(Ty::Scalar(Scalar::Uint)) => "0u".to_string(),
-                Some(Ty::Vector(Scalar::Uint, n)) => format!("uvec{n}(0u)"),
-                _ => return,
-            };
-            let (Some(op_r), Some(whole)) = (span(op), span(e)) else {
-                return;
-            };
-            if !self.ctx.ast.editable(&whole)
-                || self.ctx.slice(&op_r) != "-"
-                || self.seen.contains(&whole)
-            {
-                return;
-            }
-            self.seen.push(whole.clone());
-            self.edits.replace(op_r, format!("({zero} - "));
-            self.edits.insert(whole.end, ")");
-        }
-    }
-    let v = Find {
-        ctx,
-        edits: Edits::new(),
-        seen: Vec::new(),
+fn expr(found: &mut Found, e: &ast::Expr, env: &Env) {
+    let ExprData::Unary(op, x) = &e.content else {
+        return;
     };
-    walked(v, |v| v.edits)
+    if op.content != ast::UnaryOpData::Minus {
+        return;
+    }
+    let zero = match env.type_of(x) {
+        Some(Ty::Scalar(Scalar::Uint)) => "0u".to_string(),
+        Some(Ty::Vector(Scalar::Uint, n)) => format!("uvec{n}(0u)"),
+        _ => return,
+    };
+    let (Some(op_r), Some(whole)) = (span(op), span(e)) else {
+        return;
+    };
+    if found.ctx.slice(&op_r) != "-" || !found.claim(&whole) {
+        return;
+    }
+    found.edits.replace(op_r, format!("({zero} - "));
+    found.edits.insert(whole.end, ")");
 }
 
 #[cfg(test)]

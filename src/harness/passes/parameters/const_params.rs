@@ -31,33 +31,37 @@ pub(super) fn prototypes(
     })
 }
 
+/// Each qualifier of each parameter of every function the text defines or declares.
+pub(super) fn parameter_qualifiers(
+    unit: &ast::TranslationUnit,
+) -> impl Iterator<Item = &ast::TypeQualifierSpec> {
+    prototypes(unit)
+        .flat_map(|proto| &proto.parameters)
+        .filter_map(|p| match &p.content {
+            ast::FunctionParameterDeclarationData::Named(q, _)
+            | ast::FunctionParameterDeclarationData::Unnamed(q, _) => q.as_ref(),
+        })
+        .flat_map(|qual| &qual.qualifiers)
+}
+
 fn run(ctx: &Ctx) -> Edits {
     let mut edits = Edits::new();
-    for proto in prototypes(&ctx.ast.unit) {
-        for p in &proto.parameters {
-            let qual = match &p.content {
-                ast::FunctionParameterDeclarationData::Named(q, _)
-                | ast::FunctionParameterDeclarationData::Unnamed(q, _) => q,
-            };
-            let Some(qual) = qual else { continue };
-            for q in &qual.qualifiers {
-                let is_const = matches!(&q.content, ast::TypeQualifierSpecData::Storage(s)
-                    if s.content == ast::StorageQualifierData::Const);
-                let Some(r) = span(q).filter(|_| is_const) else {
-                    continue;
-                };
-                if !ctx.ast.editable(&r) || ctx.slice(&r) != "const" {
-                    continue;
-                }
-                // Take the space after the keyword with it, so `const in` becomes `in`.
-                let end = if ctx.text[r.end..].starts_with(' ') {
-                    r.end + 1
-                } else {
-                    r.end
-                };
-                edits.delete(r.start..end);
-            }
+    for q in parameter_qualifiers(&ctx.ast.unit) {
+        let is_const = matches!(&q.content, ast::TypeQualifierSpecData::Storage(s)
+            if s.content == ast::StorageQualifierData::Const);
+        let Some(r) = span(q).filter(|_| is_const) else {
+            continue;
+        };
+        if !ctx.ast.editable(&r) || ctx.slice(&r) != "const" {
+            continue;
         }
+        // Take the space after the keyword with it, so `const in` becomes `in`.
+        let end = if ctx.text[r.end..].starts_with(' ') {
+            r.end + 1
+        } else {
+            r.end
+        };
+        edits.delete(r.start..end);
     }
     edits
 }

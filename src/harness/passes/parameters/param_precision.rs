@@ -7,7 +7,7 @@
 
 use glsl_lang::ast;
 
-use crate::harness::passes::const_params::prototypes;
+use crate::harness::passes::const_params::parameter_qualifiers;
 use crate::harness::passes::{Ctx, Family, Pass, Start};
 use crate::harness::syntax::span;
 use crate::source::edit::Edits;
@@ -21,27 +21,18 @@ pub const PASS: Pass = Pass {
 
 fn run(ctx: &Ctx) -> Edits {
     let mut edits = Edits::new();
-    for proto in prototypes(&ctx.ast.unit) {
-        for p in &proto.parameters {
-            let qual = match &p.content {
-                ast::FunctionParameterDeclarationData::Named(q, _)
-                | ast::FunctionParameterDeclarationData::Unnamed(q, _) => q,
-            };
-            let Some(qual) = qual else { continue };
-            for q in &qual.qualifiers {
-                if !matches!(&q.content, ast::TypeQualifierSpecData::Precision(_)) {
-                    continue;
-                }
-                let Some(r) = span(q) else { continue };
-                // A qualifier spelled through a macro (`#define HP highp`) is left alone: the
-                // macro may be used where naga takes it.
-                if !ctx.ast.editable(&r) || !matches!(ctx.slice(&r), "highp" | "mediump" | "lowp") {
-                    continue;
-                }
-                let spaces = ctx.text[r.end..].len() - ctx.text[r.end..].trim_start().len();
-                edits.delete(r.start..r.end + spaces);
-            }
+    for q in parameter_qualifiers(&ctx.ast.unit) {
+        if !matches!(&q.content, ast::TypeQualifierSpecData::Precision(_)) {
+            continue;
         }
+        let Some(r) = span(q) else { continue };
+        // A qualifier spelled through a macro (`#define HP highp`) is left alone: the
+        // macro may be used where naga takes it.
+        if !ctx.ast.editable(&r) || !matches!(ctx.slice(&r), "highp" | "mediump" | "lowp") {
+            continue;
+        }
+        let spaces = ctx.text[r.end..].len() - ctx.text[r.end..].trim_start().len();
+        edits.delete(r.start..r.end + spaces);
     }
     edits
 }

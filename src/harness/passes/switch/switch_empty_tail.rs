@@ -7,16 +7,15 @@
 
 use glsl_lang::ast;
 
-use crate::harness::passes::{walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{Ctx, Each, Family, Found, Pass, Start};
 use crate::harness::syntax::span;
-use crate::harness::types::{Env, Visit};
 use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "switch_empty_tail",
     family: Family::Switch,
     gap: "empty last `case`/`default` in a switch",
-    start: Start::Hooks(start),
+    start: Start::Each(Each::on(&["switch"]).statement(statement)),
 };
 
 fn is_empty(s: &ast::Statement) -> bool {
@@ -58,30 +57,10 @@ fn switch(ctx: &Ctx, sw: &ast::SwitchStatement, edits: &mut Edits) {
 }
 
 /// Each `switch` of the walk.
-struct Switches<'a> {
-    ctx: &'a Ctx<'a>,
-    edits: Edits,
-}
-
-impl Visit for Switches<'_> {
-    fn statement(&mut self, s: &ast::Statement, _env: &Env) {
-        if let ast::StatementData::Switch(sw) = &s.content {
-            switch(self.ctx, sw, &mut self.edits);
-        }
+fn statement(f: &mut Found, s: &ast::Statement) {
+    if let ast::StatementData::Switch(sw) = &s.content {
+        switch(f.ctx, sw, &mut f.edits);
     }
-}
-
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    if !ctx.text.contains("switch") {
-        return None;
-    }
-    walked(
-        Switches {
-            ctx,
-            edits: Edits::new(),
-        },
-        |v| v.edits,
-    )
 }
 
 #[cfg(test)]

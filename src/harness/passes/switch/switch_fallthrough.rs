@@ -13,16 +13,15 @@
 
 use glsl_lang::ast::{self, StatementData as S};
 
-use crate::harness::passes::{tree, walked, Ctx, Family, Gap, Pass, Start};
+use crate::harness::passes::{tree, Ctx, Each, Family, Found, Pass, Start};
 use crate::harness::syntax::span;
-use crate::harness::types::{Env, Visit};
 use crate::source::edit::Edits;
 
 pub const PASS: Pass = Pass {
     name: "switch_fallthrough",
     family: Family::Switch,
     gap: "a non-empty `case` falling through, in WGSL output",
-    start: Start::Hooks(start),
+    start: Start::Each(Each::on(&["switch"]).statement(statement)),
 };
 
 /// The statements after each run of labels.
@@ -85,30 +84,10 @@ fn switch(ctx: &Ctx, sw: &ast::SwitchStatement, edits: &mut Edits) {
 }
 
 /// Each `switch` of the walk.
-struct Switches<'a> {
-    ctx: &'a Ctx<'a>,
-    edits: Edits,
-}
-
-impl Visit for Switches<'_> {
-    fn statement(&mut self, s: &ast::Statement, _env: &Env) {
-        if let S::Switch(sw) = &s.content {
-            switch(self.ctx, sw, &mut self.edits);
-        }
+fn statement(f: &mut Found, s: &ast::Statement) {
+    if let S::Switch(sw) = &s.content {
+        switch(f.ctx, sw, &mut f.edits);
     }
-}
-
-fn start<'a>(ctx: &'a Ctx<'a>) -> Option<Box<dyn Gap + 'a>> {
-    if !ctx.text.contains("switch") {
-        return None;
-    }
-    walked(
-        Switches {
-            ctx,
-            edits: Edits::new(),
-        },
-        |v| v.edits,
-    )
 }
 
 #[cfg(test)]
