@@ -52,15 +52,7 @@ impl Rule for CentralAsymmetric {
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
         let g = &n.geometry;
-        // A consistent estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it,
-        // whatever its vertices: eight cube corners, or a forward difference taken from a
-        // point shifted off the position. Nor is one reordered on purpose, or one the
-        // interpreter could not follow to its end (its samples are not all there).
-        if g.family != Family::Central
-            || n.bail.is_some()
-            || g.is_consistent()
-            || super::deliberately_reordered(ctx, n)
-        {
+        if !super::misshapen(ctx, n, Family::Central) {
             return Vec::new();
         }
         // Help text speaks of the user's own function and position.

@@ -48,20 +48,15 @@ impl Rule for ConstantLoopBound {
     }
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
-        if n.loop_bound != Some(LoopBound::Literal) {
-            return Vec::new();
-        }
-        let Some((text, range)) = &n.loop_init else {
+        let Some((text, range)) = super::loop_start(n, LoopBound::Literal) else {
             return Vec::new();
         };
-        let size =
-            crate::analysis::inline_size::InlineSizes::new(&ctx.analysis.program).of(&n.sdf.callee);
-        let severity = if super::loop_form_pays(size) {
+        let severity = if super::loop_form_pays(ctx.inline_size(n)) {
             Severity::Warning
         } else {
             Severity::Hint
         };
-        let mut d = Diagnostic::new(
+        let d = Diagnostic::new(
             self.code(),
             severity,
             format!(
@@ -72,13 +67,6 @@ impl Rule for ConstantLoopBound {
         )
         .with_label("compile-time constant")
         .with_help("start the loop at ZERO, with #define ZERO (min(iFrame,0))");
-        match ctx.fix_for(self.code(), n) {
-            Some(Ok(fix)) => d = d.with_fix(fix.clone()),
-            Some(Err(why)) => {
-                d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
-            }
-            None => {}
-        }
-        vec![d]
+        vec![super::offered(d, ctx.fix_for(self.code(), n))]
     }
 }

@@ -50,13 +50,7 @@ impl Rule for FixedEpsilon {
         if n.epsilon.adaptive || n.epsilon.value.is_none() || n.rounding {
             return Vec::new();
         }
-        let Some(call) = ctx
-            .analysis
-            .scene
-            .calls
-            .get(&n.name)
-            .and_then(|calls| calls.iter().find(|c| c.ray_distance.is_some()))
-        else {
+        let Some(call) = ctx.calls(n).iter().find(|c| c.ray_distance.is_some()) else {
             return Vec::new();
         };
         let t = call.ray_distance.as_deref().unwrap_or("t");

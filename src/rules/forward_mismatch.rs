@@ -1,6 +1,6 @@
 //! SN003: a forward difference with mismatched axes or without its centre sample.
 
-use super::{axis_name, Context, Rule};
+use super::{axis_name, finding, Context, Rule};
 use crate::analysis::geometry::Family;
 use crate::analysis::NormalFunction;
 use crate::diagnostic::{Diagnostic, Severity};
@@ -51,24 +51,12 @@ impl Rule for ForwardMismatch {
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
         let g = &n.geometry;
-        // A consistent estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it,
-        // whatever its vertices: eight cube corners, or a forward difference taken from a
-        // point shifted off the position. Nor is one reordered on purpose, or one the
-        // interpreter could not follow to its end (its samples are not all there).
-        if g.family != Family::Forward
-            || n.bail.is_some()
-            || g.is_consistent()
-            || super::deliberately_reordered(ctx, n)
-        {
+        if !super::misshapen(ctx, n, Family::Forward) {
             return Vec::new();
         }
         // Help text speaks of the user's own function and position.
         let (f, p) = (&n.sdf.callee, &n.position_param);
-        let diag = |message: String, span, label: &str, help: &str| {
-            vec![Diagnostic::new(self.code(), self.severity(), message, span)
-                .with_label(label)
-                .with_help(help)]
-        };
+        let diag = |message, span, label, help: &str| finding(self, message, span, label, help);
         let side = if n.estimator == crate::analysis::Estimator::ReverseForward {
             -1
         } else {

@@ -114,6 +114,20 @@ impl Context<'_> {
         self.plans().fix_for(code, &n.name, anchor)
     }
 
+    /// How many calls `n`'s SDF makes once inlined (what a copy of it costs the compile).
+    pub fn inline_size(&self, n: &NormalFunction) -> usize {
+        crate::analysis::inline_size::InlineSizes::new(&self.analysis.program).of(&n.sdf.callee)
+    }
+
+    /// The calls of `n` the scene found (none when nothing calls it).
+    pub fn calls(&self, n: &NormalFunction) -> &[crate::analysis::scene::NormalCall] {
+        self.analysis
+            .scene
+            .calls
+            .get(&n.name)
+            .map_or(&[], Vec::as_slice)
+    }
+
     /// A composed-text range as a span in the user's file; falls back to `fallback` (e.g. the
     /// function's name) when the range is not the user's bytes (a macro from the Common tab).
     pub fn span(&self, range: Range<usize>, fallback: &Range<usize>) -> FileSpan {
@@ -224,15 +238,7 @@ impl<'a> Linter<'a> {
             // An error is for what is certainly wrong on screen: a wrong normal that nothing
             // calls shows nothing (on the public shaders, 3 of 25 error findings were in such
             // functions), so it is a hint there, saying why.
-            if d.severity == Severity::Error
-                && self
-                    .ctx
-                    .analysis
-                    .scene
-                    .calls
-                    .get(&n.name)
-                    .is_none_or(|c| c.is_empty())
-            {
+            if d.severity == Severity::Error && self.ctx.calls(n).is_empty() {
                 d.severity = Severity::Hint;
                 d = d.with_note(format!(
                     "nothing calls `{}`, so this shows nothing on screen: a hint, not an error",
@@ -435,6 +441,54 @@ pub(crate) fn deliberately_reordered(ctx: &Context<'_>, n: &NormalFunction) -> b
             && c.iter()
                 .all(|c| c.reordered.is_some_and(|rows| g.consistent_with_rows(rows)))
     })
+}
+
+/// The start of `n`'s loop as written, and where, when the loop's bound is `bound`.
+pub(crate) fn loop_start(
+    n: &NormalFunction,
+    bound: crate::analysis::LoopBound,
+) -> Option<&(String, Range<usize>)> {
+    n.loop_init.as_ref().filter(|_| n.loop_bound == Some(bound))
+}
+
+/// Whether `n` is an estimator of `family` whose vertices are worth a finding. A consistent
+/// estimator (`S = 0`, `M = λI`, `λ > 0`) has nothing wrong with it, whatever its vertices:
+/// eight cube corners, or a forward difference taken from a point shifted off the position.
+/// Nor is one reordered on purpose, or one the interpreter could not follow to its end (its
+/// samples are not all there).
+pub(crate) fn misshapen(
+    ctx: &Context<'_>,
+    n: &NormalFunction,
+    family: crate::analysis::geometry::Family,
+) -> bool {
+    let g = &n.geometry;
+    g.family == family && n.bail.is_none() && !g.is_consistent() && !deliberately_reordered(ctx, n)
+}
+
+/// `rule`'s one finding, at its own severity: the message, where, the label there and the help.
+pub(crate) fn finding(
+    rule: &dyn Rule,
+    message: String,
+    span: FileSpan,
+    label: &str,
+    help: &str,
+) -> Vec<Diagnostic> {
+    vec![Diagnostic::new(rule.code(), rule.severity(), message, span)
+        .with_label(label)
+        .with_help(help)]
+}
+
+/// `d` with the fix `fix` planned for it, or a note saying why `fix` leaves it alone (`planned`
+/// is the plan's answer: none when no rewrite covers the finding).
+pub(crate) fn offered(mut d: Diagnostic, planned: Option<Result<&Fix, &str>>) -> Diagnostic {
+    match planned {
+        Some(Ok(fix)) => d = d.with_fix(fix.clone()),
+        Some(Err(why)) => {
+            d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
+        }
+        None => {}
+    }
+    d
 }
 
 /// Whether a comment inside `n` holds a call of its SDF: a sample the author took out (or the

@@ -60,13 +60,7 @@ impl Rule for NormalizedTwice {
         if n.normalize_count == 0 {
             return Vec::new();
         }
-        let calls = ctx
-            .analysis
-            .scene
-            .calls
-            .get(&n.name)
-            .map(Vec::as_slice)
-            .unwrap_or(&[]);
+        let calls = ctx.calls(n);
         calls
             .iter()
             .filter(|c| c.normalized_by_caller)

@@ -54,13 +54,7 @@ impl Rule for NotNormalized {
         if n.normalized || n.interpretation.result.is_none() {
             return Vec::new();
         }
-        let calls = ctx
-            .analysis
-            .scene
-            .calls
-            .get(&n.name)
-            .map(Vec::as_slice)
-            .unwrap_or(&[]);
+        let calls = ctx.calls(n);
         let raw = calls
             .iter()
             .find(|c| !c.normalized_by_caller && !c.normalized_later);

@@ -1,7 +1,6 @@
 //! SN201: an unrolled tetrahedron normal where the loop form cuts compile time.
 
 use super::{Context, Rule};
-use crate::analysis::inline_size::InlineSizes;
 use crate::analysis::{Estimator, NormalFunction};
 use crate::diagnostic::{Diagnostic, Severity};
 
@@ -98,7 +97,7 @@ impl Rule for UnrolledTetrahedron {
         // compile to notice: a warning with the size. Below it both forms cost the same within
         // measurement noise, and the hint stays as it was: the loop costs nothing there either,
         // `fix` makes it safely, and it is ready for when map() grows.
-        let size = InlineSizes::new(&ctx.analysis.program).of(&n.sdf.callee);
+        let size = ctx.inline_size(n);
         let (severity, message) = if loop_form_pays(size) {
             (
                 Severity::Warning,
@@ -116,18 +115,11 @@ impl Rule for UnrolledTetrahedron {
                 ),
             )
         };
-        let mut d = Diagnostic::new(self.code(), severity, message, ctx.name_span(n))
+        let d = Diagnostic::new(self.code(), severity, message, ctx.name_span(n))
         .with_label("unrolled tetrahedron")
         .with_help(
             "rewrite it as `for (int i = ZERO; i < 4; i++)` with `#define ZERO (min(iFrame,0))`",
         );
-        match ctx.fix_for(self.code(), n) {
-            Some(Ok(fix)) => d = d.with_fix(fix.clone()),
-            Some(Err(why)) => {
-                d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
-            }
-            None => {}
-        }
-        vec![d]
+        vec![super::offered(d, ctx.fix_for(self.code(), n))]
     }
 }

@@ -50,10 +50,7 @@ impl Rule for ZeroMacroConstant {
     }
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
-        if n.loop_bound != Some(LoopBound::ZeroMacro) {
-            return Vec::new();
-        }
-        let Some((name, use_range)) = &n.loop_init else {
+        let Some((name, use_range)) = super::loop_start(n, LoopBound::ZeroMacro) else {
             return Vec::new();
         };
         let unit = ctx.analysis.program.unit;
@@ -72,15 +69,13 @@ impl Rule for ZeroMacroConstant {
             }
             _ => ctx.span(use_range.clone(), &n.name_range),
         };
-        let size =
-            crate::analysis::inline_size::InlineSizes::new(&ctx.analysis.program).of(&n.sdf.callee);
         let chosen = has_runtime_alternative(ctx.file.text(), name.trim());
-        let severity = if super::loop_form_pays(size) && !chosen {
+        let severity = if super::loop_form_pays(ctx.inline_size(n)) && !chosen {
             Severity::Warning
         } else {
             Severity::Hint
         };
-        let mut d = Diagnostic::new(
+        let d = Diagnostic::new(
             self.code(),
             severity,
             format!(
@@ -96,14 +91,7 @@ impl Rule for ZeroMacroConstant {
         )
         .with_help(format!("#define {name} (min(iFrame,0))"));
         // One edit redefines the macro, whichever loop starting at it reports it.
-        match ctx.plans().zero_macro_fix(name) {
-            Some(Ok(fix)) => d = d.with_fix(fix.clone()),
-            Some(Err(why)) => {
-                d = d.with_note(format!("`sdf-normals fix` leaves this one alone: {why}"))
-            }
-            None => {}
-        }
-        vec![d]
+        vec![super::offered(d, ctx.plans().zero_macro_fix(name))]
     }
 }
 
