@@ -31,7 +31,7 @@ use crate::check::{FileError, FileReport};
 use crate::diagnostic::{Applicability, SourceSet};
 use crate::source::SourceFile;
 
-use super::{error_place, one_line, span_path, summary};
+use super::{error_place, files, one_line, span_path, with_summary};
 
 /// The line of a file that could not be checked (`PATH[:LINE:COL]: error[parse] MESSAGE`).
 pub fn file_error(r: &FileReport, err: &FileError, common: Option<&SourceFile>) -> String {
@@ -51,30 +51,21 @@ pub fn file_error(r: &FileReport, err: &FileError, common: Option<&SourceFile>) 
 
 /// Every file of the run that could not be checked, one [`file_error`] line each.
 pub fn file_errors(reports: &[FileReport], common: Option<&SourceFile>) -> String {
-    reports
-        .iter()
-        .filter_map(|r| {
-            let err = r.error.as_ref()?;
-            Some(file_error(r, err, r.common.as_ref().or(common)))
-        })
+    files(reports, common)
+        .filter_map(|(r, common)| Some(file_error(r, r.error.as_ref()?, common)))
         .collect()
 }
 
 /// The whole run, one line per finding and failed file, then the summary line; every line ends
 /// with `\n`.
 pub fn render(reports: &[FileReport], common: Option<&SourceFile>) -> String {
-    let mut out = findings(reports, common);
-    out.push_str(&summary(reports));
-    out.push('\n');
-    out
+    with_summary(findings(reports, common), reports)
 }
 
 /// [`render`] without the summary line (`--quiet`).
 pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
     let mut out = String::new();
-    for r in reports {
-        // Each file may have its own Common tab (`[common]` in sdf-normals.toml).
-        let common = r.common.as_ref().or(common);
+    for (r, common) in files(reports, common) {
         if let Some(err) = &r.error {
             out.push_str(&file_error(r, err, common));
         }

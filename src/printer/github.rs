@@ -29,23 +29,18 @@ use crate::check::FileReport;
 use crate::diagnostic::{Applicability, Diagnostic, Severity, SourceSet};
 use crate::source::SourceFile;
 
-use super::{error_place, span_path, summary};
+use super::{error_place, files, span_path, with_summary};
 
 /// The whole run: one workflow command per finding and failed file, then the summary line;
 /// every line ends with `\n`.
 pub fn render(reports: &[FileReport], common: Option<&SourceFile>) -> String {
-    let mut out = findings(reports, common);
-    out.push_str(&summary(reports));
-    out.push('\n');
-    out
+    with_summary(findings(reports, common), reports)
 }
 
 /// [`render`] without the summary line (`--quiet`).
 pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
     let mut out = String::new();
-    for r in reports {
-        // Each file may have its own Common tab (`[common]` in sdf-normals.toml).
-        let common = r.common.as_ref().or(common);
+    for (r, common) in files(reports, common) {
         if let Some(err) = &r.error {
             let place = error_place(r, err, common);
             let _ = write!(out, "::error file={}", escape_property(place.path));
@@ -113,28 +108,25 @@ fn message(d: &Diagnostic) -> String {
 
 /// A command's message (after `::`): `%`, `\r` and `\n` encoded.
 fn escape_data(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '%' => out.push_str("%25"),
-            '\r' => out.push_str("%0D"),
-            '\n' => out.push_str("%0A"),
-            c => out.push(c),
-        }
-    }
-    out
+    escape(text, false)
 }
 
 /// A command's property value: as [`escape_data`], and `:` and `,` encoded.
 fn escape_property(text: &str) -> String {
+    escape(text, true)
+}
+
+/// `text` with the runner's escapes: those of a message, and in a `property` value also those
+/// of its separators.
+fn escape(text: &str, property: bool) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
             '%' => out.push_str("%25"),
             '\r' => out.push_str("%0D"),
             '\n' => out.push_str("%0A"),
-            ':' => out.push_str("%3A"),
-            ',' => out.push_str("%2C"),
+            ':' if property => out.push_str("%3A"),
+            ',' if property => out.push_str("%2C"),
             c => out.push(c),
         }
     }

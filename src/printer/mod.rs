@@ -45,6 +45,24 @@ pub fn summary(reports: &[FileReport]) -> String {
     format!("Found {} in {files}.", parts.join(", "))
 }
 
+/// `findings`, then the summary line ([`summary`]), ended with `\n` as each finding's line is.
+pub(crate) fn with_summary(mut findings: String, reports: &[FileReport]) -> String {
+    findings.push_str(&summary(reports));
+    findings.push('\n');
+    findings
+}
+
+/// Each file of the run with the Common tab its spans read against: the file's own
+/// (`[common]` in sdf-normals.toml), or else the run's.
+pub(crate) fn files<'a>(
+    reports: &'a [FileReport],
+    common: Option<&'a SourceFile>,
+) -> impl Iterator<Item = (&'a FileReport, Option<&'a SourceFile>)> {
+    reports
+        .iter()
+        .map(move |r| (r, r.common.as_ref().or(common)))
+}
+
 /// The line after the summary that says how many findings `sdf-normals fix` rewrites:
 /// `N fixable with `sdf-normals fix`.`, with ` (N more with `--unsafe-fixes`)` for those only
 /// `fix --unsafe-fixes` rewrites; `None` when there are none.

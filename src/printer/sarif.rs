@@ -198,9 +198,7 @@ struct DescriptorReference {
 pub fn render(reports: &[FileReport], common: Option<&SourceFile>) -> String {
     let mut results = Vec::new();
     let mut notifications = Vec::new();
-    for r in reports {
-        // Each file may have its own Common tab (`[common]` in sdf-normals.toml).
-        let common = r.common.as_ref().or(common);
+    for (r, common) in super::files(reports, common) {
         if let Some(err) = &r.error {
             let place = error_place(r, err, common);
             let region = place.start.map(|s| Region {
