@@ -28,10 +28,10 @@
 use std::fmt::Write;
 
 use crate::check::{FileError, FileReport};
-use crate::diagnostic::{Applicability, SourceSet};
+use crate::diagnostic::Applicability;
 use crate::source::SourceFile;
 
-use super::{error_place, files, one_line, span_path, with_summary};
+use super::{error_place, files, lines, one_line, span_path, with_summary};
 
 /// The line of a file that could not be checked (`PATH[:LINE:COL]: error[parse] MESSAGE`).
 pub fn file_error(r: &FileReport, err: &FileError, common: Option<&SourceFile>) -> String {
@@ -64,33 +64,22 @@ pub fn render(reports: &[FileReport], common: Option<&SourceFile>) -> String {
 
 /// [`render`] without the summary line (`--quiet`).
 pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
-    let mut out = String::new();
-    for (r, common) in files(reports, common) {
-        if let Some(err) = &r.error {
-            out.push_str(&file_error(r, err, common));
-        }
-        let Some(src) = &r.source else { continue };
-        let set = SourceSet::new(src, common);
-        for d in &r.diagnostics {
-            let p = set.position(&d.span);
-            let fix = if d.applicability() == Some(Applicability::Safe) {
-                " [*]"
-            } else {
-                ""
-            };
-            let _ = writeln!(
-                out,
-                "{}:{}:{}: {}[{}]{fix} {}",
-                span_path(r, common, &d.span),
-                p.line,
-                p.column,
-                d.severity,
-                d.code,
-                one_line(&d.message)
-            );
-        }
-    }
-    out
+    lines(reports, common, file_error, |r, common, d, p| {
+        let fix = if d.applicability() == Some(Applicability::Safe) {
+            " [*]"
+        } else {
+            ""
+        };
+        format!(
+            "{}:{}:{}: {}[{}]{fix} {}\n",
+            span_path(r, common, &d.span),
+            p.line,
+            p.column,
+            d.severity,
+            d.code,
+            one_line(&d.message)
+        )
+    })
 }
 
 #[cfg(test)]

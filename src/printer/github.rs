@@ -25,11 +25,11 @@
 
 use std::fmt::Write;
 
-use crate::check::FileReport;
-use crate::diagnostic::{Applicability, Diagnostic, Severity, SourceSet};
+use crate::check::{FileError, FileReport};
+use crate::diagnostic::{Applicability, Diagnostic, Severity};
 use crate::source::SourceFile;
 
-use super::{error_place, files, span_path, with_summary};
+use super::{error_place, lines, span_path, with_summary};
 
 /// The whole run: one workflow command per finding and failed file, then the summary line;
 /// every line ends with `\n`.
@@ -39,40 +39,35 @@ pub fn render(reports: &[FileReport], common: Option<&SourceFile>) -> String {
 
 /// [`render`] without the summary line (`--quiet`).
 pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
-    let mut out = String::new();
-    for (r, common) in files(reports, common) {
-        if let Some(err) = &r.error {
-            let place = error_place(r, err, common);
-            let _ = write!(out, "::error file={}", escape_property(place.path));
-            if let Some(s) = place.start {
-                let _ = write!(out, ",line={},col={}", s.line, s.column);
-            }
-            if let Some(e) = place.end {
-                let _ = write!(out, ",endLine={},endColumn={}", e.line, e.column);
-            }
-            if place.parse {
-                out.push_str(",title=parse");
-            }
-            let _ = writeln!(out, "::{}", escape_data(&place.message));
-        }
-        let Some(src) = &r.source else { continue };
-        let set = SourceSet::new(src, common);
-        for d in &r.diagnostics {
-            let p = set.position(&d.span);
-            let _ = writeln!(
-                out,
-                "::{} file={},line={},col={},endLine={},endColumn={},title={}::{}",
-                command(d.severity),
-                escape_property(span_path(r, common, &d.span)),
-                p.line,
-                p.column,
-                p.end_line,
-                p.end_column,
-                escape_property(d.code),
-                escape_data(&message(d))
-            );
-        }
+    lines(reports, common, file_error, |r, common, d, p| {
+        format!(
+            "::{} file={},line={},col={},endLine={},endColumn={},title={}::{}\n",
+            command(d.severity),
+            escape_property(span_path(r, common, &d.span)),
+            p.line,
+            p.column,
+            p.end_line,
+            p.end_column,
+            escape_property(d.code),
+            escape_data(&message(d))
+        )
+    })
+}
+
+/// The `::error` command of a file that could not be checked.
+fn file_error(r: &FileReport, err: &FileError, common: Option<&SourceFile>) -> String {
+    let place = error_place(r, err, common);
+    let mut out = format!("::error file={}", escape_property(place.path));
+    if let Some(s) = place.start {
+        let _ = write!(out, ",line={},col={}", s.line, s.column);
     }
+    if let Some(e) = place.end {
+        let _ = write!(out, ",endLine={},endColumn={}", e.line, e.column);
+    }
+    if place.parse {
+        out.push_str(",title=parse");
+    }
+    let _ = writeln!(out, "::{}", escape_data(&place.message));
     out
 }
 

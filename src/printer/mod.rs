@@ -14,7 +14,7 @@ pub mod sarif;
 use std::borrow::Cow;
 
 use crate::check::{FileError, FileReport};
-use crate::diagnostic::{Applicability, FileSpan, Severity, SourceSet};
+use crate::diagnostic::{Applicability, Diagnostic, FileSpan, Position, Severity, SourceSet};
 use crate::source::{Origin, SourceFile};
 
 /// The closing line of a text report, without its line end: `All checks passed (N files).` or
@@ -61,6 +61,29 @@ pub(crate) fn files<'a>(
     reports
         .iter()
         .map(move |r| (r, r.common.as_ref().or(common)))
+}
+
+/// The lines of a text format, each ended with `\n`: for each file of the run, `error`'s when it
+/// could not be checked, then `finding`'s for each of its findings (given the file, its Common
+/// tab, the finding and where it is).
+pub(crate) fn lines(
+    reports: &[FileReport],
+    common: Option<&SourceFile>,
+    error: impl Fn(&FileReport, &FileError, Option<&SourceFile>) -> String,
+    finding: impl Fn(&FileReport, Option<&SourceFile>, &Diagnostic, Position) -> String,
+) -> String {
+    let mut out = String::new();
+    for (r, common) in files(reports, common) {
+        if let Some(err) = &r.error {
+            out.push_str(&error(r, err, common));
+        }
+        let Some(src) = &r.source else { continue };
+        let set = SourceSet::new(src, common);
+        for d in &r.diagnostics {
+            out.push_str(&finding(r, common, d, set.position(&d.span)));
+        }
+    }
+    out
 }
 
 /// The line after the summary that says how many findings `sdf-normals fix` rewrites:
