@@ -143,15 +143,7 @@ pub fn run(mut args: CheckArgs) -> i32 {
             }
         }
     }
-    if args.paths.is_empty() {
-        // As ruff: no path means the current directory, or the editor's buffer.
-        let default = if args.stdin_filename.is_some() {
-            "-"
-        } else {
-            "."
-        };
-        args.paths.push(PathBuf::from(default));
-    }
+    paths::or_default(&mut args.paths, args.stdin_filename.is_some());
     let reads_stdin = args.paths.iter().any(|p| p.as_os_str() == "-");
     if reads_stdin && args.fix {
         eprintln!(
@@ -174,30 +166,13 @@ pub fn run(mut args: CheckArgs) -> i32 {
         eprintln!("error: {flag} prints --format human, concise or json only");
         return EXIT_ERROR;
     }
-    let common = match paths::load_common(args.common.as_deref()) {
-        Ok(c) => c,
-        Err(line) => {
-            eprintln!("{line}");
-            return EXIT_ERROR;
-        }
-    };
-    let (targets, path_errors) = match args
-        .config
-        .expand(&args.paths, args.stdin_filename.as_deref())
-    {
-        Ok(x) => x,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
-    };
     // From here each target carries its Common tab (`--common`, else its configuration's).
-    let targets = match paths::attach_commons(targets, common, args.stdin_filename.as_deref()) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
+    let Some((targets, path_errors)) = args.config.targets(
+        &args.paths,
+        args.common.as_deref(),
+        args.stdin_filename.as_deref(),
+    ) else {
+        return EXIT_ERROR;
     };
     if args.add_noqa {
         return super::noqa::run(

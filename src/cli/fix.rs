@@ -92,38 +92,13 @@ struct FileResult {
 }
 
 pub fn run(mut args: FixArgs) -> i32 {
-    if args.paths.is_empty() {
-        // As `check`: no path means the current directory, or the editor's buffer.
-        let default = if args.stdin_filename.is_some() {
-            "-"
-        } else {
-            "."
-        };
-        args.paths.push(PathBuf::from(default));
-    }
-    let common = match paths::load_common(args.common.as_deref()) {
-        Ok(c) => c,
-        Err(line) => {
-            eprintln!("{line}");
-            return EXIT_ERROR;
-        }
-    };
-    let (targets, path_errors) = match args
-        .config
-        .expand(&args.paths, args.stdin_filename.as_deref())
-    {
-        Ok(x) => x,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
-    };
-    let targets = match paths::attach_commons(targets, common, args.stdin_filename.as_deref()) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
+    paths::or_default(&mut args.paths, args.stdin_filename.is_some());
+    let Some((targets, path_errors)) = args.config.targets(
+        &args.paths,
+        args.common.as_deref(),
+        args.stdin_filename.as_deref(),
+    ) else {
+        return EXIT_ERROR;
     };
     let json = args.format == Format::Json;
     // JSON keeps standard error for what went wrong only; per-file notes are in the document.

@@ -15,12 +15,7 @@ use sdf_normals::measure::{
 };
 use sdf_normals::source::SourceFile;
 
-#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
-pub enum Format {
-    #[default]
-    Human,
-    Json,
-}
+pub use super::HumanOrJson as Format;
 
 #[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
 pub enum ReferenceArg {

@@ -69,6 +69,14 @@ enum Command {
 }
 
 /// When to colour terminal output.
+/// `--format` of `measure` and `verify`: a report for people, or one JSON document.
+#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
+pub enum HumanOrJson {
+    #[default]
+    Human,
+    Json,
+}
+
 #[derive(Debug, Clone, Copy, ValueEnum, Default)]
 pub enum ColorChoice {
     #[default]

@@ -70,6 +70,27 @@ impl ConfigArgs {
         Ok((targets, errors))
     }
 
+    /// What `check` and `fix` run on: the targets `paths` name ([`ConfigArgs::expand`]), each
+    /// with its Common tab (`common`, the `--common FILE`, for all when given, else its
+    /// configuration's: [`attach_commons`]), and the paths that cannot be read. `None` when
+    /// `--common`, a configuration or a path cannot be read, said on standard error.
+    pub fn targets(
+        &self,
+        paths: &[PathBuf],
+        common: Option<&Path>,
+        stdin_name: Option<&Path>,
+    ) -> Option<(Vec<Target>, Vec<PathError>)> {
+        let found = load_common(common).and_then(|common| {
+            let (targets, errors) = self
+                .expand(paths, stdin_name)
+                .map_err(|e| format!("error: {e}"))?;
+            let targets =
+                attach_commons(targets, common, stdin_name).map_err(|e| format!("error: {e}"))?;
+            Ok((targets, errors))
+        });
+        found.map_err(|line| eprintln!("{line}")).ok()
+    }
+
     pub fn resolver(&self) -> Result<Resolver, ConfigError> {
         let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
         match (&self.config, self.no_config) {
@@ -77,6 +98,14 @@ impl ConfigArgs {
             (None, true) => Ok(Resolver::defaults(&cwd)),
             (None, false) => Ok(Resolver::discover(&cwd)),
         }
+    }
+}
+
+/// The paths of `check` and `fix`: as ruff, no path means the current directory, or the
+/// editor's buffer (standard input) when it names one (`editor`: `--stdin-filename` given).
+pub fn or_default(paths: &mut Vec<PathBuf>, editor: bool) {
+    if paths.is_empty() {
+        paths.push(PathBuf::from(if editor { "-" } else { "." }));
     }
 }
 
@@ -298,16 +327,19 @@ mod tests {
         let mut r = Resolver::defaults(d.path());
         let (inputs, errors) = expand(&[d.path().to_path_buf()], &mut r).unwrap();
         assert!(errors.is_empty());
-        let names: Vec<String> = inputs
+        let names = names(&inputs, d.path());
+        assert_eq!(names, ["a.glsl", "b.frag", "sub/c.fs"]);
+    }
+
+    /// The targets' paths below `root`, `-` for standard input.
+    fn names(targets: &[Target], root: &Path) -> Vec<String> {
+        targets
             .iter()
             .map(|t| match &t.input {
-                Input::File { path, .. } => {
-                    path.strip_prefix(d.path()).unwrap().display().to_string()
-                }
+                Input::File { path, .. } => path.strip_prefix(root).unwrap().display().to_string(),
                 Input::Stdin => "-".into(),
             })
-            .collect();
-        assert_eq!(names, ["a.glsl", "b.frag", "sub/c.fs"]);
+            .collect()
     }
 
     #[test]
@@ -358,15 +390,7 @@ mod tests {
         let explicit = d.path().join("vendor/v.glsl");
         let (targets, errors) = expand(&[d.path().to_path_buf(), explicit], &mut r).unwrap();
         assert!(errors.is_empty(), "{errors:?}");
-        let names: Vec<String> = targets
-            .iter()
-            .map(|t| match &t.input {
-                Input::File { path, .. } => {
-                    path.strip_prefix(d.path()).unwrap().display().to_string()
-                }
-                Input::Stdin => "-".into(),
-            })
-            .collect();
+        let names = names(&targets, d.path());
         assert_eq!(names, ["src/a.glsl", "src/b.comp", "top.glsl"]);
     }
 }

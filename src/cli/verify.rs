@@ -15,12 +15,7 @@ use sdf_normals::verify::{
     self, NormalLimits, ProbeMode, Shader, Sphere, VerifyError, VerifyOptions,
 };
 
-#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
-pub enum Format {
-    #[default]
-    Human,
-    Json,
-}
+pub use super::HumanOrJson as Format;
 
 #[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
 pub enum Probe {
