@@ -241,13 +241,8 @@ fn scalar_binary(op: B, x: Scalar, y: Scalar) -> Result<Scalar, InterpError> {
             B::Divide => F(a / b),
             // naga's `%` on floats truncates (GLSL `mod` is lowered to floor arithmetic).
             B::Modulo => F(a - b * (a / b).trunc()),
-            B::Equal => Bo(a == b),
-            B::NotEqual => Bo(a != b),
-            B::Less => Bo(a < b),
-            B::LessEqual => Bo(a <= b),
-            B::Greater => Bo(a > b),
-            B::GreaterEqual => Bo(a >= b),
-            _ => return Err(InterpError::internal(format!("{op:?} on floats"))),
+            _ => compare(op, a, b)
+                .ok_or_else(|| InterpError::internal(format!("{op:?} on floats")))?,
         },
         (I(a), I(b)) => match op {
             B::Add => I(a.wrapping_add(b)),
@@ -259,13 +254,9 @@ fn scalar_binary(op: B, x: Scalar, y: Scalar) -> Result<Scalar, InterpError> {
             B::And => I(a & b),
             B::InclusiveOr => I(a | b),
             B::ExclusiveOr => I(a ^ b),
-            B::Equal => Bo(a == b),
-            B::NotEqual => Bo(a != b),
-            B::Less => Bo(a < b),
-            B::LessEqual => Bo(a <= b),
-            B::Greater => Bo(a > b),
-            B::GreaterEqual => Bo(a >= b),
-            _ => return Err(InterpError::internal(format!("{op:?} on ints"))),
+            _ => {
+                compare(op, a, b).ok_or_else(|| InterpError::internal(format!("{op:?} on ints")))?
+            }
         },
         (Ui(a), Ui(b)) => match op {
             B::Add => Ui(a.wrapping_add(b)),
@@ -276,13 +267,8 @@ fn scalar_binary(op: B, x: Scalar, y: Scalar) -> Result<Scalar, InterpError> {
             B::And => Ui(a & b),
             B::InclusiveOr => Ui(a | b),
             B::ExclusiveOr => Ui(a ^ b),
-            B::Equal => Bo(a == b),
-            B::NotEqual => Bo(a != b),
-            B::Less => Bo(a < b),
-            B::LessEqual => Bo(a <= b),
-            B::Greater => Bo(a > b),
-            B::GreaterEqual => Bo(a >= b),
-            _ => return Err(InterpError::internal(format!("{op:?} on uints"))),
+            _ => compare(op, a, b)
+                .ok_or_else(|| InterpError::internal(format!("{op:?} on uints")))?,
         },
         (Bo(a), Bo(b)) => match op {
             B::LogicalAnd | B::And => Bo(a && b),
@@ -293,6 +279,19 @@ fn scalar_binary(op: B, x: Scalar, y: Scalar) -> Result<Scalar, InterpError> {
         },
         _ => return Err(InterpError::internal(format!("{op:?} on {x:?} and {y:?}"))),
     })
+}
+
+/// The comparison `op` of two numbers of one kind; `None` when `op` is no comparison.
+fn compare<T: PartialOrd>(op: B, a: T, b: T) -> Option<Scalar> {
+    Some(Scalar::B(match op {
+        B::Equal => a == b,
+        B::NotEqual => a != b,
+        B::Less => a < b,
+        B::LessEqual => a <= b,
+        B::Greater => a > b,
+        B::GreaterEqual => a >= b,
+        _ => return None,
+    }))
 }
 
 /// `As`: a numeric conversion (`convert` is `Some`) or a bit cast through 32-bit patterns.
