@@ -113,32 +113,26 @@ mod tests {
 
     #[test]
     fn a_difference_away_from_the_cut_stays_different() {
+        // The first render's loops reached their limit in the left half, the second's nowhere.
+        let cut_left = |a: &RgbaImage, b: &RgbaImage| {
+            judged(
+                a,
+                b,
+                &counts(40, 20, |x, _| x < 20),
+                &counts(40, 20, |_, _| false),
+            )
+        };
         // Cut in the left half, but the images also differ at the far right: proven different.
         let (a, mut b) = pair(0..20, 0..20);
         b.set_pixel(38, 10, [0, 255, 0, 255]);
-        let f = judged(
-            &a,
-            &b,
-            &counts(40, 20, |x, _| x < 20),
-            &counts(40, 20, |_, _| false),
-        );
+        let f = cut_left(&a, &b);
         assert_eq!(f.verdict, Verdict::Different);
         // Within the search radius of a cut pixel is near it; 5 pixels away is not.
         let (a, b) = pair(24..26, 5..6);
-        let f = judged(
-            &a,
-            &b,
-            &counts(40, 20, |x, _| x < 20),
-            &counts(40, 20, |_, _| false),
-        );
+        let f = cut_left(&a, &b);
         assert_eq!(f.verdict, Verdict::Different);
         let (a, b) = pair(23..24, 5..6);
-        let f = judged(
-            &a,
-            &b,
-            &counts(40, 20, |x, _| x < 20),
-            &counts(40, 20, |_, _| false),
-        );
+        let f = cut_left(&a, &b);
         assert_eq!(f.verdict, Verdict::Unverified);
     }
 
