@@ -792,36 +792,10 @@ impl Interp<'_, '_> {
                             None => self.opaque(e, v.ty(), &[&v]),
                         }
                     }
-                    U::Inc | U::Dec => {
-                        let old = self.expr(x)?;
-                        let op = if matches!(op.content, U::Inc) {
-                            BinOp::Add
-                        } else {
-                            BinOp::Sub
-                        };
-                        let new = match value::binary(op, &old, &Value::int(1)) {
-                            Some(v) => v.convert(scalar_of(&old)),
-                            None => self.opaque(e, old.ty(), &[&old]),
-                        };
-                        self.assign(x, new.clone())?;
-                        new
-                    }
+                    U::Inc | U::Dec => self.step(e, x, matches!(op.content, U::Inc))?.1,
                 }
             }
-            E::PostInc(x) | E::PostDec(x) => {
-                let old = self.expr(x)?;
-                let op = if matches!(e.content, E::PostInc(_)) {
-                    BinOp::Add
-                } else {
-                    BinOp::Sub
-                };
-                let new = match value::binary(op, &old, &Value::int(1)) {
-                    Some(v) => v.convert(scalar_of(&old)),
-                    None => self.opaque(e, old.ty(), &[&old]),
-                };
-                self.assign(x, new)?;
-                old
-            }
+            E::PostInc(x) | E::PostDec(x) => self.step(e, x, matches!(e.content, E::PostInc(_)))?.0,
             E::Binary(op, a, b) => {
                 let (va, vb) = (self.expr(a)?, self.expr(b)?);
                 let op = bin_op(&op.content);
@@ -1485,6 +1459,18 @@ impl Interp<'_, '_> {
             param,
             comp: comp as u8,
         })
+    }
+
+    /// `++x` or `--x` (`up`: `++`) in `e`, stored back into `x`: its value before and after.
+    fn step(&mut self, e: &ast::Expr, x: &ast::Expr, up: bool) -> Result<(Value, Value), Bail> {
+        let old = self.expr(x)?;
+        let op = if up { BinOp::Add } else { BinOp::Sub };
+        let new = match value::binary(op, &old, &Value::int(1)) {
+            Some(v) => v.convert(scalar_of(&old)),
+            None => self.opaque(e, old.ty(), &[&old]),
+        };
+        self.assign(x, new.clone())?;
+        Ok((old, new))
     }
 
     fn assign(&mut self, lhs: &ast::Expr, v: Value) -> Result<(), Bail> {
