@@ -14,10 +14,12 @@
 //! A round walks the tree once ([`run_round`]), as ruff's checker does: each pass that applies
 //! (its [`Start`] takes a cheap look at the text first) joins the walk with the hooks it needs
 //! ([`Gap`]: expressions, statements, declarations, functions, top-level items, each with its
-//! typed environment), and gives its edits when the walk is over. A pass that reads only the
-//! top-level items joins without hooks ([`Start::Top`]). A polyfill, a builtin replaced by a
-//! helper, is not code at all but a row of [`polyfills::POLYFILLS`]: the builtin, the shape of
-//! the overloads its calls need, and the helper's text.
+//! typed environment), and gives its edits when the walk is over. A pass that keeps nothing but
+//! its edits gives its hooks as plain functions ([`Start::Each`]), so the traversal code is
+//! written once for all of them. A pass that reads only the top-level items joins without hooks
+//! ([`Start::Top`]). A polyfill, a builtin replaced by a helper, is not code at all but a row of
+//! [`polyfills::POLYFILLS`]: the builtin, the shape of the overloads its calls need, and the
+//! helper's text.
 //!
 //! They run only when naga rejects the harness (see [`super`]); [`PASSES`] lists them in order.
 //! Six passes are not text passes: [`keyword_idents`] and [`channel_params`] run on tokens
