@@ -177,19 +177,7 @@ pub fn renames<'a>(src: &'a str) -> Vec<Rename> {
             None => (i, scope_end(src, &toks, i, false)),
         };
         let Some(scope_to) = scope_to else { continue };
-        let fresh = fresh_for
-            .entry(name)
-            .or_insert_with(|| {
-                let mut fresh = format!("{name}_v");
-                let mut n = 1;
-                while idents.contains(fresh.as_str()) || taken.contains(&fresh) {
-                    n += 1;
-                    fresh = format!("{name}_v{n}");
-                }
-                taken.insert(fresh.clone());
-                fresh
-            })
-            .clone();
+        let fresh = fresh_name(name, &mut fresh_for, &idents, &mut taken);
         for k in scope_from..scope_to {
             let t = &toks[k];
             let member = k > 0 && toks[k - 1].is(src, ".");
@@ -205,21 +193,7 @@ pub fn renames<'a>(src: &'a str) -> Vec<Rename> {
             toks[scope_from].start..toks.get(scope_to).map_or(src.len(), |t| t.start),
         );
     }
-    let mut fresh = |name: &'a str| -> String {
-        fresh_for
-            .entry(name)
-            .or_insert_with(|| {
-                let mut fresh = format!("{name}_v");
-                let mut n = 1;
-                while idents.contains(fresh.as_str()) || taken.contains(&fresh) {
-                    n += 1;
-                    fresh = format!("{name}_v{n}");
-                }
-                taken.insert(fresh.clone());
-                fresh
-            })
-            .clone()
-    };
+    let mut fresh = |name: &'a str| fresh_name(name, &mut fresh_for, &idents, &mut taken);
     // A member named like a struct is read only after a `.`: every such member, of any struct,
     // gets the same fresh name, its declarations and every `.name` with it. (The fresh name
     // serves a local of that name too: members and locals do not meet.)
@@ -292,6 +266,29 @@ pub fn renames<'a>(src: &'a str) -> Vec<Rename> {
 
 /// For each token, the index of the innermost `{` still open before it (one pass, so that
 /// asking for many declarations stays linear).
+/// The one fresh name for struct name `name` (`name_v`, `name_v2`, ...): chosen on first
+/// asking, a name the text (`idents`) does not use and no other struct name took.
+fn fresh_name<'a>(
+    name: &'a str,
+    fresh_for: &mut HashMap<&'a str, String>,
+    idents: &HashSet<&str>,
+    taken: &mut HashSet<String>,
+) -> String {
+    fresh_for
+        .entry(name)
+        .or_insert_with(|| {
+            let mut fresh = format!("{name}_v");
+            let mut n = 1;
+            while idents.contains(fresh.as_str()) || taken.contains(&fresh) {
+                n += 1;
+                fresh = format!("{name}_v{n}");
+            }
+            taken.insert(fresh.clone());
+            fresh
+        })
+        .clone()
+}
+
 fn enclosing_braces(src: &str, toks: &[Tok]) -> Vec<Option<usize>> {
     let mut open: Vec<usize> = Vec::new();
     let mut out = Vec::with_capacity(toks.len());
