@@ -280,16 +280,18 @@ fn output_file_gets_the_report_and_stdout_nothing() {
     assert!(err(&o).contains("no/such/dir/r.txt"), "{}", err(&o));
 }
 
+/// A project whose folder `dir` has its own configuration, `toml`, and the tetrahedron's text
+/// to pipe in as a file of it.
+fn piped_tetrahedron(dir: &str, toml: &str) -> (tempfile::TempDir, Vec<u8>) {
+    let d = project(None, &[]);
+    std::fs::create_dir(d.path().join(dir)).unwrap();
+    std::fs::write(d.path().join(dir).join("sdf-normals.toml"), toml).unwrap();
+    (d, std::fs::read(fixture(TETRA)).unwrap())
+}
+
 #[test]
 fn stdin_filename_names_the_buffer_and_picks_its_configuration() {
-    let d = project(None, &[]);
-    std::fs::create_dir(d.path().join("strict")).unwrap();
-    std::fs::write(
-        d.path().join("strict/sdf-normals.toml"),
-        "[severity]\nSN201 = \"error\"\n",
-    )
-    .unwrap();
-    let text = std::fs::read(fixture(TETRA)).unwrap();
+    let (d, text) = piped_tetrahedron("strict", "[severity]\nSN201 = \"error\"\n");
     // Without a path, `--stdin-filename` reads standard input.
     let o = run_with_stdin(
         d.path(),
@@ -758,14 +760,10 @@ fn zsh_and_fish_scripts_name_the_command_and_its_flags() {
 
 #[test]
 fn fix_stdin_filename_applies_that_files_configuration() {
-    let d = project(None, &[]);
-    std::fs::create_dir(d.path().join("legacy")).unwrap();
-    std::fs::write(
-        d.path().join("legacy/sdf-normals.toml"),
+    let (d, text) = piped_tetrahedron(
+        "legacy",
         "[per-file-ignores]\n\"old_*.glsl\" = [\"SN201\"]\n",
-    )
-    .unwrap();
-    let text = std::fs::read(fixture(TETRA)).unwrap();
+    );
     // A file the configuration's per-file-ignores cover comes back as it went in.
     let o = run_with_stdin(
         d.path(),
