@@ -106,6 +106,18 @@ pub struct Geometry {
 }
 
 impl Geometry {
+    /// The samples' distance from the evaluation point, in units of `scale`: [`Geometry::radius`],
+    /// or where the samples lie at different distances the first nonzero one.
+    pub fn sample_radius(&self) -> f64 {
+        self.radius.unwrap_or_else(|| {
+            self.taps
+                .iter()
+                .map(|t| t.length())
+                .find(|l| *l > 0.0)
+                .unwrap_or(0.0)
+        })
+    }
+
     /// The axes the estimator measures: all three, or the two of a heightfield's plane.
     pub fn measured_axes(&self) -> Vec<usize> {
         (0..3).filter(|a| Some(*a) != self.up).collect()

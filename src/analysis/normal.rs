@@ -224,13 +224,7 @@ pub(super) fn epsilon_of(g: &Geometry, interp: &Interpretation) -> Epsilon {
             written_expr: expr,
         };
     }
-    let radius = g.radius.unwrap_or_else(|| {
-        g.taps
-            .iter()
-            .map(|t| t.length())
-            .find(|l| *l > 0.0)
-            .unwrap_or(0.0)
-    });
+    let radius = g.sample_radius();
     let eps = g.scale.scale(radius);
     let adaptive = eps.any_atom(|a| match interp.atoms.get(a) {
         Atom::Param(_) => true,

@@ -87,6 +87,14 @@ pub fn range_of<T: lang_util::NodeContent>(node: &ast::Node<T>) -> Range<usize> 
 }
 
 impl<'a> Program<'a> {
+    /// The function named `name` defined or declared at `range` (a normal function's
+    /// `name` and `range` find its definition).
+    pub fn function_at(&self, name: &str, range: &Range<usize>) -> Option<&Function<'a>> {
+        self.functions
+            .iter()
+            .find(|f| f.name == name && f.range == *range)
+    }
+
     pub fn new(unit: &'a ParsedUnit) -> Program<'a> {
         let mut p = Program {
             unit,

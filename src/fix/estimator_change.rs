@@ -352,14 +352,7 @@ fn with_ray_distance(
 /// The sample distance of `n`: its offsets' common factor times their distance in it.
 fn distance(n: &NormalFunction) -> Poly {
     let g = &n.geometry;
-    let radius = g.radius.unwrap_or_else(|| {
-        g.taps
-            .iter()
-            .map(|t| t.length())
-            .find(|l| *l > 0.0)
-            .unwrap_or(0.0)
-    });
-    g.scale.scale(radius)
+    g.scale.scale(g.sample_radius())
 }
 
 /// An object-like macro or a `const float` global defined before `before` (composed text) as
@@ -465,9 +458,7 @@ fn plan(
     let composed = &prog.unit.composed;
     let text = prog.unit.text();
     let f = prog
-        .functions
-        .iter()
-        .find(|f| f.name == n.name && f.range == n.range)
+        .function_at(&n.name, &n.range)
         .ok_or("its definition was not found")?;
     let def = f.def.ok_or("it has no body")?;
     let range = composed

@@ -65,9 +65,7 @@ pub fn plans(
     }
     let prog = &analysis.program;
     let f = prog
-        .functions
-        .iter()
-        .find(|f| f.name == n.name && f.range == n.range)
+        .function_at(&n.name, &n.range)
         .ok_or("the function's definition was not found")?;
     let def = f.def.ok_or("the function has no body")?;
     // A function a macro writes (`NORMALFUNC(calcNormal, map, 0.001)` at file scope) has no
@@ -184,9 +182,7 @@ pub fn wrapper_of(
         return Ok(None);
     }
     let def = prog
-        .functions
-        .iter()
-        .find(|f| f.name == n.name && f.range == n.range)
+        .function_at(&n.name, &n.range)
         .and_then(|f| f.def)
         .ok_or("the function's definition was not found")?;
     wrapper(n, def, prog.unit.text())

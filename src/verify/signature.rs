@@ -41,9 +41,7 @@ impl Signature {
         let prog = &analysis.program;
         let composed = &prog.unit.composed;
         let f = prog
-            .functions
-            .iter()
-            .find(|f| f.name == n.name && f.range == n.range)
+            .function_at(&n.name, &n.range)
             .ok_or("its definition was not found")?;
         let def = f.def.ok_or("it has no body")?;
         let position = f
