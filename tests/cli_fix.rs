@@ -4,6 +4,8 @@
 use std::os::unix::fs::PermissionsExt;
 use std::process::{Command, Output};
 
+mod cli_support;
+
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
         .args(args)
@@ -110,15 +112,7 @@ fn unparsable_file_is_never_written() {
 fn unsafe_fixes_need_the_flag() {
     let d = tempfile::tempdir().unwrap();
     let p = d.path().join("raw.glsl");
-    let src = std::fs::read_to_string("fixtures/check/adaptive_vec2.glsl")
-        .unwrap()
-        .replace(
-            "return normalize(e.xyy*map(pos + e.xyy).x +",
-            "return normalize((e.xyy*map(pos + e.xyy).x +",
-        )
-        .replace("e.yyx*map(pos + e.yyx).x +", "e.yyx*map(pos + e.yyx).x) +")
-        .replace("e.yxy*map(pos + e.yxy).x +", "(e.yxy*map(pos + e.yxy).x +")
-        .replace("e.xxx*map(pos + e.xxx).x);", "e.xxx*map(pos + e.xxx).x));");
+    let src = cli_support::grouped_sum();
     std::fs::write(&p, &src).unwrap();
     let o = run(&["fix", p.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0));

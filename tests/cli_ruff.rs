@@ -790,15 +790,7 @@ fn fix_stdin_filename_applies_that_files_configuration() {
 fn check_fix_applies_unsafe_fixes_only_when_asked() {
     // The unsafe case `fix` documents: a sum grouped in pairs, which the loop adds in another
     // order (the rounding may differ).
-    let src = std::fs::read_to_string(fixture("adaptive_vec2.glsl"))
-        .unwrap()
-        .replace(
-            "return normalize(e.xyy*map(pos + e.xyy).x +",
-            "return normalize((e.xyy*map(pos + e.xyy).x +",
-        )
-        .replace("e.yyx*map(pos + e.yyx).x +", "e.yyx*map(pos + e.yyx).x) +")
-        .replace("e.yxy*map(pos + e.yxy).x +", "(e.yxy*map(pos + e.yxy).x +")
-        .replace("e.xxx*map(pos + e.xxx).x);", "e.xxx*map(pos + e.xxx).x));");
+    let src = grouped_sum();
     let d = project(None, &[]);
     let p = d.path().join("raw.glsl");
     std::fs::write(&p, &src).unwrap();

@@ -28,6 +28,21 @@ pub fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// The fixture `adaptive_vec2.glsl` with its tetrahedron's sum grouped in pairs: the unsafe
+/// case `fix` documents, as the loop adds the four terms in another order (the rounding may
+/// differ).
+pub fn grouped_sum() -> String {
+    std::fs::read_to_string(fixture("adaptive_vec2.glsl"))
+        .unwrap()
+        .replace(
+            "return normalize(e.xyy*map(pos + e.xyy).x +",
+            "return normalize((e.xyy*map(pos + e.xyy).x +",
+        )
+        .replace("e.yyx*map(pos + e.yyx).x +", "e.yyx*map(pos + e.yyx).x) +")
+        .replace("e.yxy*map(pos + e.yxy).x +", "(e.yxy*map(pos + e.yxy).x +")
+        .replace("e.xxx*map(pos + e.xxx).x);", "e.xxx*map(pos + e.xxx).x));")
+}
+
 /// A temporary project with `files` (name, fixture) and an optional `sdf-normals.toml`.
 pub fn project(config: Option<&str>, files: &[(&str, &str)]) -> tempfile::TempDir {
     let d = tempfile::tempdir().unwrap();
