@@ -25,59 +25,49 @@
 
 use std::fmt::Write;
 
-use crate::check::FileReport;
-use crate::diagnostic::{Applicability, Diagnostic, Severity, SourceSet};
+use crate::check::{FileError, FileReport};
+use crate::diagnostic::{Applicability, Diagnostic, Severity};
 use crate::source::SourceFile;
 
-use super::{error_place, span_path, summary};
+use super::{error_place, lines, span_path, with_summary};
 
 /// The whole run: one workflow command per finding and failed file, then the summary line;
 /// every line ends with `\n`.
 pub fn render(reports: &[FileReport], common: Option<&SourceFile>) -> String {
-    let mut out = findings(reports, common);
-    out.push_str(&summary(reports));
-    out.push('\n');
-    out
+    with_summary(findings(reports, common), reports)
 }
 
 /// [`render`] without the summary line (`--quiet`).
 pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
-    let mut out = String::new();
-    for r in reports {
-        // Each file may have its own Common tab (`[common]` in sdf-normals.toml).
-        let common = r.common.as_ref().or(common);
-        if let Some(err) = &r.error {
-            let place = error_place(r, err, common);
-            let _ = write!(out, "::error file={}", escape_property(place.path));
-            if let Some(s) = place.start {
-                let _ = write!(out, ",line={},col={}", s.line, s.column);
-            }
-            if let Some(e) = place.end {
-                let _ = write!(out, ",endLine={},endColumn={}", e.line, e.column);
-            }
-            if place.parse {
-                out.push_str(",title=parse");
-            }
-            let _ = writeln!(out, "::{}", escape_data(&place.message));
-        }
-        let Some(src) = &r.source else { continue };
-        let set = SourceSet::new(src, common);
-        for d in &r.diagnostics {
-            let p = set.position(&d.span);
-            let _ = writeln!(
-                out,
-                "::{} file={},line={},col={},endLine={},endColumn={},title={}::{}",
-                command(d.severity),
-                escape_property(span_path(r, common, &d.span)),
-                p.line,
-                p.column,
-                p.end_line,
-                p.end_column,
-                escape_property(d.code),
-                escape_data(&message(d))
-            );
-        }
+    lines(reports, common, file_error, |r, common, d, p| {
+        format!(
+            "::{} file={},line={},col={},endLine={},endColumn={},title={}::{}\n",
+            command(d.severity),
+            escape_property(span_path(r, common, &d.span)),
+            p.line,
+            p.column,
+            p.end_line,
+            p.end_column,
+            escape_property(d.code),
+            escape_data(&message(d))
+        )
+    })
+}
+
+/// The `::error` command of a file that could not be checked.
+fn file_error(r: &FileReport, err: &FileError, common: Option<&SourceFile>) -> String {
+    let place = error_place(r, err, common);
+    let mut out = format!("::error file={}", escape_property(place.path));
+    if let Some(s) = place.start {
+        let _ = write!(out, ",line={},col={}", s.line, s.column);
     }
+    if let Some(e) = place.end {
+        let _ = write!(out, ",endLine={},endColumn={}", e.line, e.column);
+    }
+    if place.parse {
+        out.push_str(",title=parse");
+    }
+    let _ = writeln!(out, "::{}", escape_data(&place.message));
     out
 }
 
@@ -113,28 +103,25 @@ fn message(d: &Diagnostic) -> String {
 
 /// A command's message (after `::`): `%`, `\r` and `\n` encoded.
 fn escape_data(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '%' => out.push_str("%25"),
-            '\r' => out.push_str("%0D"),
-            '\n' => out.push_str("%0A"),
-            c => out.push(c),
-        }
-    }
-    out
+    escape(text, false)
 }
 
 /// A command's property value: as [`escape_data`], and `:` and `,` encoded.
 fn escape_property(text: &str) -> String {
+    escape(text, true)
+}
+
+/// `text` with the runner's escapes: those of a message, and in a `property` value also those
+/// of its separators.
+fn escape(text: &str, property: bool) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
             '%' => out.push_str("%25"),
             '\r' => out.push_str("%0D"),
             '\n' => out.push_str("%0A"),
-            ':' => out.push_str("%3A"),
-            ',' => out.push_str("%2C"),
+            ':' if property => out.push_str("%3A"),
+            ',' if property => out.push_str("%2C"),
             c => out.push(c),
         }
     }
