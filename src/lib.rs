@@ -25,6 +25,7 @@
 //! the gap passes.
 
 pub mod analysis;
+pub mod browser;
 pub mod check;
 pub mod config;
 pub mod diagnostic;

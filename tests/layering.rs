@@ -24,6 +24,7 @@ const LAYERS: &[&str] = &[
     "harness",
     "emit",
     "gpu",
+    "browser",
     "analysis",
     "rewrite",
     "rules",

@@ -12,7 +12,7 @@ use sdf_normals::gpu::{GpuOptions, ShaderCache, Worker};
 use sdf_normals::image::compare::Verdict;
 use sdf_normals::source::SourceFile;
 use sdf_normals::verify::{
-    self, NormalLimits, ProbeMode, Shader, Sphere, VerifyError, VerifyOptions,
+    self, Backend, NormalLimits, ProbeMode, Shader, Sphere, VerifyError, VerifyOptions,
 };
 
 #[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
@@ -30,6 +30,19 @@ pub enum Probe {
     /// Along rays from a sphere of viewpoints around the origin.
     Sphere,
     Off,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
+pub enum BackendArg {
+    /// wgpu on Vulkan (lavapipe by default): the harness, naga, then the driver.
+    #[default]
+    Lavapipe,
+    /// Headless Chromium's WebGL2, as Shadertoy runs: the pass unchanged, no naga.
+    Webgl2,
+    /// Headless Chromium's WebGPU: the WGSL `emit` writes, through Tint and SwiftShader.
+    Webgpu,
+    /// All three: one verdict each and one overall.
+    All,
 }
 
 #[derive(Debug, Args)]
@@ -89,6 +102,13 @@ pub struct VerifyArgs {
     /// Use the Vulkan adapter whose name contains this (default: the CPU adapter, lavapipe).
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
+    /// Where to render: lavapipe (the default), Chromium's WebGL2 or WebGPU, or all three.
+    #[arg(long, value_enum, default_value_t = BackendArg::Lavapipe)]
+    pub backend: BackendArg,
+    /// The Chromium executable for `--backend webgl2|webgpu|all` (default:
+    /// $SDF_NORMALS_CHROMIUM, else `chromium` on PATH).
+    #[arg(long, value_name = "PATH")]
+    pub chromium: Option<PathBuf>,
     /// Verify the fix including unsafe fixes.
     #[arg(long)]
     pub unsafe_fixes: bool,
@@ -338,6 +358,14 @@ fn options(args: &VerifyArgs) -> Result<VerifyOptions, String> {
         Probe::Off => ProbeMode::Off,
     };
     opts.out_dir = args.out.clone();
+    opts.backend = match args.backend {
+        BackendArg::Lavapipe => Backend::Lavapipe,
+        BackendArg::Webgl2 => Backend::WebGl2,
+        BackendArg::Webgpu => Backend::WebGpu,
+        BackendArg::All => Backend::All,
+    };
+    opts.chromium = args.chromium.clone();
+    opts.browser_timeout = Duration::from_secs(args.timeout);
     Ok(opts)
 }
 
@@ -441,6 +469,11 @@ fn run_with(args: &VerifyArgs, opts: &VerifyOptions) -> i32 {
                 super::output::print(&sdf_normals::printer::human::render(d, &set));
             }
             eprintln!("error: {file} does not compile");
+            EXIT_ERROR
+        }
+        Err(VerifyError::BrowserCompile { backend, file, log }) => {
+            super::output::print(&format!("{log}\n"));
+            eprintln!("error: {file} does not compile in {backend} (the browser's log above)");
             EXIT_ERROR
         }
         Err(e) => {

@@ -14,4 +14,5 @@ pub mod float;
 pub mod shadertoy;
 pub mod swizzle;
 pub mod ty;
+pub mod webgl2;
 pub mod zero;

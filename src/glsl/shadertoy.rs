@@ -365,6 +365,24 @@ pub struct FrameInputs {
 }
 
 impl FrameInputs {
+    /// The value of `u` this frame, its components in order (an array's elements one after
+    /// another; `iFrame` as the integer it is): what a loose `uniform` is set to (WebGL2).
+    pub fn value(&self, u: Uniform) -> Vec<f64> {
+        let f = |x: &[f32]| x.iter().map(|&v| f64::from(v)).collect::<Vec<f64>>();
+        match u {
+            Uniform::Resolution => f(&self.resolution),
+            Uniform::Time => f(&[self.time]),
+            Uniform::TimeDelta => f(&[self.time_delta]),
+            Uniform::FrameRate => f(&[self.frame_rate]),
+            Uniform::SampleRate => f(&[self.sample_rate]),
+            Uniform::Mouse => f(&self.mouse),
+            Uniform::Date => f(&self.date),
+            Uniform::Frame => vec![f64::from(self.frame)],
+            Uniform::ChannelTime => f(&self.channel_time),
+            Uniform::ChannelResolution => f(&self.channel_resolution.concat()),
+        }
+    }
+
     /// Deterministic inputs for a frame: 60 fps timing, the mouse fixed at the centre (not
     /// pressed), a fixed date (2024-01-01 12:00:00).
     pub fn at(time: f32, frame: i32, width: u32, height: u32) -> FrameInputs {

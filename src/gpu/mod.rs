@@ -37,6 +37,7 @@ pub use job::{
 };
 pub use loops::{LoopCounts, LoopSummary, LOOP_LIMIT};
 pub use progress::{NoProgress, Progress};
+pub use render::FULLSCREEN_WGSL;
 pub use textures::{channel_textures, parse_channel_arg, set_channel_resolutions, ChannelTexture};
 pub use wire::WireFormat;
 pub use worker::{serve_worker, Worker, WORKER_ARG};

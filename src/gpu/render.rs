@@ -11,7 +11,7 @@ use std::time::Instant;
 
 /// A triangle covering the whole viewport, so every pixel runs the fragment shader exactly once
 /// (a quad's diagonal could make drivers shade some pixels in two triangles' quads).
-const FULLSCREEN_WGSL: &str = "
+pub const FULLSCREEN_WGSL: &str = "
 @vertex
 fn main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
     let p = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));

@@ -6,6 +6,7 @@
 //! shader that never terminates becomes a timeout error, not a hang.
 
 mod angles;
+mod browser;
 pub mod grade;
 mod limit;
 mod normals;
@@ -13,6 +14,7 @@ pub mod probe;
 mod report;
 pub mod signature;
 
+use std::collections::BTreeSet;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -28,8 +30,11 @@ use crate::parse;
 use crate::source::{compose::compose, SourceFile};
 
 pub use angles::{AngleStats, NormalLimits};
+pub use browser::NO_PROBE;
 pub use probe::Sphere;
-pub use report::{FrameLoops, FrameResult, ProbeLoops, ProbeResult, Timings, VerifyReport};
+pub use report::{
+    BackendResult, FrameLoops, FrameResult, ProbeLoops, ProbeResult, Timings, VerifyReport,
+};
 
 /// A shader through the harness and naga.
 type Compiled = (harness::Harness, emit::Compiled);
@@ -43,6 +48,46 @@ pub enum ProbeMode {
     Sphere(Sphere),
     /// No normal probe.
     Off,
+}
+
+/// Where the two shaders are rendered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// wgpu on Vulkan, preferring the CPU adapter: the harness, naga, then lavapipe.
+    #[default]
+    Lavapipe,
+    /// Headless Chromium's WebGL2: the user's text as Shadertoy compiles it (ANGLE,
+    /// SwiftShader), no naga.
+    WebGl2,
+    /// Headless Chromium's WebGPU: the WGSL `emit` writes, through Dawn, Tint and SwiftShader.
+    WebGpu,
+    /// All three, one verdict each and one overall.
+    All,
+}
+
+impl Backend {
+    /// The three single backends, in the order `--backend all` reports them.
+    pub const EACH: [Backend; 3] = [Backend::Lavapipe, Backend::WebGl2, Backend::WebGpu];
+
+    /// The name `--backend` takes and the JSON's `backend` field holds.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Lavapipe => "lavapipe",
+            Backend::WebGl2 => "webgl2",
+            Backend::WebGpu => "webgpu",
+            Backend::All => "all",
+        }
+    }
+
+    /// What the backend is, for the report's device line.
+    pub fn label(self) -> &'static str {
+        match self {
+            Backend::Lavapipe => "wgpu on Vulkan",
+            Backend::WebGl2 => "WebGL2 in headless Chromium",
+            Backend::WebGpu => "WebGPU in headless Chromium",
+            Backend::All => "lavapipe, WebGL2 and WebGPU",
+        }
+    }
 }
 
 /// What to render and how to judge it.
@@ -65,6 +110,14 @@ pub struct VerifyOptions {
     pub out_dir: Option<PathBuf>,
     /// Where the stages of a long verification are reported (default: nowhere).
     pub progress: ProgressSink,
+    /// Where the shaders are rendered (default lavapipe).
+    pub backend: Backend,
+    /// The Chromium executable for the browser backends (`--chromium`); `None` looks in
+    /// `$SDF_NORMALS_CHROMIUM`, then on `PATH`.
+    pub chromium: Option<PathBuf>,
+    /// How long one browser run (both shaders, every frame) may take before Chromium is killed
+    /// and the backend's verdict is `unverified`.
+    pub browser_timeout: std::time::Duration,
 }
 
 /// A [`gpu::Progress`] to report to, shareable between the threads a verification runs on.
@@ -97,6 +150,9 @@ impl Default for VerifyOptions {
             max_points: 250_000,
             out_dir: None,
             progress: ProgressSink::default(),
+            backend: Backend::default(),
+            chromium: None,
+            browser_timeout: std::time::Duration::from_secs(60),
         }
     }
 }
@@ -123,6 +179,14 @@ pub enum VerifyError {
     Io(String),
     /// `verify FILE`: `fix` would not change the file.
     NothingToVerify(String),
+    /// The browser backends cannot run: no Chromium, or it could not be started.
+    Browser(String),
+    /// A shader the browser does not compile, with its log in the user's line numbers.
+    BrowserCompile {
+        backend: &'static str,
+        file: String,
+        log: String,
+    },
 }
 
 impl std::fmt::Display for VerifyError {
@@ -137,7 +201,10 @@ impl std::fmt::Display for VerifyError {
             ),
             VerifyError::Harness(m) | VerifyError::Parse(m) | VerifyError::Io(m) => f.write_str(m),
             VerifyError::Gpu(e) => write!(f, "{e}"),
-            VerifyError::NothingToVerify(m) => f.write_str(m),
+            VerifyError::NothingToVerify(m) | VerifyError::Browser(m) => f.write_str(m),
+            VerifyError::BrowserCompile { backend, file, log } => {
+                write!(f, "{file} does not compile in {backend}: {log}")
+            }
         }
     }
 }
@@ -221,6 +288,140 @@ pub fn verify_fix(
 /// and so do the two evaluations of each probed function. A job that runs past the runner's
 /// limit makes the report `unverified`, with what was compared before; it is not an error.
 pub fn verify_pair(
+    a: &Shader,
+    b: &Shader,
+    functions: Option<&[String]>,
+    opts: &VerifyOptions,
+    runner: &dyn GpuRunner,
+) -> Result<VerifyReport, VerifyError> {
+    match opts.backend {
+        Backend::Lavapipe => verify_lavapipe(a, b, functions, opts, runner),
+        Backend::WebGl2 | Backend::WebGpu => browser::verify(a, b, opts.backend, opts),
+        Backend::All => verify_all(a, b, functions, opts, runner),
+    }
+}
+
+/// Every backend on the same pair: lavapipe beside the two browser runs (one after the other:
+/// each Chromium wants both cores). The report is the first backend's that produced one
+/// (lavapipe's, unless naga rejects a shader), with `backends` holding each verdict and the
+/// other reports, and `verdict` the overall one: `different` when any backend proves a
+/// difference, else `unverified` when any could not compare (or failed), else the worst of
+/// the rest. Backends whose verdicts fall on different sides are named in `disagreement`.
+fn verify_all(
+    a: &Shader,
+    b: &Shader,
+    functions: Option<&[String]>,
+    opts: &VerifyOptions,
+    runner: &dyn GpuRunner,
+) -> Result<VerifyReport, VerifyError> {
+    let start = Instant::now();
+    // A missing browser is the run's error, not two backends' findings.
+    crate::browser::Chromium::find(opts.chromium.as_deref())
+        .map_err(|e| VerifyError::Browser(e.to_string()))?;
+    let (lava, browsers) = both(
+        || verify_lavapipe(a, b, functions, opts, runner),
+        || {
+            [Backend::WebGl2, Backend::WebGpu]
+                .map(|backend| (backend, browser::verify(a, b, backend, opts)))
+        },
+    );
+    let mut results: Vec<(Backend, Result<VerifyReport, VerifyError>)> =
+        vec![(Backend::Lavapipe, lava)];
+    results.extend(browsers);
+    let Some(top) = results.iter().position(|(_, r)| r.is_ok()) else {
+        let (_, first) = results.swap_remove(0);
+        return first;
+    };
+    let mut entries = Vec::new();
+    let mut reasons = Vec::new();
+    let mut verdicts = Vec::new();
+    let mut primary = None;
+    for (i, (backend, r)) in results.into_iter().enumerate() {
+        match r {
+            Ok(report) => {
+                verdicts.push((backend, report.verdict.to_string(), Some(report.verdict)));
+                if let Some(u) = &report.unverified {
+                    reasons.push(format!("{}: {u}", backend.name()));
+                }
+                let entry = BackendResult {
+                    backend: backend.name(),
+                    verdict: report.verdict.to_string(),
+                    adapter: Some(report.adapter.clone()),
+                    error: None,
+                    seconds: report.timings.total_ms / 1e3,
+                    report: None,
+                };
+                if i == top {
+                    primary = Some(report);
+                    entries.push(entry);
+                } else {
+                    entries.push(BackendResult {
+                        report: Some(Box::new(report)),
+                        ..entry
+                    });
+                }
+            }
+            Err(e) => {
+                let m = e.to_string();
+                reasons.push(format!("{}: {m}", backend.name()));
+                verdicts.push((backend, "error".to_string(), None));
+                entries.push(BackendResult {
+                    backend: backend.name(),
+                    verdict: "error".to_string(),
+                    adapter: None,
+                    error: Some(m),
+                    seconds: 0.0,
+                    report: None,
+                });
+            }
+        }
+    }
+    let mut report = primary.expect("the first backend with a report");
+    let same = |v: &Option<Verdict>| {
+        matches!(v, Some(Verdict::Identical) | Some(Verdict::WithinTolerance))
+    };
+    let overall = if verdicts
+        .iter()
+        .any(|(_, _, v)| *v == Some(Verdict::Different))
+    {
+        Verdict::Different
+    } else if verdicts.iter().all(|(_, _, v)| same(v)) {
+        verdicts
+            .iter()
+            .filter_map(|(_, _, v)| *v)
+            .max_by_key(|v| v.rank())
+            .unwrap_or(Verdict::Identical)
+    } else {
+        Verdict::Unverified
+    };
+    // Sides, not verdicts: identical on one backend and within tolerance on another agree.
+    let side = |v: &Option<Verdict>| match v {
+        _ if same(v) => "same",
+        Some(Verdict::Different) => "different",
+        Some(_) => "unverified",
+        None => "error",
+    };
+    let sides: BTreeSet<&str> = verdicts.iter().map(|(_, _, v)| side(v)).collect();
+    report.disagreement = (sides.len() > 1).then(|| {
+        format!(
+            "the backends disagree: {}",
+            verdicts
+                .iter()
+                .map(|(b, v, _)| format!("{} {v}", b.name()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    });
+    report.unverified = (overall == Verdict::Unverified).then(|| reasons.join("; "));
+    report.verdict = overall;
+    report.backend = Backend::All.name();
+    report.backends = Some(entries);
+    report.timings.total_ms = ms(start);
+    Ok(report)
+}
+
+/// [`verify_pair`] on lavapipe.
+fn verify_lavapipe(
     a: &Shader,
     b: &Shader,
     functions: Option<&[String]>,

@@ -257,6 +257,33 @@ pub struct VerifyReport {
     /// How much the images and normals changed; with `estimator_changes`, a deliberate
     /// estimator change graded rather than judged.
     pub grade: Grade,
+    /// Where the shaders were rendered: `lavapipe`, `webgl2`, `webgpu`, or `all` (then
+    /// `backends` holds each one's verdict).
+    pub backend: &'static str,
+    /// What this backend did not compare, and why (the browsers run no normal probe).
+    pub not_compared: Option<String>,
+    /// `--backend all`: each backend's verdict, in the order lavapipe, webgl2, webgpu; the
+    /// reports other than the one this report is.
+    pub backends: Option<Vec<BackendResult>>,
+    /// `--backend all`: the backends that fall on different sides (same, different,
+    /// unverified, error), named.
+    pub disagreement: Option<String>,
+}
+
+/// One backend's outcome under `--backend all`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BackendResult {
+    pub backend: &'static str,
+    /// Its verdict (`identical`, `within tolerance`, `different`, `unverified`), or `error`.
+    pub verdict: String,
+    /// The renderer it ran on.
+    pub adapter: Option<String>,
+    /// Why it gave no report (a shader it does not compile, say).
+    pub error: Option<String>,
+    /// Its wall time.
+    pub seconds: f64,
+    /// Its full report; `null` for the backend whose report is the enclosing one.
+    pub report: Option<Box<VerifyReport>>,
 }
 
 /// The renders' loop iterations over every compared frame (original, rewrite).
@@ -371,6 +398,10 @@ impl VerifyReport {
             loops,
             timings,
             grade,
+            backend: "lavapipe",
+            not_compared: None,
+            backends: None,
+            disagreement: None,
         }
     }
 
@@ -487,6 +518,30 @@ impl VerifyReport {
         }
         if let Some(n) = &self.note {
             s.push_str(&format!("  note: {n}\n"));
+        }
+        if let Some(n) = &self.not_compared {
+            s.push_str(&format!("  not compared: {n}\n"));
+        }
+        for b in self.backends.iter().flatten() {
+            match (&b.report, &b.error) {
+                (_, Some(e)) => s.push_str(&format!("  [{}] error: {e}\n", b.backend)),
+                (Some(r), _) => {
+                    s.push_str(&format!(
+                        "  [{}] {} in {:.1} s:\n",
+                        b.backend, b.verdict, b.seconds
+                    ));
+                    for line in r.human().lines() {
+                        s.push_str(&format!("    {line}\n"));
+                    }
+                }
+                (None, None) => s.push_str(&format!(
+                    "  [{}] {} in {:.1} s (the lines above)\n",
+                    b.backend, b.verdict, b.seconds
+                )),
+            }
+        }
+        if let Some(d) = &self.disagreement {
+            s.push_str(&format!("  {d}\n"));
         }
         if let Some(u) = &self.unverified {
             s.push_str(&format!("  unverified: {u}\n"));

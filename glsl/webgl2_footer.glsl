@@ -1,0 +1,7 @@
+
+// WebGL's gl_FragCoord starts at the bottom left, as Shadertoy's fragCoord does.
+void main() {
+    vec4 color;
+    mainImage(color, gl_FragCoord.xy);
+    sdfn_fragColor = color;
+}

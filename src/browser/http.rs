@@ -1,0 +1,164 @@
+//! The smallest HTTP/1.1 server the page needs, on 127.0.0.1 only: `GET /`, `GET /job`,
+//! `GET /blob/NAME`, `POST /post/NAME` and `POST /done`, one request per connection
+//! (`Connection: close`). Every connection gets a thread and a read timeout, so a connection
+//! Chromium opens ahead of time and never uses cannot hold up the others.
+
+use std::collections::HashMap;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Receiver, Sender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use super::{Served, PAGE};
+
+/// Largest request body accepted (a read-back image is width x height x 4 bytes).
+const MAX_BODY: usize = 4096 * 4096 * 4;
+
+pub(super) struct Server {
+    port: u16,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+    posts: Arc<Mutex<HashMap<String, Vec<u8>>>>,
+    done: Receiver<serde_json::Value>,
+}
+
+impl Server {
+    pub(super) fn start(served: Served) -> std::io::Result<Server> {
+        // Port 0: the system picks a free port, which this process owns until it drops the
+        // listener.
+        let listener = TcpListener::bind("127.0.0.1:0")?;
+        listener.set_nonblocking(true)?;
+        let port = listener.local_addr()?.port();
+        let stop = Arc::new(AtomicBool::new(false));
+        let posts = Arc::new(Mutex::new(HashMap::new()));
+        let (tx, done) = mpsc::channel();
+        let served = Arc::new(served);
+        let thread = {
+            let (stop, posts) = (stop.clone(), posts.clone());
+            std::thread::spawn(move || accept_loop(listener, &stop, served, posts, tx))
+        };
+        Ok(Server {
+            port,
+            stop,
+            thread: Some(thread),
+            posts,
+            done,
+        })
+    }
+
+    pub(super) fn port(&self) -> u16 {
+        self.port
+    }
+
+    /// The page's result, once it has posted it.
+    pub(super) fn done(&self) -> Option<serde_json::Value> {
+        self.done.try_recv().ok()
+    }
+
+    /// Closes the listener and returns every blob the page posted.
+    pub(super) fn stop(mut self) -> HashMap<String, Vec<u8>> {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+        std::mem::take(&mut *self.posts.lock().unwrap_or_else(|p| p.into_inner()))
+    }
+}
+
+fn accept_loop(
+    listener: TcpListener,
+    stop: &AtomicBool,
+    served: Arc<Served>,
+    posts: Arc<Mutex<HashMap<String, Vec<u8>>>>,
+    done: Sender<serde_json::Value>,
+) {
+    while !stop.load(Ordering::SeqCst) {
+        match listener.accept() {
+            Ok((stream, _)) => {
+                let (served, posts, done) = (served.clone(), posts.clone(), done.clone());
+                std::thread::spawn(move || {
+                    let _ = serve(stream, &served, &posts, &done);
+                });
+            }
+            // Non-blocking, so that `stop` is seen within a few milliseconds.
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(5)),
+        }
+    }
+}
+
+fn serve(
+    stream: TcpStream,
+    served: &Served,
+    posts: &Mutex<HashMap<String, Vec<u8>>>,
+    done: &Sender<serde_json::Value>,
+) -> std::io::Result<()> {
+    stream.set_nonblocking(false)?;
+    stream.set_read_timeout(Some(Duration::from_secs(30)))?;
+    let mut reader = BufReader::new(stream.try_clone()?);
+    let mut line = String::new();
+    reader.read_line(&mut line)?;
+    let mut parts = line.split_whitespace();
+    let (method, path) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""));
+    let mut length = 0usize;
+    loop {
+        let mut h = String::new();
+        if reader.read_line(&mut h)? == 0 || h.trim().is_empty() {
+            break;
+        }
+        if let Some((k, v)) = h.split_once(':') {
+            if k.trim().eq_ignore_ascii_case("content-length") {
+                length = v.trim().parse().unwrap_or(0);
+            }
+        }
+    }
+    if length > MAX_BODY {
+        return respond(stream, "413 Payload Too Large", "text/plain", b"too large");
+    }
+    let mut body = vec![0; length];
+    reader.read_exact(&mut body)?;
+    match (method, path) {
+        ("GET", "/") => respond(
+            stream,
+            "200 OK",
+            "text/html; charset=utf-8",
+            PAGE.as_bytes(),
+        ),
+        ("GET", "/job") => respond(stream, "200 OK", "application/json", served.job.as_bytes()),
+        ("GET", p) if p.starts_with("/blob/") => match served.blobs.get(&p["/blob/".len()..]) {
+            Some(b) => respond(stream, "200 OK", "application/octet-stream", b),
+            None => respond(stream, "404 Not Found", "text/plain", b"no such blob"),
+        },
+        ("POST", p) if p.starts_with("/post/") => {
+            posts
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .insert(p["/post/".len()..].to_string(), body);
+            respond(stream, "204 No Content", "text/plain", b"")
+        }
+        ("POST", "/done") => {
+            let value = serde_json::from_slice(&body).unwrap_or_else(
+                |e| serde_json::json!({ "error": format!("the page's result is not JSON: {e}") }),
+            );
+            respond(stream, "204 No Content", "text/plain", b"")?;
+            let _ = done.send(value);
+            Ok(())
+        }
+        _ => respond(stream, "404 Not Found", "text/plain", b"not found"),
+    }
+}
+
+fn respond(mut stream: TcpStream, status: &str, kind: &str, body: &[u8]) -> std::io::Result<()> {
+    write!(
+        stream,
+        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
+        body.len()
+    )?;
+    stream.write_all(body)?;
+    stream.flush()
+}

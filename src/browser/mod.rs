@@ -1,0 +1,96 @@
+//! Headless Chromium as a second and third renderer: the page in `page.html` compiles the two
+//! shaders in the browser's WebGL2 (ANGLE on SwiftShader, what Shadertoy runs on) or WebGPU
+//! (Dawn, Tint, SwiftShader), renders every frame and sends the pixels back.
+//!
+//! Why no DevTools-protocol crate: `headless_chrome` and `chromiumoxide` bring a WebSocket
+//! stack (and, for the second, an async runtime) to do three things a page can do itself:
+//! fetch its job, render, and post its results. So the process serves the page and the job from
+//! a tiny HTTP server on 127.0.0.1 (std's `TcpListener` on a port the system picks, closed when
+//! the run ends), starts Chromium headless on it with a private profile directory (removed
+//! after), and waits for the page's `POST /done`. Chromium runs in a process group of its own,
+//! killed as a whole when the result arrives or at the deadline, so no renderer or GPU process
+//! is left behind; a shader that hangs the browser ends the wait, never the run.
+
+mod http;
+mod process;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+pub use process::{locate, CHROMIUM_ENV};
+
+/// The page Chromium loads: fetches `/job`, renders, posts `/post/NAME` blobs and `/done`.
+pub const PAGE: &str = include_str!("page.html");
+
+/// What the page is served: the job (JSON) and binary blobs it fetches by name
+/// (`GET /blob/NAME`: texture levels).
+#[derive(Debug, Default)]
+pub struct Served {
+    pub job: String,
+    pub blobs: HashMap<String, Vec<u8>>,
+}
+
+/// What the page sent back: its final JSON (`POST /done`) and every blob it posted
+/// (`POST /post/NAME`: read-back images).
+#[derive(Debug, Default)]
+pub struct Received {
+    pub done: serde_json::Value,
+    pub posts: HashMap<String, Vec<u8>>,
+}
+
+/// Why the browser gave no result.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BrowserError {
+    /// No Chromium was found: the message says where it was looked for and how to install it.
+    NotFound(String),
+    /// It could not be started, or the server could not be set up.
+    Launch(String),
+    /// No result within the limit (a shader that never terminates, or a browser that hangs).
+    Timeout { seconds: f64 },
+    /// Chromium exited before the page sent its result.
+    Crashed(String),
+}
+
+impl std::fmt::Display for BrowserError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BrowserError::NotFound(m) | BrowserError::Launch(m) => f.write_str(m),
+            BrowserError::Timeout { seconds } => write!(
+                f,
+                "the browser sent no result within --timeout {seconds} s (killed)"
+            ),
+            BrowserError::Crashed(m) => {
+                write!(f, "the browser exited before the page finished: {m}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for BrowserError {}
+
+/// A Chromium executable and the flags its renderers need here.
+#[derive(Debug, Clone)]
+pub struct Chromium {
+    pub path: PathBuf,
+}
+
+impl Chromium {
+    /// `explicit` (`--chromium PATH`), else `$SDF_NORMALS_CHROMIUM`, else `chromium` (or
+    /// `chromium-browser`, `google-chrome`) on `PATH`.
+    pub fn find(explicit: Option<&Path>) -> Result<Chromium, BrowserError> {
+        locate(explicit).map(|path| Chromium { path })
+    }
+
+    /// Serves `served` to the page, runs Chromium on it and returns what the page sent, or why
+    /// nothing came within `limit`.
+    pub fn run(&self, served: Served, limit: Duration) -> Result<Received, BrowserError> {
+        let server = http::Server::start(served).map_err(|e| {
+            BrowserError::Launch(format!("cannot serve the page on 127.0.0.1: {e}"))
+        })?;
+        let url = format!("http://127.0.0.1:{}/", server.port());
+        let outcome = process::run_until(&self.path, &url, limit, || server.done());
+        let posts = server.stop();
+        outcome.map(|done| Received { done, posts })
+    }
+}
