@@ -270,6 +270,49 @@ fn no_vulkan_device_is_one_line_and_exit_2() {
     );
 }
 
+/// No Chromium for the browser backends: one line that says how to get one, exit 2, for each
+/// way of naming it (`--chromium`, `$SDF_NORMALS_CHROMIUM`, `PATH`). The runs with one are in
+/// tests/tools/browser.rs.
+#[test]
+fn a_missing_browser_is_one_line_and_exit_2() {
+    let empty = tempfile::tempdir().unwrap();
+    for (backend, extra, env) in [
+        ("webgl2", vec!["--chromium", "/nonexistent/chromium"], None),
+        ("all", vec![], Some("/nonexistent/chromium")),
+        ("webgpu", vec![], None),
+    ] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_sdf-normals"));
+        cmd.args([
+            "verify",
+            "fixtures/check/tetrahedron.glsl",
+            "--backend",
+            backend,
+        ])
+        .args(&extra)
+        .env("PATH", empty.path())
+        .env_remove("SDF_NORMALS_CHROMIUM");
+        if let Some(v) = env {
+            cmd.env("SDF_NORMALS_CHROMIUM", v);
+        }
+        let o = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{backend}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{backend}: {err}");
+        assert!(
+            err.contains("apt-get install chromium")
+                && err.contains("--chromium PATH")
+                && err.contains("$SDF_NORMALS_CHROMIUM"),
+            "{backend}: {err}"
+        );
+        let named = match (extra.is_empty(), env) {
+            (false, _) => "--chromium /nonexistent/chromium",
+            (true, Some(_)) => "$SDF_NORMALS_CHROMIUM=/nonexistent/chromium",
+            (true, None) => "no Chromium found",
+        };
+        assert!(err.contains(named), "{backend}: {err}");
+    }
+}
+
 #[test]
 fn every_check_fixture_and_its_fix_compile() {
     use sdf_normals::harness::{build, HarnessOptions};

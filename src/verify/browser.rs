@@ -21,7 +21,7 @@ use crate::browser::{BrowserError, Chromium, Served};
 use crate::glsl::shadertoy::{FrameInputs, InputLayout, Uniform};
 use crate::glsl::webgl2;
 use crate::gpu::{self, AdapterSummary, ChannelTexture};
-use crate::harness::{inputs, Entry, HarnessOptions};
+use crate::harness::{channel_kinds, inputs, syntax, Entry, HarnessOptions};
 use crate::image::compare::{self, Verdict};
 use crate::image::RgbaImage;
 
@@ -55,11 +55,20 @@ fn prepare(
                 None => pass.to_string(),
             };
             let scan = inputs::scan(&scanned);
-            let channels: Vec<_> =
-                inputs::resolve_channels(&scan, &opts.channel_kinds, &HashMap::new())
-                    .into_iter()
-                    .map(|c| (c.index, c.kind))
-                    .collect();
+            // The kinds the front end's types tell (a `vec3` coordinate reads a cube map), as
+            // the harness infers them; a pass the front end cannot parse keeps the scan's.
+            let inferred = {
+                let (text, predefined) = (scanned.clone(), scan.predefined.clone());
+                crate::parse::with_large_stack(move || {
+                    syntax::Ast::parse(&text, crate::parse::Dialect::Shadertoy, &predefined)
+                        .map(|ast| channel_kinds::infer(&ast))
+                        .unwrap_or_default()
+                })
+            };
+            let channels: Vec<_> = inputs::resolve_channels(&scan, &opts.channel_kinds, &inferred)
+                .into_iter()
+                .map(|c| (c.index, c.kind))
+                .collect();
             let pass_inputs = webgl2::PassInputs {
                 channels: channels.clone(),
                 predefined: scan.predefined.clone(),

@@ -1,6 +1,7 @@
-//! The tests that need a program from outside the Rust toolchain: Neovim, zsh, fish, Tint and
-//! pre-commit. Each finds its program at run time; when it is missing, the test is reported as
-//! `ignored` in the summary, with the program and how to get it on its line, never as `ok`.
+//! The tests that need a program from outside the Rust toolchain: Neovim, zsh, fish, Tint,
+//! pre-commit and Chromium. Each finds its program at run time; when it is missing, the test is
+//! reported as `ignored` in the summary, with the program and how to get it on its line, never
+//! as `ok`.
 //! With `CI=true` (as `.ci/run` sets) a missing program that `.ci/run` installs is a failure
 //! instead, so CI cannot pass without running them. Tint is not a Debian package, so CI cannot
 //! install it: without it the Tint test is ignored in CI too, saying so.
@@ -12,6 +13,7 @@
 //! No `#[test]` here: without libtest it would never run. A test is a function in one of the
 //! modules, listed in [`TESTS`] with the program it needs.
 
+mod browser;
 mod nvim;
 mod pre_commit;
 mod shells;
@@ -69,6 +71,13 @@ const TINT: Tool = Tool {
               from Dawn's source and put it on PATH or name it in $TINT",
 };
 
+const CHROMIUM: Tool = Tool {
+    program: "chromium",
+    env: Some("SDF_NORMALS_CHROMIUM"),
+    ci_installs: true,
+    install: "apt-get install chromium",
+};
+
 /// One test: its name, the program it needs, and the test, given that program's path.
 struct Test {
     name: &'static str,
@@ -77,6 +86,31 @@ struct Test {
 }
 
 const TESTS: &[Test] = &[
+    Test {
+        name: "browser::a_correct_rewrite_is_the_same_on_every_backend",
+        tool: &CHROMIUM,
+        run: browser::a_correct_rewrite_is_the_same_on_every_backend,
+    },
+    Test {
+        name: "browser::a_flipped_vertex_is_different_on_every_backend",
+        tool: &CHROMIUM,
+        run: browser::a_flipped_vertex_is_different_on_every_backend,
+    },
+    Test {
+        name: "browser::the_backends_render_the_same_picture_of_textured_scenes",
+        tool: &CHROMIUM,
+        run: browser::the_backends_render_the_same_picture_of_textured_scenes,
+    },
+    Test {
+        name: "browser::a_name_webgl2_reserves_is_reported_per_backend",
+        tool: &CHROMIUM,
+        run: browser::a_name_webgl2_reserves_is_reported_per_backend,
+    },
+    Test {
+        name: "browser::a_shader_that_never_ends_is_unverified_and_leaves_no_browser",
+        tool: &CHROMIUM,
+        run: browser::a_shader_that_never_ends_is_unverified_and_leaves_no_browser,
+    },
     Test {
         name: "nvim::neovim_shows_the_findings_and_applies_the_sn201_quick_fix",
         tool: &NVIM,

@@ -1,0 +1,277 @@
+//! `verify --backend webgl2|webgpu|all` in the real headless Chromium: the three backends agree
+//! on a correct rewrite and on a wrong one, render the same picture of a textured scene, report
+//! a construct one compiler takes and another rejects per backend, and end a shader that never
+//! terminates with `unverified`, leaving no browser process or profile behind.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+use sdf_normals::gpu::Worker;
+use sdf_normals::image::compare::{self, Tolerance, Verdict};
+use sdf_normals::image::RgbaImage;
+use sdf_normals::source::SourceFile;
+use sdf_normals::verify::{verify_fix, verify_pair, Backend, ProbeMode, Shader, VerifyOptions};
+
+use crate::support::FIXTURES;
+
+fn worker() -> Worker {
+    Worker::new(env!("CARGO_BIN_EXE_sdf-normals")).with_timeout(Duration::from_secs(180))
+}
+
+fn options(chromium: &Path, backend: Backend) -> VerifyOptions {
+    VerifyOptions {
+        backend,
+        chromium: Some(chromium.to_path_buf()),
+        browser_timeout: Duration::from_secs(180),
+        ..VerifyOptions::default()
+    }
+}
+
+fn fixture(rel: &str) -> SourceFile {
+    SourceFile::load(&Path::new(FIXTURES).join(rel)).unwrap()
+}
+
+fn shader(file: SourceFile) -> Shader {
+    Shader { file, common: None }
+}
+
+/// Each backend's verdict under `--backend all`, in the report's order.
+fn verdicts(report: &sdf_normals::verify::VerifyReport) -> Vec<(&'static str, String)> {
+    report
+        .backends
+        .as_ref()
+        .expect("--backend all lists the backends")
+        .iter()
+        .map(|b| (b.backend, b.verdict.clone()))
+        .collect()
+}
+
+pub fn a_correct_rewrite_is_the_same_on_every_backend(chromium: &Path) {
+    let file = fixture("check/tetrahedron.glsl");
+    let report = verify_fix(
+        &file,
+        None,
+        false,
+        &options(chromium, Backend::All),
+        &worker(),
+    )
+    .expect("verify runs");
+    let human = report.human();
+    let v = verdicts(&report);
+    assert_eq!(
+        v.iter().map(|(b, _)| *b).collect::<Vec<_>>(),
+        ["lavapipe", "webgl2", "webgpu"],
+        "{human}"
+    );
+    for (b, verdict) in &v {
+        assert!(
+            verdict == "within tolerance" || verdict == "identical",
+            "{b}: {verdict}\n{human}"
+        );
+    }
+    assert!(
+        matches!(
+            report.verdict,
+            Verdict::WithinTolerance | Verdict::Identical
+        ),
+        "{human}"
+    );
+    assert_eq!(report.disagreement, None, "{human}");
+    // lavapipe's report is the enclosing one, with its normal probe; the browsers' are nested,
+    // every frame compared, and say the probe did not run there.
+    assert_eq!(report.normals[0].verdict, "same", "{human}");
+    for b in &report.backends.as_ref().unwrap()[1..] {
+        let r = b.report.as_ref().expect("a browser's own report");
+        assert_eq!(r.frames.len(), 3, "{human}");
+        assert!(r.frames.iter().all(|f| f.bad_pixels == [0, 0]), "{human}");
+        assert!(r.not_compared.is_some() && r.normals.is_empty(), "{human}");
+        assert!(
+            r.adapter.contains("SwiftShader") || r.adapter.contains("swiftshader"),
+            "{}",
+            r.adapter
+        );
+    }
+    let json = serde_json::to_value(&report).unwrap();
+    assert_eq!(json["backend"], "all");
+    assert_eq!(json["backends"][1]["report"]["backend"], "webgl2");
+    assert_eq!(json["backends"][2]["report"]["backend"], "webgpu");
+}
+
+pub fn a_flipped_vertex_is_different_on_every_backend(chromium: &Path) {
+    let file = fixture("check/tetrahedron.glsl");
+    let fixed = sdf_normals::fix::fix_file(&file, None, false).unwrap().text;
+    // The loop's vertex (+,+,+) turned into (+,-,+), as in tests/verify.rs.
+    let wrong = fixed.replace(
+        "(((i+3)>>1)&1),((i>>1)&1),(i&1)",
+        "((9>>i)&1),((12>>i)&1),((11>>i)&1)",
+    );
+    assert_ne!(wrong, fixed);
+    let out = tempfile::tempdir().unwrap();
+    let opts = VerifyOptions {
+        out_dir: Some(out.path().to_path_buf()),
+        ..options(chromium, Backend::All)
+    };
+    let report = verify_pair(
+        &shader(file),
+        &shader(SourceFile::new("wrong.glsl", wrong)),
+        None,
+        &opts,
+        &worker(),
+    )
+    .unwrap();
+    let human = report.human();
+    assert_eq!(report.verdict, Verdict::Different, "{human}");
+    for (b, verdict) in verdicts(&report) {
+        assert_eq!(verdict, "different", "{b}\n{human}");
+    }
+    assert_eq!(report.disagreement, None, "all three agree: {human}");
+    for b in &report.backends.as_ref().unwrap()[1..] {
+        let r = b.report.as_ref().unwrap();
+        assert!(
+            r.frames
+                .iter()
+                .all(|f| f.verdict == Verdict::Different && f.shading_bad > 1_000),
+            "{human}"
+        );
+        // The browsers' images go to a folder of their own under --out.
+        let images = r.images.as_ref().expect("images written");
+        assert_eq!(images.len(), 9);
+        assert!(
+            images[0].contains(&format!("/{}/", b.backend)),
+            "{}",
+            images[0]
+        );
+    }
+}
+
+/// The first frame `backend` rendered of `file`, read back from the PNGs `--out` writes.
+fn rendered(chromium: &Path, backend: Backend, file: &SourceFile, out: &Path) -> RgbaImage {
+    let opts = VerifyOptions {
+        out_dir: Some(out.to_path_buf()),
+        frames: vec![(1.7, 102)],
+        probe: ProbeMode::Off,
+        ..options(chromium, backend)
+    };
+    let s = shader(file.clone());
+    let report = verify_pair(&s, &s, None, &opts, &worker()).unwrap();
+    assert_eq!(report.verdict, Verdict::Identical, "{}", report.human());
+    let path = report.images.as_ref().unwrap()[0].clone();
+    assert!(path.ends_with("frame0_original.png"), "{path}");
+    RgbaImage::read_png(Path::new(&path)).unwrap()
+}
+
+/// Orientation, uniforms, channel textures (2D with mipmaps, a cube map) and the sampler: all
+/// three backends draw the same picture. Not pixel for pixel: two drivers pick mip levels from
+/// their own derivatives, so a textured scene moves by up to 107/255 in a few texels between
+/// lavapipe and SwiftShader (`triplanar_textures`: 22,520 pixels differ, 0 / 3 bad against
+/// WebGL2). An upside-down frame, a missing uniform or a wrong texture makes thousands of bad
+/// pixels; 0.1 % of the frame is allowed.
+pub fn the_backends_render_the_same_picture_of_textured_scenes(chromium: &Path) {
+    for rel in [
+        "scenes/cubemap_reflect.glsl",
+        "scenes/triplanar_textures.glsl",
+    ] {
+        let file = fixture(rel);
+        let out = tempfile::tempdir().unwrap();
+        let lava = rendered(chromium, Backend::Lavapipe, &file, &out.path().join("l"));
+        for backend in [Backend::WebGl2, Backend::WebGpu] {
+            let img = rendered(chromium, backend, &file, &out.path().join(backend.name()));
+            let c = compare::compare(&lava, &img, &Tolerance::default()).unwrap();
+            let allowed = (lava.width * lava.height / 1000) as usize;
+            assert!(
+                c.bad_a_vs_b.max(c.bad_b_vs_a) <= allowed,
+                "{rel}: lavapipe and {} draw different pictures: {} pixels differ, max {}/255, {} / {} bad (at most {allowed})",
+                backend.name(),
+                c.differing_pixels,
+                c.max_channel_diff,
+                c.bad_a_vs_b,
+                c.bad_b_vs_a
+            );
+        }
+    }
+}
+
+/// `sample` as a name: the harness and naga compile it (WebGPU renders it), WebGL2 rejects it as
+/// Shadertoy does, with the browser's log in the pass's line numbers; the run says so per
+/// backend, names the disagreement and exits 3 (not verified), not 0.
+pub fn a_name_webgl2_reserves_is_reported_per_backend(chromium: &Path) {
+    let file = Path::new(FIXTURES).join("errors/reserved_name.glsl");
+    let out = Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .arg("verify")
+        .args([&file, &file])
+        .args([
+            "--backend",
+            "all",
+            "--format",
+            "json",
+            "--time",
+            "1.7",
+            "--chromium",
+        ])
+        .arg(chromium)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let b = &json["backends"];
+    assert_eq!(b[1]["backend"], "webgl2");
+    assert_eq!(b[1]["verdict"], "error");
+    let log = b[1]["error"].as_str().unwrap();
+    assert!(
+        log.contains("reserved_name.glsl:3:") && log.contains("'sample'"),
+        "the browser's log, at the pass's line 3: {log}"
+    );
+    assert_eq!(b[2]["backend"], "webgpu");
+    assert_eq!(b[2]["verdict"], "identical", "{stdout}");
+    assert_eq!(json["verdict"], "unverified");
+    let d = json["disagreement"].as_str().unwrap();
+    assert!(
+        d.contains("webgl2 error") && d.contains("webgpu identical"),
+        "{d}"
+    );
+}
+
+/// A loop that never ends: the browser is killed at the limit, the verdict is `unverified` with
+/// the reason, and nothing of the browser is left (no process with its private profile, no
+/// profile directory).
+pub fn a_shader_that_never_ends_is_unverified_and_leaves_no_browser(chromium: &Path) {
+    let text = "void mainImage(out vec4 o, in vec2 u) {\n    float c = 0.0;\n    for (int i = 0; i >= 0; i += int(iTime >= 0.0)) { c += 1e-9; if (iTime < -1.0) break; }\n    o = vec4(c, 0.0, 0.0, 1.0);\n}\n";
+    let s = shader(SourceFile::new("forever.glsl", text.to_string()));
+    let opts = VerifyOptions {
+        browser_timeout: Duration::from_secs(15),
+        ..options(chromium, Backend::WebGl2)
+    };
+    let t = std::time::Instant::now();
+    let report = verify_pair(&s, &s, None, &opts, &worker()).unwrap();
+    assert!(t.elapsed() < Duration::from_secs(40), "{:?}", t.elapsed());
+    assert_eq!(report.verdict, Verdict::Unverified, "{}", report.human());
+    let why = report.unverified.as_deref().unwrap();
+    assert!(
+        why.contains("webgl2") && why.contains("--timeout 15 s"),
+        "{why}"
+    );
+    assert!(report.frames.is_empty());
+    let prefix = format!("sdf-normals-chromium-{}-", std::process::id());
+    let mut left = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let cmdline = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        if String::from_utf8_lossy(&cmdline).contains(&prefix) {
+            left.push(e.file_name());
+        }
+    }
+    assert!(left.is_empty(), "browser processes left: {left:?}");
+    let dirs: Vec<_> = std::fs::read_dir(std::env::temp_dir())
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+        .map(|e| e.path())
+        .collect();
+    assert!(dirs.is_empty(), "profiles left: {dirs:?}");
+}
