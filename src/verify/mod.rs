@@ -325,9 +325,20 @@ fn verify_all(
                 .map(|backend| (backend, browser::verify(a, b, backend, opts)))
         },
     );
+    // The browsers run no normal probe: lavapipe's, of the same two functions, is the evidence
+    // that lets their silhouette flips be excused, as lavapipe's own are.
+    let evidence = lava.as_ref().map(|r| r.normals.clone()).unwrap_or_default();
     let mut results: Vec<(Backend, Result<VerifyReport, VerifyError>)> =
         vec![(Backend::Lavapipe, lava)];
-    results.extend(browsers);
+    results.extend(browsers.map(|(backend, r)| {
+        (
+            backend,
+            r.map(|mut report| {
+                report.excuse_flips_by(&evidence, &opts.tolerance);
+                report
+            }),
+        )
+    }));
     let Some(top) = results.iter().position(|(_, r)| r.is_ok()) else {
         let (_, first) = results.swap_remove(0);
         return first;

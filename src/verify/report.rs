@@ -405,6 +405,36 @@ impl VerifyReport {
         }
     }
 
+    /// Silhouette flips excused on the evidence of lavapipe's normal probe, which the browser
+    /// backends do not run (`--backend all`): the same rule as [`VerifyReport::new`], every
+    /// probed function `same` there, none skipped. Only a `different` report changes.
+    pub(super) fn excuse_flips_by(&mut self, evidence: &[ProbeResult], tol: &Tolerance) {
+        let same = !evidence.is_empty() && evidence.iter().all(|p| p.verdict == "same");
+        if !same || self.verdict != Verdict::Different {
+            return;
+        }
+        let pixels = self.size[0] as usize * self.size[1] as usize;
+        let mut flips = 0;
+        for f in self.frames.iter_mut().filter(|f| f.only_flips(tol, pixels)) {
+            f.flips_excused = true;
+            f.verdict = Verdict::WithinTolerance;
+            flips = flips.max(f.silhouette_flips);
+        }
+        if flips == 0 {
+            return;
+        }
+        self.note = Some(format!(
+            "up to {flips} pixel{} per frame flip between surface and background on a silhouette (isolated or in a line at most two pixels wide) while lavapipe's normal probe found the normals the same: the driver's rounding on grazing rays, not the rewrite",
+            if flips == 1 { "" } else { "s" }
+        ));
+        // A browser report's frames are all it judged: no probe, no loop limit, no job cut.
+        self.verdict = self
+            .frames
+            .iter()
+            .map(|f| f.verdict)
+            .fold(Verdict::Identical, worst);
+    }
+
     /// The terminal summary.
     pub fn human(&self) -> String {
         let mut s = format!(
@@ -524,7 +554,11 @@ impl VerifyReport {
         }
         for b in self.backends.iter().flatten() {
             match (&b.report, &b.error) {
-                (_, Some(e)) => s.push_str(&format!("  [{}] error: {e}\n", b.backend)),
+                (_, Some(e)) => s.push_str(&format!(
+                    "  [{}] error: {}\n",
+                    b.backend,
+                    e.replace('\n', "\n      ")
+                )),
                 (Some(r), _) => {
                     s.push_str(&format!(
                         "  [{}] {} in {:.1} s:\n",
