@@ -275,3 +275,53 @@ pub fn a_shader_that_never_ends_is_unverified_and_leaves_no_browser(chromium: &P
         .collect();
     assert!(dirs.is_empty(), "profiles left: {dirs:?}");
 }
+
+/// `fixtures/verify/bumpy_rim.glsl` and its fix: the browsers, like lavapipe, see only rim
+/// pixels flip between surface and background. They run no normal probe of their own, so
+/// under `--backend all` lavapipe's probe (the normals the same) is what excuses their flips;
+/// without it they said `different` and the backends disagreed.
+pub fn the_browsers_flips_are_excused_on_lavapipes_normal_probe(chromium: &Path) {
+    let file = fixture("verify/bumpy_rim.glsl");
+    let fixed = sdf_normals::fix::fix_file(&file, None, false).unwrap().text;
+    let opts = VerifyOptions {
+        frames: vec![(0.0, 0)],
+        ..options(chromium, Backend::All)
+    };
+    let a = shader(file);
+    let b = shader(SourceFile::new("fixed.glsl", fixed));
+    let report = verify_pair(&a, &b, None, &opts, &worker()).unwrap();
+    let human = report.human();
+    assert_eq!(report.normals[0].verdict, "same", "{human}");
+    assert_eq!(report.verdict, Verdict::WithinTolerance, "{human}");
+    assert_eq!(report.disagreement, None, "{human}");
+    for b in &report.backends.as_ref().unwrap()[1..] {
+        let r = b.report.as_ref().unwrap();
+        let f = &r.frames[0];
+        assert!(
+            f.silhouette_flips > 0 && f.shading_bad == 0 && f.flips_excused,
+            "{}: {human}",
+            b.backend
+        );
+        assert_eq!(r.verdict, Verdict::WithinTolerance, "{human}");
+        assert!(
+            r.note
+                .as_deref()
+                .unwrap()
+                .contains("lavapipe's normal probe"),
+            "{human}"
+        );
+    }
+    // Alone, a browser has no evidence: the same flips stay `different`.
+    let opts_one = VerifyOptions {
+        frames: vec![(0.0, 0)],
+        ..options(chromium, Backend::WebGl2)
+    };
+    let alone_one = verify_pair(&a, &b, None, &opts_one, &worker()).unwrap();
+    assert_eq!(
+        alone_one.verdict,
+        Verdict::Different,
+        "{}",
+        alone_one.human()
+    );
+    assert!(!alone_one.frames[0].flips_excused);
+}

@@ -102,6 +102,11 @@ const TESTS: &[Test] = &[
         run: browser::the_backends_render_the_same_picture_of_textured_scenes,
     },
     Test {
+        name: "browser::the_browsers_flips_are_excused_on_lavapipes_normal_probe",
+        tool: &CHROMIUM,
+        run: browser::the_browsers_flips_are_excused_on_lavapipes_normal_probe,
+    },
+    Test {
         name: "browser::a_name_webgl2_reserves_is_reported_per_backend",
         tool: &CHROMIUM,
         run: browser::a_name_webgl2_reserves_is_reported_per_backend,
