@@ -162,3 +162,61 @@ fn respond(mut stream: TcpStream, status: &str, kind: &str, body: &[u8]) -> std:
     stream.write_all(body)?;
     stream.flush()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One request on a fresh connection, as the page makes them; the response's body.
+    fn request(port: u16, head: &str, body: &[u8]) -> (String, Vec<u8>) {
+        let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+        write!(s, "{head}\r\nContent-Length: {}\r\n\r\n", body.len()).unwrap();
+        s.write_all(body).unwrap();
+        let mut out = Vec::new();
+        s.read_to_end(&mut out).unwrap();
+        let split = out.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
+        let status = String::from_utf8_lossy(&out[..split])
+            .lines()
+            .next()
+            .unwrap()
+            .to_string();
+        (status, out[split + 4..].to_vec())
+    }
+
+    #[test]
+    fn serves_the_page_job_and_blobs_collects_posts_and_frees_its_port() {
+        let served = Served {
+            job: r#"{"backend":"webgl2"}"#.into(),
+            blobs: [("s0c0l0".to_string(), vec![1, 2, 3])]
+                .into_iter()
+                .collect(),
+        };
+        let server = Server::start(served).unwrap();
+        let port = server.port();
+        let (status, page) = request(port, "GET / HTTP/1.1", b"");
+        assert!(status.contains("200"), "{status}");
+        assert_eq!(page, PAGE.as_bytes());
+        assert_eq!(
+            request(port, "GET /job HTTP/1.1", b"").1,
+            br#"{"backend":"webgl2"}"#
+        );
+        assert_eq!(request(port, "GET /blob/s0c0l0 HTTP/1.1", b"").1, [1, 2, 3]);
+        assert!(request(port, "GET /blob/nope HTTP/1.1", b"")
+            .0
+            .contains("404"));
+        // A connection that never sends a request holds up nothing.
+        let _idle = TcpStream::connect(("127.0.0.1", port)).unwrap();
+        assert!(request(port, "POST /post/s0f0 HTTP/1.1", &[9; 10])
+            .0
+            .contains("204"));
+        assert_eq!(server.done(), None);
+        request(port, "POST /done HTTP/1.1", br#"{"renderer":"x"}"#);
+        assert_eq!(server.done().unwrap()["renderer"], "x");
+        let posts = server.stop();
+        assert_eq!(posts["s0f0"], vec![9; 10]);
+        assert!(
+            TcpStream::connect(("127.0.0.1", port)).is_err(),
+            "the port is closed once the run ends"
+        );
+    }
+}

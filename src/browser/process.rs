@@ -41,8 +41,8 @@ fn executable(p: &Path) -> bool {
     std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
 }
 
-/// Where Chromium is: `explicit`, else `$SDF_NORMALS_CHROMIUM`, else the first of
-/// [`NAMES`] on `PATH`.
+/// Where Chromium is: `explicit`, else `$SDF_NORMALS_CHROMIUM`, else the first of `chromium`,
+/// `chromium-browser` and `google-chrome` on `PATH`.
 pub fn locate(explicit: Option<&Path>) -> Result<PathBuf, BrowserError> {
     let how = "install it (`apt-get install chromium`), or name the executable with --chromium PATH or $SDF_NORMALS_CHROMIUM";
     if let Some(p) = explicit {

@@ -94,9 +94,10 @@ pub struct VerifyArgs {
     pub out: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
-    /// Seconds each GPU job (one shader's frames, or one step of the normal probe) may take
-    /// before it is killed; the verdict is then `unverified` (exit 3), naming the job and what
-    /// was compared before.
+    /// Seconds each GPU job (one shader's frames, or one step of the normal probe; with a
+    /// browser backend, one browser run: both shaders, every frame) may take before it is
+    /// killed; the verdict is then `unverified` (exit 3), naming the job and what was compared
+    /// before.
     #[arg(long, default_value_t = 60, value_name = "SECS")]
     pub timeout: u64,
     /// Use the Vulkan adapter whose name contains this (default: the CPU adapter, lavapipe).
