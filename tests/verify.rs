@@ -313,6 +313,79 @@ fn a_missing_browser_is_one_line_and_exit_2() {
     }
 }
 
+/// A stand-in for Chromium (a shell script named with `--chromium`), for the two ways a browser
+/// run ends without a result; the real browser's runs are in tests/tools/browser.rs.
+fn fake_browser(dir: &std::path::Path, body: &str) -> std::path::PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let p = dir.join("fake-chromium");
+    std::fs::write(&p, format!("#!/bin/sh\n{body}\n")).unwrap();
+    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    p
+}
+
+fn verify_with_browser(browser: &std::path::Path, timeout: &str) -> Output {
+    let f = "fixtures/check/tetrahedron.glsl";
+    Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .args([
+            "verify",
+            f,
+            f,
+            "--backend",
+            "webgl2",
+            "--time",
+            "1",
+            "--timeout",
+            timeout,
+        ])
+        .arg("--chromium")
+        .arg(browser)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_browser_that_dies_makes_the_verdict_unverified_with_its_last_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let browser = fake_browser(dir.path(), "echo 'GPU process exploded' >&2; exit 7");
+    let o = verify_with_browser(&browser, "30");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{out}");
+    assert!(
+        out.contains("unverified: webgl2: the browser exited before the page finished")
+            && out.contains("GPU process exploded"),
+        "{out}"
+    );
+    assert!(out.contains("verdict: unverified"), "{out}");
+}
+
+#[test]
+fn a_browser_that_never_answers_is_killed_with_its_children_at_the_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    // A child of the browser that would outlive a kill of the browser alone.
+    let marker = format!("{}.{}", 300 + std::process::id() % 100, std::process::id());
+    let browser = fake_browser(
+        dir.path(),
+        &format!("sleep {marker} & sleep {marker}; wait"),
+    );
+    let t = std::time::Instant::now();
+    let o = verify_with_browser(&browser, "2");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(t.elapsed() < Duration::from_secs(30), "{:?}", t.elapsed());
+    assert_eq!(o.status.code(), Some(3), "{out}");
+    assert!(
+        out.contains("the browser sent no result within --timeout 2 s (killed)"),
+        "{out}"
+    );
+    let mut left = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let cmdline = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        if String::from_utf8_lossy(&cmdline).contains(&marker) {
+            left.push(e.file_name());
+        }
+    }
+    assert!(left.is_empty(), "processes of the browser left: {left:?}");
+}
+
 #[test]
 fn every_check_fixture_and_its_fix_compile() {
     use sdf_normals::harness::{build, HarnessOptions};
