@@ -12,7 +12,7 @@ use sdf_normals::gpu::{GpuOptions, ShaderCache, Worker};
 use sdf_normals::image::compare::Verdict;
 use sdf_normals::source::SourceFile;
 use sdf_normals::verify::{
-    self, NormalLimits, ProbeMode, Shader, Sphere, VerifyError, VerifyOptions,
+    self, Backend, NormalLimits, ProbeMode, Shader, Sphere, VerifyError, VerifyOptions,
 };
 
 pub use super::HumanOrJson as Format;
@@ -25,6 +25,19 @@ pub enum Probe {
     /// Along rays from a sphere of viewpoints around the origin.
     Sphere,
     Off,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
+pub enum BackendArg {
+    /// wgpu on Vulkan (lavapipe by default): the harness, naga, then the driver.
+    #[default]
+    Lavapipe,
+    /// Headless Chromium's WebGL2, as Shadertoy runs: the pass unchanged, no naga.
+    Webgl2,
+    /// Headless Chromium's WebGPU: the WGSL `emit` writes, through Tint and SwiftShader.
+    Webgpu,
+    /// All three: one verdict each and one overall.
+    All,
 }
 
 #[derive(Debug, Args)]
@@ -76,14 +89,22 @@ pub struct VerifyArgs {
     pub out: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
-    /// Seconds each GPU job (one shader's frames, or one step of the normal probe) may take
-    /// before it is killed; the verdict is then `unverified` (exit 3), naming the job and what
-    /// was compared before.
+    /// Seconds each GPU job (one shader's frames, or one step of the normal probe; with a
+    /// browser backend, one browser run: both shaders, every frame) may take before it is
+    /// killed; the verdict is then `unverified` (exit 3), naming the job and what was compared
+    /// before.
     #[arg(long, default_value_t = 60, value_name = "SECS")]
     pub timeout: u64,
     /// Use the Vulkan adapter whose name contains this (default: the CPU adapter, lavapipe).
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
+    /// Where to render: lavapipe (the default), Chromium's WebGL2 or WebGPU, or all three.
+    #[arg(long, value_enum, default_value_t = BackendArg::Lavapipe)]
+    pub backend: BackendArg,
+    /// The Chromium executable for `--backend webgl2|webgpu|all` (default:
+    /// $SDF_NORMALS_CHROMIUM, else `chromium` on PATH).
+    #[arg(long, value_name = "PATH")]
+    pub chromium: Option<PathBuf>,
     /// Verify the fix including unsafe fixes.
     #[arg(long)]
     pub unsafe_fixes: bool,
@@ -333,6 +354,14 @@ fn options(args: &VerifyArgs) -> Result<VerifyOptions, String> {
         Probe::Off => ProbeMode::Off,
     };
     opts.out_dir = args.out.clone();
+    opts.backend = match args.backend {
+        BackendArg::Lavapipe => Backend::Lavapipe,
+        BackendArg::Webgl2 => Backend::WebGl2,
+        BackendArg::Webgpu => Backend::WebGpu,
+        BackendArg::All => Backend::All,
+    };
+    opts.chromium = args.chromium.clone();
+    opts.browser_timeout = Duration::from_secs(args.timeout);
     Ok(opts)
 }
 
@@ -436,6 +465,11 @@ fn run_with(args: &VerifyArgs, opts: &VerifyOptions) -> i32 {
                 super::output::print(&sdf_normals::printer::human::render(d, &set));
             }
             eprintln!("error: {file} does not compile");
+            EXIT_ERROR
+        }
+        Err(VerifyError::BrowserCompile { backend, file, log }) => {
+            super::output::print(&format!("{log}\n"));
+            eprintln!("error: {file} does not compile in {backend} (the browser's log above)");
             EXIT_ERROR
         }
         Err(e) => {

@@ -257,6 +257,33 @@ pub struct VerifyReport {
     /// How much the images and normals changed; with `estimator_changes`, a deliberate
     /// estimator change graded rather than judged.
     pub grade: Grade,
+    /// Where the shaders were rendered: `lavapipe`, `webgl2`, `webgpu`, or `all` (then
+    /// `backends` holds each one's verdict).
+    pub backend: &'static str,
+    /// What this backend did not compare, and why (the browsers run no normal probe).
+    pub not_compared: Option<String>,
+    /// `--backend all`: each backend's verdict, in the order lavapipe, webgl2, webgpu; the
+    /// reports other than the one this report is.
+    pub backends: Option<Vec<BackendResult>>,
+    /// `--backend all`: the backends that fall on different sides (same, different,
+    /// unverified, error), named.
+    pub disagreement: Option<String>,
+}
+
+/// One backend's outcome under `--backend all`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BackendResult {
+    pub backend: &'static str,
+    /// Its verdict (`identical`, `within tolerance`, `different`, `unverified`), or `error`.
+    pub verdict: String,
+    /// The renderer it ran on.
+    pub adapter: Option<String>,
+    /// Why it gave no report (a shader it does not compile, say).
+    pub error: Option<String>,
+    /// Its wall time.
+    pub seconds: f64,
+    /// Its full report; `null` for the backend whose report is the enclosing one.
+    pub report: Option<Box<VerifyReport>>,
 }
 
 /// The renders' loop iterations over every compared frame (original, rewrite).
@@ -371,7 +398,41 @@ impl VerifyReport {
             loops,
             timings,
             grade,
+            backend: "lavapipe",
+            not_compared: None,
+            backends: None,
+            disagreement: None,
         }
+    }
+
+    /// Silhouette flips excused on the evidence of lavapipe's normal probe, which the browser
+    /// backends do not run (`--backend all`): the same rule as [`VerifyReport::new`], every
+    /// probed function `same` there, none skipped. Only a `different` report changes.
+    pub(super) fn excuse_flips_by(&mut self, evidence: &[ProbeResult], tol: &Tolerance) {
+        let same = !evidence.is_empty() && evidence.iter().all(|p| p.verdict == "same");
+        if !same || self.verdict != Verdict::Different {
+            return;
+        }
+        let pixels = self.size[0] as usize * self.size[1] as usize;
+        let mut flips = 0;
+        for f in self.frames.iter_mut().filter(|f| f.only_flips(tol, pixels)) {
+            f.flips_excused = true;
+            f.verdict = Verdict::WithinTolerance;
+            flips = flips.max(f.silhouette_flips);
+        }
+        if flips == 0 {
+            return;
+        }
+        self.note = Some(format!(
+            "up to {flips} pixel{} per frame flip between surface and background on a silhouette (isolated or in a line at most two pixels wide) while lavapipe's normal probe found the normals the same: the driver's rounding on grazing rays, not the rewrite",
+            if flips == 1 { "" } else { "s" }
+        ));
+        // A browser report's frames are all it judged: no probe, no loop limit, no job cut.
+        self.verdict = self
+            .frames
+            .iter()
+            .map(|f| f.verdict)
+            .fold(Verdict::Identical, worst);
     }
 
     /// The terminal summary.
@@ -463,7 +524,21 @@ impl VerifyReport {
             v.sort_by(f64::total_cmp);
             v.get(v.len() / 2).copied().unwrap_or(0.0)
         };
-        s.push_str(&format!(
+        if matches!(self.backend, "webgl2" | "webgpu") {
+            // The page's own clock: the rest of the total is mostly Chromium starting.
+            s.push_str(&format!(
+                "  time: {:.0} ms total; prepare {:.0} ms; in the browser: original compile {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten compile {:.0} ms, first frame {:.0} ms, later {:.1} ms\n",
+                t.total_ms,
+                t.emit_ms,
+                t.original.pipeline_ms,
+                t.original.first_frame_ms,
+                later(&t.original.later_frames_ms),
+                t.rewritten.pipeline_ms,
+                t.rewritten.first_frame_ms,
+                later(&t.rewritten.later_frames_ms),
+            ));
+        } else {
+            s.push_str(&format!(
             "  time: {:.0} ms total; emit {:.0} ms; original pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; probe capture {:.0} ms (beside the renders), then normal probe {:.0} ms\n",
             t.total_ms,
             t.emit_ms,
@@ -476,6 +551,7 @@ impl VerifyReport {
             t.capture_ms,
             t.probe_ms
         ));
+        }
         if let Some(images) = &self.images {
             if let Some(first) = images.first() {
                 let dir = std::path::Path::new(first)
@@ -487,6 +563,34 @@ impl VerifyReport {
         }
         if let Some(n) = &self.note {
             s.push_str(&format!("  note: {n}\n"));
+        }
+        if let Some(n) = &self.not_compared {
+            s.push_str(&format!("  not compared: {n}\n"));
+        }
+        for b in self.backends.iter().flatten() {
+            match (&b.report, &b.error) {
+                (_, Some(e)) => s.push_str(&format!(
+                    "  [{}] error: {}\n",
+                    b.backend,
+                    e.replace('\n', "\n      ")
+                )),
+                (Some(r), _) => {
+                    s.push_str(&format!(
+                        "  [{}] {} in {:.1} s:\n",
+                        b.backend, b.verdict, b.seconds
+                    ));
+                    for line in r.human().lines() {
+                        s.push_str(&format!("    {line}\n"));
+                    }
+                }
+                (None, None) => s.push_str(&format!(
+                    "  [{}] {} in {:.1} s (the lines above)\n",
+                    b.backend, b.verdict, b.seconds
+                )),
+            }
+        }
+        if let Some(d) = &self.disagreement {
+            s.push_str(&format!("  {d}\n"));
         }
         if let Some(u) = &self.unverified {
             s.push_str(&format!("  unverified: {u}\n"));
