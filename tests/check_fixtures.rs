@@ -374,12 +374,13 @@ const EXPECTED: &[Expected] = &[
         &[],
     ),
     (
-        "sn002_other_frame.glsl",
+        "other_frame.glsl",
         &[
             ("flippedNormal", Central, 6, "0.001", false),
             ("turnedNormal", Central, 6, "0.01", false),
+            ("swappedNormal", Forward, 4, "0.002", false),
         ],
-        &["SN002", "SN002"],
+        &["SN002", "SN002", "SN003"],
     ),
     (
         "helpers_not_normals.glsl",

@@ -57,28 +57,9 @@ impl Rule for CentralAsymmetric {
         }
         // Help text speaks of the user's own function and position.
         let (f, p) = (&n.sdf.callee, &n.position_param);
-        // Every component a full difference along its own axis, only swapped or flipped: the
-        // normal in another frame. Over the public shaders most were deliberate (a flipped z
-        // the lights share) or invisible (a normal used as a colour), so it is a hint.
         let reframed = g.is_signed_permutation();
-        let severity = if reframed {
-            Severity::Hint
-        } else {
-            self.severity()
-        };
         let diag = |message: String, span, label: &str, help: &str| {
-            let d = Diagnostic::new(self.code(), severity, message, span)
-                .with_label(label)
-                .with_help(help);
-            vec![if reframed {
-                d.with_note(
-                    "every component is a whole difference along one axis: the result is the \
-                     normal with axes swapped or flipped, which is right only if the lighting \
-                     uses the same frame",
-                )
-            } else {
-                d
-            }]
+            super::axis_finding(self, reframed, message, span, label, help)
         };
         // Each axis: one sample on each side.
         let at = |axis: usize, sign: i8| -> Vec<&crate::analysis::geometry::Tap> {

@@ -1,6 +1,6 @@
 //! SN003: a forward difference with mismatched axes or without its centre sample.
 
-use super::{axis_name, finding, Context, Rule};
+use super::{axis_name, Context, Rule};
 use crate::analysis::geometry::Family;
 use crate::analysis::NormalFunction;
 use crate::diagnostic::{Diagnostic, Severity};
@@ -56,7 +56,10 @@ impl Rule for ForwardMismatch {
         }
         // Help text speaks of the user's own function and position.
         let (f, p) = (&n.sdf.callee, &n.position_param);
-        let diag = |message, span, label, help: &str| finding(self, message, span, label, help);
+        let reframed = g.is_signed_permutation();
+        let diag = |message, span, label, help: &str| {
+            super::axis_finding(self, reframed, message, span, label, help)
+        };
         let side = if n.estimator == crate::analysis::Estimator::ReverseForward {
             -1
         } else {

@@ -478,6 +478,36 @@ pub(crate) fn finding(
         .with_help(help)]
 }
 
+/// [`finding`] for SN002 and SN003, where every component may be a whole difference along one
+/// axis, only swapped or flipped (`reframed`, [`Geometry::is_signed_permutation`]): the
+/// normal in another frame. Over the public shaders most of those were deliberate (a flipped
+/// z the lights share) or invisible (a normal used as a colour), so such a finding is a hint
+/// that says so.
+///
+/// [`Geometry::is_signed_permutation`]: crate::analysis::geometry::Geometry::is_signed_permutation
+pub(crate) fn axis_finding(
+    rule: &dyn Rule,
+    reframed: bool,
+    message: String,
+    span: FileSpan,
+    label: &str,
+    help: &str,
+) -> Vec<Diagnostic> {
+    let mut found = finding(rule, message, span, label, help);
+    if reframed {
+        for d in &mut found {
+            d.severity = Severity::Hint;
+            d.note = Some(
+                "every component is a whole difference along one axis: the result is the \
+                 normal with axes swapped or flipped, which is right only if the lighting \
+                 uses the same frame"
+                    .to_string(),
+            );
+        }
+    }
+    found
+}
+
 /// `d` with the fix `fix` planned for it, or a note saying why `fix` leaves it alone (`planned`
 /// is the plan's answer: none when no rewrite covers the finding).
 pub(crate) fn offered(mut d: Diagnostic, planned: Option<Result<&Fix, &str>>) -> Diagnostic {
