@@ -78,6 +78,8 @@ pub struct Scan {
     /// recursion of a parser over this text can go.
     pub max_statement_tokens: usize,
     pub max_nesting: usize,
+    /// Tokens in the whole text, macros expanded (at most: [`crate::source::expansion`]).
+    pub expanded_tokens: u64,
 }
 
 /// Beyond these, naga's recursive parser and lowering, or glsl-lang's tree and the passes'
@@ -90,12 +92,14 @@ const SHALLOW_NESTING: usize = 96;
 /// Past these, the text is no hand-written shader and even a large stack may not hold naga's
 /// recursion (it needs about half a kilobyte per level): such a file is refused.
 pub const MAX_STATEMENT_TOKENS: usize = 250_000;
-pub use crate::parse::MAX_NESTING;
+pub use crate::parse::{MAX_EXPANDED_TOKENS, MAX_NESTING};
 
 impl Scan {
     /// Whether the text is too deep to compile at all.
     pub fn is_too_deep(&self) -> bool {
-        self.max_statement_tokens > MAX_STATEMENT_TOKENS || self.max_nesting > MAX_NESTING
+        self.max_statement_tokens > MAX_STATEMENT_TOKENS
+            || self.max_nesting > MAX_NESTING
+            || self.expanded_tokens > MAX_EXPANDED_TOKENS
     }
 
     /// Whether naga can safely compile this text on the caller's thread.
@@ -159,6 +163,16 @@ pub fn scan(src: &str) -> Scan {
         }
         out.max_nesting = out.max_nesting.max(nesting);
         out.max_statement_tokens = out.max_statement_tokens.max(statement);
+    }
+    out.expanded_tokens = toks.len() as u64;
+    // Macros hide how long a statement is and how deep it nests from the scan above, and naga's
+    // preprocessor builds a macro's whole expansion: the bound counts what they expand to.
+    if src.contains("define") {
+        let bound = crate::source::expansion::bound(src, &toks);
+        let at_most = |n: u64| usize::try_from(n).unwrap_or(usize::MAX);
+        out.max_nesting = out.max_nesting.max(at_most(bound.max_nesting));
+        out.max_statement_tokens = out.max_statement_tokens.max(at_most(bound.max_statement));
+        out.expanded_tokens = bound.tokens;
     }
     for (i, t) in toks.iter().enumerate() {
         if !mask[i] {

@@ -202,9 +202,10 @@ impl std::error::Error for HarnessError {}
 
 fn too_deep() -> String {
     format!(
-        "brackets nested more than {} deep or a statement of more than {} tokens: not a shader naga can compile safely",
+        "brackets nested more than {} deep, a statement of more than {} tokens or macros that expand to more than {} tokens: not a shader naga can compile safely",
         inputs::MAX_NESTING,
-        inputs::MAX_STATEMENT_TOKENS
+        inputs::MAX_STATEMENT_TOKENS,
+        inputs::MAX_EXPANDED_TOKENS
     )
 }
 

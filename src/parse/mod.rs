@@ -19,6 +19,13 @@ use crate::source::Composed;
 /// recursion (and ours over its tree) is kept far from the stack limit.
 pub const MAX_NESTING: usize = 2048;
 
+/// Beyond this many tokens, macros expanded, a text is refused before any preprocessor expands
+/// it: a text without macros that fits in [`MAX_FILE_BYTES`](crate::source::MAX_FILE_BYTES) has
+/// fewer tokens than bytes, so only macros that blow a text up past anything a loadable file
+/// could spell out are refused (`#define A B B`, `#define B C C`, ...: 2^30 tokens from thirty
+/// lines, which glsl-lang-pp and naga's preprocessor would build whole before a parser sees it).
+pub const MAX_EXPANDED_TOKENS: u64 = crate::source::MAX_FILE_BYTES as u64;
+
 /// How many unknown type names (structs declared in a Common tab the tool was not given) the
 /// parser is retried for before the error is reported as is.
 const MAX_TYPE_NAME_RETRIES: usize = 32;
@@ -145,6 +152,7 @@ pub fn parse_text(
     #[cfg(test)]
     counted::note(text);
     check_nesting(text)?;
+    check_expansion(text)?;
     let opts = ParseOptions {
         target_vulkan: dialect == Dialect::Vulkan,
         ..ParseOptions::default()
@@ -449,6 +457,49 @@ fn check_nesting(text: &str) -> Result<(), ParseFailure> {
     Ok(())
 }
 
+/// Rejects a text whose macros expand past [`MAX_EXPANDED_TOKENS`] or nest brackets past
+/// [`MAX_NESTING`] ([`crate::source::expansion`] bounds both without expanding anything), at the
+/// macro use that expands the most.
+pub fn check_expansion(text: &str) -> Result<(), ParseFailure> {
+    // Every macro is defined by a directive with this word in it; most shaders have none.
+    if !text.contains("define") {
+        return Ok(());
+    }
+    let bound = crate::source::expansion::bound(text, &crate::source::lex::tokenize(text));
+    let at = bound.largest.as_ref();
+    let range = at.map_or(0..0, |u| u.range.clone());
+    let name = at.map_or(String::new(), |u| format!(" (`{}` here", u.name));
+    let tokens = |n: u64| {
+        // Saturated: past what the bound could count, or given up on (see its work limit).
+        if n == u64::MAX {
+            format!("more than {MAX_EXPANDED_TOKENS}")
+        } else {
+            n.to_string()
+        }
+    };
+    if bound.tokens > MAX_EXPANDED_TOKENS {
+        let alone = at.map_or(String::new(), |u| {
+            format!("{name} alone to {} tokens)", tokens(u.tokens))
+        });
+        return Err(ParseFailure {
+            range,
+            message: format!(
+                "macros expand this text to more than {MAX_EXPANDED_TOKENS} tokens{alone}; this is not a shader the tool can analyse"
+            ),
+        });
+    }
+    if bound.max_nesting > MAX_NESTING as u64 {
+        let here = at.map_or(String::new(), |_| format!("{name})"));
+        return Err(ParseFailure {
+            range,
+            message: format!(
+                "macros nest brackets more than {MAX_NESTING} deep{here}; this is not a shader the tool can analyse"
+            ),
+        });
+    }
+    Ok(())
+}
+
 fn collect_macros(directives: &glsl_lang::lexer::full::Directives, text: &str) -> Vec<MacroDef> {
     use glsl_lang_pp::processor::event::DirectiveKind;
     directives
@@ -508,6 +559,43 @@ mod tests {
     fn parse_str(src: &str) -> Result<ParsedUnit, ParseFailure> {
         let file = SourceFile::new("t.glsl", src);
         with_large_stack(move || parse(compose(&file, None)))
+    }
+
+    #[test]
+    fn macros_that_expand_past_the_limit_are_refused_at_their_use() {
+        let doubling = |levels: usize| {
+            let mut src = String::new();
+            for i in 0..levels {
+                src.push_str(&format!("#define M{i} M{n} M{n}\n", n = i + 1));
+            }
+            src + &format!("#define M{levels} 1.0+\nfloat f() {{ return M0 1.0; }}\n")
+        };
+        // 2^21 copies of `1.0 +`: 4,194,304 tokens and the rest, past the limit.
+        let src = doubling(21);
+        let e = parse_str(&src).unwrap_err();
+        let at = src.find("M0 1.0").unwrap();
+        assert_eq!(e.range, at..at + 2, "{e:?}");
+        assert!(
+            e.message
+                .starts_with("macros expand this text to more than 4194304 tokens (`M0` here alone to 4194304 tokens)"),
+            "{}",
+            e.message
+        );
+        // Half as many parse.
+        assert!(parse_str(&doubling(10)).is_ok());
+        // A bracket opened by a macro counts towards the nesting limit.
+        let src = format!(
+            "#define O (\nfloat f() {{ return {}1.0{}; }}\n",
+            "O ".repeat(3000),
+            ")".repeat(3000)
+        );
+        let e = parse_str(&src).unwrap_err();
+        assert!(
+            e.message
+                .starts_with("macros nest brackets more than 2048 deep (`O` here)"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]

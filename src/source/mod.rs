@@ -8,6 +8,7 @@
 
 pub mod compose;
 pub mod edit;
+pub mod expansion;
 pub mod int_literals;
 pub mod keyword_names;
 pub mod lex;
