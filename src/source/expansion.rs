@@ -60,14 +60,13 @@ pub fn bound(src: &str, toks: &[Tok]) -> Expansion {
         }
         let (form, next) = m.item(src, toks, i, &|j| close[j], &[], &mut Vec::new());
         let text = toks[i].text(src);
-        if next > i + 1 || m.defs.contains_key(text) {
-            if out.largest.as_ref().is_none_or(|u| u.tokens < form.tokens) {
-                out.largest = Some(Use {
-                    range: toks[i].range(),
-                    name: text.to_string(),
-                    tokens: form.tokens,
-                });
-            }
+        let is_macro_use = next > i + 1 || m.defs.contains_key(text);
+        if is_macro_use && out.largest.as_ref().is_none_or(|u| u.tokens < form.tokens) {
+            out.largest = Some(Use {
+                range: toks[i].range(),
+                name: text.to_string(),
+                tokens: form.tokens,
+            });
         }
         out.tokens = out.tokens.saturating_add(form.tokens);
         statement = statement.saturating_add(form.tokens);
