@@ -111,11 +111,14 @@ impl Server {
     }
 }
 
+/// A publishDiagnostics: its version and `(code, line)` of each diagnostic.
+type Published = (Option<i64>, Vec<(String, u64)>);
+
 /// What the server last said about each document, and the answers to requests.
 #[derive(Default)]
 struct Seen {
-    /// uri -> (version, [(code, line)]) of the last publishDiagnostics.
-    last: HashMap<String, (Option<i64>, Vec<(String, u64)>)>,
+    /// uri -> the last publishDiagnostics for it.
+    last: HashMap<String, Published>,
     answers: HashMap<i64, Value>,
 }
 
