@@ -1,4 +1,4 @@
-//! One printer per output format, all reading the same [`Diagnostic`](crate::diagnostic::Diagnostic)s.
+//! One printer per output format, all reading the same [`Diagnostic`]s.
 //!
 //! `check`'s formats: [`human`] (the default), [`json`], [`concise`] (one line per finding),
 //! [`sarif`] (SARIF 2.1.0, for code-scanning services) and [`github`] (GitHub Actions workflow
