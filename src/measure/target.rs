@@ -255,7 +255,14 @@ fn load_on_this_thread(
         Some(n) => Signature::of(&analysis, n).map_err(|why| format!("`{}`: {why}", n.name)),
         None => Err("the file has no normal function".to_string()),
     };
-    let paste = paste_target(&unit, normal, signature.as_ref().ok(), current.as_ref());
+    let declarations = normal.and_then(|n| crate::verify::signature::declarations_of(&analysis, n));
+    let paste = paste_target(
+        &unit,
+        normal,
+        signature.as_ref().ok(),
+        declarations,
+        current.as_ref(),
+    );
     // SN103 asks for `k*t` where the callers have `t`; to measure one at the scene's `t`, and
     // to print it with the caller edits it needs, measure the pass with `t` passed.
     if let (true, None, Some(n), Some(_)) = (
@@ -308,6 +315,7 @@ fn paste_target(
     unit: &parse::ParsedUnit,
     normal: Option<&analysis::NormalFunction>,
     sig: Option<&Signature>,
+    declarations: Option<Vec<String>>,
     current: Option<&CurrentNormal>,
 ) -> PasteTarget {
     let mut t = PasteTarget::default();
@@ -324,13 +332,18 @@ fn paste_target(
     } else if unit.macro_named("ZERO").is_some() {
         t.zero = "SN_ZERO".into();
     }
-    let (Some(n), Some(sig)) = (normal, sig) else {
+    // The user's name and parameters, also where a probe cannot carry them (a `bool inside`):
+    // the printed code replaces their function, so its callers must still compile.
+    let (Some(n), Some(declarations)) = (normal, declarations) else {
         return t;
     };
     t.name = n.name.clone();
-    t.declarations = sig.declarations.clone();
+    t.declarations = declarations;
     t.position = n.position_param.clone();
     t.normalizes = n.normalize_count > 0;
+    let Some(sig) = sig else {
+        return t;
+    };
     t.ray_distance = current
         .and_then(|c| c.call.as_ref())
         .and_then(|call| call.args.iter().position(|a| *a == ProbeArg::RayDistance))

@@ -35,6 +35,21 @@ pub struct Signature {
     pub definition: Range<usize>,
 }
 
+/// `n`'s parameter declarations as written (`in vec3 pos`, `bool inside`), whether or not a
+/// probe can carry them: what printed code keeps when it replaces the function.
+pub fn declarations_of(analysis: &Analysis<'_>, n: &NormalFunction) -> Option<Vec<String>> {
+    let prog = &analysis.program;
+    let def = prog.function_at(&n.name, &n.range)?.def?;
+    let text = prog.unit.text();
+    Some(
+        def.prototype
+            .parameters
+            .iter()
+            .map(|p| text[range_of(p)].trim().to_string())
+            .collect(),
+    )
+}
+
 impl Signature {
     /// Reads the signature of `n` from the analysis; `Err` says why it cannot be probed.
     pub fn of(analysis: &Analysis<'_>, n: &NormalFunction) -> Result<Signature, String> {
@@ -43,7 +58,7 @@ impl Signature {
         let f = prog
             .function_at(&n.name, &n.range)
             .ok_or("its definition was not found")?;
-        let def = f.def.ok_or("it has no body")?;
+        f.def.ok_or("it has no body")?;
         let position = f
             .params
             .iter()
@@ -81,13 +96,7 @@ impl Signature {
         if offset > 4 {
             return Err("its parameters besides the position need more than four floats".into());
         }
-        let text = prog.unit.text();
-        let declarations = def
-            .prototype
-            .parameters
-            .iter()
-            .map(|p| text[range_of(p)].trim().to_string())
-            .collect();
+        let declarations = declarations_of(analysis, n).ok_or("its definition was not found")?;
         let name_range = composed
             .user_range(f.name_range.clone())
             .ok_or("its name comes from a macro or another file")?;
