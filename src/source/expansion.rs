@@ -10,7 +10,9 @@
 //!
 //! The bound is what the preprocessor could produce at most:
 //! - every `#define` of a name is taken as active, and the largest one counts;
-//! - an argument counts in full at each use of any parameter (all arguments together);
+//! - an argument counts in full at each use of its own parameter, counted through the macros
+//!   the body passes it to (all arguments together where the callee is not known by name:
+//!   an expansion that may call any function-like macro);
 //! - a macro is not expanded inside its own expansion (as the preprocessor does), and an empty
 //!   one counts as one token, so blocking a name never makes the bound smaller;
 //! - an expansion that ends in a function-like macro's name is taken to call it when `(`
@@ -134,6 +136,21 @@ impl<'a> Form<'a> {
         }
     }
 
+    /// [`Form::apply`] with each argument counted at the uses of its own parameter: `uses[k]`
+    /// uses of parameter `k`, `args[k]` its argument. Nesting stays pooled (it only adds).
+    fn apply_each(self, uses: &[u64], args: &[Form<'a>]) -> Self {
+        let summed = args.iter().fold(Form::default(), |a, f| a.then(*f));
+        let mut out = self.apply(summed);
+        let (mut tokens, mut per_arg) = (self.tokens, 0u64);
+        for (u, a) in uses.iter().zip(args) {
+            tokens = tokens.saturating_add(u.saturating_mul(a.tokens));
+            per_arg = per_arg.saturating_add(u.saturating_mul(a.per_arg));
+        }
+        out.tokens = tokens.max(1).min(out.tokens);
+        out.per_arg = per_arg.min(out.per_arg);
+        out
+    }
+
     /// This body's form with `args` (their forms summed) substituted for the parameters.
     fn apply(self, args: Form<'a>) -> Self {
         let uses = self.per_arg;
@@ -179,6 +196,10 @@ struct Macros<'a> {
     /// How many times a name on the expansion stack (other than the innermost) was met and
     /// left unexpanded: a form computed while this grew depends on the stack.
     blocked: u64,
+    /// Uses of each parameter of a function-like macro, by name (see [`Macros::uses`]).
+    uses_memo: HashMap<&'a str, Option<Vec<u64>>>,
+    /// Parameters whose uses another pass counts: each expands to nothing here.
+    silent: Vec<&'a str>,
 }
 
 fn closes(src: &str, toks: &[Tok]) -> Vec<Option<usize>> {
@@ -225,6 +246,8 @@ impl<'a> Macros<'a> {
             memo: HashMap::new(),
             work: 0,
             blocked: 0,
+            uses_memo: HashMap::new(),
+            silent: Vec::new(),
         }
     }
 
@@ -236,6 +259,8 @@ impl<'a> Macros<'a> {
         }
         let n = self.defs.get(name)?.len();
         let mut out: Option<Form<'a>> = None;
+        // Another macro's body: the parameters silenced for the caller's count are not its own.
+        let silent = std::mem::take(&mut self.silent);
         stack.push(name);
         let mut blocked = false;
         for k in 0..n {
@@ -259,6 +284,7 @@ impl<'a> Macros<'a> {
             out = Some(out.map_or(form, |o| o.max(form)));
         }
         stack.pop();
+        self.silent = silent;
         if let (Some(f), false) = (out, blocked) {
             self.memo.insert((name, call), f);
         }
@@ -324,6 +350,9 @@ impl<'a> Macros<'a> {
             TokKind::Number => return (Form::token(), i + 1),
             TokKind::Ident => {}
         }
+        if self.silent.contains(&text) && !params.contains(&text) {
+            return (Form::default(), i + 1);
+        }
         if params.contains(&text) {
             // The argument's own tail is unknown here: it may name any function-like macro.
             return (
@@ -359,20 +388,44 @@ impl<'a> Macros<'a> {
                 .filter(|t| t.is(src, "("))
                 .and_then(|_| close(i + 1))
             {
-                let mut args = Form::default();
-                let mut j = i + 2;
+                // The arguments, split at the commas between them (on the written tokens, as
+                // the preprocessor splits them before it expands them).
+                let mut args = vec![Form::default()];
+                let (mut j, mut depth) = (i + 2, 0i32);
                 while j < c {
+                    let t = toks[j].text(src);
+                    if toks[j].kind == TokKind::Punct && depth == 0 && t == "," {
+                        args.push(Form::default());
+                        j += 1;
+                        continue;
+                    }
+                    if toks[j].kind == TokKind::Punct {
+                        match t {
+                            "(" => depth += 1,
+                            ")" => depth -= 1,
+                            _ => {}
+                        }
+                    }
                     let (f, n) = self.item(src, toks, j, close, params, stack);
-                    args = args.then(f);
+                    let last = args.last_mut().expect("one argument at least");
+                    *last = last.then(f);
                     j = n.max(j + 1);
                 }
                 let body = match callee {
-                    Tail::Named(f) if !stack.contains(&f) => self.form(f, true, stack),
+                    Tail::Named(f) if !stack.contains(&f) => self
+                        .form(f, true, stack)
+                        .map(|b| (b, self.uses(f, args.len(), stack))),
                     Tail::Named(_) => None,
-                    Tail::Any => Some(self.largest_function(stack)),
+                    Tail::Any => Some((self.largest_function(stack), None)),
                 };
-                if let Some(body) = body {
-                    let call = body.apply(args);
+                if let Some((body, uses)) = body {
+                    let call = match uses {
+                        Some(uses) => body.apply_each(&uses, &args),
+                        None => {
+                            let summed = args.iter().fold(Form::default(), |a, f| a.then(*f));
+                            body.apply(summed)
+                        }
+                    };
                     // The object reading's tokens come first, then the call's.
                     out = if object.is_some() {
                         out.then(call)
@@ -384,6 +437,62 @@ impl<'a> Macros<'a> {
             }
         }
         (out, next)
+    }
+
+    /// How many times each parameter of the function-like macro `name` is used in its
+    /// expansion, counted through the macros its body passes it to, when every `#define` of
+    /// `name` takes `arity` parameters (the largest count over them); `None` otherwise.
+    fn uses(&mut self, name: &'a str, arity: usize, stack: &mut Vec<&'a str>) -> Option<Vec<u64>> {
+        if let Some(u) = self.uses_memo.get(name) {
+            return u.clone().filter(|u| u.len() == arity);
+        }
+        let defs: Vec<(Vec<&'a str>, &'a str, Vec<Tok>)> = self
+            .defs
+            .get(name)?
+            .iter()
+            .filter_map(|d| Some((d.params.clone()?, d.body, d.toks.clone())))
+            .collect();
+        let mut out: Option<Vec<u64>> = None;
+        let before = self.blocked;
+        stack.push(name);
+        for (params, body, toks) in &defs {
+            if params.len() != arity.max(1) && !(params.is_empty() && arity == 1) {
+                out = None;
+                break;
+            }
+            let mut counts = Vec::with_capacity(params.len());
+            for (k, p) in params.iter().enumerate() {
+                let saved = std::mem::replace(
+                    &mut self.silent,
+                    params
+                        .iter()
+                        .enumerate()
+                        .filter(|&(q, _)| q != k)
+                        .map(|(_, n)| *n)
+                        .collect(),
+                );
+                let (form, _) = self.seq(body, toks, std::slice::from_ref(p), stack);
+                self.silent = saved;
+                counts.push(form.per_arg);
+            }
+            out = Some(match out {
+                None => counts,
+                Some(o) if o.len() == counts.len() => {
+                    o.iter().zip(&counts).map(|(a, b)| (*a).max(*b)).collect()
+                }
+                Some(_) => {
+                    out = None;
+                    break;
+                }
+            });
+        }
+        stack.pop();
+        // A count made while a blocked name was met depends on the stack: not kept.
+        if self.blocked == before {
+            self.uses_memo.insert(name, out.clone());
+        }
+        out.filter(|u| u.len() == arity || (u.is_empty() && arity == 1))
+            .map(|u| if u.is_empty() { vec![0] } else { u })
     }
 
     fn is_function(&self, name: &str) -> bool {
@@ -488,6 +597,27 @@ mod tests {
         // rot's argument (3 tokens) appears four times among 19 tokens of its own.
         let e = of("#define rot(a) mat2(cos(a),sin(a),-sin(a),cos(a))\nmat2 m = rot(t+1.0);");
         assert_eq!(e.largest.unwrap().tokens, 19 + 4 * 3);
+    }
+
+    #[test]
+    fn each_argument_counts_at_the_uses_of_its_own_parameter() {
+        // `S(r, inner)` uses `r` four times and `inner` once: nesting S eight deep adds up,
+        // where counting every argument at every use multiplied by five per level.
+        let mut src = String::from("#define S(r, inner) { r r r r inner }\nvoid f() { ");
+        for _ in 0..8 {
+            src.push_str("S(q, ");
+        }
+        src.push_str("end");
+        src.push_str(&")".repeat(8));
+        src.push_str(" }");
+        let e = of(&src);
+        // Each level: the braces, four `q` and what is inside.
+        assert_eq!(e.largest.unwrap().tokens, 8 * 6 + 1);
+        // A parameter passed on to a doubling macro is counted through it: `1 + 2 1 + 2 3`,
+        // and one more for `D(a)` before its argument, which counts as a token at least (see
+        // the module's notes).
+        let e = of("#define D(x) x x\n#define P(a, b) D(a) b\nfloat y = P(1 + 2, 3);");
+        assert_eq!(e.largest.unwrap().tokens, 2 * 3 + 1 + 1);
     }
 
     #[test]
