@@ -138,3 +138,32 @@ fn st_assert_is_shadertoys_own() {
     let undefined = findings(&src.replace("st_assert", "my_assert"));
     assert_eq!(of(&undefined, "SN902").len(), 1, "{undefined:#?}");
 }
+
+/// A name the pass defines but the tool cannot follow (macros nested in their own arguments,
+/// 4 of 10 sampled SN902 warnings): a hint about the tool, never a warning that blocks a
+/// commit. The severity the finding gives itself must survive the configuration step.
+#[test]
+fn a_name_defined_through_nested_macros_is_a_hint() {
+    let src = "
+#define SHARP(a, b) (-max(a, b))
+#define FLIP(x) SHARP(x, x)
+#define BOTH(a, b) FLIP(SHARP(a, b))
+#define EITHER(a, b) SHARP(FLIP(a), FLIP(b))
+#define ODD(a, b) BOTH(EITHER(a, b), SHARP(a, b))
+void mainImage(out vec4 o, in vec2 u) {
+    vec2 p = (u + u - iResolution.xy) / iResolution.y;
+    float t = ODD(length(p) - 0.5, p.x);
+    o = vec4(vec3(smoothstep(0.0, 0.01, t)), 1.0);
+}
+";
+    let ds = findings(src);
+    let found = of(&ds, "SN902");
+    assert_eq!(found.len(), 1, "{ds:#?}");
+    assert_eq!(found[0].severity, Severity::Hint, "{:?}", found[0]);
+    assert!(found[0].message.contains("defined in this pass"), "{}", found[0].message);
+    // A name defined nowhere stays a warning.
+    let ds = findings("void mainImage(out vec4 o, in vec2 u) { o = vec4(hueOf(u.x), 1.0); }");
+    let found = of(&ds, "SN902");
+    assert_eq!(found.len(), 1, "{ds:#?}");
+    assert_eq!(found[0].severity, Severity::Warning);
+}

@@ -314,7 +314,9 @@ impl<'a> Linter<'a> {
                 self.ctx.spell_as_user(&mut d);
                 let line = self.ctx.file.line_col(d.span.range.start).0;
                 if !self.suppressions.suppresses(undefined.code(), &[line]) {
-                    d.severity = self.ctx.settings.severity_of(undefined);
+                    // The finding's own severity (a hint where the pass defines the name and
+                    // the tool could not follow it), unless the configuration sets one.
+                    d.severity = self.ctx.settings.severity_for(undefined, d.severity);
                     out.push(d);
                 }
             }
