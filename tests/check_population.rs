@@ -160,7 +160,11 @@ void mainImage(out vec4 o, in vec2 u) {
     let found = of(&ds, "SN902");
     assert_eq!(found.len(), 1, "{ds:#?}");
     assert_eq!(found[0].severity, Severity::Hint, "{:?}", found[0]);
-    assert!(found[0].message.contains("defined in this pass"), "{}", found[0].message);
+    assert!(
+        found[0].message.contains("defined in this pass"),
+        "{}",
+        found[0].message
+    );
     // A name defined nowhere stays a warning.
     let ds = findings("void mainImage(out vec4 o, in vec2 u) { o = vec4(hueOf(u.x), 1.0); }");
     let found = of(&ds, "SN902");
