@@ -31,12 +31,34 @@ pub fn bump_uses(prog: &Program<'_>, normals: &[&NormalFunction]) -> Vec<BumpUse
     let text = prog.unit.composed.text();
     for f in &prog.functions {
         let Some(def) = f.def else { continue };
+        // Arguments of the pass's own colour functions (`palette(dot(n + k, eye) * 2.)`, an
+        // iridescence lookup): a `dot` in one picks a colour, and the length there may be the
+        // effect; over the public passes both SN503 warnings were this.
+        let mut lookups: Vec<Range<usize>> = Vec::new();
+        for_each_expr(def, &mut |e| {
+            let E::FunCall(id, args) = &e.content else {
+                return;
+            };
+            let colour = id.as_ident().is_some_and(|i| {
+                prog.function(i.0.as_str(), args.len()).is_some_and(|g| {
+                    g.ret.is_vec3()
+                        || g.ret == super::value::Ty::Vector(super::value::Scalar::Float, 4)
+                })
+            });
+            if colour {
+                lookups.extend(args.iter().map(range_of));
+            }
+        });
         let mut found = Vec::new();
         for_each_expr(def, &mut |e| {
             let E::FunCall(id, args) = &e.content else {
                 return;
             };
             if id.as_ident().is_none_or(|i| i.0.as_str() != "dot") || args.len() != 2 {
+                return;
+            }
+            let r = range_of(e);
+            if lookups.iter().any(|l| l.start <= r.start && r.end <= l.end) {
                 return;
             }
             // `dot(bn, bn)` is a squared length, not lighting.
