@@ -395,6 +395,38 @@ impl Interp<'_, '_> {
         }
     }
 
+    /// `va op vb` (the operands already evaluated, the normalizations of `E::Binary` aside):
+    /// the value where `value::binary` can compute it, else an opaque standing for `e`.
+    fn combine(&mut self, e: &ast::Expr, op: BinOp, va: &Value, vb: &Value) -> Value {
+        if let Some(v) = value::binary(op, va, vb) {
+            return v;
+        }
+        let ty = match op {
+            BinOp::Lt
+            | BinOp::Gt
+            | BinOp::Le
+            | BinOp::Ge
+            | BinOp::Eq
+            | BinOp::Ne
+            | BinOp::And
+            | BinOp::Or
+            | BinOp::Xor => Ty::Scalar(Scalar::Bool),
+            _ => binary_type(&va.ty(), &vb.ty()),
+        };
+        let v = self.opaque(e, ty, &[va, vb]);
+        // A factor that depends on no sample (`(inside ? -1. : 1.) * n`) scales the estimate
+        // and keeps its direction (or flips it, which SN004 judges from the callers).
+        if op == BinOp::Mul {
+            for (s, x) in [(va, vb), (vb, va)] {
+                let scalar = matches!(s, Value::Num { comps, .. } if comps.len() == 1);
+                if scalar && !self.uses_samples(s) && self.is_sampled_vector(x) {
+                    self.record_direction(&v, x, false);
+                }
+            }
+        }
+        v
+    }
+
     /// Whether `v` depends on samples.
     fn uses_samples(&self, v: &Value) -> bool {
         let (mut pos, mut samples) = (false, false);
@@ -804,37 +836,7 @@ impl Interp<'_, '_> {
                 if let Some(v) = self.normalization(op, &va, b)? {
                     return Ok(v);
                 }
-                match value::binary(op, &va, &vb) {
-                    Some(v) => v,
-                    None => {
-                        let ty = match op {
-                            BinOp::Lt
-                            | BinOp::Gt
-                            | BinOp::Le
-                            | BinOp::Ge
-                            | BinOp::Eq
-                            | BinOp::Ne
-                            | BinOp::And
-                            | BinOp::Or
-                            | BinOp::Xor => Ty::Scalar(Scalar::Bool),
-                            _ => binary_type(&va.ty(), &vb.ty()),
-                        };
-                        let v = self.opaque(e, ty, &[&va, &vb]);
-                        // A factor that depends on no sample (`(inside ? -1. : 1.) * n`)
-                        // scales the estimate and keeps its direction (or flips it, which
-                        // SN004 judges from the callers).
-                        if op == BinOp::Mul {
-                            for (s, x) in [(&va, &vb), (&vb, &va)] {
-                                let scalar =
-                                    matches!(s, Value::Num { comps, .. } if comps.len() == 1);
-                                if scalar && !self.uses_samples(s) && self.is_sampled_vector(x) {
-                                    self.record_direction(&v, x, false);
-                                }
-                            }
-                        }
-                        v
-                    }
-                }
+                self.combine(e, op, &va, &vb)
             }
             E::Ternary(c, a, b) => {
                 let vc = self.expr(c)?;
@@ -923,19 +925,11 @@ impl Interp<'_, '_> {
                         let f = field.0.as_str();
                         if matches!(va, Value::Sdf { .. }) && matches!(vb, Value::Sdf { .. }) {
                             let (xa, xb) = (self.dot(a, va, f)?, self.dot(b, vb, f)?);
-                            return Ok(match value::binary(op, &xa, &xb) {
-                                Some(v) => v,
-                                None => {
-                                    self.opaque(e, binary_type(&xa.ty(), &xb.ty()), &[&xa, &xb])
-                                }
-                            });
+                            return Ok(self.combine(e, op, &xa, &xb));
                         }
-                        // Otherwise what `E::Binary` does for `+` and `-` (each operand is
-                        // evaluated once: a second evaluation would take its samples again).
-                        let sum = match value::binary(op, &va, &vb) {
-                            Some(v) => v,
-                            None => self.opaque(base, binary_type(&va.ty(), &vb.ty()), &[&va, &vb]),
-                        };
+                        // Otherwise the sum as `E::Binary` makes it (each operand is evaluated
+                        // once: a second evaluation would take its samples again).
+                        let sum = self.combine(base, op, &va, &vb);
                         return self.dot(e, sum, f);
                     }
                 }
