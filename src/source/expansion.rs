@@ -443,9 +443,25 @@ impl<'a> Macros<'a> {
     /// expansion, counted through the macros its body passes it to, when every `#define` of
     /// `name` takes `arity` parameters (the largest count over them); `None` otherwise.
     fn uses(&mut self, name: &'a str, arity: usize, stack: &mut Vec<&'a str>) -> Option<Vec<u64>> {
-        if let Some(u) = self.uses_memo.get(name) {
-            return u.clone().filter(|u| u.len() == arity);
-        }
+        let counts = match self.uses_memo.get(name) {
+            Some(u) => u.clone(),
+            None => {
+                let before = self.blocked;
+                let u = self.count_uses(name, stack);
+                // A count made while a blocked name was met depends on the stack: not kept.
+                if self.blocked == before {
+                    self.uses_memo.insert(name, u.clone());
+                }
+                u
+            }
+        };
+        counts.filter(|u| u.len() == arity)
+    }
+
+    /// [`Macros::uses`] for every arity: one count per parameter, the largest over the
+    /// `#define`s of `name`, which must all take as many (a macro without parameters is called
+    /// with one empty argument, used no times); `None` where they differ.
+    fn count_uses(&mut self, name: &'a str, stack: &mut Vec<&'a str>) -> Option<Vec<u64>> {
         let defs: Vec<(Vec<&'a str>, &'a str, Vec<Tok>)> = self
             .defs
             .get(name)?
@@ -453,46 +469,37 @@ impl<'a> Macros<'a> {
             .filter_map(|d| Some((d.params.clone()?, d.body, d.toks.clone())))
             .collect();
         let mut out: Option<Vec<u64>> = None;
-        let before = self.blocked;
         stack.push(name);
         for (params, body, toks) in &defs {
-            if params.len() != arity.max(1) && !(params.is_empty() && arity == 1) {
-                out = None;
-                break;
-            }
-            let mut counts = Vec::with_capacity(params.len());
+            let mut counts = Vec::with_capacity(params.len().max(1));
             for (k, p) in params.iter().enumerate() {
-                let saved = std::mem::replace(
-                    &mut self.silent,
-                    params
-                        .iter()
-                        .enumerate()
-                        .filter(|&(q, _)| q != k)
-                        .map(|(_, n)| *n)
-                        .collect(),
-                );
+                let others = params
+                    .iter()
+                    .enumerate()
+                    .filter(|&(q, _)| q != k)
+                    .map(|(_, n)| *n)
+                    .collect();
+                let saved = std::mem::replace(&mut self.silent, others);
                 let (form, _) = self.seq(body, toks, std::slice::from_ref(p), stack);
                 self.silent = saved;
                 counts.push(form.per_arg);
             }
-            out = Some(match out {
-                None => counts,
+            if params.is_empty() {
+                counts.push(0);
+            }
+            out = match out {
+                None => Some(counts),
                 Some(o) if o.len() == counts.len() => {
-                    o.iter().zip(&counts).map(|(a, b)| (*a).max(*b)).collect()
+                    Some(o.iter().zip(&counts).map(|(a, b)| (*a).max(*b)).collect())
                 }
                 Some(_) => {
-                    out = None;
-                    break;
+                    stack.pop();
+                    return None;
                 }
-            });
+            };
         }
         stack.pop();
-        // A count made while a blocked name was met depends on the stack: not kept.
-        if self.blocked == before {
-            self.uses_memo.insert(name, out.clone());
-        }
-        out.filter(|u| u.len() == arity || (u.is_empty() && arity == 1))
-            .map(|u| if u.is_empty() { vec![0] } else { u })
+        out
     }
 
     fn is_function(&self, name: &str) -> bool {
