@@ -9,37 +9,13 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+use measure_support::definition;
 use serde_json::Value;
+
+mod measure_support;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
-}
-
-/// Byte range of the definition of `name` on 1-based `line`: the line's start to the brace
-/// closing its body.
-fn definition(text: &str, name: &str, line: usize) -> std::ops::Range<usize> {
-    let start: usize = text
-        .split_inclusive('\n')
-        .take(line - 1)
-        .map(str::len)
-        .sum();
-    let sig = start + text[start..].find(name).expect("the name on its line");
-    let line_start = text[..sig].rfind('\n').map_or(0, |i| i + 1);
-    let open = sig + text[sig..].find('{').unwrap();
-    let mut depth = 0;
-    for (i, c) in text[open..].char_indices() {
-        match c {
-            '{' => depth += 1,
-            '}' => {
-                depth -= 1;
-                if depth == 0 {
-                    return line_start..open + i + 1;
-                }
-            }
-            _ => {}
-        }
-    }
-    panic!("unbalanced braces in {name}");
 }
 
 fn fixtures() -> Vec<PathBuf> {

@@ -5,7 +5,11 @@
 //! the ray distance but does not pass it, the recommendation takes it, with the caller edits.
 //! Pasted in, it compiles (`emit`).
 
+mod measure_support;
+
 use std::process::Command;
+
+use measure_support::definition;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
@@ -30,36 +34,6 @@ fn json(args: &[&str], stdin: Option<&str>) -> serde_json::Value {
             String::from_utf8_lossy(&out.stderr)
         )
     })
-}
-
-/// Byte range of the definition of `name` starting on 1-based `line`: from the line's start to
-/// the brace closing its body.
-fn definition(text: &str, name: &str, line: usize) -> std::ops::Range<usize> {
-    let start: usize = text
-        .split_inclusive('\n')
-        .take(line - 1)
-        .map(str::len)
-        .sum();
-    let sig = start
-        + text[start..]
-            .find(name)
-            .expect("the function's name on its line");
-    let line_start = text[..sig].rfind('\n').map_or(0, |i| i + 1);
-    let open = sig + text[sig..].find('{').unwrap();
-    let mut depth = 0;
-    for (i, c) in text[open..].char_indices() {
-        match c {
-            '{' => depth += 1,
-            '}' => {
-                depth -= 1;
-                if depth == 0 {
-                    return line_start..open + i + 1;
-                }
-            }
-            _ => {}
-        }
-    }
-    panic!("unbalanced braces in {name}");
 }
 
 /// `text` with the recommendation of `m` (a measure JSON report) in place of the function

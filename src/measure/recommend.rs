@@ -525,16 +525,23 @@ mod tests {
 
     /// The recommendation for `rows` at 0.5 deg, default bounds, a new `calcNormal`.
     fn rec(rows: &[EstimatorRow]) -> Recommendation {
-        recommend(
+        rec_with(
             rows,
-            0.5,
             EpsilonBounds::default(),
             &sdf(),
             &PasteTarget::default(),
-            None,
-            None,
-            Noise::default(),
         )
+    }
+
+    /// [`recommend`] at the bound 0.5 with no measured cost, for one scene's bounds, SDF call
+    /// and paste target.
+    fn rec_with(
+        rows: &[EstimatorRow],
+        bounds: EpsilonBounds,
+        sdf: &SdfCall,
+        paste: &PasteTarget,
+    ) -> Recommendation {
+        recommend(rows, 0.5, bounds, sdf, paste, None, None, Noise::default())
     }
 
     fn sdf() -> SdfCall {
@@ -608,16 +615,7 @@ mod tests {
             min: 5e-4,
             max: 0.05,
         };
-        let r = recommend(
-            &rows,
-            0.5,
-            bounds,
-            &sdf(),
-            &PasteTarget::default(),
-            None,
-            None,
-            Noise::default(),
-        );
+        let r = rec_with(&rows, bounds, &sdf(), &PasteTarget::default());
         assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(1e-3));
         let r = rec(&rows);
         assert_eq!(r.epsilon.0, EpsilonChoice::Fixed(3e-4));
@@ -690,15 +688,11 @@ mod tests {
                 inlined_calls,
                 ..sdf()
             };
-            recommend(
+            rec_with(
                 &rows,
-                0.5,
                 EpsilonBounds::default(),
                 &sdf,
                 &PasteTarget::default(),
-                None,
-                None,
-                Noise::default(),
             )
         };
         let small = with_size(crate::rules::LOOP_PAYS_FROM_CALLS - 1);
@@ -734,16 +728,7 @@ mod tests {
             zero: "ZERO".into(),
             define_zero: false,
         };
-        let r = recommend(
-            &rows,
-            0.5,
-            EpsilonBounds::default(),
-            &sdf(),
-            &paste,
-            None,
-            None,
-            Noise::default(),
-        );
+        let r = rec_with(&rows, EpsilonBounds::default(), &sdf(), &paste);
         assert_eq!(r.estimator, Estimator::TetrahedronLoop, "{}", r.reason);
         // In the user's terms: their name, parameters and ZERO, and no normalize where their
         // callers do it.
@@ -769,16 +754,7 @@ mod tests {
             ray_distance: Some("t".into()),
             ..PasteTarget::default()
         };
-        let with_t = recommend(
-            &rows,
-            0.5,
-            EpsilonBounds::default(),
-            &sdf(),
-            &paste,
-            None,
-            None,
-            Noise::default(),
-        );
+        let with_t = rec_with(&rows, EpsilonBounds::default(), &sdf(), &paste);
         assert_eq!(
             with_t.epsilon.0,
             EpsilonChoice::Adaptive(1e-3),

@@ -103,3 +103,33 @@ pub fn smooth_union_normal(p: V3) -> V3 {
     let (ga, gb) = (unit(d1), unit(d2));
     unit([0, 1, 2].map(|i| gb[i] * (1.0 - h) + ga[i] * h))
 }
+
+/// Byte range of the definition of `name` starting on 1-based `line`: from the line's start to
+/// the brace closing its body.
+pub fn definition(text: &str, name: &str, line: usize) -> std::ops::Range<usize> {
+    let start: usize = text
+        .split_inclusive('\n')
+        .take(line - 1)
+        .map(str::len)
+        .sum();
+    let sig = start
+        + text[start..]
+            .find(name)
+            .expect("the function's name on its line");
+    let line_start = text[..sig].rfind('\n').map_or(0, |i| i + 1);
+    let open = sig + text[sig..].find('{').unwrap();
+    let mut depth = 0;
+    for (i, c) in text[open..].char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' => {
+                depth -= 1;
+                if depth == 0 {
+                    return line_start..open + i + 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    panic!("unbalanced braces in {name}");
+}
