@@ -73,10 +73,12 @@ pub struct CurrentNormal {
     pub call: Option<ProbeCall>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub enum ProbeArg {
     Point,
     RayDistance,
+    /// The constant every call passes (a step `h` called with `0.001`), as a GLSL literal.
+    Constant(String),
 }
 
 /// A call of the user's normal function from a probe.
@@ -94,6 +96,7 @@ impl ProbeCall {
             .map(|a| match a {
                 ProbeArg::Point => point,
                 ProbeArg::RayDistance => ray_distance,
+                ProbeArg::Constant(text) => text.as_str(),
             })
             .collect();
         format!("{}({})", self.function, args.join(", "))
@@ -203,7 +206,7 @@ fn load_on_this_thread(
         samples: n.samples,
         epsilon: n.epsilon.clone(),
         consistent: n.geometry.is_consistent(),
-        call: probe_call(prog, n),
+        call: probe_call(&analysis, n),
     });
 
     let single_vec3 = |name: &str| {
@@ -351,10 +354,14 @@ fn paste_target(
     t
 }
 
-/// The point for the position parameter, the ray distance for a float one (what a second
-/// float parameter of a normal function is, in practice).
-fn probe_call(prog: &analysis::Program<'_>, n: &analysis::NormalFunction) -> Option<ProbeCall> {
+/// The point for the position parameter; for a float one, the ray distance where it is one,
+/// else the constant every call passes.
+fn probe_call(
+    analysis: &analysis::Analysis<'_>,
+    n: &analysis::NormalFunction,
+) -> Option<ProbeCall> {
     use analysis::value::{Scalar, Ty};
+    let prog = &analysis.program;
     let f = prog
         .functions
         .iter()
@@ -362,13 +369,14 @@ fn probe_call(prog: &analysis::Program<'_>, n: &analysis::NormalFunction) -> Opt
     let args: Option<Vec<ProbeArg>> = f
         .params
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
             if p.name == n.position_param && p.ty.is_vec3() {
                 Some(ProbeArg::Point)
             } else if p.ty == Ty::Scalar(Scalar::Float)
                 && p.mode == analysis::program::ParamMode::In
             {
-                Some(ProbeArg::RayDistance)
+                float_arg(analysis, n, f, i)
             } else {
                 None
             }
@@ -380,6 +388,83 @@ fn probe_call(prog: &analysis::Program<'_>, n: &analysis::NormalFunction) -> Opt
         function: n.name.clone(),
         args,
     })
+}
+
+/// What a probe passes for float parameter `i` of `n`. The ray distance when the epsilon
+/// scales with it (`0.001*t`), when every call passes the distance its point is marched to
+/// (`nor(ro + rd*t, t)`), or when the body never reads it. Otherwise the parameter is
+/// something else (a step `h` called with `0.001`, a sign `s` called with
+/// `inside ? -1.0 : 1.0`), and passing `t` there would measure another function than the
+/// scene calls: the constant every call passes, or `None` (the probe cannot carry it).
+fn float_arg(
+    analysis: &analysis::Analysis<'_>,
+    n: &analysis::NormalFunction,
+    f: &analysis::program::Function<'_>,
+    i: usize,
+) -> Option<ProbeArg> {
+    use analysis::poly::Atom;
+    let name = &f.params[i].name;
+    let atoms = &n.interpretation.atoms;
+    if n.geometry
+        .scale
+        .any_atom(|a| matches!(atoms.get(a), Atom::Param(p) if p == name))
+    {
+        return Some(ProbeArg::RayDistance);
+    }
+    let sites: Vec<_> = analysis
+        .program
+        .calls
+        .get(&n.name)
+        .into_iter()
+        .flatten()
+        .filter(|s| s.args.len() == f.params.len())
+        .collect();
+    let calls = analysis.scene.calls.get(&n.name);
+    let passes_ray_distance = |s: &&analysis::program::CallSite<'_>| {
+        let glsl_lang::ast::ExprData::Variable(v) = &s.args[i].content else {
+            return false;
+        };
+        calls
+            .into_iter()
+            .flatten()
+            .find(|c| c.range == s.range)
+            .and_then(|c| c.ray_distance.as_deref())
+            == Some(v.0.as_str())
+    };
+    if !sites.is_empty() && sites.iter().all(passes_ray_distance) {
+        return Some(ProbeArg::RayDistance);
+    }
+    let values: Option<Vec<f64>> = sites
+        .iter()
+        .map(|s| {
+            analysis::eval::constant(&analysis.program, s.args[i]).and_then(|v| v.as_const_scalar())
+        })
+        .collect();
+    if let Some(values) = values.filter(|v| !v.is_empty()) {
+        if values.windows(2).all(|w| w[0] == w[1]) {
+            // The interpreter holds f32 constants widened to f64: printed as f32, `0.001`
+            // reads back as the value the user wrote.
+            return Some(ProbeArg::Constant(format!("{:?}", values[0] as f32)));
+        }
+        return None;
+    }
+    (!reads_param(f, name)).then_some(ProbeArg::RayDistance)
+}
+
+/// Whether the body of `f` names `param`.
+fn reads_param(f: &analysis::program::Function<'_>, param: &str) -> bool {
+    let Some(def) = f.def else {
+        return true;
+    };
+    let mut found = false;
+    for st in &def.statement.statement_list {
+        crate::parse::visit::each_expr_in_statement(st, |e| {
+            if let glsl_lang::ast::ExprData::Variable(v) = &e.content {
+                found |= v.0.as_str() == param;
+            }
+        });
+    }
+    found
 }
 
 fn sdf_from_return(name: &str, ret: &analysis::value::Ty) -> Result<SdfCall, MeasureError> {
@@ -419,4 +504,94 @@ fn inputs_named(text: &str) -> (BTreeSet<Uniform>, Vec<u8>) {
         }
     }
     (uniforms, channels.into_iter().collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The probe's arguments for `nrm` and the parameter a printed adaptive epsilon would
+    /// scale with, for a pass whose `nrm` is `signature` with `body` and whose hit calls it
+    /// with `args`.
+    fn probe_of(
+        signature: &str,
+        eps: &str,
+        prefix: &str,
+        args: &str,
+    ) -> (Option<ProbeCall>, Option<String>) {
+        let src = format!(
+            "float map(vec3 p) {{ return length(p) - 1.0; }}\n\
+             vec3 nrm({signature}) {{\n\
+                 vec2 k = vec2(1.0, -1.0);\n\
+                 return {prefix}normalize(k.xyy * map(p + k.xyy * {eps}) + k.yyx * map(p + k.yyx * {eps}) +\n\
+                                  k.yxy * map(p + k.yxy * {eps}) + k.xxx * map(p + k.xxx * {eps}));\n\
+             }}\n\
+             void mainImage(out vec4 c, in vec2 u) {{\n\
+                 vec3 ro = vec3(0.0, 0.0, 3.0), rd = normalize(vec3(u / iResolution.xy - 0.5, -1.5));\n\
+                 float t = 0.0;\n\
+                 for (int i = 0; i < 64; i++) {{ float d = map(ro + rd * t); if (d < 0.001) break; t += d; }}\n\
+                 bool inside = iMouse.z > 0.0;\n\
+                 c = vec4(nrm(ro + rd * t, {args}), 1.0);\n\
+             }}\n"
+        );
+        let scene = load_scene(&SourceFile::new("a.glsl", src), None, &SdfChoice::default())
+            .expect("loads");
+        (scene.current.and_then(|c| c.call), scene.paste.ray_distance)
+    }
+
+    fn args(call: &Option<ProbeCall>) -> Option<Vec<ProbeArg>> {
+        call.as_ref().map(|c| c.args.clone())
+    }
+
+    #[test]
+    fn a_float_the_epsilon_scales_with_is_the_ray_distance() {
+        let (call, t) = probe_of("vec3 p, float t", "0.001 * t", "", "t");
+        assert_eq!(
+            args(&call),
+            Some(vec![ProbeArg::Point, ProbeArg::RayDistance])
+        );
+        assert_eq!(t.as_deref(), Some("t"));
+    }
+
+    #[test]
+    fn a_float_every_call_passes_the_marched_distance_is_the_ray_distance() {
+        let (call, _) = probe_of(
+            "vec3 p, float dist",
+            "0.001",
+            "(dist > 0.0 ? 1.0 : 1.0) * ",
+            "t",
+        );
+        assert_eq!(
+            args(&call),
+            Some(vec![ProbeArg::Point, ProbeArg::RayDistance])
+        );
+    }
+
+    #[test]
+    fn a_step_called_with_a_constant_is_passed_that_constant() {
+        let (call, t) = probe_of("vec3 p, float h", "h", "", "0.001");
+        assert_eq!(
+            args(&call),
+            Some(vec![ProbeArg::Point, ProbeArg::Constant("0.001".into())])
+        );
+        assert_eq!(call.unwrap().render("q", "t"), "nrm(q, 0.001)");
+        // Not a ray distance: no `0.001*h` is printed for it.
+        assert_eq!(t, None);
+    }
+
+    #[test]
+    fn a_sign_called_with_a_runtime_choice_is_not_the_ray_distance() {
+        let (call, t) = probe_of("vec3 p, float s", "0.001", "s * ", "inside ? -1.0 : 1.0");
+        assert_eq!(call, None);
+        assert_eq!(t, None);
+    }
+
+    #[test]
+    fn an_unread_float_is_passed_the_ray_distance() {
+        let (call, _) = probe_of("vec3 p, float unused", "0.001", "", "inside ? 2.0 : 3.0");
+        assert_eq!(
+            args(&call),
+            Some(vec![ProbeArg::Point, ProbeArg::RayDistance])
+        );
+    }
 }
