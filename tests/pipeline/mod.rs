@@ -11,7 +11,8 @@
 //! - `check` returns a report with normal functions or an error, every span of it lies in its
 //!   file on character boundaries, and both printers render it;
 //! - `fix`'s output is the input with its edits spliced in and nothing else; when it changed
-//!   something, the output parses again and a second `fix` changes nothing.
+//!   something, the output parses again and a second `fix` changes nothing (one `fix` of the
+//!   output, which fails where it does not parse).
 //!
 //! A panic anywhere is a failure too.
 
@@ -22,10 +23,9 @@ use std::path::Path;
 
 use sdf_normals::check::{check_on_this_thread, CheckOptions, FileReport};
 use sdf_normals::diagnostic::SourceSet;
-use sdf_normals::fix::fix_file;
-use sdf_normals::parse;
+use sdf_normals::fix::{check_and_plan, fix_file, FixError, FixOutcome};
 use sdf_normals::printer::{human, json};
-use sdf_normals::source::{compose::compose, SourceFile};
+use sdf_normals::source::SourceFile;
 
 /// In a fuzz input, the line that ends the Common tab: the bytes before it are the Common tab,
 /// the bytes after it the Image pass. Without it the whole input is the Image pass.
@@ -91,12 +91,20 @@ pub fn load(name: &str, bytes: Vec<u8>) -> Option<SourceFile> {
     }
 }
 
-/// `check`, then `fix` (with `--unsafe-fixes` too when a fix was held back as unsafe).
-/// Returns the report and whether a fix changed the text.
+/// `check`, then `fix` (with `--unsafe-fixes` too when a fix was held back as unsafe), from
+/// one parse as the language server does ([`check_and_plan`]): the parse is what an input costs,
+/// and the fuzzer's rate is set by it. `fix` from its own parse ([`fix_file`], what the CLI
+/// runs) is what the second round below calls, so both ways in are exercised. Returns the report
+/// and whether a fix changed the text.
 pub fn check_and_fix(user: &SourceFile, common: Option<&SourceFile>) -> (FileReport, bool) {
-    let report = check(user, common);
-    let (changed, held_back) = fix_round_trip(user, common, false);
-    let changed_unsafe = held_back && fix_round_trip(user, common, true).0;
+    let (report, planned) = check_and_plan(user, common, &CheckOptions::default());
+    assert_report(&report, user, common);
+    let Some(mut planned) = planned else {
+        return (report, false);
+    };
+    let (changed, held_back) = round_trip(user, common, planned.outcome(&|_| true, false), false);
+    let changed_unsafe =
+        held_back && round_trip(user, common, planned.outcome(&|_| true, true), true).0;
     (report, changed || changed_unsafe)
 }
 
@@ -111,6 +119,13 @@ fn in_file(span: &Range<usize>, file: &SourceFile) -> bool {
 /// `check` as the CLI runs it, rendered both ways.
 pub fn check(user: &SourceFile, common: Option<&SourceFile>) -> FileReport {
     let report = check_on_this_thread(user, common, &CheckOptions::default());
+    assert_report(&report, user, common);
+    report
+}
+
+/// The properties of a `check` report: normal functions or an error, every span in its file on
+/// character boundaries, and both printers render it.
+fn assert_report(report: &FileReport, user: &SourceFile, common: Option<&SourceFile>) {
     assert_eq!(report.path, user.name());
     assert!(
         report.error.is_some() || !report.normals.is_empty(),
@@ -136,8 +151,7 @@ pub fn check(user: &SourceFile, common: Option<&SourceFile>) -> FileReport {
         let file = set.file(span.origin);
         assert!(in_file(&span.range, file), "error span {:?}", span.range);
     }
-    json::render(std::slice::from_ref(&report), common);
-    report
+    json::render(std::slice::from_ref(report), common);
 }
 
 /// `fix` and the properties it guarantees for any input. Returns whether it changed the text,
@@ -147,7 +161,24 @@ pub fn fix_round_trip(
     common: Option<&SourceFile>,
     unsafe_fixes: bool,
 ) -> (bool, bool) {
-    let Ok(out) = fix_file(user, common, unsafe_fixes) else {
+    round_trip(
+        user,
+        common,
+        fix_file(user, common, unsafe_fixes),
+        unsafe_fixes,
+    )
+}
+
+/// The properties of one `fix` outcome `out` of `user`: the output is the input with its edits
+/// spliced in and nothing else, and, when it changed, a second `fix` (from its own parse, so
+/// the output parses) changes nothing.
+fn round_trip(
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    out: Result<FixOutcome, FixError>,
+    unsafe_fixes: bool,
+) -> (bool, bool) {
+    let Ok(out) = out else {
         return (false, false);
     };
     let held_back = out.skipped.iter().any(|s| s.reason.starts_with("unsafe"));
@@ -168,16 +199,15 @@ pub fn fix_round_trip(
     if !out.changed() {
         return (false, held_back);
     }
+    // The second `fix` parses the output (a parse failure is its `Err`, with the position):
+    // one parse checks both that the output parses and that it is a fixed point.
     let rewritten = SourceFile::new(user.name(), out.text.clone());
-    let reparsed = parse::parse(compose(&rewritten, common));
-    assert!(
-        reparsed.is_ok(),
-        "fix output does not parse: {:?}\n{}",
-        reparsed.err(),
-        out.text
-    );
-    let second = fix_file(&rewritten, common, unsafe_fixes)
-        .unwrap_or_else(|e| panic!("second fix failed: {e}\n{}", out.text));
+    let second = fix_file(&rewritten, common, unsafe_fixes).unwrap_or_else(|e| {
+        panic!(
+            "fix output does not parse, or a second fix failed: {e}\n{}",
+            out.text
+        )
+    });
     assert!(
         !second.changed(),
         "second fix changed {:?}\n{}",
