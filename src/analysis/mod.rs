@@ -58,6 +58,97 @@ pub struct Analysis<'a> {
     pub undefined: Vec<Undefined>,
 }
 
+/// What a float parameter of a normal function carries, by how the function and its calls
+/// use it ([`Analysis::float_param`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum FloatParam {
+    /// The ray distance: the epsilon scales with it (`0.001*t`), every call passes it the
+    /// distance its point is marched to (`nor(ro + rd*t, t)`), or the body never reads it.
+    RayDistance,
+    /// Something else that every call passes as this one constant (a step `h` called with
+    /// `0.001`).
+    Constant(f64),
+    /// Something else (a sign `s` called with `inside ? -1.0 : 1.0`).
+    Other,
+}
+
+impl Analysis<'_> {
+    /// What float parameter `index` of `n` carries; `None` when `n` has no such `in float`
+    /// parameter. A probe passes the ray distance only to a [`FloatParam::RayDistance`], and
+    /// only such a parameter is one a `k*t` epsilon may scale with: passing `t` to anything
+    /// else measures another function than the scene calls.
+    pub fn float_param(&self, n: &NormalFunction, index: usize) -> Option<FloatParam> {
+        use glsl_lang::ast::ExprData as E;
+        use poly::Atom;
+        let f = self
+            .program
+            .functions
+            .iter()
+            .find(|f| f.name == n.name && f.def.is_some())?;
+        let param = f.params.get(index).filter(|p| {
+            p.ty == value::Ty::Scalar(value::Scalar::Float) && p.mode == program::ParamMode::In
+        })?;
+        let name = &param.name;
+        let atoms = &n.interpretation.atoms;
+        if n.geometry
+            .scale
+            .any_atom(|a| matches!(atoms.get(a), Atom::Param(p) if p == name))
+        {
+            return Some(FloatParam::RayDistance);
+        }
+        let sites: Vec<_> = self
+            .program
+            .calls
+            .get(&n.name)
+            .into_iter()
+            .flatten()
+            .filter(|s| s.args.len() == f.params.len())
+            .collect();
+        let calls = self.scene.calls.get(&n.name);
+        let passes_ray_distance = |s: &&program::CallSite<'_>| {
+            let E::Variable(v) = &s.args[index].content else {
+                return false;
+            };
+            calls
+                .into_iter()
+                .flatten()
+                .find(|c| c.range == s.range)
+                .and_then(|c| c.ray_distance.as_deref())
+                == Some(v.0.as_str())
+        };
+        if !sites.is_empty() && sites.iter().all(passes_ray_distance) {
+            return Some(FloatParam::RayDistance);
+        }
+        let values: Option<Vec<f64>> = sites
+            .iter()
+            .map(|s| eval::constant(&self.program, s.args[index]).and_then(|v| v.as_const_scalar()))
+            .collect();
+        if let Some(values) = values.filter(|v| !v.is_empty()) {
+            return Some(if values.windows(2).all(|w| w[0] == w[1]) {
+                FloatParam::Constant(values[0])
+            } else {
+                FloatParam::Other
+            });
+        }
+        let reads = f.def.is_none_or(|def| {
+            let mut found = false;
+            for st in &def.statement.statement_list {
+                crate::parse::visit::each_expr_in_statement(st, |e| {
+                    if let E::Variable(v) = &e.content {
+                        found |= v.0.as_str() == name.as_str();
+                    }
+                });
+            }
+            found
+        });
+        Some(if reads {
+            FloatParam::Other
+        } else {
+            FloatParam::RayDistance
+        })
+    }
+}
+
 /// A variable or function the pass uses and does not define (it is in a Common tab the pass
 /// was checked without, usually).
 #[derive(Debug, Clone, PartialEq)]

@@ -10,8 +10,6 @@
 
 use serde::Serialize;
 
-use crate::analysis::program::ParamMode;
-use crate::analysis::value::{Scalar, Ty};
 use crate::analysis::{Analysis, NormalFunction};
 use crate::source::SourceFile;
 
@@ -90,10 +88,16 @@ pub fn plan(
         ));
     }
     let f = defs[0];
-    if f.params
-        .iter()
-        .any(|p| p.ty == Ty::Scalar(Scalar::Float) && p.mode == ParamMode::In)
-    {
+    // A float that every call passes as one constant (a step `h` called with `0.001`) is not
+    // the ray distance, and the function can take one beside it; any other float may already
+    // be it, or is something a new `t` would be confused with.
+    let taken = (0..f.params.len()).any(|i| {
+        !matches!(
+            analysis.float_param(n, i),
+            None | Some(crate::analysis::FloatParam::Constant(_))
+        )
+    });
+    if taken {
         return Err(format!("`{}` already takes a float", n.name));
     }
     let calls = analysis
@@ -238,5 +242,48 @@ void mainImage(out vec4 o, in vec2 u)
         assert!(threading(&src).is_err());
         let src = SCENE.replace("0.5773*0.0005", "0.5773*0.0005; float t = 1.0");
         assert!(threading(&src).unwrap_err().contains("already a name"));
+    }
+
+    #[test]
+    fn beside_a_step_every_call_passes_as_a_constant_but_not_beside_another_float() {
+        // `h` is a step (every call passes 0.001): the function takes `t` beside it.
+        let step = SCENE
+            .replace(
+                "calcNormal(in vec3 pos)",
+                "calcNormal(in vec3 pos, float h)",
+            )
+            .replace("0.5773*0.0005", "0.5773*h")
+            .replace("calcNormal(ro + rd*t)", "calcNormal(ro + rd*t, 0.001)");
+        let (t, out) = threading(&step).unwrap();
+        assert!(
+            out.contains("calcNormal(in vec3 pos, float h, float t)"),
+            "{out}"
+        );
+        assert!(out.contains("calcNormal(ro + rd*t, 0.001, t);"), "{out}");
+        assert_eq!(t.param, "t");
+        // A sign chosen at run time may be anything: no second float is added.
+        let sign = SCENE
+            .replace(
+                "calcNormal(in vec3 pos)",
+                "calcNormal(in vec3 pos, float s)",
+            )
+            .replace("return normalize(", "return s * normalize(")
+            .replace(
+                "calcNormal(ro + rd*t)",
+                "calcNormal(ro + rd*t, iMouse.z > 0.0 ? -1.0 : 1.0)",
+            );
+        assert!(threading(&sign)
+            .unwrap_err()
+            .contains("already takes a float"));
+        // Nor beside the ray distance itself.
+        let passed = SCENE
+            .replace(
+                "calcNormal(in vec3 pos)",
+                "calcNormal(in vec3 pos, float d)",
+            )
+            .replace("calcNormal(ro + rd*t)", "calcNormal(ro + rd*t, t)");
+        assert!(threading(&passed)
+            .unwrap_err()
+            .contains("already takes a float"));
     }
 }

@@ -376,7 +376,15 @@ fn probe_call(
             } else if p.ty == Ty::Scalar(Scalar::Float)
                 && p.mode == analysis::program::ParamMode::In
             {
-                float_arg(analysis, n, f, i)
+                match analysis.float_param(n, i)? {
+                    analysis::FloatParam::RayDistance => Some(ProbeArg::RayDistance),
+                    // The interpreter holds f32 constants widened to f64: printed as f32,
+                    // `0.001` reads back as the value the user wrote.
+                    analysis::FloatParam::Constant(v) => {
+                        Some(ProbeArg::Constant(format!("{:?}", v as f32)))
+                    }
+                    analysis::FloatParam::Other => None,
+                }
             } else {
                 None
             }
@@ -388,83 +396,6 @@ fn probe_call(
         function: n.name.clone(),
         args,
     })
-}
-
-/// What a probe passes for float parameter `i` of `n`. The ray distance when the epsilon
-/// scales with it (`0.001*t`), when every call passes the distance its point is marched to
-/// (`nor(ro + rd*t, t)`), or when the body never reads it. Otherwise the parameter is
-/// something else (a step `h` called with `0.001`, a sign `s` called with
-/// `inside ? -1.0 : 1.0`), and passing `t` there would measure another function than the
-/// scene calls: the constant every call passes, or `None` (the probe cannot carry it).
-fn float_arg(
-    analysis: &analysis::Analysis<'_>,
-    n: &analysis::NormalFunction,
-    f: &analysis::program::Function<'_>,
-    i: usize,
-) -> Option<ProbeArg> {
-    use analysis::poly::Atom;
-    let name = &f.params[i].name;
-    let atoms = &n.interpretation.atoms;
-    if n.geometry
-        .scale
-        .any_atom(|a| matches!(atoms.get(a), Atom::Param(p) if p == name))
-    {
-        return Some(ProbeArg::RayDistance);
-    }
-    let sites: Vec<_> = analysis
-        .program
-        .calls
-        .get(&n.name)
-        .into_iter()
-        .flatten()
-        .filter(|s| s.args.len() == f.params.len())
-        .collect();
-    let calls = analysis.scene.calls.get(&n.name);
-    let passes_ray_distance = |s: &&analysis::program::CallSite<'_>| {
-        let glsl_lang::ast::ExprData::Variable(v) = &s.args[i].content else {
-            return false;
-        };
-        calls
-            .into_iter()
-            .flatten()
-            .find(|c| c.range == s.range)
-            .and_then(|c| c.ray_distance.as_deref())
-            == Some(v.0.as_str())
-    };
-    if !sites.is_empty() && sites.iter().all(passes_ray_distance) {
-        return Some(ProbeArg::RayDistance);
-    }
-    let values: Option<Vec<f64>> = sites
-        .iter()
-        .map(|s| {
-            analysis::eval::constant(&analysis.program, s.args[i]).and_then(|v| v.as_const_scalar())
-        })
-        .collect();
-    if let Some(values) = values.filter(|v| !v.is_empty()) {
-        if values.windows(2).all(|w| w[0] == w[1]) {
-            // The interpreter holds f32 constants widened to f64: printed as f32, `0.001`
-            // reads back as the value the user wrote.
-            return Some(ProbeArg::Constant(format!("{:?}", values[0] as f32)));
-        }
-        return None;
-    }
-    (!reads_param(f, name)).then_some(ProbeArg::RayDistance)
-}
-
-/// Whether the body of `f` names `param`.
-fn reads_param(f: &analysis::program::Function<'_>, param: &str) -> bool {
-    let Some(def) = f.def else {
-        return true;
-    };
-    let mut found = false;
-    for st in &def.statement.statement_list {
-        crate::parse::visit::each_expr_in_statement(st, |e| {
-            if let glsl_lang::ast::ExprData::Variable(v) = &e.content {
-                found |= v.0.as_str() == param;
-            }
-        });
-    }
-    found
 }
 
 fn sdf_from_return(name: &str, ret: &analysis::value::Ty) -> Result<SdfCall, MeasureError> {
@@ -569,14 +500,20 @@ mod tests {
 
     #[test]
     fn a_step_called_with_a_constant_is_passed_that_constant() {
+        // The callers have `t` (SN103): the pass is measured with `t` passed beside the step,
+        // which keeps the constant every call passes.
         let (call, t) = probe_of("vec3 p, float h", "h", "", "0.001");
         assert_eq!(
             args(&call),
-            Some(vec![ProbeArg::Point, ProbeArg::Constant("0.001".into())])
+            Some(vec![
+                ProbeArg::Point,
+                ProbeArg::Constant("0.001".into()),
+                ProbeArg::RayDistance
+            ])
         );
-        assert_eq!(call.unwrap().render("q", "t"), "nrm(q, 0.001)");
-        // Not a ray distance: no `0.001*h` is printed for it.
-        assert_eq!(t, None);
+        assert_eq!(call.unwrap().render("q", "d"), "nrm(q, 0.001, d)");
+        // A `k*t` is printed for the new `t`, never a `0.001*h`.
+        assert_eq!(t.as_deref(), Some("t"));
     }
 
     #[test]
