@@ -119,6 +119,9 @@ pub struct FileReport {
     ///
     /// [`Origin::Common`]: crate::source::Origin::Common
     pub common: Option<SourceFile>,
+    /// The pass of a whole shader the file is (a JSON export's or a shader folder's): its
+    /// name and index go into the JSON and SARIF reports.
+    pub pass: Option<crate::multipass::PassRef>,
 }
 
 impl FileReport {
@@ -130,6 +133,7 @@ impl FileReport {
             _ => None,
         };
         FileReport {
+            pass: None,
             path,
             source: None,
             normals: Vec::new(),
@@ -210,6 +214,7 @@ pub fn check_then<T>(
                 String::new()
             };
             let report = FileReport {
+                pass: None,
                 path,
                 source: Some(file.clone()),
                 normals: Vec::new(),
@@ -245,6 +250,7 @@ pub fn check_then<T>(
         span: None,
     });
     let report = FileReport {
+        pass: None,
         path,
         source: Some(file.clone()),
         normals,

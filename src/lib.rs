@@ -36,6 +36,7 @@ pub mod gpu;
 pub mod harness;
 pub mod image;
 pub mod measure;
+pub mod multipass;
 pub mod naga_front;
 pub mod parse;
 pub mod printer;

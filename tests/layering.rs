@@ -16,6 +16,7 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 /// the analysis) are in either order.
 const LAYERS: &[&str] = &[
     "glsl",
+    "multipass",
     "image",
     "source",
     "diagnostic",

@@ -565,6 +565,7 @@ fn check_input(
             }
             Err(message) => {
                 return FileReport {
+                    pass: None,
                     common: None,
                     path: file.name().to_string(),
                     source: None,
@@ -591,6 +592,7 @@ fn check_input(
         check::check_on_this_thread(&file, common, &opts)
     }))
     .unwrap_or_else(|_| FileReport {
+        pass: None,
         common: None,
         path: name.clone(),
         source: None,

@@ -91,6 +91,7 @@ mod tests {
 
     fn report(diagnostics: Vec<Diagnostic>) -> FileReport {
         FileReport {
+            pass: None,
             common: None,
             path: "dir/a.glsl".into(),
             source: Some(SourceFile::new("dir/a.glsl", "float x;\nµvec3 n;\n")),

@@ -160,6 +160,7 @@ mod tests {
     fn one_command_per_finding_escaped() {
         let path = "dir,1/a:b.glsl";
         let r = FileReport {
+            pass: None,
             common: None,
             path: path.into(),
             source: Some(SourceFile::new(path, "float x;\nvec3 n;\n")),
@@ -195,6 +196,7 @@ mod tests {
     #[test]
     fn file_errors_are_errors_with_a_position_where_known() {
         let parse = FileReport {
+            pass: None,
             common: None,
             path: "a.glsl".into(),
             source: Some(SourceFile::new("a.glsl", "float x\n")),
@@ -207,6 +209,7 @@ mod tests {
             }),
         };
         let missing = FileReport {
+            pass: None,
             common: None,
             path: "b.glsl".into(),
             source: None,

@@ -212,6 +212,7 @@ mod tests {
 
     fn report(diagnostics: Vec<Diagnostic>, error: Option<FileError>) -> FileReport {
         FileReport {
+            pass: None,
             common: None,
             path: "a.glsl".into(),
             source: Some(SourceFile::new("a.glsl", "float x;\n")),

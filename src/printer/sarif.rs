@@ -516,6 +516,7 @@ mod tests {
         .with_secondary(FileSpan::user(0..5), "there")
         .with_fix(Fix::replace("SN002", 0..5, "x", Applicability::Unsafe));
         let r = FileReport {
+            pass: None,
             common: None,
             path: "a.glsl".into(),
             source: Some(file),

@@ -273,6 +273,7 @@ pub fn check(
     }));
     checked.unwrap_or_else(|_| {
         let report = FileReport {
+            pass: None,
             common: None,
             path: name,
             source: Some(file.clone()),
