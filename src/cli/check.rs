@@ -13,7 +13,7 @@ use super::{ColorChoice, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
 use sdf_normals::check::{self, CheckOptions, FileReport};
 use sdf_normals::config::Config;
 use sdf_normals::diagnostic::{Applicability, Diagnostic, Severity, SourceSet};
-use sdf_normals::fix::{self, write::replace_if_unchanged, FixError};
+use sdf_normals::fix::{self, FixError};
 use sdf_normals::parse;
 use sdf_normals::printer;
 use sdf_normals::rules::RuleSettings;
@@ -185,13 +185,19 @@ pub fn run(mut args: CheckArgs) -> i32 {
     let mut checked: Vec<Checked> = path_errors
         .iter()
         .map(|e| Checked {
-            report: FileReport::from_load_error(
-                e.path.display().to_string(),
-                &sdf_normals::source::LoadError::Io {
-                    path: e.path.clone(),
-                    message: e.message.clone(),
-                },
-            ),
+            report: {
+                let mut r = FileReport::from_load_error(
+                    e.path.display().to_string(),
+                    &sdf_normals::source::LoadError::Io {
+                        path: e.path.clone(),
+                        message: e.message.clone(),
+                    },
+                );
+                if let Some(err) = &mut r.error {
+                    err.position = e.position;
+                }
+                r
+            },
             fail_on: Severity::Warning,
             fixed: Vec::new(),
         })
@@ -465,6 +471,7 @@ fn settings_for(target: &Target, args: &CheckArgs) -> (RuleSettings, Severity) {
 fn apply_fixes(
     file: &SourceFile,
     path: &std::path::Path,
+    pass: Option<&super::multipass::PassTarget>,
     common: Option<&SourceFile>,
     rules: &RuleSettings,
     args: &CheckArgs,
@@ -478,7 +485,7 @@ fn apply_fixes(
             return unchanged();
         }
     };
-    replace_if_unchanged(path, file.text(), &outcome.text).map_err(|e| {
+    super::multipass::write(path, pass, file.text(), &outcome.text).map_err(|e| {
         format!(
             "{}: could not write the fixes: {e} (file not changed)",
             file.name()
@@ -552,33 +559,41 @@ fn check_input(
             }
             (None, _) => unreachable!("stdin is read when it is an input"),
         },
-        Input::File { path, explicit } => match SourceFile::load(path) {
-            Ok(f) => (f, *explicit),
-            Err(e) => return FileReport::from_load_error(path.display().to_string(), &e),
+        Input::File { path, explicit } => match &target.pass {
+            Some(p) if p.source.is_some() => (
+                super::multipass::load(path, Some(p)).expect("in memory"),
+                *explicit,
+            ),
+            _ => match SourceFile::load(path) {
+                Ok(f) => (f, *explicit),
+                Err(e) => return FileReport::from_load_error(path.display().to_string(), &e),
+            },
         },
     };
     let file = match (&target.input, args.fix) {
-        (Input::File { path, .. }, true) => match apply_fixes(&file, path, common, &rules, args) {
-            Ok((text, edits)) => {
-                *fixed = edits;
-                SourceFile::new(file.name(), text)
-            }
-            Err(message) => {
-                return FileReport {
-                    pass: None,
-                    common: None,
-                    path: file.name().to_string(),
-                    source: None,
-                    normals: Vec::new(),
-                    diagnostics: Vec::new(),
-                    error: Some(sdf_normals::check::FileError {
-                        message,
-                        position: None,
-                        span: None,
-                    }),
+        (Input::File { path, .. }, true) => {
+            match apply_fixes(&file, path, target.pass.as_deref(), common, &rules, args) {
+                Ok((text, edits)) => {
+                    *fixed = edits;
+                    SourceFile::new(file.name(), text)
+                }
+                Err(message) => {
+                    return FileReport {
+                        pass: None,
+                        common: None,
+                        path: file.name().to_string(),
+                        source: None,
+                        normals: Vec::new(),
+                        diagnostics: Vec::new(),
+                        error: Some(sdf_normals::check::FileError {
+                            message,
+                            position: None,
+                            span: None,
+                        }),
+                    }
                 }
             }
-        },
+        }
         _ => file,
     };
     let allow_no_normals = args.allow_no_normals;
@@ -588,8 +603,11 @@ fn check_input(
     };
     let name = file.name().to_string();
     // One file's internal error must not take the others' results with it.
+    let pass = target.pass.as_ref().map(|p| p.pass.clone());
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        check::check_on_this_thread(&file, common, &opts)
+        let mut report = check::check_on_this_thread(&file, common, &opts);
+        report.pass = pass.clone();
+        report
     }))
     .unwrap_or_else(|_| FileReport {
         pass: None,

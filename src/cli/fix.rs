@@ -10,9 +10,7 @@ use super::{EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
 use sdf_normals::analysis::Estimator;
 use sdf_normals::diagnostic::Applicability;
 use sdf_normals::fix::estimator_change::{parse_estimator, EpsilonRequest};
-use sdf_normals::fix::{
-    self, write::replace_if_unchanged, EstimatorChange, EstimatorRequest, FixError, FixOutcome,
-};
+use sdf_normals::fix::{self, EstimatorChange, EstimatorRequest, FixError, FixOutcome};
 use sdf_normals::source::SourceFile;
 
 #[derive(Debug, Args)]
@@ -106,7 +104,7 @@ pub fn run(mut args: FixArgs) -> i32 {
     let mut results: Vec<FileResult> = Vec::new();
     let mut status = EXIT_OK;
     for e in &path_errors {
-        let message = format!("{}: {}", e.path.display(), e.message);
+        let message = e.describe();
         eprintln!("error: {message}");
         results.push(FileResult {
             path: e.path.display().to_string(),
@@ -139,7 +137,8 @@ pub fn run(mut args: FixArgs) -> i32 {
         None
     };
     for target in &targets {
-        let (file, path) = match load(&target.input, args.stdin_filename.as_deref()) {
+        let pass = target.pass.as_deref();
+        let (file, path) = match load(&target.input, pass, args.stdin_filename.as_deref()) {
             Ok(x) => x,
             Err(msg) => {
                 eprintln!("error: {msg}");
@@ -278,7 +277,7 @@ pub fn run(mut args: FixArgs) -> i32 {
                 ));
             }
         } else if let Some(path) = path {
-            if let Err(e) = replace_if_unchanged(&path, file.text(), &outcome.text) {
+            if let Err(e) = super::multipass::write(&path, pass, file.text(), &outcome.text) {
                 let message = format!("{}: could not write: {e} (file not changed)", file.name());
                 eprintln!("error: {message}");
                 result.error = Some(message);
@@ -465,6 +464,7 @@ fn input_name(input: &Input) -> String {
 
 fn load(
     input: &Input,
+    pass: Option<&super::multipass::PassTarget>,
     stdin_name: Option<&std::path::Path>,
 ) -> Result<(SourceFile, Option<PathBuf>), String> {
     match input {
@@ -477,9 +477,9 @@ fn load(
                 None => (f, None),
             })
             .map_err(|e| e.to_string()),
-        Input::File { path, .. } => SourceFile::load(path)
-            .map(|f| (f, Some(path.clone())))
-            .map_err(|e| e.to_string()),
+        Input::File { path, .. } => {
+            super::multipass::load(path, pass).map(|f| (f, Some(path.clone())))
+        }
     }
 }
 

@@ -9,6 +9,7 @@ mod fix_grade;
 mod generate;
 mod gpu_worker;
 mod measure;
+mod multipass;
 mod noqa;
 mod output;
 mod paths;

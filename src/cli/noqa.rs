@@ -14,7 +14,6 @@ use super::paths::{Input, PathError, Target};
 use super::{EXIT_ERROR, EXIT_OK};
 use sdf_normals::check::{self, CheckOptions, FileReport};
 use sdf_normals::diagnostic::Diagnostic;
-use sdf_normals::fix::write::replace_if_unchanged;
 use sdf_normals::rules::RuleSettings;
 use sdf_normals::source::{Origin, SourceFile};
 
@@ -136,7 +135,7 @@ pub fn run(
 ) -> i32 {
     let mut status = EXIT_OK;
     for e in path_errors {
-        eprintln!("error: {}: {}", e.path.display(), e.message);
+        eprintln!("error: {}", e.describe());
         status = EXIT_ERROR;
     }
     let (mut added, mut files) = (0, 0);
@@ -145,7 +144,8 @@ pub fn run(
         let Input::File { path, .. } = &target.input else {
             continue;
         };
-        let file = match SourceFile::load(path) {
+        let pass = target.pass.as_deref();
+        let file = match super::multipass::load(path, pass) {
             Ok(f) => f,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -190,7 +190,7 @@ pub fn run(
             status = EXIT_ERROR;
             continue;
         }
-        if let Err(e) = replace_if_unchanged(path, file.text(), &plan.text) {
+        if let Err(e) = super::multipass::write(path, pass, file.text(), &plan.text) {
             eprintln!(
                 "error: {}: could not write: {e} (file not changed)",
                 file.name()

@@ -28,6 +28,26 @@ pub enum Input {
 pub struct PathError {
     pub path: PathBuf,
     pub message: String,
+    /// The line and column in `path` the message is about (a malformed export, a manifest).
+    pub position: Option<(usize, usize)>,
+}
+
+impl PathError {
+    fn new(path: &Path, message: impl Into<String>) -> PathError {
+        PathError {
+            path: path.to_path_buf(),
+            message: message.into(),
+            position: None,
+        }
+    }
+
+    /// `PATH:LINE:COL: message`, or `PATH: message`.
+    pub fn describe(&self) -> String {
+        match self.position {
+            Some((l, c)) => format!("{}:{l}:{c}: {}", self.path.display(), self.message),
+            None => format!("{}: {}", self.path.display(), self.message),
+        }
+    }
 }
 
 /// An input and the configuration that governs it.
@@ -37,6 +57,8 @@ pub struct Target {
     pub config: Arc<Config>,
     /// The Common tab it is checked with ([`attach_commons`]).
     pub common: Option<Arc<SourceFile>>,
+    /// The pass of a whole shader it is (a JSON export's, or a file of a shader folder).
+    pub pass: Option<Arc<super::multipass::PassTarget>>,
 }
 
 /// Where configuration comes from (shared by `check` and `fix`).
@@ -147,7 +169,8 @@ pub fn attach_commons(
         return Ok(targets
             .into_iter()
             .map(|t| Target {
-                common: Some(cli.clone()),
+                // A JSON export's own Common pass wins: it is that shader's tab.
+                common: t.common.or_else(|| Some(cli.clone())),
                 ..t
             })
             .collect());
@@ -157,6 +180,11 @@ pub fn attach_commons(
     let mut used: HashSet<PathBuf> = HashSet::new();
     let mut out = Vec::with_capacity(targets.len());
     for mut t in targets {
+        if t.common.is_some() {
+            // A pass of a JSON export, with the export's Common pass.
+            out.push(t);
+            continue;
+        }
         let path = match &t.input {
             Input::File { path, .. } => Some(path.as_path()),
             Input::Stdin => stdin_name,
@@ -211,47 +239,42 @@ pub fn expand(
                 input: Input::Stdin,
                 config: resolver.for_path(&cwd, true)?,
                 common: None,
+                pass: None,
             });
             continue;
         }
         match std::fs::metadata(p) {
-            Err(e) => errors.push(PathError {
-                path: p.clone(),
-                message: if e.kind() == std::io::ErrorKind::NotFound {
+            Err(e) => errors.push(PathError::new(
+                p,
+                if e.kind() == std::io::ErrorKind::NotFound {
                     "no such file or directory".into()
                 } else {
                     e.to_string()
                 },
-            }),
+            )),
             Ok(m) if m.is_dir() => {
                 let config = resolver.for_path(p, true)?;
                 if config.excludes(p, true) {
                     continue;
                 }
                 let before = targets.len();
+                let errors_before = errors.len();
                 let mut excluded = 0;
                 walk(p, resolver, &mut targets, &mut errors, &mut excluded)?;
-                if targets.len() == before && excluded == 0 {
-                    errors.push(PathError {
-                        path: p.clone(),
-                        message: format!(
+                if targets.len() == before && excluded == 0 && errors.len() == errors_before {
+                    errors.push(PathError::new(
+                        p,
+                        format!(
                             "directory has no shader files (*.{})",
                             SHADER_EXTENSIONS.join(", *.")
                         ),
-                    });
+                    ));
                 }
             }
             Ok(_) => {
                 let config = resolver.for_path(p, false)?;
                 if !config.excludes(p, false) {
-                    targets.push(Target {
-                        input: Input::File {
-                            path: tidy(p),
-                            explicit: true,
-                        },
-                        config,
-                        common: None,
-                    });
+                    push_file(p, true, config, &mut targets, &mut errors);
                 }
             }
         }
@@ -269,13 +292,16 @@ fn walk(
     let entries = match std::fs::read_dir(dir) {
         Ok(e) => e,
         Err(e) => {
-            errors.push(PathError {
-                path: dir.to_path_buf(),
-                message: e.to_string(),
-            });
+            errors.push(PathError::new(dir, e.to_string()));
             return Ok(());
         }
     };
+    // A shader folder that cannot be read is one error, and none of its passes is a target:
+    // `fix` writes nothing to a shader it cannot read whole.
+    if let Err(e) = super::multipass::folder_passes(dir) {
+        errors.push(e);
+        return Ok(());
+    }
     let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
     paths.sort();
     for p in paths {
@@ -293,17 +319,40 @@ fn walk(
         } else if is_dir {
             walk(&p, resolver, targets, errors, excluded)?;
         } else if config.includes(&p, is_shader(&p)) {
-            targets.push(Target {
-                input: Input::File {
-                    path: tidy(&p),
-                    explicit: false,
-                },
-                config,
-                common: None,
-            });
+            push_file(&p, false, config, targets, errors);
         }
     }
     Ok(())
+}
+
+/// The targets of one file: itself (the pass it is, in a shader folder), or each pass of a
+/// JSON export; an export or a shader folder that cannot be read is one error.
+fn push_file(
+    p: &Path,
+    explicit: bool,
+    config: Arc<Config>,
+    targets: &mut Vec<Target>,
+    errors: &mut Vec<PathError>,
+) {
+    let found = if sdf_normals::multipass::is_export(p) {
+        super::multipass::export_targets(&tidy(p), &config)
+    } else {
+        super::multipass::folder_pass(p).map(|pass| {
+            vec![Target {
+                input: Input::File {
+                    path: tidy(p),
+                    explicit,
+                },
+                config,
+                common: None,
+                pass,
+            }]
+        })
+    };
+    match found {
+        Ok(t) => targets.extend(t),
+        Err(e) => errors.push(e),
+    }
 }
 
 pub fn is_shader(p: &Path) -> bool {

@@ -2,7 +2,9 @@
 //!
 //! `{"files":[{"path", "normals":[...], "diagnostics":[{"code", "severity", "message", "line",
 //! "column", "end_line", "end_column", "help"}], "error"}], "summary":{...}}`. Fields may be
-//! added; none is renamed or changes meaning.
+//! added; none is renamed or changes meaning. A pass of a whole shader (a JSON export's or a
+//! shader folder's) adds `"pass": {"name", "index"}`, and `path` is the file holding the pass
+//! (the export itself: lines and columns are then within the pass's code).
 
 use serde::Serialize;
 
@@ -18,6 +20,8 @@ struct Document<'a> {
 #[derive(Serialize)]
 struct FileJson<'a> {
     path: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pass: Option<&'a crate::multipass::PassRef>,
     normals: &'a [NormalSummary],
     diagnostics: Vec<DiagnosticJson<'a>>,
     error: Option<String>,
@@ -83,7 +87,8 @@ pub fn render(reports: &[FileReport], common: Option<&crate::source::SourceFile>
                 summary.failed_files += 1;
             }
             FileJson {
-                path: &r.path,
+                path: r.pass.as_ref().map_or(&r.path, |p| &p.file),
+                pass: r.pass.as_ref(),
                 normals: &r.normals,
                 diagnostics,
                 error: r.error.as_ref().map(|e| match e.position {

@@ -130,7 +130,11 @@ struct SarifResult {
 
 #[derive(Serialize)]
 struct ResultProperties {
-    fix: Applicability,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fix: Option<Applicability>,
+    /// The pass of a whole shader the finding is in: `{"name", "index"}`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pass: Option<crate::multipass::PassRef>,
 }
 
 #[derive(Serialize)]
@@ -330,7 +334,7 @@ fn result(
     }
     let location = |span: &FileSpan, label: Option<&str>| Location {
         physical_location: PhysicalLocation {
-            artifact_location: artifact_location(span_path(report, common, span)),
+            artifact_location: artifact_location(pass_path(report, common, span)),
             region: Some({
                 let p = set.position(span);
                 Region {
@@ -354,7 +358,29 @@ fn result(
             .iter()
             .map(|(span, label)| location(span, Some(label)))
             .collect(),
-        properties: d.applicability().map(|fix| ResultProperties { fix }),
+        properties: (d.applicability().is_some() || report.pass.is_some()).then(|| {
+            ResultProperties {
+                fix: d.applicability(),
+                pass: report.pass.clone(),
+            }
+        }),
+    }
+}
+
+/// The file a span of `report` is in: for a pass of a JSON export, the export (its Common
+/// pass included), not the `shader.json [Buffer A]` the text formats print.
+fn pass_path<'a>(
+    report: &'a FileReport,
+    common: Option<&'a SourceFile>,
+    span: &FileSpan,
+) -> &'a str {
+    match (&report.pass, span.origin) {
+        (Some(p), crate::source::Origin::Common) => p
+            .common_file
+            .as_deref()
+            .unwrap_or_else(|| span_path(report, common, span)),
+        (Some(p), _) => &p.file,
+        (None, _) => span_path(report, common, span),
     }
 }
 

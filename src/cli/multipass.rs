@@ -1,0 +1,197 @@
+//! Whole Shadertoy shaders as `check` and `fix` targets: each Image and Buffer pass of a JSON
+//! export is a target of its own, checked with the export's Common pass, and written back
+//! into the export's `code` string; each pass file of a shader folder is a target as any file
+//! is, with its pass's name. See [`sdf_normals::multipass`].
+
+use std::io;
+use std::path::Path;
+use std::sync::Arc;
+
+use sdf_normals::config::Config;
+use sdf_normals::fix::write::{replace_if_unchanged, CHANGED};
+use sdf_normals::multipass::{self, folder, json, PassKind, PassRef};
+use sdf_normals::source::SourceFile;
+
+use super::paths::{Input, PathError, Target};
+
+/// A pass of a whole shader.
+#[derive(Debug, Clone)]
+pub struct PassTarget {
+    pub pass: PassRef,
+    /// In a JSON export: which shader of the list it is in.
+    pub shader: usize,
+    /// In a JSON export: the pass's code, named `shader.json [Buffer A]`; `None` for a pass
+    /// of a folder, which is read as its own file.
+    pub source: Option<Arc<SourceFile>>,
+}
+
+/// The name a pass of an export is printed with: `shader.json [Buffer A]`, and in a list of
+/// shaders `shader.json [2: Buffer A]` (the shader's place in the list).
+fn pass_name(path: &Path, shaders: usize, shader: usize, pass: &str) -> String {
+    if shaders == 1 {
+        format!("{} [{pass}]", path.display())
+    } else {
+        format!("{} [{shader}: {pass}]", path.display())
+    }
+}
+
+/// The export at `path`, read; `Err` is the error to report, positioned in the file.
+fn read_export(path: &Path) -> Result<(SourceFile, Vec<multipass::Shader>), PathError> {
+    let file = SourceFile::load(path).map_err(|e| PathError {
+        path: path.to_path_buf(),
+        message: e.reason(),
+        position: None,
+    })?;
+    let shaders = multipass::from_json(file.text()).map_err(|e| PathError {
+        path: path.to_path_buf(),
+        message: e.message.clone(),
+        position: e.offset.map(|o| json::line_col(file.text(), o)),
+    })?;
+    Ok((file, shaders))
+}
+
+/// The targets of a JSON export: its Image and Buffer passes, each with the shader's Common
+/// pass as its Common tab. Sound and Cube A passes are not modelled: a note says so.
+pub fn export_targets(path: &Path, config: &Arc<Config>) -> Result<Vec<Target>, PathError> {
+    let (_, shaders) = read_export(path)?;
+    let mut targets = Vec::new();
+    for (si, shader) in shaders.iter().enumerate() {
+        let common = shader.common().map(|c| {
+            Arc::new(SourceFile::new(
+                pass_name(path, shaders.len(), si, &c.name),
+                c.code.as_str(),
+            ))
+        });
+        for p in &shader.passes {
+            if !p.kind.modelled() {
+                eprintln!(
+                    "note: {}: a {} pass is not modelled (not checked)",
+                    pass_name(path, shaders.len(), si, &p.name),
+                    match p.kind {
+                        PassKind::Sound => "Sound",
+                        _ => "Cube A",
+                    }
+                );
+            }
+        }
+        for p in shader.checked() {
+            let name = pass_name(path, shaders.len(), si, &p.name);
+            targets.push(Target {
+                // A pass with no normal function is not an error: the Image pass of a
+                // shader that marches in a buffer is often post-processing alone.
+                input: Input::File {
+                    path: path.to_path_buf(),
+                    explicit: false,
+                },
+                config: config.clone(),
+                common: common.clone(),
+                pass: Some(Arc::new(PassTarget {
+                    pass: PassRef {
+                        file: path.display().to_string(),
+                        name: p.name.clone(),
+                        index: p.index,
+                        common_file: common.as_ref().map(|_| path.display().to_string()),
+                    },
+                    shader: si,
+                    source: Some(Arc::new(SourceFile::new(name, p.code.as_str()))),
+                })),
+            });
+        }
+    }
+    Ok(targets)
+}
+
+fn folder_error(e: folder::FolderError) -> PathError {
+    let text = std::fs::read_to_string(&e.file).unwrap_or_default();
+    PathError {
+        message: e.error.message.clone(),
+        position: e.error.offset.map(|o| json::line_col(&text, o)),
+        path: super::paths::tidy(&e.file),
+    }
+}
+
+/// `Err` when `dir` is a shader folder that cannot be read (its manifest is wrong).
+pub fn folder_passes(dir: &Path) -> Result<(), PathError> {
+    if folder::is_shader_folder(dir) {
+        folder::read(dir).map_err(folder_error)?;
+    }
+    Ok(())
+}
+
+/// The pass `file` is when it is a pass file of a shader folder.
+pub fn folder_pass(file: &Path) -> Result<Option<Arc<PassTarget>>, PathError> {
+    let dir = match file.parent() {
+        Some(d) if d.as_os_str().is_empty() => Path::new("."),
+        Some(d) => d,
+        None => return Ok(None),
+    };
+    let Some((slot, name)) = folder::pass_of_file(file) else {
+        return Ok(None);
+    };
+    if !folder::is_shader_folder(dir) {
+        return Ok(None);
+    }
+    let shader = folder::read(dir).map_err(folder_error)?;
+    let Some(index) = shader.shader.passes.iter().position(|p| p.name == name) else {
+        return Ok(None);
+    };
+    // The Common pass is a Common tab, found beside the passes as any `common.glsl` is.
+    if folder::PASS_FILES[slot].1 == PassKind::Common {
+        return Ok(None);
+    }
+    let common_file = shader.shader.common().map(|c| {
+        super::paths::tidy(&shader.files[c.index])
+            .display()
+            .to_string()
+    });
+    Ok(Some(Arc::new(PassTarget {
+        pass: PassRef {
+            file: super::paths::tidy(file).display().to_string(),
+            name: name.into(),
+            index,
+            common_file,
+        },
+        shader: 0,
+        source: None,
+    })))
+}
+
+/// The text a target is checked and fixed as, and the file it is written to: a pass of an
+/// export is its code; anything else, the file.
+pub fn load(path: &Path, pass: Option<&PassTarget>) -> Result<SourceFile, String> {
+    match pass.and_then(|p| p.source.as_ref()) {
+        Some(src) => Ok((**src).clone()),
+        None => SourceFile::load(path).map_err(|e| e.to_string()),
+    }
+}
+
+/// Writes `new`, the fixed text of the target whose text was `original`, atomically: into
+/// the export's `code` string for a pass of an export (only the bytes of the change, in the
+/// file's escapes), else as the file. The export is read again first, so passes of one export
+/// fixed one after the other each see the other's write; a pass whose code changed on disk
+/// since it was read is left alone ([`CHANGED`]).
+pub fn write(path: &Path, pass: Option<&PassTarget>, original: &str, new: &str) -> io::Result<()> {
+    let Some(pass) = pass.filter(|p| p.source.is_some()) else {
+        return replace_if_unchanged(path, original, new);
+    };
+    let (file, shaders) = read_export(path).map_err(|e| io::Error::other(e.describe()))?;
+    let span = shaders
+        .get(pass.shader)
+        .and_then(|s| s.passes.get(pass.pass.index))
+        .filter(|p| p.name == pass.pass.name && p.code == original)
+        .and_then(|p| p.code_span.clone())
+        .ok_or_else(|| io::Error::other(CHANGED))?;
+    let text = json::replace_string(file.text(), span, new);
+    // The splice is checked by reading it back: the pass must decode to the new code.
+    let back = multipass::from_json(&text)
+        .ok()
+        .and_then(|s| s.into_iter().nth(pass.shader))
+        .and_then(|s| s.passes.into_iter().nth(pass.pass.index))
+        .is_some_and(|p| p.code == new);
+    if !back {
+        return Err(io::Error::other(
+            "internal error: the rewritten export does not read back (file not changed)",
+        ));
+    }
+    replace_if_unchanged(path, file.text(), &text)
+}
