@@ -4,15 +4,36 @@
 //! is, with its pass's name. See [`sdf_normals::multipass`].
 
 use std::io;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use sdf_normals::config::Config;
 use sdf_normals::fix::write::{replace_if_unchanged, CHANGED};
 use sdf_normals::multipass::{self, folder, json, PassKind, PassRef};
 use sdf_normals::source::SourceFile;
 
-use super::paths::{Input, PathError, Target};
+/// A shader that cannot be read whole: the file at fault, why, and where in it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ShaderError {
+    pub path: PathBuf,
+    pub message: String,
+    pub position: Option<(usize, usize)>,
+}
+
+impl ShaderError {
+    /// `PATH:LINE:COL: message`, or `PATH: message`.
+    fn describe(&self) -> String {
+        match self.position {
+            Some((l, c)) => format!("{}:{l}:{c}: {}", self.path.display(), self.message),
+            None => format!("{}: {}", self.path.display(), self.message),
+        }
+    }
+}
+
+/// A pass of an export to check: the pass, and the shader's Common pass as its Common tab.
+pub struct ExportPass {
+    pub pass: Arc<PassTarget>,
+    pub common: Option<Arc<SourceFile>>,
+}
 
 /// A pass of a whole shader.
 #[derive(Debug, Clone)]
@@ -36,13 +57,13 @@ fn pass_name(path: &Path, shaders: usize, shader: usize, pass: &str) -> String {
 }
 
 /// The export at `path`, read; `Err` is the error to report, positioned in the file.
-fn read_export(path: &Path) -> Result<(SourceFile, Vec<multipass::Shader>), PathError> {
-    let file = SourceFile::load(path).map_err(|e| PathError {
+fn read_export(path: &Path) -> Result<(SourceFile, Vec<multipass::Shader>), ShaderError> {
+    let file = SourceFile::load(path).map_err(|e| ShaderError {
         path: path.to_path_buf(),
         message: e.reason(),
         position: None,
     })?;
-    let shaders = multipass::from_json(file.text()).map_err(|e| PathError {
+    let shaders = multipass::from_json(file.text()).map_err(|e| ShaderError {
         path: path.to_path_buf(),
         message: e.message.clone(),
         position: e.offset.map(|o| json::line_col(file.text(), o)),
@@ -50,9 +71,10 @@ fn read_export(path: &Path) -> Result<(SourceFile, Vec<multipass::Shader>), Path
     Ok((file, shaders))
 }
 
-/// The targets of a JSON export: its Image and Buffer passes, each with the shader's Common
-/// pass as its Common tab. Sound and Cube A passes are not modelled: a note says so.
-pub fn export_targets(path: &Path, config: &Arc<Config>) -> Result<Vec<Target>, PathError> {
+/// The passes of a JSON export `check` and `fix` read: its Image and Buffer passes, each
+/// with the shader's Common pass as its Common tab. Sound and Cube A passes are not
+/// modelled: a note says so.
+pub fn export_passes(path: &Path) -> Result<Vec<ExportPass>, ShaderError> {
     let (_, shaders) = read_export(path)?;
     let mut targets = Vec::new();
     for (si, shader) in shaders.iter().enumerate() {
@@ -76,16 +98,9 @@ pub fn export_targets(path: &Path, config: &Arc<Config>) -> Result<Vec<Target>, 
         }
         for p in shader.checked() {
             let name = pass_name(path, shaders.len(), si, &p.name);
-            targets.push(Target {
-                // A pass with no normal function is not an error: the Image pass of a
-                // shader that marches in a buffer is often post-processing alone.
-                input: Input::File {
-                    path: path.to_path_buf(),
-                    explicit: false,
-                },
-                config: config.clone(),
+            targets.push(ExportPass {
                 common: common.clone(),
-                pass: Some(Arc::new(PassTarget {
+                pass: Arc::new(PassTarget {
                     pass: PassRef {
                         file: path.display().to_string(),
                         name: p.name.clone(),
@@ -94,32 +109,32 @@ pub fn export_targets(path: &Path, config: &Arc<Config>) -> Result<Vec<Target>, 
                     },
                     shader: si,
                     source: Some(Arc::new(SourceFile::new(name, p.code.as_str()))),
-                })),
+                }),
             });
         }
     }
     Ok(targets)
 }
 
-fn folder_error(e: folder::FolderError) -> PathError {
+fn folder_error(e: folder::FolderError) -> ShaderError {
     let text = std::fs::read_to_string(&e.file).unwrap_or_default();
-    PathError {
+    ShaderError {
         message: e.error.message.clone(),
         position: e.error.offset.map(|o| json::line_col(&text, o)),
-        path: super::paths::tidy(&e.file),
+        path: e.file,
     }
 }
 
 /// `Err` when `dir` is a shader folder that cannot be read (its manifest is wrong).
-pub fn folder_passes(dir: &Path) -> Result<(), PathError> {
+pub fn folder_passes(dir: &Path) -> Result<(), ShaderError> {
     if folder::is_shader_folder(dir) {
         folder::read(dir).map_err(folder_error)?;
     }
     Ok(())
 }
 
-/// The pass `file` is when it is a pass file of a shader folder.
-pub fn folder_pass(file: &Path) -> Result<Option<Arc<PassTarget>>, PathError> {
+/// The pass `file` (as it is printed) is when it is a pass file of a shader folder.
+pub fn folder_pass(file: &Path) -> Result<Option<Arc<PassTarget>>, ShaderError> {
     let dir = match file.parent() {
         Some(d) if d.as_os_str().is_empty() => Path::new("."),
         Some(d) => d,
@@ -139,14 +154,13 @@ pub fn folder_pass(file: &Path) -> Result<Option<Arc<PassTarget>>, PathError> {
     if folder::PASS_FILES[slot].1 == PassKind::Common {
         return Ok(None);
     }
-    let common_file = shader.shader.common().map(|c| {
-        super::paths::tidy(&shader.files[c.index])
-            .display()
-            .to_string()
-    });
+    let common_file = shader
+        .shader
+        .common()
+        .map(|c| shader.files[c.index].display().to_string());
     Ok(Some(Arc::new(PassTarget {
         pass: PassRef {
-            file: super::paths::tidy(file).display().to_string(),
+            file: file.display().to_string(),
             name: name.into(),
             index,
             common_file,

@@ -32,6 +32,16 @@ pub struct PathError {
     pub position: Option<(usize, usize)>,
 }
 
+impl From<super::multipass::ShaderError> for PathError {
+    fn from(e: super::multipass::ShaderError) -> PathError {
+        PathError {
+            path: tidy(&e.path),
+            message: e.message,
+            position: e.position,
+        }
+    }
+}
+
 impl PathError {
     fn new(path: &Path, message: impl Into<String>) -> PathError {
         PathError {
@@ -299,7 +309,7 @@ fn walk(
     // A shader folder that cannot be read is one error, and none of its passes is a target:
     // `fix` writes nothing to a shader it cannot read whole.
     if let Err(e) = super::multipass::folder_passes(dir) {
-        errors.push(e);
+        errors.push(e.into());
         return Ok(());
     }
     let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
@@ -334,13 +344,29 @@ fn push_file(
     targets: &mut Vec<Target>,
     errors: &mut Vec<PathError>,
 ) {
+    let path = tidy(p);
     let found = if sdf_normals::multipass::is_export(p) {
-        super::multipass::export_targets(&tidy(p), &config)
+        super::multipass::export_passes(&path).map(|passes| {
+            passes
+                .into_iter()
+                .map(|p| Target {
+                    // A pass with no normal function is not an error: the Image pass of a
+                    // shader that marches in a buffer is often post-processing alone.
+                    input: Input::File {
+                        path: path.clone(),
+                        explicit: false,
+                    },
+                    config: config.clone(),
+                    common: p.common,
+                    pass: Some(p.pass),
+                })
+                .collect()
+        })
     } else {
-        super::multipass::folder_pass(p).map(|pass| {
+        super::multipass::folder_pass(&path).map(|pass| {
             vec![Target {
                 input: Input::File {
-                    path: tidy(p),
+                    path: path.clone(),
                     explicit,
                 },
                 config,
@@ -351,7 +377,7 @@ fn push_file(
     };
     match found {
         Ok(t) => targets.extend(t),
-        Err(e) => errors.push(e),
+        Err(e) => errors.push(e.into()),
     }
 }
 

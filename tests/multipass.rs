@@ -1,0 +1,394 @@
+//! Whole Shadertoy shaders through the binary: `check` and `fix` on a JSON export and on a
+//! shader folder (fixtures/multipass), the rewritten export byte for byte, and the bad inputs
+//! that must stop with a positioned error and write nothing.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+mod cli_support;
+use cli_support::{bin, err, out};
+
+const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/multipass");
+
+/// A copy of fixtures/multipass in a temporary directory (which the commands run in).
+fn copy() -> tempfile::TempDir {
+    let d = tempfile::tempdir().unwrap();
+    copy_dir(Path::new(FIXTURES), d.path());
+    d
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        let dest = to.join(p.file_name().unwrap());
+        if p.is_dir() {
+            std::fs::create_dir(&dest).unwrap();
+            copy_dir(&p, &dest);
+        } else {
+            std::fs::copy(&p, &dest).unwrap();
+        }
+    }
+}
+
+fn run(dir: &Path, args: &[&str]) -> Output {
+    bin()
+        .current_dir(dir)
+        .arg(args[0])
+        .arg("--no-config")
+        .args(&args[1..])
+        .output()
+        .expect("runs")
+}
+
+fn read(p: PathBuf) -> String {
+    std::fs::read_to_string(p).unwrap()
+}
+
+/// The code of pass `index` of the (first) shader of an export, decoded by serde_json.
+fn pass_code(json: &str, index: usize) -> String {
+    let v: serde_json::Value = serde_json::from_str(json).unwrap();
+    let shader = v.get("Shader").unwrap_or(&v);
+    shader["renderpass"][index]["code"]
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
+#[test]
+fn both_layouts_are_the_same_shaders() {
+    for (json, dir, passes) in [
+        (
+            "two_pass.json",
+            "two_pass",
+            &[(0, "image"), (1, "buffer_a")][..],
+        ),
+        (
+            "feedback.json",
+            "feedback",
+            &[(0, "image"), (1, "buffer_a"), (2, "common")][..],
+        ),
+    ] {
+        let text = read(Path::new(FIXTURES).join(json));
+        for (index, file) in passes {
+            assert_eq!(
+                pass_code(&text, *index),
+                read(Path::new(FIXTURES).join(dir).join(format!("{file}.glsl"))),
+                "{json} pass {index} is {dir}/{file}.glsl"
+            );
+        }
+    }
+}
+
+#[test]
+fn check_reports_findings_per_pass() {
+    let d = copy();
+    let o = run(
+        d.path(),
+        &[
+            "check",
+            "--format",
+            "concise",
+            "two_pass.json",
+            "feedback.json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    insta::assert_snapshot!("check_concise", out(&o));
+    // The Common pass is the Common tab, not a target: its `map` is what getNormal samples.
+    assert!(!out(&o).contains("[Common]"));
+    let o = run(d.path(), &["check", "--format", "json", "feedback.json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let files = doc["files"].as_array().unwrap();
+    let passes: Vec<(&str, &str, u64)> = files
+        .iter()
+        .map(|f| {
+            (
+                f["path"].as_str().unwrap(),
+                f["pass"]["name"].as_str().unwrap(),
+                f["pass"]["index"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        passes,
+        [
+            ("feedback.json", "Image", 0),
+            ("feedback.json", "Buffer A", 1)
+        ]
+    );
+    // Lines are the pass's own: getNormal is on line 8 of buffer_a.glsl.
+    assert_eq!(files[1]["normals"][0]["function"], "getNormal");
+    assert_eq!(files[1]["normals"][0]["line"], 8);
+    assert_eq!(files[1]["diagnostics"][0]["line"], 8);
+    assert_eq!(files[1]["diagnostics"][0]["column"], 6);
+    let o = run(d.path(), &["check", "--format", "sarif", "feedback.json"]);
+    let log: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let result = &log["runs"][0]["results"][0];
+    assert_eq!(
+        result["locations"][0]["physicalLocation"]["artifactLocation"]["uri"],
+        "feedback.json"
+    );
+    assert_eq!(result["properties"]["pass"]["name"], "Buffer A");
+    assert_eq!(result["properties"]["pass"]["index"], 1);
+}
+
+#[test]
+fn a_folder_is_one_shader_with_its_common_tab() {
+    let d = copy();
+    let o = run(d.path(), &["check", "--format", "json", "feedback"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let files: Vec<(String, String)> = doc["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            (
+                f["path"].as_str().unwrap().to_string(),
+                f["pass"]["name"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    // common.glsl is the passes' Common tab, not a pass of its own.
+    assert_eq!(
+        files,
+        [
+            ("feedback/buffer_a.glsl".to_string(), "Buffer A".to_string()),
+            ("feedback/image.glsl".to_string(), "Image".to_string()),
+        ]
+    );
+    assert_eq!(doc["files"][0]["normals"][0]["sdf"], "map");
+}
+
+#[test]
+fn fix_rewrites_only_the_code_string_it_changed() {
+    let d = copy();
+    for name in ["two_pass.json", "feedback.json"] {
+        let before = read(d.path().join(name));
+        let o = run(d.path(), &["fix", name]);
+        assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+        assert!(
+            err(&o).contains(&format!("fixed {name} [Buffer A]:")),
+            "{}",
+            err(&o)
+        );
+        let after = read(d.path().join(name));
+        // The bytes before and after the Buffer A code string are the file's own.
+        let start = before.find("Buffer A: ").unwrap();
+        assert_eq!(after[..start], before[..start], "{name}: before the change");
+        let tail = before.rfind("\"name\"").unwrap();
+        assert!(after.ends_with(&before[tail..]), "{name}: after the change");
+        // The pass decodes to what `fix` makes of the folder's file.
+        let dir = name.trim_end_matches(".json");
+        let o = run(d.path(), &["fix", &format!("{dir}/buffer_a.glsl")]);
+        assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+        assert_eq!(
+            pass_code(&after, 1),
+            read(d.path().join(dir).join("buffer_a.glsl"))
+        );
+        assert_eq!(pass_code(&after, 0), pass_code(&before, 0));
+        insta::assert_snapshot!(format!("fixed_{dir}"), after);
+        // Idempotent: nothing is left to fix.
+        let o = run(d.path(), &["fix", "--check", name]);
+        assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    }
+    // The API's style (compact, `\/`) is kept in the change too.
+    let fixed = read(d.path().join("feedback.json"));
+    assert!(fixed.contains("\"code\":\"\\/\\/ Buffer A"));
+    assert!(!fixed.contains("\n\""), "still one line");
+}
+
+#[test]
+fn fix_diff_and_check_write_nothing() {
+    let d = copy();
+    let before = read(d.path().join("two_pass.json"));
+    let o = run(d.path(), &["fix", "--check", "two_pass.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(out(&o).contains("would fix two_pass.json [Buffer A]: `calcNormal` (SN201)"));
+    let o = run(d.path(), &["fix", "--diff", "two_pass.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        out(&o).contains("+    for( int i=ZERO; i<4; i++ )"),
+        "{}",
+        out(&o)
+    );
+    assert_eq!(read(d.path().join("two_pass.json")), before);
+}
+
+#[test]
+fn check_fix_writes_into_the_export_too() {
+    let d = copy();
+    let o = run(
+        d.path(),
+        &["check", "--fix", "--format", "concise", "two_pass.json"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(!out(&o).contains("SN201"), "{}", out(&o));
+    assert!(pass_code(&read(d.path().join("two_pass.json")), 1).contains("i=ZERO"));
+}
+
+/// Passes of one export fixed one after the other: each write sees the other's.
+#[test]
+fn two_passes_of_one_export_are_both_written() {
+    let d = copy();
+    let text = read(d.path().join("two_pass.json"));
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let buffer = v["Shader"]["renderpass"][1]["code"].as_str().unwrap();
+    // The Image pass becomes a copy of the raymarcher, so both passes have a fix.
+    let image =
+        serde_json::to_string(v["Shader"]["renderpass"][0]["code"].as_str().unwrap()).unwrap();
+    let text = text.replace(&image, &serde_json::to_string(buffer).unwrap());
+    std::fs::write(d.path().join("two_pass.json"), &text).unwrap();
+    let o = run(d.path(), &["fix", "two_pass.json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let after = read(d.path().join("two_pass.json"));
+    assert!(pass_code(&after, 0).contains("i=ZERO"));
+    assert!(pass_code(&after, 1).contains("i=ZERO"));
+}
+
+#[test]
+fn a_list_of_shaders_names_each_by_its_place() {
+    let d = copy();
+    let list = format!(
+        "[{}, {}]",
+        read(d.path().join("two_pass.json")).trim(),
+        read(d.path().join("feedback.json")).trim()
+    );
+    std::fs::write(d.path().join("list.json"), list).unwrap();
+    let o = run(d.path(), &["check", "--format", "concise", "list.json"]);
+    assert!(
+        out(&o).contains("list.json [0: Buffer A]:16:6: hint[SN201]"),
+        "{}",
+        out(&o)
+    );
+    assert!(
+        out(&o).contains("list.json [1: Buffer A]:8:6: hint[SN201]"),
+        "{}",
+        out(&o)
+    );
+    let o = run(d.path(), &["fix", "list.json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let v: serde_json::Value = serde_json::from_str(&read(d.path().join("list.json"))).unwrap();
+    assert!(v[0]["Shader"]["renderpass"][1]["code"]
+        .as_str()
+        .unwrap()
+        .contains("i=ZERO"));
+    assert!(v[1]["Shader"]["renderpass"][1]["code"]
+        .as_str()
+        .unwrap()
+        .contains("i=ZERO"));
+}
+
+#[test]
+fn sound_and_cube_passes_are_noted_not_modelled() {
+    let d = copy();
+    let text = read(d.path().join("two_pass.json")).replacen(
+        "\"renderpass\": [",
+        "\"renderpass\": [{\"type\": \"sound\", \"name\": \"Sound\", \"code\": \"vec2 mainSound(int s, float t) { return vec2(0); }\", \"inputs\": [], \"outputs\": []},",
+        1,
+    );
+    std::fs::write(d.path().join("s.json"), text).unwrap();
+    let o = run(d.path(), &["check", "--format", "concise", "s.json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(err(&o).contains("note: s.json [Sound]: a Sound pass is not modelled (not checked)"));
+    // Indices count it: Buffer A is pass 2 now.
+    let o = run(d.path(), &["check", "--format", "json", "s.json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["files"][1]["pass"]["index"], 2);
+}
+
+/// Each bad input: one positioned error naming the pass (or the manifest's line), exit 2, and
+/// not one byte written, even by `fix`.
+#[test]
+fn bad_input_is_a_positioned_error_and_nothing_is_written() {
+    let cases: &[(&str, &str, String, &str)] = &[
+        (
+            "malformed JSON",
+            "bad.json",
+            read(Path::new(FIXTURES).join("two_pass.json")).replacen("\"type\": \"image\"", "\"type\": \"image\",,", 1),
+            "error: bad.json:37:25: malformed JSON: expected a string key",
+        ),
+        (
+            "unknown pass type",
+            "bad.json",
+            read(Path::new(FIXTURES).join("two_pass.json")).replacen("\"type\": \"buffer\"\n", "\"type\": \"bufer\"\n", 1),
+            "error: bad.json:50:17: pass 1 (Buffer A): unknown pass type `bufer`: expected image, buffer, common, sound or cubemap",
+        ),
+        (
+            "missing channel source",
+            "bad.json",
+            read(Path::new(FIXTURES).join("two_pass.json")).replacen("\"id\": \"4dXGR8\",\n            \"filepath\"", "\"id\": \"XsXGR8\",\n            \"filepath\"", 1),
+            "error: bad.json:12:11: pass 0 (Image): iChannel0 reads buffer `XsXGR8`, which no pass of the shader writes",
+        ),
+        (
+            "manifest names a missing pass",
+            "two_pass/shadertoy.toml",
+            "[image]\niChannel0 = \"buffer_b\"\n".into(),
+            "error: two_pass/shadertoy.toml:2:13: Image: iChannel0 reads buffer_b, but there is no buffer_b.glsl",
+        ),
+        (
+            "manifest is not TOML",
+            "two_pass/shadertoy.toml",
+            "[image\n".into(),
+            "error: two_pass/shadertoy.toml:1:7: invalid table header",
+        ),
+    ];
+    for (what, file, text, message) in cases {
+        let d = copy();
+        std::fs::write(d.path().join(file), text).unwrap();
+        let target = if file.ends_with(".json") {
+            file.to_string()
+        } else {
+            "two_pass".to_string()
+        };
+        for args in [
+            vec!["check", target.as_str()],
+            vec!["fix", target.as_str()],
+            vec!["fix", "two_pass/buffer_a.glsl"],
+        ] {
+            if file.ends_with(".json") && args[1].ends_with(".glsl") {
+                continue;
+            }
+            let snapshot = snapshot(d.path());
+            let o = run(d.path(), &args);
+            assert_eq!(o.status.code(), Some(2), "{what}: {args:?}: {}", err(&o));
+            let all = format!("{}{}", out(&o), err(&o));
+            assert!(all.contains(message), "{what}: {args:?}:\n{all}");
+            assert_eq!(snapshot, self::snapshot(d.path()), "{what}: {args:?} wrote");
+        }
+    }
+}
+
+/// Every file under `dir` and its contents.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                files.push((p.clone(), std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn a_cycle_between_buffers_is_not_an_error() {
+    // Shadertoy renders A then B each frame: A reading B sees B's previous frame.
+    let d = copy();
+    let dir = d.path().join("two_pass");
+    std::fs::write(dir.join("buffer_b.glsl"), read(dir.join("image.glsl"))).unwrap();
+    std::fs::write(
+        dir.join("shadertoy.toml"),
+        "[image]\niChannel0 = \"buffer_b\"\n[buffer_a]\niChannel0 = \"buffer_b\"\n[buffer_b]\niChannel0 = \"buffer_a\"\n",
+    )
+    .unwrap();
+    let o = run(d.path(), &["check", "--format", "concise", "two_pass"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(out(&o).contains("two_pass/buffer_a.glsl:16:6: hint[SN201]"));
+}
