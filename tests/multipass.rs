@@ -392,3 +392,48 @@ fn a_cycle_between_buffers_is_not_an_error() {
     assert_eq!(o.status.code(), Some(0), "{}", err(&o));
     assert!(out(&o).contains("two_pass/buffer_a.glsl:16:6: hint[SN201]"));
 }
+
+/// `verify` of a whole shader verifies each pass's fix on its own (lavapipe): the Buffer A
+/// rewrite by Buffer A's own image and normals, the Image pass with nothing to compare, a
+/// folder's `common.glsl` as the Common tab and not as a pass.
+#[test]
+fn verify_checks_the_buffer_pass_rewrite_on_its_own() {
+    for (target, function) in [("two_pass.json", "calcNormal"), ("feedback", "getNormal")] {
+        let o = bin()
+            .current_dir(FIXTURES)
+            .args([
+                "verify", "--size", "160x90", "--time", "0", "--format", "json", target,
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{target}: {}", err(&o));
+        let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let entries = doc["files"].as_array().unwrap();
+        let statuses: Vec<(&str, &str)> = entries
+            .iter()
+            .map(|e| (e["path"].as_str().unwrap(), e["status"].as_str().unwrap()))
+            .collect();
+        assert_eq!(statuses.len(), 2, "{target}: {statuses:?}");
+        let buffer = entries
+            .iter()
+            .find(|e| e["path"].as_str().unwrap().contains("uffer"))
+            .unwrap();
+        assert!(
+            matches!(
+                buffer["status"].as_str(),
+                Some("identical" | "within tolerance")
+            ),
+            "{target}: {statuses:?}"
+        );
+        assert_eq!(buffer["report"]["normals"][0]["function"], function);
+        assert_eq!(buffer["report"]["normals"][0]["verdict"], "same");
+        let image = entries
+            .iter()
+            .find(|e| e["path"] != buffer["path"])
+            .unwrap();
+        assert_eq!(
+            image["status"], "nothing compared",
+            "{target}: {statuses:?}"
+        );
+    }
+}

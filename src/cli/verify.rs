@@ -209,13 +209,18 @@ fn run_batch(
     let mut unverified = 0;
     let mut human = String::new();
     for e in &path_errors {
-        let message = format!("{}: {}", e.path.display(), e.message);
+        let message = e.describe();
         eprintln!("error: {message}");
         errors += 1;
         entries.push(serde_json::json!({
             "path": e.path.display().to_string(), "status": "error", "message": message,
         }));
     }
+    // A shader folder's Common tab goes with its passes; it is not verified as a pass.
+    let folder_commons: Vec<String> = targets
+        .iter()
+        .filter_map(|t| t.pass.as_ref()?.pass.common_file.clone())
+        .collect();
     for t in &targets {
         let path = match &t.input {
             super::paths::Input::File { path, .. } => path.clone(),
@@ -224,10 +229,34 @@ fn run_batch(
                 return EXIT_ERROR;
             }
         };
-        let name = path.display().to_string();
-        let result = SourceFile::load(&path)
-            .map_err(|e| VerifyError::Io(e.to_string()))
-            .and_then(|file| verify_file(&path, &file, common, args, opts, worker));
+        if t.pass.is_none() && folder_commons.contains(&path.display().to_string()) {
+            continue;
+        }
+        let pass = t.pass.as_deref();
+        // A pass of a whole shader is verified on its own, with its shader's Common pass: an
+        // export's (`t.common`), a folder's `common.glsl`, else `--common`.
+        let own_common = match (&t.common, pass.and_then(|p| p.pass.common_file.as_deref())) {
+            (Some(c), _) => Ok(Some((**c).clone())),
+            (None, Some(f)) => SourceFile::load(std::path::Path::new(f))
+                .map(Some)
+                .map_err(|e| VerifyError::Io(e.to_string())),
+            (None, None) => Ok(None),
+        };
+        let name = match pass.and_then(|p| p.source.as_ref()) {
+            Some(src) => src.name().to_string(),
+            None => path.display().to_string(),
+        };
+        let result = own_common.and_then(|own| {
+            let common = own.as_ref().or(common);
+            if pass.is_some_and(|p| p.source.is_some()) && args.against.is_some() {
+                return Err(VerifyError::Io(
+                    "--against reads a revision of a GLSL file, not of a JSON export".into(),
+                ));
+            }
+            super::multipass::load(&path, pass)
+                .map_err(VerifyError::Io)
+                .and_then(|file| verify_file(&path, &file, common, args, opts, worker))
+        });
         let entry = match result {
             Ok(report) => {
                 match report.verdict {
@@ -404,7 +433,10 @@ fn run_with(args: &VerifyArgs, opts: &VerifyOptions) -> i32 {
     };
     // A directory, more than two files, or two files each against a revision: one at a time.
     let batch = args.files.len() > 2
-        || args.files.iter().any(|p| p.is_dir())
+        || args
+            .files
+            .iter()
+            .any(|p| p.is_dir() || sdf_normals::multipass::is_export(p))
         || (args.files.len() == 2 && args.against.is_some());
     if batch {
         return run_batch(args, opts, common.as_ref(), &worker);
