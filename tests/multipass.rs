@@ -30,14 +30,15 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
+/// `check` or `fix` (with `--no-config`, so the repository's settings do not apply), or
+/// another command as given, run in `dir`.
 fn run(dir: &Path, args: &[&str]) -> Output {
-    bin()
-        .current_dir(dir)
-        .arg(args[0])
-        .arg("--no-config")
-        .args(&args[1..])
-        .output()
-        .expect("runs")
+    let mut cmd = bin();
+    cmd.current_dir(dir).arg(args[0]);
+    if matches!(args[0], "check" | "fix") {
+        cmd.arg("--no-config");
+    }
+    cmd.args(&args[1..]).output().expect("runs")
 }
 
 fn read(p: PathBuf) -> String {
@@ -436,4 +437,60 @@ fn verify_checks_the_buffer_pass_rewrite_on_its_own() {
             "{target}: {statuses:?}"
         );
     }
+}
+
+/// `emit` of a whole shader: a module per pass the Image pass needs, in frame order, and the
+/// binding table that says what each channel reads and whether it is the previous frame.
+#[test]
+fn emit_writes_a_module_per_pass_and_the_binding_table() {
+    let d = copy();
+    let out = d.path().join("out");
+    let o = run(d.path(), &["emit", "feedback.json", "-o", "out"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    for m in ["feedback.buffer_a.spv", "feedback.image.spv"] {
+        let bytes = std::fs::read(out.join(m)).unwrap();
+        assert_eq!(bytes[..4], 0x0723_0203u32.to_le_bytes(), "{m} is SPIR-V");
+    }
+    let table: serde_json::Value =
+        serde_json::from_str(&read(out.join("feedback.passes.json"))).unwrap();
+    assert_eq!(
+        table["frame_order"],
+        serde_json::json!(["buffer_a", "image"])
+    );
+    let buffer = &table["passes"][0];
+    assert_eq!(buffer["module"], "feedback.buffer_a.spv");
+    assert_eq!(buffer["channels"][0]["source"], "buffer_a");
+    assert_eq!(
+        buffer["channels"][0]["previous_frame"], true,
+        "it reads itself"
+    );
+    assert_eq!(buffer["channels"][0]["texture_binding"], 1);
+    // The Common pass's `map` was compiled in: the harness saw iFrame and the channel.
+    assert_eq!(buffer["harness"]["channels"][0]["kind"], "2d");
+    let image = &table["passes"][1];
+    assert_eq!(image["channels"][0]["source"], "buffer_a");
+    assert_eq!(
+        image["channels"][0]["previous_frame"], false,
+        "rendered earlier this frame"
+    );
+
+    // A folder, to WGSL; a buffer the Image pass does not read is not emitted, and says so.
+    std::fs::write(d.path().join("two_pass/shadertoy.toml"), "").unwrap();
+    let o = run(
+        d.path(),
+        &["emit", "--target", "wgsl", "two_pass", "-o", "wgsl"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(
+        err(&o)
+            .contains("note: two_pass/buffer_a.glsl: not emitted: the Image pass does not read it"),
+        "{}",
+        err(&o)
+    );
+    assert!(read(d.path().join("wgsl/image.wgsl")).contains("@fragment"));
+    assert!(!d.path().join("wgsl/buffer_a.wgsl").exists());
+    let table: serde_json::Value =
+        serde_json::from_str(&read(d.path().join("wgsl/passes.json"))).unwrap();
+    assert_eq!(table["frame_order"], serde_json::json!(["image"]));
+    assert_eq!(table["not_emitted"][0]["pass"], "buffer_a");
 }

@@ -168,6 +168,28 @@ fn extension(args: &EmitArgs) -> &'static str {
     }
 }
 
+/// Compiles one pass of a whole shader with its Common tab, each channel that reads a buffer
+/// sampled as 2D (and those the binding table names a kind for, as it says): the module's
+/// bytes and the harness's report, or the exit code.
+fn compile_pass(
+    args: &EmitArgs,
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    channels: &[(u8, ChannelKind)],
+) -> Result<(Vec<u8>, serde_json::Value), i32> {
+    // Flags override the binding table, as they override inference.
+    let mut all: Vec<(u8, ChannelKind)> = channels
+        .iter()
+        .filter(|(n, _)| !args.channels.iter().any(|(m, _)| m == n))
+        .copied()
+        .collect();
+    all.extend(args.channels.iter().copied());
+    match compile(args, user, common, &all)? {
+        Compiled::Module(bytes, report) => Ok((bytes, report)),
+        Compiled::Harness(_) => unreachable!("--harness is refused for a whole shader"),
+    }
+}
+
 /// Where the output of `file` goes when `dir` is the output directory.
 fn in_dir(dir: &Path, file: &Path, args: &EmitArgs) -> PathBuf {
     let stem = file
@@ -223,6 +245,14 @@ pub fn run(args: EmitArgs) -> i32 {
     }
     let mut code = EXIT_OK;
     for file in &args.files {
+        if super::multipass::is_whole_shader(file) {
+            // For a whole shader `-o` always names a folder: it is several modules.
+            let dir = to_dir.as_deref().or(args.output.as_deref());
+            if emit_shader(&args, file, dir) != EXIT_OK {
+                code = EXIT_ERROR;
+            }
+            continue;
+        }
         let out = match (&to_dir, several) {
             (Some(d), _) => Some(in_dir(d, file, &args)),
             (None, true) => Some(in_dir(file.parent().unwrap_or(Path::new("")), file, &args)),
@@ -252,16 +282,48 @@ fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>) -> i32 {
             return EXIT_ERROR;
         }
     };
-    let files = SourceSet::new(&user, common.as_ref());
+    let compiled = match compile(args, &user, common.as_ref(), &args.channels) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    let (bytes, _) = match compiled {
+        Compiled::Harness(h) => {
+            return write_and_announce(out.as_deref(), h.text.text().as_bytes())
+        }
+        Compiled::Module(bytes, report) => (bytes, report),
+    };
+    let default_out = match args.target {
+        Target::Spirv => Some(file.with_extension("spv")),
+        Target::Wgsl => None,
+    };
+    write_and_announce(out.or(default_out).as_deref(), &bytes)
+}
+
+/// What [`compile`] made: the harness (`--harness`), or the module's bytes and the harness's
+/// report (its inputs and bindings, as `--report json` prints it).
+enum Compiled {
+    Harness(harness::Harness),
+    Module(Vec<u8>, serde_json::Value),
+}
+
+/// Wraps and compiles one pass, printing its diagnostics (and with `--verbose`/`--report` the
+/// harness report) on stderr; `Err` is the exit code.
+fn compile(
+    args: &EmitArgs,
+    user: &SourceFile,
+    common: Option<&SourceFile>,
+    channels: &[(u8, ChannelKind)],
+) -> Result<Compiled, i32> {
+    let files = SourceSet::new(user, common);
     let opts = HarnessOptions {
-        channels: args.channels.clone(),
+        channels: channels.to_vec(),
         ..HarnessOptions::default()
     };
-    let mut h = match harness::build(&user, common.as_ref(), &opts) {
+    let mut h = match harness::build(user, common, &opts) {
         Ok(h) => h,
         Err(e) => {
             print_diagnostics(&[e.diagnostic()], &files, args.color);
-            return EXIT_ERROR;
+            return Err(EXIT_ERROR);
         }
     };
     let report = args.report.or(args.verbose.then_some(ReportFormat::Text));
@@ -272,7 +334,7 @@ fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>) -> i32 {
     };
     if args.harness {
         print_report(&h);
-        return write_and_announce(out.as_deref(), h.text.text().as_bytes());
+        return Ok(Compiled::Harness(h));
     }
     let compiled = emit::compile(&mut h);
     print_report(&h);
@@ -280,26 +342,137 @@ fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>) -> i32 {
         Ok(c) => c,
         Err(e) => {
             print_diagnostics(&e.diagnostics, &files, args.color);
+            return Err(EXIT_ERROR);
+        }
+    };
+    let bytes = match args.target {
+        Target::Spirv => emit::to_spirv(&compiled).map(|w| emit::spirv_bytes(&w)),
+        Target::Wgsl => emit::to_wgsl(&compiled).map(String::into_bytes),
+    };
+    match bytes {
+        Ok(b) => Ok(Compiled::Module(b, harness::report_json(&h))),
+        Err(e) => {
+            print_diagnostics(&e.diagnostics, &files, args.color);
+            Err(EXIT_ERROR)
+        }
+    }
+}
+
+/// `emit` of a whole shader (a JSON export or a shader folder): one module per pass the Image
+/// pass needs (the buffers it reads, transitively, and itself), in Shadertoy's frame order,
+/// each compiled with the Common pass, and the binding table `passes.json` beside them. Exit 0
+/// when every pass compiled and everything was written, else 2 (a pass that does not compile
+/// is reported and the others still written; the table is written only when all compiled).
+pub(super) fn emit_shader(args: &EmitArgs, path: &Path, to_dir: Option<&Path>) -> i32 {
+    use sdf_normals::glsl::shadertoy::{channel_sampler_binding, channel_texture_binding};
+    use sdf_normals::multipass::{PassKind, Source};
+    if args.harness {
+        eprintln!("error: --harness prints one pass's harness: give the pass's file");
+        return EXIT_ERROR;
+    }
+    if args.output.as_deref() == Some(Path::new("-")) {
+        eprintln!("error: a whole shader is several modules: give -o DIR");
+        return EXIT_ERROR;
+    }
+    let whole = match super::multipass::read_whole(path) {
+        Ok(w) => w,
+        Err(e) => {
+            super::multipass::print_error(&e);
             return EXIT_ERROR;
         }
     };
-    let (bytes, default_out) = match args.target {
-        Target::Spirv => match emit::to_spirv(&compiled) {
-            Ok(words) => (emit::spirv_bytes(&words), Some(file.with_extension("spv"))),
-            Err(e) => {
-                print_diagnostics(&e.diagnostics, &files, args.color);
-                return EXIT_ERROR;
+    let shader = &whole.shader;
+    let dir = to_dir.map_or(whole.dir.clone(), Path::to_path_buf);
+    let common = shader.common().map(|c| &whole.sources[c.index]);
+    let order = shader.frame_order();
+    let required = shader.required();
+    let mut code = EXIT_OK;
+    let mut passes = Vec::new();
+    let mut not_emitted = Vec::new();
+    for p in &shader.passes {
+        let reason = match p.kind {
+            PassKind::Common => continue,
+            PassKind::Sound | PassKind::Cubemap => "not modelled",
+            _ if !required.contains(&p.index) => "the Image pass does not read it",
+            _ => continue,
+        };
+        eprintln!(
+            "note: {}: not emitted: {reason}",
+            whole.sources[p.index].name()
+        );
+        not_emitted.push(serde_json::json!({"pass": p.slug(), "name": p.name, "index": p.index, "reason": reason}));
+    }
+    for &i in &required {
+        let p = &shader.passes[i];
+        // How each channel is sampled follows from what it reads: a buffer is a 2D texture.
+        let kinds: Vec<(u8, ChannelKind)> = p
+            .channels
+            .iter()
+            .map(|c| {
+                let kind = match &c.source {
+                    Source::Input(k) if k == "cubemap" => ChannelKind::Cube,
+                    Source::Input(k) if k == "volume" => ChannelKind::Texture3D,
+                    _ => ChannelKind::Texture2D,
+                };
+                (c.channel, kind)
+            })
+            .collect();
+        let module = format!("{}{}.{}", whole.prefix, p.slug(), extension(args));
+        let (bytes, report) = match compile_pass(args, &whole.sources[i], common, &kinds) {
+            Ok(x) => x,
+            Err(c) => {
+                code = c;
+                continue;
             }
-        },
-        Target::Wgsl => match emit::to_wgsl(&compiled) {
-            Ok(text) => (text.into_bytes(), None),
-            Err(e) => {
-                print_diagnostics(&e.diagnostics, &files, args.color);
-                return EXIT_ERROR;
-            }
-        },
-    };
-    write_and_announce(out.or(default_out).as_deref(), &bytes)
+        };
+        if write_and_announce(Some(&dir.join(&module)), &bytes) != EXIT_OK {
+            code = EXIT_ERROR;
+            continue;
+        }
+        let position = |j: usize| order.iter().position(|&k| k == j);
+        let channels: Vec<serde_json::Value> = p
+            .channels
+            .iter()
+            .map(|c| {
+                let (source, previous) = match &c.source {
+                    // A buffer rendered later in the frame (or the pass itself) is read as the
+                    // previous frame left it.
+                    Source::Pass(j) => {
+                        (shader.passes[*j].slug(), Some(position(*j) >= position(i)))
+                    }
+                    Source::Input(k) => (format!("input:{k}"), None),
+                };
+                serde_json::json!({
+                    "channel": c.channel,
+                    "source": source,
+                    "previous_frame": previous,
+                    "texture_binding": channel_texture_binding(c.channel),
+                    "sampler_binding": channel_sampler_binding(c.channel),
+                })
+            })
+            .collect();
+        passes.push(serde_json::json!({
+            "pass": p.slug(), "name": p.name, "index": p.index,
+            "kind": p.kind, "module": module, "channels": channels, "harness": report,
+        }));
+    }
+    if code != EXIT_OK {
+        return code;
+    }
+    let table = serde_json::json!({
+        "shader": path.display().to_string(),
+        "frame_order": required.iter().map(|&i| shader.passes[i].slug()).collect::<Vec<_>>(),
+        "passes": passes,
+        "not_emitted": not_emitted,
+    });
+    let text = format!(
+        "{}\n",
+        serde_json::to_string_pretty(&table).expect("table serializes")
+    );
+    write_and_announce(
+        Some(&dir.join(format!("{}passes.json", whole.prefix))),
+        text.as_bytes(),
+    )
 }
 
 #[cfg(test)]

@@ -209,3 +209,68 @@ pub fn write(path: &Path, pass: Option<&PassTarget>, original: &str, new: &str) 
     }
     replace_if_unchanged(path, file.text(), &text)
 }
+
+/// Whether `path` is a whole shader: a JSON export or a shader folder.
+pub fn is_whole_shader(path: &Path) -> bool {
+    multipass::is_export(path) || (path.is_dir() && folder::is_shader_folder(path))
+}
+
+/// A whole shader read for `emit`: the shader, each pass's code by index (named as `check`
+/// names it), and the names its outputs take.
+pub struct WholeShader {
+    pub shader: multipass::Shader,
+    pub sources: Vec<SourceFile>,
+    /// Where outputs go by default: beside the export, or in the folder.
+    pub dir: PathBuf,
+    /// What output names start with: `two_pass.` for `two_pass.json`, nothing in a folder.
+    pub prefix: String,
+}
+
+/// Reads the export or shader folder at `path` (one shader: a list is refused).
+pub fn read_whole(path: &Path) -> Result<WholeShader, ShaderError> {
+    if multipass::is_export(path) {
+        let (_, mut shaders) = read_export(path)?;
+        if shaders.len() != 1 {
+            return Err(ShaderError {
+                path: path.to_path_buf(),
+                message: format!(
+                    "a list of {} shaders: emit takes an export of one shader",
+                    shaders.len()
+                ),
+                position: None,
+            });
+        }
+        let shader = shaders.remove(0);
+        let sources = shader
+            .passes
+            .iter()
+            .map(|p| SourceFile::new(pass_name(path, 1, 0, &p.name), p.code.as_str()))
+            .collect();
+        let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+        return Ok(WholeShader {
+            shader,
+            sources,
+            dir: path.parent().unwrap_or(Path::new("")).to_path_buf(),
+            prefix: format!("{stem}."),
+        });
+    }
+    let f = folder::read(path).map_err(folder_error)?;
+    let sources = f
+        .shader
+        .passes
+        .iter()
+        .zip(&f.files)
+        .map(|(p, file)| SourceFile::new(file.display().to_string(), p.code.as_str()))
+        .collect();
+    Ok(WholeShader {
+        shader: f.shader,
+        sources,
+        dir: path.to_path_buf(),
+        prefix: String::new(),
+    })
+}
+
+/// Prints a shader that cannot be read as `error: PATH:LINE:COL: message`.
+pub fn print_error(e: &ShaderError) {
+    eprintln!("error: {}", e.describe());
+}

@@ -411,6 +411,19 @@ impl Shader {
     }
 }
 
+impl Pass {
+    /// The pass as a file name: `image`, `buffer_a` to `buffer_d` (by the buffer's output, as
+    /// a shader folder names its files), `common`, else `pass` and its index.
+    pub fn slug(&self) -> String {
+        match (self.kind, buffer_slot(self)) {
+            (PassKind::Image, _) => "image".into(),
+            (PassKind::Common, _) => "common".into(),
+            (PassKind::Buffer, Some(s)) => format!("buffer_{}", (b'a' + s as u8) as char),
+            _ => format!("pass{}", self.index),
+        }
+    }
+}
+
 /// Shadertoy's fixed output ids of Buffers A to D.
 const BUFFER_IDS: [&str; 4] = ["4dXGR8", "XsXGR8", "4sXGR8", "XdfGR8"];
 
