@@ -2,9 +2,13 @@
 //! exit codes. The command's module is compiled in here directly, so these tests do not depend
 //! on how the binary wires its subcommands.
 
+// emit reads whole shaders (JSON exports, shader folders) through the CLI's multipass module.
 #[path = "../src/cli/emit.rs"]
 #[allow(dead_code)]
 mod emit_cli;
+#[allow(dead_code)]
+#[path = "../src/cli/multipass.rs"]
+mod multipass;
 
 mod support;
 

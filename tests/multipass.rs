@@ -414,11 +414,33 @@ fn verify_checks_the_buffer_pass_rewrite_on_its_own() {
             .iter()
             .map(|e| (e["path"].as_str().unwrap(), e["status"].as_str().unwrap()))
             .collect();
-        assert_eq!(statuses.len(), 2, "{target}: {statuses:?}");
+        assert_eq!(statuses.len(), 3, "{target}: {statuses:?}");
         let buffer = entries
             .iter()
             .find(|e| e["path"].as_str().unwrap().contains("uffer"))
             .unwrap();
+        // The whole shader, rendered together: Buffer A fixed, the Image pass as it is.
+        let whole = entries.last().unwrap();
+        assert_eq!(whole["path"], format!("{target} (whole shader)"));
+        assert!(
+            matches!(
+                whole["status"].as_str(),
+                Some("identical" | "within tolerance")
+            ),
+            "{target}: {statuses:?}"
+        );
+        assert_eq!(
+            whole["report"]["passes"],
+            serde_json::json!([["Buffer A", true], ["Image", false]])
+        );
+        assert_eq!(whole["report"]["frames_rendered"], 16);
+        let frames: Vec<u64> = whole["report"]["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["frame"].as_u64().unwrap())
+            .collect();
+        assert_eq!(frames, [0, 8, 15]);
         assert!(
             matches!(
                 buffer["status"].as_str(),
@@ -493,4 +515,105 @@ fn emit_writes_a_module_per_pass_and_the_binding_table() {
         serde_json::from_str(&read(d.path().join("wgsl/passes.json"))).unwrap();
     assert_eq!(table["frame_order"], serde_json::json!(["image"]));
     assert_eq!(table["not_emitted"][0]["pass"], "buffer_a");
+}
+
+/// The renderer of a whole shader, on lavapipe: a buffer that reads itself adds 1/16 to its
+/// red each frame (exact in its half-float target), and the Image pass, rendered after it in
+/// the same frame, shows this frame's value: 1/16 after frame 0, 4/16 after frame 3, 1 after
+/// frame 15. A buffer without feedback, or an Image pass reading the previous frame, would
+/// give 1/16 everywhere, or 0 at frame 0.
+#[test]
+fn buffers_feed_back_and_the_image_reads_this_frame() {
+    use sdf_normals::glsl::shadertoy::{ChannelKind, FrameInputs};
+    use sdf_normals::gpu::{ChannelInput, Gpu, GpuOptions, MultipassJob, PassJob};
+    use sdf_normals::harness::{self, HarnessOptions};
+    use sdf_normals::source::SourceFile;
+    let pass = |code: &str| {
+        let opts = HarnessOptions {
+            channels: vec![(0, ChannelKind::Texture2D)],
+            ..HarnessOptions::default()
+        };
+        let mut h = harness::build(&SourceFile::new("p.glsl", code), None, &opts).unwrap();
+        let c = sdf_normals::emit::compile(&mut h).unwrap();
+        (c.module, h.layout.clone())
+    };
+    let (a, la) = pass(
+        "void mainImage(out vec4 c, in vec2 p) {\n\
+         c = texelFetch(iChannel0, ivec2(p), 0) + vec4(1.0 / 16.0, 0.0, 0.0, 0.0);\n}\n",
+    );
+    let (image, li) = pass(
+        "void mainImage(out vec4 c, in vec2 p) {\n\
+         c = vec4(texelFetch(iChannel0, ivec2(p), 0).r, 0.0, 0.0, 1.0);\n}\n",
+    );
+    let (w, h) = (8, 4);
+    let job = MultipassJob {
+        passes: vec![
+            PassJob {
+                module: a,
+                layout: la,
+                channels: vec![(0, ChannelInput::Buffer(0))],
+            },
+            PassJob {
+                module: image,
+                layout: li,
+                channels: vec![(0, ChannelInput::Buffer(0))],
+            },
+        ],
+        width: w,
+        height: h,
+        frames: (0..16)
+            .map(|k| FrameInputs::at(k as f32 / 60.0, k, w, h))
+            .collect(),
+        read: vec![0, 3, 15],
+    };
+    let out = Gpu::new(&GpuOptions::default())
+        .unwrap()
+        .render_multipass(&job)
+        .unwrap();
+    let reds: Vec<Vec<u8>> = out
+        .images
+        .iter()
+        .map(|i| i.pixels.chunks_exact(4).map(|p| p[0]).collect())
+        .collect();
+    for (img, want) in reds.iter().zip([16u8, 64, 255]) {
+        assert!(img.iter().all(|&r| r == want), "want {want}: {img:?}");
+    }
+    assert_eq!(out.frame_ms.len(), 16);
+}
+
+/// The whole-shader render runs without the watchdog, so a shader one of whose passes could
+/// not be verified (here the Image pass does not parse) is not rendered whole.
+#[test]
+fn a_shader_with_a_pass_that_failed_is_not_rendered_whole() {
+    let d = copy();
+    let text = read(d.path().join("two_pass.json")).replacen(
+        "fragColor = vec4(pow(col",
+        "fragColor = vec4(pow(col +",
+        1,
+    );
+    std::fs::write(d.path().join("two_pass.json"), text).unwrap();
+    let o = run(
+        d.path(),
+        &[
+            "verify",
+            "--size",
+            "64x36",
+            "--time",
+            "0",
+            "--format",
+            "json",
+            "two_pass.json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let entries = doc["files"].as_array().unwrap();
+    assert_eq!(entries[0]["status"], "error", "{entries:?}");
+    let whole = entries.last().unwrap();
+    assert_eq!(whole["path"], "two_pass.json (whole shader)");
+    assert_eq!(whole["status"], "error");
+    assert!(whole["message"]
+        .as_str()
+        .unwrap()
+        .contains("not rendered whole: a pass of it could not be verified"));
 }

@@ -302,7 +302,7 @@ fn run_one(args: &EmitArgs, file: &Path, out: Option<PathBuf>) -> i32 {
 /// What [`compile`] made: the harness (`--harness`), or the module's bytes and the harness's
 /// report (its inputs and bindings, as `--report json` prints it).
 enum Compiled {
-    Harness(harness::Harness),
+    Harness(Box<harness::Harness>),
     Module(Vec<u8>, serde_json::Value),
 }
 
@@ -334,7 +334,7 @@ fn compile(
     };
     if args.harness {
         print_report(&h);
-        return Ok(Compiled::Harness(h));
+        return Ok(Compiled::Harness(Box::new(h)));
     }
     let compiled = emit::compile(&mut h);
     print_report(&h);

@@ -21,7 +21,7 @@ pub struct ShaderError {
 
 impl ShaderError {
     /// `PATH:LINE:COL: message`, or `PATH: message`.
-    fn describe(&self) -> String {
+    pub fn describe(&self) -> String {
         match self.position {
             Some((l, c)) => format!("{}:{l}:{c}: {}", self.path.display(), self.message),
             None => format!("{}: {}", self.path.display(), self.message),

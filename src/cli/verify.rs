@@ -51,6 +51,11 @@ pub struct VerifyArgs {
     /// A Shadertoy Common tab, prepended to both shaders.
     #[arg(long, value_name = "FILE")]
     pub common: Option<PathBuf>,
+    /// Frames a whole shader (a JSON export or a shader folder) is rendered over from a reset,
+    /// all its passes together, when its Image output is compared (frames 0, N/2 and N-1).
+    #[arg(long, value_name = "N", default_value_t = sdf_normals::verify::multipass::DEFAULT_FRAMES,
+          value_parser = clap::value_parser!(u16).range(1..))]
+    pub shader_frames: u16,
     /// Render size.
     #[arg(long, value_name = "WxH", default_value = "320x180", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -221,6 +226,7 @@ fn run_batch(
         .iter()
         .filter_map(|t| t.pass.as_ref()?.pass.common_file.clone())
         .collect();
+    let mut failed: Vec<String> = Vec::new();
     for t in &targets {
         let path = match &t.input {
             super::paths::Input::File { path, .. } => path.clone(),
@@ -277,6 +283,69 @@ fn run_batch(
             }
             Err(e) => {
                 errors += 1;
+                failed.push(name.clone());
+                let m = format!("{name}: {e}");
+                if !json {
+                    eprintln!("error: {m}");
+                }
+                serde_json::json!({ "path": name, "status": "error", "message": m })
+            }
+        };
+        entries.push(entry);
+    }
+    // A whole shader is also rendered whole: its passes together over frames, the final
+    // Image output compared (sdf_normals::verify::multipass).
+    for path in args
+        .files
+        .iter()
+        .filter(|p| super::multipass::is_whole_shader(p))
+    {
+        let shown = super::paths::tidy(path).display().to_string();
+        let name = format!("{shown} (whole shader)");
+        // This render has no watchdog: a pass the watched per-pass step could not verify (a
+        // render that did not finish, a pass that does not compile) is not rendered again.
+        let of_it = |f: &String| {
+            f.strip_prefix(shown.as_str())
+                .is_some_and(|rest| rest.starts_with('/') || rest.starts_with(" ["))
+        };
+        let result = if failed.iter().any(of_it) {
+            Err("not rendered whole: a pass of it could not be verified (above)".to_string())
+        } else {
+            super::multipass::read_whole(path)
+                .map_err(|e| e.describe())
+                .and_then(|w| {
+                    sdf_normals::verify::multipass::verify_shader(
+                        &w.shader,
+                        &w.sources,
+                        (opts.width, opts.height),
+                        usize::from(args.shader_frames),
+                        &opts.tolerance,
+                    )
+                })
+        };
+        let entry = match result {
+            Ok(Some(report)) => {
+                match report.verdict {
+                    Verdict::Identical => identical += 1,
+                    Verdict::WithinTolerance => within += 1,
+                    Verdict::Different => different += 1,
+                    Verdict::Unverified => unverified += 1,
+                }
+                human.push_str(&whole_shader_human(&name, &report));
+                serde_json::json!({
+                    "path": name, "status": report.verdict.to_string(), "report": report,
+                })
+            }
+            Ok(None) => {
+                nothing += 1;
+                let m = format!(
+                    "{name}: nothing was compared: `fix` changes no pass the Image pass needs"
+                );
+                human.push_str(&format!("{m}\n"));
+                serde_json::json!({ "path": name, "status": "nothing compared", "message": m })
+            }
+            Err(e) => {
+                errors += 1;
                 let m = format!("{name}: {e}");
                 if !json {
                     eprintln!("error: {m}");
@@ -317,6 +386,36 @@ fn run_batch(
     } else {
         EXIT_OK
     }
+}
+
+/// The human lines of a whole shader's verification.
+fn whole_shader_human(name: &str, r: &sdf_normals::verify::multipass::ShaderReport) -> String {
+    let passes: Vec<String> = r
+        .passes
+        .iter()
+        .map(|(p, changed)| format!("{p}{}", if *changed { " (fixed)" } else { "" }))
+        .collect();
+    let mut out = format!(
+        "verify {name}: {} rendered together over {} frames from a reset, the Image output compared\n",
+        passes.join(", "),
+        r.frames_rendered
+    );
+    for f in &r.frames {
+        out.push_str(&format!(
+            "  frame {:>4}: {:<17} {:>6} pixels differ, max {}/255, {} / {} bad\n",
+            f.frame,
+            f.verdict.to_string(),
+            f.differing_pixels,
+            f.max_channel_diff,
+            f.bad_pixels[0],
+            f.bad_pixels[1]
+        ));
+    }
+    out.push_str(&format!(
+        "  time: {:.0} ms for both renders\nverdict: {}\n",
+        r.render_ms, r.verdict
+    ));
+    out
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {

@@ -22,6 +22,7 @@ mod device;
 mod error;
 mod job;
 mod loops;
+mod multipass;
 mod progress;
 mod render;
 mod textures;
@@ -36,6 +37,7 @@ pub use job::{
     RenderOutput, RenderTimings, StorageBuffer,
 };
 pub use loops::{LoopCounts, LoopSummary, LOOP_LIMIT};
+pub use multipass::{ChannelInput, MultipassJob, MultipassOutput, PassJob};
 pub use progress::{NoProgress, Progress};
 pub use render::FULLSCREEN_WGSL;
 pub use textures::{channel_textures, parse_channel_arg, set_channel_resolutions, ChannelTexture};

@@ -9,6 +9,7 @@ mod angles;
 mod browser;
 pub mod grade;
 mod limit;
+pub mod multipass;
 mod normals;
 pub mod probe;
 mod report;
