@@ -617,3 +617,39 @@ fn a_shader_with_a_pass_that_failed_is_not_rendered_whole() {
         .unwrap()
         .contains("not rendered whole: a pass of it could not be verified"));
 }
+
+#[test]
+fn measure_refuses_a_whole_shader_with_what_to_give_it() {
+    for target in ["two_pass.json", "two_pass"] {
+        let o = run(Path::new(FIXTURES), &["measure", target]);
+        assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+        assert!(
+            err(&o).contains("measure takes one pass as GLSL, not a whole shader"),
+            "{}",
+            err(&o)
+        );
+    }
+}
+
+#[test]
+fn github_annotations_of_an_export_go_on_the_file_with_the_pass_in_the_title() {
+    let o = run(
+        Path::new(FIXTURES),
+        &["check", "--format", "github", "two_pass.json"],
+    );
+    assert!(
+        out(&o).contains("::notice file=two_pass.json,title=SN201 (Buffer A 16%3A6)::"),
+        "{}",
+        out(&o)
+    );
+    // A folder's pass is its own file: annotated at its line.
+    let o = run(
+        Path::new(FIXTURES),
+        &["check", "--format", "github", "two_pass"],
+    );
+    assert!(
+        out(&o).contains("::notice file=two_pass/buffer_a.glsl,line=16,col=6,"),
+        "{}",
+        out(&o)
+    );
+}

@@ -128,6 +128,13 @@ fn load(path: &std::path::Path) -> Result<SourceFile, String> {
     if path.as_os_str() == "-" {
         return SourceFile::read_stdin().map_err(|e| e.to_string());
     }
+    if super::multipass::is_whole_shader(path) {
+        return Err(format!(
+            "{}: measure takes one pass as GLSL, not a whole shader: give a pass file of a \
+             shader folder (`buffer_a.glsl`; its `common.glsl` is found beside it)",
+            path.display()
+        ));
+    }
     SourceFile::load(path).map_err(|e| e.to_string())
 }
 

@@ -14,6 +14,9 @@
 //!   the file as given on the command line, or the Common file for a span in the Common tab.
 //! - The message is the finding's message, then `help: ...`, `note: ...` and `fix: ...` lines
 //!   where the finding has them (line breaks encoded as `%0A`, which GitHub shows as breaks).
+//! - A finding in a pass of a Shadertoy JSON export is annotated on the export as a whole
+//!   (`::notice file=shader.json,title=SN201 (Buffer A 16%3A6)::...`): its line and column
+//!   count within the pass's code, not the file's, and go in the title.
 //! - A file that could not be checked is one `::error file=PATH[,line=L,col=C]::MESSAGE`
 //!   (with `endLine`/`endColumn` and `title=parse` for a parse error; a parse error in the
 //!   Common tab is placed in the Common file).
@@ -40,6 +43,20 @@ pub fn render(reports: &[FileReport], common: Option<&SourceFile>) -> String {
 /// [`render`] without the summary line (`--quiet`).
 pub fn findings(reports: &[FileReport], common: Option<&SourceFile>) -> String {
     lines(reports, common, file_error, |r, common, d, p| {
+        // A pass of a JSON export: its lines are not the export's, so the annotation is on
+        // the file and the title says where in the pass.
+        if let Some(pass) = r.pass.as_ref().filter(|pass| pass.file != r.path) {
+            return format!(
+                "::{} file={},title={}::{}\n",
+                command(d.severity),
+                escape_property(&pass.file),
+                escape_property(&format!(
+                    "{} ({} {}:{})",
+                    d.code, pass.name, p.line, p.column
+                )),
+                escape_data(&message(d))
+            );
+        }
         format!(
             "::{} file={},line={},col={},endLine={},endColumn={},title={}::{}\n",
             command(d.severity),

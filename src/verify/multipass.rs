@@ -1,5 +1,5 @@
 //! `verify` of a whole shader: the passes the Image pass needs, original and fixed, rendered
-//! the way Shadertoy renders them ([`gpu::MultipassJob`]: the buffers in order into float
+//! the way Shadertoy renders them ([`MultipassJob`]: the buffers in order into float
 //! targets each frame, feedback from the previous frame) over consecutive frames from a reset,
 //! and the Image output compared at chosen frames.
 //!
