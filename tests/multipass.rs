@@ -206,6 +206,13 @@ fn fix_diff_and_check_write_nothing() {
     let o = run(d.path(), &["fix", "--check", "two_pass.json"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(out(&o).contains("would fix two_pass.json [Buffer A]: `calcNormal` (SN201)"));
+    let o = run(d.path(), &["fix", "--check", "--format", "json", "two_pass.json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let files = doc["files"].as_array().unwrap();
+    assert_eq!(files[1]["path"], "two_pass.json");
+    assert_eq!(files[1]["pass"], serde_json::json!({"name": "Buffer A", "index": 1}));
+    assert_eq!(files[1]["fixes"][0]["function"], "calcNormal");
+    assert_eq!(files[0]["changed"], false, "the Image pass has nothing to fix");
     let o = run(d.path(), &["fix", "--diff", "two_pass.json"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(

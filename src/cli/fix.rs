@@ -87,6 +87,8 @@ struct FileResult {
     estimator_changes: Vec<EstimatorChange>,
     /// With --estimator --verify: the graded change.
     grade: Option<serde_json::Value>,
+    /// A pass of a whole shader: the file holding it and `{"name", "index"}`.
+    pass: Option<sdf_normals::multipass::PassRef>,
 }
 
 pub fn run(mut args: FixArgs) -> i32 {
@@ -154,6 +156,7 @@ pub fn run(mut args: FixArgs) -> i32 {
         };
         let mut result = FileResult {
             path: file.name().to_string(),
+            pass: pass.map(|p| p.pass.clone()),
             ..FileResult::default()
         };
         let rules = match (&path, &args.stdin_filename) {
@@ -316,6 +319,11 @@ pub fn run(mut args: FixArgs) -> i32 {
                 if args.estimator.is_some() {
                     entry["estimator_changes"] = serde_json::json!(r.estimator_changes);
                     entry["grade"] = serde_json::json!(r.grade);
+                }
+                // As in check's JSON: the file holding the pass, and which pass it is.
+                if let Some(p) = &r.pass {
+                    entry["path"] = serde_json::json!(p.file);
+                    entry["pass"] = serde_json::json!(p);
                 }
                 entry
             })

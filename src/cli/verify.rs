@@ -295,11 +295,12 @@ fn run_batch(
     }
     // A whole shader is also rendered whole: its passes together over frames, the final
     // Image output compared (sdf_normals::verify::multipass).
-    for path in args
+    // With --against each pass is compared with its revision; there is no fix to render whole.
+    let wholes = args
         .files
         .iter()
-        .filter(|p| super::multipass::is_whole_shader(p))
-    {
+        .filter(|p| args.against.is_none() && super::multipass::is_whole_shader(p));
+    for path in wholes {
         let shown = super::paths::tidy(path).display().to_string();
         let name = format!("{shown} (whole shader)");
         // This render has no watchdog: a pass the watched per-pass step could not verify (a
@@ -320,6 +321,7 @@ fn run_batch(
                         (opts.width, opts.height),
                         usize::from(args.shader_frames),
                         &opts.tolerance,
+                        args.unsafe_fixes,
                     )
                 })
         };

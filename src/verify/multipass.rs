@@ -17,7 +17,6 @@ use crate::gpu::{ChannelInput, ChannelTexture, Gpu, GpuOptions, MultipassJob, Pa
 use crate::harness::{self, HarnessOptions};
 use crate::image::compare::{self, Verdict};
 use crate::multipass::{Shader, Source};
-use crate::rules::RuleSettings;
 use crate::source::SourceFile;
 
 /// One compared frame of the Image output.
@@ -45,7 +44,8 @@ pub struct ShaderReport {
 /// one in the middle, the last.
 pub const DEFAULT_FRAMES: u16 = 16;
 
-/// Renders `shader`'s required passes as they are and as `fix` would write them, `frames`
+/// Renders `shader`'s required passes as they are and as `fix` would write them (with
+/// `unsafe_fixes`, as `fix --unsafe-fixes` would), `frames`
 /// frames from a reset at `width`x`height`, and compares the Image output at frames 0,
 /// `frames / 2` and `frames - 1`. `sources` holds each pass's code by index; `Ok(None)` when
 /// `fix` changes none of the passes rendered.
@@ -55,6 +55,7 @@ pub fn verify_shader(
     (width, height): (u32, u32),
     frames: usize,
     tolerance: &compare::Tolerance,
+    unsafe_fixes: bool,
 ) -> Result<Option<ShaderReport>, String> {
     let common = shader.common().map(|c| &sources[c.index]);
     let order = shader.required();
@@ -62,7 +63,8 @@ pub fn verify_shader(
     let mut passes = Vec::new();
     for &i in &order {
         let file = &sources[i];
-        let outcome = fix::fix_file_with(file, common, false, &RuleSettings::default())
+        // The same fix as single-pass verification makes of the pass.
+        let outcome = fix::fix_file(file, common, unsafe_fixes)
             .map_err(|e| format!("{}: {e}", file.name()))?;
         passes.push((shader.passes[i].name.clone(), outcome.changed()));
         fixed.push(SourceFile::new(file.name(), outcome.text));
