@@ -206,13 +206,22 @@ fn fix_diff_and_check_write_nothing() {
     let o = run(d.path(), &["fix", "--check", "two_pass.json"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(out(&o).contains("would fix two_pass.json [Buffer A]: `calcNormal` (SN201)"));
-    let o = run(d.path(), &["fix", "--check", "--format", "json", "two_pass.json"]);
+    let o = run(
+        d.path(),
+        &["fix", "--check", "--format", "json", "two_pass.json"],
+    );
     let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let files = doc["files"].as_array().unwrap();
     assert_eq!(files[1]["path"], "two_pass.json");
-    assert_eq!(files[1]["pass"], serde_json::json!({"name": "Buffer A", "index": 1}));
+    assert_eq!(
+        files[1]["pass"],
+        serde_json::json!({"name": "Buffer A", "index": 1})
+    );
     assert_eq!(files[1]["fixes"][0]["function"], "calcNormal");
-    assert_eq!(files[0]["changed"], false, "the Image pass has nothing to fix");
+    assert_eq!(
+        files[0]["changed"], false,
+        "the Image pass has nothing to fix"
+    );
     let o = run(d.path(), &["fix", "--diff", "two_pass.json"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
@@ -235,7 +244,8 @@ fn check_fix_writes_into_the_export_too() {
     assert!(pass_code(&read(d.path().join("two_pass.json")), 1).contains("i=ZERO"));
 }
 
-/// Passes of one export fixed one after the other: each write sees the other's.
+/// Passes of one export fixed one after the other (`fix`), or on several threads (`check
+/// --fix -j 2`): each write sees the other's.
 #[test]
 fn two_passes_of_one_export_are_both_written() {
     let d = copy();
@@ -246,12 +256,22 @@ fn two_passes_of_one_export_are_both_written() {
     let image =
         serde_json::to_string(v["Shader"]["renderpass"][0]["code"].as_str().unwrap()).unwrap();
     let text = text.replace(&image, &serde_json::to_string(buffer).unwrap());
-    std::fs::write(d.path().join("two_pass.json"), &text).unwrap();
-    let o = run(d.path(), &["fix", "two_pass.json"]);
-    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
-    let after = read(d.path().join("two_pass.json"));
-    assert!(pass_code(&after, 0).contains("i=ZERO"));
-    assert!(pass_code(&after, 1).contains("i=ZERO"));
+    for args in [
+        &["fix", "two_pass.json"][..],
+        &["check", "--fix", "-j", "2", "two_pass.json"],
+    ] {
+        std::fs::write(d.path().join("two_pass.json"), &text).unwrap();
+        let o = run(d.path(), args);
+        assert!(
+            matches!(o.status.code(), Some(0 | 1)),
+            "{args:?}: {}",
+            err(&o)
+        );
+        assert!(!err(&o).contains("error"), "{args:?}: {}", err(&o));
+        let after = read(d.path().join("two_pass.json"));
+        assert!(pass_code(&after, 0).contains("i=ZERO"), "{args:?}");
+        assert!(pass_code(&after, 1).contains("i=ZERO"), "{args:?}");
+    }
 }
 
 #[test]

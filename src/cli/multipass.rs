@@ -188,6 +188,12 @@ pub fn write(path: &Path, pass: Option<&PassTarget>, original: &str, new: &str) 
     let Some(pass) = pass.filter(|p| p.source.is_some()) else {
         return replace_if_unchanged(path, original, new);
     };
+    // `check --fix` fixes the passes of one export on several threads: one at a time here,
+    // each reads what the other wrote (else the second would find the file changed).
+    static ONE_EXPORT_WRITE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _turn = ONE_EXPORT_WRITE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     let (file, shaders) = read_export(path).map_err(|e| io::Error::other(e.describe()))?;
     let span = shaders
         .get(pass.shader)
