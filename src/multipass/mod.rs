@@ -56,7 +56,7 @@ impl PassKind {
 /// Where an `iChannelN` reads from.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Source {
-    /// Another pass's output (or the pass's own, the previous frame's), by index.
+    /// A buffer pass's output (or the pass's own, the previous frame's), by index.
     Pass(usize),
     /// An input kind Shadertoy supplies (`texture`, `cubemap`, `keyboard`, `volume`, `music`,
     /// `webcam`, `video`, `mic`, ...), as the export names it.
@@ -168,11 +168,11 @@ fn shader(v: &Value) -> Result<Shader, ExportError> {
     for (index, inputs) in raw_inputs.into_iter().enumerate() {
         let mut channels = Vec::new();
         for (channel, kind, id, at) in inputs {
+            // A `cubemap` input, Cube A's output included (that pass is not modelled), is a
+            // cube map like Shadertoy's own: a stand-in.
             let source = match kind.as_str() {
-                "buffer" | "cubemap" => match passes.iter().position(|p| p.outputs.contains(&id)) {
+                "buffer" => match passes.iter().position(|p| p.outputs.contains(&id)) {
                     Some(i) => Source::Pass(i),
-                    // A cubemap input with no Cube A pass is one of Shadertoy's textures.
-                    None if kind == "cubemap" => Source::Input(kind),
                     None => {
                         return Err(ExportError {
                             offset: Some(at),
@@ -486,6 +486,19 @@ mod tests {
         assert_eq!(s.required(), [1, 0]);
         assert_eq!(s.common().unwrap().code, "float k;");
         assert_eq!(&TWO[s.passes[1].code_span.clone().unwrap()], "\"// a\"");
+    }
+
+    #[test]
+    fn a_cube_a_input_is_a_stand_in_not_a_pass() {
+        let text = r#"{"renderpass": [
+          {"type": "image", "code": "", "inputs": [{"id": "4dX3Rr", "type": "cubemap", "channel": 0}]},
+          {"type": "cubemap", "name": "Cube A", "code": "", "outputs": [{"id": "4dX3Rr"}]}]}"#;
+        let s = &from_json(text).unwrap()[0];
+        assert_eq!(
+            s.passes[0].channels[0].source,
+            Source::Input("cubemap".into())
+        );
+        assert_eq!(s.required(), [0]);
     }
 
     #[test]
