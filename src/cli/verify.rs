@@ -51,6 +51,11 @@ pub struct VerifyArgs {
     /// A Shadertoy Common tab, prepended to both shaders.
     #[arg(long, value_name = "FILE")]
     pub common: Option<PathBuf>,
+    /// Frames a whole shader (a JSON export or a shader folder) is rendered over from a reset,
+    /// all its passes together, when its Image output is compared (frames 0, N/2 and N-1).
+    #[arg(long, value_name = "N", default_value_t = sdf_normals::verify::multipass::DEFAULT_FRAMES,
+          value_parser = clap::value_parser!(u16).range(1..))]
+    pub shader_frames: u16,
     /// Render size.
     #[arg(long, value_name = "WxH", default_value = "320x180", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -209,13 +214,19 @@ fn run_batch(
     let mut unverified = 0;
     let mut human = String::new();
     for e in &path_errors {
-        let message = format!("{}: {}", e.path.display(), e.message);
+        let message = e.describe();
         eprintln!("error: {message}");
         errors += 1;
         entries.push(serde_json::json!({
             "path": e.path.display().to_string(), "status": "error", "message": message,
         }));
     }
+    // A shader folder's Common tab goes with its passes; it is not verified as a pass.
+    let folder_commons: Vec<String> = targets
+        .iter()
+        .filter_map(|t| t.pass.as_ref()?.pass.common_file.clone())
+        .collect();
+    let mut failed: Vec<String> = Vec::new();
     for t in &targets {
         let path = match &t.input {
             super::paths::Input::File { path, .. } => path.clone(),
@@ -224,10 +235,34 @@ fn run_batch(
                 return EXIT_ERROR;
             }
         };
-        let name = path.display().to_string();
-        let result = SourceFile::load(&path)
-            .map_err(|e| VerifyError::Io(e.to_string()))
-            .and_then(|file| verify_file(&path, &file, common, args, opts, worker));
+        if t.pass.is_none() && folder_commons.contains(&path.display().to_string()) {
+            continue;
+        }
+        let pass = t.pass.as_deref();
+        // A pass of a whole shader is verified on its own, with its shader's Common pass: an
+        // export's (`t.common`), a folder's `common.glsl`, else `--common`.
+        let own_common = match (&t.common, pass.and_then(|p| p.pass.common_file.as_deref())) {
+            (Some(c), _) => Ok(Some((**c).clone())),
+            (None, Some(f)) => SourceFile::load(std::path::Path::new(f))
+                .map(Some)
+                .map_err(|e| VerifyError::Io(e.to_string())),
+            (None, None) => Ok(None),
+        };
+        let name = match pass.and_then(|p| p.source.as_ref()) {
+            Some(src) => src.name().to_string(),
+            None => path.display().to_string(),
+        };
+        let result = own_common.and_then(|own| {
+            let common = own.as_ref().or(common);
+            if pass.is_some_and(|p| p.source.is_some()) && args.against.is_some() {
+                return Err(VerifyError::Io(
+                    "--against reads a revision of a GLSL file, not of a JSON export".into(),
+                ));
+            }
+            super::multipass::load(&path, pass)
+                .map_err(VerifyError::Io)
+                .and_then(|file| verify_file(&path, &file, common, args, opts, worker))
+        });
         let entry = match result {
             Ok(report) => {
                 match report.verdict {
@@ -243,6 +278,71 @@ fn run_batch(
             }
             Err(VerifyError::NothingToVerify(m)) => {
                 nothing += 1;
+                human.push_str(&format!("{m}\n"));
+                serde_json::json!({ "path": name, "status": "nothing compared", "message": m })
+            }
+            Err(e) => {
+                errors += 1;
+                failed.push(name.clone());
+                let m = format!("{name}: {e}");
+                if !json {
+                    eprintln!("error: {m}");
+                }
+                serde_json::json!({ "path": name, "status": "error", "message": m })
+            }
+        };
+        entries.push(entry);
+    }
+    // A whole shader is also rendered whole: its passes together over frames, the final
+    // Image output compared (sdf_normals::verify::multipass).
+    // With --against each pass is compared with its revision; there is no fix to render whole.
+    let wholes = args
+        .files
+        .iter()
+        .filter(|p| args.against.is_none() && super::multipass::is_whole_shader(p));
+    for path in wholes {
+        let shown = super::paths::tidy(path).display().to_string();
+        let name = format!("{shown} (whole shader)");
+        // This render has no watchdog: a pass the watched per-pass step could not verify (a
+        // render that did not finish, a pass that does not compile) is not rendered again.
+        let of_it = |f: &String| {
+            f.strip_prefix(shown.as_str())
+                .is_some_and(|rest| rest.starts_with('/') || rest.starts_with(" ["))
+        };
+        let result = if failed.iter().any(of_it) {
+            Err("not rendered whole: a pass of it could not be verified (above)".to_string())
+        } else {
+            super::multipass::read_whole(path)
+                .map_err(|e| e.describe())
+                .and_then(|w| {
+                    sdf_normals::verify::multipass::verify_shader(
+                        &w.shader,
+                        &w.sources,
+                        (opts.width, opts.height),
+                        usize::from(args.shader_frames),
+                        &opts.tolerance,
+                        args.unsafe_fixes,
+                    )
+                })
+        };
+        let entry = match result {
+            Ok(Some(report)) => {
+                match report.verdict {
+                    Verdict::Identical => identical += 1,
+                    Verdict::WithinTolerance => within += 1,
+                    Verdict::Different => different += 1,
+                    Verdict::Unverified => unverified += 1,
+                }
+                human.push_str(&whole_shader_human(&name, &report));
+                serde_json::json!({
+                    "path": name, "status": report.verdict.to_string(), "report": report,
+                })
+            }
+            Ok(None) => {
+                nothing += 1;
+                let m = format!(
+                    "{name}: nothing was compared: `fix` changes no pass the Image pass needs"
+                );
                 human.push_str(&format!("{m}\n"));
                 serde_json::json!({ "path": name, "status": "nothing compared", "message": m })
             }
@@ -288,6 +388,36 @@ fn run_batch(
     } else {
         EXIT_OK
     }
+}
+
+/// The human lines of a whole shader's verification.
+fn whole_shader_human(name: &str, r: &sdf_normals::verify::multipass::ShaderReport) -> String {
+    let passes: Vec<String> = r
+        .passes
+        .iter()
+        .map(|(p, changed)| format!("{p}{}", if *changed { " (fixed)" } else { "" }))
+        .collect();
+    let mut out = format!(
+        "verify {name}: {} rendered together over {} frames from a reset, the Image output compared\n",
+        passes.join(", "),
+        r.frames_rendered
+    );
+    for f in &r.frames {
+        out.push_str(&format!(
+            "  frame {:>4}: {:<17} {:>6} pixels differ, max {}/255, {} / {} bad\n",
+            f.frame,
+            f.verdict.to_string(),
+            f.differing_pixels,
+            f.max_channel_diff,
+            f.bad_pixels[0],
+            f.bad_pixels[1]
+        ));
+    }
+    out.push_str(&format!(
+        "  time: {:.0} ms for both renders\nverdict: {}\n",
+        r.render_ms, r.verdict
+    ));
+    out
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -404,7 +534,10 @@ fn run_with(args: &VerifyArgs, opts: &VerifyOptions) -> i32 {
     };
     // A directory, more than two files, or two files each against a revision: one at a time.
     let batch = args.files.len() > 2
-        || args.files.iter().any(|p| p.is_dir())
+        || args
+            .files
+            .iter()
+            .any(|p| p.is_dir() || sdf_normals::multipass::is_export(p))
         || (args.files.len() == 2 && args.against.is_some());
     if batch {
         return run_batch(args, opts, common.as_ref(), &worker);
