@@ -1,3 +1,5 @@
+out vec4 sdfn_fragColor;
+
 
 // WebGL's gl_FragCoord starts at the bottom left, as Shadertoy's fragCoord does.
 void main() {

@@ -4,4 +4,4 @@
 precision highp float;
 precision highp int;
 precision mediump sampler3D;
-{{inputs}}out vec4 sdfn_fragColor;
+{{inputs}}

@@ -57,6 +57,41 @@ pub fn instrument(user_text: &str, sigs: &[Signature], width: u32, first_free: u
     out
 }
 
+/// The renamed original's suffix in a WebGL2 capture: GLSL ES reserves names with `__`.
+const ES_IMPL_SUFFIX: &str = "_sn_probe";
+
+/// The globals [`instrument_globals`] stores a call's position and packed arguments in.
+pub const CAPTURE_GLOBALS: (&str, &str) = ("sn_capture_p", "sn_capture_a");
+
+/// The user's text with the normal function `sig` wrapped so that its first call in a pixel
+/// stores `(position, 1)` and the packed other arguments in two globals
+/// ([`CAPTURE_GLOBALS`]), for a `main` that writes them out: WebGL2 has no storage buffers,
+/// but a fragment's globals are its own.
+pub fn instrument_globals(user_text: &str, sig: &Signature) -> String {
+    let (p, a) = CAPTURE_GLOBALS;
+    let pos = &sig.names[sig.position];
+    let wrapper = format!(
+        "\nvec4 {p} = vec4(0.0);\nvec4 {a} = vec4(0.0);\n\
+         vec3 {name}({decls})\n{{\n\
+         \x20   if ({p}.w == 0.0)\n    {{\n\
+         \x20       {p} = vec4({pos}, 1.0);\n\
+         \x20       {a} = {pack};\n    }}\n\
+         \x20   return {name}{ES_IMPL_SUFFIX}({args});\n}}\n",
+        name = sig.name,
+        decls = sig.declarations.join(", "),
+        pack = sig.pack_expression(),
+        args = sig.names.join(", "),
+    );
+    let (name, def) = (sig.name_range.clone(), sig.definition.end);
+    format!(
+        "{}{}{ES_IMPL_SUFFIX}{}{wrapper}{}",
+        &user_text[..name.start],
+        sig.name,
+        &user_text[name.end..def],
+        &user_text[def..]
+    )
+}
+
 /// Binding of the probe points buffer (two `vec4` per point) and of the result buffer.
 pub fn eval_bindings(first_free: u32) -> (u32, u32) {
     (first_free, first_free + 1)
@@ -252,6 +287,22 @@ mod tests {
         assert!(out.contains("sn_capture0[sn_i + 1u] = vec4(float(t), 0.0, 0.0, 0.0);"));
         assert!(out.contains("return calcNormal__sn_probe(pos, t);"));
         assert!(out.ends_with("}\n\nvoid x(){}"));
+    }
+
+    #[test]
+    fn global_instrumentation_stores_the_first_call() {
+        let text = "vec3 calcNormal(in vec3 pos, float t) { return pos; }\nvoid x(){}";
+        let mut s = sig();
+        s.definition = 0..text.find('\n').unwrap();
+        let out = instrument_globals(text, &s);
+        assert!(out.starts_with("vec3 calcNormal_sn_probe(in vec3 pos, float t) { return pos; }\nvec4 sn_capture_p = vec4(0.0);"), "{out}");
+        assert!(out.contains("if (sn_capture_p.w == 0.0)"), "{out}");
+        assert!(
+            out.contains("sn_capture_a = vec4(float(t), 0.0, 0.0, 0.0);"),
+            "{out}"
+        );
+        assert!(out.contains("return calcNormal_sn_probe(pos, t);"), "{out}");
+        assert!(out.ends_with("}\n\nvoid x(){}"), "{out}");
     }
 
     #[test]
