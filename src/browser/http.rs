@@ -58,6 +58,12 @@ impl Server {
         self.done.try_recv().ok()
     }
 
+    /// How many blobs the page has posted so far whose names `matches`.
+    pub(super) fn posted(&self, matches: impl Fn(&str) -> bool) -> usize {
+        let posts = self.posts.lock().unwrap_or_else(|p| p.into_inner());
+        posts.keys().filter(|k| matches(k)).count()
+    }
+
     /// Closes the listener and returns every blob the page posted.
     pub(super) fn stop(mut self) -> HashMap<String, Vec<u8>> {
         self.stop.store(true, Ordering::SeqCst);

@@ -93,4 +93,51 @@ impl Chromium {
         let posts = server.stop();
         outcome.map(|done| Received { done, posts })
     }
+
+    /// [`Chromium::run`] for a page that works in stages, each ending with a post whose name
+    /// `ends_stage` accepts: `limit` applies to each stage, and what the page posted is kept
+    /// when the run ends without its result (a later stage hung or crashed the browser).
+    pub fn run_stages(
+        &self,
+        served: Served,
+        limit: Duration,
+        ends_stage: impl Fn(&str) -> bool,
+    ) -> Session {
+        let server = match http::Server::start(served) {
+            Ok(s) => s,
+            Err(e) => {
+                return Session {
+                    outcome: Err(BrowserError::Launch(format!(
+                        "cannot serve the page on 127.0.0.1: {e}"
+                    ))),
+                    posts: HashMap::new(),
+                    stages_s: Vec::new(),
+                }
+            }
+        };
+        let url = format!("http://127.0.0.1:{}/", server.port());
+        let (outcome, stages_s) = process::run_watched(
+            &self.path,
+            &url,
+            limit,
+            || server.done(),
+            || server.posted(&ends_stage),
+        );
+        Session {
+            outcome,
+            posts: server.stop(),
+            stages_s,
+        }
+    }
+}
+
+/// What a [`Chromium::run_stages`] gave.
+#[derive(Debug)]
+pub struct Session {
+    /// The page's final JSON (`POST /done`), or why it never came.
+    pub outcome: Result<serde_json::Value, BrowserError>,
+    /// Every blob the page posted, also when the outcome is an error.
+    pub posts: HashMap<String, Vec<u8>>,
+    /// When each stage was seen finished, in seconds after Chromium started.
+    pub stages_s: Vec<f64>,
 }

@@ -144,7 +144,34 @@ pub(super) fn run_until(
     path: &Path,
     url: &str,
     limit: Duration,
+    done: impl FnMut() -> Option<serde_json::Value>,
+) -> Result<serde_json::Value, BrowserError> {
+    run_watched(path, url, limit, done, || 0).0
+}
+
+/// [`run_until`] for a page that works in stages: `stages` counts the stages finished so far,
+/// and each one finished restarts the clock, so `limit` applies to each stage, not to the
+/// whole run. Also returns when each stage was seen finished (seconds after the start, to
+/// the 10 ms the loop polls at).
+pub(super) fn run_watched(
+    path: &Path,
+    url: &str,
+    limit: Duration,
     mut done: impl FnMut() -> Option<serde_json::Value>,
+    mut stages: impl FnMut() -> usize,
+) -> (Result<serde_json::Value, BrowserError>, Vec<f64>) {
+    let mut finished = Vec::new();
+    let outcome = watch(path, url, limit, &mut done, &mut stages, &mut finished);
+    (outcome, finished)
+}
+
+fn watch(
+    path: &Path,
+    url: &str,
+    limit: Duration,
+    done: &mut dyn FnMut() -> Option<serde_json::Value>,
+    stages: &mut dyn FnMut() -> usize,
+    finished: &mut Vec<f64>,
 ) -> Result<serde_json::Value, BrowserError> {
     let profile = Profile::new()
         .map_err(|e| BrowserError::Launch(format!("cannot make a profile directory: {e}")))?;
@@ -162,9 +189,16 @@ pub(super) fn run_until(
         .spawn()
         .map_err(|e| BrowserError::Launch(format!("cannot start {}: {e}", path.display())))?;
     let start = Instant::now();
+    let mut stage_start = start;
     let outcome = loop {
         if let Some(v) = done() {
             break Ok(v);
+        }
+        let n = stages();
+        if n > finished.len() {
+            stage_start = Instant::now();
+            let at = start.elapsed().as_secs_f64();
+            finished.resize(n, at);
         }
         match child.try_wait() {
             Ok(Some(status)) => {
@@ -190,7 +224,7 @@ pub(super) fn run_until(
             Ok(None) => {}
             Err(e) => break Err(BrowserError::Crashed(e.to_string())),
         }
-        if start.elapsed() >= limit {
+        if stage_start.elapsed() >= limit {
             break Err(BrowserError::Timeout {
                 seconds: limit.as_secs_f64(),
             });

@@ -30,7 +30,7 @@ use crate::parse;
 use crate::source::{compose::compose, SourceFile};
 
 pub use angles::{AngleStats, NormalLimits};
-pub use browser::NO_PROBE;
+pub use browser::{BrowserFault, NO_SPHERE};
 pub use probe::Sphere;
 pub use report::{
     BackendResult, FrameLoops, FrameResult, ProbeLoops, ProbeResult, Timings, VerifyReport,
@@ -118,6 +118,9 @@ pub struct VerifyOptions {
     /// How long one browser run (both shaders, every frame) may take before Chromium is killed
     /// and the backend's verdict is `unverified`.
     pub browser_timeout: std::time::Duration,
+    /// A fault the browser page injects, for tests of how it is reported (no CLI option).
+    #[doc(hidden)]
+    pub browser_fault: Option<BrowserFault>,
 }
 
 /// A [`gpu::Progress`] to report to, shareable between the threads a verification runs on.
@@ -153,6 +156,7 @@ impl Default for VerifyOptions {
             backend: Backend::default(),
             chromium: None,
             browser_timeout: std::time::Duration::from_secs(60),
+            browser_fault: None,
         }
     }
 }
@@ -296,13 +300,13 @@ pub fn verify_pair(
 ) -> Result<VerifyReport, VerifyError> {
     match opts.backend {
         Backend::Lavapipe => verify_lavapipe(a, b, functions, opts, runner),
-        Backend::WebGl2 | Backend::WebGpu => browser::verify(a, b, opts.backend, opts),
+        Backend::WebGl2 | Backend::WebGpu => browser::verify(a, b, opts.backend, functions, opts),
         Backend::All => verify_all(a, b, functions, opts, runner),
     }
 }
 
-/// Every backend on the same pair: lavapipe beside the two browser runs (one after the other:
-/// each Chromium wants both cores). The report is the first backend's that produced one
+/// Every backend on the same pair: lavapipe beside the two browser runs (one Chromium, the two
+/// one after the other on its page). The report is the first backend's that produced one
 /// (lavapipe's, unless naga rejects a shader), with `backends` holding each verdict and the
 /// other reports, and `verdict` the overall one: `different` when any backend proves a
 /// difference, else `unverified` when any could not compare (or failed), else the worst of
@@ -321,16 +325,19 @@ fn verify_all(
     let (lava, browsers) = both(
         || verify_lavapipe(a, b, functions, opts, runner),
         || {
-            [Backend::WebGl2, Backend::WebGpu]
-                .map(|backend| (backend, browser::verify(a, b, backend, opts)))
+            let each = [Backend::WebGl2, Backend::WebGpu];
+            each.into_iter()
+                .zip(browser::verify_each(a, b, &each, functions, opts))
+                .collect::<Vec<_>>()
         },
     );
-    // The browsers run no normal probe: lavapipe's, of the same two functions, is the evidence
-    // that lets their silhouette flips be excused, as lavapipe's own are.
+    // WebGPU runs no normal probe (and WebGL2's may skip a function lavapipe traces rays
+    // for): lavapipe's, of the same functions, is the evidence that lets their silhouette
+    // flips be excused, as lavapipe's own are.
     let evidence = lava.as_ref().map(|r| r.normals.clone()).unwrap_or_default();
     let mut results: Vec<(Backend, Result<VerifyReport, VerifyError>)> =
         vec![(Backend::Lavapipe, lava)];
-    results.extend(browsers.map(|(backend, r)| {
+    results.extend(browsers.into_iter().map(|(backend, r)| {
         (
             backend,
             r.map(|mut report| {

@@ -54,7 +54,7 @@ pub(super) struct Plan {
 }
 
 /// The normal functions to probe: `(name in a, signature in a, signature in b)`, or why not.
-type Pairs = Vec<(
+pub(super) type Pairs = Vec<(
     String,
     Result<
         (
@@ -69,7 +69,7 @@ type Pairs = Vec<(
 
 /// The pairs to probe, and the names `a` declares at file scope (globals and macros, which a
 /// traced probe ray may use in an SDF call), from one analysis of each shader.
-fn pairs(
+pub(super) fn pairs(
     a: &Shader,
     b: &Shader,
     functions: Option<&[String]>,
@@ -392,6 +392,81 @@ impl Plan {
         }
         results.sort_by(|x, y| x.function.cmp(&y.function));
         Ok(results)
+    }
+}
+
+/// One shader of the probe as WebGPU runs it: its WGSL, and the std140 uniform block of each
+/// frame it runs at (the capture every compared frame, an evaluation the first).
+pub(super) struct WgslShader {
+    pub source: String,
+    pub block_size: usize,
+    pub blocks: Vec<Vec<u8>>,
+}
+
+/// A probed function as WebGPU evaluates it: both sides' compute shaders, or why it cannot.
+pub(super) struct WgslFunction {
+    pub name: String,
+    pub eval: Result<[WgslShader; 2], String>,
+}
+
+/// The camera probe for WebGPU: lavapipe's capture render and compute evaluations, written as
+/// WGSL for Dawn and Tint. `capture` is `Err` with why when there is none to run.
+pub(super) struct WgslProbe {
+    pub capture: Result<WgslShader, String>,
+    pub functions: Vec<WgslFunction>,
+    pub skipped: Vec<ProbeResult>,
+}
+
+impl Plan {
+    /// The shaders this plan compiled, as WGSL (camera mode: the capture and every
+    /// evaluation), with each one's uniform blocks.
+    pub(super) fn wgsl(&self, opts: &VerifyOptions) -> Result<WgslProbe, VerifyError> {
+        let shader = |c: &Compiled, frames: &[(f32, i32)]| -> Result<WgslShader, String> {
+            let (h, c) = c;
+            let source = crate::emit::to_wgsl(c).map_err(|e| {
+                e.diagnostics
+                    .first()
+                    .map_or("unknown error".to_string(), |d| d.message.clone())
+            })?;
+            let channels =
+                gpu::channel_textures(&h.layout, &opts.channel_files).map_err(|e| e.to_string())?;
+            let mut inputs: Vec<FrameInputs> = frames
+                .iter()
+                .map(|&(t, f)| FrameInputs::at(t, f, opts.width, opts.height))
+                .collect();
+            gpu::set_channel_resolutions(&mut inputs, &channels);
+            Ok(WgslShader {
+                source,
+                block_size: h.layout.block_size,
+                blocks: inputs.iter().map(|f| h.layout.uniform_bytes(f)).collect(),
+            })
+        };
+        let capture = match &self.capture {
+            Some(c) => shader(c, &opts.frames)
+                .map_err(|e| format!("the capture render has no WGSL ({e}); compared the images only")),
+            None => Err("the render never calls it, and WebGPU traces no probe rays (lavapipe does); compared the images only".to_string()),
+        };
+        let first = &opts.frames[..opts.frames.len().min(1)];
+        let functions = self
+            .probed
+            .iter()
+            .zip(&self.evaluations)
+            .map(|(p, (ea, eb))| {
+                let eval = match (ea, eb) {
+                    (Ok(a), Ok(b)) => shader(a, first).and_then(|a| Ok([a, shader(b, first)?])),
+                    (Err(why), _) | (_, Err(why)) => Err(why.clone()),
+                };
+                WgslFunction {
+                    name: p.name.clone(),
+                    eval,
+                }
+            })
+            .collect();
+        Ok(WgslProbe {
+            capture,
+            functions,
+            skipped: self.skipped.clone(),
+        })
     }
 }
 

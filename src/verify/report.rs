@@ -224,9 +224,11 @@ pub struct Timings {
     pub emit_ms: f64,
     pub original: ShaderTimings,
     pub rewritten: ShaderTimings,
-    /// The normal probe after the renders: tracing (when needed) and both evaluations.
+    /// The normal probe after the renders: tracing (when needed) and both evaluations (in a
+    /// browser: the evaluations, on the page's clock).
     pub probe_ms: f64,
-    /// The probe's capture render, which runs beside the two renders.
+    /// The probe's capture render, which runs beside the two renders (in a browser: after
+    /// them, on the page's clock).
     pub capture_ms: f64,
     pub total_ms: f64,
 }
@@ -527,7 +529,7 @@ impl VerifyReport {
         if matches!(self.backend, "webgl2" | "webgpu") {
             // The page's own clock: the rest of the total is mostly Chromium starting.
             s.push_str(&format!(
-                "  time: {:.0} ms total; prepare {:.0} ms; in the browser: original compile {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten compile {:.0} ms, first frame {:.0} ms, later {:.1} ms\n",
+                "  time: {:.0} ms total; prepare {:.0} ms; in the browser: original compile {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten compile {:.0} ms, first frame {:.0} ms, later {:.1} ms; probe capture {:.0} ms, evaluations {:.0} ms\n",
                 t.total_ms,
                 t.emit_ms,
                 t.original.pipeline_ms,
@@ -536,6 +538,8 @@ impl VerifyReport {
                 t.rewritten.pipeline_ms,
                 t.rewritten.first_frame_ms,
                 later(&t.rewritten.later_frames_ms),
+                t.capture_ms,
+                t.probe_ms,
             ));
         } else {
             s.push_str(&format!(
