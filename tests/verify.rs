@@ -386,6 +386,56 @@ fn a_browser_that_never_answers_is_killed_with_its_children_at_the_timeout() {
     assert!(left.is_empty(), "processes of the browser left: {left:?}");
 }
 
+/// `--backend all` runs both browsers in one Chromium; when it hangs, the backend it hung on
+/// is `unverified` at the timeout, and the backend after it gets a browser of its own: here a
+/// second start of the stand-in, which dies with its own last words, so WebGPU's reason is
+/// not WebGL2's.
+#[test]
+fn a_browser_that_hangs_on_one_backend_gives_the_next_a_fresh_browser() {
+    let dir = tempfile::tempdir().unwrap();
+    let started = dir.path().join("started");
+    let marker = format!("{}.{}", 300 + std::process::id() % 100, std::process::id());
+    let browser = fake_browser(
+        dir.path(),
+        &format!(
+            "if [ -e '{s}' ]; then echo 'second start' >&2; exit 7; fi\ntouch '{s}'\nsleep {marker} & sleep {marker}; wait",
+            s = started.display()
+        ),
+    );
+    let f = "fixtures/check/tetrahedron.glsl";
+    let t = std::time::Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .args(["verify", f, f, "--backend", "all", "--time", "1"])
+        .args(["--timeout", "2", "--probe", "off", "--format", "json"])
+        .arg("--chromium")
+        .arg(&browser)
+        .output()
+        .unwrap();
+    assert!(t.elapsed() < Duration::from_secs(60), "{:?}", t.elapsed());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{out}");
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let b = &json["backends"];
+    assert_eq!(b[0]["verdict"], "identical", "{out}");
+    let why = |i: usize| {
+        b[i]["report"]["unverified"]
+            .as_str()
+            .unwrap_or_default()
+            .to_string()
+    };
+    assert_eq!(b[1]["verdict"], "unverified", "{out}");
+    assert!(
+        why(1).starts_with("webgl2: the browser sent no result within --timeout 2 s"),
+        "{out}"
+    );
+    assert_eq!(b[2]["verdict"], "unverified", "{out}");
+    assert!(
+        why(2).starts_with("webgpu: the browser exited before the page finished")
+            && why(2).contains("second start"),
+        "{out}"
+    );
+}
+
 #[test]
 fn every_check_fixture_and_its_fix_compile() {
     use sdf_normals::harness::{build, HarnessOptions};

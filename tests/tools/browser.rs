@@ -11,7 +11,9 @@ use sdf_normals::gpu::Worker;
 use sdf_normals::image::compare::{self, Tolerance, Verdict};
 use sdf_normals::image::RgbaImage;
 use sdf_normals::source::SourceFile;
-use sdf_normals::verify::{verify_fix, verify_pair, Backend, ProbeMode, Shader, VerifyOptions};
+use sdf_normals::verify::{
+    verify_fix, verify_pair, Backend, BrowserFault, ProbeMode, Shader, VerifyOptions,
+};
 
 use crate::support::FIXTURES;
 
@@ -79,13 +81,33 @@ pub fn a_correct_rewrite_is_the_same_on_every_backend(chromium: &Path) {
     );
     assert_eq!(report.disagreement, None, "{human}");
     // lavapipe's report is the enclosing one, with its normal probe; the browsers' are nested,
-    // every frame compared, and say the probe did not run there.
-    assert_eq!(report.normals[0].verdict, "same", "{human}");
+    // every frame compared, and ran the probe too (WebGL2 in fragment shaders, WebGPU the
+    // lavapipe probe's shaders as WGSL), at as many points as lavapipe (the same scene
+    // captured at the same pixels), within the same limits.
+    let lava = &report.normals[0];
+    assert_eq!(lava.verdict, "same", "{human}");
     for b in &report.backends.as_ref().unwrap()[1..] {
         let r = b.report.as_ref().expect("a browser's own report");
         assert_eq!(r.frames.len(), 3, "{human}");
         assert!(r.frames.iter().all(|f| f.bad_pixels == [0, 0]), "{human}");
-        assert!(r.not_compared.is_some() && r.normals.is_empty(), "{human}");
+        assert_eq!(r.not_compared, None, "{human}");
+        let n = &r.normals[0];
+        assert_eq!(
+            (n.function.as_str(), n.verdict),
+            ("calcNormal", "same"),
+            "{human}"
+        );
+        assert_eq!(n.source, Some("camera"));
+        let (s, l) = (n.stats.as_ref().unwrap(), lava.stats.as_ref().unwrap());
+        let near = s.points.abs_diff(l.points) * 100 <= l.points;
+        assert!(
+            s.compared > 10_000 && near,
+            "{}: {} vs {} points: {human}",
+            b.backend,
+            s.points,
+            l.points
+        );
+        assert!(s.max_deg < 1.0 && s.new_nonfinite == 0, "{human}");
         assert!(
             r.adapter.contains("SwiftShader") || r.adapter.contains("swiftshader"),
             "{}",
@@ -126,8 +148,13 @@ pub fn a_flipped_vertex_is_different_on_every_backend(chromium: &Path) {
         assert_eq!(verdict, "different", "{b}\n{human}");
     }
     assert_eq!(report.disagreement, None, "all three agree: {human}");
+    // The browsers' probes see the wrong vertex in the normals themselves, as lavapipe's does.
+    assert_eq!(report.normals[0].verdict, "different", "{human}");
     for b in &report.backends.as_ref().unwrap()[1..] {
         let r = b.report.as_ref().unwrap();
+        let n = &r.normals[0];
+        assert_eq!(n.verdict, "different", "{}: {human}", b.backend);
+        assert!(n.stats.as_ref().unwrap().p50_deg > 1.0, "{human}");
         assert!(
             r.frames
                 .iter()
@@ -277,51 +304,96 @@ pub fn a_shader_that_never_ends_is_unverified_and_leaves_no_browser(chromium: &P
 }
 
 /// `fixtures/verify/bumpy_rim.glsl` and its fix: the browsers, like lavapipe, see only rim
-/// pixels flip between surface and background. They run no normal probe of their own, so
-/// under `--backend all` lavapipe's probe (the normals the same) is what excuses their flips;
-/// without it they said `different` and the backends disagreed.
-pub fn the_browsers_flips_are_excused_on_lavapipes_normal_probe(chromium: &Path) {
+/// pixels flip between surface and background. Each runs the normal probe itself and excuses
+/// its flips on its own evidence (the normals the same), alone as beside the others. Before
+/// they ran a probe, they said `different` alone and needed lavapipe's.
+pub fn the_browsers_flips_are_excused_on_their_own_normal_probe(chromium: &Path) {
     let file = fixture("verify/bumpy_rim.glsl");
     let fixed = sdf_normals::fix::fix_file(&file, None, false).unwrap().text;
-    let opts = VerifyOptions {
-        frames: vec![(0.0, 0)],
-        ..options(chromium, Backend::All)
-    };
     let a = shader(file);
     let b = shader(SourceFile::new("fixed.glsl", fixed));
-    let report = verify_pair(&a, &b, None, &opts, &worker()).unwrap();
+    let run = |backend| {
+        let opts = VerifyOptions {
+            frames: vec![(0.0, 0)],
+            ..options(chromium, backend)
+        };
+        verify_pair(&a, &b, None, &opts, &worker()).unwrap()
+    };
+    let report = run(Backend::All);
     let human = report.human();
     assert_eq!(report.normals[0].verdict, "same", "{human}");
     assert_eq!(report.verdict, Verdict::WithinTolerance, "{human}");
     assert_eq!(report.disagreement, None, "{human}");
-    for b in &report.backends.as_ref().unwrap()[1..] {
-        let r = b.report.as_ref().unwrap();
+    let nested = report.backends.as_ref().unwrap()[1..]
+        .iter()
+        .map(|b| (b.backend, b.report.as_deref().unwrap().clone()));
+    let alone = [Backend::WebGl2, Backend::WebGpu].map(|b| (b.name(), run(b)));
+    for (backend, r) in nested.chain(alone) {
+        let human = r.human();
         let f = &r.frames[0];
         assert!(
             f.silhouette_flips > 0 && f.shading_bad == 0 && f.flips_excused,
-            "{}: {human}",
-            b.backend
+            "{backend}: {human}"
         );
-        assert_eq!(r.verdict, Verdict::WithinTolerance, "{human}");
-        assert!(
-            r.note
-                .as_deref()
-                .unwrap()
-                .contains("lavapipe's normal probe"),
-            "{human}"
-        );
+        assert_eq!(r.normals[0].verdict, "same", "{backend}: {human}");
+        assert_eq!(r.verdict, Verdict::WithinTolerance, "{backend}: {human}");
+        let note = r.note.as_deref().unwrap();
+        assert!(note.contains("while the normals are the same"), "{note}");
     }
-    // Alone, a browser has no evidence: the same flips stay `different`.
-    let opts_one = VerifyOptions {
-        frames: vec![(0.0, 0)],
-        ..options(chromium, Backend::WebGl2)
+}
+
+/// A page whose WebGL context is lost (`WEBGL_lose_context`, after the first shader compiles):
+/// WebGL2 is `unverified` with the reason, soon, not an error or a hang, and WebGPU, on the
+/// same page in the same browser after it, still gives its verdict.
+pub fn a_lost_webgl_context_is_unverified_with_the_reason(chromium: &Path) {
+    let file = fixture("check/tetrahedron.glsl");
+    let s = shader(file);
+    let opts = VerifyOptions {
+        frames: vec![(1.7, 102)],
+        browser_fault: Some(BrowserFault::LoseContext),
+        ..options(chromium, Backend::All)
     };
-    let alone_one = verify_pair(&a, &b, None, &opts_one, &worker()).unwrap();
+    let t = std::time::Instant::now();
+    let report = verify_pair(&s, &s, None, &opts, &worker()).unwrap();
+    let human = report.human();
+    assert!(t.elapsed() < Duration::from_secs(60), "{:?}", t.elapsed());
     assert_eq!(
-        alone_one.verdict,
-        Verdict::Different,
-        "{}",
-        alone_one.human()
+        verdicts(&report),
+        [
+            ("lavapipe", "identical".to_string()),
+            ("webgl2", "unverified".to_string()),
+            ("webgpu", "identical".to_string())
+        ],
+        "{human}"
     );
-    assert!(!alone_one.frames[0].flips_excused);
+    let webgl2 = report.backends.as_ref().unwrap()[1]
+        .report
+        .as_ref()
+        .unwrap();
+    let why = webgl2.unverified.as_deref().unwrap();
+    assert!(
+        why.starts_with("webgl2: the WebGL context was lost") && why.contains("not compared"),
+        "{why}"
+    );
+    assert!(
+        webgl2.frames.is_empty() && webgl2.normals.is_empty(),
+        "{human}"
+    );
+    assert_eq!(report.verdict, Verdict::Unverified, "{human}");
+    assert!(
+        report
+            .unverified
+            .as_deref()
+            .unwrap()
+            .contains("webgl2: webgl2: the WebGL context was lost"),
+        "{human}"
+    );
+    assert!(
+        report
+            .disagreement
+            .as_deref()
+            .unwrap()
+            .contains("webgl2 unverified"),
+        "{human}"
+    );
 }

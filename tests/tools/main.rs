@@ -102,9 +102,14 @@ const TESTS: &[Test] = &[
         run: browser::the_backends_render_the_same_picture_of_textured_scenes,
     },
     Test {
-        name: "browser::the_browsers_flips_are_excused_on_lavapipes_normal_probe",
+        name: "browser::the_browsers_flips_are_excused_on_their_own_normal_probe",
         tool: &CHROMIUM,
-        run: browser::the_browsers_flips_are_excused_on_lavapipes_normal_probe,
+        run: browser::the_browsers_flips_are_excused_on_their_own_normal_probe,
+    },
+    Test {
+        name: "browser::a_lost_webgl_context_is_unverified_with_the_reason",
+        tool: &CHROMIUM,
+        run: browser::a_lost_webgl_context_is_unverified_with_the_reason,
     },
     Test {
         name: "browser::a_name_webgl2_reserves_is_reported_per_backend",
