@@ -11,8 +11,8 @@
 //!   the normal written to an RGBA32F target and read back as float32.
 //! - **WebGPU** takes the WGSL that `emit --target wgsl` writes (harness and naga, as for
 //!   lavapipe) and compiles it with Tint (Dawn) for SwiftShader's Vulkan: a second compiler and
-//!   driver behind the same front half. It runs no normal probe (the report says so in
-//!   `not_compared`).
+//!   driver behind the same front half. Its normal probe is lavapipe's own shaders as WGSL
+//!   (a capture render into storage buffers, compute evaluations).
 //!
 //! Every backend asked for runs in one Chromium, one after the other on the page; each posts its
 //! result when it is done, and `--timeout` applies to each. A backend that hangs or crashes the

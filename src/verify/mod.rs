@@ -331,9 +331,9 @@ fn verify_all(
                 .collect::<Vec<_>>()
         },
     );
-    // WebGPU runs no normal probe (and WebGL2's may skip a function lavapipe traces rays
-    // for): lavapipe's, of the same functions, is the evidence that lets their silhouette
-    // flips be excused, as lavapipe's own are.
+    // A browser's probe may give no evidence where lavapipe's does (a function the render
+    // never calls, which lavapipe traces rays for; `--probe sphere`): lavapipe's, of the same
+    // functions, then lets their silhouette flips be excused, as lavapipe's own are.
     let evidence = lava.as_ref().map(|r| r.normals.clone()).unwrap_or_default();
     let mut results: Vec<(Backend, Result<VerifyReport, VerifyError>)> =
         vec![(Backend::Lavapipe, lava)];

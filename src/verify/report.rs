@@ -262,7 +262,7 @@ pub struct VerifyReport {
     /// Where the shaders were rendered: `lavapipe`, `webgl2`, `webgpu`, or `all` (then
     /// `backends` holds each one's verdict).
     pub backend: &'static str,
-    /// What this backend did not compare, and why (the browsers run no normal probe).
+    /// What this backend did not compare, and why (`--probe sphere` in a browser, say).
     pub not_compared: Option<String>,
     /// `--backend all`: each backend's verdict, in the order lavapipe, webgl2, webgpu; the
     /// reports other than the one this report is.
@@ -407,12 +407,18 @@ impl VerifyReport {
         }
     }
 
-    /// Silhouette flips excused on the evidence of lavapipe's normal probe, which the browser
-    /// backends do not run (`--backend all`): the same rule as [`VerifyReport::new`], every
-    /// probed function `same` there, none skipped. Only a `different` report changes.
+    /// Silhouette flips excused on the evidence of lavapipe's normal probe, for a browser
+    /// report whose own probe gave none (a function it skipped, or `--probe sphere`; under
+    /// `--backend all`): the same rule as [`VerifyReport::new`], every probed function `same`
+    /// there, none skipped. Only a `different` report changes, and not one whose own probe
+    /// found the normals different or could not finish: that is its own finding.
     pub(super) fn excuse_flips_by(&mut self, evidence: &[ProbeResult], tol: &Tolerance) {
         let same = !evidence.is_empty() && evidence.iter().all(|p| p.verdict == "same");
-        if !same || self.verdict != Verdict::Different {
+        let own = self
+            .normals
+            .iter()
+            .any(|p| p.verdict == "different" || p.verdict == "unverified");
+        if !same || own || self.verdict != Verdict::Different {
             return;
         }
         let pixels = self.size[0] as usize * self.size[1] as usize;
@@ -429,7 +435,8 @@ impl VerifyReport {
             "up to {flips} pixel{} per frame flip between surface and background on a silhouette (isolated or in a line at most two pixels wide) while lavapipe's normal probe found the normals the same: the driver's rounding on grazing rays, not the rewrite",
             if flips == 1 { "" } else { "s" }
         ));
-        // A browser report's frames are all it judged: no probe, no loop limit, no job cut.
+        // What is left of a browser report is its frames: its probe is `same` or skipped, it
+        // has no loop limit, and a cut job leaves no frames.
         self.verdict = self
             .frames
             .iter()
@@ -790,6 +797,30 @@ mod tests {
         ] {
             assert_eq!(r.verdict, Verdict::Different, "{r:?}");
             assert!(!r.frames[0].flips_excused && r.note.is_none());
+        }
+    }
+
+    #[test]
+    fn lavapipes_evidence_excuses_flips_only_where_the_reports_own_probe_found_nothing() {
+        let same = report(vec![frame(20, 0)], "same").normals;
+        let tol = Tolerance::default();
+        // A browser whose probe skipped the function: lavapipe's `same` excuses its flips.
+        let mut r = report(vec![frame(20, 0)], "skipped");
+        r.excuse_flips_by(&same, &tol);
+        assert_eq!(r.verdict, Verdict::WithinTolerance);
+        assert!(r
+            .note
+            .as_deref()
+            .unwrap()
+            .contains("lavapipe's normal probe"));
+        // One whose own probe found the normals different (or could not finish) keeps its
+        // verdict: lavapipe's evidence does not outvote it.
+        for own in ["different", "unverified"] {
+            let mut r = report(vec![frame(20, 0)], own);
+            let before = r.verdict;
+            r.excuse_flips_by(&same, &tol);
+            assert_eq!(r.verdict, before, "{own}");
+            assert!(!r.frames[0].flips_excused, "{own}");
         }
     }
 }

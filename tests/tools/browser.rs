@@ -1,7 +1,8 @@
 //! `verify --backend webgl2|webgpu|all` in the real headless Chromium: the three backends agree
-//! on a correct rewrite and on a wrong one, render the same picture of a textured scene, report
-//! a construct one compiler takes and another rejects per backend, and end a shader that never
-//! terminates with `unverified`, leaving no browser process or profile behind.
+//! on a correct rewrite and on a wrong one, in the images and in the normal probe, render the
+//! same picture of a textured scene, report a construct one compiler takes and another rejects
+//! per backend, end a shader that never terminates and a lost WebGL context with `unverified`,
+//! and leave no browser process or profile behind.
 
 use std::path::Path;
 use std::process::Command;
