@@ -333,7 +333,8 @@ fn served(runs: &[&Run], opts: &VerifyOptions) -> Served {
 /// A fault the page injects, for tests of how a backend that meets it is reported.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BrowserFault {
-    /// WebGL2 loses its context (`WEBGL_lose_context`) after the first shader compiles.
+    /// WebGL2 loses its context (`WEBGL_lose_context`) after the first shader's frames, before
+    /// the second compiles.
     LoseContext,
 }
 

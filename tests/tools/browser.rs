@@ -343,9 +343,10 @@ pub fn the_browsers_flips_are_excused_on_their_own_normal_probe(chromium: &Path)
     }
 }
 
-/// A page whose WebGL context is lost (`WEBGL_lose_context`, after the first shader compiles):
-/// WebGL2 is `unverified` with the reason, soon, not an error or a hang, and WebGPU, on the
-/// same page in the same browser after it, still gives its verdict.
+/// A page whose WebGL context is lost (`WEBGL_lose_context`, after the original's frames,
+/// before the rewrite compiles): WebGL2 is `unverified` with the reason, soon, not an error
+/// (the rewrite "does not compile", with no log) or a hang; and
+/// WebGPU, on the same page in the same browser after it, still gives its verdict.
 pub fn a_lost_webgl_context_is_unverified_with_the_reason(chromium: &Path) {
     let file = fixture("check/tetrahedron.glsl");
     let s = shader(file);
