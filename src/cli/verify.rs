@@ -90,7 +90,7 @@ pub struct VerifyArgs {
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
     /// Seconds each GPU job (one shader's frames, or one step of the normal probe; with a
-    /// browser backend, one browser run: both shaders, every frame) may take before it is
+    /// browser backend, each backend's run: both shaders, every frame, the probe) may take before it is
     /// killed; the verdict is then `unverified` (exit 3), naming the job and what was compared
     /// before.
     #[arg(long, default_value_t = 60, value_name = "SECS")]

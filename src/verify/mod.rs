@@ -115,7 +115,8 @@ pub struct VerifyOptions {
     /// The Chromium executable for the browser backends (`--chromium`); `None` looks in
     /// `$SDF_NORMALS_CHROMIUM`, then on `PATH`.
     pub chromium: Option<PathBuf>,
-    /// How long one browser run (both shaders, every frame) may take before Chromium is killed
+    /// How long one backend's run in the browser (both shaders, every frame and the probe) may
+    /// take, counted from the previous backend's result, before Chromium is killed
     /// and the backend's verdict is `unverified`.
     pub browser_timeout: std::time::Duration,
     /// A fault the browser page injects, for tests of how it is reported (no CLI option).
