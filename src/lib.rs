@@ -23,8 +23,15 @@
 //! declarations) once, and again per round of gap passes (see [`harness`]); `verify` and
 //! `measure` parse for the analysis and build a harness, which parses only when naga needs
 //! the gap passes.
+//!
+//! Features: `native` (the default) compiles everything that needs an operating system
+//! ([`gpu`], [`verify`], [`measure`], [`server`], [`browser`], [`image`], the filesystem
+//! paths, the worker threads). Without it the library is `check`, `fix` (with its proof) and
+//! `emit` over text, and builds for `wasm32-unknown-unknown`; `wasm` adds the C ABI the
+//! playground page calls (`wasm`, see docs/playground.md).
 
 pub mod analysis;
+#[cfg(feature = "native")]
 pub mod browser;
 pub mod check;
 pub mod config;
@@ -32,18 +39,26 @@ pub mod diagnostic;
 pub mod emit;
 pub mod fix;
 pub mod glsl;
+#[cfg(feature = "native")]
 pub mod gpu;
 pub mod harness;
+#[cfg(feature = "native")]
 pub mod image;
+#[cfg(feature = "native")]
 pub mod measure;
 pub mod naga_front;
 pub mod parse;
 pub mod printer;
 pub mod rewrite;
 pub mod rules;
+#[cfg(feature = "native")]
 pub mod server;
 pub mod source;
+#[cfg(feature = "native")]
 pub mod verify;
+// Also under test, so that the native `cargo test` covers what the page calls.
+#[cfg(any(feature = "wasm", test))]
+pub mod wasm;
 
 /// The path [`glsl::shadertoy`] had before it joined the other GLSL facts, kept so that code
 /// written against it still builds; new code names `glsl::shadertoy`.

@@ -35,6 +35,7 @@ const LAYERS: &[&str] = &[
     "verify",
     "measure",
     "server",
+    "wasm",
 ];
 
 /// The module's files: `src/NAME/**.rs` or `src/NAME.rs`.

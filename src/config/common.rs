@@ -5,7 +5,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::{Config, ConfigError, Patterns};
+#[cfg(feature = "native")]
+use super::ConfigError;
+use super::{Config, Patterns};
+#[cfg(feature = "native")]
 use crate::source::SourceFile;
 
 /// A `[common]` value: a path, or `false` for "no Common tab".
@@ -18,6 +21,7 @@ pub(super) enum RawCommon {
 
 /// One `[common]` entry.
 #[derive(Debug, Clone)]
+#[cfg_attr(not(feature = "native"), allow(dead_code))]
 pub(super) struct CommonRule {
     /// The pattern as written, to name it in errors.
     pub text: String,
@@ -41,6 +45,7 @@ impl CommonTab {
     /// Reads the Common file. A file the configuration names that cannot be read is an error
     /// at that name (the configuration is wrong); one found by the convention exists, so
     /// failing to read it is an error about the file itself.
+    #[cfg(feature = "native")]
     pub fn load(&self) -> Result<SourceFile, ConfigError> {
         let shown = display_path(&self.path);
         SourceFile::load(&shown).map_err(|e| match &self.named_at {
@@ -60,6 +65,7 @@ impl CommonTab {
 
 /// `path` relative to the working directory when it is below it, so messages name a mapped
 /// Common file the way they name the passes.
+#[cfg(feature = "native")]
 fn display_path(path: &Path) -> PathBuf {
     let Ok(cwd) = std::env::current_dir() else {
         return path.to_path_buf();
@@ -75,6 +81,9 @@ fn display_path(path: &Path) -> PathBuf {
 
 /// Whether a file's name makes it a Common tab by the convention: `common.EXT` or
 /// `NAME.common.EXT`.
+// Without `native` nothing looks for Common tabs on disk; the configuration still parses
+// `[common]`, so a file using it is no error.
+#[cfg_attr(not(feature = "native"), allow(dead_code))]
 pub fn is_common_name(path: &Path) -> bool {
     let Some(stem) = path.file_stem().and_then(|s| s.to_str()) else {
         return false;
@@ -87,6 +96,7 @@ impl Config {
     /// (`false` there means none), else `NAME.common.EXT` beside `NAME.EXT`, else `common.EXT`
     /// beside it. A Common tab has none of its own. Two entries that match the same file and
     /// name different tabs are an error: which one was meant cannot be guessed.
+    #[cfg(feature = "native")]
     pub fn common_for(&self, path: &Path) -> Result<Option<CommonTab>, ConfigError> {
         let matching: Vec<&CommonRule> = match self.relative(path) {
             Some(rel) => self
@@ -148,6 +158,7 @@ impl Config {
 impl Config {
     /// Whether `path` is a Common tab rather than a pass: named by the convention, or the
     /// file a `[common]` entry names.
+    #[cfg(feature = "native")]
     pub fn is_common_tab(&self, path: &Path) -> bool {
         if is_common_name(path) {
             return true;

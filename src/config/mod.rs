@@ -35,6 +35,7 @@
 //! honours it.
 
 mod common;
+#[cfg(feature = "native")]
 mod discover;
 mod patterns;
 
@@ -46,6 +47,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 pub use common::CommonTab;
+#[cfg(feature = "native")]
 pub use discover::Resolver;
 pub use patterns::Patterns;
 
@@ -130,6 +132,7 @@ impl Config {
     }
 
     /// Reads and validates a configuration file.
+    #[cfg(feature = "native")]
     pub fn load(path: &Path) -> Result<Config, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
             path: path.to_path_buf(),

@@ -10,6 +10,7 @@
 pub mod estimator;
 pub mod estimator_change;
 pub mod ray_distance;
+#[cfg(feature = "native")]
 pub mod write;
 
 use crate::analysis;

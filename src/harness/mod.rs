@@ -229,6 +229,38 @@ impl HarnessError {
     }
 }
 
+/// What [`crate::glsl::webgl2::fragment`] declares for a pass (its channels' sampler kinds,
+/// the predefined macros and old uniform names it reads), from the harness's token scan and
+/// the front end's types (a `vec3` coordinate reads a cube map); a pass the front end cannot
+/// parse keeps the scan's kinds. No naga: the browser compiles the pass as written.
+pub fn webgl2_inputs(
+    pass: &str,
+    common: Option<&str>,
+    overrides: &[(u8, ChannelKind)],
+) -> crate::glsl::webgl2::PassInputs {
+    let scanned = match common {
+        Some(c) => format!("{c}\n{pass}"),
+        None => pass.to_string(),
+    };
+    let scan = inputs::scan(&scanned);
+    let inferred = {
+        let predefined = scan.predefined.clone();
+        crate::parse::with_large_stack(move || {
+            syntax::Ast::parse(&scanned, Dialect::Shadertoy, &predefined)
+                .map(|ast| channel_kinds::infer(&ast))
+                .unwrap_or_default()
+        })
+    };
+    crate::glsl::webgl2::PassInputs {
+        channels: inputs::resolve_channels(&scan, overrides, &inferred)
+            .into_iter()
+            .map(|c| (c.index, c.kind))
+            .collect(),
+        predefined: scan.predefined.clone(),
+        aliases: scan.aliases.iter().copied().collect(),
+    }
+}
+
 /// Wraps `user` (with `common` prepended) for naga and closes the gaps naga has with it.
 ///
 /// Runs on the caller's thread, unless the text is deep enough (a statement of thousands of

@@ -11,7 +11,9 @@ use glsl_lang::ast;
 use glsl_lang::parse::{ParseContext, ParseOptions};
 use lang_util::error::ParseErrorKind;
 
-pub use stack::{map_on_large_stacks, with_large_stack};
+#[cfg(feature = "native")]
+pub use stack::map_on_large_stacks;
+pub use stack::with_large_stack;
 
 use crate::source::Composed;
 

@@ -8,21 +8,27 @@
 //! already has one runs in place, and any other thread hands its work to one worker of its own
 //! that lives as long as it does.
 
+#[cfg(not(target_arch = "wasm32"))]
 use std::cell::{Cell, OnceCell};
+#[cfg(not(target_arch = "wasm32"))]
 use std::panic::{self, AssertUnwindSafe};
+#[cfg(not(target_arch = "wasm32"))]
 use std::sync::mpsc;
 
 /// glsl-lang builds (and drops) a chain like `a+a+...+a` as a tree as deep as it is long; 1 GiB
 /// of stack holds the deepest tree a [`MAX_FILE_BYTES`](crate::source::MAX_FILE_BYTES) file can
 /// produce. The memory is only reserved; pages are touched as the recursion goes.
+#[cfg(not(target_arch = "wasm32"))]
 const STACK_BYTES: usize = 1 << 30;
 
 /// How much of a large stack may already be in use for a call to still run in place. The
 /// entry points are called near the top of their thread's stack, so in practice a call runs in
 /// place; one made deeper than this (it would have less room than [`STACK_BYTES`] promises, by
 /// more than this slack) gets a fresh thread as before.
+#[cfg(not(target_arch = "wasm32"))]
 const IN_PLACE_SLACK: usize = 16 << 20;
 
+#[cfg(not(target_arch = "wasm32"))]
 thread_local! {
     /// On a thread this module started: the address of a local near the top of its stack; 0
     /// on any other thread.
@@ -33,31 +39,37 @@ thread_local! {
 
 /// An approximate stack pointer: the address of a local of the caller's frame.
 #[inline(never)]
+#[cfg(not(target_arch = "wasm32"))]
 fn stack_pointer() -> usize {
     let marker = 0u8;
     std::hint::black_box(&marker) as *const u8 as usize
 }
 
 /// Marks the calling thread as one with the large stack (its first frame is near the top).
+#[cfg(not(target_arch = "wasm32"))]
 fn mark_large() {
     STACK_TOP.with(|t| t.set(stack_pointer()));
 }
 
 /// Whether a call on this thread can run in place with the room [`STACK_BYTES`] promises.
+#[cfg(not(target_arch = "wasm32"))]
 fn has_room_here() -> bool {
     let top = STACK_TOP.with(Cell::get);
     // Stacks grow down on every target the tool builds for.
     top != 0 && top.saturating_sub(stack_pointer()) < IN_PLACE_SLACK
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 type Job = Box<dyn FnOnce() + Send>;
 
 /// A thread with the large stack that runs the jobs of the one thread that owns it, in turn.
 /// It ends when its owner does (the sender is dropped with the owner's thread-locals).
+#[cfg(not(target_arch = "wasm32"))]
 struct Worker {
     jobs: mpsc::Sender<Job>,
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 impl Worker {
     fn start() -> Worker {
         let (jobs, queue) = mpsc::channel::<Job>();
@@ -78,6 +90,7 @@ impl Worker {
 /// Runs `f` on a thread with a large stack and returns its result; a panic in `f` is resumed on
 /// the caller's thread. On a thread that has the large stack already (one of this module's
 /// threads) `f` runs in place; on any other thread it runs on that thread's worker.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn with_large_stack<T, F>(f: F) -> T
 where
     T: Send + 'static,
@@ -126,9 +139,22 @@ where
     }
 }
 
+/// WebAssembly has no threads to start (`std::thread::spawn` panics on
+/// `wasm32-unknown-unknown`): `f` runs in place, on the stack the module was linked with
+/// (`.cargo/config.toml` sets its size for that target; see docs/playground.md).
+#[cfg(target_arch = "wasm32")]
+pub fn with_large_stack<T, F>(f: F) -> T
+where
+    T: Send + 'static,
+    F: FnOnce() -> T + Send + 'static,
+{
+    f()
+}
+
 /// Maps `f` over `items` on `threads` worker threads (at least one), each with the same large
 /// stack as [`with_large_stack`], and returns the results in input order. A panic in `f` is
 /// resumed on the caller's thread.
+#[cfg(feature = "native")]
 pub fn map_on_large_stacks<T, R, F>(items: &[T], threads: usize, f: F) -> Vec<R>
 where
     T: Sync,

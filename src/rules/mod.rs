@@ -90,6 +90,20 @@ pub fn find(code_or_name: &str) -> Option<&'static dyn Rule> {
         .find(|r| r.code().eq_ignore_ascii_case(code_or_name) || r.name() == code_or_name)
 }
 
+/// A rule's `explain` text as Markdown, for a code or name: what the language server's hovers
+/// and the playground page show.
+pub fn explain(code_or_name: &str) -> Option<String> {
+    let rule = find(code_or_name)?;
+    Some(format!(
+        "# {} ({})\n\n{}\n\nDefault severity: {}.\n\n{}",
+        rule.code(),
+        rule.name(),
+        rule.summary(),
+        rule.severity(),
+        rule.explanation().trim_end()
+    ))
+}
+
 /// What a rule may look at.
 pub struct Context<'a> {
     pub analysis: &'a Analysis<'a>,

@@ -12,15 +12,7 @@ use crate::rules;
 
 /// The text `sdf-normals explain CODE` prints, for a rule code or name.
 pub fn markdown(code: &str) -> Option<String> {
-    let rule = rules::find(code)?;
-    Some(format!(
-        "# {} ({})\n\n{}\n\nDefault severity: {}.\n\n{}",
-        rule.code(),
-        rule.name(),
-        rule.summary(),
-        rule.severity(),
-        rule.explanation().trim_end()
-    ))
+    rules::explain(code)
 }
 
 /// Per rule code, the URI of a file holding its explanation.

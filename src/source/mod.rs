@@ -115,6 +115,7 @@ impl SourceFile {
     }
 
     /// Reads a file, rejecting what is not shader text with a positioned error.
+    #[cfg(feature = "native")]
     pub fn load(path: &Path) -> Result<SourceFile, LoadError> {
         let io_err = |e: std::io::Error| LoadError::Io {
             path: path.to_path_buf(),
@@ -139,6 +140,7 @@ impl SourceFile {
 
     /// Reads standard input as a file named `<stdin>`, with the same size limit and checks as
     /// [`load`](Self::load) (at most one byte past the limit is read).
+    #[cfg(feature = "native")]
     pub fn read_stdin() -> Result<SourceFile, LoadError> {
         use std::io::Read;
         let path = Path::new("<stdin>");
