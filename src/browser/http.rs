@@ -1,5 +1,6 @@
 //! The smallest HTTP/1.1 server the page needs, on 127.0.0.1 only: `GET /`, `GET /job`,
 //! `GET /blob/NAME`, `POST /post/NAME` and `POST /done`, one request per connection
+//! (the playground's static files, [`Server::start_site`], take the `GET`s instead)
 //! (`Connection: close`). Every connection gets a thread and a read timeout, so a connection
 //! Chromium opens ahead of time and never uses cannot hold up the others.
 
@@ -17,6 +18,9 @@ use super::{Served, PAGE};
 /// Largest request body accepted (a read-back image is width x height x 4 bytes).
 const MAX_BODY: usize = 4096 * 4096 * 4;
 
+/// Static files by path (`/index.html`): content type and bytes.
+pub(super) type Files = HashMap<String, (&'static str, Vec<u8>)>;
+
 pub(super) struct Server {
     port: u16,
     stop: Arc<AtomicBool>,
@@ -27,15 +31,24 @@ pub(super) struct Server {
 
 impl Server {
     pub(super) fn start(served: Served) -> std::io::Result<Server> {
+        Server::listen(0, served, Files::new())
+    }
+
+    /// Serves `files` on `port` (0: the system picks one); `GET /` is `/index.html`.
+    pub(super) fn start_site(port: u16, files: Files) -> std::io::Result<Server> {
+        Server::listen(port, Served::default(), files)
+    }
+
+    fn listen(port: u16, served: Served, files: Files) -> std::io::Result<Server> {
         // Port 0: the system picks a free port, which this process owns until it drops the
         // listener.
-        let listener = TcpListener::bind("127.0.0.1:0")?;
+        let listener = TcpListener::bind(("127.0.0.1", port))?;
         listener.set_nonblocking(true)?;
         let port = listener.local_addr()?.port();
         let stop = Arc::new(AtomicBool::new(false));
         let posts = Arc::new(Mutex::new(HashMap::new()));
         let (tx, done) = mpsc::channel();
-        let served = Arc::new(served);
+        let served = Arc::new((served, files));
         let thread = {
             let (stop, posts) = (stop.clone(), posts.clone());
             std::thread::spawn(move || accept_loop(listener, &stop, served, posts, tx))
@@ -71,7 +84,7 @@ impl Server {
 fn accept_loop(
     listener: TcpListener,
     stop: &AtomicBool,
-    served: Arc<Served>,
+    served: Arc<(Served, Files)>,
     posts: Arc<Mutex<HashMap<String, Vec<u8>>>>,
     done: Sender<serde_json::Value>,
 ) {
@@ -80,7 +93,7 @@ fn accept_loop(
             Ok((stream, _)) => {
                 let (served, posts, done) = (served.clone(), posts.clone(), done.clone());
                 std::thread::spawn(move || {
-                    let _ = serve(stream, &served, &posts, &done);
+                    let _ = serve(stream, &served.0, &served.1, &posts, &done);
                 });
             }
             // Non-blocking, so that `stop` is seen within a few milliseconds.
@@ -95,6 +108,7 @@ fn accept_loop(
 fn serve(
     stream: TcpStream,
     served: &Served,
+    files: &Files,
     posts: &Mutex<HashMap<String, Vec<u8>>>,
     done: &Sender<serde_json::Value>,
 ) -> std::io::Result<()> {
@@ -122,8 +136,14 @@ fn serve(
     }
     let mut body = vec![0; length];
     reader.read_exact(&mut body)?;
+    // The playground's query string (`/?selftest=1`) is the page's, not a route.
+    let route = path.split('?').next().unwrap_or("");
+    let route = if route == "/" { "/index.html" } else { route };
+    if let (true, Some((kind, bytes))) = (method == "GET", files.get(route)) {
+        return respond(stream, "200 OK", kind, bytes);
+    }
     match (method, path) {
-        ("GET", "/") => respond(
+        ("GET", "/") if files.is_empty() => respond(
             stream,
             "200 OK",
             "text/html; charset=utf-8",
@@ -218,5 +238,40 @@ mod tests {
             TcpStream::connect(("127.0.0.1", port)).is_err(),
             "the port is closed once the run ends"
         );
+    }
+
+    #[test]
+    fn a_site_serves_its_files_with_their_types_and_ignores_the_query_string() {
+        let files: Files = [
+            (
+                "/index.html".to_string(),
+                ("text/html", b"<p>page".to_vec()),
+            ),
+            (
+                "/m.wasm".to_string(),
+                ("application/wasm", b"\0asm".to_vec()),
+            ),
+        ]
+        .into_iter()
+        .collect();
+        let server = Server::start_site(0, files).unwrap();
+        let port = server.port();
+        assert_eq!(
+            request(port, "GET /?selftest=1 HTTP/1.1", b"").1,
+            b"<p>page"
+        );
+        let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+        write!(s, "GET /m.wasm HTTP/1.1\r\n\r\n").unwrap();
+        let mut out = String::new();
+        s.read_to_string(&mut out).unwrap();
+        // WebAssembly.compileStreaming insists on this type.
+        assert!(out.contains("Content-Type: application/wasm\r\n"), "{out}");
+        assert!(request(port, "GET /job/../x HTTP/1.1", b"")
+            .0
+            .contains("404"));
+        request(port, "POST /done HTTP/1.1", br#"{"ok":true}"#);
+        assert_eq!(server.done().unwrap()["ok"], true);
+        server.stop();
+        assert!(TcpStream::connect(("127.0.0.1", port)).is_err());
     }
 }

@@ -94,3 +94,64 @@ impl Chromium {
         outcome.map(|done| Received { done, posts })
     }
 }
+
+/// Static files served on 127.0.0.1 by the same server (the playground page): `GET /PATH`
+/// gives the file, `GET /` is `/index.html`, and a page's `POST /done` (the playground's
+/// self-test) is kept for [`Site::done`]. The port is closed when the site is stopped or
+/// dropped.
+pub struct Site {
+    server: Option<http::Server>,
+}
+
+impl Site {
+    /// Serves `files` (path, content type, bytes) on `port`; 0 lets the system pick a free one.
+    pub fn start(port: u16, files: Vec<(String, &'static str, Vec<u8>)>) -> std::io::Result<Site> {
+        let files = files.into_iter().map(|(p, k, b)| (p, (k, b))).collect();
+        Ok(Site {
+            server: Some(http::Server::start_site(port, files)?),
+        })
+    }
+
+    pub fn port(&self) -> u16 {
+        self.server.as_ref().map_or(0, http::Server::port)
+    }
+
+    /// What a page posted to `/done`, once it has.
+    pub fn done(&self) -> Option<serde_json::Value> {
+        self.server.as_ref().and_then(http::Server::done)
+    }
+
+    /// Closes the port.
+    pub fn stop(mut self) {
+        if let Some(s) = self.server.take() {
+            s.stop();
+        }
+    }
+}
+
+impl Drop for Site {
+    fn drop(&mut self) {
+        if let Some(s) = self.server.take() {
+            s.stop();
+        }
+    }
+}
+
+impl Chromium {
+    /// Opens `path` (`/?selftest=1`) of `site` in headless Chromium, with `extra` flags, and
+    /// returns what `done` gives (by default the page's `POST /done`), or why nothing came
+    /// within `limit`. Chromium is killed in every case.
+    pub fn open(
+        &self,
+        site: &Site,
+        path: &str,
+        extra: &[String],
+        limit: Duration,
+        mut done: impl FnMut() -> Option<serde_json::Value>,
+    ) -> Result<serde_json::Value, BrowserError> {
+        let url = format!("http://127.0.0.1:{}{path}", site.port());
+        process::run_until_with(&self.path, extra, &url, limit, || {
+            site.done().or_else(&mut done)
+        })
+    }
+}

@@ -144,6 +144,17 @@ pub(super) fn run_until(
     path: &Path,
     url: &str,
     limit: Duration,
+    done: impl FnMut() -> Option<serde_json::Value>,
+) -> Result<serde_json::Value, BrowserError> {
+    run_until_with(path, &[], url, limit, done)
+}
+
+/// [`run_until`] with `extra` flags after the usual ones (`--screenshot=PATH`).
+pub(super) fn run_until_with(
+    path: &Path,
+    extra: &[String],
+    url: &str,
+    limit: Duration,
     mut done: impl FnMut() -> Option<serde_json::Value>,
 ) -> Result<serde_json::Value, BrowserError> {
     let profile = Profile::new()
@@ -153,6 +164,7 @@ pub(super) fn run_until(
         .map_err(|e| BrowserError::Launch(format!("{}: {e}", log_path.display())))?;
     let mut child = Command::new(path)
         .args(FLAGS)
+        .args(extra)
         .arg(format!("--user-data-dir={}", profile.0.display()))
         .arg(url)
         .stdin(Stdio::null())

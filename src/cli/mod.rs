@@ -12,6 +12,7 @@ mod measure;
 mod noqa;
 mod output;
 mod paths;
+mod playground;
 mod progress;
 mod server;
 mod verify;
@@ -62,6 +63,9 @@ enum Command {
     Measure(measure::MeasureArgs),
     /// Run the Language Server (LSP over stdio): findings, quick fixes and hovers in the editor.
     Server(server::ServerArgs),
+    /// Serve the playground page on 127.0.0.1 (check, fix and emit in WebAssembly, both
+    /// renders in WebGL2), or write its files into a folder with --out.
+    Playground(playground::PlaygroundArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(generate::CompletionsArgs),
     /// Print the man page (roff), or write one per subcommand with --out-dir.
@@ -124,6 +128,7 @@ pub fn main() -> i32 {
         Command::Rules(args) => explain::run_rules(args),
         Command::Measure(args) => measure::run(args),
         Command::Server(args) => server::run(args),
+        Command::Playground(args) => playground::run(args),
         Command::Completions(args) => generate::run_completions(args),
         Command::Man(args) => generate::run_man(args),
     }
