@@ -10,7 +10,11 @@ export class SdfNormals {
     return s;
   }
   constructor(module) { this.module = module; this.exports = null; }
-  async restart() { this.exports = (await WebAssembly.instantiate(this.module, {})).exports; }
+  async restart() {
+    const exports = (await WebAssembly.instantiate(this.module, {})).exports;
+    if (typeof exports.sn_call !== 'function') throw new Error('not the sdf-normals module (no sn_call export)');
+    this.exports = exports;
+  }
   call(request) {
     if (!this.exports) throw new Error('the module is restarting');
     const e = this.exports;

@@ -1,5 +1,5 @@
 //! The tests that need a program from outside the Rust toolchain: Neovim, zsh, fish, Tint,
-//! pre-commit and Chromium. Each finds its program at run time; when it is missing, the test is
+//! pre-commit and Chromium (verify's browser backends, the playground page). Each finds its program at run time; when it is missing, the test is
 //! reported as `ignored` in the summary, with the program and how to get it on its line, never
 //! as `ok`.
 //! With `CI=true` (as `.ci/run` sets) a missing program that `.ci/run` installs is a failure
@@ -15,6 +15,7 @@
 
 mod browser;
 mod nvim;
+mod playground;
 mod pre_commit;
 mod shells;
 #[path = "../support/mod.rs"]
@@ -115,6 +116,11 @@ const TESTS: &[Test] = &[
         name: "browser::a_shader_that_never_ends_is_unverified_and_leaves_no_browser",
         tool: &CHROMIUM,
         run: browser::a_shader_that_never_ends_is_unverified_and_leaves_no_browser,
+    },
+    Test {
+        name: "playground::the_page_checks_fixes_and_renders_the_quick_start_fixture",
+        tool: &CHROMIUM,
+        run: playground::the_page_checks_fixes_and_renders_the_quick_start_fixture,
     },
     Test {
         name: "nvim::neovim_shows_the_findings_and_applies_the_sn201_quick_fix",
