@@ -4,7 +4,7 @@
 //!
 //! Why not wasm-bindgen: four operations on strings need no generated bindings, and a plain ABI
 //! needs no `wasm-bindgen` CLI (whose version must match the crate's) to build the page; the
-//! glue is the 30 lines of `playground/sdf_normals.js`.
+//! glue is the 38 lines of `playground/sdf_normals.js`.
 //!
 //! Requests (`{"op": ..., "pass": TEXT, "common": TEXT or null}`) and responses:
 //! - `check`: `{"report": <the --format json document>, "findings": [...], "error"}`: every
