@@ -362,6 +362,21 @@ async function selftest(fixture) {
   refresh();
   r.compile_error = $('left-error').textContent;
   r.compile_error_parse = $('error').textContent;
+  // The Common tab: the fixture's functions there, its mainImage in the Image tab; the
+  // findings point into the Common tab and both renders compile the two together.
+  const cut = fixture.indexOf('void mainImage');
+  switchTab('common');
+  type(fixture.slice(0, cut));
+  switchTab('image');
+  type(fixture.slice(cut));
+  refresh();
+  r.common_positions = [...document.querySelectorAll('#findings li .pos')].map((e) => e.textContent);
+  r.common_left_error = $('left-error').textContent;
+  drawBoth(1.7);
+  r.common_difference = difference();
+  switchTab('common');
+  type('');
+  switchTab('image');
   // Back to the fixture, fixed, for the screenshot's sake.
   type(fixture);
   refresh();

@@ -3,7 +3,7 @@
 //! `?selftest=1` it types the quick-start fixture into the editor (timing each keystroke to the
 //! findings on screen), reads the findings and the highlights from its own DOM, presses Fix,
 //! renders both passes at iTime 1.7 and compares their pixels, types a pass with a parse error
-//! and one WebGL2 rejects, and posts what it saw to the server's `/done`; this test asserts on
+//! and one WebGL2 rejects, splits the fixture between the Common and Image tabs, and posts what it saw to the server's `/done`; this test asserts on
 //! that. A second run takes Chromium's own `--screenshot` of the page (after
 //! `--virtual-time-budget`, so the module has loaded and the renders have drawn) and checks
 //! that the renders are in it.
@@ -114,6 +114,20 @@ pub fn the_page_checks_fixes_and_renders_the_quick_start_fixture(chromium: &Path
         compile.starts_with("WebGL2 rejects the shader:")
             && compile.contains("ERROR: Image:3: 'sample'"),
         "{compile}"
+    );
+    // The Common tab: its findings say so, at the Common tab's own line, and the pass renders
+    // with it prepended.
+    let positions: Vec<&str> = r["common_positions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p.as_str().unwrap())
+        .collect();
+    assert!(positions.contains(&"Common 15:6"), "{shown}");
+    assert_eq!(r["common_left_error"], "", "{shown}");
+    assert!(
+        r["common_difference"]["distinct"].as_u64().unwrap() > 8,
+        "{shown}"
     );
     eprintln!(
         "playground: keystroke to findings {} (median, max, handler median; ms)",
