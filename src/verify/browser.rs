@@ -21,7 +21,7 @@ use crate::browser::{BrowserError, Chromium, Served};
 use crate::glsl::shadertoy::{FrameInputs, InputLayout, Uniform};
 use crate::glsl::webgl2;
 use crate::gpu::{self, AdapterSummary, ChannelTexture};
-use crate::harness::{channel_kinds, inputs, syntax, Entry, HarnessOptions};
+use crate::harness::{self, Entry, HarnessOptions};
 use crate::image::compare::{self, Verdict};
 use crate::image::RgbaImage;
 
@@ -49,31 +49,8 @@ fn prepare(
         Backend::WebGl2 => {
             let pass = shader.file.text();
             let common = shader.common.as_ref().map(|c| c.text());
-            // The token scan the harness reads its inputs with: no parse, no naga.
-            let scanned = match common {
-                Some(c) => format!("{c}\n{pass}"),
-                None => pass.to_string(),
-            };
-            let scan = inputs::scan(&scanned);
-            // The kinds the front end's types tell (a `vec3` coordinate reads a cube map), as
-            // the harness infers them; a pass the front end cannot parse keeps the scan's.
-            let inferred = {
-                let (text, predefined) = (scanned.clone(), scan.predefined.clone());
-                crate::parse::with_large_stack(move || {
-                    syntax::Ast::parse(&text, crate::parse::Dialect::Shadertoy, &predefined)
-                        .map(|ast| channel_kinds::infer(&ast))
-                        .unwrap_or_default()
-                })
-            };
-            let channels: Vec<_> = inputs::resolve_channels(&scan, &opts.channel_kinds, &inferred)
-                .into_iter()
-                .map(|c| (c.index, c.kind))
-                .collect();
-            let pass_inputs = webgl2::PassInputs {
-                channels: channels.clone(),
-                predefined: scan.predefined.clone(),
-                aliases: scan.aliases.iter().copied().collect(),
-            };
+            let pass_inputs = harness::webgl2_inputs(pass, common, &opts.channel_kinds);
+            let channels = pass_inputs.channels.clone();
             let layout = InputLayout::new(&BTreeSet::new(), channels);
             let channels = gpu::channel_textures(&layout, &opts.channel_files)?;
             gpu::set_channel_resolutions(&mut frames, &channels);
