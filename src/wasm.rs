@@ -10,14 +10,15 @@
 //! - `check`: `{"report": <the --format json document>, "findings": [...], "error"}`: every
 //!   finding with its span in UTF-16 code units of the pass (what a textarea counts), whether it
 //!   is in the Common tab, and its rule's `explain` text;
-//! - `fix` (`"unsafe": bool`): `{"text", "changed", "diff", "skipped", "error"}`; the fixes
-//!   are proved as `sdf-normals fix` proves them (a rewrite the proof rejects is skipped, with
-//!   the reason);
+//! - `fix` (`"unsafe": bool`): `{"text", "changed", "diff", "skipped", "error": null}`, or
+//!   `{"error"}` where the pass does not parse; the fixes are proved as `sdf-normals fix`
+//!   proves them (a rewrite the proof rejects is skipped, with the reason);
 //! - `emit`: `{"wgsl"}` or `{"errors": [...]}` (the harness and naga's back end, as
 //!   `sdf-normals emit --target wgsl`);
 //! - `webgl2`: the fragment shader Shadertoy's WebGL2 would compile for the pass
 //!   ([`crate::glsl::webgl2`]), its vertex shader, the uniforms to set with their WebGL setters,
-//!   and the `#line` source numbers of the pass and the Common tab.
+//!   the sampler type of each channel the pass reads, and the `#line` source numbers of the
+//!   pass and the Common tab.
 //!
 //! A malformed request gets `{"error": ...}`. A panic cannot be caught here (the target aborts
 //! on panic): the page sees the module trap and starts a fresh instance.
