@@ -146,7 +146,18 @@ pub(super) fn run_until(
     limit: Duration,
     done: impl FnMut() -> Option<serde_json::Value>,
 ) -> Result<serde_json::Value, BrowserError> {
-    run_watched(path, url, limit, done, || 0).0
+    run_watched(path, &[], url, limit, done, || 0).0
+}
+
+/// [`run_until`] with `extra` flags after the usual ones (`--screenshot=PATH`).
+pub(super) fn run_until_with(
+    path: &Path,
+    extra: &[String],
+    url: &str,
+    limit: Duration,
+    done: impl FnMut() -> Option<serde_json::Value>,
+) -> Result<serde_json::Value, BrowserError> {
+    run_watched(path, extra, url, limit, done, || 0).0
 }
 
 /// [`run_until`] for a page that works in stages: `stages` counts the stages finished so far,
@@ -155,18 +166,28 @@ pub(super) fn run_until(
 /// the 10 ms the loop polls at).
 pub(super) fn run_watched(
     path: &Path,
+    extra: &[String],
     url: &str,
     limit: Duration,
     mut done: impl FnMut() -> Option<serde_json::Value>,
     mut stages: impl FnMut() -> usize,
 ) -> (Result<serde_json::Value, BrowserError>, Vec<f64>) {
     let mut finished = Vec::new();
-    let outcome = watch(path, url, limit, &mut done, &mut stages, &mut finished);
+    let outcome = watch(
+        path,
+        extra,
+        url,
+        limit,
+        &mut done,
+        &mut stages,
+        &mut finished,
+    );
     (outcome, finished)
 }
 
 fn watch(
     path: &Path,
+    extra: &[String],
     url: &str,
     limit: Duration,
     done: &mut dyn FnMut() -> Option<serde_json::Value>,
@@ -180,6 +201,7 @@ fn watch(
         .map_err(|e| BrowserError::Launch(format!("{}: {e}", log_path.display())))?;
     let mut child = Command::new(path)
         .args(FLAGS)
+        .args(extra)
         .arg(format!("--user-data-dir={}", profile.0.display()))
         .arg(url)
         .stdin(Stdio::null())
