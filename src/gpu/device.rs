@@ -155,6 +155,55 @@ impl Gpu {
         }
     }
 
+    /// The vertex shader every fragment job draws its one full-screen triangle with.
+    pub(crate) fn fullscreen_vertex(&self) -> wgpu::ShaderModule {
+        self.device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("fullscreen triangle"),
+                source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(
+                    super::render::FULLSCREEN_WGSL,
+                )),
+            })
+    }
+
+    /// A pipeline that runs `fragment`'s `main` over the full-screen triangle of `vertex`
+    /// into one `format` target, unblended: what Shadertoy's passes are drawn with.
+    pub(crate) fn fullscreen_pipeline(
+        &self,
+        label: &str,
+        layout: &wgpu::PipelineLayout,
+        vertex: &wgpu::ShaderModule,
+        fragment: &wgpu::ShaderModule,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::RenderPipeline {
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: vertex,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: fragment,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+
     /// The pipeline layout of the one bind group every job uses.
     pub(crate) fn pipeline_layout(
         &self,

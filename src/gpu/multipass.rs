@@ -9,14 +9,13 @@
 //! renders to (Shadertoy's buffers are 32-bit float: values that need more than half
 //! precision can differ).
 
-use std::borrow::Cow;
 use std::num::NonZeroU64;
 use std::time::Instant;
 
 use super::bindings::map_read;
 use super::device::Gpu;
 use super::error::GpuError;
-use super::render::{ms_since, require_entry_point, FULLSCREEN_WGSL};
+use super::render::{ms_since, require_entry_point};
 use super::textures::{self, ChannelTexture};
 use crate::glsl::shadertoy::{
     channel_sampler_binding, channel_texture_binding, ChannelKind, FrameInputs, InputLayout,
@@ -124,12 +123,7 @@ impl Gpu {
         // Buffers start as zeros (a new texture's contents are zeroed by wgpu).
         let sampler = buffer_sampler(&self.device);
         let channel_sampler = textures::channel_sampler(&self.device);
-        let vertex = self
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("fullscreen triangle"),
-                source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(FULLSCREEN_WGSL)),
-            });
+        let vertex = self.fullscreen_vertex();
         let mut uploaded = Vec::new();
         let mut made = Vec::new();
         for (n, pass) in job.passes.iter().enumerate() {
@@ -391,33 +385,13 @@ impl Gpu {
             let groups = [group(0), group(1)];
             let (fragment, _) = self.naga_shader("shadertoy pass", &pass.module)?;
             let pipeline_layout = self.pipeline_layout("shadertoy pass", &bgl);
-            let pipeline = self
-                .device
-                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("shadertoy pass"),
-                    layout: Some(&pipeline_layout),
-                    vertex: wgpu::VertexState {
-                        module: vertex,
-                        entry_point: Some("main"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: wgpu::PrimitiveState::default(),
-                    depth_stencil: None,
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &fragment,
-                        entry_point: Some("main"),
-                        compilation_options: Default::default(),
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::ALL,
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                });
+            let pipeline = self.fullscreen_pipeline(
+                "shadertoy pass",
+                &pipeline_layout,
+                vertex,
+                &fragment,
+                format,
+            );
             Ok(Made {
                 pipeline,
                 uniform,

@@ -6,7 +6,6 @@ use super::error::GpuError;
 use super::job::{ImageReadback, RenderJob, RenderOutput, RenderTimings, StorageBuffer};
 use super::loops::{self, LoopCounts};
 use crate::image::RgbaImage;
-use std::borrow::Cow;
 use std::time::Instant;
 
 /// A triangle covering the whole viewport, so every pixel runs the fragment shader exactly once
@@ -102,13 +101,7 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
         })
     });
 
-    let (vertex, err) = gpu.scoped(|| {
-        gpu.device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("fullscreen triangle"),
-                source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(FULLSCREEN_WGSL)),
-            })
-    });
+    let (vertex, err) = gpu.scoped(|| gpu.fullscreen_vertex());
     if let Some(e) = err {
         return Err(GpuError::Shader(format!("fullscreen vertex shader: {e}")));
     }
@@ -117,32 +110,13 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
     let pipeline_layout = gpu.pipeline_layout("shadertoy", &bindings.layout);
     let t = Instant::now();
     let (pipeline, err) = gpu.scoped(|| {
-        gpu.device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("shadertoy"),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &vertex,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &fragment,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: TARGET_FORMAT,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+        gpu.fullscreen_pipeline(
+            "shadertoy",
+            &pipeline_layout,
+            &vertex,
+            &fragment,
+            TARGET_FORMAT,
+        )
     });
     let pipeline_ms = ms_since(t);
     if let Some(e) = err {

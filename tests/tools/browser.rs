@@ -267,26 +267,43 @@ pub fn a_name_webgl2_reserves_is_reported_per_backend(chromium: &Path) {
 }
 
 /// A loop that never ends: the browser is killed at the limit, the verdict is `unverified` with
-/// the reason, and nothing of the browser is left (no process with its private profile, no
-/// profile directory).
+/// the reason (exit 3), and nothing of the browser is left (no process with its private
+/// profile, no profile directory). Run as the CLI in a process of its own: the profiles are
+/// named by the verifying process's id, and the other browser tests of this harness run their
+/// Chromium in this process at the same time.
 pub fn a_shader_that_never_ends_is_unverified_and_leaves_no_browser(chromium: &Path) {
     let text = "void mainImage(out vec4 o, in vec2 u) {\n    float c = 0.0;\n    for (int i = 0; i >= 0; i += int(iTime >= 0.0)) { c += 1e-9; if (iTime < -1.0) break; }\n    o = vec4(c, 0.0, 0.0, 1.0);\n}\n";
-    let s = shader(SourceFile::new("forever.glsl", text.to_string()));
-    let opts = VerifyOptions {
-        browser_timeout: Duration::from_secs(15),
-        ..options(chromium, Backend::WebGl2)
-    };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("forever.glsl");
+    std::fs::write(&file, text).unwrap();
     let t = std::time::Instant::now();
-    let report = verify_pair(&s, &s, None, &opts, &worker()).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .arg("verify")
+        .args([&file, &file])
+        .args(["--backend", "webgl2", "--timeout", "15", "--format", "json"])
+        .arg("--chromium")
+        .arg(chromium)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id();
+    let out = child.wait_with_output().unwrap();
     assert!(t.elapsed() < Duration::from_secs(40), "{:?}", t.elapsed());
-    assert_eq!(report.verdict, Verdict::Unverified, "{}", report.human());
-    let why = report.unverified.as_deref().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{stdout}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["verdict"], "unverified", "{stdout}");
+    let why = json["unverified"].as_str().unwrap_or_default();
     assert!(
         why.contains("webgl2") && why.contains("--timeout 15 s"),
         "{why}"
     );
-    assert!(report.frames.is_empty());
-    let prefix = format!("sdf-normals-chromium-{}-", std::process::id());
+    assert!(
+        json["frames"].as_array().is_none_or(|f| f.is_empty()),
+        "{stdout}"
+    );
+    let prefix = format!("sdf-normals-chromium-{pid}-");
     let mut left = Vec::new();
     for e in std::fs::read_dir("/proc").unwrap().flatten() {
         let cmdline = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
