@@ -18,6 +18,16 @@ pub enum ShaderCache {
     Dir(PathBuf),
 }
 
+/// A triangle covering the whole viewport, so every pixel runs the fragment shader exactly once
+/// (a quad's diagonal could make drivers shade some pixels in two triangles' quads).
+pub const FULLSCREEN_WGSL: &str = "
+@vertex
+fn main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let p = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    return vec4<f32>(p * 2.0 - 1.0, 0.0, 1.0);
+}
+";
+
 /// How to pick and set up the device.
 #[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct GpuOptions {
@@ -160,9 +170,7 @@ impl Gpu {
         self.device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("fullscreen triangle"),
-                source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(
-                    super::render::FULLSCREEN_WGSL,
-                )),
+                source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(FULLSCREEN_WGSL)),
             })
     }
 

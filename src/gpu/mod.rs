@@ -30,6 +30,7 @@ mod wire;
 mod worker;
 
 pub use compute::workgroup_grid;
+pub use device::FULLSCREEN_WGSL;
 pub use device::{AdapterSummary, Gpu, GpuOptions, ShaderCache, TempCacheDir};
 pub use error::{GpuError, NO_DEVICE_MESSAGE};
 pub use job::{
@@ -39,7 +40,6 @@ pub use job::{
 pub use loops::{LoopCounts, LoopSummary, LOOP_LIMIT};
 pub use multipass::{ChannelInput, MultipassJob, MultipassOutput, PassJob};
 pub use progress::{NoProgress, Progress};
-pub use render::FULLSCREEN_WGSL;
 pub use textures::{channel_textures, parse_channel_arg, set_channel_resolutions, ChannelTexture};
 pub use wire::WireFormat;
 pub use worker::{serve_worker, Worker, WORKER_ARG};

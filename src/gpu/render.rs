@@ -8,16 +8,6 @@ use super::loops::{self, LoopCounts};
 use crate::image::RgbaImage;
 use std::time::Instant;
 
-/// A triangle covering the whole viewport, so every pixel runs the fragment shader exactly once
-/// (a quad's diagonal could make drivers shade some pixels in two triangles' quads).
-pub const FULLSCREEN_WGSL: &str = "
-@vertex
-fn main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
-    let p = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    return vec4<f32>(p * 2.0 - 1.0, 0.0, 1.0);
-}
-";
-
 /// Shadertoy writes straight to an 8-bit target; an sRGB format would re-encode every value.
 const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
