@@ -43,4 +43,6 @@ for f in regressions/*; do
 done
 mkdir -p corpus/emit
 cp "$out"/* corpus/emit/
-echo "seeded $n inputs into fuzz/$out and fuzz/corpus/emit"
+mkdir -p corpus/export
+cp ../fixtures/multipass/*.json corpus/export/
+echo "seeded $n inputs into fuzz/$out and fuzz/corpus/emit, and the fixture exports into fuzz/corpus/export"
