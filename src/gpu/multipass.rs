@@ -15,7 +15,7 @@ use std::time::Instant;
 use super::bindings::map_read;
 use super::device::Gpu;
 use super::error::GpuError;
-use super::render::{ms_since, require_entry_point};
+use super::render::{copy_to_readback, draw_fullscreen, ms_since, require_entry_point};
 use super::textures::{self, ChannelTexture};
 use crate::glsl::shadertoy::{
     channel_sampler_binding, channel_texture_binding, ChannelKind, FrameInputs, InputLayout,
@@ -184,40 +184,21 @@ impl Gpu {
                     } else {
                         &views[n][parity]
                     };
-                    let mut rp = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                        label: Some("shadertoy pass"),
-                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                            view,
-                            depth_slice: None,
-                            resolve_target: None,
-                            ops: wgpu::Operations {
-                                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                                store: wgpu::StoreOp::Store,
-                            },
-                        })],
-                        ..Default::default()
-                    });
-                    rp.set_pipeline(&m.pipeline);
-                    rp.set_bind_group(0, &m.groups[parity], &[]);
-                    rp.draw(0..3, 0..1);
+                    draw_fullscreen(
+                        &mut enc,
+                        "shadertoy pass",
+                        view,
+                        &m.pipeline,
+                        &m.groups[parity],
+                    );
                 }
                 if job.read.contains(&k) {
-                    enc.copy_texture_to_buffer(
-                        wgpu::TexelCopyTextureInfo {
-                            texture: &image,
-                            mip_level: 0,
-                            origin: wgpu::Origin3d::ZERO,
-                            aspect: wgpu::TextureAspect::All,
-                        },
-                        wgpu::TexelCopyBufferInfo {
-                            buffer: &readback,
-                            layout: wgpu::TexelCopyBufferLayout {
-                                offset: 0,
-                                bytes_per_row: Some(padded_row as u32),
-                                rows_per_image: Some(job.height),
-                            },
-                        },
-                        size,
+                    copy_to_readback(
+                        &mut enc,
+                        &image,
+                        &readback,
+                        padded_row,
+                        (job.width, job.height),
                     );
                 }
                 self.queue.submit([enc.finish()]);

@@ -11,6 +11,65 @@ use std::time::Instant;
 /// Shadertoy writes straight to an 8-bit target; an sRGB format would re-encode every value.
 const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
+/// Records one Shadertoy pass: the full-screen triangle of `pipeline` with `group`, into
+/// `view` cleared to black first.
+pub(crate) fn draw_fullscreen(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    view: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    group: &wgpu::BindGroup,
+) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        ..Default::default()
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, group, &[]);
+    pass.draw(0..3, 0..1);
+}
+
+/// Records the copy of `texture` (`size` texels) into `buffer`, each row padded to
+/// `padded_row` bytes as wgpu requires.
+pub(crate) fn copy_to_readback(
+    enc: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    buffer: &wgpu::Buffer,
+    padded_row: usize,
+    (width, height): (u32, u32),
+) {
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded_row as u32),
+                rows_per_image: Some(height),
+            },
+        },
+        wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+    );
+}
+
 pub(crate) fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
@@ -163,45 +222,20 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
                 // Each frame's record starts from zero (a pixel nothing writes counts nothing).
                 enc.clear_buffer(&bindings.storage[storage.len() - 1], 0, None);
             }
-            {
-                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("shadertoy"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &target_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    ..Default::default()
-                });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bindings.group, &[]);
-                pass.draw(0..3, 0..1);
-            }
+            draw_fullscreen(
+                &mut enc,
+                "shadertoy",
+                &target_view,
+                &pipeline,
+                &bindings.group,
+            );
             if want_image {
-                enc.copy_texture_to_buffer(
-                    wgpu::TexelCopyTextureInfo {
-                        texture: &target,
-                        mip_level: 0,
-                        origin: wgpu::Origin3d::ZERO,
-                        aspect: wgpu::TextureAspect::All,
-                    },
-                    wgpu::TexelCopyBufferInfo {
-                        buffer: &readback,
-                        layout: wgpu::TexelCopyBufferLayout {
-                            offset: 0,
-                            bytes_per_row: Some(padded_row as u32),
-                            rows_per_image: Some(job.height),
-                        },
-                    },
-                    wgpu::Extent3d {
-                        width: job.width,
-                        height: job.height,
-                        depth_or_array_layers: 1,
-                    },
+                copy_to_readback(
+                    &mut enc,
+                    &target,
+                    &readback,
+                    padded_row,
+                    (job.width, job.height),
                 );
             }
             if let Some(readback) = &record_readback {
