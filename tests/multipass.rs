@@ -646,16 +646,80 @@ fn a_shader_with_a_pass_that_failed_is_not_rendered_whole() {
 }
 
 #[test]
-fn measure_refuses_a_whole_shader_with_what_to_give_it() {
-    for target in ["two_pass.json", "two_pass"] {
-        let o = run(Path::new(FIXTURES), &["measure", target]);
-        assert_eq!(o.status.code(), Some(2), "{}", err(&o));
-        assert!(
-            err(&o).contains("measure takes one pass as GLSL, not a whole shader"),
-            "{}",
-            err(&o)
-        );
-    }
+fn measure_refuses_a_shader_folder_with_what_to_give_it() {
+    let o = run(Path::new(FIXTURES), &["measure", "two_pass"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("measure takes one pass as GLSL, not a whole shader folder"),
+        "{}",
+        err(&o)
+    );
+}
+
+/// `measure` on an export measures the pass with the normal function (Buffer A here, not the
+/// Image pass, which has none), says which, and its printed `fix --estimator` command, run on
+/// the export as printed, rewrites that pass alone, after which `check` finds nothing.
+#[test]
+fn measure_takes_the_pass_of_an_export_that_has_the_normal_function() {
+    let d = copy();
+    let o = run(
+        d.path(),
+        &[
+            "measure",
+            "two_pass.json",
+            "--no-cost",
+            "--no-extremes",
+            "--points",
+            "64",
+            "--format",
+            "json",
+        ],
+    );
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", err(&o));
+    assert!(
+        err(&o).contains("measuring the `Buffer A` pass of two_pass.json"),
+        "{}",
+        err(&o)
+    );
+    let j: serde_json::Value = serde_json::from_str(&out(&o)).unwrap();
+    assert_eq!(j["scene"], "two_pass.json");
+    assert_eq!(j["pass"]["name"], "Buffer A");
+    assert_eq!(j["pass"]["index"], 1);
+    assert_eq!(j["current"]["function"], "calcNormal");
+    let apply = j["recommendation"]["apply"].as_str().unwrap();
+    let mut words: Vec<String> = apply
+        .split_whitespace()
+        .skip(1)
+        .map(|w| w.trim_matches('\'').to_string())
+        .collect();
+    words.push("two_pass.json".into());
+    let before = read(d.path().join("two_pass.json"));
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    let o = run(d.path(), &words);
+    assert_eq!(o.status.code(), Some(0), "{apply}: {}", err(&o));
+    let after = read(d.path().join("two_pass.json"));
+    assert_ne!(before, after);
+    let o = run(d.path(), &["check", "two_pass.json"]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", out(&o), err(&o));
+    // A name no pass defines is an error, and nothing is written.
+    let o = run(
+        d.path(),
+        &[
+            "fix",
+            "--estimator",
+            "central",
+            "--function",
+            "nope",
+            "two_pass.json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("two_pass.json: no pass has a normal function named `nope`"),
+        "{}",
+        err(&o)
+    );
+    assert_eq!(read(d.path().join("two_pass.json")), after);
 }
 
 #[test]

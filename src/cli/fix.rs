@@ -138,6 +138,11 @@ pub fn run(mut args: FixArgs) -> i32 {
     } else {
         None
     };
+    // With --estimator --function on a JSON export: per export, its passes and those without
+    // the function. A pass without it is left alone (the function lives in one pass); an
+    // export none of whose passes has it is an error, as a file without it is.
+    let mut function_passes: std::collections::BTreeMap<String, (usize, usize)> =
+        Default::default();
     for target in &targets {
         let pass = target.pass.as_deref();
         let (file, path) = match load(&target.input, pass, args.stdin_filename.as_deref()) {
@@ -181,6 +186,19 @@ pub fn run(mut args: FixArgs) -> i32 {
             }),
             None => fix::fix_file_with(&file, common, args.unsafe_fixes, &rules),
         };
+        let export_pass = pass
+            .filter(|p| p.source.is_some() && args.function.is_some())
+            .map(|p| p.pass.file.clone());
+        if let Some(export) = &export_pass {
+            let counts = function_passes.entry(export.clone()).or_default();
+            counts.0 += 1;
+            if matches!(&fixed, Err(FixError::Rewrite { message }) if message.starts_with("no normal function named"))
+            {
+                counts.1 += 1;
+                results.push(result);
+                continue;
+            }
+        }
         let outcome = match fixed {
             Ok(o) => o,
             Err(e) => {
@@ -362,6 +380,15 @@ pub fn run(mut args: FixArgs) -> i32 {
                 "{held_back} file{} held back by --verify.",
                 if held_back == 1 { "" } else { "s" }
             );
+        }
+    }
+    for (export, (passes, without)) in &function_passes {
+        if passes == without {
+            eprintln!(
+                "error: {export}: no pass has a normal function named `{}`",
+                args.function.as_deref().unwrap_or_default()
+            );
+            status = EXIT_ERROR;
         }
     }
     if status == EXIT_OK && (dry_run && changed_files > 0 || held_back > 0) {

@@ -130,12 +130,54 @@ fn load(path: &std::path::Path) -> Result<SourceFile, String> {
     }
     if super::multipass::is_whole_shader(path) {
         return Err(format!(
-            "{}: measure takes one pass as GLSL, not a whole shader: give a pass file of a \
-             shader folder (`buffer_a.glsl`; its `common.glsl` is found beside it)",
+            "{}: measure takes one pass as GLSL, not a whole shader folder: give a pass file of \
+             it (`buffer_a.glsl`; its `common.glsl` is found beside it)",
             path.display()
         ));
     }
     SourceFile::load(path).map_err(|e| e.to_string())
+}
+
+/// The pass of a JSON export that `measure` takes: the first Image or Buffer pass (in the
+/// export's order) with a normal function (named `function`, when given), its code under the
+/// export's path (so that the printed `fix --estimator ... shader.json` applies to the
+/// export), the shader's Common pass, and which pass it is.
+fn export_pass(
+    path: &std::path::Path,
+    function: Option<&str>,
+) -> Result<
+    (
+        SourceFile,
+        Option<SourceFile>,
+        sdf_normals::multipass::PassRef,
+    ),
+    String,
+> {
+    let targets = super::multipass::export_passes(path).map_err(|e| e.describe())?;
+    for t in &targets {
+        let Some(src) = &t.pass.source else {
+            continue;
+        };
+        let common = t.common.as_deref();
+        let report = sdf_normals::check::check_file(
+            src,
+            common,
+            &sdf_normals::check::CheckOptions::default(),
+        );
+        if report
+            .normals
+            .iter()
+            .any(|n| function.is_none_or(|f| n.function == f))
+        {
+            let file = SourceFile::new(path.display().to_string(), src.text());
+            return Ok((file, common.cloned(), t.pass.pass.clone()));
+        }
+    }
+    Err(format!(
+        "{}: no Image or Buffer pass of the export has a normal function{}",
+        path.display(),
+        function.map_or(String::new(), |f| format!(" named `{f}`"))
+    ))
 }
 
 pub fn run(args: MeasureArgs) -> i32 {
@@ -143,12 +185,34 @@ pub fn run(args: MeasureArgs) -> i32 {
         eprintln!("error: --timeout must be a positive number of seconds");
         return EXIT_ERROR;
     }
-    let file = match load(&args.path) {
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
+    // A JSON export: one of its passes, with the export's Common pass as its Common tab.
+    let export = if sdf_normals::multipass::is_export(&args.path) {
+        match export_pass(&args.path, args.function.as_deref()) {
+            Ok(found) => Some(found),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return EXIT_ERROR;
+            }
         }
+    } else {
+        None
+    };
+    let file = match &export {
+        Some((file, _, pass)) => {
+            eprintln!(
+                "note: measuring the `{}` pass of {} (line numbers are the pass's)",
+                pass.name,
+                args.path.display()
+            );
+            file.clone()
+        }
+        None => match load(&args.path) {
+            Ok(f) => f,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return EXIT_ERROR;
+            }
+        },
     };
     let common = match paths::load_common(args.common.as_deref()) {
         Ok(c) => c,
@@ -179,6 +243,7 @@ pub fn run(args: MeasureArgs) -> i32 {
     // `--common` wins; else the Common tab `check` would use for this file.
     let common = match (common, stdin) {
         (Some(c), _) => Some(c),
+        (None, _) if export.is_some() => export.as_ref().and_then(|(_, c, _)| c.clone()),
         (None, true) => None,
         (None, false) => match config
             .common_for(&args.path)
@@ -260,7 +325,7 @@ pub fn run(args: MeasureArgs) -> i32 {
         &progress,
     );
     progress.finish();
-    let report = match result {
+    let mut report = match result {
         Ok(r) => r,
         Err(MeasureError::Gpu(GpuError::NoDevice)) => {
             eprintln!("error: {}", GpuError::NoDevice);
@@ -271,6 +336,7 @@ pub fn run(args: MeasureArgs) -> i32 {
             return EXIT_ERROR;
         }
     };
+    report.pass = export.map(|(_, _, pass)| pass);
     if let Some(dir) = &args.plot {
         if let Err(e) = plot::write_plots(&report, dir) {
             eprintln!("error: --plot: {e}");

@@ -162,6 +162,9 @@ pub struct Recommendation {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
     pub scene: String,
+    /// The pass measured, when `scene` is a Shadertoy JSON export (its name and index).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pass: Option<crate::multipass::PassRef>,
     /// The SDF call measured, e.g. `map(p)`.
     pub sdf: String,
     /// Surface points with a reliable reference normal.

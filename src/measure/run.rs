@@ -274,6 +274,7 @@ pub fn measure(
     let bounds: Vec<Option<f64>> = valid.iter().map(|(_, r)| Some(r.error_bound_deg)).collect();
     Ok(Report {
         scene: scene.file.name().to_string(),
+        pass: None,
         sdf: scene.sdf.call("p"),
         points: valid.len(),
         points_source,
