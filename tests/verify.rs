@@ -2,6 +2,8 @@
 //! wrong one (one flipped tetrahedron vertex) is caught by both the images and the normals,
 //! and the failure modes (no device) are one clear line; timeouts are in `verify_limit.rs`.
 
+mod support;
+
 use std::process::{Command, Output};
 use std::time::Duration;
 
@@ -57,12 +59,7 @@ fn correct_rewrite_is_within_tolerance_and_its_normals_match() {
 fn one_flipped_vertex_is_caught() {
     let file = load("fixtures/check/tetrahedron.glsl");
     let fixed = sdf_normals::fix::fix_file(&file, None, false).unwrap().text;
-    // The loop with vertex (+,+,+) turned into (+,-,+): a wrong rewrite.
-    let wrong = fixed.replace(
-        "(((i+3)>>1)&1),((i>>1)&1),(i&1)",
-        "((9>>i)&1),((12>>i)&1),((11>>i)&1)",
-    );
-    assert_ne!(wrong, fixed);
+    let wrong = support::flipped_vertex(&fixed);
     let out = tempfile::tempdir().unwrap();
     let opts = VerifyOptions {
         out_dir: Some(out.path().to_path_buf()),
@@ -549,10 +546,7 @@ fn wrong_rewrites_stay_different_with_flips_in_the_picture() {
     let (file, fixed, opts) = bumpy_rim();
     let a = Shader { file, common: None };
     // A flipped vertex shades the whole ball differently: shading, not flips.
-    let vertex = fixed.replace(
-        "(((i+3)>>1)&1),((i>>1)&1),(i&1)",
-        "((9>>i)&1),((12>>i)&1),((11>>i)&1)",
-    );
+    let vertex = support::flipped_vertex(&fixed);
     // Ten times the epsilon: the fuzzy image metric sees only rim flips, but the normal probe
     // sees the bumps' normals move, so the flips are not excused.
     let epsilon = fixed.replace("map(p+0.0005*e)", "map(p+0.005*e)");

@@ -12,10 +12,9 @@
 use std::num::NonZeroU64;
 use std::time::Instant;
 
-use super::bindings::map_read;
 use super::device::Gpu;
 use super::error::GpuError;
-use super::render::{copy_to_readback, draw_fullscreen, ms_since, require_entry_point};
+use super::render::{draw_fullscreen, ms_since, require_entry_point, ImageCopy};
 use super::textures::{self, ChannelTexture};
 use crate::glsl::shadertoy::{
     channel_sampler_binding, channel_texture_binding, ChannelKind, FrameInputs, InputLayout,
@@ -144,14 +143,7 @@ impl Gpu {
                 &mut uploaded,
             )?);
         }
-        let row_bytes = job.width as usize * 4;
-        let padded_row = row_bytes.next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize);
-        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("image readback"),
-            size: (padded_row * job.height as usize) as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let readback = ImageCopy::new(self, job.width, job.height);
         let mut images = Vec::new();
         let mut frame_ms = Vec::new();
         for (k, frame) in job.frames.iter().enumerate() {
@@ -193,13 +185,7 @@ impl Gpu {
                     );
                 }
                 if job.read.contains(&k) {
-                    copy_to_readback(
-                        &mut enc,
-                        &image,
-                        &readback,
-                        padded_row,
-                        (job.width, job.height),
-                    );
+                    readback.record(&mut enc, &image);
                 }
                 self.queue.submit([enc.finish()]);
             });
@@ -209,15 +195,7 @@ impl Gpu {
             self.wait()?;
             frame_ms.push(ms_since(t));
             if job.read.contains(&k) {
-                let pixels = map_read(
-                    self,
-                    &readback,
-                    Some((row_bytes, padded_row, job.height as usize)),
-                )?;
-                images.push(
-                    RgbaImage::new(job.width, job.height, pixels)
-                        .map_err(|e| GpuError::Execution(e.to_string()))?,
-                );
+                images.push(readback.read(self)?);
             }
         }
         if let Some(e) = self.take_stray_errors() {

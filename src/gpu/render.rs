@@ -38,36 +38,69 @@ pub(crate) fn draw_fullscreen(
     pass.draw(0..3, 0..1);
 }
 
-/// Records the copy of `texture` (`size` texels) into `buffer`, each row padded to
-/// `padded_row` bytes as wgpu requires.
-pub(crate) fn copy_to_readback(
-    enc: &mut wgpu::CommandEncoder,
-    texture: &wgpu::Texture,
-    buffer: &wgpu::Buffer,
+/// A buffer an 8-bit RGBA render target is copied into and read back from, its rows padded
+/// as wgpu requires.
+pub(crate) struct ImageCopy {
+    buffer: wgpu::Buffer,
+    width: u32,
+    height: u32,
     padded_row: usize,
-    (width, height): (u32, u32),
-) {
-    enc.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
+}
+
+impl ImageCopy {
+    pub(crate) fn new(gpu: &Gpu, width: u32, height: u32) -> ImageCopy {
+        let padded_row =
+            (width as usize * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize);
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("image readback"),
+            size: (padded_row * height as usize) as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        ImageCopy {
             buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded_row as u32),
-                rows_per_image: Some(height),
-            },
-        },
-        wgpu::Extent3d {
             width,
             height,
-            depth_or_array_layers: 1,
-        },
-    );
+            padded_row,
+        }
+    }
+
+    /// Records the copy of `texture` (this size) into the buffer.
+    pub(crate) fn record(&self, enc: &mut wgpu::CommandEncoder, texture: &wgpu::Texture) {
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row as u32),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+
+    /// The image last copied in, once the GPU has finished the copy.
+    pub(crate) fn read(&self, gpu: &Gpu) -> Result<RgbaImage, GpuError> {
+        let rows = (
+            self.width as usize * 4,
+            self.padded_row,
+            self.height as usize,
+        );
+        let pixels = map_read(gpu, &self.buffer, Some(rows))?;
+        RgbaImage::new(self.width, self.height, pixels)
+            .map_err(|e| GpuError::Execution(e.to_string()))
+    }
 }
 
 pub(crate) fn ms_since(t: Instant) -> f64 {
@@ -187,14 +220,7 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
         view_formats: &[],
     });
     let target_view = target.create_view(&Default::default());
-    let row_bytes = job.width as usize * 4;
-    let padded_row = row_bytes.next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize);
-    let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("image readback"),
-        size: (padded_row * job.height as usize) as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
+    let readback = ImageCopy::new(gpu, job.width, job.height);
 
     let mut frame_ms = Vec::with_capacity(job.frames.len());
     let mut images = Vec::new();
@@ -230,13 +256,7 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
                 &bindings.group,
             );
             if want_image {
-                copy_to_readback(
-                    &mut enc,
-                    &target,
-                    &readback,
-                    padded_row,
-                    (job.width, job.height),
-                );
+                readback.record(&mut enc, &target);
             }
             if let Some(readback) = &record_readback {
                 enc.copy_buffer_to_buffer(
@@ -265,15 +285,7 @@ pub(crate) fn render(gpu: &Gpu, job: &RenderJob) -> Result<RenderOutput, GpuErro
             )?);
         }
         if want_image {
-            let pixels = map_read(
-                gpu,
-                &readback,
-                Some((row_bytes, padded_row, job.height as usize)),
-            )?;
-            images.push(
-                RgbaImage::new(job.width, job.height, pixels)
-                    .map_err(|e| GpuError::Execution(e.to_string()))?,
-            );
+            images.push(readback.read(gpu)?);
         }
     }
     if !job.storage_per_frame {

@@ -533,36 +533,40 @@ impl VerifyReport {
             v.sort_by(f64::total_cmp);
             v.get(v.len() / 2).copied().unwrap_or(0.0)
         };
-        if matches!(self.backend, "webgl2" | "webgpu") {
-            // The page's own clock: the rest of the total is mostly Chromium starting.
-            s.push_str(&format!(
-                "  time: {:.0} ms total; prepare {:.0} ms; in the browser: original compile {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten compile {:.0} ms, first frame {:.0} ms, later {:.1} ms; probe capture {:.0} ms, evaluations {:.0} ms\n",
-                t.total_ms,
-                t.emit_ms,
-                t.original.pipeline_ms,
-                t.original.first_frame_ms,
-                later(&t.original.later_frames_ms),
-                t.rewritten.pipeline_ms,
-                t.rewritten.first_frame_ms,
-                later(&t.rewritten.later_frames_ms),
-                t.capture_ms,
-                t.probe_ms,
-            ));
+        // A browser reports the page's own clock (the rest of the total is mostly Chromium
+        // starting) and compiles where lavapipe builds a pipeline; the line is otherwise one.
+        let browser = matches!(self.backend, "webgl2" | "webgpu");
+        let (prepare, renders, compile) = if browser {
+            ("prepare", "in the browser: ", "compile")
         } else {
-            s.push_str(&format!(
-            "  time: {:.0} ms total; emit {:.0} ms; original pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; rewritten pipeline {:.0} ms, first frame {:.0} ms, later {:.1} ms; probe capture {:.0} ms (beside the renders), then normal probe {:.0} ms\n",
+            ("emit", "", "pipeline")
+        };
+        let form = |name: &str, f: &ShaderTimings| {
+            format!(
+                "{name} {compile} {:.0} ms, first frame {:.0} ms, later {:.1} ms",
+                f.pipeline_ms,
+                f.first_frame_ms,
+                later(&f.later_frames_ms)
+            )
+        };
+        let probe = if browser {
+            format!(
+                "probe capture {:.0} ms, evaluations {:.0} ms",
+                t.capture_ms, t.probe_ms
+            )
+        } else {
+            format!(
+                "probe capture {:.0} ms (beside the renders), then normal probe {:.0} ms",
+                t.capture_ms, t.probe_ms
+            )
+        };
+        s.push_str(&format!(
+            "  time: {:.0} ms total; {prepare} {:.0} ms; {renders}{}; {}; {probe}\n",
             t.total_ms,
             t.emit_ms,
-            t.original.pipeline_ms,
-            t.original.first_frame_ms,
-            later(&t.original.later_frames_ms),
-            t.rewritten.pipeline_ms,
-            t.rewritten.first_frame_ms,
-            later(&t.rewritten.later_frames_ms),
-            t.capture_ms,
-            t.probe_ms
+            form("original", &t.original),
+            form("rewritten", &t.rewritten),
         ));
-        }
         if let Some(images) = &self.images {
             if let Some(first) = images.first() {
                 let dir = std::path::Path::new(first)

@@ -114,3 +114,14 @@ pub fn wgsl_of(path: &Path) -> Result<String, String> {
     let c = emit::compile(&mut h).map_err(|e| e.to_string())?;
     emit::to_wgsl(&c).map_err(|e| e.to_string())
 }
+
+/// `fixed`, the loop form `fix` writes, with its vertex (+,+,+) turned into (+,-,+): a wrong
+/// rewrite that verify must call different on every backend.
+pub fn flipped_vertex(fixed: &str) -> String {
+    let wrong = fixed.replace(
+        "(((i+3)>>1)&1),((i>>1)&1),(i&1)",
+        "((9>>i)&1),((12>>i)&1),((11>>i)&1)",
+    );
+    assert_ne!(wrong, fixed, "no loop vertex to flip in\n{fixed}");
+    wrong
+}

@@ -124,12 +124,7 @@ pub fn a_correct_rewrite_is_the_same_on_every_backend(chromium: &Path) {
 pub fn a_flipped_vertex_is_different_on_every_backend(chromium: &Path) {
     let file = fixture("check/tetrahedron.glsl");
     let fixed = sdf_normals::fix::fix_file(&file, None, false).unwrap().text;
-    // The loop's vertex (+,+,+) turned into (+,-,+), as in tests/verify.rs.
-    let wrong = fixed.replace(
-        "(((i+3)>>1)&1),((i>>1)&1),(i&1)",
-        "((9>>i)&1),((12>>i)&1),((11>>i)&1)",
-    );
-    assert_ne!(wrong, fixed);
+    let wrong = crate::support::flipped_vertex(&fixed);
     let out = tempfile::tempdir().unwrap();
     let opts = VerifyOptions {
         out_dir: Some(out.path().to_path_buf()),
