@@ -2,6 +2,7 @@
 //! declared elsewhere, and report failures at a position in the user's bytes.
 
 mod stack;
+mod syntax_error;
 pub mod ty;
 pub mod visit;
 
@@ -172,15 +173,8 @@ pub fn parse_text(
         for name in &assumed_types {
             ctx.add_type_name(ast::IdentifierData(name.as_str().into()).into());
         }
-        let parsed = glsl_lang::parse::ParseBuilder::<
-            glsl_lang::parse::DefaultLexer,
-            ast::TranslationUnit,
-        >::new(read.as_ref())
-        .opts(&opts)
-        .context(&ctx)
-        .parse();
-        match parsed {
-            Ok((unit, _ctx, lexer)) => {
+        match syntax_error::parse_unit(read.as_ref(), &opts, &ctx) {
+            Ok((unit, lexer)) => {
                 let macros = collect_macros(&lexer.into_directives(), text);
                 return Ok(ParsedText {
                     unit,
@@ -189,9 +183,9 @@ pub fn parse_text(
                 });
             }
             Err(err) => {
-                let range = usize::from(err.pos().start())..usize::from(err.pos().end());
+                let range = err.range;
                 if assumed_types.len() < MAX_TYPE_NAME_RETRIES {
-                    if let Some(name) = unknown_type_name(err.inner(), text, &range) {
+                    if let Some(name) = unknown_type_name(&err.kind, text, &range) {
                         if !assumed_types.contains(&name) {
                             assumed_types.push(name);
                             continue;
@@ -215,7 +209,7 @@ pub fn parse_text(
                 }
                 return Err(ParseFailure {
                     range,
-                    message: describe(err.inner()),
+                    message: describe(&err.kind),
                 });
             }
         }
