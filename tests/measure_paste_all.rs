@@ -127,16 +127,6 @@ fn every_recommendation_pasted_in_compiles_and_passes_the_trade_rules() {
                 && r["meets_bound"] == true
                 && r["samples"].as_u64() == samples
         });
-        // Known gap (issue 27, left open): a function passed its epsilon as a float parameter
-        // (`calcNormal(pos, 0.0002*t)`) has that parameter read as the ray distance, so no
-        // `k*t` candidate means what the user wrote, and the fixed epsilon recommended gets
-        // SN103. Only that case is let through, by what the JSON says of it.
-        let epsilon_parameter = m["current"]["epsilon"]
-            .as_str()
-            .is_some_and(|e| e.parse::<f64>().is_err())
-            && rec["epsilon"].is_number()
-            && rec["caller_edits"].as_array().unwrap().is_empty();
-        let adaptive_met = adaptive_met && !epsilon_parameter;
         let flagged: Vec<&Value> = c["files"]
             .as_array()
             .unwrap()

@@ -68,6 +68,10 @@ pub enum FloatParam {
     /// Something else that every call passes as this one constant (a step `h` called with
     /// `0.001`).
     Constant(f64),
+    /// This constant times the ray distance, at every call (`calcNormal(pos, 0.0002*t)`): the
+    /// caller scales the epsilon itself, so the function's own `k*h` is `k*0.0002*t`, and the
+    /// parameter is not the ray distance a `k*t` epsilon may be written in.
+    ScaledRayDistance(f64),
     /// Something else (a sign `s` called with `inside ? -1.0 : 1.0`).
     Other,
 }
@@ -90,12 +94,6 @@ impl Analysis<'_> {
         })?;
         let name = &param.name;
         let atoms = &n.interpretation.atoms;
-        if n.geometry
-            .scale
-            .any_atom(|a| matches!(atoms.get(a), Atom::Param(p) if p == name))
-        {
-            return Some(FloatParam::RayDistance);
-        }
         let sites: Vec<_> = self
             .program
             .calls
@@ -105,16 +103,44 @@ impl Analysis<'_> {
             .filter(|s| s.args.len() == f.params.len())
             .collect();
         let calls = self.scene.calls.get(&n.name);
-        let passes_ray_distance = |s: &&program::CallSite<'_>| {
-            let E::Variable(v) = &s.args[index].content else {
-                return false;
-            };
+        // The distance the point of call `s` is marched to, by the name the caller has it.
+        let ray_distance_at = |s: &program::CallSite<'_>| {
             calls
                 .into_iter()
                 .flatten()
                 .find(|c| c.range == s.range)
-                .and_then(|c| c.ray_distance.as_deref())
-                == Some(v.0.as_str())
+                .and_then(|c| c.ray_distance.clone())
+        };
+        let is_variable = |e: &glsl_lang::ast::Expr, name: &str| matches!(&e.content, E::Variable(v) if v.0.as_str() == name);
+        // `k*t` or `t*k` with `t` the call's ray distance: `Some(k)`.
+        let scale_of_ray_distance = |s: &&program::CallSite<'_>| {
+            let E::Binary(op, a, b) = &s.args[index].content else {
+                return None;
+            };
+            if !matches!(op.content, glsl_lang::ast::BinaryOpData::Mult) {
+                return None;
+            }
+            let t = ray_distance_at(s)?;
+            let k = |e| eval::constant(&self.program, e).and_then(|v| v.as_const_scalar());
+            match (is_variable(a, &t), is_variable(b, &t)) {
+                (false, true) => k(a),
+                (true, false) => k(b),
+                _ => None,
+            }
+            .filter(|k| k.is_finite() && *k > 0.0)
+        };
+        let scales: Option<Vec<f64>> = sites.iter().map(scale_of_ray_distance).collect();
+        if let Some(k) = scales.filter(|k| !k.is_empty() && k.windows(2).all(|w| w[0] == w[1])) {
+            return Some(FloatParam::ScaledRayDistance(k[0]));
+        }
+        if n.geometry
+            .scale
+            .any_atom(|a| matches!(atoms.get(a), Atom::Param(p) if p == name))
+        {
+            return Some(FloatParam::RayDistance);
+        }
+        let passes_ray_distance = |s: &&program::CallSite<'_>| {
+            ray_distance_at(s).is_some_and(|t| is_variable(s.args[index], &t))
         };
         if !sites.is_empty() && sites.iter().all(passes_ray_distance) {
             return Some(FloatParam::RayDistance);

@@ -88,13 +88,17 @@ pub fn plan(
         ));
     }
     let f = defs[0];
-    // A float that every call passes as one constant (a step `h` called with `0.001`) is not
-    // the ray distance, and the function can take one beside it; any other float may already
+    // A float that every call passes as one constant (a step `h` called with `0.001`), or as a
+    // constant times the ray distance (`0.0002*t`), is not the ray distance, and the function
+    // can take one beside it; any other float may already
     // be it, or is something a new `t` would be confused with.
     let taken = (0..f.params.len()).any(|i| {
         !matches!(
             analysis.float_param(n, i),
-            None | Some(crate::analysis::FloatParam::Constant(_))
+            None | Some(
+                crate::analysis::FloatParam::Constant(_)
+                    | crate::analysis::FloatParam::ScaledRayDistance(_)
+            )
         )
     });
     if taken {

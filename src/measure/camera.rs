@@ -99,15 +99,28 @@ pub fn capture(
     }
     let picked = spread(&captured, opts.points);
 
-    // The ray distance: the float parameter the scene's probe call treats as one.
-    let t_slot = scene
-        .current
-        .as_ref()
-        .and_then(|c| c.call.as_ref())
-        .and_then(|call| call.args.iter().position(|a| *a == ProbeArg::RayDistance))
-        .and_then(|i| sig.names.get(i))
-        .and_then(|name| sig.packed.iter().find(|p| &p.name == name && p.width == 1))
-        .map(|p| 4 + p.offset);
+    // The ray distance: the float parameter the scene's probe call treats as one, else the
+    // one every call passes as `k*t` (read back as the capture's value over `k`).
+    let call = scene.current.as_ref().and_then(|c| c.call.as_ref());
+    let slot = |i: usize| {
+        sig.names
+            .get(i)
+            .and_then(|name| sig.packed.iter().find(|p| &p.name == name && p.width == 1))
+            .map(|p| 4 + p.offset)
+    };
+    let t_slot = call.and_then(|call| {
+        let args = &call.args;
+        match args.iter().position(|a| *a == ProbeArg::RayDistance) {
+            Some(i) => slot(i).map(|s| (s, 1.0)),
+            None => args.iter().enumerate().find_map(|(i, a)| match a {
+                ProbeArg::ScaledRayDistance(k) => {
+                    let k: f32 = k.parse().ok()?;
+                    slot(i).map(|s| (s, k))
+                }
+                _ => None,
+            }),
+        }
+    });
 
     let positions: Vec<[f32; 3]> = picked.iter().map(|c| [c[0], c[1], c[2]]).collect();
     let d = trace::sdf_at(scene, runner, &positions, opts.time)?;
@@ -117,7 +130,7 @@ pub fn capture(
         .filter(|(_, d)| d.is_finite())
         .map(|(c, d)| Hit {
             p: [c[0], c[1], c[2]],
-            t: t_slot.map_or(f32::NAN, |k| c[k]),
+            t: t_slot.map_or(f32::NAN, |(at, k)| c[at] / k),
             d,
         })
         .filter(|h| t_slot.is_none() || (h.t.is_finite() && h.t > 0.0))

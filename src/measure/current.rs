@@ -18,7 +18,13 @@ use crate::gpu::GpuRunner;
 /// broken one, say with a tetrahedron vertex missing, is only measured as written).
 pub fn as_candidate(scene: &Scene) -> Option<(Estimator, EpsilonChoice)> {
     let c = scene.current.as_ref()?;
-    super::candidates::current_epsilon(&c.epsilon, None)
+    let scaled = c.scaled_by_caller.as_ref();
+    super::candidates::current_epsilon(&c.epsilon, scaled.map(|(name, _)| name.as_str()))
+        // `1.73*h` with every call passing `h = 0.0002*t` is `3.46e-4*t`.
+        .map(|e| match (e, scaled) {
+            (EpsilonChoice::Adaptive(k), Some((_, by))) => EpsilonChoice::Adaptive(k * by),
+            (e, _) => e,
+        })
         .filter(|_| {
             FORMS.contains(&c.estimator)
                 && c.consistent

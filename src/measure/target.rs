@@ -71,6 +71,11 @@ pub struct CurrentNormal {
     pub consistent: bool,
     /// How a probe calls it; `None` when it takes arguments a probe cannot supply.
     pub call: Option<ProbeCall>,
+    /// The parameter every call passes a constant times the ray distance
+    /// (`calcNormal(pos, 0.0002*t)`), and that constant: an epsilon written in it (`1.73*h`)
+    /// is that many times the ray distance (`3.46e-4*t`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scaled_by_caller: Option<(String, f64)>,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -79,6 +84,9 @@ pub enum ProbeArg {
     RayDistance,
     /// The constant every call passes (a step `h` called with `0.001`), as a GLSL literal.
     Constant(String),
+    /// The ray distance times the constant every call scales it by (`0.0002*t`), the
+    /// constant as a GLSL literal.
+    ScaledRayDistance(String),
 }
 
 /// A call of the user's normal function from a probe.
@@ -90,13 +98,14 @@ pub struct ProbeCall {
 
 impl ProbeCall {
     pub fn render(&self, point: &str, ray_distance: &str) -> String {
-        let args: Vec<&str> = self
+        let args: Vec<String> = self
             .args
             .iter()
             .map(|a| match a {
-                ProbeArg::Point => point,
-                ProbeArg::RayDistance => ray_distance,
-                ProbeArg::Constant(text) => text.as_str(),
+                ProbeArg::Point => point.to_string(),
+                ProbeArg::RayDistance => ray_distance.to_string(),
+                ProbeArg::Constant(text) => text.clone(),
+                ProbeArg::ScaledRayDistance(k) => format!("{k}*{ray_distance}"),
             })
             .collect();
         format!("{}({})", self.function, args.join(", "))
@@ -207,6 +216,7 @@ fn load_on_this_thread(
         epsilon: n.epsilon.clone(),
         consistent: n.geometry.is_consistent(),
         call: probe_call(&analysis, n),
+        scaled_by_caller: scaled_by_caller(&analysis, n),
     });
 
     let single_vec3 = |name: &str| {
@@ -383,6 +393,9 @@ fn probe_call(
                     analysis::FloatParam::Constant(v) => {
                         Some(ProbeArg::Constant(format!("{:?}", v as f32)))
                     }
+                    analysis::FloatParam::ScaledRayDistance(k) => {
+                        Some(ProbeArg::ScaledRayDistance(format!("{:?}", k as f32)))
+                    }
                     analysis::FloatParam::Other => None,
                 }
             } else {
@@ -396,6 +409,26 @@ fn probe_call(
         function: n.name.clone(),
         args,
     })
+}
+
+/// The float parameter of `n` that every call passes as a constant times its ray distance,
+/// with that constant ([`analysis::FloatParam::ScaledRayDistance`]).
+fn scaled_by_caller(
+    analysis: &analysis::Analysis<'_>,
+    n: &analysis::NormalFunction,
+) -> Option<(String, f64)> {
+    let f = analysis
+        .program
+        .functions
+        .iter()
+        .find(|f| f.name == n.name && f.def.is_some())?;
+    f.params
+        .iter()
+        .enumerate()
+        .find_map(|(i, p)| match analysis.float_param(n, i)? {
+            analysis::FloatParam::ScaledRayDistance(k) => Some((p.name.clone(), k)),
+            _ => None,
+        })
 }
 
 fn sdf_from_return(name: &str, ret: &analysis::value::Ty) -> Result<SdfCall, MeasureError> {
@@ -514,6 +547,60 @@ mod tests {
         assert_eq!(call.unwrap().render("q", "d"), "nrm(q, 0.001, d)");
         // A `k*t` is printed for the new `t`, never a `0.001*h`.
         assert_eq!(t.as_deref(), Some("t"));
+    }
+
+    #[test]
+    fn an_epsilon_every_call_scales_by_the_ray_distance_is_passed_so() {
+        // `nrm(pos, 0.0002*t)`: `h` is the epsilon, not the ray distance. The pass is measured
+        // with `t` passed beside it, and the probe passes `h` as the calls do.
+        let (call, t) = probe_of("vec3 p, float h", "h", "", "0.0002 * t");
+        assert_eq!(
+            args(&call),
+            Some(vec![
+                ProbeArg::Point,
+                ProbeArg::ScaledRayDistance("0.0002".into()),
+                ProbeArg::RayDistance
+            ])
+        );
+        assert_eq!(call.unwrap().render("q", "d"), "nrm(q, 0.0002*d, d)");
+        assert_eq!(t.as_deref(), Some("t"));
+        // The current epsilon, written in `h` (`1.73*h`: the `k.xyy*h` samples lie that far
+        // away), is 0.0002 times that times the ray distance.
+        let src = "float map(vec3 p) { return length(p) - 1.0; }\n\
+             vec3 nrm(vec3 p, float h) {\n\
+                 vec2 k = vec2(1.0, -1.0);\n\
+                 return normalize(k.xyy * map(p + k.xyy * h) + k.yyx * map(p + k.yyx * h) +\n\
+                                  k.yxy * map(p + k.yxy * h) + k.xxx * map(p + k.xxx * h));\n\
+             }\n\
+             void mainImage(out vec4 c, in vec2 u) {\n\
+                 vec3 ro = vec3(0.0, 0.0, 3.0), rd = normalize(vec3(u / iResolution.xy - 0.5, -1.5));\n\
+                 float t = 0.0;\n\
+                 for (int i = 0; i < 64; i++) { float d = map(ro + rd * t); if (d < 0.001) break; t += d; }\n\
+                 c = vec4(nrm(ro + rd * t, 0.0002 * t), 1.0);\n\
+             }\n"
+        .to_string();
+        let scene = load_scene(&SourceFile::new("a.glsl", src), None, &SdfChoice::default())
+            .expect("loads");
+        let (_, by) = scene
+            .current
+            .as_ref()
+            .and_then(|c| c.scaled_by_caller.clone())
+            .expect("h is scaled by the caller");
+        assert_eq!(by as f32, 0.0002);
+        let Some((_, crate::measure::estimators::EpsilonChoice::Adaptive(k))) =
+            crate::measure::current::as_candidate(&scene)
+        else {
+            panic!("the current epsilon is adaptive")
+        };
+        let own = match crate::measure::candidates::current_epsilon(
+            &scene.current.as_ref().unwrap().epsilon,
+            Some("h"),
+        ) {
+            Some(crate::measure::estimators::EpsilonChoice::Adaptive(own)) => own,
+            other => panic!("{other:?}"),
+        };
+        // 0.0002 as the f32 the shader holds.
+        assert!((k - own * 0.0002).abs() < 1e-6 * k, "{k} vs {own}");
     }
 
     #[test]
