@@ -244,14 +244,25 @@ pub fn run(args: EmitArgs) -> i32 {
         }
     }
     let mut code = EXIT_OK;
+    // A folder's channels may be bound in the `sdf-normals.toml` above it ([shaders]).
+    let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+    let mut resolver = sdf_normals::config::Resolver::discover(&cwd);
     for file in &args.files {
-        if super::multipass::is_whole_shader(file) {
-            // For a whole shader `-o` always names a folder: it is several modules.
-            let dir = to_dir.as_deref().or(args.output.as_deref());
-            if emit_shader(&args, file, dir) != EXIT_OK {
-                code = EXIT_ERROR;
+        match super::multipass::is_whole_shader(file, &mut resolver) {
+            Ok(true) => {
+                // For a whole shader `-o` always names a folder: it is several modules.
+                let dir = to_dir.as_deref().or(args.output.as_deref());
+                if emit_shader(&args, file, dir, &mut resolver) != EXIT_OK {
+                    code = EXIT_ERROR;
+                }
+                continue;
             }
-            continue;
+            Ok(false) => {}
+            Err(e) => {
+                super::multipass::print_error(&e);
+                code = EXIT_ERROR;
+                continue;
+            }
         }
         let out = match (&to_dir, several) {
             (Some(d), _) => Some(in_dir(d, file, &args)),
@@ -363,7 +374,12 @@ fn compile(
 /// each compiled with the Common pass, and the binding table `passes.json` beside them. Exit 0
 /// when every pass compiled and everything was written, else 2 (a pass that does not compile
 /// is reported and the others still written; the table is written only when all compiled).
-pub(super) fn emit_shader(args: &EmitArgs, path: &Path, to_dir: Option<&Path>) -> i32 {
+pub(super) fn emit_shader(
+    args: &EmitArgs,
+    path: &Path,
+    to_dir: Option<&Path>,
+    resolver: &mut sdf_normals::config::Resolver,
+) -> i32 {
     use sdf_normals::glsl::shadertoy::{channel_sampler_binding, channel_texture_binding};
     use sdf_normals::multipass::{PassKind, Source};
     if args.harness {
@@ -374,7 +390,7 @@ pub(super) fn emit_shader(args: &EmitArgs, path: &Path, to_dir: Option<&Path>) -
         eprintln!("error: a whole shader is several modules: give -o DIR");
         return EXIT_ERROR;
     }
-    let whole = match super::multipass::read_whole(path) {
+    let whole = match super::multipass::read_whole(path, resolver) {
         Ok(w) => w,
         Err(e) => {
             super::multipass::print_error(&e);

@@ -124,11 +124,17 @@ fn points_of(args: &[PointsArg]) -> (usize, PointsSource) {
     (count, source)
 }
 
-fn load(path: &std::path::Path) -> Result<SourceFile, String> {
+fn load(path: &std::path::Path, config: &paths::ConfigArgs) -> Result<SourceFile, String> {
     if path.as_os_str() == "-" {
         return SourceFile::read_stdin().map_err(|e| e.to_string());
     }
-    if super::multipass::is_whole_shader(path) {
+    // A folder the configuration binds ([shaders]) is a shader folder too.
+    let whole = config
+        .resolver()
+        .map_err(Into::into)
+        .and_then(|mut r| super::multipass::is_whole_shader(path, &mut r))
+        .map_err(|e| e.describe())?;
+    if whole {
         return Err(format!(
             "{}: measure takes one pass as GLSL, not a whole shader folder: give a pass file of \
              it (`buffer_a.glsl`; its `common.glsl` is found beside it)",
@@ -206,7 +212,7 @@ pub fn run(args: MeasureArgs) -> i32 {
             );
             file.clone()
         }
-        None => match load(&args.path) {
+        None => match load(&args.path, &args.config) {
             Ok(f) => f,
             Err(e) => {
                 eprintln!("error: {e}");

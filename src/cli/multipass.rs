@@ -7,6 +7,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use sdf_normals::config::{Config, ConfigError, Resolver};
 use sdf_normals::fix::write::{replace_if_unchanged, CHANGED};
 use sdf_normals::multipass::{self, folder, json, PassKind, PassRef};
 use sdf_normals::source::SourceFile;
@@ -125,16 +126,36 @@ fn folder_error(e: folder::FolderError) -> ShaderError {
     }
 }
 
-/// `Err` when `dir` is a shader folder that cannot be read (its manifest is wrong).
-pub fn folder_passes(dir: &Path) -> Result<(), ShaderError> {
-    if folder::is_shader_folder(dir) {
-        folder::read(dir).map_err(folder_error)?;
+impl From<ConfigError> for ShaderError {
+    fn from(e: ConfigError) -> ShaderError {
+        ShaderError {
+            path: e.path,
+            message: e.message,
+            position: e.position,
+        }
     }
-    Ok(())
 }
 
-/// The pass `file` (as it is printed) is when it is a pass file of a shader folder.
-pub fn folder_pass(file: &Path) -> Result<Option<Arc<PassTarget>>, ShaderError> {
+/// The folder `dir` read as one shader with `config`, the configuration that governs it;
+/// `None` when it is not a shader folder, by its files or by a `[shaders]` entry of
+/// `config` that names it (which binds its channels in place of a `shadertoy.toml`).
+fn read_folder(dir: &Path, config: &Config) -> Option<Result<folder::FolderShader, ShaderError>> {
+    let entry = config.shader_folder(dir);
+    if entry.is_none() && !folder::is_shader_folder(dir) {
+        return None;
+    }
+    Some(folder::read(dir, entry.as_ref().map(|e| e.bound())).map_err(folder_error))
+}
+
+/// `Err` when `dir` is a shader folder that cannot be read (its manifest is wrong); `config`
+/// is the configuration that governs it.
+pub fn folder_passes(dir: &Path, config: &Config) -> Result<(), ShaderError> {
+    read_folder(dir, config).transpose().map(drop)
+}
+
+/// The pass `file` (as it is printed) is when it is a pass file of a shader folder; `config`
+/// is the configuration that governs it (its folder's).
+pub fn folder_pass(file: &Path, config: &Config) -> Result<Option<Arc<PassTarget>>, ShaderError> {
     let dir = match file.parent() {
         Some(d) if d.as_os_str().is_empty() => Path::new("."),
         Some(d) => d,
@@ -143,10 +164,9 @@ pub fn folder_pass(file: &Path) -> Result<Option<Arc<PassTarget>>, ShaderError> 
     let Some((slot, name)) = folder::pass_of_file(file) else {
         return Ok(None);
     };
-    if !folder::is_shader_folder(dir) {
+    let Some(shader) = read_folder(dir, config).transpose()? else {
         return Ok(None);
-    }
-    let shader = folder::read(dir).map_err(folder_error)?;
+    };
     let Some(index) = shader.shader.passes.iter().position(|p| p.name == name) else {
         return Ok(None);
     };
@@ -216,9 +236,17 @@ pub fn write(path: &Path, pass: Option<&PassTarget>, original: &str, new: &str) 
     replace_if_unchanged(path, file.text(), &text)
 }
 
-/// Whether `path` is a whole shader: a JSON export or a shader folder.
-pub fn is_whole_shader(path: &Path) -> bool {
-    multipass::is_export(path) || (path.is_dir() && folder::is_shader_folder(path))
+/// Whether `path` is a whole shader: a JSON export or a shader folder. Whether a directory
+/// is a shader folder can depend on its configuration (`[shaders]`), which `resolver` finds.
+pub fn is_whole_shader(path: &Path, resolver: &mut Resolver) -> Result<bool, ShaderError> {
+    if multipass::is_export(path) {
+        return Ok(true);
+    }
+    if !path.is_dir() {
+        return Ok(false);
+    }
+    let config = resolver.for_path(path, true)?;
+    Ok(folder::is_shader_folder(path) || config.shader_folder(path).is_some())
 }
 
 /// A whole shader read for `emit`: the shader, each pass's code by index (named as `check`
@@ -232,8 +260,9 @@ pub struct WholeShader {
     pub prefix: String,
 }
 
-/// Reads the export or shader folder at `path` (one shader: a list is refused).
-pub fn read_whole(path: &Path) -> Result<WholeShader, ShaderError> {
+/// Reads the export or shader folder at `path` (one shader: a list is refused); a folder is
+/// read with the configuration `resolver` finds for it.
+pub fn read_whole(path: &Path, resolver: &mut Resolver) -> Result<WholeShader, ShaderError> {
     if multipass::is_export(path) {
         let (_, mut shaders) = read_export(path)?;
         if shaders.len() != 1 {
@@ -260,7 +289,9 @@ pub fn read_whole(path: &Path) -> Result<WholeShader, ShaderError> {
             prefix: format!("{stem}."),
         });
     }
-    let f = folder::read(path).map_err(folder_error)?;
+    let config = resolver.for_path(path, true)?;
+    let f = folder::read(path, config.shader_folder(path).as_ref().map(|e| e.bound()))
+        .map_err(folder_error)?;
     let sources = f
         .shader
         .passes

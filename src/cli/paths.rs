@@ -308,7 +308,8 @@ fn walk(
     };
     // A shader folder that cannot be read is one error, and none of its passes is a target:
     // `fix` writes nothing to a shader it cannot read whole.
-    if let Err(e) = super::multipass::folder_passes(dir) {
+    let config = resolver.for_path(dir, true)?;
+    if let Err(e) = super::multipass::folder_passes(dir, &config) {
         errors.push(e.into());
         return Ok(());
     }
@@ -363,7 +364,7 @@ fn push_file(
                 .collect()
         })
     } else {
-        super::multipass::folder_pass(&path).map(|pass| {
+        super::multipass::folder_pass(&path, &config).map(|pass| {
             vec![Target {
                 input: Input::File {
                     path: path.clone(),

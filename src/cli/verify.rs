@@ -296,11 +296,13 @@ fn run_batch(
     // A whole shader is also rendered whole: its passes together over frames, the final
     // Image output compared (sdf_normals::verify::multipass).
     // With --against each pass is compared with its revision; there is no fix to render whole.
-    let wholes = args
-        .files
-        .iter()
-        .filter(|p| args.against.is_none() && super::multipass::is_whole_shader(p));
+    let wholes = args.files.iter().filter(|_| args.against.is_none());
     for path in wholes {
+        // A path that is not a whole shader has had its entries above; one whose
+        // configuration cannot be read stopped the run in `expand`.
+        if !super::multipass::is_whole_shader(path, &mut resolver).unwrap_or(false) {
+            continue;
+        }
         let shown = super::paths::tidy(path).display().to_string();
         let name = format!("{shown} (whole shader)");
         // This render has no watchdog: a pass the watched per-pass step could not verify (a
@@ -312,7 +314,7 @@ fn run_batch(
         let result = if failed.iter().any(of_it) {
             Err("not rendered whole: a pass of it could not be verified (above)".to_string())
         } else {
-            super::multipass::read_whole(path)
+            super::multipass::read_whole(path, &mut resolver)
                 .map_err(|e| e.describe())
                 .and_then(|w| {
                     sdf_normals::verify::multipass::verify_shader(

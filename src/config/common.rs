@@ -66,7 +66,7 @@ impl CommonTab {
 /// `path` relative to the working directory when it is below it, so messages name a mapped
 /// Common file the way they name the passes.
 #[cfg(feature = "native")]
-fn display_path(path: &Path) -> PathBuf {
+pub(super) fn display_path(path: &Path) -> PathBuf {
     let Ok(cwd) = std::env::current_dir() else {
         return path.to_path_buf();
     };

@@ -21,6 +21,9 @@
 //! [common]                   # pattern = the Shadertoy Common tab of the passes it matches
 //! "shaders/ocean/*" = "shaders/ocean/lib.glsl"   # relative to this file's directory
 //! "standalone/*" = false     # no Common tab, whatever the convention finds
+//!
+//! [shaders."scenes/ocean"]   # a shader folder's channel bindings, as its shadertoy.toml's
+//! image.iChannel0 = "buffer_a"
 //! ```
 //!
 //! Without a `[common]` pattern that matches, a pass `NAME.EXT` has the Common tab
@@ -38,6 +41,7 @@ mod common;
 #[cfg(feature = "native")]
 mod discover;
 mod patterns;
+mod shaders;
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -50,6 +54,7 @@ pub use common::CommonTab;
 #[cfg(feature = "native")]
 pub use discover::Resolver;
 pub use patterns::Patterns;
+pub use shaders::ShaderFolder;
 
 use crate::diagnostic::Severity;
 use crate::rules::settings::{rule_for_override, validate_selector};
@@ -73,6 +78,8 @@ pub struct Config {
     per_file_ignores: Vec<(Patterns, Vec<String>)>,
     /// `[common]`, in key order.
     common: Vec<common::CommonRule>,
+    /// `[shaders]`, in the file's order.
+    shaders: Vec<shaders::ShaderEntry>,
 }
 
 /// A configuration file that cannot be used.
@@ -107,6 +114,7 @@ struct RawConfig {
     epsilon: Option<RawEpsilon>,
     per_file_ignores: Option<BTreeMap<Spanned<String>, Vec<Spanned<String>>>>,
     common: Option<BTreeMap<Spanned<String>, Spanned<common::RawCommon>>>,
+    shaders: Option<BTreeMap<Spanned<String>, crate::multipass::folder::Bindings>>,
 }
 
 #[derive(Deserialize)]
@@ -128,6 +136,7 @@ impl Config {
             exclude: Patterns::default(),
             per_file_ignores: Vec::new(),
             common: Vec::new(),
+            shaders: Vec::new(),
         }
     }
 
@@ -144,7 +153,9 @@ impl Config {
             .filter(|p| !p.as_os_str().is_empty())
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from("."));
-        Config::parse(&text, path, &root)
+        let config = Config::parse(&text, path, &root)?;
+        config.check_shader_folders()?;
+        Ok(config)
     }
 
     /// Parses configuration text; `path` names it in errors, `root` anchors its patterns.
@@ -249,6 +260,9 @@ impl Config {
                 tab,
                 position,
             });
+        }
+        if let Some(raw) = raw.shaders {
+            config.shaders = shaders::entries(raw, text, root, error)?;
         }
         Ok(config)
     }

@@ -282,3 +282,151 @@ fn bad_common_entries_are_positioned_errors() {
         Some(d.path().join("x.glsl"))
     );
 }
+
+/// The folder `dir` read with the bindings `c`'s `[shaders]` gives it.
+fn read_bound(c: &Config, dir: &Path) -> Result<crate::multipass::Shader, String> {
+    let entry = c.shader_folder(dir).expect("an entry names the folder");
+    crate::multipass::folder::read(dir, Some(entry.bound()))
+        .map(|f| f.shader)
+        .map_err(|e| {
+            assert_eq!(
+                e.file,
+                c.path.clone().unwrap(),
+                "the error is in the configuration"
+            );
+            e.describe()
+        })
+}
+
+#[test]
+fn shaders_bind_a_folder_the_way_its_manifest_would() {
+    use crate::multipass::Source;
+    let text = r#"
+[shaders."scenes/ocean"]
+image.iChannel0 = "buffer_a"
+buffer_a.iChannel0 = "buffer_a"
+buffer_a.iChannel1 = "keyboard"
+
+[shaders."scenes/sky".image]
+iChannel2 = "cubemap"
+"#;
+    let (d, c) = repo(
+        text,
+        &[
+            "scenes/ocean/image.glsl",
+            "scenes/ocean/buffer_a.glsl",
+            "scenes/sky/image.glsl",
+            "scenes/plain/image.glsl",
+        ],
+    );
+    let root = d.path();
+    let ocean = read_bound(&c, &root.join("scenes/ocean")).unwrap();
+    let bound: Vec<Vec<(u8, Source)>> = ocean
+        .passes
+        .iter()
+        .map(|p| {
+            p.channels
+                .iter()
+                .map(|c| (c.channel, c.source.clone()))
+                .collect()
+        })
+        .collect();
+    assert_eq!(
+        bound,
+        [
+            vec![(0, Source::Pass(1))],
+            vec![(0, Source::Pass(1)), (1, Source::Input("keyboard".into()))]
+        ]
+    );
+    // The table form, and the folder however its path is spelt.
+    let sky = read_bound(&c, &root.join("scenes/./sky/")).unwrap();
+    assert_eq!(sky.passes[0].channels[0].channel, 2);
+    assert_eq!(
+        sky.passes[0].channels[0].source,
+        Source::Input("cubemap".into())
+    );
+    assert!(c.shader_folder(&root.join("scenes/plain")).is_none());
+    assert!(c.shader_folder(&root.join("scenes")).is_none());
+}
+
+#[test]
+fn shaders_errors_are_at_their_place_in_the_configuration() {
+    // Errors of the bindings, found when the folder is read: the same words as a
+    // shadertoy.toml's, at the line and column in sdf-normals.toml.
+    for (entry, message) in [
+        (
+            "image.iChannel0 = \"buffer_c\"\n",
+            "2:19: Image: iChannel0 reads buffer_c, but there is no buffer_c.glsl",
+        ),
+        (
+            "image.iChannel4 = \"buffer_a\"\n",
+            "2:7: Image: `iChannel4` is not a channel: expected iChannel0 to iChannel3",
+        ),
+        (
+            "imag.iChannel0 = \"buffer_a\"\n",
+            "2:1: `[imag]` is not a pass: expected image, buffer_a to buffer_d",
+        ),
+        (
+            "\n[shaders.s.buffer_b]\niChannel0 = \"buffer_a\"\n",
+            "3:12: `[buffer_b]` binds channels of Buffer B, but there is no buffer_b.glsl",
+        ),
+        (
+            "buffer_a.iChannel0 = \"keybord\"\n",
+            "2:22: Buffer A: iChannel0 = `keybord`: expected buffer_a to buffer_d or one of texture, cubemap, volume, keyboard, webcam, video, music, musicstream, mic",
+        ),
+    ] {
+        let text = format!("[shaders.s]\n{entry}");
+        let (d, c) = repo(&text, &["s/image.glsl", "s/buffer_a.glsl"]);
+        let e = read_bound(&c, &d.path().join("s")).unwrap_err();
+        assert_eq!(
+            e,
+            format!("{}: {message}", d.path().join("sdf-normals.toml").display()),
+            "{text}"
+        );
+    }
+    // Errors of the file itself, found when it is parsed or loaded.
+    for (text, pos, needle) in [
+        (
+            "[shaders.s]\nimage = \"buffer_a\"\n",
+            (2, 9),
+            "expected a map",
+        ),
+        (
+            "[shaders.s]\nimage.iChannel0 = 0\n",
+            (2, 19),
+            "expected a string",
+        ),
+        (
+            "[shaders.\"\"]\nimage.iChannel0 = \"buffer_a\"\n",
+            (1, 10),
+            "empty",
+        ),
+        ("[shaders.\"/abs\"]\n", (1, 10), "absolute"),
+    ] {
+        let e = parse(text).expect_err(text);
+        assert_eq!(e.position, Some(pos), "{text:?}: {e}");
+        assert!(e.message.contains(needle), "{text:?}: {e}");
+    }
+    let d = tempfile::tempdir().unwrap();
+    std::fs::create_dir(d.path().join("s")).unwrap();
+    std::fs::write(d.path().join("f.glsl"), "").unwrap();
+    for (text, pos, needle) in [
+        ("[shaders.nope]\n", (1, 10), "`nope` is not a folder"),
+        (
+            "[shaders.\"f.glsl\"]\n",
+            (1, 10),
+            "`f.glsl` is not a folder",
+        ),
+        (
+            "[shaders.s]\n[shaders.\"./s/\"]\n",
+            (2, 10),
+            "keys `s` and `./s/` name the same folder",
+        ),
+    ] {
+        let path = d.path().join("sdf-normals.toml");
+        std::fs::write(&path, text).unwrap();
+        let e = Config::load(&path).expect_err(text);
+        assert_eq!(e.position, Some(pos), "{text:?}: {e}");
+        assert!(e.message.contains(needle), "{text:?}: {e}");
+    }
+}

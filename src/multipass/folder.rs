@@ -11,7 +11,10 @@
 //! ```
 //!
 //! A folder is one shader when it has the manifest, or `image.glsl` and a `buffer_*.glsl`
-//! beside it; the manifest may then be left out (no channel is bound).
+//! beside it; the manifest may then be left out (no channel is bound). The same tables may
+//! instead be written in an `sdf-normals.toml`, under `[shaders."PATH"]` (see
+//! [`crate::config`]); that makes the folder a shader as a `shadertoy.toml` would, and the
+//! bindings go through the same validation ([`read`] with [`BoundElsewhere`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -90,10 +93,29 @@ pub fn pass_of_file(path: &Path) -> Option<(usize, &'static str)> {
         .map(|i| (i, PASS_FILES[i].2))
 }
 
-type Manifest = BTreeMap<Spanned<String>, BTreeMap<Spanned<String>, Spanned<String>>>;
+/// Channel bindings as a manifest writes them: a table per pass (`image`, `buffer_a` ...), in
+/// it `iChannelN = "source"`; every name keeps its byte span in the file it was read from, so
+/// that an error points there.
+pub type Bindings = BTreeMap<Spanned<String>, BTreeMap<Spanned<String>, Spanned<String>>>;
 
-/// Reads the folder `dir` as one shader (call when [`is_shader_folder`]).
-pub fn read(dir: &Path) -> Result<FolderShader, FolderError> {
+/// The bindings of a folder written outside it, in an `sdf-normals.toml` `[shaders]` entry
+/// (see [`crate::config::Config::shader_folder`]): the file they are in (as it is to be
+/// printed), the bindings (spans into that file), and the byte of the entry's key, where an
+/// error about the entry as a whole goes.
+#[derive(Debug, Clone, Copy)]
+pub struct BoundElsewhere<'a> {
+    pub file: &'a Path,
+    pub bindings: &'a Bindings,
+    pub at: usize,
+}
+
+/// Reads the folder `dir` as one shader (call when [`is_shader_folder`], or when `elsewhere`
+/// binds its channels). Its channels are bound by its `shadertoy.toml`, or by `elsewhere`;
+/// both at once is an error, since which one was meant cannot be guessed.
+pub fn read(
+    dir: &Path,
+    elsewhere: Option<BoundElsewhere<'_>>,
+) -> Result<FolderShader, FolderError> {
     let manifest_path = dir.join(MANIFEST);
     let mut passes = Vec::new();
     let mut files = Vec::new();
@@ -123,10 +145,29 @@ pub fn read(dir: &Path) -> Result<FolderShader, FolderError> {
         });
         files.push(file);
     }
-    let at = |offset: Option<usize>, message: String| FolderError {
-        file: manifest_path.clone(),
-        error: ExportError { offset, message },
-    };
+    let has_manifest = manifest_path.is_file();
+    if let Some(e) = elsewhere {
+        let at = |message: String| FolderError {
+            file: e.file.to_path_buf(),
+            error: ExportError {
+                offset: Some(e.at),
+                message,
+            },
+        };
+        if has_manifest {
+            return Err(at(format!(
+                "the channels of {} are bound both here and in {}: keep one of the two",
+                dir.display(),
+                manifest_path.display()
+            )));
+        }
+        if !passes.iter().any(|p| p.kind == PassKind::Image) {
+            return Err(at(format!(
+                "{} is named here as a shader folder, but it has no image.glsl",
+                dir.display()
+            )));
+        }
+    }
     if !passes.iter().any(|p| p.kind == PassKind::Image) {
         return Err(FolderError {
             file: dir.join("image.glsl"),
@@ -136,86 +177,116 @@ pub fn read(dir: &Path) -> Result<FolderShader, FolderError> {
             },
         });
     }
-    let has_manifest = manifest_path.is_file();
-    if has_manifest {
-        let text = std::fs::read_to_string(&manifest_path).map_err(|e| at(None, e.to_string()))?;
-        let manifest: Manifest = toml::from_str(&text)
-            .map_err(|e| at(e.span().map(|s| s.start), e.message().to_string()))?;
-        for (table, channels) in &manifest {
-            let Some(slot) = PASS_FILES.iter().position(|(s, ..)| s == table.get_ref()) else {
-                return Err(at(
-                    Some(table.span().start),
-                    format!(
-                        "`[{}]` is not a pass: expected image, buffer_a to buffer_d",
-                        table.get_ref()
-                    ),
-                ));
-            };
-            let (stem, _, name) = PASS_FILES[slot];
-            let Some(index) = passes.iter().position(|p| p.name == name) else {
-                return Err(at(
-                    Some(table.span().start),
-                    format!("`[{stem}]` binds channels of {name}, but there is no {stem}.glsl"),
-                ));
-            };
-            for (key, value) in channels {
-                let channel = key
-                    .get_ref()
-                    .strip_prefix("iChannel")
-                    .and_then(|n| n.parse::<u8>().ok())
-                    .filter(|n| *n < 4)
-                    .ok_or_else(|| {
-                        at(
-                            Some(key.span().start),
-                            format!(
-                                "{name}: `{}` is not a channel: expected iChannel0 to iChannel3",
-                                key.get_ref()
-                            ),
-                        )
-                    })?;
-                let v = value.get_ref().as_str();
-                let source = if let Some(s) = PASS_FILES[..5].iter().position(|(s, ..)| *s == v) {
-                    match passes.iter().position(|p| p.name == PASS_FILES[s].2) {
-                        Some(j) if PASS_FILES[s].1 == PassKind::Buffer => Source::Pass(j),
-                        Some(_) => {
-                            return Err(at(
-                                Some(value.span().start),
-                                format!("{name}: iChannel{channel} cannot read the Image pass"),
-                            ))
-                        }
-                        None => {
-                            return Err(at(
-                                Some(value.span().start),
-                                format!(
-                                    "{name}: iChannel{channel} reads {v}, but there is no {v}.glsl"
-                                ),
-                            ))
-                        }
-                    }
-                } else if INPUT_KINDS.contains(&v) {
-                    Source::Input(v.into())
-                } else {
-                    return Err(at(
-                        Some(value.span().start),
-                        format!(
-                            "{name}: iChannel{channel} = `{v}`: expected buffer_a to buffer_d or \
-                             one of {}",
-                            INPUT_KINDS.join(", ")
-                        ),
-                    ));
-                };
-                passes[index].channels.push(Channel { channel, source });
-            }
+    let manifest = match elsewhere {
+        Some(e) => Some((e.file.to_path_buf(), bind(&mut passes, e.bindings))),
+        None if has_manifest => {
+            let text = std::fs::read_to_string(&manifest_path).map_err(|e| FolderError {
+                file: manifest_path.clone(),
+                error: ExportError {
+                    offset: None,
+                    message: e.to_string(),
+                },
+            })?;
+            let bound = toml::from_str::<Bindings>(&text)
+                .map_err(|e| ExportError {
+                    offset: e.span().map(|s| s.start),
+                    message: e.message().to_string(),
+                })
+                .and_then(|bindings| bind(&mut passes, &bindings));
+            Some((manifest_path, bound))
         }
-    }
+        None => None,
+    };
+    let manifest = match manifest {
+        Some((file, Err(error))) => return Err(FolderError { file, error }),
+        Some((file, Ok(()))) => Some(file),
+        None => None,
+    };
     Ok(FolderShader {
         shader: Shader {
             title: dir.file_name().map(|n| n.to_string_lossy().into_owned()),
             passes,
         },
         files,
-        manifest: has_manifest.then_some(manifest_path),
+        manifest,
     })
+}
+
+/// Binds the channels of `passes` (the folder's, no channel bound yet) as `bindings` says:
+/// the one validation of a manifest, wherever it is written. The error's offset is a span
+/// start in the text `bindings` was read from.
+fn bind(passes: &mut [Pass], bindings: &Bindings) -> Result<(), ExportError> {
+    let at = |offset: usize, message: String| ExportError {
+        offset: Some(offset),
+        message,
+    };
+    for (table, channels) in bindings {
+        let Some(slot) = PASS_FILES.iter().position(|(s, ..)| s == table.get_ref()) else {
+            return Err(at(
+                table.span().start,
+                format!(
+                    "`[{}]` is not a pass: expected image, buffer_a to buffer_d",
+                    table.get_ref()
+                ),
+            ));
+        };
+        let (stem, _, name) = PASS_FILES[slot];
+        let Some(index) = passes.iter().position(|p| p.name == name) else {
+            return Err(at(
+                table.span().start,
+                format!("`[{stem}]` binds channels of {name}, but there is no {stem}.glsl"),
+            ));
+        };
+        for (key, value) in channels {
+            let channel = key
+                .get_ref()
+                .strip_prefix("iChannel")
+                .and_then(|n| n.parse::<u8>().ok())
+                .filter(|n| *n < 4)
+                .ok_or_else(|| {
+                    at(
+                        key.span().start,
+                        format!(
+                            "{name}: `{}` is not a channel: expected iChannel0 to iChannel3",
+                            key.get_ref()
+                        ),
+                    )
+                })?;
+            let v = value.get_ref().as_str();
+            let source = if let Some(s) = PASS_FILES[..5].iter().position(|(s, ..)| *s == v) {
+                match passes.iter().position(|p| p.name == PASS_FILES[s].2) {
+                    Some(j) if PASS_FILES[s].1 == PassKind::Buffer => Source::Pass(j),
+                    Some(_) => {
+                        return Err(at(
+                            value.span().start,
+                            format!("{name}: iChannel{channel} cannot read the Image pass"),
+                        ))
+                    }
+                    None => {
+                        return Err(at(
+                            value.span().start,
+                            format!(
+                                "{name}: iChannel{channel} reads {v}, but there is no {v}.glsl"
+                            ),
+                        ))
+                    }
+                }
+            } else if INPUT_KINDS.contains(&v) {
+                Source::Input(v.into())
+            } else {
+                return Err(at(
+                    value.span().start,
+                    format!(
+                        "{name}: iChannel{channel} = `{v}`: expected buffer_a to buffer_d or one \
+                         of {}",
+                        INPUT_KINDS.join(", ")
+                    ),
+                ));
+            };
+            passes[index].channels.push(Channel { channel, source });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -242,7 +313,7 @@ mod tests {
             ),
         ]);
         assert!(is_shader_folder(d.path()));
-        let f = read(d.path()).unwrap();
+        let f = read(d.path(), None).unwrap();
         let s = &f.shader;
         let names: Vec<&str> = s.passes.iter().map(|p| p.name.as_str()).collect();
         assert_eq!(names, ["Image", "Buffer A", "Common"]);
@@ -261,7 +332,10 @@ mod tests {
         let d = folder(&[("image.glsl", ""), ("buffer_b.glsl", "")]);
         assert!(is_shader_folder(d.path()));
         assert!(!is_shader_folder(folder(&[("image.glsl", "")]).path()));
-        assert_eq!(read(d.path()).unwrap().shader.passes[1].name, "Buffer B");
+        assert_eq!(
+            read(d.path(), None).unwrap().shader.passes[1].name,
+            "Buffer B"
+        );
     }
 
     #[test]
@@ -286,9 +360,47 @@ mod tests {
             ("[image\n", "1:7: invalid table header\nexpected `.`, `]`"),
         ] {
             let d = folder(&[("image.glsl", ""), ("buffer_a.glsl", ""), (MANIFEST, manifest)]);
-            let e = read(d.path()).unwrap_err();
+            let e = read(d.path(), None).unwrap_err();
             assert_eq!(e.file, d.path().join(MANIFEST));
             assert_eq!(e.error.describe(manifest), message, "{manifest}");
         }
+    }
+
+    /// Bindings from another file: bound the same as a manifest's, and its errors are in that
+    /// file; a folder with its own manifest too, or without image.glsl, is an error at the
+    /// entry's key.
+    #[test]
+    fn bindings_written_elsewhere() {
+        let config = "[x]\nimage.iChannel0 = \"buffer_a\"\n";
+        let bindings: BTreeMap<Spanned<String>, Bindings> = toml::from_str(config).unwrap();
+        let (key, bindings) = bindings.iter().next().unwrap();
+        let cfg = Path::new("sdf-normals.toml");
+        let bound = BoundElsewhere {
+            file: cfg,
+            bindings,
+            at: key.span().start,
+        };
+        let d = folder(&[("image.glsl", ""), ("buffer_a.glsl", "")]);
+        let f = read(d.path(), Some(bound)).unwrap();
+        assert_eq!(f.shader.passes[0].channels[0].source, Source::Pass(1));
+        assert_eq!(f.manifest.as_deref(), Some(cfg));
+        std::fs::write(d.path().join(MANIFEST), "").unwrap();
+        let e = read(d.path(), Some(bound)).unwrap_err();
+        assert_eq!(e.file, cfg);
+        assert_eq!(
+            e.error.describe(config),
+            format!(
+                "1:2: the channels of {} are bound both here and in {}: keep one of the two",
+                d.path().display(),
+                d.path().join(MANIFEST).display()
+            )
+        );
+        let d = folder(&[("buffer_a.glsl", "")]);
+        let e = read(d.path(), Some(bound)).unwrap_err();
+        assert_eq!(e.file, cfg);
+        assert!(e.error.describe(config).starts_with("1:2: "));
+        assert!(e.error.message.ends_with("has no image.glsl"));
+        // Without bindings, that folder is no shader at all; with them it is one to read.
+        assert!(!is_shader_folder(d.path()));
     }
 }
