@@ -744,3 +744,185 @@ fn github_annotations_of_an_export_go_on_the_file_with_the_pass_in_the_title() {
         out(&o)
     );
 }
+
+/// The bindings of fixtures/multipass/feedback/shadertoy.toml, as an sdf-normals.toml entry.
+const FEEDBACK_ENTRY: &str =
+    "[shaders.\"feedback\"]\nimage.iChannel0 = \"buffer_a\"\nbuffer_a.iChannel0 = \"buffer_a\"\n";
+
+/// A copy of the fixtures whose `feedback` folder has its channels bound by `config` (an
+/// sdf-normals.toml at the copy's root) instead of its shadertoy.toml.
+fn bound_in_config(config: &str) -> tempfile::TempDir {
+    let d = copy();
+    std::fs::remove_file(d.path().join("feedback/shadertoy.toml")).unwrap();
+    std::fs::write(d.path().join("sdf-normals.toml"), config).unwrap();
+    d
+}
+
+/// A command run in `dir` with the configuration found there (no `--no-config`).
+fn run_configured(dir: &Path, args: &[&str]) -> Output {
+    bin().current_dir(dir).args(args).output().expect("runs")
+}
+
+/// A folder whose channels are bound in sdf-normals.toml reads as the same shader as with its
+/// shadertoy.toml: `check` (of the folder and of a pass file alone) finds the same, `fix`
+/// writes the same, and `emit` writes the same modules and binding table. Without the entry
+/// the folder would still be a shader (image.glsl and buffer_a.glsl), with no channel bound:
+/// the Image pass would not read Buffer A, and emit would leave it out.
+#[test]
+fn channels_bound_in_sdf_normals_toml_read_as_the_manifest_does() {
+    let manifest = copy();
+    let config = bound_in_config(FEEDBACK_ENTRY);
+    let both = |args: &[&str]| -> [Output; 2] {
+        [
+            run_configured(manifest.path(), args),
+            run_configured(config.path(), args),
+        ]
+    };
+    for args in [
+        &["check", "--format", "json", "feedback"][..],
+        &["check", "--format", "json", "feedback/buffer_a.glsl"],
+        &["fix", "--diff", "feedback"],
+    ] {
+        let [a, b] = both(args);
+        assert_eq!(a.status.code(), b.status.code(), "{args:?}: {}", err(&b));
+        assert_eq!(out(&a), out(&b), "{args:?}: {}", err(&b));
+        assert_eq!(err(&a), err(&b), "{args:?}");
+    }
+    let [a, b] = both(&["fix", "feedback"]);
+    assert_eq!(b.status.code(), Some(0), "{}", err(&b));
+    assert_eq!(err(&a), err(&b));
+    let fixed = |d: &tempfile::TempDir| read(d.path().join("feedback/buffer_a.glsl"));
+    assert_eq!(fixed(&manifest), fixed(&config));
+    assert_ne!(
+        fixed(&config),
+        read(Path::new(FIXTURES).join("feedback/buffer_a.glsl"))
+    );
+    let [a, b] = both(&["emit", "feedback", "-o", "out"]);
+    assert_eq!(b.status.code(), Some(0), "{}", err(&b));
+    assert_eq!(err(&a), err(&b));
+    for file in ["passes.json", "buffer_a.spv", "image.spv"] {
+        let f = |d: &tempfile::TempDir| std::fs::read(d.path().join("out").join(file)).unwrap();
+        assert_eq!(f(&manifest), f(&config), "{file}");
+    }
+    let table: serde_json::Value =
+        serde_json::from_str(&read(config.path().join("out/passes.json"))).unwrap();
+    let channels: Vec<(&str, &serde_json::Value)> = table["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p["pass"].as_str().unwrap(), &p["channels"][0]))
+        .collect();
+    assert_eq!(channels[0].0, "buffer_a");
+    assert_eq!(channels[0].1["source"], "buffer_a");
+    assert_eq!(channels[0].1["previous_frame"], true);
+    assert_eq!(channels[1].0, "image");
+    assert_eq!(channels[1].1["source"], "buffer_a");
+    assert_eq!(channels[1].1["previous_frame"], false);
+}
+
+/// A folder that is a shader only because sdf-normals.toml names it (an Image pass alone, no
+/// shadertoy.toml): its pass is checked as a pass of a shader, emitted with its binding, and
+/// `measure` refuses the folder as it refuses any shader folder.
+#[test]
+fn a_folder_named_in_sdf_normals_toml_is_a_shader_folder() {
+    let d = copy();
+    std::fs::create_dir(d.path().join("solo")).unwrap();
+    std::fs::copy(
+        Path::new(FIXTURES).join("two_pass/buffer_a.glsl"),
+        d.path().join("solo/image.glsl"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.path().join("sdf-normals.toml"),
+        "[shaders.solo]\nimage.iChannel1 = \"keyboard\"\n",
+    )
+    .unwrap();
+    let o = run_configured(d.path(), &["check", "--format", "json", "solo"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["files"][0]["path"], "solo/image.glsl");
+    assert_eq!(
+        doc["files"][0]["pass"],
+        serde_json::json!({"name": "Image", "index": 0})
+    );
+    let o = run_configured(d.path(), &["emit", "solo", "-o", "out"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let table: serde_json::Value =
+        serde_json::from_str(&read(d.path().join("out/passes.json"))).unwrap();
+    assert_eq!(table["passes"][0]["channels"][0]["channel"], 1);
+    assert_eq!(
+        table["passes"][0]["channels"][0]["source"],
+        "input:keyboard"
+    );
+    let o = run_configured(d.path(), &["measure", "solo"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("measure takes one pass as GLSL, not a whole shader folder"),
+        "{}",
+        err(&o)
+    );
+}
+
+/// Bindings in sdf-normals.toml that cannot be used: one error at its line and column there,
+/// naming the pass in shadertoy.toml's words (or, for a folder bound in both files, naming
+/// both), exit 2, and nothing written, by any command that reads the folder.
+#[test]
+fn bad_bindings_in_sdf_normals_toml_are_positioned_errors_and_nothing_is_written() {
+    let cases: &[(&str, String, bool, &str)] = &[
+        (
+            "a buffer with no file",
+            FEEDBACK_ENTRY.replace("image.iChannel0 = \"buffer_a\"", "image.iChannel0 = \"buffer_b\""),
+            false,
+            "error: sdf-normals.toml:2:19: Image: iChannel0 reads buffer_b, but there is no buffer_b.glsl",
+        ),
+        (
+            "an unknown input",
+            FEEDBACK_ENTRY.replace("buffer_a.iChannel0 = \"buffer_a\"", "buffer_a.iChannel0 = \"keybord\""),
+            false,
+            "error: sdf-normals.toml:3:22: Buffer A: iChannel0 = `keybord`: expected buffer_a to buffer_d or one of",
+        ),
+        (
+            "an unknown channel",
+            FEEDBACK_ENTRY.replace("image.iChannel0", "image.iChannel7"),
+            false,
+            "error: sdf-normals.toml:2:7: Image: `iChannel7` is not a channel: expected iChannel0 to iChannel3",
+        ),
+        (
+            "bound in both files",
+            FEEDBACK_ENTRY.into(),
+            true,
+            "error: sdf-normals.toml:1:10: the channels of feedback are bound both here and in feedback/shadertoy.toml: keep one of the two",
+        ),
+        (
+            "a key that is not a folder",
+            FEEDBACK_ENTRY.replace("\"feedback\"", "\"feedbak\""),
+            false,
+            "sdf-normals.toml:1:10: [shaders] key `feedbak` is not a folder",
+        ),
+    ];
+    for (what, config, keep_manifest, message) in cases {
+        let d = bound_in_config(config);
+        if *keep_manifest {
+            std::fs::copy(
+                Path::new(FIXTURES).join("feedback/shadertoy.toml"),
+                d.path().join("feedback/shadertoy.toml"),
+            )
+            .unwrap();
+        }
+        for args in [
+            &["check", "feedback"][..],
+            &["fix", "feedback"],
+            &["fix", "feedback/buffer_a.glsl"],
+            &["check", "--fix", "feedback/image.glsl"],
+            &["emit", "feedback"],
+            &["verify", "feedback"],
+        ] {
+            let before = snapshot(d.path());
+            let o = run_configured(d.path(), args);
+            assert_eq!(o.status.code(), Some(2), "{what}: {args:?}: {}", err(&o));
+            let all = format!("{}{}", out(&o), err(&o));
+            assert!(all.contains(message), "{what}: {args:?}:\n{all}");
+            assert_eq!(before, snapshot(d.path()), "{what}: {args:?} wrote");
+        }
+    }
+}
