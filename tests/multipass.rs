@@ -818,6 +818,23 @@ fn channels_bound_in_sdf_normals_toml_read_as_the_manifest_does() {
     assert_eq!(channels[1].0, "image");
     assert_eq!(channels[1].1["source"], "buffer_a");
     assert_eq!(channels[1].1["previous_frame"], false);
+    // verify renders the passes the bindings make the Image pass read (lavapipe): Buffer A,
+    // fixed, with it; unbound, the Image pass would read nothing and nothing be compared.
+    let config = bound_in_config(FEEDBACK_ENTRY);
+    let o = run_configured(
+        config.path(),
+        &[
+            "verify", "--size", "160x90", "--time", "0", "--format", "json", "feedback",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let whole = doc["files"].as_array().unwrap().last().unwrap().clone();
+    assert_eq!(whole["path"], "feedback (whole shader)");
+    assert_eq!(
+        whole["report"]["passes"],
+        serde_json::json!([["Buffer A", true], ["Image", false]])
+    );
 }
 
 /// A folder that is a shader only because sdf-normals.toml names it (an Image pass alone, no
