@@ -48,8 +48,9 @@ pub const INPUT_KINDS: &[&str] = &[
     "mic",
 ];
 
-/// A folder read as one shader: the shader, each pass's file (by index) and the manifest's
-/// path when it has one.
+/// A folder read as one shader: the shader, each pass's file (by index) and the file its
+/// channel bindings were read from, when it has them (its `shadertoy.toml`, or the
+/// `sdf-normals.toml` that binds it).
 #[derive(Debug, Clone)]
 pub struct FolderShader {
     pub shader: Shader,
@@ -72,7 +73,8 @@ impl FolderError {
     }
 }
 
-/// Whether `dir` is laid out as one shader.
+/// Whether `dir` is laid out as one shader by its own files (a `[shaders]` entry of an
+/// `sdf-normals.toml` makes any folder one too: `Config::shader_folder`).
 pub fn is_shader_folder(dir: &Path) -> bool {
     dir.join(MANIFEST).is_file()
         || (dir.join("image.glsl").is_file()
