@@ -150,4 +150,47 @@ mod tests {
             "0.0005"
         );
     }
+
+    #[test]
+    fn an_epsilon_the_callers_scale_by_the_ray_distance_is_that_many_times_it() {
+        // `nrm(pos, 0.0002*t)`: the current epsilon, written in `h` (`1.73*h`: the `k.xyy*h`
+        // samples lie that far away), is 0.0002 times that times the ray distance.
+        let src = "float map(vec3 p) { return length(p) - 1.0; }\n\
+             vec3 nrm(vec3 p, float h) {\n\
+                 vec2 k = vec2(1.0, -1.0);\n\
+                 return normalize(k.xyy * map(p + k.xyy * h) + k.yyx * map(p + k.yyx * h) +\n\
+                                  k.yxy * map(p + k.yxy * h) + k.xxx * map(p + k.xxx * h));\n\
+             }\n\
+             void mainImage(out vec4 c, in vec2 u) {\n\
+                 vec3 ro = vec3(0.0, 0.0, 3.0), rd = normalize(vec3(u / iResolution.xy - 0.5, -1.5));\n\
+                 float t = 0.0;\n\
+                 for (int i = 0; i < 64; i++) { float d = map(ro + rd * t); if (d < 0.001) break; t += d; }\n\
+                 c = vec4(nrm(ro + rd * t, 0.0002 * t), 1.0);\n\
+             }\n"
+        .to_string();
+        let scene = super::super::target::load_scene(
+            &crate::source::SourceFile::new("a.glsl", src),
+            None,
+            &super::super::target::SdfChoice::default(),
+        )
+        .expect("loads");
+        let (_, by) = scene
+            .current
+            .as_ref()
+            .and_then(|c| c.scaled_by_caller.clone())
+            .expect("h is scaled by the caller");
+        assert_eq!(by as f32, 0.0002);
+        let Some((_, EpsilonChoice::Adaptive(k))) = as_candidate(&scene) else {
+            panic!("the current epsilon is adaptive")
+        };
+        let own = match super::super::candidates::current_epsilon(
+            &scene.current.as_ref().unwrap().epsilon,
+            Some("h"),
+        ) {
+            Some(EpsilonChoice::Adaptive(own)) => own,
+            other => panic!("{other:?}"),
+        };
+        // 0.0002 as the f32 the shader holds.
+        assert!((k - own * 0.0002).abs() < 1e-6 * k, "{k} vs {own}");
+    }
 }
