@@ -261,6 +261,10 @@ pub fn renames<'a>(src: &'a str) -> Vec<Rename> {
         }
     }
     out.sort_by_key(|r| r.range.start);
+    // A token two of the rules above rename (a local's scope that reaches a member
+    // declaration, in a struct body that holds braces only broken code has) is renamed once:
+    // every rename of one name takes the same fresh name, and the edits must not overlap.
+    out.dedup_by(|a, b| a.range == b.range);
     out
 }
 
@@ -339,6 +343,19 @@ mod tests {
         // The type in the parameter list and the uses outside `f` stay.
         assert_eq!(r[0].range.start, src.find("light light").unwrap() + 6);
         assert!(r[1].range.start < src.find("light g").unwrap());
+    }
+
+    #[test]
+    fn a_token_two_rules_rename_is_renamed_once() {
+        // Found by the check_fix fuzz target: braces inside a struct body made `d` both a
+        // local in scope and a member, and the two renames of one token overlapped.
+        let src = "struct d{{float d;t{d;}}float d;";
+        let r = renames(src);
+        assert!(!r.is_empty());
+        assert!(
+            r.windows(2).all(|w| w[0].range.end <= w[1].range.start),
+            "{r:?}"
+        );
     }
 
     #[test]

@@ -1,0 +1,1 @@
+struct d{{float d;t{d;}}float d;
