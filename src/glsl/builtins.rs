@@ -287,7 +287,18 @@ pub const BUILTINS: &[Builtin] = &[
 
 /// The built-in function of this name.
 pub fn get(name: &str) -> Option<&'static Builtin> {
-    BUILTINS.iter().find(|b| b.name == name)
+    // Asked of every identifier of a pass (the harness's scan, the analysis), so by binary
+    // search over the table sorted once, not a walk of its 143 entries; names are unique.
+    static BY_NAME: std::sync::OnceLock<Vec<&'static Builtin>> = std::sync::OnceLock::new();
+    let sorted = BY_NAME.get_or_init(|| {
+        let mut v: Vec<&Builtin> = BUILTINS.iter().collect();
+        v.sort_by_key(|b| b.name);
+        v
+    });
+    sorted
+        .binary_search_by(|b| b.name.cmp(name))
+        .ok()
+        .map(|i| sorted[i])
 }
 
 /// Whether `name` is a GLSL built-in function.
@@ -421,6 +432,16 @@ mod tests {
         let n = names.len();
         names.dedup();
         assert_eq!(names.len(), n, "a built-in has two rows");
+    }
+
+    #[test]
+    fn every_row_is_found_by_its_name_and_nothing_else_is() {
+        for b in BUILTINS {
+            assert_eq!(get(b.name).map(|g| g.name), Some(b.name));
+        }
+        for name in ["", "map", "Sin", "sinh_", "texture2", "zzz"] {
+            assert!(get(name).is_none(), "{name}");
+        }
     }
 
     #[test]
