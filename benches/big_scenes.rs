@@ -13,12 +13,21 @@
 //!   both alike. On a shared machine, quote medians and ranges and the load.
 //! - CPU time is what the runs' processes (the CLI and its GPU workers) spent, read from this
 //!   process's `cutime`/`cstime`: steadier than wall time on a loaded machine.
+//! - `--phases` runs `measure` once per scene in this process, as the CLI sets it up, and prints
+//!   where the time went: when each stage of its progress began and how long it took, and every
+//!   GPU job (the cost renders included) with its start, wall time in the worker, pipeline
+//!   creation, first frame and later frames.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::Mutex;
 use std::time::Instant;
 
-use sdf_normals::measure::{load_scene, SdfChoice};
+use sdf_normals::gpu::{
+    ComputeJob, ComputeOutput, GpuError, GpuOptions, GpuRunner, RenderJob, RenderOutput,
+    ShaderCache, Worker,
+};
+use sdf_normals::measure::{self, load_scene, MeasureOptions, Progress, Runners, SdfChoice};
 use sdf_normals::source::SourceFile;
 
 /// Primitives of the generated scene: about 11 calls each once inlined, so 56 give over 600
@@ -181,6 +190,7 @@ struct Args {
     verify: bool,
     measure: bool,
     write_scene: Option<PathBuf>,
+    phases: bool,
     scenes: Vec<PathBuf>,
 }
 
@@ -191,6 +201,7 @@ fn args() -> Args {
         verify: true,
         measure: true,
         write_scene: None,
+        phases: false,
         scenes: Vec::new(),
     };
     let mut it = std::env::args().skip(1);
@@ -202,6 +213,7 @@ fn args() -> Args {
             "--verify-only" => a.measure = false,
             "--measure-only" => a.verify = false,
             "--write-scene" => a.write_scene = it.next().map(PathBuf::from),
+            "--phases" => a.phases = true,
             other if !other.starts_with('-') => a.scenes.push(PathBuf::from(other)),
             _ => {}
         }
@@ -304,6 +316,12 @@ fn main() {
             g,
         ];
     }
+    if a.phases {
+        for scene in &scenes {
+            phases(scene);
+        }
+        return;
+    }
     let current = PathBuf::from(env!("CARGO_BIN_EXE_sdf-normals"));
     let mut bins: Vec<(&str, PathBuf)> = vec![("this build", current)];
     if let Some(b) = &a.baseline {
@@ -347,4 +365,169 @@ fn main() {
             }
         }
     }
+}
+
+/// Seconds since `t0` when each stage began, and the GPU jobs, as they happen.
+struct Timeline {
+    t0: Instant,
+    stages: Mutex<Vec<(String, f64)>>,
+    jobs: Mutex<Vec<Job>>,
+}
+
+struct Job {
+    runner: &'static str,
+    kind: &'static str,
+    start: f64,
+    wall: f64,
+    pipeline: f64,
+    first: f64,
+    later: Vec<f64>,
+}
+
+impl Progress for Timeline {
+    fn stage(&self, name: &str, _: u64) {
+        let at = self.t0.elapsed().as_secs_f64();
+        self.stages.lock().unwrap().push((name.to_string(), at));
+    }
+    fn advance(&self, _: u64) {}
+}
+
+/// A runner that records each job on the timeline.
+struct Recorded<'a> {
+    inner: &'a dyn GpuRunner,
+    name: &'static str,
+    timeline: &'a Timeline,
+}
+
+impl Recorded<'_> {
+    fn record(&self, kind: &'static str, start: Instant, timings: Option<(f64, f64, Vec<f64>)>) {
+        let (pipeline, first, later) = timings.unwrap_or((f64::NAN, f64::NAN, Vec::new()));
+        self.timeline.jobs.lock().unwrap().push(Job {
+            runner: self.name,
+            kind,
+            start: (start - self.timeline.t0).as_secs_f64(),
+            wall: start.elapsed().as_secs_f64(),
+            pipeline,
+            first,
+            later,
+        });
+    }
+}
+
+impl GpuRunner for Recorded<'_> {
+    fn render(&self, job: &RenderJob) -> Result<RenderOutput, GpuError> {
+        let t = Instant::now();
+        let out = self.inner.render(job);
+        let timings = out.as_ref().ok().map(|o| {
+            let t = &o.timings;
+            (t.pipeline_ms, t.first_frame_ms, t.later_frames_ms.clone())
+        });
+        self.record("render", t, timings);
+        out
+    }
+    fn compute(&self, job: &ComputeJob) -> Result<ComputeOutput, GpuError> {
+        let t = Instant::now();
+        let out = self.inner.compute(job);
+        let timings = out.as_ref().ok().map(|o| {
+            let t = &o.timings;
+            (
+                t.pipeline_ms,
+                t.first_dispatch_ms,
+                t.later_dispatches_ms.clone(),
+            )
+        });
+        self.record("compute", t, timings);
+        out
+    }
+}
+
+/// `measure`'s default run on `scene` in this process, with the CLI's runners, and where its
+/// time went.
+fn phases(scene: &Path) {
+    let text = std::fs::read_to_string(scene).expect("read the scene");
+    let file = SourceFile::new(scene.display().to_string(), text);
+    let loaded = load_scene(&file, None, &SdfChoice::default()).expect("the scene loads");
+    let worker = Worker::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .with_timeout(std::time::Duration::from_secs(600));
+    let eval = worker.clone().with_options(GpuOptions {
+        adapter: None,
+        shader_cache: ShaderCache::Default,
+    });
+    // As the CLI does (`cli::measure`): cold caches and one rasterizer thread per cost render.
+    let cold = worker
+        .with_options(GpuOptions {
+            adapter: None,
+            shader_cache: ShaderCache::Fresh,
+        })
+        .with_env("LP_NUM_THREADS", "1");
+    let timeline = Timeline {
+        t0: Instant::now(),
+        stages: Mutex::new(Vec::new()),
+        jobs: Mutex::new(Vec::new()),
+    };
+    let cpu = self_cpu_s();
+    let report = measure::measure(
+        &loaded,
+        &MeasureOptions::default(),
+        Runners {
+            eval: &Recorded {
+                inner: &eval,
+                name: "eval",
+                timeline: &timeline,
+            },
+            cold: &Recorded {
+                inner: &cold,
+                name: "cold",
+                timeline: &timeline,
+            },
+        },
+        &timeline,
+    )
+    .expect("measure runs");
+    let total = timeline.t0.elapsed().as_secs_f64();
+    println!(
+        "{}: measure's default run in {total:.1} s wall, {:.1} s CPU (this process and its workers), load {}",
+        scene.display(),
+        self_cpu_s() - cpu,
+        std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim()
+    );
+    let stages = timeline.stages.into_inner().unwrap();
+    for (i, (name, at)) in stages.iter().enumerate() {
+        let end = stages.get(i + 1).map_or(total, |s| s.1);
+        println!("  stage {name:<40} {at:>6.1} s  +{:>5.1} s", end - at);
+    }
+    println!("  jobs (start s, wall s, pipeline / first frame / later frames ms):");
+    for j in timeline.jobs.into_inner().unwrap() {
+        println!(
+            "    {:<4} {:<7} {:>6.1} {:>5.1}  {:>6.0} / {:>6.0} / {}",
+            j.runner,
+            j.kind,
+            j.start,
+            j.wall,
+            j.pipeline,
+            j.first,
+            j.later
+                .iter()
+                .map(|x| format!("{x:.0}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+    }
+    println!(
+        "  recommendation: {} at {}",
+        report.recommendation.estimator.as_str(),
+        report.recommendation.epsilon.label()
+    );
+}
+
+/// CPU seconds of this process and its waited-for children (user + system).
+fn self_cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0.0))
+        .collect();
+    // utime, stime, cutime, cstime: fields 14-17 of the line, 11-14 after the name.
+    f[11..15].iter().sum::<f64>() / 100.0
 }

@@ -126,12 +126,17 @@ fn main() {
             parallel: 1,
             cold_every_round: true,
             steady_frames: 5,
+            warm_up: cost::WarmUp::Pass,
         };
         let measured = cost::measure_pass_costs(
             &scene,
             &cold(),
             &forms,
             EpsilonChoice::Fixed(5e-4),
+            // Both forms are rendered, even where the scene's own normal is the unrolled form at
+            // 5e-4 (only a pass with the very SPIR-V of the scene's takes the self-check copy's
+            // numbers: the same code).
+            None,
             plan,
             0.0,
             &NoProgress,

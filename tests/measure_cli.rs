@@ -30,7 +30,9 @@ fn json_has_the_stable_shape_and_plots_are_written() {
             "--points",
             "sphere,32",
         ])
-        .args(["--cost-rounds", "1", "--quiet", "--plot"])
+        // Every form costed, so that every row has its cost fields (by default only the forms
+        // whose cost can change the recommendation are; `not_costed_forms_say_why` below).
+        .args(["--cost-rounds", "1", "--cost-all", "--quiet", "--plot"])
         .arg(dir.path())
         .output()
         .unwrap();
@@ -81,6 +83,7 @@ fn json_has_the_stable_shape_and_plots_are_written() {
     let words = |c: &serde_json::Value| c["spirv_words"].as_u64().unwrap();
     let costs = j["costs"].as_array().unwrap();
     assert_eq!(costs.len(), forms.len());
+    assert_eq!(j["not_costed"], serde_json::json!([]), "--cost-all");
     for c in costs {
         assert_eq!(c["basis"], "pass");
         for k in [

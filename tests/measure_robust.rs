@@ -70,6 +70,7 @@ fn the_whole_pass_cost_takes_a_substitute_calling_the_sdf_with_the_local() {
             "16",
             "--cost-rounds",
             "1",
+            "--cost-all",
             "--no-extremes",
             "--quiet",
         ])

@@ -289,6 +289,62 @@ fn check_costs(text: &str, j: &Value) -> usize {
     checked
 }
 
+/// The forms left out of the cost: each of `not_costed` is in the text with its reason, its
+/// table row says `not costed` and has no cost cells, its JSON rows have no cost fields, it is
+/// not among `costs`, and the table header says what `not costed` means. Returns how many.
+fn check_not_costed(text: &str, j: &Value) -> usize {
+    let skipped = j["not_costed"].as_array().expect("not_costed is an array");
+    if !skipped.is_empty() {
+        let header = text
+            .lines()
+            .find(|l| l.starts_with("Best epsilon per estimator"))
+            .unwrap();
+        assert!(
+            header.contains("`not costed`: a form whose cost cannot change the recommendation"),
+            "{header}"
+        );
+    }
+    for n in skipped {
+        let form = n["estimator"].as_str().unwrap();
+        let reason = n["reason"].as_str().unwrap();
+        assert!(!reason.is_empty(), "{n}");
+        let line = format!("{form:<17} not costed: {reason}");
+        assert!(text.contains(&line), "no `{line}` in\n{text}");
+        assert!(
+            j["costs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|c| c["estimator"] != form),
+            "{form} is costed and not"
+        );
+        for r in j["estimators"].as_array().unwrap() {
+            if r["estimator"] == form {
+                for field in ["spirv_words", "pipeline_ms", "frame_ms", "frame_ms_range"] {
+                    assert!(r[field].is_null(), "{form} {field}: {r}");
+                }
+            }
+        }
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(&format!("{form} ")) && l.ends_with("  not costed"))
+            .unwrap_or_else(|| panic!("no table row for {form} saying so\n{text}"));
+        let w: Vec<&str> = row.split_whitespace().collect();
+        assert_eq!(&w[7..11], ["-", "-", "-", "-"], "{row}");
+    }
+    // The forms costed have their numbers in the table.
+    for c in j["costs"].as_array().unwrap() {
+        let form = c["estimator"].as_str().unwrap();
+        assert!(
+            text.lines()
+                .filter(|l| l.starts_with(&format!("{form} ")))
+                .all(|l| !l.ends_with("not costed")),
+            "{form}"
+        );
+    }
+    skipped.len()
+}
+
 /// The best-epsilon table: each row's numbers are its JSON row's, and it is its form's best p99.
 fn check_table(text: &str, j: &Value) -> usize {
     let rows = j["estimators"].as_array().unwrap();
@@ -403,7 +459,13 @@ fn the_text_states_what_the_json_of_the_same_run_holds() {
         assert!(t >= 6, "{path}: {t} table rows\n{text}");
         if cost {
             let c = check_costs(&text, &json);
-            assert!(c >= 18, "{path}: {c} cost ratios\n{text}");
+            let costed = json["costs"].as_array().unwrap().len();
+            assert!(costed >= 2, "{path}: {costed} forms costed\n{text}");
+            assert!(c >= 3 * costed, "{path}: {c} cost ratios\n{text}");
+            let n = check_not_costed(&text, &json);
+            // On the sphere four-call forms meet 0.5 deg: central and its edge form, with more
+            // calls, cannot be recommended, and are not costed.
+            assert!(n >= 2, "{path}: {n} forms not costed\n{text}");
             // The self-check's noise is stated, and the JSON has it.
             assert!(text.contains("self-check"), "{text}");
             assert!(json["cost_self_check"]["first_frame"]["range"].is_array());

@@ -74,6 +74,10 @@ pub struct MeasureArgs {
     /// Skip the cost measurement.
     #[arg(long)]
     pub no_cost: bool,
+    /// Cost every form, not only those whose cost can change the recommendation (the forms it
+    /// weighs, yours and the tetrahedron in both spellings).
+    #[arg(long)]
+    pub cost_all: bool,
     /// Skip the extremes.
     #[arg(long)]
     pub no_extremes: bool,
@@ -306,6 +310,7 @@ pub fn run(args: MeasureArgs) -> i32 {
         extremes: !args.no_extremes,
         cost: !args.no_cost,
         cost_rounds: args.cost_rounds.max(1),
+        cost_all: args.cost_all,
         reference: match args.reference {
             ReferenceArg::Auto => ReferenceChoice::Auto,
             ReferenceArg::Cpu => ReferenceChoice::Cpu,

@@ -15,7 +15,7 @@ use std::ops::Range;
 use serde::Serialize;
 
 use super::error::MeasureError;
-use super::estimators::{self, EpsilonChoice, FORMS};
+use super::estimators::{self, EpsilonChoice};
 use super::evaluate::PROBE_ZERO;
 use super::jobs::{self, vec4_bytes, FIRST_BINDING};
 use super::probe_shader::{self, index_prelude, Probe};
@@ -51,6 +51,21 @@ pub struct CostPlan {
     pub cold_every_round: bool,
     /// Frames after the first in each render ([`STEADY_FRAMES`] for `measure`).
     pub steady_frames: usize,
+    /// What the render before the counted ones (which takes the first cold process's
+    /// slowness) renders: the pass itself, a whole compile, as the benchmark does, or a
+    /// trivial pass, which pages in the same files (the worker, the driver, LLVM) in a
+    /// fraction of a second. `measure` renders the trivial one: its accuracy stages have run
+    /// the same worker, driver and LLVM on this pass moments before.
+    pub warm_up: WarmUp,
+}
+
+/// The render before the counted ones (see [`CostPlan::warm_up`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WarmUp {
+    /// The pass as written, a whole cold compile.
+    Pass,
+    /// A pass that writes its coordinates.
+    Trivial,
 }
 
 /// Size of a whole-pass measurement frame (the capture render's, so the same pixels).
@@ -231,6 +246,13 @@ pub struct FormCost {
     /// The three ratios to the pass as written with their spread (widened by the self-check's
     /// noise) and whether each is a measurable difference (`basis` `pass` only).
     pub vs_current: Option<Ratios>,
+    /// Not rendered apart: the pass as written already is this form at this epsilon (the
+    /// user's function is a correct instance of it at the epsilon the costs use, or the form's
+    /// pass compiles to the very SPIR-V of the pass as written), so its numbers are the
+    /// self-check copy's, a second measurement of the pass as written in the same rounds. A
+    /// third render of that pass would measure only the noise the self-check measures, at a
+    /// whole cold compile.
+    pub measured_as_written: bool,
 }
 
 /// The costs measured: per form, and the user's pass as written (`basis` `pass`).
@@ -317,21 +339,23 @@ fn summarize(
         frame_vs_current: None,
         pipeline_ms_range: range(&col(|s| s.pipeline)),
         vs_current: None,
+        measured_as_written: false,
     }
 }
 
-/// Measures every form side by side as a compute dispatch of the normal alone: `rounds`
-/// rounds, each running all forms once in turn, so drift in the machine's load hits every form
-/// alike. `points` are (position, h).
+/// Measures `forms` side by side as a compute dispatch of the normal alone: `rounds` rounds,
+/// each running every form once in turn, so drift in the machine's load hits every form alike.
+/// `points` are (position, h).
 pub fn measure_costs(
     scene: &Scene,
     cold: &dyn GpuRunner,
+    forms: &[Estimator],
     points: &[[f32; 4]],
     rounds: usize,
     time: f32,
     progress: &dyn Progress,
 ) -> Result<Vec<FormCost>, MeasureError> {
-    let probes: Vec<Probe> = FORMS
+    let probes: Vec<Probe> = forms
         .iter()
         .map(|&f| cost_probe(scene, f))
         .collect::<Result<_, _>>()?;
@@ -340,7 +364,7 @@ pub fn measure_costs(
         .map(Probe::spirv_words)
         .collect::<Result<_, _>>()?;
     let pixels = COST_PIXELS;
-    let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); FORMS.len()];
+    let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); forms.len()];
     for _ in 0..rounds.max(1) {
         for (k, probe) in probes.iter().enumerate() {
             let storage = vec![
@@ -369,7 +393,7 @@ pub fn measure_costs(
             progress.advance(1);
         }
     }
-    Ok(FORMS
+    Ok(forms
         .iter()
         .zip(&samples)
         .zip(words)
@@ -444,16 +468,26 @@ fn render_once(
     })
 }
 
+/// The stage of the progress the whole-pass cost renders are counted in.
+pub const PASS_COST_STAGE: &str = "cost (cold compiles of your pass)";
+
 /// Measures the user's pass as written and with each of `forms` in its normal function's
 /// place, side by side, as `plan` says: rounds of every variant once, each render in a fresh
 /// process (`cold` gives each an empty shader cache unless the plan reuses the first round's).
-/// `Ok(Err(why))` when the pass cannot take a substitute (the caller measures the normal alone
-/// instead and says why).
+/// `as_written_form`: the form the user's function is at `eps`, if it is one; it and any form
+/// whose pass is the very SPIR-V of the pass as written are not rendered apart (see
+/// [`FormCost::measured_as_written`]). Progress: the stage [`PASS_COST_STAGE`], one step per
+/// render. `Ok(Err(why))` when the pass cannot take a substitute (the caller measures the
+/// normal alone instead and says why).
+// Each input is one the measurement reads: the scene, the runner, which forms at which epsilon
+// (and which of them the pass already is), the plan, the frame's time and the progress.
+#[allow(clippy::too_many_arguments)]
 pub fn measure_pass_costs(
     scene: &Scene,
     cold: &dyn GpuRunner,
     forms: &[Estimator],
     eps: EpsilonChoice,
+    as_written_form: Option<Estimator>,
     plan: CostPlan,
     time: f32,
     progress: &dyn Progress,
@@ -484,30 +518,46 @@ pub fn measure_pass_costs(
             Err(e) => return Err(e),
         }
     }
-    let words: Vec<usize> = variants
+    let spirv: Vec<Vec<u32>> = variants
         .iter()
-        .map(|(_, p)| p.spirv_words_of(naga::ShaderStage::Fragment))
+        .map(|(_, p)| p.spirv_of(naga::ShaderStage::Fragment))
         .collect::<Result<_, _>>()?;
-    let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); variants.len()];
-    let n = variants.len();
+    // Which variant's renders each variant's numbers are: its own, or, for a form the pass as
+    // written already is, the self-check copy's.
+    let source: Vec<usize> = (0..variants.len())
+        .map(|k| {
+            let is_written = k >= 2
+                && (variants[k].0 == as_written_form.filter(|&f| f != Estimator::Unknown)
+                    || spirv[k] == spirv[0]);
+            if is_written {
+                1
+            } else {
+                k
+            }
+        })
+        .collect();
+    let rendered: Vec<usize> = (0..variants.len()).filter(|&k| source[k] == k).collect();
+    let rounds = plan.rounds.max(1);
+    progress.stage(PASS_COST_STAGE, (rendered.len() * rounds) as u64);
     // The first cold process of a measurement ran 20-50% slower than the rest (the worker's
-    // files not yet in the page cache): one render, not counted, takes that. Rendering the
-    // pass itself, as the benchmark does, costs a whole compile; a trivial pass pages in the
-    // same files (the worker, the driver, LLVM).
-    if plan.cold_every_round {
-        render_once(&variants[0].1, cold, time, None, plan.steady_frames)?;
-    } else {
-        let trivial = SourceFile::new(
-            "warm-up",
-            "void mainImage(out vec4 c, in vec2 f) { c = vec4(f, 0.0, 1.0); }\n",
-        );
-        render_once(
-            &probe_shader::build_fragment_of(scene, &trivial)?,
-            cold,
-            time,
-            None,
-            1,
-        )?;
+    // files not yet in the page cache): one render, not counted, takes that.
+    match plan.warm_up {
+        WarmUp::Pass => {
+            render_once(&variants[0].1, cold, time, None, plan.steady_frames)?;
+        }
+        WarmUp::Trivial => {
+            let trivial = SourceFile::new(
+                "warm-up",
+                "void mainImage(out vec4 c, in vec2 f) { c = vec4(f, 0.0, 1.0); }\n",
+            );
+            render_once(
+                &probe_shader::build_fragment_of(scene, &trivial)?,
+                cold,
+                time,
+                None,
+                1,
+            )?;
+        }
     }
     // When the first round's compiles are reused, each variant gets a cache of its own: one
     // shared by all would let a variant that compiles to the same code as another (the
@@ -515,7 +565,7 @@ pub fn measure_pass_costs(
     let dirs: Vec<crate::gpu::TempCacheDir> = if plan.cold_every_round {
         Vec::new()
     } else {
-        (0..n)
+        (0..variants.len())
             .map(|_| crate::gpu::TempCacheDir::new())
             .collect::<Result<_, _>>()
             .map_err(|e| MeasureError::Internal(format!("a shader cache directory: {e}")))?
@@ -524,26 +574,47 @@ pub fn measure_pass_costs(
         .iter()
         .map(|d| ShaderCache::Dir(d.path().to_path_buf()))
         .collect();
-    for round in 0..plan.rounds.max(1) {
-        // Each round starts at the next variant, so what drift remains does not always fall
-        // on one variant.
-        let order: Vec<usize> = (0..n).map(|i| (i + round) % n).collect();
-        let measured = super::jobs::in_parallel(&order, plan.parallel, |&k| {
-            let mut s = render_once(
-                &variants[k].1,
-                cold,
-                time,
-                caches.get(k),
-                plan.steady_frames,
-            )?;
-            s.cold = plan.cold_every_round || round == 0;
-            progress.advance(1);
-            Ok((k, s))
-        })?;
-        for (k, s) in measured {
+    // Each round starts at the next variant, so what drift remains does not always fall on
+    // one variant.
+    let n = rendered.len();
+    let order = |round: usize| -> Vec<(usize, usize)> {
+        (0..n).map(|i| (round, rendered[(i + round) % n])).collect()
+    };
+    let render = |&(round, k): &(usize, usize)| {
+        let mut s = render_once(
+            &variants[k].1,
+            cold,
+            time,
+            caches.get(k),
+            plan.steady_frames,
+        )?;
+        s.cold = plan.cold_every_round || round == 0;
+        progress.advance(1);
+        Ok((k, s))
+    };
+    let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); variants.len()];
+    if plan.cold_every_round {
+        // Every render is independent (its own process and empty cache): one queue of all
+        // rounds keeps every core busy to the end, where a wait at the end of each round left
+        // one idle for most of a render whenever the variants do not divide among the cores.
+        let all: Vec<(usize, usize)> = (0..rounds).flat_map(order).collect();
+        for (k, s) in jobs::in_parallel(&all, plan.parallel, render)? {
             samples[k].push(s);
         }
+    } else {
+        // A later round reads the cache its variant's first round filled: rounds in turn.
+        for round in 0..rounds {
+            for (k, s) in jobs::in_parallel(&order(round), plan.parallel, render)? {
+                samples[k].push(s);
+            }
+        }
     }
+    for k in 0..variants.len() {
+        if source[k] != k {
+            samples[k] = samples[source[k]].clone();
+        }
+    }
+    let words: Vec<usize> = spirv.iter().map(Vec::len).collect();
     let estimator_of_current = scene
         .current
         .as_ref()
@@ -557,8 +628,9 @@ pub fn measure_pass_costs(
         .iter()
         .zip(&samples)
         .zip(&words)
+        .zip(&source)
         .skip(2)
-        .map(|(((form, _), s), &w)| {
+        .map(|((((form, _), s), &w), &from)| {
             let mut c = summarize(
                 form.expect("forms follow the pass as written"),
                 w,
@@ -569,16 +641,17 @@ pub fn measure_pass_costs(
             c.first_frame_vs_current = ratio(c.first_frame_ms, as_written.first_frame_ms);
             c.frame_vs_current = ratio(c.frame_ms, as_written.frame_ms);
             c.vs_current = Some(c.ratios(&as_written, noise));
+            c.measured_as_written = from == 1;
             c
         })
         .collect();
     let cut: Vec<String> = variants
         .iter()
         .zip(&samples)
-        .enumerate()
-        // The self-check's copy is the pass as written again.
-        .filter(|(k, _)| *k != 1)
-        .filter_map(|(_, ((form, _), s))| {
+        .zip(&source)
+        // The self-check's copy, and forms measured as it, are the pass as written again.
+        .filter(|(_, &from)| from != 1)
+        .filter_map(|(((form, _), s), _)| {
             let most = s.iter().map(|x| x.limited_pixels).max().unwrap_or(0);
             (most > 0).then(|| {
                 format!(

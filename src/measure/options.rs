@@ -50,6 +50,9 @@ pub struct MeasureOptions {
     /// Measure compile and run time (cold, one worker per measurement).
     pub cost: bool,
     pub cost_rounds: usize,
+    /// Cost every form, not only those whose cost can matter to the recommendation (see
+    /// [`super::recommend::forms_to_cost`]).
+    pub cost_all: bool,
     /// Cost renders at once (each its own worker process; see [`super::cost::CostPlan`]).
     pub cost_parallel: usize,
     pub reference: ReferenceChoice,
@@ -72,6 +75,7 @@ impl Default for MeasureOptions {
             extreme_points: 64,
             cost: true,
             cost_rounds: 3,
+            cost_all: false,
             cost_parallel: std::thread::available_parallelism().map_or(1, |n| n.get()),
             reference: ReferenceChoice::Auto,
             epsilon_bounds: crate::rules::EpsilonBounds::default(),

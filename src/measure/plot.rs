@@ -267,9 +267,13 @@ fn error_vs_cost<DB: DrawingBackend>(
     r: &Report,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(err)?;
+    let timed = r.estimators.iter().any(|e| e.frame_ms.is_some());
     let pts: Vec<(Estimator, f64, f64, String)> = FORMS
         .iter()
         .filter_map(|&f| best_of(&r.estimators, f))
+        // Where costs were measured, a form left out of them (`not_costed`) has no place on a
+        // time axis.
+        .filter(|e| !timed || e.frame_ms.is_some())
         .filter_map(|e| {
             let x = e.frame_ms.unwrap_or(e.samples as f64);
             e.error_deg
@@ -278,7 +282,6 @@ fn error_vs_cost<DB: DrawingBackend>(
                 .map(|y| (e.estimator, x, y, e.epsilon.label()))
         })
         .collect();
-    let timed = r.estimators.iter().any(|e| e.frame_ms.is_some());
     let (x0, x1) = pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
         (a.min(p.1), b.max(p.1))
     });

@@ -42,6 +42,11 @@ impl Probe {
 
     /// SPIR-V size in 32-bit words of the entry point `main` of `stage`.
     pub fn spirv_words_of(&self, stage: naga::ShaderStage) -> Result<usize, MeasureError> {
+        self.spirv_of(stage).map(|w| w.len())
+    }
+
+    /// The SPIR-V naga writes for the entry point `main` of `stage`.
+    pub fn spirv_of(&self, stage: naga::ShaderStage) -> Result<Vec<u32>, MeasureError> {
         let pipeline = naga::back::spv::PipelineOptions {
             shader_stage: stage,
             entry_point: "main".to_string(),
@@ -51,7 +56,6 @@ impl Probe {
             naga::back::spv::write_vec(&self.module, &self.info, &options, Some(&pipeline))
         }))
         .map_err(|_| MeasureError::Internal("naga's SPIR-V writer panicked".into()))?
-        .map(|w| w.len())
         .map_err(|e| MeasureError::Shader(format!("naga cannot write SPIR-V: {e}")))
     }
 }

@@ -14,6 +14,7 @@ use crate::analysis::normal::MIN_RELATIVE_EPSILON;
 use crate::analysis::Estimator;
 use crate::fix::ray_distance::Threading;
 use crate::rules::EpsilonBounds;
+use serde::Serialize;
 
 /// Frame times within this factor of the fastest count as the same cost.
 pub const SAME_COST: f64 = 1.25;
@@ -90,6 +91,158 @@ fn fixed(r: &EstimatorRow) -> f64 {
     }
 }
 
+/// The rows the choice may pick from: a `k*t` epsilon in a function that is not passed `t`
+/// would need a new parameter and every caller changed, so it is never recommended without
+/// those edits, which exist only where the callers have the ray distance (`paste` then has
+/// it). Pasted alone it did not compile.
+fn eligible_rows(rows: &[EstimatorRow], paste: &PasteTarget) -> Vec<EstimatorRow> {
+    let adaptive_ok = paste.ray_distance.is_some();
+    rows.iter()
+        .filter(|r| adaptive_ok || !matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)))
+        .cloned()
+        .collect()
+}
+
+/// What the choice weighs, before any cost is read.
+struct Weighed<'a> {
+    /// Some row meets the bound (at an epsilon that may be recommended).
+    meets: bool,
+    /// Where some row meets it: the candidates left to compare on frame time, then accuracy.
+    cheap: Vec<&'a EstimatorRow>,
+    /// The most accurate fixed epsilon left out because only `k*t` ones were weighed (SN103).
+    fixed_left_out: Option<&'a EstimatorRow>,
+    /// Where none meets it: the most accurate row, which is what is given.
+    best_failing: Option<&'a EstimatorRow>,
+}
+
+/// The candidates of the choice from the eligible `rows`: those that meet the bound at an
+/// epsilon `check` accepts, with the fewest `map()` calls, only `k*t` ones where the callers
+/// have the ray distance and one is as cheap (SN103), and the loop alone where the loop and
+/// the unrolled tetrahedron both pass at one epsilon. Nothing here reads a cost: frame time
+/// decides only between these (see [`recommend`]), which is why only their forms are costed
+/// ([`forms_to_cost`]).
+fn weigh<'a>(rows: &'a [EstimatorRow], epsilon: EpsilonBounds, paste: &PasteTarget) -> Weighed<'a> {
+    let passing: Vec<&EstimatorRow> = rows
+        .iter()
+        .filter(|r| r.meets_bound && recommendable(r, rows, epsilon))
+        .collect();
+    if passing.is_empty() {
+        let best_of = |eligible: bool| {
+            rows.iter()
+                .filter(|r| r.nan == 0 && (!eligible || recommendable(r, rows, epsilon)))
+                .min_by(|a, b| accuracy_order(a, b))
+        };
+        return Weighed {
+            meets: false,
+            cheap: Vec::new(),
+            fixed_left_out: None,
+            best_failing: best_of(true)
+                .or_else(|| best_of(false))
+                .or_else(|| rows.first()),
+        };
+    }
+    let fewest = passing.iter().map(|r| r.samples).min().unwrap_or(0);
+    let mut cheap: Vec<&EstimatorRow> = passing
+        .iter()
+        .copied()
+        .filter(|r| r.samples == fewest)
+        .collect();
+    // Where the function is given the ray distance, `check` asks for an epsilon that scales
+    // with it (SN103): recommend one when one is as cheap and meets the bound.
+    let mut fixed_left_out = None;
+    if paste.ray_distance.is_some()
+        && cheap
+            .iter()
+            .any(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)))
+    {
+        fixed_left_out = cheap
+            .iter()
+            .copied()
+            .filter(|r| matches!(r.epsilon.0, EpsilonChoice::Fixed(_)))
+            .min_by(|a, b| accuracy_order(a, b));
+        cheap.retain(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)));
+    }
+    // `check` reports every unrolled tetrahedron (SN201) and `fix` rewrites it into the
+    // loop, which computes the same sum: where both spellings pass, only the loop is
+    // weighed, so that rounding or timing noise between the two cannot pick the one
+    // `check` flags.
+    let twin_of = |r: &EstimatorRow| {
+        cheap.iter().any(|l| {
+            l.estimator == Estimator::TetrahedronLoop
+                && r.estimator == Estimator::Tetrahedron
+                && l.epsilon == r.epsilon
+        })
+    };
+    let cheap = cheap.iter().copied().filter(|r| !twin_of(r)).collect();
+    Weighed {
+        meets: true,
+        cheap,
+        fixed_left_out,
+        best_failing: None,
+    }
+}
+
+/// A form whose cost is not measured, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NotCosted {
+    pub estimator: Estimator,
+    pub reason: String,
+}
+
+/// Which forms' costs can matter, from the accuracy rows alone (before any cost is measured):
+/// the candidates frame time decides between ([`weigh`]; where no form meets the bound, the
+/// most accurate, which is given), the user's own form, and the tetrahedron in both spellings,
+/// since `check` asks for the loop (SN201) and the report compares its compile with the
+/// unrolled form's. Every other form is left out with the reason: each cold render of a big
+/// pass pays the driver's whole compile (seconds on lavapipe), and no cost of those forms can
+/// change the choice. The costed forms come in the order of [`estimators::FORMS`].
+pub fn forms_to_cost(
+    rows: &[EstimatorRow],
+    epsilon: EpsilonBounds,
+    paste: &PasteTarget,
+    current: Option<Estimator>,
+) -> (Vec<Estimator>, Vec<NotCosted>) {
+    let eligible = eligible_rows(rows, paste);
+    let w = weigh(&eligible, epsilon, paste);
+    let mut wanted: Vec<Estimator> = w.cheap.iter().map(|r| r.estimator).collect();
+    wanted.extend(w.best_failing.map(|r| r.estimator));
+    wanted.extend(current);
+    wanted.extend([Estimator::Tetrahedron, Estimator::TetrahedronLoop]);
+    let passing = |f: Estimator| {
+        eligible
+            .iter()
+            .filter(|r| r.estimator == f && r.meets_bound && recommendable(r, &eligible, epsilon))
+            .map(|r| r.samples)
+            .min()
+    };
+    let fewest = w.cheap.iter().map(|r| r.samples).min();
+    let mut costed = Vec::new();
+    let mut skipped = Vec::new();
+    for f in estimators::FORMS {
+        if wanted.contains(&f) {
+            costed.push(f);
+            continue;
+        }
+        let reason = match (passing(f), fewest) {
+            (None, Some(_)) => "no epsilon of it meets the bound".to_string(),
+            (None, None) => "no form meets the bound and it is not the most accurate".to_string(),
+            (Some(n), Some(m)) if n > m => format!(
+                "{n} map() calls per normal, more than the {m} of a form that meets the bound"
+            ),
+            (Some(_), _) if w.fixed_left_out.is_some() => {
+                "it meets the bound only at fixed epsilons, and only k*t ones are weighed (SN103)"
+                    .to_string()
+            }
+            (Some(_), _) => "not among the candidates the choice weighs".to_string(),
+        };
+        skipped.push(NotCosted {
+            estimator: f,
+            reason,
+        });
+    }
+    (costed, skipped)
+}
+
 /// The function as the user wrote it, where `paste` is it passed the ray distance: the
 /// declaration a fixed epsilon is printed with, and the caller edits an adaptive one needs.
 #[derive(Clone, Copy)]
@@ -111,67 +264,21 @@ pub fn recommend(
     current: Option<&CurrentReport>,
     noise: Noise,
 ) -> Recommendation {
-    // A `k*t` epsilon in a function that is not passed `t` would need a new parameter and
-    // every caller changed: never recommended without those edits (`as_written`), which exist
-    // only where the callers have the ray distance. Pasted alone it did not compile.
-    let adaptive_ok = paste.ray_distance.is_some();
-    let eligible =
-        |r: &EstimatorRow| adaptive_ok || !matches!(r.epsilon.0, EpsilonChoice::Adaptive(_));
-    let rows_owned: Vec<EstimatorRow> = rows.iter().filter(|r| eligible(r)).cloned().collect();
+    let rows_owned = eligible_rows(rows, paste);
     let rows = &rows_owned[..];
-    let passing: Vec<&EstimatorRow> = rows
-        .iter()
-        .filter(|r| r.meets_bound && recommendable(r, rows, epsilon))
-        .collect();
-    // What the reason must say about how the pick was made: the best fixed epsilon left out
-    // because only `k*t` ones were weighed (SN103), the forms left out as slower, and how many
-    // candidates accuracy then decided between.
-    let mut fixed_left_out: Option<&EstimatorRow> = None;
+    let Weighed {
+        meets,
+        cheap,
+        fixed_left_out,
+        best_failing,
+    } = weigh(rows, epsilon, paste);
+    // What the reason must say about how the pick was made: the forms left out as slower, and
+    // how many candidates accuracy then decided between.
     let mut slower: Vec<&str> = Vec::new();
     let mut weighed = 0;
-    let (chosen, meets) = if passing.is_empty() {
-        let best_of = |eligible: bool| {
-            rows.iter()
-                .filter(|r| r.nan == 0 && (!eligible || recommendable(r, rows, epsilon)))
-                .min_by(|a, b| accuracy_order(a, b))
-        };
-        let best = best_of(true)
-            .or_else(|| best_of(false))
-            .or_else(|| rows.first());
-        (best, false)
+    let chosen = if !meets {
+        best_failing
     } else {
-        let fewest = passing.iter().map(|r| r.samples).min().unwrap_or(0);
-        let mut cheap: Vec<&EstimatorRow> = passing
-            .iter()
-            .copied()
-            .filter(|r| r.samples == fewest)
-            .collect();
-        // Where the function is given the ray distance, `check` asks for an epsilon that scales
-        // with it (SN103): recommend one when one is as cheap and meets the bound.
-        if paste.ray_distance.is_some()
-            && cheap
-                .iter()
-                .any(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)))
-        {
-            fixed_left_out = cheap
-                .iter()
-                .copied()
-                .filter(|r| matches!(r.epsilon.0, EpsilonChoice::Fixed(_)))
-                .min_by(|a, b| accuracy_order(a, b));
-            cheap.retain(|r| matches!(r.epsilon.0, EpsilonChoice::Adaptive(_)));
-        }
-        // `check` reports every unrolled tetrahedron (SN201) and `fix` rewrites it into the
-        // loop, which computes the same sum: where both spellings pass, only the loop is
-        // weighed, so that rounding or timing noise between the two cannot pick the one
-        // `check` flags.
-        let twin_of = |r: &EstimatorRow| {
-            cheap.iter().any(|l| {
-                l.estimator == Estimator::TetrahedronLoop
-                    && r.estimator == Estimator::Tetrahedron
-                    && l.epsilon == r.epsilon
-            })
-        };
-        let cheap: Vec<&EstimatorRow> = cheap.iter().copied().filter(|r| !twin_of(r)).collect();
         let fastest = cheap
             .iter()
             .copied()
@@ -189,8 +296,7 @@ pub fn recommend(
             .into_iter()
             .collect();
         weighed = kept.len();
-        let pick = kept.into_iter().min_by(|a, b| accuracy_order(a, b));
-        (pick, true)
+        kept.into_iter().min_by(|a, b| accuracy_order(a, b))
     };
     // `check` reports every unrolled tetrahedron (SN201: a warning where the SDF is big enough
     // for the loop to compile faster, a hint below) and `fix` rewrites it into the loop: the
@@ -503,7 +609,7 @@ mod tests {
             estimator: e,
             epsilon: super::super::report::EpsilonField(EpsilonChoice::Fixed(eps)),
             adaptive_k: None,
-            samples: if e == Estimator::Central { 6 } else { 4 },
+            samples: estimators::samples(e),
             error_deg: ErrorStats {
                 mean: Some(p99 / 2.0),
                 p99: Some(p99),
@@ -555,6 +661,180 @@ mod tests {
             // A scene big enough for the loop form to pay (SN201 fires).
             inlined_calls: 100,
         }
+    }
+
+    /// `rows` with the cost fields of the forms `forms_to_cost` leaves out cleared, as `measure`
+    /// leaves them; and those forms with their reasons.
+    fn costed_only(
+        rows: &[EstimatorRow],
+        paste: &PasteTarget,
+        current: Option<Estimator>,
+    ) -> (Vec<EstimatorRow>, Vec<NotCosted>) {
+        let (costed, skipped) = forms_to_cost(rows, EpsilonBounds::default(), paste, current);
+        for f in estimators::FORMS {
+            assert_ne!(
+                costed.contains(&f),
+                skipped.iter().any(|n| n.estimator == f),
+                "{f:?} is either costed or not"
+            );
+        }
+        let rows = rows
+            .iter()
+            .cloned()
+            .map(|mut r| {
+                if !costed.contains(&r.estimator) {
+                    r.frame_ms = None;
+                    r.frame_ms_range = None;
+                }
+                r
+            })
+            .collect();
+        (rows, skipped)
+    }
+
+    #[test]
+    fn the_forms_left_out_of_the_cost_cannot_change_the_recommendation() {
+        let adaptive = |mut r: EstimatorRow, k: f64| {
+            r.epsilon = super::super::report::EpsilonField(EpsilonChoice::Adaptive(k));
+            r
+        };
+        let with_t = PasteTarget {
+            ray_distance: Some("t".into()),
+            ..PasteTarget::default()
+        };
+        let no_t = PasteTarget::default();
+        // Each case: rows with every form timed, where the user's form is, and what must be
+        // left out. Forward is timed far slower than the rest in every case, so that a form
+        // left out which the choice did weigh would change it.
+        let cases: Vec<(&str, Vec<EstimatorRow>, &PasteTarget, Vec<Estimator>)> = vec![
+            (
+                "four-call forms pass; central is more accurate with six calls",
+                vec![
+                    timed(row(Estimator::Forward, 1e-3, 0.1, true), 30.0, 29.0, 31.0),
+                    timed(
+                        row(Estimator::ReverseForward, 1e-3, 0.15, true),
+                        10.0,
+                        9.0,
+                        11.0,
+                    ),
+                    timed(
+                        row(Estimator::Tetrahedron, 1e-3, 0.2, true),
+                        10.0,
+                        9.0,
+                        11.0,
+                    ),
+                    timed(
+                        row(Estimator::TetrahedronLoop, 1e-3, 0.2, true),
+                        10.0,
+                        9.0,
+                        11.0,
+                    ),
+                    timed(row(Estimator::Central, 1e-3, 0.01, true), 10.0, 9.0, 11.0),
+                    timed(
+                        row(Estimator::CentralEdge, 1e-3, 0.01, true),
+                        10.0,
+                        9.0,
+                        11.0,
+                    ),
+                ],
+                &no_t,
+                vec![Estimator::Central, Estimator::CentralEdge],
+            ),
+            (
+                "only k*t epsilons are weighed where the callers have t",
+                vec![
+                    timed(row(Estimator::Forward, 1e-3, 0.05, true), 30.0, 29.0, 31.0),
+                    timed(
+                        adaptive(row(Estimator::TetrahedronLoop, 1e-3, 0.3, true), 1e-4),
+                        10.0,
+                        9.0,
+                        11.0,
+                    ),
+                    timed(
+                        adaptive(row(Estimator::Tetrahedron, 1e-3, 0.3, true), 1e-4),
+                        10.0,
+                        9.0,
+                        11.0,
+                    ),
+                    timed(row(Estimator::Central, 1e-3, 0.01, true), 10.0, 9.0, 11.0),
+                ],
+                &with_t,
+                vec![
+                    Estimator::Forward,
+                    Estimator::ReverseForward,
+                    Estimator::Central,
+                    Estimator::CentralEdge,
+                ],
+            ),
+            (
+                "nothing meets the bound: the most accurate is given",
+                vec![
+                    timed(row(Estimator::Forward, 1e-3, 0.9, false), 30.0, 29.0, 31.0),
+                    timed(
+                        row(Estimator::Tetrahedron, 1e-3, 0.8, false),
+                        10.0,
+                        9.0,
+                        11.0,
+                    ),
+                    timed(row(Estimator::Central, 1e-3, 0.6, false), 10.0, 9.0, 11.0),
+                ],
+                &no_t,
+                vec![
+                    Estimator::Forward,
+                    Estimator::ReverseForward,
+                    Estimator::CentralEdge,
+                ],
+            ),
+        ];
+        for (what, rows, paste, left_out) in cases {
+            let full = rec_with(&rows, EpsilonBounds::default(), &sdf(), paste);
+            let (partial, skipped) = costed_only(&rows, paste, Some(Estimator::Tetrahedron));
+            let skipped_forms: Vec<Estimator> = skipped.iter().map(|n| n.estimator).collect();
+            assert_eq!(skipped_forms, left_out, "{what}: {skipped:?}");
+            assert!(skipped.iter().all(|n| !n.reason.is_empty()), "{what}");
+            let part = rec_with(&partial, EpsilonBounds::default(), &sdf(), paste);
+            assert_eq!(
+                (full.estimator, full.epsilon, &full.reason),
+                (part.estimator, part.epsilon, &part.reason),
+                "{what}"
+            );
+        }
+        // The user's form is costed whatever its accuracy, and the reasons say why the others
+        // are not.
+        let rows = vec![
+            row(Estimator::Forward, 1e-3, 0.1, true),
+            row(Estimator::Central, 1e-3, 0.9, false),
+            row(Estimator::CentralEdge, 1e-3, 0.01, true),
+        ];
+        let (costed, skipped) = forms_to_cost(
+            &rows,
+            EpsilonBounds::default(),
+            &no_t,
+            Some(Estimator::Central),
+        );
+        assert_eq!(
+            costed,
+            vec![
+                Estimator::Forward,
+                Estimator::Central,
+                Estimator::Tetrahedron,
+                Estimator::TetrahedronLoop
+            ]
+        );
+        let why = |e: Estimator| {
+            skipped
+                .iter()
+                .find(|n| n.estimator == e)
+                .map(|n| n.reason.clone())
+        };
+        assert_eq!(
+            why(Estimator::ReverseForward).as_deref(),
+            Some("no epsilon of it meets the bound")
+        );
+        assert_eq!(
+            why(Estimator::CentralEdge).as_deref(),
+            Some("7 map() calls per normal, more than the 4 of a form that meets the bound")
+        );
     }
 
     #[test]

@@ -174,33 +174,41 @@ pub fn references(
         .map_or(1, |n| n.get())
         .clamp(1, 16)
         .min(points.len().max(1));
-    let chunk = points.len().div_ceil(threads).max(1);
     let f = |q: V3| sdf.eval(q);
+    // Each thread takes the next point when it is free: points differ in cost (a step shrunk
+    // near an edge takes more evaluations), and fixed halves left one core idle while the
+    // other finished the harder half. Each reference is computed alone, so the order taken
+    // changes no result.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<RefNormal, InterpError>>>> =
+        points.iter().map(|_| std::sync::Mutex::new(None)).collect();
     std::thread::scope(|s| {
-        let handles: Vec<_> = points
-            .chunks(chunk)
-            .map(|part| {
-                let f = &f;
-                let len = part.len();
-                let h = s.spawn(move || {
-                    part.iter()
-                        .map(|&p| {
-                            let r = reference_at(f, p);
-                            done();
-                            r
-                        })
-                        .collect::<Vec<_>>()
-                });
-                (len, h)
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|(len, h)| {
-                h.join().unwrap_or_else(|_| {
-                    vec![Err(InterpError::internal("a reference thread panicked")); len]
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&p) = points.get(i) else { break };
+                    let r = reference_at(&f, p);
+                    done();
+                    if let Ok(mut slot) = slots[i].lock() {
+                        *slot = Some(r);
+                    }
                 })
             })
-            .collect()
-    })
+            .collect();
+        // Joined here, a thread that panicked leaves its point without a result (an error
+        // below) instead of taking the whole measurement down.
+        for h in handles {
+            let _ = h.join();
+        }
+    });
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .ok()
+                .flatten()
+                .unwrap_or_else(|| Err(InterpError::internal("a reference thread panicked")))
+        })
+        .collect()
 }

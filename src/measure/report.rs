@@ -197,6 +197,10 @@ pub struct Report {
     /// The pass as written measured again beside itself, over the first: the noise the
     /// costs' ranges are widened by (`null` without whole-pass costs).
     pub cost_self_check: Option<super::cost::Ratios>,
+    /// The forms whose cost was not measured, each with why: none can change the choice (a
+    /// form with more `map()` calls than one that meets the bound, one that meets it nowhere);
+    /// empty without costs, and with `--cost-all`.
+    pub not_costed: Vec<super::recommend::NotCosted>,
     pub extremes: Vec<ExtremeRow>,
     pub recommendation: Recommendation,
     pub warnings: Vec<String>,

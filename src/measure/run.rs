@@ -181,13 +181,23 @@ pub fn measure(
             .then(a.epsilon.total_cmp(&b.epsilon))
     });
 
+    // Only the forms whose cost can matter are costed (each cold render of a big pass pays the
+    // driver's whole compile): what the choice weighs, the user's form and the tetrahedron in
+    // both spellings; `--cost-all` costs every form.
+    let (cost_forms, mut not_costed) = if opts.cost_all {
+        (FORMS.to_vec(), Vec::new())
+    } else {
+        recommend::forms_to_cost(
+            &rows,
+            opts.epsilon_bounds,
+            &scene.paste,
+            current_choice
+                .map(|(e, _)| e)
+                .or_else(|| scene.current.as_ref().map(|c| c.estimator)),
+        )
+    };
     let costs: Costs = if opts.cost {
         let rounds = opts.cost_rounds.max(1);
-        progress.stage(
-            "cost (cold compiles of your pass)",
-            // The forms, the pass as written and its self-check copy.
-            ((FORMS.len() + 2) * rounds) as u64,
-        );
         // The epsilon changes no cost; the user's own keeps the pass as close to theirs as can be.
         let eps = match current_choice {
             Some((_, EpsilonChoice::Adaptive(k))) if scene.paste.ray_distance.is_some() => {
@@ -204,9 +214,24 @@ pub fn measure(
             // give each ratio its range, which the text states (see `cost::Ratio`).
             cold_every_round: true,
             steady_frames: cost::STEADY_FRAMES,
+            // The capture render and the probes have just run this worker, lavapipe and LLVM
+            // on this pass: a trivial render is enough to take what is left of a first
+            // process's slowness, where the pass itself cost a whole compile on one core while
+            // the other waited.
+            warm_up: cost::WarmUp::Trivial,
         };
-        match cost::measure_pass_costs(scene, runners.cold, &FORMS, eps, plan, opts.time, progress)?
-        {
+        // The user's function is its form at `eps` when that is its own epsilon.
+        let as_written_form = current_choice.filter(|&(_, e)| e == eps).map(|(f, _)| f);
+        match cost::measure_pass_costs(
+            scene,
+            runners.cold,
+            &cost_forms,
+            eps,
+            as_written_form,
+            plan,
+            opts.time,
+            progress,
+        )? {
             Ok(c) => {
                 warnings.extend(c.warnings.iter().cloned());
                 c
@@ -217,7 +242,7 @@ pub fn measure(
                 ));
                 progress.stage(
                     "cost (cold compiles of the normal alone)",
-                    (FORMS.len() * rounds) as u64,
+                    (cost_forms.len() * rounds) as u64,
                 );
                 let h = match current_choice {
                     Some((_, EpsilonChoice::Fixed(h))) => h,
@@ -231,6 +256,7 @@ pub fn measure(
                     forms: cost::measure_costs(
                         scene,
                         runners.cold,
+                        &cost_forms,
                         &pts,
                         rounds,
                         opts.time,
@@ -243,6 +269,7 @@ pub fn measure(
             }
         }
     } else {
+        not_costed.clear();
         Costs::default()
     };
     attach_costs(&mut rows, &costs.forms);
@@ -290,6 +317,7 @@ pub fn measure(
         costs: costs.forms,
         cost_as_written: costs.as_written,
         cost_self_check: costs.self_check,
+        not_costed,
         extremes: extreme_rows,
         recommendation,
         warnings,

@@ -122,11 +122,16 @@ pub fn render(r: &Report, sweep: bool) -> String {
     let in_pass = r.cost_as_written.is_some();
     let _ = writeln!(
         o,
-        "Best epsilon per estimator (angular error in degrees; cost: {}, cold compile, ratio to the lowest, `~` where the rounds' ranges overlap: no measurable difference)",
+        "Best epsilon per estimator (angular error in degrees; cost: {}, cold compile, ratio to the lowest, `~` where the rounds' ranges overlap: no measurable difference{})",
         if in_pass {
             "your whole pass with the form in place of your normal function"
         } else {
             "one compute dispatch of the normal alone over 512x512 points"
+        },
+        if r.not_costed.is_empty() {
+            ""
+        } else {
+            "; `not costed`: a form whose cost cannot change the recommendation, not measured (why: below)"
         }
     );
     let _ = writeln!(
@@ -169,7 +174,13 @@ pub fn render(r: &Report, sweep: bool) -> String {
             cost_cell(to_lowest(e.estimator, 0)),
             cost_cell(to_lowest(e.estimator, 1)),
             cost_cell(to_lowest(e.estimator, 2)),
-            if e.current { "  <- current" } else { "" }
+            if e.current {
+                "  <- current"
+            } else if r.not_costed.iter().any(|n| n.estimator == e.estimator) {
+                "  not costed"
+            } else {
+                ""
+            }
         );
     }
     if let (Some(w), Some(first)) = (&r.cost_as_written, r.costs.first()) {
@@ -216,7 +227,15 @@ pub fn render(r: &Report, sweep: bool) -> String {
                 x(v.and_then(|v| v.first_frame)),
                 x(v.and_then(|v| v.frame))
             );
+            if c.measured_as_written {
+                let _ = writeln!(
+                    o,
+                    "  {:<17} (your pass as written is this form at this epsilon: not rendered apart, its numbers are the self-check copy's)",
+                    ""
+                );
+            }
         }
+        render_not_costed(&mut o, r);
     } else if !r.costs.is_empty() {
         let _ = writeln!(
             o,
@@ -234,6 +253,7 @@ pub fn render(r: &Report, sweep: bool) -> String {
                 .collect::<Vec<_>>()
                 .join("; ")
         );
+        render_not_costed(&mut o, r);
     }
     if sweep {
         let _ = writeln!(o);
@@ -288,6 +308,13 @@ pub fn render(r: &Report, sweep: bool) -> String {
         let _ = writeln!(o, "warning: {w}");
     }
     o
+}
+
+/// The forms left out of the cost, one line each with why.
+fn render_not_costed(o: &mut String, r: &Report) {
+    for n in &r.not_costed {
+        let _ = writeln!(o, "  {:<17} not costed: {}", n.estimator.as_str(), n.reason);
+    }
 }
 
 fn render_sweep(o: &mut String, r: &Report) {
