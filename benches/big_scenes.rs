@@ -10,7 +10,8 @@
 //!   writes it and exits; its size is printed with the results).
 //! - `--baseline BIN` times another build of the CLI (e.g. a release build of an older commit)
 //!   in the same period, alternating run by run with this one, so the machine's load falls on
-//!   both alike. On a shared machine, quote medians and ranges and the load.
+//!   both alike. On a shared machine, quote medians and ranges and the load (each run's
+//!   1-minute load average as it began is printed beside it).
 //! - CPU time is what the runs' processes (the CLI and its GPU workers) spent, read from this
 //!   process's `cutime`/`cstime`: steadier than wall time on a loaded machine.
 //! - `--phases` runs `measure` once per scene in this process, as the CLI sets it up, and prints
@@ -240,12 +241,20 @@ fn children_cpu_s() -> f64 {
 struct Run {
     wall: f64,
     cpu: f64,
+    /// The 1-minute load average when the run began (the machine may be shared).
+    load: String,
     code: Option<i32>,
     summary: String,
 }
 
 fn run(bin: &Path, args: &[&str], scene: &Path) -> Run {
     let cache = tempfile::tempdir().expect("a temporary shader cache");
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .unwrap_or_default()
+        .split_whitespace()
+        .next()
+        .unwrap_or("?")
+        .to_string();
     let cpu = children_cpu_s();
     let t = Instant::now();
     let out = Command::new(bin)
@@ -271,6 +280,7 @@ fn run(bin: &Path, args: &[&str], scene: &Path) -> Run {
     Run {
         wall,
         cpu,
+        load,
         code: out.status.code(),
         summary,
     }
@@ -294,6 +304,17 @@ fn line(label: &str, runs: &[Run]) {
         median(&mut cpu),
         runs.iter().map(|r| r.code).collect::<Vec<_>>(),
         runs.last().map_or("", |r| r.summary.as_str())
+    );
+    println!(
+        "  {:<34} each run: {}",
+        "",
+        runs.iter()
+            .map(|r| format!(
+                "{:.1} s wall, {:.1} s cpu at load {}",
+                r.wall, r.cpu, r.load
+            ))
+            .collect::<Vec<_>>()
+            .join("; ")
     );
 }
 

@@ -463,9 +463,28 @@ fn the_text_states_what_the_json_of_the_same_run_holds() {
             assert!(costed >= 2, "{path}: {costed} forms costed\n{text}");
             assert!(c >= 3 * costed, "{path}: {c} cost ratios\n{text}");
             let n = check_not_costed(&text, &json);
-            // On the sphere four-call forms meet 0.5 deg: central and its edge form, with more
-            // calls, cannot be recommended, and are not costed.
-            assert!(n >= 2, "{path}: {n} forms not costed\n{text}");
+            // On the sphere four-call forms meet 0.5 deg: the edge form, with seven calls,
+            // cannot be recommended and is not costed. Central, with six, is the scene's own
+            // form at its own epsilon: costed, as the pass as written (the self-check copy's
+            // renders), and the text says so.
+            assert!(n >= 1, "{path}: {n} forms not costed\n{text}");
+            let own = json["costs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|c| c["estimator"] == "central")
+                .unwrap_or_else(|| panic!("the scene's own form is costed\n{text}"));
+            assert_eq!(own["measured_as_written"], true, "{own}");
+            assert!(
+                text.contains("(your pass as written is this form at this epsilon: not rendered apart, its numbers are the self-check copy's)"),
+                "{text}"
+            );
+            let ratio = |k: &str| own["vs_current"][k]["ratio"].as_f64().unwrap();
+            // Its ratios to the pass as written are the self-check's.
+            for k in ["pipeline", "first_frame", "frame"] {
+                let sc = json["cost_self_check"][k]["ratio"].as_f64().unwrap();
+                assert!((ratio(k) - sc).abs() < 1e-9, "{k}: {own}");
+            }
             // The self-check's noise is stated, and the JSON has it.
             assert!(text.contains("self-check"), "{text}");
             assert!(json["cost_self_check"]["first_frame"]["range"].is_array());
