@@ -8,13 +8,12 @@
 
 use super::cost::{Costs, Noise, Ratios};
 use super::estimators::{self, EpsilonChoice, PasteTarget};
-use super::report::{short, CurrentReport, EstimatorRow, Recommendation};
+use super::report::{short, CurrentReport, EstimatorRow, NotCosted, Recommendation};
 use super::target::SdfCall;
 use crate::analysis::normal::MIN_RELATIVE_EPSILON;
 use crate::analysis::Estimator;
 use crate::fix::ray_distance::Threading;
 use crate::rules::EpsilonBounds;
-use serde::Serialize;
 
 /// Frame times within this factor of the fastest count as the same cost.
 pub const SAME_COST: f64 = 1.25;
@@ -180,13 +179,6 @@ fn weigh<'a>(rows: &'a [EstimatorRow], epsilon: EpsilonBounds, paste: &PasteTarg
         fixed_left_out,
         best_failing: None,
     }
-}
-
-/// A form whose cost is not measured, and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct NotCosted {
-    pub estimator: Estimator,
-    pub reason: String,
 }
 
 /// Which forms' costs can matter, from the accuracy rows alone (before any cost is measured):

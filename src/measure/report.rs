@@ -159,6 +159,13 @@ pub struct Recommendation {
     pub caller_edits: Vec<crate::fix::ray_distance::CallerEdit>,
 }
 
+/// A form whose cost is not measured, and why (see `recommend::forms_to_cost`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NotCosted {
+    pub estimator: Estimator,
+    pub reason: String,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
     pub scene: String,
@@ -200,7 +207,7 @@ pub struct Report {
     /// The forms whose cost was not measured, each with why: none can change the choice (a
     /// form with more `map()` calls than one that meets the bound, one that meets it nowhere);
     /// empty without costs, and with `--cost-all`.
-    pub not_costed: Vec<super::recommend::NotCosted>,
+    pub not_costed: Vec<NotCosted>,
     pub extremes: Vec<ExtremeRow>,
     pub recommendation: Recommendation,
     pub warnings: Vec<String>,
