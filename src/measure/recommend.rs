@@ -182,7 +182,7 @@ fn weigh<'a>(rows: &'a [EstimatorRow], epsilon: EpsilonBounds, paste: &PasteTarg
 }
 
 /// Which forms' costs can matter, from the accuracy rows alone (before any cost is measured):
-/// the candidates frame time decides between ([`weigh`]; where no form meets the bound, the
+/// the candidates frame time decides between (`weigh`; where no form meets the bound, the
 /// most accurate, which is given), the user's own form, and the tetrahedron in both spellings,
 /// since `check` asks for the loop (SN201) and the report compares its compile with the
 /// unrolled form's. Every other form is left out with the reason: each cold render of a big
