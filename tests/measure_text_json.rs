@@ -289,6 +289,62 @@ fn check_costs(text: &str, j: &Value) -> usize {
     checked
 }
 
+/// The forms left out of the cost: each of `not_costed` is in the text with its reason, its
+/// table row says `not costed` and has no cost cells, its JSON rows have no cost fields, it is
+/// not among `costs`, and the table header says what `not costed` means. Returns how many.
+fn check_not_costed(text: &str, j: &Value) -> usize {
+    let skipped = j["not_costed"].as_array().expect("not_costed is an array");
+    if !skipped.is_empty() {
+        let header = text
+            .lines()
+            .find(|l| l.starts_with("Best epsilon per estimator"))
+            .unwrap();
+        assert!(
+            header.contains("`not costed`: a form whose cost cannot change the recommendation"),
+            "{header}"
+        );
+    }
+    for n in skipped {
+        let form = n["estimator"].as_str().unwrap();
+        let reason = n["reason"].as_str().unwrap();
+        assert!(!reason.is_empty(), "{n}");
+        let line = format!("{form:<17} not costed: {reason}");
+        assert!(text.contains(&line), "no `{line}` in\n{text}");
+        assert!(
+            j["costs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|c| c["estimator"] != form),
+            "{form} is costed and not"
+        );
+        for r in j["estimators"].as_array().unwrap() {
+            if r["estimator"] == form {
+                for field in ["spirv_words", "pipeline_ms", "frame_ms", "frame_ms_range"] {
+                    assert!(r[field].is_null(), "{form} {field}: {r}");
+                }
+            }
+        }
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(&format!("{form} ")) && l.ends_with("  not costed"))
+            .unwrap_or_else(|| panic!("no table row for {form} saying so\n{text}"));
+        let w: Vec<&str> = row.split_whitespace().collect();
+        assert_eq!(&w[7..11], ["-", "-", "-", "-"], "{row}");
+    }
+    // The forms costed have their numbers in the table.
+    for c in j["costs"].as_array().unwrap() {
+        let form = c["estimator"].as_str().unwrap();
+        assert!(
+            text.lines()
+                .filter(|l| l.starts_with(&format!("{form} ")))
+                .all(|l| !l.ends_with("not costed")),
+            "{form}"
+        );
+    }
+    skipped.len()
+}
+
 /// The best-epsilon table: each row's numbers are its JSON row's, and it is its form's best p99.
 fn check_table(text: &str, j: &Value) -> usize {
     let rows = j["estimators"].as_array().unwrap();
@@ -403,7 +459,32 @@ fn the_text_states_what_the_json_of_the_same_run_holds() {
         assert!(t >= 6, "{path}: {t} table rows\n{text}");
         if cost {
             let c = check_costs(&text, &json);
-            assert!(c >= 18, "{path}: {c} cost ratios\n{text}");
+            let costed = json["costs"].as_array().unwrap().len();
+            assert!(costed >= 2, "{path}: {costed} forms costed\n{text}");
+            assert!(c >= 3 * costed, "{path}: {c} cost ratios\n{text}");
+            let n = check_not_costed(&text, &json);
+            // On the sphere four-call forms meet 0.5 deg: the edge form, with seven calls,
+            // cannot be recommended and is not costed. Central, with six, is the scene's own
+            // form at its own epsilon: costed, as the pass as written (the self-check copy's
+            // renders), and the text says so.
+            assert!(n >= 1, "{path}: {n} forms not costed\n{text}");
+            let own = json["costs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|c| c["estimator"] == "central")
+                .unwrap_or_else(|| panic!("the scene's own form is costed\n{text}"));
+            assert_eq!(own["measured_as_written"], true, "{own}");
+            assert!(
+                text.contains("(your pass as written is this form at this epsilon: not rendered apart, its numbers are the self-check copy's)"),
+                "{text}"
+            );
+            let ratio = |k: &str| own["vs_current"][k]["ratio"].as_f64().unwrap();
+            // Its ratios to the pass as written are the self-check's.
+            for k in ["pipeline", "first_frame", "frame"] {
+                let sc = json["cost_self_check"][k]["ratio"].as_f64().unwrap();
+                assert!((ratio(k) - sc).abs() < 1e-9, "{k}: {own}");
+            }
             // The self-check's noise is stated, and the JSON has it.
             assert!(text.contains("self-check"), "{text}");
             assert!(json["cost_self_check"]["first_frame"]["range"].is_array());
