@@ -361,6 +361,13 @@ const EXPECTED: &[Expected] = &[
         &[],
     ),
     (
+        // The position as two floats (`h(p.x - e, p.z)`): found by what the two arguments
+        // are, not by a vec2 argument.
+        "heightfield_two_floats.glsl",
+        &[("terrainNormal", Heightfield, 4, "0.02", true)],
+        &[],
+    ),
+    (
         "heightfield_vec2.glsl",
         &[("groundNormal", Heightfield, 4, "0.01", true)],
         &[],

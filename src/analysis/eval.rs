@@ -40,6 +40,17 @@ pub struct Sample {
     /// The position is passed inside another value (`m4(vec4(p + e, 0.0))`, a struct field:
     /// `sceneR(Ray(p + e, rd))`), not as the argument itself: what else that value holds.
     pub wrapper: Option<Wrapper>,
+    /// The position passed as two float coordinates (`hf(p.x - e, p.z)`, a heightfield's
+    /// height of x and z): the argument with the second; `arg_index` holds the first.
+    pub second_coordinate: Option<usize>,
+}
+
+impl Sample {
+    /// Whether argument `j` of the call carries the position (or one of its coordinates);
+    /// the others are the SDF's extra arguments.
+    pub fn is_position_arg(&self, j: usize) -> bool {
+        j == self.arg_index || Some(j) == self.second_coordinate
+    }
 }
 
 /// What surrounds a position passed inside another value. The loop rewrite rebuilds it, and
@@ -1264,15 +1275,22 @@ impl Interp<'_, '_> {
                 }
             }
         }
-        let sample = vals.iter().enumerate().find_map(|(j, v)| {
-            self.position_offset(v)
-                .map(|(param, off)| (j, param, off, None))
-                .or_else(|| {
-                    self.wrapped_position(v)
-                        .map(|(param, off, w)| (j, param, off, Some(w)))
-                })
-        });
-        if let Some((arg_index, position_param, offset, wrapper)) = sample {
+        let sample = vals
+            .iter()
+            .enumerate()
+            .find_map(|(j, v)| {
+                self.position_offset(v)
+                    .map(|(param, off)| (j, param, off, None, None))
+                    .or_else(|| {
+                        self.wrapped_position(v)
+                            .map(|(param, off, w)| (j, param, off, Some(w), None))
+                    })
+            })
+            .or_else(|| {
+                self.coordinate_pair(&vals)
+                    .map(|(j, k, param, off)| (j, param, off, None, Some(k)))
+            });
+        if let Some((arg_index, position_param, offset, wrapper, second_coordinate)) = sample {
             let index = self.samples.len();
             if self.centre_atoms.is_none() && !offset.iter().all(Poly::is_zero) {
                 self.centre_atoms = Some(self.atoms.len());
@@ -1288,6 +1306,7 @@ impl Interp<'_, '_> {
                 read_range: None,
                 loop_index: self.loop_stack.last().copied(),
                 wrapper,
+                second_coordinate,
             });
             return Ok(match &ret {
                 Ty::Scalar(Scalar::Float) => {
@@ -1416,6 +1435,33 @@ impl Interp<'_, '_> {
             }
             _ => None,
         }
+    }
+
+    /// Two float arguments that are two components of a vector parameter plus an offset
+    /// (`hf(p.x - e, p.z)`): the first's and the second's index, and the offset as
+    /// [`Self::planar_offset`] gives it for the `vec2` of the two.
+    fn coordinate_pair(&self, vals: &[Value]) -> Option<(usize, usize, usize, [Poly; 3])> {
+        let float = |v: &Value| match v {
+            Value::Num {
+                scalar: Scalar::Float,
+                comps,
+                normalized: 0,
+            } if comps.len() == 1 => Some(comps[0].clone()),
+            _ => None,
+        };
+        let floats: Vec<(usize, Poly)> = vals
+            .iter()
+            .enumerate()
+            .filter_map(|(j, v)| float(v).map(|c| (j, c)))
+            .collect();
+        for (a, (j, cj)) in floats.iter().enumerate() {
+            for (k, ck) in &floats[a + 1..] {
+                if let Some((param, off)) = self.planar_offset(&[cj.clone(), ck.clone()]) {
+                    return Some((*j, *k, param, off));
+                }
+            }
+        }
+        None
     }
 
     /// A `vec2` argument made of two components of a vector parameter plus an offset

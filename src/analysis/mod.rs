@@ -486,7 +486,7 @@ fn normal_function(
         .arg_ranges
         .iter()
         .enumerate()
-        .filter(|(j, _)| *j != first.arg_index)
+        .filter(|(j, _)| !first.is_position_arg(*j))
         .map(|(_, r)| prog.text(r.clone()).trim().to_string())
         .collect();
     let sdf = SdfAccess {

@@ -263,7 +263,7 @@ fn extra_args(prog: &Program<'_>, s: &eval::Sample) -> Vec<String> {
     s.arg_ranges
         .iter()
         .enumerate()
-        .filter(|(j, _)| *j != s.arg_index)
+        .filter(|(j, _)| !s.is_position_arg(*j))
         .map(|(_, r)| prog.text(r.clone()).trim().to_string())
         .collect()
 }

@@ -27,6 +27,10 @@ pub(crate) fn respelled(
 ) -> Option<Respelled> {
     let have = n.geometry.taps.iter().find(|t| t.sample == sample)?.k;
     let s = n.interpretation.samples.get(sample)?;
+    // A position passed as two coordinates has no one argument to respell.
+    if s.second_coordinate.is_some() {
+        return None;
+    }
     let prog = &ctx.analysis.program;
     let arg_range = s.arg_ranges.get(s.arg_index)?.clone();
     let read = s.read_range.clone().unwrap_or(s.call_range.clone());
