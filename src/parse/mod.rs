@@ -155,12 +155,20 @@ pub fn parse_text(
     #[cfg(test)]
     counted::note(text);
     check_nesting(text)?;
+    check_token_paste(text)?;
     check_expansion(text)?;
     let opts = ParseOptions {
         target_vulkan: dialect == Dialect::Vulkan,
         ..ParseOptions::default()
     };
     let mut read = std::borrow::Cow::Borrowed(text);
+    // glsl-lang's preprocessor never returns from a directive with `##` on the last line when
+    // no newline ends it (`#define CAT(a, b) a##b` as a file's last bytes), or when a line
+    // continuation carries it into the end: the text is read with a newline after it, past
+    // every byte of the user's (errors there are put at the text's end).
+    while !read.ends_with('\n') || read.ends_with("\\\n") || read.ends_with("\\\r\n") {
+        read.to_mut().push('\n');
+    }
     if dialect == Dialect::Vulkan {
         vulkan_version(read.to_mut());
     }
@@ -183,7 +191,8 @@ pub fn parse_text(
                 });
             }
             Err(err) => {
-                let range = err.range;
+                let end = text.len();
+                let range = err.range.start.min(end)..err.range.end.min(end);
                 if assumed_types.len() < MAX_TYPE_NAME_RETRIES {
                     if let Some(name) = unknown_type_name(&err.kind, text, &range) {
                         if !assumed_types.contains(&name) {
@@ -416,6 +425,54 @@ fn expected_list(expected: &[String]) -> String {
 
 /// Rejects absurd bracket nesting before the parser sees it, with the position of the first
 /// bracket past the limit.
+/// A directive that glsl-lang's preprocessor never returns from: `##` followed, on the same
+/// logical line, by a `"` that no other closes (`#if a ## "`). Its token pasting then recurses
+/// without end (found by the check_fix fuzz target; a 271-byte input ran for minutes). No
+/// GLSL has a string there, so such a line is refused before it is preprocessed.
+fn check_token_paste(text: &str) -> Result<(), ParseFailure> {
+    if !text.contains("##") {
+        return Ok(());
+    }
+    use crate::source::lex::{self, TokKind};
+    for t in lex::tokenize(text)
+        .iter()
+        .filter(|t| t.kind == TokKind::Directive)
+    {
+        let line = t.text(text);
+        let Some(paste) = line.find("##") else {
+            continue;
+        };
+        let after = &line[paste..];
+        // Quotes in a comment are not the preprocessor's to read (and do not hang it).
+        let mut quotes = Vec::new();
+        let b = after.as_bytes();
+        let mut i = 0;
+        while i < b.len() {
+            match (b[i], b.get(i + 1)) {
+                (b'/', Some(b'/')) => break,
+                (b'/', Some(b'*')) => {
+                    i = after[i + 2..].find("*/").map_or(b.len(), |e| i + 2 + e + 2);
+                    continue;
+                }
+                (b'"', _) => quotes.push(i),
+                _ => {}
+            }
+            i += 1;
+        }
+        if quotes.len() % 2 == 0 {
+            continue;
+        }
+        let at = t.start + paste + quotes[quotes.len() - 1];
+        return Err(ParseFailure {
+            range: at..at + 1,
+            message: "a `\"` that nothing closes after `##` in a directive: GLSL has no strings, \
+                      and glsl-lang's preprocessor does not return from this line"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
 fn check_nesting(text: &str) -> Result<(), ParseFailure> {
     let bytes = text.as_bytes();
     let mut depth = 0usize;
@@ -506,7 +563,10 @@ fn collect_macros(directives: &glsl_lang::lexer::full::Directives, text: &str) -
                 return None;
             };
             let span = d.text_range();
-            let range = usize::from(span.start().offset)..usize::from(span.end().offset);
+            // A directive on the last line may end in the newline the parse added after the
+            // text (see `parse_text`): it ends at the text's end.
+            let end = usize::from(span.end().offset).min(text.len());
+            let range = usize::from(span.start().offset)..end;
             let line = text.get(range.clone())?;
             let (params, body) = split_define(line, def.name());
             Some(MacroDef {
@@ -607,6 +667,47 @@ mod tests {
         assert_eq!(p.macros[0].body, "(min(iFrame,0))");
         assert_eq!(p.macros[0].params, None);
         assert_eq!(p.macros[1].params, Some(vec!["a".to_string()]));
+    }
+
+    #[test]
+    fn token_pasting_on_a_last_line_with_no_newline_parses() {
+        // glsl-lang's preprocessor never returned from this (the check_fix fuzz target's
+        // timeout); read with a newline after the text, it parses, macro and all.
+        for text in [
+            "float f() { return 1.0; }\n#define CAT(a, b) a##b",
+            "float f() { return 1.0; }\n#define CAT(a, b) a## \\\n",
+        ] {
+            let Ok(parsed) = parse_text(text, Dialect::Shadertoy, &[]) else {
+                panic!("{text:?} does not parse");
+            };
+            assert!(parsed.macros.iter().any(|m| m.name == "CAT"), "{text:?}");
+        }
+        // An error at the end of the text is put at its end, not past it.
+        let text = "void f() {";
+        let Err(e) = parse_text(text, Dialect::Shadertoy, &[]) else {
+            panic!("{text:?} parses");
+        };
+        assert!(e.range.end <= text.len(), "{:?}", e.range);
+    }
+
+    #[test]
+    fn an_open_quote_after_token_pasting_is_refused_at_the_quote() {
+        let text = "#if a ## \"x\" \"\n#endif\nfloat f() { return 1.0; }\n";
+        let Err(e) = parse_text(text, Dialect::Shadertoy, &[]) else {
+            panic!("{text:?} parses");
+        };
+        assert_eq!(e.range, 13..14);
+        assert!(e.message.contains("`##`"), "{}", e.message);
+        // Closed quotes, or a quote in a comment, are left to the preprocessor.
+        for text in [
+            "#define C(a, b) a##b // \"\nfloat f() { return 1.0; }\n",
+            "#define C(a, b) a##b /* \" */\nfloat f() { return 1.0; }\n",
+        ] {
+            assert!(
+                parse_text(text, Dialect::Shadertoy, &[]).is_ok(),
+                "{text:?}"
+            );
+        }
     }
 
     #[test]

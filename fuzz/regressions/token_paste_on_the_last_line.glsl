@@ -1,0 +1,1 @@
+#define CAT(a, b) a##b
