@@ -85,29 +85,45 @@ pub fn in_parallel<T: Sync, R: Send>(
     threads: usize,
     f: impl Fn(&T) -> Result<R, MeasureError> + Sync,
 ) -> Result<Vec<R>, MeasureError> {
+    each_on_threads(items, threads, f)
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(MeasureError::Internal("a parallel job was lost".into()))))
+        .collect()
+}
+
+/// `f` over `items` on up to `threads` threads, each taking the next item when it is free
+/// (items differ in cost, and fixed shares left a core idle), the results in the items'
+/// order: `None` for an item whose thread panicked, which takes only that item down.
+pub fn each_on_threads<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<Option<R>> {
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<Result<R, MeasureError>>>> =
+    let slots: Vec<std::sync::Mutex<Option<R>>> =
         items.iter().map(|_| std::sync::Mutex::new(None)).collect();
     std::thread::scope(|s| {
-        for _ in 0..threads.clamp(1, items.len().max(1)) {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(item) = items.get(i) else { break };
-                let r = f(item);
-                if let Ok(mut slot) = slots[i].lock() {
-                    *slot = Some(r);
-                }
-            });
+        let handles: Vec<_> = (0..threads.clamp(1, items.len().max(1)))
+            .map(|_| {
+                s.spawn(|| loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(item) = items.get(i) else { break };
+                    let r = f(item);
+                    if let Ok(mut slot) = slots[i].lock() {
+                        *slot = Some(r);
+                    }
+                })
+            })
+            .collect();
+        // Joined here, a thread that panicked leaves its item without a result instead of
+        // taking the scope, and the whole run, down.
+        for h in handles {
+            let _ = h.join();
         }
     });
     slots
         .into_iter()
-        .map(|m| {
-            m.into_inner()
-                .ok()
-                .flatten()
-                .unwrap_or_else(|| Err(MeasureError::Internal("a parallel job was lost".into())))
-        })
+        .map(|m| m.into_inner().ok().flatten())
         .collect()
 }
 

@@ -175,40 +175,15 @@ pub fn references(
         .clamp(1, 16)
         .min(points.len().max(1));
     let f = |q: V3| sdf.eval(q);
-    // Each thread takes the next point when it is free: points differ in cost (a step shrunk
-    // near an edge takes more evaluations), and fixed halves left one core idle while the
-    // other finished the harder half. Each reference is computed alone, so the order taken
-    // changes no result.
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<Result<RefNormal, InterpError>>>> =
-        points.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    std::thread::scope(|s| {
-        let handles: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&p) = points.get(i) else { break };
-                    let r = reference_at(&f, p);
-                    done();
-                    if let Ok(mut slot) = slots[i].lock() {
-                        *slot = Some(r);
-                    }
-                })
-            })
-            .collect();
-        // Joined here, a thread that panicked leaves its point without a result (an error
-        // below) instead of taking the whole measurement down.
-        for h in handles {
-            let _ = h.join();
-        }
-    });
-    slots
-        .into_iter()
-        .map(|m| {
-            m.into_inner()
-                .ok()
-                .flatten()
-                .unwrap_or_else(|| Err(InterpError::internal("a reference thread panicked")))
-        })
-        .collect()
+    // Points differ in cost (a step shrunk near an edge takes more evaluations), so each
+    // thread takes the next point when it is free. Each reference is computed alone, so the
+    // order taken changes no result.
+    super::jobs::each_on_threads(points, threads, |&p| {
+        let r = reference_at(&f, p);
+        done();
+        r
+    })
+    .into_iter()
+    .map(|r| r.unwrap_or_else(|| Err(InterpError::internal("a reference thread panicked"))))
+    .collect()
 }
