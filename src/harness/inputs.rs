@@ -148,18 +148,22 @@ pub fn scan(src: &str) -> Scan {
         }
     };
 
-    let decls = Declarations::collect(src, &toks);
+    // Collected the first time a texture call on a channel needs a declared size: most passes
+    // sample no channel, and the walk over every token costs more than the rest of the scan.
+    let decls = std::cell::OnceCell::new();
     let mut depth = 0i32;
     let (mut nesting, mut statement) = (0usize, 0usize);
     for t in &toks {
         statement += 1;
-        match t.text(src) {
-            "(" | "[" | "{" => nesting += 1,
-            ")" | "]" | "}" => nesting = nesting.saturating_sub(1),
-            _ => {}
-        }
-        if matches!(t.text(src), ";" | "{" | "}") {
-            statement = 0;
+        if t.kind == TokKind::Punct {
+            match t.text(src) {
+                "(" | "[" => nesting += 1,
+                ")" | "]" => nesting = nesting.saturating_sub(1),
+                "{" => (nesting, statement) = (nesting + 1, 0),
+                "}" => (nesting, statement) = (nesting.saturating_sub(1), 0),
+                ";" => statement = 0,
+                _ => {}
+            }
         }
         out.max_nesting = out.max_nesting.max(nesting);
         out.max_statement_tokens = out.max_statement_tokens.max(statement);
@@ -414,6 +418,9 @@ impl Declarations {
     fn collect(src: &str, toks: &[Tok]) -> Declarations {
         let mut by_name: HashMap<String, Vec<(usize, u8)>> = HashMap::new();
         for (i, t) in toks.iter().enumerate() {
+            if t.kind != TokKind::Ident {
+                continue;
+            }
             let Some(dims) = type_dims(t.text(src)) else {
                 continue;
             };
@@ -477,13 +484,12 @@ fn sampled_channel(
     src: &str,
     toks: &[Tok],
     i: usize,
-    decls: &Declarations,
+    decls: &std::cell::OnceCell<Declarations>,
 ) -> Option<(u8, ChannelKind)> {
-    let func = toks[i].text(src);
-    let coordinate = builtins::coordinate(func)?;
     if !toks.get(i + 1)?.is(src, "(") {
         return None;
     }
+    let coordinate = builtins::coordinate(toks[i].text(src))?;
     let close = lex::matching_close(src, toks, i + 1)?;
     let args = lex::split_args(src, toks, i + 1, close);
     let first = args.first()?;
@@ -491,6 +497,7 @@ fn sampled_channel(
         return None;
     }
     let ch = channel_index(toks[first.start].text(src))?;
+    let decls = decls.get_or_init(|| Declarations::collect(src, toks));
     let dims = guess_dims(src, toks, args.get(1)?.clone(), decls)?;
     let kind = match (coordinate, dims) {
         (Coordinate::Texel, 3) => ChannelKind::Texture3D,
