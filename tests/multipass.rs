@@ -837,6 +837,86 @@ fn channels_bound_in_sdf_normals_toml_read_as_the_manifest_does() {
     );
 }
 
+/// `emit` and `verify` take `--config` and `--no-config` as `check` does: bindings in a file
+/// that is not found by itself apply with `--config`, and the sdf-normals.toml above the
+/// folder is ignored with `--no-config` (the Image pass then reads no buffer, and emit leaves
+/// Buffer A out). A `--config` that cannot be read is an error, exit 2.
+#[test]
+fn emit_and_verify_take_the_configuration_flags() {
+    let d = bound_in_config(FEEDBACK_ENTRY);
+    std::fs::rename(
+        d.path().join("sdf-normals.toml"),
+        d.path().join("bindings.toml"),
+    )
+    .unwrap();
+    let passes = |dir: &str| -> Vec<String> {
+        let table: serde_json::Value =
+            serde_json::from_str(&read(d.path().join(dir).join("passes.json"))).unwrap();
+        table["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["pass"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let o = run_configured(d.path(), &["emit", "feedback", "-o", "found"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert_eq!(passes("found"), ["image"]);
+    let o = run_configured(
+        d.path(),
+        &[
+            "emit",
+            "--config",
+            "bindings.toml",
+            "feedback",
+            "-o",
+            "given",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert_eq!(passes("given"), ["buffer_a", "image"]);
+    std::fs::copy(
+        d.path().join("bindings.toml"),
+        d.path().join("sdf-normals.toml"),
+    )
+    .unwrap();
+    let o = run_configured(
+        d.path(),
+        &["emit", "--no-config", "feedback", "-o", "ignored"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert_eq!(passes("ignored"), ["image"]);
+    for command in ["emit", "verify"] {
+        let o = run_configured(d.path(), &[command, "--config", "missing.toml", "feedback"]);
+        assert_eq!(o.status.code(), Some(2), "{command}: {}", err(&o));
+        assert!(err(&o).contains("missing.toml"), "{command}: {}", err(&o));
+    }
+    std::fs::remove_file(d.path().join("sdf-normals.toml")).unwrap();
+    let o = run_configured(
+        d.path(),
+        &[
+            "verify",
+            "--config",
+            "bindings.toml",
+            "--size",
+            "160x90",
+            "--time",
+            "0",
+            "--format",
+            "json",
+            "feedback",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let whole = doc["files"].as_array().unwrap().last().unwrap().clone();
+    assert_eq!(whole["path"], "feedback (whole shader)");
+    assert_eq!(
+        whole["report"]["passes"],
+        serde_json::json!([["Buffer A", true], ["Image", false]])
+    );
+}
+
 /// A folder that is a shader only because sdf-normals.toml names it (an Image pass alone, no
 /// shadertoy.toml): its pass is checked as a pass of a shader, emitted with its binding, and
 /// `measure` refuses the folder as it refuses any shader folder.

@@ -77,6 +77,9 @@ pub struct EmitArgs {
     /// When to colour diagnostics.
     #[arg(long, value_enum, default_value_t = Color::Auto)]
     pub color: Color,
+    /// The configuration that may bind a shader folder's channels (`[shaders]`).
+    #[command(flatten)]
+    pub config: super::paths::ConfigArgs,
 }
 
 fn parse_channel(s: &str) -> Result<(u8, ChannelKind), String> {
@@ -245,8 +248,13 @@ pub fn run(args: EmitArgs) -> i32 {
     }
     let mut code = EXIT_OK;
     // A folder's channels may be bound in the `sdf-normals.toml` above it ([shaders]).
-    let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
-    let mut resolver = sdf_normals::config::Resolver::discover(&cwd);
+    let mut resolver = match args.config.resolver() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
     for file in &args.files {
         match super::multipass::is_whole_shader(file, &mut resolver) {
             Ok(true) => {

@@ -71,7 +71,7 @@ pub struct Target {
     pub pass: Option<Arc<super::multipass::PassTarget>>,
 }
 
-/// Where configuration comes from (shared by `check` and `fix`).
+/// Where configuration comes from (`check`, `fix`, `emit`, `verify`, `measure`, `server`).
 #[derive(Debug, Args)]
 pub struct ConfigArgs {
     /// Use this configuration file for every input instead of looking for `sdf-normals.toml`

@@ -123,6 +123,10 @@ pub struct VerifyArgs {
         default_missing_value = "HEAD"
     )]
     pub against: Option<String>,
+    /// The configuration that governs a directory's files and may bind a shader folder's
+    /// channels (`[shaders]`), as for `check`.
+    #[command(flatten)]
+    pub config: super::paths::ConfigArgs,
 }
 
 /// The text of `path` at git revision `rev`, from the repository the file is in.
@@ -199,8 +203,13 @@ fn run_batch(
     common: Option<&SourceFile>,
     worker: &Worker,
 ) -> i32 {
-    let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
-    let mut resolver = sdf_normals::config::Resolver::discover(&cwd);
+    let mut resolver = match args.config.resolver() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_ERROR;
+        }
+    };
     let (targets, path_errors) = match super::paths::expand(&args.files, &mut resolver) {
         Ok(x) => x,
         Err(e) => {
