@@ -821,13 +821,19 @@ fn channels_bound_in_sdf_normals_toml_read_as_the_manifest_does() {
     // verify renders the passes the bindings make the Image pass read (lavapipe): Buffer A,
     // fixed, with it; unbound, the Image pass would read nothing and nothing be compared.
     let config = bound_in_config(FEEDBACK_ENTRY);
-    let o = run_configured(
-        config.path(),
-        &[
-            "verify", "--size", "160x90", "--time", "0", "--format", "json", "feedback",
-        ],
-    );
-    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    verifies_buffer_a_with_the_image(config.path(), &[]);
+}
+
+/// `verify` (with `flags`) of the `feedback` folder in `dir` renders Buffer A, fixed, with
+/// the Image pass, as its bindings make the Image pass read it (lavapipe).
+fn verifies_buffer_a_with_the_image(dir: &Path, flags: &[&str]) {
+    let mut args = vec!["verify"];
+    args.extend_from_slice(flags);
+    args.extend([
+        "--size", "160x90", "--time", "0", "--format", "json", "feedback",
+    ]);
+    let o = run_configured(dir, &args);
+    assert_eq!(o.status.code(), Some(0), "{flags:?}: {}", err(&o));
     let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let whole = doc["files"].as_array().unwrap().last().unwrap().clone();
     assert_eq!(whole["path"], "feedback (whole shader)");
@@ -892,29 +898,7 @@ fn emit_and_verify_take_the_configuration_flags() {
         assert!(err(&o).contains("missing.toml"), "{command}: {}", err(&o));
     }
     std::fs::remove_file(d.path().join("sdf-normals.toml")).unwrap();
-    let o = run_configured(
-        d.path(),
-        &[
-            "verify",
-            "--config",
-            "bindings.toml",
-            "--size",
-            "160x90",
-            "--time",
-            "0",
-            "--format",
-            "json",
-            "feedback",
-        ],
-    );
-    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
-    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let whole = doc["files"].as_array().unwrap().last().unwrap().clone();
-    assert_eq!(whole["path"], "feedback (whole shader)");
-    assert_eq!(
-        whole["report"]["passes"],
-        serde_json::json!([["Buffer A", true], ["Image", false]])
-    );
+    verifies_buffer_a_with_the_image(d.path(), &["--config", "bindings.toml"]);
 }
 
 /// A folder that is a shader only because sdf-normals.toml names it (an Image pass alone, no
