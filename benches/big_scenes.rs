@@ -222,18 +222,27 @@ fn args() -> Args {
     a
 }
 
-/// CPU seconds of this process's waited-for children so far (user + system).
-fn children_cpu_s() -> f64 {
+/// The numeric fields of /proc/self/stat after the command name, in clock ticks where they
+/// are times (empty where it cannot be read).
+fn stat_after_name() -> Vec<f64> {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
     // Fields after the command name (which may hold spaces) start at its closing parenthesis.
     let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<f64> = rest
-        .split_whitespace()
+    rest.split_whitespace()
         .map(|x| x.parse().unwrap_or(0.0))
-        .collect();
+        .collect()
+}
+
+/// The sum of fields `range` after the command name ([`stat_after_name`]), in seconds.
+fn stat_seconds(range: std::ops::Range<usize>) -> f64 {
+    let f = stat_after_name();
+    range.map(|i| f.get(i).copied().unwrap_or(0.0)).sum::<f64>() / 100.0
+}
+
+/// CPU seconds of this process's waited-for children so far (user + system).
+fn children_cpu_s() -> f64 {
     // cutime and cstime are fields 16 and 17 of the whole line: 13 and 14 after the name.
-    let ticks = f.get(13).copied().unwrap_or(0.0) + f.get(14).copied().unwrap_or(0.0);
-    ticks / 100.0
+    stat_seconds(13..15)
 }
 
 /// One run: wall and CPU seconds, exit code, and the first line of what it printed that says
@@ -543,12 +552,6 @@ fn phases(scene: &Path) {
 
 /// CPU seconds of this process and its waited-for children (user + system).
 fn self_cpu_s() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|x| x.parse().unwrap_or(0.0))
-        .collect();
     // utime, stime, cutime, cstime: fields 14-17 of the line, 11-14 after the name.
-    f[11..15].iter().sum::<f64>() / 100.0
+    stat_seconds(11..15)
 }
