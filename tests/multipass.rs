@@ -645,15 +645,20 @@ fn a_shader_with_a_pass_that_failed_is_not_rendered_whole() {
         .contains("not rendered whole: a pass of it could not be verified"));
 }
 
+/// `measure`'s refusal of a shader folder: exit 2, and what to give it instead.
+fn refuses_a_shader_folder(o: &Output) {
+    assert_eq!(o.status.code(), Some(2), "{}", err(o));
+    assert!(
+        err(o).contains("measure takes one pass as GLSL, not a whole shader folder"),
+        "{}",
+        err(o)
+    );
+}
+
 #[test]
 fn measure_refuses_a_shader_folder_with_what_to_give_it() {
     let o = run(Path::new(FIXTURES), &["measure", "two_pass"]);
-    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
-    assert!(
-        err(&o).contains("measure takes one pass as GLSL, not a whole shader folder"),
-        "{}",
-        err(&o)
-    );
+    refuses_a_shader_folder(&o);
 }
 
 /// `measure` on an export measures the pass with the normal function (Buffer A here, not the
@@ -936,12 +941,7 @@ fn a_folder_named_in_sdf_normals_toml_is_a_shader_folder() {
         "input:keyboard"
     );
     let o = run_configured(d.path(), &["measure", "solo"]);
-    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
-    assert!(
-        err(&o).contains("measure takes one pass as GLSL, not a whole shader folder"),
-        "{}",
-        err(&o)
-    );
+    refuses_a_shader_folder(&o);
 }
 
 /// Bindings in sdf-normals.toml that cannot be used: one error at its line and column there,
