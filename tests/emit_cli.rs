@@ -9,6 +9,10 @@ mod emit_cli;
 #[allow(dead_code)]
 #[path = "../src/cli/multipass.rs"]
 mod multipass;
+// Its configuration flags (`--config`, `--no-config`) are the CLI's shared ones.
+#[allow(dead_code)]
+#[path = "../src/cli/paths.rs"]
+mod paths;
 
 mod support;
 
