@@ -51,6 +51,17 @@ impl Sample {
     pub fn is_position_arg(&self, j: usize) -> bool {
         j == self.arg_index || Some(j) == self.second_coordinate
     }
+
+    /// The text of the call's other arguments, the SDF's extra arguments (`map(p + e, id)`:
+    /// `id`), in order.
+    pub fn extra_args(&self, prog: &Program<'_>) -> Vec<String> {
+        self.arg_ranges
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| !self.is_position_arg(*j))
+            .map(|(_, r)| prog.text(r.clone()).trim().to_string())
+            .collect()
+    }
 }
 
 /// What surrounds a position passed inside another value. The loop rewrite rebuilds it, and

@@ -482,17 +482,10 @@ fn normal_function(
     let normalize_count = interp.result.as_ref().map_or(0, |v| v.normalized());
 
     let first = &interp.samples[samples[0]];
-    let extra_args = first
-        .arg_ranges
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| !first.is_position_arg(*j))
-        .map(|(_, r)| prog.text(r.clone()).trim().to_string())
-        .collect();
     let sdf = SdfAccess {
         callee,
         accessor: first.accessor.clone(),
-        extra_args,
+        extra_args: first.extra_args(prog),
         position_arg: first.arg_index,
         wrapped: samples.iter().any(|&i| interp.samples[i].wrapper.is_some()),
     };

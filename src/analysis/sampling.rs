@@ -219,7 +219,7 @@ fn stencil(
             && s.position_param == param
             && s.accessor == n.sdf.accessor
             && s.arg_index == n.sdf.position_arg
-            && extra_args(prog, s) == n.sdf.extra_args
+            && s.extra_args(prog) == n.sdf.extra_args
     });
     if !same_sdf || !f.params.get(param)?.ty.is_vec3() {
         return None;
@@ -257,15 +257,6 @@ fn stencil(
         centre: centres == 1,
         position_param: param,
     })
-}
-
-fn extra_args(prog: &Program<'_>, s: &eval::Sample) -> Vec<String> {
-    s.arg_ranges
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| !s.is_position_arg(*j))
-        .map(|(_, r)| prog.text(r.clone()).trim().to_string())
-        .collect()
 }
 
 #[cfg(test)]
