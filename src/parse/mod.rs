@@ -423,8 +423,6 @@ fn expected_list(expected: &[String]) -> String {
     format!(", expected {}", shown.join(", "))
 }
 
-/// Rejects absurd bracket nesting before the parser sees it, with the position of the first
-/// bracket past the limit.
 /// A directive that glsl-lang's preprocessor never returns from: `##` followed, on the same
 /// logical line, by a `"` that no other closes (`#if a ## "`). Its token pasting then recurses
 /// without end (found by the check_fix fuzz target; a 271-byte input ran for minutes). No
@@ -473,6 +471,8 @@ fn check_token_paste(text: &str) -> Result<(), ParseFailure> {
     Ok(())
 }
 
+/// Rejects absurd bracket nesting before the parser sees it, with the position of the first
+/// bracket past the limit.
 fn check_nesting(text: &str) -> Result<(), ParseFailure> {
     let bytes = text.as_bytes();
     let mut depth = 0usize;
