@@ -183,20 +183,23 @@ pub fn measure(
 
     // Only the forms whose cost can matter are costed (each cold render of a big pass pays the
     // driver's whole compile): what the choice weighs, the user's form and the tetrahedron in
-    // both spellings; `--cost-all` costs every form.
-    let (cost_forms, mut not_costed) = if opts.cost_all {
-        (FORMS.to_vec(), Vec::new())
-    } else {
-        recommend::forms_to_cost(
-            &rows,
-            opts.epsilon_bounds,
-            &scene.paste,
-            current_choice
-                .map(|(e, _)| e)
-                .or_else(|| scene.current.as_ref().map(|c| c.estimator)),
-        )
-    };
+    // both spellings; `--cost-all` costs every form. Without costs, none is left out.
+    let mut not_costed = Vec::new();
     let costs: Costs = if opts.cost {
+        let cost_forms = if opts.cost_all {
+            FORMS.to_vec()
+        } else {
+            let (forms, left_out) = recommend::forms_to_cost(
+                &rows,
+                opts.epsilon_bounds,
+                &scene.paste,
+                current_choice
+                    .map(|(e, _)| e)
+                    .or_else(|| scene.current.as_ref().map(|c| c.estimator)),
+            );
+            not_costed = left_out;
+            forms
+        };
         let rounds = opts.cost_rounds.max(1);
         // The epsilon changes no cost; the user's own keeps the pass as close to theirs as can be.
         let eps = match current_choice {
@@ -269,7 +272,6 @@ pub fn measure(
             }
         }
     } else {
-        not_costed.clear();
         Costs::default()
     };
     attach_costs(&mut rows, &costs.forms);
