@@ -239,6 +239,15 @@ fn stat_seconds(range: std::ops::Range<usize>) -> f64 {
     range.map(|i| f.get(i).copied().unwrap_or(0.0)).sum::<f64>() / 100.0
 }
 
+/// /proc/loadavg's line: the 1-, 5- and 15-minute load averages first (empty where it cannot
+/// be read).
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .unwrap_or_default()
+        .trim()
+        .to_string()
+}
+
 /// CPU seconds of this process's waited-for children so far (user + system).
 fn children_cpu_s() -> f64 {
     // cutime and cstime are fields 16 and 17 of the whole line: 13 and 14 after the name.
@@ -258,8 +267,7 @@ struct Run {
 
 fn run(bin: &Path, args: &[&str], scene: &Path) -> Run {
     let cache = tempfile::tempdir().expect("a temporary shader cache");
-    let load = std::fs::read_to_string("/proc/loadavg")
-        .unwrap_or_default()
+    let load = load_average()
         .split_whitespace()
         .next()
         .unwrap_or("?")
@@ -360,7 +368,7 @@ fn main() {
     println!(
         "verify / measure wall and CPU time, cold Mesa shader cache per run, medians of {} runs (ranges of wall time), load {}",
         a.runs,
-        std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim()
+        load_average()
     );
     for scene in &scenes {
         let size = std::fs::read_to_string(scene)
@@ -519,7 +527,7 @@ fn phases(scene: &Path) {
         "{}: measure's default run in {total:.1} s wall, {:.1} s CPU (this process and its workers), load {}",
         scene.display(),
         self_cpu_s() - cpu,
-        std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim()
+        load_average()
     );
     let stages = timeline.stages.into_inner().unwrap();
     for (i, (name, at)) in stages.iter().enumerate() {
