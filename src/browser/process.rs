@@ -95,7 +95,17 @@ impl Profile {
         ));
         // `create_dir`, not `create_dir_all`: a directory that exists is someone else's.
         std::fs::create_dir(&dir)?;
-        Ok(Profile(dir))
+        let profile = Profile(dir);
+        std::fs::create_dir(profile.temp())?;
+        Ok(profile)
+    }
+
+    /// Chromium's `TMPDIR`. Chromium makes its own directories in the temporary folder (the
+    /// process singleton's `org.chromium.Chromium.*` socket folder), and removes them only on
+    /// a clean exit; it is always killed here, so outside the profile they would pile up in
+    /// the user's /tmp, one per run.
+    fn temp(&self) -> PathBuf {
+        self.0.join("tmp")
     }
 }
 
@@ -204,6 +214,7 @@ fn watch(
         .args(extra)
         .arg(format!("--user-data-dir={}", profile.0.display()))
         .arg(url)
+        .env("TMPDIR", profile.temp())
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(log)

@@ -263,7 +263,8 @@ pub fn a_name_webgl2_reserves_is_reported_per_backend(chromium: &Path) {
 
 /// A loop that never ends: the browser is killed at the limit, the verdict is `unverified` with
 /// the reason (exit 3), and nothing of the browser is left (no process with its private
-/// profile, no profile directory). Run as the CLI in a process of its own: the profiles are
+/// profile, nothing in the temporary folder: neither the profile nor Chromium's own
+/// `org.chromium.Chromium.*` folders, which a killed Chromium does not remove). Run as the CLI in a process of its own: the profiles are
 /// named by the verifying process's id, and the other browser tests of this harness run their
 /// Chromium in this process at the same time.
 pub fn a_shader_that_never_ends_is_unverified_and_leaves_no_browser(chromium: &Path) {
@@ -271,8 +272,10 @@ pub fn a_shader_that_never_ends_is_unverified_and_leaves_no_browser(chromium: &P
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("forever.glsl");
     std::fs::write(&file, text).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
     let t = std::time::Instant::now();
     let child = Command::new(env!("CARGO_BIN_EXE_sdf-normals"))
+        .env("TMPDIR", tmp.path())
         .arg("verify")
         .args([&file, &file])
         .args(["--backend", "webgl2", "--timeout", "15", "--format", "json"])
@@ -307,13 +310,12 @@ pub fn a_shader_that_never_ends_is_unverified_and_leaves_no_browser(chromium: &P
         }
     }
     assert!(left.is_empty(), "browser processes left: {left:?}");
-    let dirs: Vec<_> = std::fs::read_dir(std::env::temp_dir())
+    let left: Vec<_> = std::fs::read_dir(tmp.path())
         .unwrap()
         .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
         .map(|e| e.path())
         .collect();
-    assert!(dirs.is_empty(), "profiles left: {dirs:?}");
+    assert!(left.is_empty(), "left in the temporary folder: {left:?}");
 }
 
 /// `fixtures/verify/bumpy_rim.glsl` and its fix: the browsers, like lavapipe, see only rim
