@@ -88,6 +88,11 @@ struct Ctx {
     globals: Vec<Value>,
     locals: Vec<Vec<Value>>,
     iterations: u64,
+    /// Emptied buffers of returned calls, for the next call's expression cache and locals: an
+    /// SDF calls its primitives hundreds of times per evaluation, and allocating both per
+    /// call was a tenth of the interpreter's time.
+    spare_exprs: Vec<Vec<Option<Value>>>,
+    spare_locals: Vec<Vec<Value>>,
 }
 
 impl<'m> Interpreter<'m> {
@@ -147,6 +152,8 @@ impl<'m> Interpreter<'m> {
             globals: self.globals.clone(),
             locals: Vec::new(),
             iterations: 0,
+            spare_exprs: Vec::new(),
+            spare_locals: Vec::new(),
         };
         self.call_function(&mut ctx, function, args)
     }
@@ -162,12 +169,10 @@ impl<'m> Interpreter<'m> {
         if depth > 64 {
             return Err(InterpError::internal("call depth over 64 (recursion?)"));
         }
-        let mut frame = Frame {
-            exprs: vec![None; f.expressions.len()],
-            args,
-            depth,
-        };
-        ctx.locals.push(Vec::with_capacity(f.local_variables.len()));
+        let mut exprs = ctx.spare_exprs.pop().unwrap_or_default();
+        exprs.resize(f.expressions.len(), None);
+        let mut frame = Frame { exprs, args, depth };
+        ctx.locals.push(ctx.spare_locals.pop().unwrap_or_default());
         for (_, lv) in f.local_variables.iter() {
             let v = match lv.init {
                 Some(init) => self.eval(ctx, &mut frame, f, init)?,
@@ -176,7 +181,12 @@ impl<'m> Interpreter<'m> {
             ctx.locals[depth].push(v);
         }
         let flow = self.exec_block(ctx, &mut frame, f, &f.body);
-        ctx.locals.pop();
+        if let Some(mut locals) = ctx.locals.pop() {
+            locals.clear();
+            ctx.spare_locals.push(locals);
+        }
+        frame.exprs.clear();
+        ctx.spare_exprs.push(frame.exprs);
         match flow? {
             Flow::Return(v) => Ok(v),
             _ => Ok(None),
