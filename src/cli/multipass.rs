@@ -140,11 +140,17 @@ impl From<ConfigError> for ShaderError {
 /// `None` when it is not a shader folder, by its files or by a `[shaders]` entry of
 /// `config` that names it (which binds its channels in place of a `shadertoy.toml`).
 fn read_folder(dir: &Path, config: &Config) -> Option<Result<folder::FolderShader, ShaderError>> {
-    let entry = config.shader_folder(dir);
-    if entry.is_none() && !folder::is_shader_folder(dir) {
+    if !is_shader_folder(dir, config) {
         return None;
     }
+    let entry = config.shader_folder(dir);
     Some(folder::read(dir, entry.as_ref().map(|e| e.bound())).map_err(folder_error))
+}
+
+/// A shader folder is one by its files (`shadertoy.toml`, pass files) or by a `[shaders]`
+/// entry of the configuration that governs it: the one test every reader of folders asks.
+fn is_shader_folder(dir: &Path, config: &Config) -> bool {
+    folder::is_shader_folder(dir) || config.shader_folder(dir).is_some()
 }
 
 /// `Err` when `dir` is a shader folder that cannot be read (its manifest is wrong); `config`
@@ -246,7 +252,7 @@ pub fn is_whole_shader(path: &Path, resolver: &mut Resolver) -> Result<bool, Sha
         return Ok(false);
     }
     let config = resolver.for_path(path, true)?;
-    Ok(folder::is_shader_folder(path) || config.shader_folder(path).is_some())
+    Ok(is_shader_folder(path, &config))
 }
 
 /// A whole shader read for `emit`: the shader, each pass's code by index (named as `check`
