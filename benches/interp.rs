@@ -1,11 +1,12 @@
 //! How fast the f64 interpreter evaluates a scene's SDF: the reference stage of `measure`
-//! (`measure::reference`) is nearly all interpreter time, 65 evaluations per point.
+//! (`measure::reference`) is nearly all interpreter time: 12 evaluations for each step tried
+//! and 6 for the sharp-feature test, per point.
 //!
 //! For each scene, the reference normal at a fixed set of points (a Fibonacci sphere of radius
 //! 2, so every scene is timed at the same points whatever its surface), on one thread, best of
-//! `--runs`. It prints the evaluations per second and a checksum of the normals, which must not
-//! change when the interpreter is made faster: the interpreter's results are part of measure's
-//! printed numbers.
+//! `--runs`. It prints the evaluations per second, a checksum of the normals and the count of
+//! points near sharp features. Neither may change when the interpreter is made faster: the
+//! interpreter's results are part of measure's printed numbers.
 //!
 //! `cargo bench --bench interp [-- --runs 5 --points 200 SCENE...]` (default: every scene in
 //! fixtures/measure)
@@ -82,13 +83,16 @@ fn main() {
         };
         let mut best = f64::INFINITY;
         let mut checksum = 0.0f64;
+        let mut sharp = 0;
         let mut per_run = 0;
         for _ in 0..runs {
             evals.set(0);
             checksum = 0.0;
+            sharp = 0;
             let t = Instant::now();
             for &p in &pts {
                 if let Ok(r) = reference::reference_at(&f, p) {
+                    sharp += usize::from(r.sharp);
                     if r.n.iter().all(|c| c.is_finite()) {
                         checksum += r.n[0] + 2.0 * r.n[1] + 3.0 * r.n[2];
                     }
@@ -98,7 +102,7 @@ fn main() {
             per_run = evals.get();
         }
         println!(
-            "{path}: {per_run} evaluations in {:.3} s, {:.0} evaluations/s, checksum {checksum:.15e}",
+            "{path}: {per_run} evaluations in {:.3} s, {:.0} evaluations/s, checksum {checksum:.15e}, {sharp} sharp",
             best,
             per_run as f64 / best
         );

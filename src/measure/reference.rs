@@ -121,6 +121,17 @@ fn differences(
     Ok((g2, g4))
 }
 
+/// The 2nd-order central gradient at step `h`: the first half of [`differences`], at half its
+/// evaluations, for the sharp-feature test, which reads nothing else.
+fn central(f: &dyn Fn(V3) -> Result<f64, InterpError>, p: V3, h: f64) -> Result<V3, InterpError> {
+    let mut g = [0.0; 3];
+    for (a, e) in AXES.iter().enumerate() {
+        let (p1, m1) = (f(add(p, scale(*e, h)))?, f(add(p, scale(*e, -h)))?);
+        g[a] = (p1 - m1) / (2.0 * h);
+    }
+    Ok(g)
+}
+
 /// The reference normal of `f` at `p` (local coordinates of the scene).
 pub fn reference_at(
     f: &dyn Fn(V3) -> Result<f64, InterpError>,
@@ -157,7 +168,7 @@ pub fn reference_at(
         sharp: false,
     });
     if r.converged {
-        let (coarse, _) = differences(f, p, SHARP_STEP)?;
+        let coarse = central(f, p, SHARP_STEP)?;
         // NaN (a coarse difference of zero) counts as sharp.
         r.sharp = angle_deg(coarse, r.n).partial_cmp(&SHARP_DEG) != Some(std::cmp::Ordering::Less);
     }
