@@ -40,47 +40,54 @@ pub fn as_candidate(scene: &Scene) -> Option<(Estimator, EpsilonChoice)> {
 
 pub use crate::fix::estimator::code_step;
 
-/// Measures the current normal and describes it; problems go to `warnings`.
-pub fn report(
+/// Runs the current normal as written at the points, when a probe can call it; problems go
+/// to `warnings`. Apart from [`report`] because it needs the device and not the costs: it runs
+/// beside the other accuracy probes, before the cost renders take both cores.
+pub fn run_as_written(
     scene: &Scene,
     runner: &dyn GpuRunner,
     valid: &[(Hit, RefNormal)],
+    opts: &MeasureOptions,
+    warnings: &mut Vec<String>,
+) -> Option<Summary> {
+    let call = scene.current.as_ref().and_then(|c| c.call.as_ref())?;
+    let tasks: Vec<Task> = valid
+        .iter()
+        .map(|(h, _)| Task {
+            p: h.p,
+            h: h.t,
+            offset: [0.0; 3],
+            case: 0.0,
+        })
+        .collect();
+    match evaluate_function(scene, runner, call, &tasks, opts.time) {
+        Ok(out) => {
+            let errors: Vec<Option<f64>> = out
+                .iter()
+                .zip(valid)
+                .map(|(e, (_, r))| error_of(*e, r))
+                .collect();
+            Some(Summary::of(&errors))
+        }
+        Err(e) => {
+            warnings.push(format!(
+                "the current normal could not be run as written: {e}"
+            ));
+            None
+        }
+    }
+}
+
+/// Describes the current normal: its errors as written (from [`run_as_written`]) or as its
+/// form, and its cost; problems go to `warnings`.
+pub fn report(
+    scene: &Scene,
+    as_written: Option<Summary>,
     rows: &[EstimatorRow],
     costs: &Costs,
-    opts: &MeasureOptions,
     warnings: &mut Vec<String>,
 ) -> Option<CurrentReport> {
     let current_choice = as_candidate(scene);
-    let as_written = match scene.current.as_ref().and_then(|c| c.call.as_ref()) {
-        Some(call) => {
-            let tasks: Vec<Task> = valid
-                .iter()
-                .map(|(h, _)| Task {
-                    p: h.p,
-                    h: h.t,
-                    offset: [0.0; 3],
-                    case: 0.0,
-                })
-                .collect();
-            match evaluate_function(scene, runner, call, &tasks, opts.time) {
-                Ok(out) => {
-                    let errors: Vec<Option<f64>> = out
-                        .iter()
-                        .zip(valid)
-                        .map(|(e, (_, r))| error_of(*e, r))
-                        .collect();
-                    Some(Summary::of(&errors))
-                }
-                Err(e) => {
-                    warnings.push(format!(
-                        "the current normal could not be run as written: {e}"
-                    ));
-                    None
-                }
-            }
-        }
-        None => None,
-    };
     let current = scene.current.as_ref().map(|c| {
         let row = rows.iter().find(|r| r.current);
         // The pass as written where it was measured, else the form's own cost.

@@ -7,6 +7,7 @@ use super::estimators::FORMS;
 use super::evaluate::{evaluate_map, Task};
 use super::extremes;
 use super::geometry::{angle_deg, f64s, normalize, sub, V3};
+use super::jobs;
 use super::options::MeasureOptions;
 use super::rays::fibonacci_sphere;
 use super::report::ExtremeRow;
@@ -58,22 +59,25 @@ pub fn synthetic(
     let n = opts.extreme_points.clamp(1, 256);
     let flat = flat_points(n);
     let seam = union_points(n);
-    let mut rows = Vec::new();
-    for form in FORMS {
-        let mut tasks = Vec::new();
-        for &eps in &opts.epsilons {
-            for (pts, case) in [(&flat, FLAT_CASE), (&seam, UNION_CASE)] {
-                for &p in pts.iter() {
-                    tasks.push(Task {
-                        p,
-                        h: eps as f32,
-                        offset: [0.0; 3],
-                        case,
-                    });
-                }
+    let mut tasks = Vec::new();
+    for &eps in &opts.epsilons {
+        for (pts, case) in [(&flat, FLAT_CASE), (&seam, UNION_CASE)] {
+            for &p in pts.iter() {
+                tasks.push(Task {
+                    p,
+                    h: eps as f32,
+                    offset: [0.0; 3],
+                    case,
+                });
             }
         }
-        let out = evaluate_map(scene, runner, form, SYNTHETIC_MAP, &tasks, opts.time)?;
+    }
+    // One small dispatch per form, mostly the worker's round trip: side by side, as the sweep.
+    let outputs = jobs::in_parallel(&FORMS, jobs::parallel_jobs(), |&form| {
+        evaluate_map(scene, runner, form, SYNTHETIC_MAP, &tasks, opts.time)
+    })?;
+    let mut rows = Vec::new();
+    for (form, out) in FORMS.into_iter().zip(outputs) {
         for (k, &eps) in opts.epsilons.iter().enumerate() {
             let base = k * 2 * n;
             let finite = |e: &[f32; 4]| e[..3].iter().all(|c| c.is_finite());

@@ -172,6 +172,10 @@ pub fn measure(
         extreme_rows.extend(degenerate::synthetic(scene, runners.eval, opts)?);
         progress.advance(1);
     }
+    // Its warnings keep their place in the report, after the costs'.
+    let mut current_warnings = Vec::new();
+    let as_written =
+        current::run_as_written(scene, runners.eval, &valid, opts, &mut current_warnings);
     // Group extremes by case and distance, then estimator, for reading.
     extreme_rows.sort_by(|a, b| {
         case_rank(&a.case)
@@ -276,15 +280,8 @@ pub fn measure(
     };
     attach_costs(&mut rows, &costs.forms);
 
-    let current = current::report(
-        scene,
-        runners.eval,
-        &valid,
-        &rows,
-        &costs,
-        opts,
-        &mut warnings,
-    );
+    warnings.extend(current_warnings);
+    let current = current::report(scene, as_written, &rows, &costs, &mut warnings);
     let mut recommendation = recommend::recommend(
         &rows,
         opts.max_error_deg,
