@@ -92,6 +92,7 @@ struct Ctx {
     /// SDF calls its primitives hundreds of times per evaluation, and allocating both per
     /// call was a tenth of the interpreter's time.
     spare_exprs: Vec<Vec<Option<Value>>>,
+    /// Also the arguments' buffers.
     spare_locals: Vec<Vec<Value>>,
 }
 
@@ -187,6 +188,8 @@ impl<'m> Interpreter<'m> {
         }
         frame.exprs.clear();
         ctx.spare_exprs.push(frame.exprs);
+        frame.args.clear();
+        ctx.spare_locals.push(frame.args);
         match flow? {
             Flow::Return(v) => Ok(v),
             _ => Ok(None),
@@ -314,7 +317,7 @@ impl<'m> Interpreter<'m> {
                 arguments,
                 result,
             } => {
-                let mut args = Vec::with_capacity(arguments.len());
+                let mut args = ctx.spare_locals.pop().unwrap_or_default();
                 for a in arguments {
                     args.push(self.eval(ctx, frame, f, *a)?);
                 }
@@ -440,33 +443,48 @@ fn pure(
             other => return Err(InterpError::unsupported(format!("the literal {other:?}"))),
         }),
         E::ZeroValue(ty) => zero_of(module, *ty),
-        E::Compose { ty, components } => {
-            let mut parts = Vec::with_capacity(components.len());
-            for c in components {
-                parts.push(operand(*c)?);
-            }
-            match &module.types[*ty].inner {
-                T::Vector { .. } => {
-                    let mut items = Vec::with_capacity(4);
-                    for p in parts {
-                        match p {
-                            Value::Scalar(s) => items.push(s),
-                            Value::Vector(v) => items.extend_from_slice(v.items()),
-                            other => {
-                                return Err(InterpError::internal(format!(
-                                    "vector built from {other:?}"
-                                )))
+        E::Compose { ty, components } => match &module.types[*ty].inner {
+            // Vectors are built on the stack: `vec3(...)` is among the commonest expressions
+            // of an SDF, and two allocations per constructor were a visible share of its time.
+            T::Vector { .. } => {
+                let mut items = [Scalar::F(0.0); 4];
+                let mut n = 0;
+                for c in components {
+                    match operand(*c)? {
+                        Value::Scalar(s) => {
+                            if n < 4 {
+                                items[n] = s;
+                            }
+                            n += 1;
+                        }
+                        Value::Vector(v) => {
+                            for s in v.items() {
+                                if n < 4 {
+                                    items[n] = *s;
+                                }
+                                n += 1;
                             }
                         }
+                        other => {
+                            return Err(InterpError::internal(format!(
+                                "vector built from {other:?}"
+                            )))
+                        }
                     }
-                    Ok(Value::Vector(Vector::new(&items[..items.len().min(4)])))
                 }
-                _ => Ok(Value::Composite(parts)),
+                Ok(Value::Vector(Vector::new(&items[..n.min(4)])))
             }
-        }
+            _ => {
+                let mut parts = Vec::with_capacity(components.len());
+                for c in components {
+                    parts.push(operand(*c)?);
+                }
+                Ok(Value::Composite(parts))
+            }
+        },
         E::Splat { size, value } => {
             let s = operand(*value)?.scalar()?;
-            Ok(Value::Vector(Vector::new(&vec![s; *size as usize])))
+            Ok(Value::Vector(Vector::new(&[s; 4][..*size as usize])))
         }
         E::Swizzle {
             size,
@@ -476,11 +494,11 @@ fn pure(
             let Value::Vector(v) = operand(*vector)? else {
                 return Err(InterpError::internal("swizzle of a non-vector"));
             };
-            let items: Vec<Scalar> = pattern[..*size as usize]
-                .iter()
-                .map(|c| v.c[*c as usize])
-                .collect();
-            Ok(Value::Vector(Vector::new(&items)))
+            let mut items = [Scalar::F(0.0); 4];
+            for (item, c) in items.iter_mut().zip(&pattern[..*size as usize]) {
+                *item = v.c[*c as usize];
+            }
+            Ok(Value::Vector(Vector::new(&items[..*size as usize])))
         }
         E::Access { base, index } => {
             let i = operand(*index)?.as_f64()? as usize;
@@ -509,11 +527,20 @@ fn pure(
             arg2,
             arg3,
         } => {
-            let mut args = vec![operand(*arg)?];
-            for a in [arg1, arg2, arg3].into_iter().flatten() {
-                args.push(operand(*a)?);
+            // On the stack, as vectors are: one allocation per `length` or `max` was too many.
+            let a0 = operand(*arg)?;
+            match (arg1, arg2, arg3) {
+                (None, _, _) => math::call(*fun, &[a0]),
+                (Some(b), None, _) => math::call(*fun, &[a0, operand(*b)?]),
+                (Some(b), Some(c), None) => {
+                    let b = operand(*b)?;
+                    math::call(*fun, &[a0, b, operand(*c)?])
+                }
+                (Some(b), Some(c), Some(d)) => {
+                    let (b, c) = (operand(*b)?, operand(*c)?);
+                    math::call(*fun, &[a0, b, c, operand(*d)?])
+                }
             }
-            math::call(*fun, &args)
         }
         E::As {
             expr,
