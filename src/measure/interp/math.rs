@@ -35,7 +35,7 @@ fn arg(args: &[Value], i: usize, fun: M) -> Result<&Value, InterpError> {
 
 fn matrix(v: &Value) -> Result<Vec<Vec<f64>>, InterpError> {
     match v {
-        Value::Composite(cols) => cols.iter().map(f64s).collect(),
+        Value::Composite(cols) => cols.iter().map(|c| Ok(f64s(c)?.to_vec())).collect(),
         other => Err(InterpError::internal(format!(
             "expected a matrix, got {other:?}"
         ))),
@@ -243,41 +243,33 @@ pub fn call(fun: M, args: &[Value]) -> Result<Value, InterpError> {
         }
         M::Distance => {
             let (p, q) = (f64s(a()?)?, f64s(b()?)?);
-            let d: Vec<f64> = p.iter().zip(&q).map(|(x, y)| x - y).collect();
+            let d = p.zip_map(&q, |x, y| x - y);
             Ok(Value::f(dot(&d, &d).sqrt()))
         }
         M::Normalize => {
             let v = f64s(a()?)?;
             let l = dot(&v, &v).sqrt();
-            Ok(from_f64s(&v.iter().map(|x| x / l).collect::<Vec<_>>()))
+            Ok(from_f64s(&v.map(|x| x / l)))
         }
         M::FaceForward => {
             let (n, i, nref) = (f64s(a()?)?, f64s(b()?)?, f64s(c()?)?);
             let s = if dot(&nref, &i) < 0.0 { 1.0 } else { -1.0 };
-            Ok(from_f64s(&n.iter().map(|x| s * x).collect::<Vec<_>>()))
+            Ok(from_f64s(&n.map(|x| s * x)))
         }
         M::Reflect => {
             let (i, n) = (f64s(a()?)?, f64s(b()?)?);
             let d = dot(&n, &i);
-            Ok(from_f64s(
-                &i.iter()
-                    .zip(&n)
-                    .map(|(x, y)| x - 2.0 * d * y)
-                    .collect::<Vec<_>>(),
-            ))
+            Ok(from_f64s(&i.zip_map(&n, |x, y| x - 2.0 * d * y)))
         }
         M::Refract => {
             let (i, n) = (f64s(a()?)?, f64s(b()?)?);
             let eta = c()?.as_f64()?;
             let d = dot(&n, &i);
             let k = 1.0 - eta * eta * (1.0 - d * d);
-            let out: Vec<f64> = if k < 0.0 {
-                vec![0.0; i.len()]
+            let out = if k < 0.0 {
+                i.map(|_| 0.0)
             } else {
-                i.iter()
-                    .zip(&n)
-                    .map(|(x, y)| eta * x - (eta * d + k.sqrt()) * y)
-                    .collect()
+                i.zip_map(&n, |x, y| eta * x - (eta * d + k.sqrt()) * y)
             };
             Ok(from_f64s(&out))
         }

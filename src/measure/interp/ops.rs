@@ -121,10 +121,64 @@ pub fn map3(
     Ok(Value::Vector(Vector::new(&out[..len])))
 }
 
-pub fn f64s(v: &Value) -> Result<Vec<f64>, InterpError> {
+/// The components of a scalar or vector as floats, on the stack: `length`, `dot` and
+/// `normalize` take them for every call, and a `Vec` each was an allocation per call.
+#[derive(Clone, Copy)]
+pub struct F64s {
+    len: usize,
+    x: [f64; 4],
+}
+
+impl std::ops::Deref for F64s {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.x[..self.len]
+    }
+}
+
+impl F64s {
+    /// `len` zeros (at most 4: a vector's or a matrix column's).
+    fn zeros(len: usize) -> F64s {
+        F64s {
+            len: len.min(4),
+            x: [0.0; 4],
+        }
+    }
+
+    /// `f` of each component.
+    pub fn map(mut self, f: impl Fn(f64) -> f64) -> F64s {
+        for x in &mut self.x[..self.len] {
+            *x = f(*x);
+        }
+        self
+    }
+
+    /// `f` of each pair of components, as long as the shorter.
+    pub fn zip_map(mut self, other: &F64s, f: impl Fn(f64, f64) -> f64) -> F64s {
+        self.len = self.len.min(other.len);
+        for (x, y) in self.x[..self.len].iter_mut().zip(other.iter()) {
+            *x = f(*x, *y);
+        }
+        self
+    }
+}
+
+pub fn f64s(v: &Value) -> Result<F64s, InterpError> {
+    let mut x = [0.0; 4];
     match v {
-        Value::Scalar(s) => Ok(vec![s.as_f64()]),
-        Value::Vector(x) => Ok(x.items().iter().map(|s| s.as_f64()).collect()),
+        Value::Scalar(s) => {
+            x[0] = s.as_f64();
+            Ok(F64s { len: 1, x })
+        }
+        Value::Vector(v) => {
+            for (o, s) in x.iter_mut().zip(v.items()) {
+                *o = s.as_f64();
+            }
+            Ok(F64s {
+                len: v.items().len(),
+                x,
+            })
+        }
         other => Err(InterpError::internal(format!(
             "expected a vector, got {other:?}"
         ))),
@@ -135,8 +189,11 @@ pub fn from_f64s(v: &[f64]) -> Value {
     if v.len() == 1 {
         return Value::f(v[0]);
     }
-    let items: Vec<Scalar> = v.iter().map(|&x| Scalar::F(x)).collect();
-    Value::Vector(Vector::new(&items))
+    let mut items = [Scalar::F(0.0); 4];
+    for (o, &x) in items.iter_mut().zip(v) {
+        *o = Scalar::F(x);
+    }
+    Value::Vector(Vector::new(&items[..v.len().min(4)]))
 }
 
 pub fn unary(op: U, v: &Value) -> Result<Value, InterpError> {
@@ -158,7 +215,7 @@ fn is_matrix(v: &Value) -> bool {
     matches!(v, Value::Composite(items) if matches!(items.first(), Some(Value::Vector(_))))
 }
 
-fn columns(m: &Value) -> Result<Vec<Vec<f64>>, InterpError> {
+fn columns(m: &Value) -> Result<Vec<F64s>, InterpError> {
     match m {
         Value::Composite(cols) => cols.iter().map(f64s).collect(),
         other => Err(InterpError::internal(format!(
@@ -167,22 +224,25 @@ fn columns(m: &Value) -> Result<Vec<Vec<f64>>, InterpError> {
     }
 }
 
-fn from_columns(cols: &[Vec<f64>]) -> Value {
+fn from_columns(cols: &[F64s]) -> Value {
     Value::Composite(cols.iter().map(|c| from_f64s(c)).collect())
 }
 
-/// Linear algebra products; `None` when neither side is a matrix.
+/// Linear algebra products; `None` when neither side is a matrix. Each sum runs over the
+/// columns in order, as it always has: the f64 results are part of measure's numbers.
 fn matrix_product(a: &Value, b: &Value) -> Result<Option<Value>, InterpError> {
     match (is_matrix(a), is_matrix(b)) {
         (true, true) => {
             let (ma, mb) = (columns(a)?, columns(b)?);
             let rows = ma[0].len();
-            let out: Vec<Vec<f64>> = mb
+            let out: Vec<F64s> = mb
                 .iter()
                 .map(|col| {
-                    (0..rows)
-                        .map(|r| ma.iter().zip(col).map(|(ca, x)| ca[r] * x).sum())
-                        .collect()
+                    let mut o = F64s::zeros(rows);
+                    for r in 0..rows {
+                        o.x[r] = ma.iter().zip(col.iter()).map(|(ca, x)| ca[r] * x).sum();
+                    }
+                    o
                 })
                 .collect();
             Ok(Some(from_columns(&out)))
@@ -190,17 +250,18 @@ fn matrix_product(a: &Value, b: &Value) -> Result<Option<Value>, InterpError> {
         (true, false) if matches!(b, Value::Vector(_)) => {
             let (m, v) = (columns(a)?, f64s(b)?);
             let rows = m[0].len();
-            let out: Vec<f64> = (0..rows)
-                .map(|r| m.iter().zip(&v).map(|(c, x)| c[r] * x).sum())
-                .collect();
+            let mut out = F64s::zeros(rows);
+            for r in 0..rows {
+                out.x[r] = m.iter().zip(v.iter()).map(|(c, x)| c[r] * x).sum();
+            }
             Ok(Some(from_f64s(&out)))
         }
         (false, true) if matches!(a, Value::Vector(_)) => {
             let (v, m) = (f64s(a)?, columns(b)?);
-            let out: Vec<f64> = m
-                .iter()
-                .map(|c| c.iter().zip(&v).map(|(x, y)| x * y).sum())
-                .collect();
+            let mut out = F64s::zeros(m.len());
+            for (o, c) in out.x.iter_mut().zip(&m) {
+                *o = c.iter().zip(v.iter()).map(|(x, y)| x * y).sum();
+            }
             Ok(Some(from_f64s(&out)))
         }
         _ => Ok(None),
@@ -361,9 +422,13 @@ pub fn select(cond: &Value, accept: &Value, reject: &Value) -> Result<Value, Int
 
 pub fn relational(fun: naga::RelationalFunction, v: &Value) -> Result<Value, InterpError> {
     use naga::RelationalFunction as R;
-    let comps: Vec<Scalar> = match v {
-        Value::Scalar(s) => vec![*s],
-        Value::Vector(x) => x.items().to_vec(),
+    let one;
+    let comps: &[Scalar] = match v {
+        Value::Scalar(s) => {
+            one = [*s];
+            &one
+        }
+        Value::Vector(x) => x.items(),
         other => return Err(InterpError::internal(format!("relational on {other:?}"))),
     };
     match fun {

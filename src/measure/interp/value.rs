@@ -199,10 +199,10 @@ pub fn zero_of(module: &naga::Module, ty: naga::Handle<naga::Type>) -> Result<Va
         T::Scalar(s) => Value::Scalar(scalar_zero(s.kind)?),
         T::Vector { size, scalar } => {
             let z = scalar_zero(scalar.kind)?;
-            Value::Vector(Vector::new(&vec![z; *size as usize]))
+            Value::Vector(Vector::new(&[z; 4][..*size as usize]))
         }
         T::Matrix { columns, rows, .. } => {
-            let col = Value::Vector(Vector::new(&vec![Scalar::F(0.0); *rows as usize]));
+            let col = Value::Vector(Vector::new(&[Scalar::F(0.0); 4][..*rows as usize]));
             Value::Composite(vec![col; *columns as usize])
         }
         T::Array { base, size, .. } => {
