@@ -96,12 +96,13 @@ fn json_has_the_stable_shape_and_plots_are_written() {
         assert!(num(&c["first_frame_ms"], "first_frame_ms") > 0.0);
     }
     let cost = |f: &str| costs.iter().find(|c| c["estimator"] == f).unwrap();
-    // The scene's own form, substituted, is the pass as written give or take naming; a
-    // six-call form is a bigger pass than a four-call one, and the whole pass is far bigger
+    // The scene's own form, substituted, is the pass as written give or take its spelling
+    // (the file stores the components one by one: 3.4 % more words, the same in every build);
+    // a six-call form is a bigger pass than a four-call one, and the whole pass is far bigger
     // than a normal alone would be.
     let own = words(cost("forward")) as f64 / words(written) as f64;
     assert!(
-        (0.97..1.03).contains(&own),
+        (0.95..1.0).contains(&own),
         "forward {own}x the pass as written"
     );
     assert!(words(cost("central")) > words(cost("forward")));

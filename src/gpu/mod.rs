@@ -38,6 +38,18 @@ pub use job::{
     RenderOutput, RenderTimings, StorageBuffer,
 };
 pub use loops::{LoopCounts, LoopSummary, LOOP_LIMIT};
+
+/// The SPIR-V options of every module the device runs, and of the sizes `measure` reports:
+/// naga's defaults without debug names. naga's default turns the names on in debug builds
+/// only, so the same scene's word counts (and the code the driver got) differed between a
+/// debug and a release build of this tool, by 10 % on `fixtures/check/forward.glsl`. Without
+/// names the words count the code alone. (`emit` writes names on purpose: its output is for
+/// reading; see `emit::spirv_options`.)
+pub fn spirv_options() -> naga::back::spv::Options<'static> {
+    let mut o = naga::back::spv::Options::default();
+    o.flags.remove(naga::back::spv::WriterFlags::DEBUG);
+    o
+}
 pub use multipass::{ChannelInput, MultipassJob, MultipassOutput, PassJob};
 pub use progress::{NoProgress, Progress};
 pub use textures::{channel_textures, parse_channel_arg, set_channel_resolutions, ChannelTexture};

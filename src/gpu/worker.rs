@@ -210,7 +210,7 @@ fn encode_module(
             .map(|s| (WireFormat::Wgsl, s.into_bytes()))
     };
     let spirv = || {
-        let options = naga::back::spv::Options::default();
+        let options = super::spirv_options();
         let pipeline = naga::back::spv::PipelineOptions {
             shader_stage: stage,
             entry_point: "main".to_string(),

@@ -51,7 +51,7 @@ impl Probe {
             shader_stage: stage,
             entry_point: "main".to_string(),
         };
-        let options = naga::back::spv::Options::default();
+        let options = crate::gpu::spirv_options();
         catch_unwind(AssertUnwindSafe(|| {
             naga::back::spv::write_vec(&self.module, &self.info, &options, Some(&pipeline))
         }))
