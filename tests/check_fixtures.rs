@@ -380,6 +380,35 @@ const EXPECTED: &[Expected] = &[
         ],
         &[],
     ),
+    // Heightfield signs (issue 26): x and z differenced opposite ways, both reversed for the
+    // surface the march reads, and the forms that stay silent.
+    (
+        "sn006_heightfield_mixed.glsl",
+        &[
+            ("duneNormal", Heightfield, 4, "0.01", false),
+            ("ridgeNormal", Heightfield, 3, "0.005", false),
+        ],
+        &["SN006", "SN006", "SN103"],
+    ),
+    (
+        "sn006_heightfield_reversed.glsl",
+        &[
+            ("hillNormal", Heightfield, 4, "0.002", true),
+            ("pitNormal", Heightfield, 4, "0.004", true),
+        ],
+        &["SN006", "SN103", "SN006", "SN103"],
+    ),
+    (
+        "sn006_clean.glsl",
+        &[
+            ("meadowNormal", Heightfield, 4, "0.003", true),
+            ("craterNormal", Heightfield, 4, "0.003", true),
+            ("duneNormal", Heightfield, 4, "0.01", true),
+            ("screeNormal", Heightfield, 4, "0.003", true),
+            ("cliffNormal", Heightfield, 4, "0.003", false),
+        ],
+        &["SN103", "SN103", "SN103", "SN103"],
+    ),
     (
         "other_frame.glsl",
         &[

@@ -93,6 +93,9 @@ pub struct Geometry {
     pub s: [f64; 3],
     /// The axis a heightfield normal does not sample (its y component is set, not measured).
     pub up: Option<usize>,
+    /// The sign of a heightfield normal's set component (`+1` for `2.0*e.x`, with the step
+    /// read as positive); `None` without [`Geometry::up`] or when it cannot be told.
+    pub up_sign: Option<i8>,
     /// A scalar parameter that stands in for the centre sample: it enters each component with
     /// minus the weight of that component's samples (`len - map(p - e.xyy)`, `vec3(...) - d`),
     /// so the estimator is balanced when the caller passes `f(p)`, which it does (the march's
@@ -171,6 +174,34 @@ impl Geometry {
             self.lambda() > 0.0
         };
         self.linear && self.imbalance() < 1e-3 && self.anisotropy() < 1e-3 && sign_ok
+    }
+
+    /// A heightfield normal's two horizontal differences, when each component of the plane is
+    /// a whole difference along its own axis, balanced, of one magnitude: per plane axis (in
+    /// order), the axis and the direction it is differenced in (`1` for `h(x + e) - h(x - e)`
+    /// or `h(x + e) - h`, `-1` for the reverse). `None` for anything else, which is another
+    /// finding's or none.
+    pub fn heightfield_slopes(&self) -> Option<[(usize, i8); 2]> {
+        let up = self.up?;
+        if !self.linear || self.imbalance() >= 1e-3 {
+            return None;
+        }
+        let [a, b] = match up {
+            0 => [1, 2],
+            1 => [0, 2],
+            _ => [0, 1],
+        };
+        let (da, db) = (self.m[a][a], self.m[b][b]);
+        let magnitude = da.abs().max(db.abs());
+        let across = self.m[a][b].abs().max(self.m[b][a].abs());
+        if magnitude == 0.0
+            || (da.abs() - db.abs()).abs() > 1e-3 * magnitude
+            || across > 1e-3 * magnitude
+        {
+            return None;
+        }
+        let sign = |d: f64| if d > 0.0 { 1 } else { -1 };
+        Some([(a, sign(da)), (b, sign(db))])
     }
 
     /// Whether the estimator is the gradient with its axes swapped or flipped: balanced
@@ -363,6 +394,7 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         m: [[0.0; 3]; 3],
         s: [0.0; 3],
         up: None,
+        up_sign: None,
         centre_param: None,
         zero_comps: [false; 3],
         stray: None,
@@ -511,6 +543,9 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
 
     let off_centre: Vec<&Tap> = taps.iter().filter(|t| !t.is_centre()).collect();
     let up = comps.and_then(|comps| heightfield_up(interp, &off_centre, comps));
+    let up_sign = up
+        .zip(comps)
+        .and_then(|(u, comps)| set_sign(&comps[u], &scale));
     // One sample offset along two axes by the others' step, where every other sample is on one
     // axis: the swizzle typo `p - e.yxx` for `e.yxy`. The estimator is still an axis form,
     // with that sample the rules name.
@@ -561,6 +596,7 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         m,
         s,
         up,
+        up_sign,
         centre_param,
         zero_comps,
         stray,
@@ -584,6 +620,17 @@ fn heightfield_up(interp: &Interpretation, off_centre: &[&Tap], comps: &[Poly]) 
             && !comp.any_atom(|a| interp.atoms.uses_samples(a) || interp.atoms.uses_position(a));
         flat && spans && set
     })
+}
+
+/// The sign of a sample-free component against the step `scale` (read as positive): of a
+/// constant (`1.0`), a multiple of the step (`2.0*e.x`) or of its square (`4*e*e`, a cross
+/// product of the tangents). `None` for anything else, whose sign depends on values unknown.
+fn set_sign(comp: &Poly, scale: &Poly) -> Option<i8> {
+    let k = comp
+        .as_const()
+        .or_else(|| comp.ratio_to(scale))
+        .or_else(|| comp.ratio_to(&scale.mul(scale)?))?;
+    (k != 0.0).then_some(if k > 0.0 { 1 } else { -1 })
 }
 
 /// The coefficient of sample `sample` in one result component, as a polynomial over the other

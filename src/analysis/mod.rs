@@ -11,6 +11,7 @@ pub mod bump;
 pub mod eval;
 pub mod fresnel;
 pub mod geometry;
+pub mod height;
 pub mod inline_size;
 pub mod normal;
 pub mod poly;

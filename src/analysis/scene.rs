@@ -22,6 +22,9 @@ pub struct NormalCall {
     pub ray_distance: Option<String>,
     /// The caller uses the normal only in ways its sign does not change (`abs(n)`, `n*n`).
     pub sign_insensitive: bool,
+    /// For a heightfield normal: the caller reads only its vertical component (`n.y`,
+    /// `dot(n, vec3(0, 1, 0))`) or its sign-free forms, which a horizontal mirror leaves alone.
+    pub up_only: bool,
     /// The caller negates the result before using it (`-nrm(p)`, `n = nrm(p); n = -n;`).
     pub negated: bool,
     /// The caller moves a point along the result by a positive constant (`p + n*0.01`, the
@@ -83,6 +86,9 @@ impl SceneInfo {
                 let sign_insensitive =
                     caller_def.is_some_and(|def| sign_insensitive_use(def, &site.range));
                 let negated = caller_def.is_some_and(|def| negated_use(def, &site.range));
+                let up_only = n.geometry.up.is_some_and(|up| {
+                    caller_def.is_some_and(|def| up_only_use(def, &site.range, up))
+                });
                 let offsets_along = caller_def.is_some_and(|def| offsets_along(def, &site.range));
                 let reordered = caller_def.and_then(|def| reordered_use(def, &site.range));
                 let normalized_later =
@@ -90,6 +96,7 @@ impl SceneInfo {
                 let needs_unit = caller_def.is_some_and(|def| needs_unit(def, &site.range));
                 calls.entry(n.name.clone()).or_default().push(NormalCall {
                     sign_insensitive,
+                    up_only,
                     negated,
                     offsets_along,
                     reordered,
@@ -348,6 +355,83 @@ fn comparisons(e: &ast::Expr, f: &mut impl FnMut(f64)) {
 /// or through a local it initialises. Anything the walk does not model counts as a use that
 /// depends on the sign, so that SN004 stays quiet only when it certainly changes nothing.
 pub(crate) fn sign_insensitive_use(def: &ast::FunctionDefinition, call: &Range<usize>) -> bool {
+    uses_only(def, call, &|value, parent| sign_free(value, parent))
+}
+
+/// `value` (the normal, or a local holding it) read in a way its sign does not change:
+/// `abs(n)`, `n*n`, `dot(n, n)`.
+fn sign_free(value: &ast::Expr, parent: Option<&ast::Expr>) -> bool {
+    let same = |x: &ast::Expr| same_value(x, value);
+    match parent.map(|p| &p.content) {
+        Some(E::FunCall(id, args)) => {
+            let name = id.as_ident().map(|i| i.0.as_str());
+            (name == Some("abs") && args.len() == 1)
+                || (name == Some("dot") && args.len() == 2 && args.iter().all(&same))
+        }
+        Some(E::Binary(op, a, b)) => {
+            matches!(op.content, ast::BinaryOpData::Mult) && same(a) && same(b)
+        }
+        _ => false,
+    }
+}
+
+/// Whether two expressions are the same variable, or one and the same node.
+fn same_value(x: &ast::Expr, value: &ast::Expr) -> bool {
+    std::ptr::eq(x, value)
+        || matches!((&x.content, &value.content), (E::Variable(a), E::Variable(b)) if a.0 == b.0)
+}
+
+/// Whether the value of the call at `call` inside `def` is only ever read through its
+/// component `up` (`n.y`, `dot(n, vec3(0, 1, 0))`) or in ways its sign does not change,
+/// directly or through a local it initialises: a heightfield normal mirrored horizontally
+/// shows the same there (steepness for grass and snow, `n.y` as light from above).
+pub(crate) fn up_only_use(def: &ast::FunctionDefinition, call: &Range<usize>, up: usize) -> bool {
+    let spellings = [["x", "r", "s"], ["y", "g", "t"], ["z", "b", "p"]][up];
+    let constant = |e: &ast::Expr| {
+        matches!(e.content, E::FloatConst(_) | E::IntConst(_))
+            || matches!(&e.content, E::Unary(_, x) if matches!(x.content, E::FloatConst(_) | E::IntConst(_)))
+    };
+    let zero = |e: &ast::Expr| {
+        matches!(e.content, E::FloatConst(c) if c == 0.0) || matches!(e.content, E::IntConst(0))
+    };
+    // `vec3(0, k, 0)` with the one non-zero component at `up`.
+    let vertical = |e: &ast::Expr| {
+        let E::FunCall(id, args) = &e.content else {
+            return false;
+        };
+        let is_vec3 = matches!(&id.content, ast::FunIdentifierData::TypeSpecifier(t)
+            if matches!(t.ty.content, ast::TypeSpecifierNonArrayData::Vec3));
+        is_vec3
+            && args.len() == 3
+            && args.iter().all(constant)
+            && (0..3).all(|c| c == up || zero(&args[c]))
+    };
+    uses_only(def, call, &|value, parent| {
+        if sign_free(value, parent) {
+            return true;
+        }
+        match parent.map(|p| &p.content) {
+            Some(E::Dot(_, field)) => spellings.contains(&field.0.as_str()),
+            Some(E::FunCall(id, args)) => {
+                id.as_ident().map(|i| i.0.as_str()) == Some("dot")
+                    && args.len() == 2
+                    && args.iter().any(|a| same_value(a, value))
+                    && args.iter().any(&vertical)
+            }
+            _ => false,
+        }
+    })
+}
+
+/// Whether the value of the call at `call` inside `def` is only ever read where `fine(value,
+/// parent)` says so, directly (through `normalize(...)` wrappers) or through a local it
+/// initialises, and at least once. Anything the walk does not model counts as a use that is
+/// not fine, so that a rule stays quiet only when the use certainly changes nothing.
+fn uses_only(
+    def: &ast::FunctionDefinition,
+    call: &Range<usize>,
+    fine: &dyn Fn(&ast::Expr, Option<&ast::Expr>) -> bool,
+) -> bool {
     let mut tops: Vec<(&ast::Expr, Option<String>)> = Vec::new();
     let mut unmodelled = false;
     top_level_exprs(&def.statement.statement_list, &mut tops, &mut unmodelled);
@@ -372,7 +456,7 @@ pub(crate) fn sign_insensitive_use(def: &ast::FunctionDefinition, call: &Range<u
         i -= 1;
     }
     let var = match i.checked_sub(1).map(|j| chain[j]) {
-        Some(parent) if is_call_of(parent, "abs") => return true,
+        Some(parent) if fine(chain[i], Some(parent)) => return true,
         Some(parent) => match &parent.content {
             E::Assignment(lhs, op, _)
                 if i == 1 && matches!(op.content, ast::AssignmentOpData::Equal) =>
@@ -389,14 +473,14 @@ pub(crate) fn sign_insensitive_use(def: &ast::FunctionDefinition, call: &Range<u
             None => return false,
         },
     };
-    // Every other use of the local must not depend on the sign, and nothing else may assign it.
+    // Every other use of the local must be fine, and nothing else may assign it.
     let mut ok = true;
     let mut uses = 0;
     for (top, declares) in &tops {
         if declares.as_deref() == Some(var.as_str()) && !contains(top, call) {
             return false;
         }
-        check_uses(top, &var, call, None, &mut ok, &mut uses);
+        check_uses(top, &var, call, None, fine, &mut ok, &mut uses);
     }
     ok && uses > 0
 }
@@ -761,6 +845,7 @@ fn check_uses(
     var: &str,
     call: &Range<usize>,
     parent: Option<&ast::Expr>,
+    fine: &dyn Fn(&ast::Expr, Option<&ast::Expr>) -> bool,
     ok: &mut bool,
     uses: &mut usize,
 ) {
@@ -768,29 +853,18 @@ fn check_uses(
     match &e.content {
         E::Variable(v) if v.0.as_str() == var => {
             *uses += 1;
-            let fine = match parent.map(|p| &p.content) {
-                Some(E::FunCall(id, args)) => {
-                    let name = id.as_ident().map(|i| i.0.as_str());
-                    (name == Some("abs") && args.len() == 1)
-                        || (name == Some("dot") && args.len() == 2 && args.iter().all(is_var))
-                }
-                Some(E::Binary(op, a, b)) => {
-                    matches!(op.content, ast::BinaryOpData::Mult) && is_var(a) && is_var(b)
-                }
-                _ => false,
-            };
-            *ok &= fine;
+            *ok &= fine(e, parent);
         }
         E::Assignment(lhs, _, rhs) if is_var(lhs) => {
             // The defining assignment is fine; any other write makes it another value.
             if !contains(rhs, call) {
                 *ok = false;
             }
-            check_uses(rhs, var, call, Some(e), ok, uses);
+            check_uses(rhs, var, call, Some(e), fine, ok, uses);
         }
         _ => {
             for c in children(e) {
-                check_uses(c, var, call, Some(e), ok, uses);
+                check_uses(c, var, call, Some(e), fine, ok, uses);
             }
         }
     }

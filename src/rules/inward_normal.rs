@@ -22,8 +22,9 @@ shadow, AO or reflection ray), which certainly lands inside the surface.
 It stays quiet when nothing calls the function, when every caller negates the result
 (`-nrm(p)`, or `n = nrm(p); n = -n;`), and when every caller uses it only as `abs(n)`, `n*n` or
 `dot(n, n)` (a normal shown as a colour), directly or through a local: there the sign changes
-nothing on screen. Heightfield normals are not judged: differencing a height and a distance
-give opposite, equally right signs.
+nothing on screen. Heightfield normals are not judged here: differencing a height and a
+distance give opposite, equally right signs (SN006 judges the signs where the pass says which
+the function is).
 
 ## Example
 ```glsl

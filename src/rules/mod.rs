@@ -15,6 +15,7 @@ mod fixed_epsilon;
 mod forward_mismatch;
 mod forward_skips_centre;
 mod fresnel_sign;
+mod heightfield_sign;
 mod inward_normal;
 mod normalized_twice;
 mod not_normalized;
@@ -64,6 +65,7 @@ pub static ALL: &[&dyn Rule] = &[
     &forward_mismatch::ForwardMismatch,
     &inward_normal::InwardNormal,
     &forward_skips_centre::ForwardSkipsCentre,
+    &heightfield_sign::HeightfieldSign,
     &epsilon_too_small::EpsilonTooSmall,
     &epsilon_too_large::EpsilonTooLarge,
     &fixed_epsilon::FixedEpsilon,
