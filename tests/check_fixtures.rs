@@ -383,6 +383,13 @@ const EXPECTED: &[Expected] = &[
     // Heightfield signs (issue 26): x and z differenced opposite ways, both reversed for the
     // surface the march reads, and the forms that stay silent.
     (
+        // One sample on both axes of the plane: a heightfield still, and SN003 names the
+        // sample in the two coordinates it is called with.
+        "sn003_heightfield_stray.glsl",
+        &[("mesaNormal", Heightfield, 4, "0.015", false)],
+        &["SN003"],
+    ),
+    (
         "sn006_heightfield_mixed.glsl",
         &[
             ("duneNormal", Heightfield, 4, "0.01", false),

@@ -43,6 +43,10 @@ pub struct Sample {
     /// The position passed as two float coordinates (`hf(p.x - e, p.z)`, a heightfield's
     /// height of x and z): the argument with the second; `arg_index` holds the first.
     pub second_coordinate: Option<usize>,
+    /// The two components of the parameter a heightfield's position is made of: of the two
+    /// float arguments with [`Sample::second_coordinate`] (`[0, 2]` for `hf(p.x - e, p.z)`),
+    /// or of a `vec2` argument (`h(p.xz + e.xy)`), so that a message can respell them.
+    pub coordinate_axes: Option<[usize; 2]>,
 }
 
 impl Sample {
@@ -63,6 +67,10 @@ impl Sample {
             .collect()
     }
 }
+
+/// Two float arguments that carry a position (see [`Interp::coordinate_pair`]): the first's
+/// and the second's index, the vector parameter, the offset, and the two components.
+type CoordinatePair = (usize, usize, usize, [Poly; 3], [usize; 2]);
 
 /// What surrounds a position passed inside another value. The loop rewrite rebuilds it, and
 /// its proof compares this with the original's, so a rebuild that changed the rest (another
@@ -1299,9 +1307,22 @@ impl Interp<'_, '_> {
             })
             .or_else(|| {
                 self.coordinate_pair(&vals)
-                    .map(|(j, k, param, off)| (j, param, off, None, Some(k)))
+                    .map(|(j, k, param, off, axes)| (j, param, off, None, Some((k, axes))))
             });
-        if let Some((arg_index, position_param, offset, wrapper, second_coordinate)) = sample {
+        if let Some((arg_index, position_param, offset, wrapper, coordinates)) = sample {
+            let (second_coordinate, coordinate_axes) = match coordinates {
+                Some((k, axes)) => (Some(k), Some(axes)),
+                // A `vec2` of two of the parameter's components (`h(p.xz + e.xy)`): which two.
+                None => (
+                    None,
+                    match &vals[arg_index] {
+                        Value::Num { comps, .. } if comps.len() == 2 && wrapper.is_none() => {
+                            self.planar_offset(comps).map(|(_, _, axes)| axes)
+                        }
+                        _ => None,
+                    },
+                ),
+            };
             let index = self.samples.len();
             if self.centre_atoms.is_none() && !offset.iter().all(Poly::is_zero) {
                 self.centre_atoms = Some(self.atoms.len());
@@ -1318,6 +1339,7 @@ impl Interp<'_, '_> {
                 loop_index: self.loop_stack.last().copied(),
                 wrapper,
                 second_coordinate,
+                coordinate_axes,
             });
             return Ok(match &ret {
                 Ty::Scalar(Scalar::Float) => {
@@ -1367,7 +1389,9 @@ impl Interp<'_, '_> {
             return None;
         };
         if comps.len() == 2 {
-            return self.planar_offset(comps);
+            return self
+                .planar_offset(comps)
+                .map(|(param, off, _)| (param, off));
         }
         if comps.len() != 3 {
             return None;
@@ -1450,8 +1474,8 @@ impl Interp<'_, '_> {
 
     /// Two float arguments that are two components of a vector parameter plus an offset
     /// (`hf(p.x - e, p.z)`): the first's and the second's index, and the offset as
-    /// [`Self::planar_offset`] gives it for the `vec2` of the two.
-    fn coordinate_pair(&self, vals: &[Value]) -> Option<(usize, usize, usize, [Poly; 3])> {
+    /// [`Self::planar_offset`] gives it for the `vec2` of the two, with the two components.
+    fn coordinate_pair(&self, vals: &[Value]) -> Option<CoordinatePair> {
         let float = |v: &Value| match v {
             Value::Num {
                 scalar: Scalar::Float,
@@ -1467,8 +1491,8 @@ impl Interp<'_, '_> {
             .collect();
         for (a, (j, cj)) in floats.iter().enumerate() {
             for (k, ck) in &floats[a + 1..] {
-                if let Some((param, off)) = self.planar_offset(&[cj.clone(), ck.clone()]) {
-                    return Some((*j, *k, param, off));
+                if let Some((param, off, axes)) = self.planar_offset(&[cj.clone(), ck.clone()]) {
+                    return Some((*j, *k, param, off, axes));
                 }
             }
         }
@@ -1478,7 +1502,7 @@ impl Interp<'_, '_> {
     /// A `vec2` argument made of two components of a vector parameter plus an offset
     /// (`h(p.xz + vec2(e, 0))`, a heightfield's height): the offset in the parameter's space,
     /// zero along the component left out.
-    fn planar_offset(&self, comps: &[Poly]) -> Option<(usize, [Poly; 3])> {
+    fn planar_offset(&self, comps: &[Poly]) -> Option<(usize, [Poly; 3], [usize; 2])> {
         for &param in &self.vec3_params {
             for i in 0..3 {
                 for j in (0..3).filter(|&j| j != i) {
@@ -1499,7 +1523,7 @@ impl Interp<'_, '_> {
                         let mut off: [Poly; 3] = Default::default();
                         off[i] = di;
                         off[j] = dj;
-                        return Some((param, off));
+                        return Some((param, off, [i, j]));
                     }
                 }
             }

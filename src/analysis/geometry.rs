@@ -106,6 +106,11 @@ pub struct Geometry {
     /// The one sample (index into the interpretation) of an axis form that is offset along
     /// two axes by the step (`p - e.yxx` beside `e.xyy` and `e.yyx`): a swizzle typo.
     pub stray: Option<usize>,
+    /// With a [`Geometry::stray`] sample: the axis that no sample moves along (the stray
+    /// included) and whose result component is set to a constant of the step, as a
+    /// heightfield's `2.0*e` is (`hf(p.x - e, p.z + e)` for `hf(p.x, p.z + e)`): the stray then
+    /// belongs to the plane's differences, not to that axis.
+    pub stray_up: Option<usize>,
 }
 
 impl Geometry {
@@ -398,6 +403,7 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         centre_param: None,
         zero_comps: [false; 3],
         stray: None,
+        stray_up: None,
     };
     let offsets: Vec<&[Poly; 3]> = samples.iter().map(|&i| &interp.samples[i].offset).collect();
     let Some(scale) = offsets
@@ -565,7 +571,12 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
                     .all(|x| (x.abs() - step).abs() <= 1e-6 * step)
         })
         .map(|t| t.sample);
-    let family = if up.is_some() {
+    let stray_up = stray.and(comps).and_then(|comps| {
+        (0..3).find(|&u| off_centre.iter().all(|t| t.k[u] == 0.0) && is_set(interp, &comps[u]))
+    });
+    // A heightfield with one sample on both axes of its plane is still a heightfield (SN003
+    // names the sample).
+    let family = if up.is_some() || stray_up.is_some() {
         Family::Heightfield
     } else if !off_centre.is_empty() && off_centre.iter().all(|t| t.corner().is_some()) {
         Family::Tetrahedron
@@ -600,6 +611,7 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         centre_param,
         zero_comps,
         stray,
+        stray_up,
     }
 }
 
@@ -615,11 +627,15 @@ fn heightfield_up(interp: &Interpretation, off_centre: &[&Tap], comps: &[Poly]) 
         let spans = (0..3)
             .filter(|&a| a != up)
             .all(|a| off_centre.iter().any(|t| t.axis().map(|x| x.0) == Some(a)));
-        let comp = &comps[up];
-        let set = !comp.is_zero()
-            && !comp.any_atom(|a| interp.atoms.uses_samples(a) || interp.atoms.uses_position(a));
-        flat && spans && set
+        flat && spans && is_set(interp, &comps[up])
     })
+}
+
+/// Whether a result component is set rather than measured: non-zero, and made of constants and
+/// epsilons only (`2.0*e.x`, `eps`).
+fn is_set(interp: &Interpretation, comp: &Poly) -> bool {
+    !comp.is_zero()
+        && !comp.any_atom(|a| interp.atoms.uses_samples(a) || interp.atoms.uses_position(a))
 }
 
 /// The sign of a sample-free component against the step `scale` (read as positive): of a

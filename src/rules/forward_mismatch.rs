@@ -11,7 +11,9 @@ const EXPLANATION: &str = "\
 ## What it does
 Checks a forward (or reverse-offset forward) difference: one sample per axis on the same side,
 `f(p)` subtracted from each, and component `k` of the result built from the sample along
-axis `k`.
+axis `k`. It also names the one sample of a heightfield normal that moves along both axes of
+its plane at once (`h(p.x - e, p.z + e)` for `h(p.x, p.z + e)`), in the coordinates the
+function is called with.
 
 ## Why is this bad?
 `f(p + h·eₖ) - f(p)` is `h·∂f/∂xₖ + O(h²)`. Without the subtraction each component carries
@@ -51,7 +53,9 @@ impl Rule for ForwardMismatch {
 
     fn check(&self, ctx: &Context<'_>, n: &NormalFunction) -> Vec<Diagnostic> {
         let g = &n.geometry;
-        if !super::misshapen(ctx, n, Family::Forward) {
+        let stray_heightfield =
+            g.stray_up.is_some() && super::misshapen(ctx, n, Family::Heightfield);
+        if !super::misshapen(ctx, n, Family::Forward) && !stray_heightfield {
             return Vec::new();
         }
         // Help text speaks of the user's own function and position.
@@ -73,6 +77,20 @@ impl Rule for ForwardMismatch {
             .iter()
             .find(|t| t.axis().is_some())
             .map_or(1.0, |t| t.length());
+        // A heightfield's sample offset along both axes of its plane (`hf(p.x - e, p.z + e)`):
+        // it belongs to the plane's differences, not to the axis whose component is set.
+        if let (Some(stray), Some(_)) = (g.stray, g.stray_up) {
+            return heightfield_stray(ctx, n, stray)
+                .map(|(message, help)| {
+                    diag(
+                        message,
+                        ctx.sample_span(n, stray),
+                        "offset on two axes",
+                        &help,
+                    )
+                })
+                .unwrap_or_default();
+        }
         // A sample offset along two axes (`p - e.yxx` for `e.yxy`): it should move along the
         // axis no other sample covers.
         if let (Some(stray), Some(axis)) = (g.stray, unsampled) {
@@ -242,4 +260,68 @@ impl Rule for ForwardMismatch {
         }
         Vec::new()
     }
+}
+
+/// The message and help for a heightfield sample offset along both axes of its plane. The
+/// sample meant is the one whose side no other sample covers, keeping the stray's own offset
+/// along that axis, where the stray's other offset repeats a covered side (`hf(p.x - e, p.z +
+/// e)` beside `hf(p.x - e, p.z)`: meant `hf(p.x, p.z + e)`).
+fn heightfield_stray(
+    ctx: &Context<'_>,
+    n: &NormalFunction,
+    stray: usize,
+) -> Option<(String, String)> {
+    let g = &n.geometry;
+    let tap = g.taps.iter().find(|t| t.sample == stray)?;
+    let axes: Vec<usize> = (0..3).filter(|&c| tap.k[c] != 0.0).collect();
+    let covered = |axis: usize, sign: i8| {
+        g.taps
+            .iter()
+            .any(|t| t.sample != stray && t.axis() == Some((axis, sign)))
+    };
+    let sign = |x: f64| if x > 0.0 { 1i8 } else { -1 };
+    let meant: Vec<usize> = axes
+        .iter()
+        .copied()
+        .filter(|&c| {
+            !covered(c, sign(tap.k[c]))
+                && axes
+                    .iter()
+                    .filter(|&&d| d != c)
+                    .all(|&d| covered(d, sign(tap.k[d])))
+        })
+        .collect();
+    let names: Vec<&str> = axes.iter().map(|&c| ["x", "y", "z"][c]).collect();
+    let along = names.join(" and ");
+    let [c] = meant.as_slice() else {
+        return Some((
+            format!("a sample is offset along {along} at once"),
+            format!(
+                "offset it along {} only: a heightfield difference moves one coordinate per sample",
+                names.join(" or ")
+            ),
+        ));
+    };
+    let mut want = [0.0; 3];
+    want[*c] = tap.k[*c];
+    let side = super::axis_name(*c, sign(tap.k[*c]));
+    Some(match super::respell::respelled(ctx, n, stray, want) {
+        Some(r) => (
+            format!(
+                "the sample `{}` is offset along {along} at once; the {side} sample should be `{}`",
+                r.written, r.meant
+            ),
+            format!(
+                "`{}`: a heightfield difference moves one coordinate per sample",
+                r.meant
+            ),
+        ),
+        None => (
+            format!("a sample is offset along {along} at once; it should be the {side} sample"),
+            format!(
+                "offset it along {} only: a heightfield difference moves one coordinate per sample",
+                ["x", "y", "z"][*c]
+            ),
+        ),
+    })
 }

@@ -27,18 +27,26 @@ pub(crate) fn respelled(
 ) -> Option<Respelled> {
     let have = n.geometry.taps.iter().find(|t| t.sample == sample)?.k;
     let s = n.interpretation.samples.get(sample)?;
-    // A position passed as two coordinates has no one argument to respell.
-    if s.second_coordinate.is_some() {
-        return None;
-    }
     let prog = &ctx.analysis.program;
+    if let (Some(second), Some(axes)) = (s.second_coordinate, s.coordinate_axes) {
+        return coordinates(ctx, s, [s.arg_index, second], axes, &have, &want);
+    }
     let arg_range = s.arg_ranges.get(s.arg_index)?.clone();
     let read = s.read_range.clone().unwrap_or(s.call_range.clone());
     if arg_range.start < read.start || arg_range.end > read.end {
         return None;
     }
     let arg = prog.text(arg_range.clone());
-    let meant_arg = flipped(arg, &have, &want).or_else(|| swizzled(arg, &have, &want))?;
+    // A `vec2` of the plane (`h(p.xz + e.xy)`) is respelled in the plane's two components.
+    let (have, want): (Vec<f64>, Vec<f64>) = match s.coordinate_axes {
+        Some(axes) => (
+            axes.map(|a| have[a]).to_vec(),
+            axes.map(|a| want[a]).to_vec(),
+        ),
+        None => (have.to_vec(), want.to_vec()),
+    };
+    let meant_arg =
+        flipped(arg, &have, &want).or_else(|| swizzled(arg, &have, &want, &n.position_param))?;
     let whole = prog.text(read.clone());
     let at = arg_range.start - read.start;
     let meant = format!("{}{meant_arg}{}", &whole[..at], &whole[at + arg.len()..]);
@@ -49,14 +57,77 @@ pub(crate) fn respelled(
     })
 }
 
+/// A sample whose position is two float arguments (`hf(p.x - e, p.z + e)`), respelled one
+/// coordinate at a time: kept, its one sign flipped, or its offset dropped (`p.z + e` as
+/// `p.z`). An offset to add is not written: its text is not known.
+fn coordinates(
+    ctx: &Context<'_>,
+    s: &crate::analysis::eval::Sample,
+    args: [usize; 2],
+    axes: [usize; 2],
+    have: &[f64; 3],
+    want: &[f64; 3],
+) -> Option<Respelled> {
+    let prog = &ctx.analysis.program;
+    let read = s.read_range.clone().unwrap_or(s.call_range.clone());
+    let whole = prog.text(read.clone());
+    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    for (&j, &axis) in args.iter().zip(&axes) {
+        let range = s.arg_ranges.get(j)?.clone();
+        if range.start < read.start || range.end > read.end {
+            return None;
+        }
+        let arg = prog.text(range.clone());
+        let (h, w) = (have[axis], want[axis]);
+        let meant = if close(h, w) {
+            continue;
+        } else if w == 0.0 {
+            without_offset(arg)?
+        } else if close(h, -w) {
+            flipped(arg, &[h, 0.0, 0.0], &[w, 0.0, 0.0])?
+        } else {
+            return None;
+        };
+        edits.push((range.start - read.start..range.end - read.start, meant));
+    }
+    let mut meant = whole.to_string();
+    for (r, text) in edits.iter().rev() {
+        meant.replace_range(r.clone(), text);
+    }
+    let tidy = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    Some(Respelled {
+        written: tidy(whole),
+        meant: tidy(&meant),
+    })
+}
+
+/// `p.z + e` as `p.z`: a coordinate (a name and one component letter) and one offset added or
+/// subtracted at the top level.
+fn without_offset(arg: &str) -> Option<String> {
+    let toks = lex::tokenize(arg);
+    let texts: Vec<&str> = toks.iter().map(|t| t.text(arg)).collect();
+    match texts.as_slice() {
+        [name, ".", c, "+" | "-", rest @ ..]
+            if toks[0].kind == TokKind::Ident
+                && c.len() == 1
+                && "xyzrgbstp".contains(*c)
+                && !rest.is_empty()
+                && !rest.iter().any(|t| matches!(*t, "+" | "-" | "?" | ",")) =>
+        {
+            Some(format!("{name}.{c}"))
+        }
+        _ => None,
+    }
+}
+
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1e-12)
 }
 
 /// `p + e.yyx` as `p - e.yyx` when the wanted offset is the mirror of the one written and the
 /// argument has one sign at its top level.
-fn flipped(arg: &str, have: &[f64; 3], want: &[f64; 3]) -> Option<String> {
-    if !(0..3).all(|c| close(have[c], -want[c])) {
+fn flipped(arg: &str, have: &[f64], want: &[f64]) -> Option<String> {
+    if !have.iter().zip(want).all(|(h, w)| close(*h, -*w)) {
         return None;
     }
     let toks = lex::tokenize(arg);
@@ -77,15 +148,18 @@ fn flipped(arg: &str, have: &[f64; 3], want: &[f64; 3]) -> Option<String> {
     Some(format!("{}{other}{}", &arg[..sign.start], &arg[sign.end..]))
 }
 
-/// `e.yxx` as `e.yxy`: the argument's one three-letter swizzle with each letter chosen for the
-/// wanted component, every letter standing for the value it has where the sample uses it.
-fn swizzled(arg: &str, have: &[f64; 3], want: &[f64; 3]) -> Option<String> {
+/// `e.yxx` as `e.yxy`: the argument's one swizzle of as many letters as components (three,
+/// or two for a `vec2` of the plane: `e.xx` as `e.yx`) with each letter chosen for the wanted
+/// component, every letter standing for the value it has where the sample uses it. A swizzle
+/// of the position itself (`p.xz`, with `position` its name) is not the offset's.
+fn swizzled(arg: &str, have: &[f64], want: &[f64], position: &str) -> Option<String> {
     let toks = lex::tokenize(arg);
     let swizzles: Vec<usize> = (1..toks.len())
         .filter(|&i| {
-            toks[i - 1].is(arg, ".")
+            !(i >= 2 && toks[i - 2].is(arg, position))
+                && toks[i - 1].is(arg, ".")
                 && toks[i].kind == TokKind::Ident
-                && toks[i].text(arg).len() == 3
+                && toks[i].text(arg).len() == have.len()
                 && toks[i].text(arg).chars().all(|c| "xyzw".contains(c))
         })
         .collect();
@@ -119,16 +193,30 @@ mod tests {
         // `p - e.yxx` with e = (h, 0): offsets (0, -h, -h); wanted (0, -h, 0).
         let have = [0.0, -1.0, -1.0];
         assert_eq!(
-            swizzled("p - e.yxx", &have, &[0.0, -1.0, 0.0]).as_deref(),
+            swizzled("p - e.yxx", &have, &[0.0, -1.0, 0.0], "p").as_deref(),
             Some("p - e.yxy")
         );
+        // A plane's offset, beside the position's own swizzle.
+        assert_eq!(
+            swizzled("p.xz + e.xy", &[1.0, 0.0], &[0.0, 1.0], "p").as_deref(),
+            Some("p.xz + e.yx")
+        );
         // A value no letter has cannot be spelled.
-        assert_eq!(swizzled("p - e.yxx", &have, &[1.0, 0.0, 0.0]), None);
+        assert_eq!(swizzled("p - e.yxx", &have, &[1.0, 0.0, 0.0], "p"), None);
         // A letter that means two values is not a plain swizzle of constants.
         assert_eq!(
-            swizzled("p + e.xxy", &[1.0, 0.5, 0.0], &[0.0, 0.0, 1.0]),
+            swizzled("p + e.xxy", &[1.0, 0.5, 0.0], &[0.0, 0.0, 1.0], "p"),
             None
         );
+    }
+
+    #[test]
+    fn a_coordinate_loses_its_offset_only_when_it_is_one_term() {
+        assert_eq!(without_offset("p.z + e").as_deref(), Some("p.z"));
+        assert_eq!(without_offset("pos.x-EPS*0.5").as_deref(), Some("pos.x"));
+        assert_eq!(without_offset("p.z + e - q"), None);
+        assert_eq!(without_offset("e + p.z"), None);
+        assert_eq!(without_offset("p.z"), None);
     }
 
     #[test]
