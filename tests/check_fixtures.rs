@@ -390,6 +390,12 @@ const EXPECTED: &[Expected] = &[
         &["SN003"],
     ),
     (
+        // The position a local the function computes from the struct it is given.
+        "recall_local_position.glsl",
+        &[("shadeNormal", Central, 6, "0.001", true)],
+        &["SN401"],
+    ),
+    (
         "sn006_heightfield_mixed.glsl",
         &[
             ("duneNormal", Heightfield, 4, "0.01", false),

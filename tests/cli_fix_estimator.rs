@@ -288,6 +288,22 @@ fn bad_requests_are_exit_2_with_the_reason() {
 }
 
 #[test]
+fn a_normal_around_a_point_it_computes_is_left_alone_with_why() {
+    // `shadeNormal(Hit hit, float dist)` samples around `q = hit.origin + dist * hit.dir`:
+    // the new body would sample around a parameter that is not there.
+    let f = "fixtures/check/recall_local_position.glsl";
+    let original = std::fs::read_to_string(f).unwrap();
+    let o = run(&["fix", "--estimator", "tetrahedron", "--stdout", f]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout), original);
+    assert!(
+        stderr(&o).contains("`shadeNormal` (estimator) left alone: its samples are taken around `q`, a point it computes from its parameters"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn function_picks_one_of_several_normals() {
     let f = "fixtures/check/two_normals.glsl";
     let original = std::fs::read_to_string(f).unwrap();

@@ -248,6 +248,11 @@ struct Interp<'p, 'a> {
     /// before it depend on centre samples only.
     centre_atoms: Option<usize>,
     permuted: bool,
+    /// For a function without a `vec3` parameter that takes a struct (`M(Ray r, float t)`):
+    /// the index a point computed in its body from its parameters (`vec3 p = r.o + t*r.d`)
+    /// takes as the position, and that local's name once it is declared. Samples are offset
+    /// from it as from a parameter.
+    local_position: Option<(usize, Option<String>)>,
 }
 
 /// Interprets `f`'s body with its parameters as atoms.
@@ -276,6 +281,7 @@ fn new_interp<'p, 'a>(prog: &'p Program<'a>) -> Interp<'p, 'a> {
         guard_return: None,
         lengths: HashMap::new(),
         reframings: Vec::new(),
+        local_position: None,
     }
 }
 
@@ -320,6 +326,11 @@ pub fn interpret_with(
         };
         it.scopes[0].insert(p.name.clone(), v);
     }
+    // A point built in the body from struct parameters stands for the position where no
+    // parameter can (recall: `vec3 p = r.o + t*r.d` inside `M(Ray r, float t)`).
+    if it.vec3_params.is_empty() && f.params.iter().any(|p| matches!(p.ty, Ty::Struct(_))) {
+        it.local_position = Some((f.params.len(), None));
+    }
     let mut result = None;
     let mut bail = None;
     if let Some(def) = f.def {
@@ -328,6 +339,9 @@ pub fn interpret_with(
             Ok(_) => {}
             Err(b) => bail = Some(b),
         }
+    }
+    if let Some((_, Some(name))) = &it.local_position {
+        params.push(name.clone());
     }
     Interpretation {
         atoms: it.atoms,
@@ -623,11 +637,44 @@ impl Interp<'_, '_> {
             Some(ast::InitializerData::List(_)) => Value::Opaque(ty.clone()),
             None => Value::zero(ty),
         };
+        let v = self.local_position(name, ty, v);
         self.scopes
             .last_mut()
             .expect("scope")
             .insert(name.to_string(), v);
         Ok(())
+    }
+
+    /// `v`, or, for the first `vec3` local of a function that may take its position from one
+    /// (see `local_position`), the position itself when `v` is computed from the parameters
+    /// before any sample: not a constant, and no sample in it.
+    fn local_position(&mut self, name: &str, ty: &Ty, v: Value) -> Value {
+        let Some((index, None)) = self.local_position else {
+            return v;
+        };
+        let computed = match &v {
+            Value::Num { comps, .. } if comps.len() == 3 && ty.is_vec3() => {
+                comps.iter().any(|c| c.as_const().is_none())
+                    && !comps
+                        .iter()
+                        .any(|c| c.any_atom(|a| self.atoms.uses_samples(a)))
+            }
+            _ => false,
+        };
+        if !computed || !self.samples.is_empty() {
+            return v;
+        }
+        self.local_position = Some((index, Some(name.to_string())));
+        self.vec3_params.push(index);
+        let comps = (0..3)
+            .map(|c| {
+                Poly::atom(self.atoms.intern(Atom::Position {
+                    param: index,
+                    comp: c as u8,
+                }))
+            })
+            .collect();
+        Value::num(Scalar::Float, comps)
     }
 
     fn selection(&mut self, sel: &ast::SelectionStatement) -> Result<Flow, Bail> {

@@ -196,7 +196,13 @@ pub fn analyze(unit: &ParsedUnit) -> Analysis<'_> {
     let mut common_normals = Vec::new();
     let mut undefined = Vec::new();
     for f in &program.functions {
-        if f.def.is_none() || !f.ret.is_vec3() || !f.params.iter().any(|p| p.ty.is_vec3()) {
+        // The position is a `vec3` parameter, or a point the body builds from a struct it is
+        // given (`vec3 p = r.o + t*r.d` in `M(Ray r, float t)`).
+        let positioned = f
+            .params
+            .iter()
+            .any(|p| p.ty.is_vec3() || matches!(p.ty, value::Ty::Struct(_)));
+        if f.def.is_none() || !f.ret.is_vec3() || !positioned {
             continue;
         }
         let origin = unit.composed.location(f.range.start).origin;
@@ -528,7 +534,8 @@ fn normal_function(
         normalize_count,
         loop_bound,
         rounding,
-        position_param: f.params[param].name.clone(),
+        position_param: interp.params[param].clone(),
+        position_local: param >= f.params.len(),
         geometry,
         bail: interp.bail.as_ref().map(|b| b.reason.clone()),
         interpretation: interp,

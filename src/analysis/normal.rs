@@ -135,8 +135,13 @@ pub struct NormalFunction {
     pub loop_bound: Option<LoopBound>,
     /// A large epsilon (0.01 to 0.05) that rounds edges on purpose.
     pub rounding: bool,
-    /// Name of the vector parameter the samples are offset from.
+    /// Name of the vector parameter the samples are offset from (or of the local point, see
+    /// `position_local`).
     pub position_param: String,
+    /// The samples are offset from a point the function computes itself (`vec3 p = r.o +
+    /// t*r.d` from a struct parameter), not from a parameter: `measure`, `fix` and the probes,
+    /// which pass the point in, cannot place their own.
+    pub position_local: bool,
     pub geometry: Geometry,
     pub interpretation: Interpretation,
     /// Indices (into `interpretation.samples`) of this estimator's samples: those the
@@ -155,6 +160,20 @@ pub struct NormalFunction {
     pub loop_range: Option<Range<usize>>,
     /// Source text of the loop variable's initial value (`ZERO`, `min(iFrame,0)`, `0`).
     pub loop_init: Option<(String, Range<usize>)>,
+}
+
+impl NormalFunction {
+    /// Why a rewrite or a probe that passes its own point to the function cannot handle it:
+    /// the samples are offset from a point the function computes itself
+    /// ([`NormalFunction::position_local`]). `None` when they are offset from a parameter.
+    pub fn local_position_reason(&self) -> Option<String> {
+        self.position_local.then(|| {
+            format!(
+                "its samples are taken around `{}`, a point it computes from its parameters, not a `vec3` parameter that a rewrite or a probe could pass its own point through",
+                self.position_param
+            )
+        })
+    }
 }
 
 /// Below this absolute offset single-precision noise shows in the normals of unit-scale scenes.

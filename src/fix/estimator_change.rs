@@ -445,6 +445,9 @@ fn plan(
         }
         _ => {}
     }
+    if let Some(why) = n.local_position_reason() {
+        return Err(why);
+    }
     // The value the position reaches the SDF inside (`vec4(p + e, iTime)`), rebuilt around
     // each of the new form's points; `prove` compares what it holds.
     let wrap = tetra_loop::wrapper_of(&analysis.program, n)?;

@@ -350,6 +350,12 @@ fn paste_target(
     let (Some(n), Some(declarations)) = (normal, declarations) else {
         return t;
     };
+    // A function that computes its own point (`vec3 p = r.o + t*r.d`) cannot take the printed
+    // body, which samples around a parameter: print a new `calcNormal(in vec3 p)` to call with
+    // that point instead.
+    if n.position_local {
+        return t;
+    }
     t.name = n.name.clone();
     t.declarations = declarations;
     t.position = n.position_param.clone();

@@ -63,6 +63,11 @@ pub fn plans(
     if n.samples != 4 || n.bail.is_some() {
         return Err("the tool could not follow every step of the function".into());
     }
+    // The loop is written around the position; one the body computes would be lost with the
+    // body it is computed in.
+    if let Some(why) = n.local_position_reason() {
+        return Err(why);
+    }
     let prog = &analysis.program;
     let f = prog
         .function_at(&n.name, &n.range)

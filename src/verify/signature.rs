@@ -63,7 +63,10 @@ impl Signature {
             .params
             .iter()
             .position(|p| p.name == n.position_param)
-            .ok_or("its position parameter was not found")?;
+            .ok_or_else(|| {
+                n.local_position_reason()
+                    .unwrap_or_else(|| "its position parameter was not found".into())
+            })?;
         let mut packed = Vec::new();
         let mut offset = 0;
         for (i, p) in f.params.iter().enumerate() {
