@@ -485,6 +485,12 @@ fn normal_function(
     let leaves = interp.writes_globals || f.params.iter().any(|p| p.mode != program::ParamMode::In);
     let edge_term = !extra_samples.is_empty() && leaves;
     let estimator = normal::estimator_of(&geometry, from_loop, bailed, edge_term);
+    // Around a point the body computes (see `eval::Interp::local_position`), only a form the
+    // tool knows is a normal: a march from a ray's origin (`P += D * d` in `sampleRay(Ray
+    // ray)`) samples around a local too.
+    if param >= f.params.len() && estimator == Estimator::Unknown {
+        return None;
+    }
     let epsilon = normal::epsilon_of(&geometry, &interp);
     let normalize_count = interp.result.as_ref().map_or(0, |v| v.normalized());
 
