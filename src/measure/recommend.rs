@@ -454,7 +454,21 @@ pub fn recommend(
     } else {
         code
     };
-    let apply = current.and_then(|c| fix_arguments(r.estimator, r.epsilon.0, paste, &c.function));
+    let mut apply =
+        current.and_then(|c| fix_arguments(r.estimator, r.epsilon.0, paste, &c.function));
+    // The printed body stands in for the user's function only when it is that function. The
+    // paste target is a new `calcNormal(in vec3 p)` where the function computes the point it
+    // samples around (`vec3 p = r.o + t*r.d`): a body around a parameter cannot replace it,
+    // and neither can `fix`, so the form is named and the body left out.
+    let mut code = code;
+    if let Some(c) = current.filter(|c| c.function != paste.name) {
+        reason.push_str(&format!(
+            "; your {} computes the point it samples around, so no body written around a parameter can replace it: change its samples by hand",
+            c.function
+        ));
+        code = String::new();
+        apply = None;
+    }
     Recommendation {
         estimator: r.estimator,
         epsilon: r.epsilon,
