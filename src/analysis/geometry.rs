@@ -93,6 +93,9 @@ pub struct Geometry {
     pub s: [f64; 3],
     /// The axis a heightfield normal does not sample (its y component is set, not measured).
     pub up: Option<usize>,
+    /// The sign of a heightfield normal's set component (`+1` for `2.0*e.x`, with the step
+    /// read as positive); `None` without [`Geometry::up`] or when it cannot be told.
+    pub up_sign: Option<i8>,
     /// A scalar parameter that stands in for the centre sample: it enters each component with
     /// minus the weight of that component's samples (`len - map(p - e.xyy)`, `vec3(...) - d`),
     /// so the estimator is balanced when the caller passes `f(p)`, which it does (the march's
@@ -103,6 +106,11 @@ pub struct Geometry {
     /// The one sample (index into the interpretation) of an axis form that is offset along
     /// two axes by the step (`p - e.yxx` beside `e.xyy` and `e.yyx`): a swizzle typo.
     pub stray: Option<usize>,
+    /// With a [`Geometry::stray`] sample: the axis that no sample moves along (the stray
+    /// included) and whose result component is set to a constant of the step, as a
+    /// heightfield's `2.0*e` is (`hf(p.x - e, p.z + e)` for `hf(p.x, p.z + e)`): the stray then
+    /// belongs to the plane's differences, not to that axis.
+    pub stray_up: Option<usize>,
 }
 
 impl Geometry {
@@ -171,6 +179,34 @@ impl Geometry {
             self.lambda() > 0.0
         };
         self.linear && self.imbalance() < 1e-3 && self.anisotropy() < 1e-3 && sign_ok
+    }
+
+    /// A heightfield normal's two horizontal differences, when each component of the plane is
+    /// a whole difference along its own axis, balanced, of one magnitude: per plane axis (in
+    /// order), the axis and the direction it is differenced in (`1` for `h(x + e) - h(x - e)`
+    /// or `h(x + e) - h`, `-1` for the reverse). `None` for anything else, which is another
+    /// finding's or none.
+    pub fn heightfield_slopes(&self) -> Option<[(usize, i8); 2]> {
+        let up = self.up?;
+        if !self.linear || self.imbalance() >= 1e-3 {
+            return None;
+        }
+        let [a, b] = match up {
+            0 => [1, 2],
+            1 => [0, 2],
+            _ => [0, 1],
+        };
+        let (da, db) = (self.m[a][a], self.m[b][b]);
+        let magnitude = da.abs().max(db.abs());
+        let across = self.m[a][b].abs().max(self.m[b][a].abs());
+        if magnitude == 0.0
+            || (da.abs() - db.abs()).abs() > 1e-3 * magnitude
+            || across > 1e-3 * magnitude
+        {
+            return None;
+        }
+        let sign = |d: f64| if d > 0.0 { 1 } else { -1 };
+        Some([(a, sign(da)), (b, sign(db))])
     }
 
     /// Whether the estimator is the gradient with its axes swapped or flipped: balanced
@@ -363,9 +399,11 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         m: [[0.0; 3]; 3],
         s: [0.0; 3],
         up: None,
+        up_sign: None,
         centre_param: None,
         zero_comps: [false; 3],
         stray: None,
+        stray_up: None,
     };
     let offsets: Vec<&[Poly; 3]> = samples.iter().map(|&i| &interp.samples[i].offset).collect();
     let Some(scale) = offsets
@@ -511,6 +549,9 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
 
     let off_centre: Vec<&Tap> = taps.iter().filter(|t| !t.is_centre()).collect();
     let up = comps.and_then(|comps| heightfield_up(interp, &off_centre, comps));
+    let up_sign = up
+        .zip(comps)
+        .and_then(|(u, comps)| set_sign(&comps[u], &scale));
     // One sample offset along two axes by the others' step, where every other sample is on one
     // axis: the swizzle typo `p - e.yxx` for `e.yxy`. The estimator is still an axis form,
     // with that sample the rules name.
@@ -530,7 +571,12 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
                     .all(|x| (x.abs() - step).abs() <= 1e-6 * step)
         })
         .map(|t| t.sample);
-    let family = if up.is_some() {
+    let stray_up = stray.and(comps).and_then(|comps| {
+        (0..3).find(|&u| off_centre.iter().all(|t| t.k[u] == 0.0) && is_set(interp, &comps[u]))
+    });
+    // A heightfield with one sample on both axes of its plane is still a heightfield (SN003
+    // names the sample).
+    let family = if up.is_some() || stray_up.is_some() {
         Family::Heightfield
     } else if !off_centre.is_empty() && off_centre.iter().all(|t| t.corner().is_some()) {
         Family::Tetrahedron
@@ -561,9 +607,11 @@ pub fn analyse(interp: &Interpretation, samples: &[usize], result: Option<&Value
         m,
         s,
         up,
+        up_sign,
         centre_param,
         zero_comps,
         stray,
+        stray_up,
     }
 }
 
@@ -579,11 +627,26 @@ fn heightfield_up(interp: &Interpretation, off_centre: &[&Tap], comps: &[Poly]) 
         let spans = (0..3)
             .filter(|&a| a != up)
             .all(|a| off_centre.iter().any(|t| t.axis().map(|x| x.0) == Some(a)));
-        let comp = &comps[up];
-        let set = !comp.is_zero()
-            && !comp.any_atom(|a| interp.atoms.uses_samples(a) || interp.atoms.uses_position(a));
-        flat && spans && set
+        flat && spans && is_set(interp, &comps[up])
     })
+}
+
+/// Whether a result component is set rather than measured: non-zero, and made of constants and
+/// epsilons only (`2.0*e.x`, `eps`).
+fn is_set(interp: &Interpretation, comp: &Poly) -> bool {
+    !comp.is_zero()
+        && !comp.any_atom(|a| interp.atoms.uses_samples(a) || interp.atoms.uses_position(a))
+}
+
+/// The sign of a sample-free component against the step `scale` (read as positive): of a
+/// constant (`1.0`), a multiple of the step (`2.0*e.x`) or of its square (`4*e*e`, a cross
+/// product of the tangents). `None` for anything else, whose sign depends on values unknown.
+fn set_sign(comp: &Poly, scale: &Poly) -> Option<i8> {
+    let k = comp
+        .as_const()
+        .or_else(|| comp.ratio_to(scale))
+        .or_else(|| comp.ratio_to(&scale.mul(scale)?))?;
+    (k != 0.0).then_some(if k > 0.0 { 1 } else { -1 })
 }
 
 /// The coefficient of sample `sample` in one result component, as a polynomial over the other

@@ -11,6 +11,7 @@ pub mod bump;
 pub mod eval;
 pub mod fresnel;
 pub mod geometry;
+pub mod height;
 pub mod inline_size;
 pub mod normal;
 pub mod poly;
@@ -195,7 +196,13 @@ pub fn analyze(unit: &ParsedUnit) -> Analysis<'_> {
     let mut common_normals = Vec::new();
     let mut undefined = Vec::new();
     for f in &program.functions {
-        if f.def.is_none() || !f.ret.is_vec3() || !f.params.iter().any(|p| p.ty.is_vec3()) {
+        // The position is a `vec3` parameter, or a point the body builds from a struct it is
+        // given (`vec3 p = r.o + t*r.d` in `M(Ray r, float t)`).
+        let positioned = f
+            .params
+            .iter()
+            .any(|p| p.ty.is_vec3() || matches!(p.ty, value::Ty::Struct(_)));
+        if f.def.is_none() || !f.ret.is_vec3() || !positioned {
             continue;
         }
         let origin = unit.composed.location(f.range.start).origin;
@@ -478,6 +485,12 @@ fn normal_function(
     let leaves = interp.writes_globals || f.params.iter().any(|p| p.mode != program::ParamMode::In);
     let edge_term = !extra_samples.is_empty() && leaves;
     let estimator = normal::estimator_of(&geometry, from_loop, bailed, edge_term);
+    // Around a point the body computes (see `eval::Interp::local_position`), only a form the
+    // tool knows is a normal: a march from a ray's origin (`P += D * d` in `sampleRay(Ray
+    // ray)`) samples around a local too.
+    if param >= f.params.len() && estimator == Estimator::Unknown {
+        return None;
+    }
     let epsilon = normal::epsilon_of(&geometry, &interp);
     let normalize_count = interp.result.as_ref().map_or(0, |v| v.normalized());
 
@@ -527,7 +540,8 @@ fn normal_function(
         normalize_count,
         loop_bound,
         rounding,
-        position_param: f.params[param].name.clone(),
+        position_param: interp.params[param].clone(),
+        position_local: param >= f.params.len(),
         geometry,
         bail: interp.bail.as_ref().map(|b| b.reason.clone()),
         interpretation: interp,
