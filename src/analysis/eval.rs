@@ -310,18 +310,7 @@ pub fn interpret_with(
         let v = match (p.mode, &p.ty) {
             _ if bound.contains_key(&i) => bound[&i].clone(),
             (ParamMode::Out, ty) => Value::zero(ty),
-            (_, ty) if ty.is_vec3() => {
-                it.vec3_params.push(i);
-                let comps = (0..3)
-                    .map(|c| {
-                        Poly::atom(it.atoms.intern(Atom::Position {
-                            param: i,
-                            comp: c as u8,
-                        }))
-                    })
-                    .collect();
-                Value::num(Scalar::Float, comps)
-            }
+            (_, ty) if ty.is_vec3() => it.position(i),
             (_, ty) => it.symbol_value(&p.name, ty, false),
         };
         it.scopes[0].insert(p.name.clone(), v);
@@ -665,6 +654,12 @@ impl Interp<'_, '_> {
             return v;
         }
         self.local_position = Some((index, Some(name.to_string())));
+        self.position(index)
+    }
+
+    /// The symbolic position numbered `index` (a `vec3` parameter, or the local that stands
+    /// for one): three position atoms, recorded as a position the samples may be taken at.
+    fn position(&mut self, index: usize) -> Value {
         self.vec3_params.push(index);
         let comps = (0..3)
             .map(|c| {
