@@ -191,3 +191,54 @@ fn the_users_epsilon_is_measured_in_the_loop_form_too() {
         assert_eq!(edits[0]["after"], "calcNormal(pos, t)");
     }
 }
+
+/// A normal around a point it computes from a struct (`vec3 p = r.o + t*r.d`) cannot take a
+/// body written around a parameter: the recommendation names the form and says why, with no
+/// code to paste and no `fix` command, whatever the function is called. It was once told
+/// apart by its name alone, so one called `calcNormal`, the name a new function gets, was
+/// printed a body that replaced it and broke its callers.
+#[test]
+fn a_normal_around_a_point_it_computes_gets_no_body_whatever_its_name() {
+    let scene = |name: &str| {
+        format!(
+            "float map(vec3 p) {{ return length(p) - 1.0; }}\n\
+             struct Ray {{ vec3 o; vec3 d; }};\n\
+             vec3 {name}(Ray r, float t) {{\n\
+             \x20   float e = 0.001; vec3 p = r.o + t*r.d;\n\
+             \x20   return normalize(vec3(map(vec3(p.x+e,p.y,p.z)) - map(vec3(p.x-e,p.y,p.z)),\n\
+             \x20       map(vec3(p.x,p.y+e,p.z)) - map(vec3(p.x,p.y-e,p.z)),\n\
+             \x20       map(vec3(p.x,p.y,p.z+e)) - map(vec3(p.x,p.y,p.z-e))));\n\
+             }}\n\
+             void mainImage(out vec4 c, in vec2 u) {{\n\
+             \x20   vec2 uv = (u - 0.5*iResolution.xy) / iResolution.y;\n\
+             \x20   vec3 ro = vec3(0, 0, 3), rd = normalize(vec3(uv, -1.5));\n\
+             \x20   float t = 0.0;\n\
+             \x20   for (int i = 0; i < 64; i++) {{ float h = map(ro + rd*t); if (h < 1e-4) break; t += h; }}\n\
+             \x20   c = vec4({name}(Ray(ro, rd), t)*0.5 + 0.5, 1.0);\n\
+             }}\n"
+        )
+    };
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["calcNormal", "getNrm"] {
+        let file = dir.path().join(format!("{name}.glsl"));
+        std::fs::write(&file, scene(name)).unwrap();
+        let m = json(
+            &[
+                "measure",
+                "--no-cost",
+                "--format",
+                "json",
+                file.to_str().unwrap(),
+            ],
+            None,
+        );
+        let r = &m["recommendation"];
+        assert_eq!(r["code"], "", "{name}: {r}");
+        assert!(r["apply"].is_null(), "{name}: {r}");
+        let reason = r["reason"].as_str().unwrap();
+        assert!(
+            reason.contains(&format!("your {name} computes the point it samples around")),
+            "{name}: {reason}"
+        );
+    }
+}

@@ -50,6 +50,10 @@ pub struct PasteTarget {
     /// The `min(iFrame,0)` macro to start a loop at, and whether it must be defined.
     pub zero: String,
     pub define_zero: bool,
+    /// Why the printed code cannot take the place of the user's normal function, which it
+    /// then does not name: the function computes the point it samples around (`vec3 p = r.o
+    /// + t*r.d` from a struct), and the code samples around a parameter. `None` where it can.
+    pub cannot_replace: Option<String>,
 }
 
 impl Default for PasteTarget {
@@ -63,6 +67,7 @@ impl Default for PasteTarget {
             normalizes: true,
             zero: "ZERO".into(),
             define_zero: true,
+            cannot_replace: None,
         }
     }
 }

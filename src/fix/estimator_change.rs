@@ -496,6 +496,7 @@ fn plan(
         normalizes: n.normalize_count > 0,
         zero: zero.to_string(),
         define_zero: false,
+        cannot_replace: None,
     };
     let to = request.estimator;
     // The step `h` as written, whether it is a constant, the sample distance it gives, and

@@ -456,12 +456,12 @@ pub fn recommend(
     };
     let mut apply =
         current.and_then(|c| fix_arguments(r.estimator, r.epsilon.0, paste, &c.function));
-    // The printed body stands in for the user's function only when it is that function. The
-    // paste target is a new `calcNormal(in vec3 p)` where the function computes the point it
-    // samples around (`vec3 p = r.o + t*r.d`): a body around a parameter cannot replace it,
-    // and neither can `fix`, so the form is named and the body left out.
+    // The printed body stands in for the user's function only where it can (see
+    // `PasteTarget::cannot_replace`): around a point the function computes, neither the body
+    // nor `fix` can replace it, so the form is named and the body left out. Asked of the
+    // target itself, not read from its name: such a function may be called `calcNormal` too.
     let mut code = code;
-    if let Some(c) = current.filter(|c| c.function != paste.name) {
+    if let (Some(c), Some(_)) = (current, &paste.cannot_replace) {
         reason.push_str(&format!(
             "; your {} computes the point it samples around, so no body written around a parameter can replace it: change its samples by hand",
             c.function
@@ -1013,6 +1013,7 @@ mod tests {
             normalizes: false,
             zero: "ZERO".into(),
             define_zero: false,
+            cannot_replace: None,
         };
         let r = rec_with(&rows, EpsilonBounds::default(), &sdf(), &paste);
         assert_eq!(r.estimator, Estimator::TetrahedronLoop, "{}", r.reason);

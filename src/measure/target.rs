@@ -353,7 +353,8 @@ fn paste_target(
     // A function that computes its own point (`vec3 p = r.o + t*r.d`) cannot take the printed
     // body, which samples around a parameter: print a new `calcNormal(in vec3 p)` to call with
     // that point instead.
-    if n.position_local {
+    if let Some(why) = n.local_position_reason() {
+        t.cannot_replace = Some(why);
         return t;
     }
     t.name = n.name.clone();
