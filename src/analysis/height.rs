@@ -11,6 +11,7 @@ use std::ops::Range;
 use glsl_lang::ast::{self, BinaryOpData as B, ExprData as E};
 
 use super::program::{range_of, Program};
+use crate::glsl::swizzle;
 use crate::parse::visit::{each_expr_in_statement, each_statement};
 
 /// What a heightfield function returns, by the surface the pass builds from it.
@@ -29,7 +30,6 @@ pub enum Surface {
 /// is written or the uses disagree: then nothing is said about the sign. With the surface,
 /// the range of the first use that says so.
 pub fn surface_of(prog: &Program<'_>, callee: &str, up: usize) -> Option<(Surface, Range<usize>)> {
-    let letter = ["x", "y", "z"][up];
     // A function of the vertical too (`sea(p) = p.y - waves(p.xz)`) is a distance, whose
     // differences go the other way from a height's: what the pass does with it says nothing.
     if reads_vertical(prog, callee, up) {
@@ -52,7 +52,7 @@ pub fn surface_of(prog: &Program<'_>, callee: &str, up: usize) -> Option<(Surfac
                 };
                 let sides = [(a, b), (b, a)];
                 for (coord, other) in sides {
-                    let Some(x) = coordinate_of(coord, letter) else {
+                    let Some(x) = coordinate_of(coord, up) else {
                         continue;
                     };
                     if !height_of(other, x, callee, &locals) {
@@ -74,7 +74,6 @@ pub fn surface_of(prog: &Program<'_>, callee: &str, up: usize) -> Option<(Surfac
 /// Whether some definition of `callee` reads the component `up` of a `vec3` parameter, or
 /// uses such a parameter otherwise than by components without it (`p.xz`, `p.x`).
 fn reads_vertical(prog: &Program<'_>, callee: &str, up: usize) -> bool {
-    let spellings = SPELLINGS[up];
     prog.functions.iter().filter(|f| f.name == callee).any(|f| {
         let Some(def) = f.def else { return false };
         f.params.iter().filter(|p| p.ty.is_vec3()).any(|p| {
@@ -88,10 +87,8 @@ fn reads_vertical(prog: &Program<'_>, callee: &str, up: usize) -> bool {
                     E::Variable(_) if is_param(e) => reads += 1,
                     E::Dot(x, field)
                         if is_param(x)
-                            && !field
-                                .0
-                                .chars()
-                                .any(|c| spellings.iter().any(|s| s.starts_with(c))) =>
+                            && swizzle::indices(field.0.as_str(), 4)
+                                .is_some_and(|ix| !ix.contains(&up)) =>
                     {
                         horizontal += 1;
                     }
@@ -103,25 +100,15 @@ fn reads_vertical(prog: &Program<'_>, callee: &str, up: usize) -> bool {
     })
 }
 
-/// The three spellings of each component: `xyzw`, `rgba`, `stpq`.
-const SPELLINGS: [[&str; 3]; 3] = [["x", "r", "s"], ["y", "g", "t"], ["z", "b", "p"]];
-
-/// `X` of `X.y` (the one letter `letter`, or its colour and texture spellings).
-fn coordinate_of<'e>(e: &'e ast::Expr, letter: &str) -> Option<&'e str> {
+/// `X` of `X.y` (the component `up` in any of its spellings: `X.g`, `X.t`).
+fn coordinate_of(e: &ast::Expr, up: usize) -> Option<&str> {
     let E::Dot(base, field) = &e.content else {
         return None;
     };
     let E::Variable(v) = &base.content else {
         return None;
     };
-    let spellings = match letter {
-        "x" => SPELLINGS[0],
-        "y" => SPELLINGS[1],
-        _ => SPELLINGS[2],
-    };
-    spellings
-        .contains(&field.0.as_str())
-        .then_some(v.0.as_str())
+    (swizzle::component(field.0.as_str()) == Some(up)).then_some(v.0.as_str())
 }
 
 /// Whether `e` is a call of `callee` whose arguments read `x`, possibly times a positive

@@ -386,7 +386,6 @@ fn same_value(x: &ast::Expr, value: &ast::Expr) -> bool {
 /// directly or through a local it initialises: a heightfield normal mirrored horizontally
 /// shows the same there (steepness for grass and snow, `n.y` as light from above).
 pub(crate) fn up_only_use(def: &ast::FunctionDefinition, call: &Range<usize>, up: usize) -> bool {
-    let spellings = [["x", "r", "s"], ["y", "g", "t"], ["z", "b", "p"]][up];
     let constant = |e: &ast::Expr| {
         matches!(e.content, E::FloatConst(_) | E::IntConst(_))
             || matches!(&e.content, E::Unary(_, x) if matches!(x.content, E::FloatConst(_) | E::IntConst(_)))
@@ -411,7 +410,7 @@ pub(crate) fn up_only_use(def: &ast::FunctionDefinition, call: &Range<usize>, up
             return true;
         }
         match parent.map(|p| &p.content) {
-            Some(E::Dot(_, field)) => spellings.contains(&field.0.as_str()),
+            Some(E::Dot(_, field)) => crate::glsl::swizzle::component(field.0.as_str()) == Some(up),
             Some(E::FunCall(id, args)) => {
                 id.as_ident().map(|i| i.0.as_str()) == Some("dot")
                     && args.len() == 2

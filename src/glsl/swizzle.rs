@@ -16,6 +16,15 @@ pub fn indices(name: &str, len: usize) -> Option<Vec<usize>> {
         .collect()
 }
 
+/// The one component a one-letter swizzle names (`y`, `g` and `t` are 1), or `None` for a
+/// name of another length or no swizzle.
+pub fn component(name: &str) -> Option<usize> {
+    match indices(name, 4)?.as_slice() {
+        [c] => Some(*c),
+        _ => None,
+    }
+}
+
 /// Whether `name` is a swizzle of some vector (of four components at most).
 pub fn is_swizzle(name: &str) -> bool {
     indices(name, 4).is_some()
@@ -32,6 +41,10 @@ mod tests {
         assert_eq!(indices("rgb", 4), Some(vec![0, 1, 2]));
         assert_eq!(indices("xg", 4), None);
         assert_eq!(indices("stpq", 4), Some(vec![0, 1, 2, 3]));
+        assert_eq!(component("g"), Some(1));
+        assert_eq!(component("p"), Some(2));
+        assert_eq!(component("xy"), None);
+        assert_eq!(component("u"), None);
         assert!(
             is_swizzle("wzyx") && !is_swizzle("xyzwx") && !is_swizzle("") && !is_swizzle("length")
         );

@@ -109,8 +109,7 @@ fn without_offset(arg: &str) -> Option<String> {
     match texts.as_slice() {
         [name, ".", c, "+" | "-", rest @ ..]
             if toks[0].kind == TokKind::Ident
-                && c.len() == 1
-                && "xyzrgbstp".contains(*c)
+                && crate::glsl::swizzle::component(c).is_some_and(|i| i < 3)
                 && !rest.is_empty()
                 && !rest.iter().any(|t| matches!(*t, "+" | "-" | "?" | ",")) =>
         {
