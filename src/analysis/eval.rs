@@ -52,6 +52,12 @@ pub struct Sample {
 impl Sample {
     /// Whether argument `j` of the call carries the position (or one of its coordinates);
     /// the others are the SDF's extra arguments.
+    /// The range the user reads as this sample: the read of a component where there is one
+    /// (`map(q).x`), else the call.
+    pub fn as_read(&self) -> std::ops::Range<usize> {
+        self.read_range.clone().unwrap_or(self.call_range.clone())
+    }
+
     pub fn is_position_arg(&self, j: usize) -> bool {
         j == self.arg_index || Some(j) == self.second_coordinate
     }

@@ -392,7 +392,7 @@ fn common_tab_skips(
                     } else {
                         format!(
                             "there the macro `{}` writes it; rewrite the macro's body by hand",
-                            written.unwrap_or("?").split_whitespace().collect::<Vec<_>>().join(" ")
+                            crate::source::collapse_whitespace(written.unwrap_or("?"))
                         )
                     };
                     Skipped {

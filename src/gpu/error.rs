@@ -67,6 +67,4 @@ impl fmt::Display for GpuError {
 impl std::error::Error for GpuError {}
 
 /// Collapses a multi-line wgpu/naga report into one line.
-pub(crate) fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
+pub(crate) use crate::source::collapse_whitespace as one_line;

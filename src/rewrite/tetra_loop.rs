@@ -18,6 +18,7 @@ use crate::analysis::{Analysis, Estimator, NormalFunction};
 use crate::diagnostic::Applicability;
 use crate::glsl::float::literal as float_literal;
 use crate::parse::visit::each_expr_in_statement;
+use crate::source::collapse_whitespace as one_line;
 use crate::source::identifiers;
 
 pub use super::forms::CANONICAL_ORDER;
@@ -1290,10 +1291,6 @@ fn line_indent(text: &str, at: usize) -> String {
         .chars()
         .take_while(|c| *c == ' ' || *c == '\t')
         .collect()
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// The expression in `c` whose span is exactly `range`.

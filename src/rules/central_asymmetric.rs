@@ -195,12 +195,7 @@ impl Rule for CentralAsymmetric {
                 })
             });
             if let Some(i) = unused {
-                let s = &n.interpretation.samples[i];
-                let text = ctx
-                    .analysis
-                    .program
-                    .text(s.read_range.clone().unwrap_or(s.call_range.clone()));
-                let text = text.split_whitespace().collect::<Vec<_>>().join(" ");
+                let text = ctx.sample_text(n, i);
                 return diag(
                     format!(
                         "the {} sample `{text}` is computed but never used: the {} component differences another sample",

@@ -184,14 +184,7 @@ impl HeightfieldSign {
     /// its sample added first.
     fn written(&self, ctx: &Context<'_>, n: &NormalFunction, axis: usize) -> String {
         let g = &n.geometry;
-        let text = |i: usize| {
-            let s = &n.interpretation.samples[i];
-            let t = ctx
-                .analysis
-                .program
-                .text(s.read_range.clone().unwrap_or(s.call_range.clone()));
-            t.split_whitespace().collect::<Vec<_>>().join(" ")
-        };
+        let text = |i: usize| ctx.sample_text(n, i);
         // `heightfield_slopes` holds each plane axis's difference in its own component.
         let row = axis;
         let plus: Vec<_> = g.taps.iter().filter(|t| t.weight[row] > 0.0).collect();

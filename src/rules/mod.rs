@@ -197,9 +197,13 @@ impl Context<'_> {
 
     /// The span of sample `i` (index into the interpretation) as the user reads it.
     pub fn sample_span(&self, n: &NormalFunction, i: usize) -> FileSpan {
-        let s = &n.interpretation.samples[i];
-        let range = s.read_range.clone().unwrap_or(s.call_range.clone());
-        self.span(range, &n.name_range)
+        self.span(n.interpretation.samples[i].as_read(), &n.name_range)
+    }
+
+    /// The text of sample `i` as the user reads it, on one line: `map(p + e.xyy)`.
+    pub fn sample_text(&self, n: &NormalFunction, i: usize) -> String {
+        let range = n.interpretation.samples[i].as_read();
+        crate::source::collapse_whitespace(self.analysis.program.text(range))
     }
 }
 

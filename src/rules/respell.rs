@@ -9,6 +9,7 @@
 
 use super::Context;
 use crate::analysis::NormalFunction;
+use crate::source::collapse_whitespace;
 use crate::source::lex::{self, TokKind};
 
 /// The sample as written and as it should be: `(map(p - e.yxx), map(p - e.yxy))`.
@@ -32,7 +33,7 @@ pub(crate) fn respelled(
         return coordinates(ctx, s, [s.arg_index, second], axes, &have, &want);
     }
     let arg_range = s.arg_ranges.get(s.arg_index)?.clone();
-    let read = s.read_range.clone().unwrap_or(s.call_range.clone());
+    let read = s.as_read();
     if arg_range.start < read.start || arg_range.end > read.end {
         return None;
     }
@@ -50,10 +51,9 @@ pub(crate) fn respelled(
     let whole = prog.text(read.clone());
     let at = arg_range.start - read.start;
     let meant = format!("{}{meant_arg}{}", &whole[..at], &whole[at + arg.len()..]);
-    let tidy = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
     Some(Respelled {
-        written: tidy(whole),
-        meant: tidy(&meant),
+        written: collapse_whitespace(whole),
+        meant: collapse_whitespace(&meant),
     })
 }
 
@@ -69,7 +69,7 @@ fn coordinates(
     want: &[f64; 3],
 ) -> Option<Respelled> {
     let prog = &ctx.analysis.program;
-    let read = s.read_range.clone().unwrap_or(s.call_range.clone());
+    let read = s.as_read();
     let whole = prog.text(read.clone());
     let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
     for (&j, &axis) in args.iter().zip(&axes) {
@@ -94,10 +94,9 @@ fn coordinates(
     for (r, text) in edits.iter().rev() {
         meant.replace_range(r.clone(), text);
     }
-    let tidy = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
     Some(Respelled {
-        written: tidy(whole),
-        meant: tidy(&meant),
+        written: collapse_whitespace(whole),
+        meant: collapse_whitespace(&meant),
     })
 }
 

@@ -102,6 +102,13 @@ impl LoadError {
     }
 }
 
+/// `text` with every run of whitespace, line breaks included, as one space, and none at either
+/// end: code or a driver's report quoted on one line of a message. Here, at the bottom, so
+/// that every layer that quotes text can call it.
+pub fn collapse_whitespace(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
 impl SourceFile {
     /// A file from text already in memory (stdin, tests, library callers).
     pub fn new(name: impl Into<String>, text: impl Into<String>) -> SourceFile {
